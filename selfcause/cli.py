@@ -1,0 +1,199 @@
+"""The `selfcause` command.
+
+Every error a user can cause (a bad flag, a bad file, a bad value) ends with
+exit status 2 and one line on stderr: `selfcause <command>: error: ...`.
+Heavy imports (numba, pandas) happen inside the commands, so `--help` is quick.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+
+from .params import INTERFERENCE_KINDS
+
+LESION_CHOICES = ("interference-left", "interference-right", "environment-left", "environment-right")
+# Flags whose values may start with '-' (negative coordinates, as users type them).
+_VALUE_FLAGS = ("--light", "--probe", "--lam")
+
+
+class UsageError(Exception):
+    """A user's mistake: reported as one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, not argparse's usage block
+        raise UsageError(message)
+
+
+def _join_negative_values(argv: list[str]) -> list[str]:
+    """['--light', '-1.5,2'] -> ['--light=-1.5,2'], which argparse would reject as an option."""
+    out, i = [], 0
+    while i < len(argv):
+        token = argv[i]
+        if token in _VALUE_FLAGS and i + 1 < len(argv) and argv[i + 1].startswith("-") \
+                and not argv[i + 1].startswith("--"):
+            out.append(f"{token}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(token)
+            i += 1
+    return out
+
+
+def _add_condition_flags(p: argparse.ArgumentParser) -> None:
+    where = p.add_mutually_exclusive_group(required=True)
+    where.add_argument("--light", action="append", metavar="X,Y",
+                       help="a light position, e.g. --light 3,0 or --light -1.5,2 (repeatable)")
+    where.add_argument("--clock", action="store_true",
+                       help="the 12 clock lights at radius 3 (light h at angle pi/2 - h*pi/6)")
+    p.add_argument("--interference", required=True, choices=INTERFERENCE_KINDS, metavar="KIND",
+                   help="interference function psi(m): " + ", ".join(INTERFERENCE_KINDS))
+    p.add_argument("--lam", required=True, type=float, metavar="L",
+                   help="lambda in [0, 1]: weight of interference in the sensor input")
+    p.add_argument("--duration", required=True, type=float, metavar="T",
+                   help="trial duration in time units (dt = 0.01, so T = 10 is 1000 steps)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="selfcause",
+        description="Simulate and evolve the light-seeking robot of Garner & Egbert (2022), "
+                    "whose own motors leak into its light sensors.",
+        epilog="Run 'selfcause COMMAND --help' for the flags of a command.")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    sim = sub.add_parser(
+        "simulate", help="record trajectories of one genome to CSV or Parquet",
+        description="Run one genome on one or more lights and write every recorded variable "
+                    "(one row per light and time sample) to a CSV or Parquet file.")
+    sim.add_argument("--genome", required=True, metavar="FILE",
+                     help="a genome file (selfcause.genome/1) or a population file (selfcause.population/1)")
+    sim.add_argument("--index", type=int, default=0, metavar="I",
+                     help="which member of a population file (default 0, the first)")
+    _add_condition_flags(sim)
+    sim.add_argument("--lesion", action="append", default=[], choices=LESION_CHOICES, metavar="LESION",
+                     help="switch off one side's interference or environment: "
+                          + ", ".join(LESION_CHOICES) + " (repeatable)")
+    sim.add_argument("--probe", action="append", default=[], metavar="SIDE,KIND,ONSET,DURATION,AMPLITUDE",
+                     help="add a probe stimulus to a sensor, e.g. right,spike-and-plateau,8,0.5,1; "
+                          "KIND is spike, plateau, spike-and-plateau or square (repeatable)")
+    sim.add_argument("--no-light", action="store_true",
+                     help="remove the light: the sensors see only probes and interference")
+    sim.add_argument("--out", required=True, metavar="FILE.csv|FILE.parquet",
+                     help="output table; the extension picks the format")
+
+    ev = sub.add_parser(
+        "evaluate", help="mean fitness of every genome in a population",
+        description="Score every genome of a population (lower is better: the time-weighted "
+                    "mean squared distance to the light) and write "
+                    '{"fitness": [one mean per genome, in file order], ...} as JSON.')
+    ev.add_argument("--population", required=True, metavar="FILE",
+                    help="a population file (or a genome file, as a population of one)")
+    _add_condition_flags(ev)
+    ev.add_argument("--out", required=True, metavar="FILE.json", help="output JSON file")
+
+    return parser
+
+
+def _lights(args):
+    from .sim import parse_lights
+
+    return "clock" if args.clock else parse_lights(args.light)
+
+
+def _atomic_write(path: str, write) -> None:
+    """Write through a temporary file in the same folder, so a failure leaves nothing behind."""
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise UsageError(f"--out: folder {folder} does not exist")
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".selfcause-", suffix=os.path.splitext(path)[1])
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+
+
+def cmd_simulate(args) -> None:
+    from .genome import load_genome
+    from .sim import Condition, Probe, simulate
+
+    ext = os.path.splitext(args.out)[1].lower()
+    if ext not in (".csv", ".parquet"):
+        raise UsageError(f"--out: expected a .csv or .parquet file, got {args.out!r}")
+    condition = Condition(interference=args.interference, lam=args.lam, duration=args.duration,
+                          lesions=frozenset(args.lesion), probes=tuple(Probe.parse(p) for p in args.probe),
+                          light_on=not args.no_light)
+    lights = _lights(args)
+    genome = load_genome(args.genome, args.index)
+    frame = simulate(genome, lights, condition).to_frame()
+    if ext == ".csv":
+        _atomic_write(args.out, lambda tmp: frame.to_csv(tmp, index=False, float_format="%.17g"))
+    else:
+        _atomic_write(args.out, lambda tmp: frame.to_parquet(tmp, index=False))
+
+
+def cmd_evaluate(args) -> None:
+    import json
+
+    from .genome import load_population
+    from .sim import Condition, evaluate
+
+    condition = Condition(interference=args.interference, lam=args.lam, duration=args.duration)
+    lights = _lights(args)
+    population = load_population(args.population)
+    fitness = evaluate(population, lights, condition)
+    report = {"fitness": [float(f) for f in fitness], "interference": args.interference,
+              "lam": args.lam, "duration": args.duration,
+              "lights": "clock" if args.clock else [list(xy) for xy in lights],
+              "population": os.path.abspath(args.population)}
+
+    def write(tmp):
+        with open(tmp, "w") as fh:
+            json.dump(report, fh, indent=1)
+
+    _atomic_write(args.out, write)
+
+
+COMMANDS = {"simulate": cmd_simulate, "evaluate": cmd_evaluate}
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    command = "selfcause"
+    try:
+        args = parser.parse_args(_join_negative_values(argv))
+        if args.command is None:
+            parser.print_help()
+            return 2
+        command = f"selfcause {args.command}"
+        COMMANDS[args.command](args)
+    except UsageError as exc:
+        if command == "selfcause" and argv and argv[0] in parser._subparsers._group_actions[0].choices:
+            command = f"selfcause {argv[0]}"
+        print(f"{command}: error: {exc}", file=sys.stderr)
+        return 2
+    except (ValueError, OSError) as exc:  # GenomeFileError is a ValueError
+        print(f"{command}: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{command}: interrupted", file=sys.stderr)
+        return 130
+    return 0
+
+
+def _one_line(exc: BaseException) -> str:
+    text = str(exc) or type(exc).__name__
+    if isinstance(exc, OSError) and exc.filename and exc.strerror:
+        text = f"{exc.filename}: {exc.strerror}"
+    return " ".join(text.split())
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

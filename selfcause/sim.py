@@ -1,0 +1,312 @@
+"""The Python front of the model: checked conditions in, named results out.
+
+    >>> from selfcause import load_genome, simulate
+    >>> run = simulate(load_genome("data/populations/ancestor.json"), "clock",
+    ...                interference="squared", lam=0.5, duration=50)
+    >>> run.to_frame()            # one row per light and sample
+    >>> run.final_distance        # (12,) distance to each light at t = T
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Iterable, Sequence
+
+import numpy as np
+
+from . import kernels
+from .genome import Genome, Population
+from .lights import clock_lights
+from .params import DEFAULT_PARAMS, INTERFERENCE_KINDS, ModelParams, interference_code, n_updates
+
+MAX_DURATION = 10_000.0
+"""Longest trial accepted (10^6 Euler steps), so a typo cannot hang a server."""
+
+LESIONS = ("interference-left", "interference-right", "environment-left", "environment-right")
+"""interference-X: ψ = 0 on side X. environment-X: s = 0 on side X (the light is invisible to it)."""
+
+PROBE_KINDS = ("spike", "plateau", "spike-and-plateau", "square")
+SIDES = ("left", "right")
+
+
+def _finite(name: str, value) -> float:
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a number, got {value!r}") from None
+    if not math.isfinite(number):
+        raise ValueError(f"{name}: expected a finite number, got {value!r}")
+    return number
+
+
+@dataclass(frozen=True)
+class Probe:
+    """An artificial stimulus p(t) added to one sensor's environmental stimulation.
+
+    With u = t − onset, A = amplitude, d = duration, p = 0 before the onset and
+    after it: square A while u < d (then 0); spike A·e^(−u/d); plateau
+    A·min(1, u/d) (a ramp over d, then on for good); spike-and-plateau
+    A·(1 + e^(−u/d))/2 (jumps to A, relaxes to A/2 and stays).
+    """
+
+    side: str
+    kind: str
+    onset: float
+    duration: float
+    amplitude: float
+
+    def __post_init__(self):
+        if self.side not in SIDES:
+            raise ValueError(f"probe side: expected left or right, got {self.side!r}")
+        if self.kind not in PROBE_KINDS:
+            raise ValueError(f"probe kind: expected one of {', '.join(PROBE_KINDS)}, got {self.kind!r}")
+        for name in ("onset", "duration", "amplitude"):
+            object.__setattr__(self, name, _finite(f"probe {name}", getattr(self, name)))
+        if self.onset < 0:
+            raise ValueError(f"probe onset: must be >= 0, got {self.onset:g}")
+        if self.duration <= 0:
+            raise ValueError(f"probe duration: must be > 0, got {self.duration:g}")
+
+    @classmethod
+    def parse(cls, text: str) -> "Probe":
+        """From 'SIDE,KIND,ONSET,DURATION,AMPLITUDE', e.g. 'right,spike-and-plateau,8,0.5,1'."""
+        parts = [p.strip() for p in text.split(",")]
+        if len(parts) != 5:
+            raise ValueError(f"probe: expected SIDE,KIND,ONSET,DURATION,AMPLITUDE, got {text!r}")
+        return cls(parts[0], parts[1], *parts[2:])
+
+    def values(self, t: np.ndarray) -> np.ndarray:
+        """p(t) at the times t."""
+        u = np.asarray(t, dtype=float) - self.onset
+        on = u >= 0
+        a, d = self.amplitude, self.duration
+        if self.kind == "square":
+            p = np.where(on & (u < d), a, 0.0)
+        elif self.kind == "spike":
+            p = a * np.exp(-np.maximum(u, 0.0) / d)
+        elif self.kind == "plateau":
+            p = a * np.minimum(1.0, np.maximum(u, 0.0) / d)
+        else:
+            p = a * (1.0 + np.exp(-np.maximum(u, 0.0) / d)) / 2.0
+        return np.where(on, p, 0.0)
+
+
+@dataclass(frozen=True)
+class Condition:
+    """Everything about a trial except the genome and the light: checked on construction."""
+
+    interference: str = "none"
+    lam: float = 0.0
+    duration: float = 10.0
+    lesions: frozenset = field(default_factory=frozenset)
+    probes: tuple = ()
+    light_on: bool = True
+    params: ModelParams = DEFAULT_PARAMS
+
+    def __post_init__(self):
+        if self.interference not in INTERFERENCE_KINDS:
+            interference_code(self.interference)  # raises the one-line message
+        lam = _finite("lam", self.lam)
+        if not 0.0 <= lam <= 1.0:
+            raise ValueError(f"lam: must be between 0 and 1, got {lam:g}")
+        duration = _finite("duration", self.duration)
+        if not 0.0 < duration <= MAX_DURATION:
+            raise ValueError(f"duration: must be > 0 and <= {MAX_DURATION:g}, got {duration:g}")
+        if n_updates(duration, self.params.dt) < 1:
+            raise ValueError(f"duration: {duration:g} is shorter than one step ({self.params.dt:g})")
+        lesions = frozenset(self.lesions)
+        unknown = sorted(lesions - set(LESIONS))
+        if unknown:
+            raise ValueError(f"lesion: unknown {unknown[0]!r}; choose from {', '.join(LESIONS)}")
+        probes = tuple(self.probes)
+        if not all(isinstance(p, Probe) for p in probes):
+            raise ValueError("probes: expected Probe objects")
+        object.__setattr__(self, "lam", lam)
+        object.__setattr__(self, "duration", duration)
+        object.__setattr__(self, "lesions", lesions)
+        object.__setattr__(self, "probes", probes)
+        object.__setattr__(self, "light_on", bool(self.light_on))
+
+    def with_(self, **changes) -> "Condition":
+        """A copy with some fields changed (and checked again)."""
+        return replace(self, **changes)
+
+    @property
+    def n_steps(self) -> int:
+        """K = round(T/Δt) Euler updates; K + 1 samples."""
+        return n_updates(self.duration, self.params.dt)
+
+    @property
+    def kind_code(self) -> int:
+        return interference_code(self.interference)
+
+    def env_gain(self) -> np.ndarray:
+        on = self.light_on
+        return np.array([float(on and "environment-left" not in self.lesions),
+                         float(on and "environment-right" not in self.lesions)])
+
+    def psi_gain(self) -> np.ndarray:
+        return np.array([float("interference-left" not in self.lesions),
+                         float("interference-right" not in self.lesions)])
+
+    def probe_array(self) -> np.ndarray:
+        """(2, K + 1): the summed probe stimulus on each side at t_k = kΔt."""
+        t = np.arange(self.n_steps + 1) * self.params.dt
+        probe = np.zeros((2, t.size))
+        for p in self.probes:
+            probe[SIDES.index(p.side)] += p.values(t)
+        return probe
+
+
+def as_lights(lights) -> tuple[np.ndarray, np.ndarray]:
+    """(positions (n, 2), labels (n,)) from 'clock' or a sequence of (x, y) pairs.
+
+    Clock lights are labelled by their clock number 1..12; other lights 1..n in order.
+    """
+    if isinstance(lights, str):
+        if lights != "clock":
+            raise ValueError(f"lights: expected 'clock' or (x, y) pairs, got {lights!r}")
+        return clock_lights(), np.arange(1, 13)
+    try:
+        xy = np.array(lights, dtype=float).reshape(-1, 2)
+    except (TypeError, ValueError):
+        raise ValueError("lights: expected (x, y) pairs of numbers") from None
+    if xy.shape[0] == 0:
+        raise ValueError("lights: give at least one light")
+    if not np.all(np.isfinite(xy)):
+        raise ValueError("lights: every coordinate must be a finite number")
+    return xy, np.arange(1, xy.shape[0] + 1)
+
+
+def _condition(condition: Condition | None, overrides: dict) -> Condition:
+    if condition is None:
+        return Condition(**overrides)
+    return replace(condition, **overrides) if overrides else condition
+
+
+@dataclass(frozen=True)
+class Trajectories:
+    """What `simulate` recorded: data[light, sample, column], time first within a light."""
+
+    condition: Condition
+    lights: np.ndarray
+    labels: np.ndarray
+    data: np.ndarray
+    fitness: np.ndarray
+    final: np.ndarray
+    columns: tuple = kernels.RECORD_COLUMNS
+
+    def column(self, name: str) -> np.ndarray:
+        """(n_lights, n_samples) values of one recorded variable."""
+        return self.data[:, :, self.columns.index(name)]
+
+    @property
+    def t(self) -> np.ndarray:
+        return self.data[0, :, 0]
+
+    @property
+    def mean_fitness(self) -> float:
+        return float(self.fitness.mean())
+
+    @property
+    def final_distance(self) -> np.ndarray:
+        """Distance from the robot's centre to each light after the last update."""
+        return np.hypot(self.final[:, 0] - self.lights[:, 0], self.final[:, 1] - self.lights[:, 1])
+
+    def distance(self) -> np.ndarray:
+        """(n_lights, n_samples) distance from the robot's centre to its light."""
+        return np.hypot(self.column("x") - self.lights[:, :1], self.column("y") - self.lights[:, 1:])
+
+    def to_frame(self):
+        """A pandas DataFrame: light, light_x, light_y, then every recorded column."""
+        import pandas as pd
+
+        n_lights, n_samples, _ = self.data.shape
+        frame = pd.DataFrame(self.data.reshape(n_lights * n_samples, -1), columns=list(self.columns))
+        frame.insert(0, "light", np.repeat(self.labels, n_samples))
+        frame.insert(1, "light_x", np.repeat(self.lights[:, 0], n_samples))
+        frame.insert(2, "light_y", np.repeat(self.lights[:, 1], n_samples))
+        return frame
+
+
+def simulate(genome: Genome, lights="clock", condition: Condition | None = None, *,
+             record_every: int = 1, **overrides) -> Trajectories:
+    """Run one genome on each light and record every variable.
+
+    condition or keyword overrides (interference, lam, duration, lesions,
+    probes, light_on) say how; record_every thins the recording (every sample
+    is still simulated).
+    """
+    cond = _condition(condition, overrides)
+    xy, labels = as_lights(lights)
+    if int(record_every) < 1:
+        raise ValueError(f"record_every: must be >= 1, got {record_every}")
+    rec, fitness, final = kernels.record_trials(
+        genome.tau, genome.bias, genome.weights, xy, cond.kind_code, cond.lam, cond.n_steps,
+        int(record_every), cond.env_gain(), cond.psi_gain(), cond.probe_array(), cond.params)
+    return Trajectories(cond, xy, labels, rec, fitness, final)
+
+
+def _population_arrays(population) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    if isinstance(population, Genome):
+        return population.tau[None], population.bias[None], population.weights[None]
+    if isinstance(population, Population):
+        return population.arrays()
+    tau, bias, weights = population
+    return (np.ascontiguousarray(tau, dtype=float), np.ascontiguousarray(bias, dtype=float),
+            np.ascontiguousarray(weights, dtype=float))
+
+
+def fitness_table(population, lights="clock", condition: Condition | None = None,
+                  **overrides) -> np.ndarray:
+    """(P, n_lights) fitness of every genome on every light (lower is better).
+
+    population: a Population, a Genome, or arrays (tau (P,N), bias (P,N), weights (P,N,N)).
+    Runs the batched parallel kernel; probes are not supported here (use simulate).
+    """
+    cond = _condition(condition, overrides)
+    if cond.probes:
+        raise ValueError("probes: scoring runs without probes; use simulate() for probe experiments")
+    tau, bias, weights = _population_arrays(population)
+    xy, _ = as_lights(lights)
+    n_pop, n_lights = tau.shape[0], xy.shape[0]
+    genome_of_trial = np.repeat(np.arange(n_pop), n_lights)
+    trial_lights = np.ascontiguousarray(np.tile(xy, (n_pop, 1)))
+    fitness = kernels.score_trials(tau, bias, weights, genome_of_trial, trial_lights, cond.kind_code,
+                                   cond.lam, cond.n_steps, cond.env_gain(), cond.psi_gain(), cond.params)
+    return fitness.reshape(n_pop, n_lights)
+
+
+def evaluate(population, lights="clock", condition: Condition | None = None, **overrides) -> np.ndarray:
+    """(P,) mean fitness over the lights of every genome, in population order."""
+    return fitness_table(population, lights, condition, **overrides).mean(axis=1)
+
+
+def warm_up() -> None:
+    """Compile (or load from Numba's cache) every kernel, so no user waits for it."""
+    tau = np.full(10, 1.0)
+    genome_arrays = (tau[None], np.zeros((1, 10)), np.zeros((1, 10, 10)))
+    probe = np.zeros((2, 2))
+    gains = np.ones(2)
+    kernels.record_trials(tau, np.zeros(10), np.zeros((10, 10)), np.zeros((1, 2)) + 1.0, 0, 0.0, 1, 1,
+                          gains, gains, probe, DEFAULT_PARAMS)
+    kernels.score_trials(*genome_arrays, np.zeros(1, dtype=np.int64), np.ones((1, 2)), 0, 0.0, 1,
+                         gains, gains, DEFAULT_PARAMS)
+
+
+def parse_lights(texts: Iterable[str]) -> list[tuple[float, float]]:
+    """[(x, y), ...] from strings 'X,Y' as users type them ('-1.5,2')."""
+    lights = []
+    for text in texts:
+        parts = text.split(",")
+        if len(parts) != 2:
+            raise ValueError(f"light: expected X,Y, got {text!r}")
+        lights.append((_finite("light x", parts[0]), _finite("light y", parts[1])))
+    return lights
+
+
+__all__: Sequence[str] = (
+    "Condition", "Probe", "Trajectories", "simulate", "evaluate", "fitness_table", "warm_up",
+    "as_lights", "parse_lights", "LESIONS", "PROBE_KINDS", "MAX_DURATION",
+)
