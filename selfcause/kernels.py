@@ -21,7 +21,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .params import MOTOR_LEFT, MOTOR_RIGHT, N_NEURONS, NONE, SIGMOID, SINUSOIDAL, SQUARED
+from .params import MOTOR_LEFT, MOTOR_RIGHT, N_NEURONS, SIGMOID, SINUSOIDAL, SQUARED
 from .vmath import vexp, vsincos
 
 LANES = 64

@@ -10,8 +10,8 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Iterable, Sequence
 
 import numpy as np
 
@@ -69,7 +69,7 @@ class Probe:
             raise ValueError(f"probe duration: must be > 0, got {self.duration:g}")
 
     @classmethod
-    def parse(cls, text: str) -> "Probe":
+    def parse(cls, text: str) -> Probe:
         """From 'SIDE,KIND,ONSET,DURATION,AMPLITUDE', e.g. 'right,spike-and-plateau,8,0.5,1'."""
         parts = [p.strip() for p in text.split(",")]
         if len(parts) != 5:
@@ -128,7 +128,7 @@ class Condition:
         object.__setattr__(self, "probes", probes)
         object.__setattr__(self, "light_on", bool(self.light_on))
 
-    def with_(self, **changes) -> "Condition":
+    def with_(self, **changes) -> Condition:
         """A copy with some fields changed (and checked again)."""
         return replace(self, **changes)
 

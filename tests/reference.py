@@ -2,7 +2,7 @@
 
 This module re-implements the Garner & Egbert (2022) model (a two-wheeled,
 light-seeking robot controlled by a 10-neuron CTRNN, with motor-to-sensor
-"interference") directly from the specification ``/work/shared/MODEL.md`` plus
+"interference") directly from the specification (the README's "The model" section) plus
 the project's decisions on probes, lesions and recorded columns.  The test
 suite uses it to check the fast Numba kernels number for number.
 
@@ -119,7 +119,7 @@ def interference_value(kind, m, c):
         return m * m                                                  # ψ = m²
     if kind == "sinusoidal":
         return (math.sin(c) + 1.0) / 2.0                              # ψ = (sin c + 1)/2
-    raise ValueError("unknown interference kind: %r" % (kind,))
+    raise ValueError(f"unknown interference kind: {kind!r}")
 
 
 def probe_value(kind, onset, duration, amplitude, t):
@@ -130,9 +130,9 @@ def probe_value(kind, onset, duration, amplitude, t):
     spike-and-plateau: A·(1 + exp(−u/d))/2.
     """
     if kind not in PROBE_KINDS:
-        raise ValueError("unknown probe kind: %r" % (kind,))
+        raise ValueError(f"unknown probe kind: {kind!r}")
     if not duration > 0:
-        raise ValueError("probe duration must be > 0, got %r" % (duration,))
+        raise ValueError(f"probe duration must be > 0, got {duration!r}")
     u = t - onset                                          # u = t − onset
     if u < 0:
         return 0.0                                         # p = 0 before onset
@@ -153,11 +153,11 @@ def _unpack_probe(probe):
     else:
         side, kind, onset, duration, amplitude = probe
     if side not in SIDES:
-        raise ValueError("unknown probe side: %r" % (side,))
+        raise ValueError(f"unknown probe side: {side!r}")
     if kind not in PROBE_KINDS:
-        raise ValueError("unknown probe kind: %r" % (kind,))
+        raise ValueError(f"unknown probe kind: {kind!r}")
     if not duration > 0:
-        raise ValueError("probe duration must be > 0, got %r" % (duration,))
+        raise ValueError(f"probe duration must be > 0, got {duration!r}")
     return side, kind, float(onset), float(duration), float(amplitude)
 
 
@@ -188,11 +188,11 @@ def reference_trajectory(tau, bias, weights, light, interference, lam, duration,
     """
     tau, bias, weights = _check_genome(tau, bias, weights)
     if interference not in INTERFERENCE_KINDS:
-        raise ValueError("unknown interference kind: %r" % (interference,))
+        raise ValueError(f"unknown interference kind: {interference!r}")
     lesions = set(lesions)
     for lesion in lesions:
         if lesion not in LESIONS:
-            raise ValueError("unknown lesion: %r" % (lesion,))
+            raise ValueError(f"unknown lesion: {lesion!r}")
     probe_list = [_unpack_probe(p) for p in probes]
     lx, ly = float(light[0]), float(light[1])
     lam = float(lam)
@@ -313,7 +313,7 @@ def reference_fitness(tau, bias, weights, light, interference, lam, duration, dt
     lx, ly = float(light[0]), float(light[1])
     numerator = 0.0
     denominator = 0.0
-    for t, x, y in zip(traj["t"], traj["x"], traj["y"]):
+    for t, x, y in zip(traj["t"], traj["x"], traj["y"], strict=False):
         d2 = (x - lx) ** 2 + (y - ly) ** 2                 # d_k² = |(x, y) − light|²
         numerator += d2 * t                                # Σ_k d_k² t_k
         denominator += t                                   # Σ_k t_k
