@@ -2,7 +2,7 @@
 
 Two kernels compute the same model (MODEL.md; README "The model"):
 
-* ``record_trials`` runs trials one by one in plain scalar code with libm's
+* ``record_trials`` runs each trial in plain scalar code (lights in parallel) with libm's
   exp/sin/cos and records every variable for plotting and export. It is the
   straightforward transcription of the equations.
 * ``score_trials`` only computes fitness, for many trials at once. Trials are
@@ -68,10 +68,10 @@ def interference(kind, m, phase, params):
     return 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def record_trials(tau, bias, weights, light_xy, kind, lam, n_steps, record_every,
                   env_gain, psi_gain, probe, params):
-    """Simulate one genome on each light and record every variable.
+    """Simulate one genome on each light (in parallel over lights) and record every variable.
 
     tau, bias (N,), weights (N, N) with weights[i, j] from j to i; light_xy
     (n_lights, 2); kind the interference code; n_steps K; samples k = 0,
@@ -87,63 +87,70 @@ def record_trials(tau, bias, weights, light_xy, kind, lam, n_steps, record_every
     rec = np.zeros((n_lights, n_samples, N_RECORD_COLUMNS))
     fitness = np.empty(n_lights)
     final = np.empty((n_lights, 3))
-    out = np.empty(N_NEURONS)
-    dy = np.empty(N_NEURONS)
-    theta = params.sensor_angle
     sum_t = 0.0
     for k in range(n_steps + 1):
         sum_t += k * params.dt
-    for light in range(n_lights):
-        lx = light_xy[light, 0]
-        ly = light_xy[light, 1]
-        x, y, alpha = 0.0, 0.0, math.pi / 2
-        state = np.zeros(N_NEURONS)
-        phase_l, phase_r = 0.0, 0.0
-        weighted = 0.0
-        for k in range(n_steps + 1):
-            t = k * params.dt
-            m_l = motor_output(state[MOTOR_LEFT], params.weight_max)
-            m_r = motor_output(state[MOTOR_RIGHT], params.weight_max)
-            s_l = env_gain[0] * sensor_reading(x, y, alpha, theta, lx, ly, params)
-            s_r = env_gain[1] * sensor_reading(x, y, alpha, -theta, lx, ly, params)
-            psi_l = psi_gain[0] * interference(kind, m_l, phase_l, params)
-            psi_r = psi_gain[1] * interference(kind, m_r, phase_r, params)
-            in_l = lam * psi_l + (1.0 - lam) * (s_l + probe[0, k])
-            in_r = lam * psi_r + (1.0 - lam) * (s_r + probe[1, k])
-            d2 = (x - lx) ** 2 + (y - ly) ** 2
-            weighted += d2 * t
-            if k % record_every == 0:
-                row = rec[light, k // record_every]
-                row[0], row[1], row[2], row[3] = t, x, y, alpha
-                row[4], row[5], row[6], row[7] = s_l, s_r, probe[0, k], probe[1, k]
-                row[8], row[9], row[10], row[11] = psi_l, psi_r, in_l, in_r
-                row[12], row[13] = m_l, m_r
-                for i in range(N_NEURONS):
-                    row[14 + i] = state[i]
-            if k == n_steps:
-                break
-            # τ_i ẏ_i = −y_i + Σ_j ω_ij σ(y_j + β_j) + I_i
-            for j in range(N_NEURONS):
-                out[j] = 1.0 / (1.0 + math.exp(-(state[j] + bias[j])))
-            for i in range(N_NEURONS):
-                acc = 0.0
-                for j in range(N_NEURONS):
-                    acc += weights[i, j] * out[j]
-                dy[i] = -state[i] + acc
-            dy[0] += params.input_weight * in_l
-            dy[1] += params.input_weight * in_r
-            for i in range(N_NEURONS):
-                state[i] += params.dt * dy[i] / tau[i]
-            speed = m_l + m_r
-            x_new = x + params.dt * speed * math.cos(alpha)
-            y_new = y + params.dt * speed * math.sin(alpha)
-            alpha += params.dt * (m_r - m_l) * params.radius
-            x, y = x_new, y_new
-            phase_l += params.dt * (params.sine_base + abs(m_l)) * params.sine_rate
-            phase_r += params.dt * (params.sine_base + abs(m_r)) * params.sine_rate
+    for light in prange(n_lights):
+        weighted = _record_one(tau, bias, weights, light_xy[light, 0], light_xy[light, 1], kind, lam,
+                               n_steps, record_every, env_gain, psi_gain, probe, params, rec[light],
+                               final[light])
         fitness[light] = weighted / sum_t
-        final[light, 0], final[light, 1], final[light, 2] = x, y, alpha
     return rec, fitness, final
+
+
+@njit(cache=True)
+def _record_one(tau, bias, weights, lx, ly, kind, lam, n_steps, record_every, env_gain, psi_gain, probe,
+                params, rec, final):
+    """One light of record_trials: fills rec (n_samples, columns) and final; returns Σ d_k² t_k."""
+    theta = params.sensor_angle
+    out = np.empty(N_NEURONS)
+    dy = np.empty(N_NEURONS)
+    x, y, alpha = 0.0, 0.0, math.pi / 2
+    state = np.zeros(N_NEURONS)
+    phase_l, phase_r = 0.0, 0.0
+    weighted = 0.0
+    for k in range(n_steps + 1):
+        t = k * params.dt
+        m_l = motor_output(state[MOTOR_LEFT], params.weight_max)
+        m_r = motor_output(state[MOTOR_RIGHT], params.weight_max)
+        s_l = env_gain[0] * sensor_reading(x, y, alpha, theta, lx, ly, params)
+        s_r = env_gain[1] * sensor_reading(x, y, alpha, -theta, lx, ly, params)
+        psi_l = psi_gain[0] * interference(kind, m_l, phase_l, params)
+        psi_r = psi_gain[1] * interference(kind, m_r, phase_r, params)
+        in_l = lam * psi_l + (1.0 - lam) * (s_l + probe[0, k])
+        in_r = lam * psi_r + (1.0 - lam) * (s_r + probe[1, k])
+        weighted += ((x - lx) ** 2 + (y - ly) ** 2) * t
+        if k % record_every == 0:
+            row = rec[k // record_every]
+            row[0], row[1], row[2], row[3] = t, x, y, alpha
+            row[4], row[5], row[6], row[7] = s_l, s_r, probe[0, k], probe[1, k]
+            row[8], row[9], row[10], row[11] = psi_l, psi_r, in_l, in_r
+            row[12], row[13] = m_l, m_r
+            for i in range(N_NEURONS):
+                row[14 + i] = state[i]
+        if k == n_steps:
+            break
+        # τ_i ẏ_i = −y_i + Σ_j ω_ij σ(y_j + β_j) + I_i
+        for j in range(N_NEURONS):
+            out[j] = 1.0 / (1.0 + math.exp(-(state[j] + bias[j])))
+        for i in range(N_NEURONS):
+            acc = 0.0
+            for j in range(N_NEURONS):
+                acc += weights[i, j] * out[j]
+            dy[i] = -state[i] + acc
+        dy[0] += params.input_weight * in_l
+        dy[1] += params.input_weight * in_r
+        for i in range(N_NEURONS):
+            state[i] += params.dt * dy[i] / tau[i]
+        speed = m_l + m_r
+        x_new = x + params.dt * speed * math.cos(alpha)
+        y_new = y + params.dt * speed * math.sin(alpha)
+        alpha += params.dt * (m_r - m_l) * params.radius
+        x, y = x_new, y_new
+        phase_l += params.dt * (params.sine_base + abs(m_l)) * params.sine_rate
+        phase_r += params.dt * (params.sine_base + abs(m_r)) * params.sine_rate
+    final[0], final[1], final[2] = x, y, alpha
+    return weighted
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
