@@ -1,0 +1,1 @@
+"""The explorer's pages, one module each (files named _*.py are helpers, skipped by Dash)."""

@@ -1,0 +1,228 @@
+"""The Explore page's state: parsed from the URL, checked, turned into a run and back into a URL.
+
+Pure Python (no Dash components), so the page's callbacks stay a dozen lines
+and the tests can call these directly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+from selfcause.library import Library, Solution, cached_simulate, default_library
+from selfcause.params import INTERFERENCE_KINDS
+from selfcause.sim import Condition, Trajectories
+
+from ._common import first, query_string
+
+APP_MAX_DURATION = 200.0
+"""Longest trial the Explore page runs (20 000 steps; the paper analyses T = 50)."""
+ARENA_LIMIT = 20.0
+"""A placed light must lie within |x|, |y| ≤ this."""
+LIGHT_MODES = ("clock", "one")
+DEFAULT_SOLUTION = "ancestor"
+
+
+@dataclass(frozen=True)
+class ExploreState:
+    """What the page shows, as the controls hold it (and the URL spells it)."""
+
+    solution: str | None = None
+    interference: str = "none"
+    lam: float = 0.0
+    duration: float = 50.0
+    mode: str = "clock"
+    light: tuple[float, float] = (1.5, 1.5)
+    focus: int = 12
+    t: float = 10.0
+
+    def to_query(self) -> str:
+        """The URL query string of this state (``?solution=...&...``)."""
+        params = {"solution": self.solution, "interference": self.interference, "lam": _num(self.lam),
+                  "duration": _num(self.duration)}
+        if self.mode == "one":
+            params["light"] = f"{_num(self.light[0])},{_num(self.light[1])}"
+        else:
+            params["lights"] = "clock"
+        params["focus"] = self.focus
+        params["t"] = _num(self.t)
+        return query_string(params)
+
+
+def _num(value) -> str | None:
+    """A number as short text (``0.5``, ``50``), or None if it is not a number."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        return None
+    return f"{number:.6g}" if math.isfinite(number) else None
+
+
+def _number(name: str, text) -> float:
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a number, got {str(text)[:40]!r}") from None
+    if not math.isfinite(value):
+        raise ValueError(f"{name}: expected a finite number, got {str(text)[:40]!r}")
+    return value
+
+
+def check_duration(value) -> float:
+    """T in (0, APP_MAX_DURATION]: the page's own limit (the library allows longer runs)."""
+    if value is None or value == "":
+        raise ValueError(f"duration: enter a number between 0 and {APP_MAX_DURATION:g}")
+    duration = _number("duration", value)
+    if not 0 < duration <= APP_MAX_DURATION:
+        raise ValueError(f"duration: must be > 0 and <= {APP_MAX_DURATION:g}, got {duration:g}")
+    return duration
+
+
+def check_light(x, y) -> tuple[float, float]:
+    """A light position (x, y), each finite and within ±ARENA_LIMIT."""
+    if x is None or y is None or x == "" or y == "":
+        raise ValueError("light: enter both x and y (or click the arena)")
+    point = (_number("light x", x), _number("light y", y))
+    for name, v in zip(("light x", "light y"), point, strict=True):
+        if abs(v) > ARENA_LIMIT:
+            raise ValueError(f"{name}: must be between -{ARENA_LIMIT:g} and {ARENA_LIMIT:g}, got {v:g}")
+    return point
+
+
+def default_solution(library: Library) -> str | None:
+    """``ancestor`` if the library has it, else its first solution, else None."""
+    ids = [s.id for s in library.solutions()]
+    if DEFAULT_SOLUTION in ids:
+        return DEFAULT_SOLUTION
+    return ids[0] if ids else None
+
+
+def from_query(query: dict, library: Library | None = None) -> tuple[ExploreState, list[str]]:
+    """The state a URL asks for, and one message per value refused (which keeps its default)."""
+    library = library or default_library()
+    state = ExploreState(solution=default_solution(library))
+    problems: list[str] = []
+
+    def take(key, parse):
+        nonlocal state
+        raw = first(query, key)
+        if raw is None:
+            return
+        try:
+            state = replace(state, **parse(raw))
+        except (ValueError, LookupError) as exc:
+            problems.append(f"URL {key}={str(raw)[:40]}: {exc}; using the default.")
+
+    def solution(raw):
+        library.get(raw)
+        return {"solution": raw}
+
+    def interference(raw):
+        Condition(interference=raw)
+        return {"interference": raw}
+
+    def lam(raw):
+        return {"lam": Condition(lam=_number("lam", raw)).lam}
+
+    def duration(raw):
+        return {"duration": check_duration(raw)}
+
+    def lights(raw):
+        if raw != "clock":
+            raise ValueError("lights: expected clock (or give light=x,y)")
+        return {"mode": "clock"}
+
+    def light(raw):
+        parts = str(raw).split(",")
+        if len(parts) != 2:
+            raise ValueError("light: expected x,y")
+        return {"mode": "one", "light": check_light(*parts)}
+
+    def focus(raw):
+        return {"focus": int(_number("focus", raw))}
+
+    def time(raw):
+        return {"t": _number("t", raw)}
+
+    for key, parse in (("solution", solution), ("interference", interference), ("lam", lam),
+                       ("duration", duration), ("lights", lights), ("light", light), ("focus", focus),
+                       ("t", time)):
+        take(key, parse)
+    labels = range(1, 13) if state.mode == "clock" else range(1, 2)
+    if state.focus not in labels:
+        if first(query, "focus") is not None:
+            problems.append(f"URL focus={state.focus}: no such light; using light {labels[-1]}.")
+        state = replace(state, focus=labels[-1])
+    if not 0 <= state.t <= state.duration:
+        fallback = min(ExploreState.t, state.duration)
+        problems.append(f"URL t={state.t:g}: outside 0..{state.duration:g}; using {fallback:g}.")
+        state = replace(state, t=fallback)
+    return state, problems
+
+
+@dataclass(frozen=True)
+class View:
+    """A checked state and everything computed from it."""
+
+    state: ExploreState
+    solution: Solution
+    condition: Condition
+    run: Trajectories
+    focus_index: int
+    library: Library
+
+    @property
+    def genome(self):
+        return self.library.genome(self.solution)
+
+
+def build_view(solution, interference, lam, duration, mode, x, y, focus, t=0.0,
+               library: Library | None = None) -> View:
+    """Check the controls' values, then run (or fetch from the cache) the simulation.
+
+    Raises ValueError / LookupError with a one-line message naming the bad value.
+    """
+    library = library or default_library()
+    if not solution:
+        raise ValueError("solution: pick one (the library is empty: upload a genome file)")
+    chosen = library.get(solution)
+    if lam is None:
+        raise ValueError("lam: enter a number between 0 and 1")
+    condition = Condition(interference=interference, lam=lam, duration=check_duration(duration))
+    if mode not in LIGHT_MODES:
+        raise ValueError(f"lights: expected one of {', '.join(LIGHT_MODES)}, got {mode!r}")
+    light = check_light(x, y) if mode == "one" else (1.5, 1.5)
+    lights = "clock" if mode == "clock" else [light]
+    run = cached_simulate(library.genome(chosen), lights, condition)
+    labels = [int(h) for h in run.labels]
+    focus = int(focus) if focus in labels else labels[-1]
+    t = float(t) if t is not None and math.isfinite(float(t)) else 0.0
+    state = ExploreState(solution=chosen.id, interference=condition.interference, lam=condition.lam,
+                         duration=condition.duration, mode=mode,
+                         light=light if mode == "one" else (_safe(x, 1.5), _safe(y, 1.5)),
+                         focus=focus, t=min(max(t, 0.0), condition.duration))
+    return View(state, chosen, condition, run, labels.index(focus), library)
+
+
+def _safe(value, default: float) -> float:
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        return default
+    return number if math.isfinite(number) else default
+
+
+def raw_query(solution, interference, lam, duration, mode, x, y, focus, t) -> str:
+    """The URL query of the controls' values as they are (even if some are not valid)."""
+    params = {"solution": solution, "interference": interference, "lam": _num(lam),
+              "duration": _num(duration)}
+    if mode == "one":
+        params["light"] = f"{_num(x) or ''},{_num(y) or ''}"
+    else:
+        params["lights"] = "clock"
+    params["focus"] = focus
+    params["t"] = _num(t)
+    return query_string(params)
+
+
+INTERFERENCE_OPTIONS = list(INTERFERENCE_KINDS)

@@ -1,0 +1,355 @@
+"""Explore: run a solution on the 12 clock lights or on one light, and watch it.
+
+URL query parameters (all optional; the page writes them back as you change
+the controls, so a copied link reproduces the view; a bad value shows a message
+and falls back to its default):
+
+============  =====================================================  ==========
+parameter     meaning                                                default
+============  =====================================================  ==========
+solution      a library id: ``ancestor``, ``squared``, an upload's   ancestor
+interference  ``none``, ``sigmoid``, ``squared`` or ``sinusoidal``   none
+lam           λ, the weight of interference, 0..1                    0
+duration      trial duration T, 0 < T ≤ 200 (model time units)       50
+lights        ``clock``: the 12 clock lights at radius 3             clock
+light         ``x,y``: one light there instead (|x|, |y| ≤ 20)
+focus         the light whose time series is shown (1..12, or 1)     12
+t             the time of the robot marker and the cursor            10
+============  =====================================================  ==========
+
+Example: ``/explore?solution=ancestor&interference=squared&lam=0.5&duration=50&lights=clock&focus=12&t=10``.
+"""
+
+from __future__ import annotations
+
+import dash
+from dash import Input, Output, Patch, State, callback, clientside_callback, dcc, html, no_update
+
+from selfcause import figures
+from selfcause.library import default_library
+from selfcause.params import INTERFERENCE_KINDS
+
+from . import _explore_state as st
+from ._common import REPLACE_QUERY_JS, decode_upload, message, problem_text, safe_layout
+
+dash.register_page(__name__, path="/explore", name="Explore", title="selfcause: Explore", order=1)
+
+LOADING_OVERLAY = {"visibility": "visible", "opacity": 0.6}
+"""While a recompute runs (longer than 300 ms), the old figure stays visible, dimmed, under a spinner."""
+CONTROLS = ("ex-solution", "ex-interference", "ex-lam", "ex-duration", "ex-lights", "ex-light-x",
+            "ex-light-y", "ex-focus")
+
+
+def _solution_options(library):
+    return [{"label": s.id if s.source == "shipped" else f"{s.name} ({s.source})", "value": s.id}
+            for s in library.solutions()]
+
+
+def _focus_options(mode):
+    labels = range(1, 13) if mode == "clock" else range(1, 2)
+    return [{"label": f"light {h}", "value": h} for h in labels]
+
+
+def _label(text, *children, hint=None):
+    return html.Div(className="control", children=[
+        html.Label(text, className="control-label"), *children,
+        html.Div(hint, className="hint") if hint else None,
+    ])
+
+
+@safe_layout
+def layout(**query):
+    library = default_library()
+    state, problems = st.from_query(query)
+    return html.Div(className="explore", children=[
+        dcc.Store(id="ex-view"),
+        dcc.Store(id="ex-query"),
+        html.Div(id="ex-query-sink", hidden=True),
+        html.Div(id="ex-url-message", children=message(problems, "warning")),
+        html.Div(className="explore-grid", children=[
+            html.Aside(className="controls", children=[
+                _label("Solution", dcc.Dropdown(
+                    id="ex-solution", options=_solution_options(library), value=state.solution,
+                    clearable=False, searchable=True), html.Div(id="ex-solution-info", className="hint")),
+                dcc.Upload(id="ex-upload", className="upload upload-small", max_size=20_000_000,
+                           accept=".json,application/json",
+                           children=html.Div(["or load a genome / population file (", html.U("choose"),
+                                              ")"])),
+                html.Div(id="ex-upload-message"),
+                _label("Interference ψ(m)", dcc.Dropdown(
+                    id="ex-interference", clearable=False, searchable=False, value=state.interference,
+                    options=[{"label": figures.INTERFERENCE_NAMES[k], "value": k}
+                             for k in INTERFERENCE_KINDS])),
+                _label("λ (weight of interference)", dcc.Slider(
+                    id="ex-lam", min=0, max=1, step=0.01, value=state.lam,
+                    marks={0: "0", 0.5: "0.5", 1: "1"}, updatemode="mouseup")),
+                _label("Duration T (time units)", dcc.Input(
+                    id="ex-duration", type="number", value=state.duration, step="any", debounce=True,
+                    className="number-input"),
+                    hint=f"0 < T ≤ {st.APP_MAX_DURATION:g}; evolution used T = 10 or 20"),
+                _label("Lights", dcc.RadioItems(
+                    id="ex-lights", value=state.mode, className="radio",
+                    options=[{"label": " the 12 clock lights", "value": "clock"},
+                             {"label": " one light at (x, y)", "value": "one"}])),
+                html.Div(className="xy", children=[
+                    html.Label("x", htmlFor="ex-light-x"),
+                    dcc.Input(id="ex-light-x", type="number", value=state.light[0], step="any",
+                              debounce=True, className="number-input"),
+                    html.Label("y", htmlFor="ex-light-y"),
+                    dcc.Input(id="ex-light-y", type="number", value=state.light[1], step="any",
+                              debounce=True, className="number-input"),
+                ]),
+                html.Div("Tip: click the arena to put one light there.", className="hint"),
+                _label("Time series of", dcc.Dropdown(
+                    id="ex-focus", options=_focus_options(state.mode), value=state.focus, clearable=False,
+                    searchable=False)),
+                html.Div(className="downloads", children=[
+                    html.Span("Data:", className="control-label"),
+                    html.Button("CSV", id="ex-download-csv", className="button"),
+                    html.Button("Parquet", id="ex-download-parquet", className="button"),
+                    dcc.Download(id="ex-download"),
+                ]),
+            ]),
+            html.Section(className="arena-panel", children=[
+                html.Div(id="ex-message"),
+                dcc.Loading(type="circle", delay_show=300, overlay_style=LOADING_OVERLAY,
+                            children=dcc.Graph(id="ex-arena", className="arena-graph",
+                                               config={"displaylogo": False, "scrollZoom": False},
+                                               figure={"layout": {"xaxis": {"visible": False},
+                                                                  "yaxis": {"visible": False}}})),
+                html.Div(className="time-row", children=[
+                    html.Button("▶ Play", id="ex-play", className="button play", n_clicks=0),
+                    html.Div(className="time-slider", children=dcc.Slider(
+                        id="ex-time", min=0, max=state.duration, step=0.05, value=state.t,
+                        marks=None, updatemode="drag")),
+                    dcc.Interval(id="ex-interval", interval=200, disabled=True),
+                ]),
+                html.Div(id="ex-key", className="key"),
+                html.Div(id="ex-summary", className="summary"),
+            ]),
+            html.Section(className="series-panel", children=[
+                html.H3(id="ex-series-title", className="series-title"),
+                dcc.Loading(type="circle", delay_show=300, overlay_style=LOADING_OVERLAY,
+                            children=dcc.Graph(id="ex-timeseries", className="series-graph",
+                                               config={"displaylogo": False, "displayModeBar": False},
+                                               figure={"layout": {"xaxis": {"visible": False},
+                                                                  "yaxis": {"visible": False}}})),
+            ]),
+        ]),
+    ])
+
+
+@callback(
+    Output("ex-interference", "value"),
+    Output("ex-lam", "value"),
+    Input("ex-solution", "value"),
+    prevent_initial_call=True,
+)
+def use_solution_condition(solution):
+    """Picking a solution sets the interference and λ it was evolved with (when known)."""
+    try:
+        condition = default_library().get(solution).condition
+    except Exception:  # an unknown id: the main callback reports it
+        return no_update, no_update
+    if not condition:
+        return no_update, no_update
+    return condition["interference"], condition["lam"]
+
+
+@callback(
+    Output("ex-light-x", "value"),
+    Output("ex-light-y", "value"),
+    Output("ex-lights", "value"),
+    Input("ex-arena", "clickData"),
+    prevent_initial_call=True,
+)
+def place_light(click):
+    """A click on the arena puts one light at the clicked point."""
+    try:
+        point = click["points"][0]
+        x, y = st.check_light(point["x"], point["y"])
+    except Exception:
+        return no_update, no_update, no_update
+    return round(x, 2), round(y, 2), "one"
+
+
+@callback(
+    Output("ex-arena", "figure"),
+    Output("ex-timeseries", "figure"),
+    Output("ex-message", "children"),
+    Output("ex-focus", "options"),
+    Output("ex-focus", "value"),
+    Output("ex-time", "max"),
+    Output("ex-time", "marks"),
+    Output("ex-time", "value"),
+    Output("ex-view", "data"),
+    Output("ex-query", "data"),
+    Output("ex-series-title", "children"),
+    Output("ex-summary", "children"),
+    Output("ex-solution-info", "children"),
+    Output("ex-key", "children"),
+    *(Input(c, "value") for c in CONTROLS),
+    State("ex-time", "value"),
+)
+def update_view(solution, interference, lam, duration, mode, x, y, focus, t):
+    """Controls -> checked view -> (cached) run -> figures."""
+    query = st.raw_query(solution, interference, lam, duration, mode, x, y, focus, t)
+    try:
+        view = st.build_view(solution, interference, lam, duration, mode, x, y, focus, t)
+        s, run = view.state, view.run
+        arena = figures.arena_figure(run, star_time=view.solution.evolution_duration, t=s.t,
+                                     focus=view.focus_index, clickable=True)
+        series = figures.timeseries_figure(run, view.focus_index, genome=view.genome, t=s.t)
+    except Exception as exc:
+        return (no_update, no_update, message(problem_text(exc)), no_update, no_update, no_update,
+                no_update, no_update, None, query, no_update, no_update, no_update, no_update)
+    return (arena, series, None, _focus_options(s.mode), s.focus, s.duration, _time_marks(view),
+            s.t, _view_data(view, len(arena.data)), s.to_query(), _series_title(view), _summary(view),
+            _solution_info(view.solution), _key(view))
+
+
+def _key(view):
+    star = view.solution.evolution_duration
+    where = (f"★ at t = {star:g}, the end of the evolution trial" if star <= view.state.duration
+             else f"(no ★: T is shorter than the evolution trial, {star:g})")
+    return ["▲ facing every ", f"{view.state.duration / 40:g}", " time units · ", where,
+            " · ● light, in its trajectory's colour · large ▲ the robot at the slider's time"]
+
+
+def _solution_info(solution):
+    fitness = "" if solution.fitness is None else f"; F = {solution.fitness:.3f}"
+    return f"{solution.source}; evolved under {solution.condition_text()}{fitness}"
+
+
+def _view_data(view, n_traces):
+    """The small JSON the cursor callback needs to find the run again (it is cached on the server)."""
+    s = view.state
+    return {"solution": s.solution, "interference": s.interference, "lam": s.lam, "duration": s.duration,
+            "mode": s.mode, "x": s.light[0], "y": s.light[1], "focus": s.focus,
+            "n_traces": n_traces}
+
+
+def _time_marks(view):
+    end, star = view.state.duration, view.solution.evolution_duration
+    marks = {0: "0", end: f"{end:g}"}
+    if 0 < star < end:
+        marks[star] = f"★ {star:g}"
+    return marks
+
+
+def _series_title(view):
+    h = int(view.run.labels[view.focus_index])
+    lx, ly = (round(float(v), 2) + 0.0 for v in view.run.lights[view.focus_index])
+    return [html.Span("●", style={"color": figures.light_colour(h)}, className="swatch"),
+            f" Light {h} at ({lx:g}, {ly:g}): sensors, motors and neurons"]
+
+
+def _summary(view):
+    run, i = view.run, view.focus_index
+    h = int(run.labels[i])
+    return (f"Fitness F (lower is better): mean {run.mean_fitness:.3f} over {len(run.labels)} "
+            f"light{'s' if len(run.labels) > 1 else ''}; light {h}: F = {run.fitness[i]:.3f}, "
+            f"distance at T = {run.final_distance[i]:.2f}.")
+
+
+@callback(
+    Output("ex-arena", "figure", allow_duplicate=True),
+    Output("ex-timeseries", "figure", allow_duplicate=True),
+    Output("ex-query", "data", allow_duplicate=True),
+    Input("ex-time", "value"),
+    State("ex-view", "data"),
+    prevent_initial_call=True,
+)
+def move_cursor(t, view_data):
+    """The time slider moves the robot along its path and the cursor along the time series."""
+    if not view_data or t is None:
+        return no_update, no_update, no_update
+    try:
+        d = view_data
+        view = st.build_view(d["solution"], d["interference"], d["lam"], d["duration"], d["mode"], d["x"],
+                             d["y"], d["focus"], t)
+        pose = figures.robot_pose(view.run, view.state.t)
+    except Exception as exc:
+        problem_text(exc)  # logged; the view stays as it was
+        return no_update, no_update, no_update
+    arena, series = Patch(), Patch()
+    robot = arena["data"][d["n_traces"] - 1]
+    robot["x"], robot["y"] = pose["x"], pose["y"]
+    robot["marker"]["angle"] = pose["angle"]
+    series["layout"]["shapes"][0]["x0"] = pose["t"]
+    series["layout"]["shapes"][0]["x1"] = pose["t"]
+    return arena, series, view.state.to_query()
+
+
+clientside_callback(REPLACE_QUERY_JS, Output("ex-query-sink", "children"), Input("ex-query", "data"))
+
+clientside_callback(
+    """
+    function(n, disabled) {
+        if (!n) { return [true, '▶ Play']; }
+        const playing = disabled;  // it was stopped: start it
+        return [!playing, playing ? '❚❚ Pause' : '▶ Play'];
+    }
+    """,
+    Output("ex-interval", "disabled"),
+    Output("ex-play", "children"),
+    Input("ex-play", "n_clicks"),
+    State("ex-interval", "disabled"),
+)
+
+clientside_callback(
+    """
+    function(n, value, max) {
+        const step = max / 100;
+        let next = (value || 0) + step;
+        if (next > max + 1e-9) { next = 0; }
+        return Math.round(next * 100) / 100;
+    }
+    """,
+    Output("ex-time", "value", allow_duplicate=True),
+    Input("ex-interval", "n_intervals"),
+    State("ex-time", "value"),
+    State("ex-time", "max"),
+    prevent_initial_call=True,
+)
+
+
+@callback(
+    Output("ex-download", "data"),
+    Output("ex-message", "children", allow_duplicate=True),
+    Input("ex-download-csv", "n_clicks"),
+    Input("ex-download-parquet", "n_clicks"),
+    *(State(c, "value") for c in CONTROLS),
+    prevent_initial_call=True,
+)
+def download(_csv, _parquet, solution, interference, lam, duration, mode, x, y, focus):
+    """The data behind the plots, every sample of every light, as CSV or Parquet."""
+    try:
+        view = st.build_view(solution, interference, lam, duration, mode, x, y, focus)
+        frame = view.run.to_frame()
+        s = view.state
+        name = f"selfcause-{s.solution}-{s.interference}-lam{s.lam:g}-T{s.duration:g}"
+        if dash.ctx.triggered_id == "ex-download-parquet":
+            return dcc.send_data_frame(frame.to_parquet, name + ".parquet", index=False), no_update
+        return dcc.send_data_frame(frame.to_csv, name + ".csv", index=False, float_format="%.10g"), no_update
+    except Exception as exc:
+        return no_update, message(problem_text(exc))
+
+
+@callback(
+    Output("ex-solution", "options"),
+    Output("ex-solution", "value"),
+    Output("ex-upload-message", "children"),
+    Input("ex-upload", "contents"),
+    State("ex-upload", "filename"),
+    prevent_initial_call=True,
+)
+def upload(contents, filename):
+    """A genome or population file, validated, stored in the library, and selected."""
+    try:
+        library = default_library()
+        new_id = library.add_upload(decode_upload(contents), filename or "<upload>")
+        return _solution_options(library), new_id, message(f"Stored {filename} as {new_id}.", "info")
+    except Exception as exc:
+        return no_update, no_update, message(problem_text(exc))
+

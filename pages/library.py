@@ -1,0 +1,167 @@
+"""Library: every solution the app knows (shipped, evolved, uploaded), one genome viewed in detail.
+
+URL query parameter: ``solution`` (a library id) picks the genome shown.
+Uploaded files are validated (a bad one gets a message naming the problem and
+nothing is stored) and kept on disk under ``$SELFCAUSE_HOME/library``
+(default ``var/library``), so they survive restarts.
+"""
+
+from __future__ import annotations
+
+from urllib.parse import urlencode
+
+import dash
+from dash import Input, Output, State, callback, dcc, html, no_update
+
+from selfcause import figures
+from selfcause.library import default_library
+
+from ._common import REPLACE_QUERY_JS, decode_upload, first, message, problem_text, query_string, safe_layout
+
+dash.register_page(__name__, path="/library", name="Library", title="selfcause: Library", order=2)
+
+
+def _explore_href(solution) -> str:
+    params = {"solution": solution.id}
+    if solution.condition:
+        params.update(interference=solution.condition["interference"], lam=f"{solution.condition['lam']:g}")
+    return "/explore?" + urlencode(params)
+
+
+def solutions_table(library) -> html.Table:
+    """The library as a table: name, source, condition, fitness, provenance and links."""
+    head = html.Thead(html.Tr([html.Th(h) for h in
+                               ("name", "id", "source", "evolved under", "fitness F", "provenance", "")]))
+    rows = []
+    for s in library.solutions():
+        rows.append(html.Tr(className=f"source-{s.source}", children=[
+            html.Td(dcc.Link(s.name, href=f"/library?solution={s.id}", className="solution-link nowrap")),
+            html.Td(s.id, className="mono nowrap"),
+            html.Td(s.source),
+            html.Td(s.condition_text(), className="nowrap"),
+            html.Td("—" if s.fitness is None else f"{s.fitness:.3f}", className="num nowrap"),
+            html.Td(s.provenance, className="provenance"),
+            html.Td(dcc.Link("explore ›", href=_explore_href(s), className="explore-link nowrap")),
+        ]))
+    if not rows:
+        rows = [html.Tr(html.Td("No solutions yet: upload a genome or population file.", colSpan=7))]
+    return html.Table([head, html.Tbody(rows)], className="table", id="lib-table-inner")
+
+
+def _options(solutions):
+    return [{"label": s.name if s.name == s.id else f"{s.name} ({s.id})", "value": s.id} for s in solutions]
+
+
+def _problems(library):
+    return message([f"Skipped a shipped file: {p}" for p in library.problems], "warning")
+
+
+@safe_layout
+def layout(**query):
+    library = default_library()
+    solutions = library.solutions()
+    ids = [s.id for s in solutions]
+    wanted = first(query, "solution")
+    note = None
+    if wanted is not None and wanted not in ids:
+        note = message(f"URL solution={str(wanted)[:40]}: no such solution in the library.", "warning")
+        wanted = None
+    chosen = wanted or ("ancestor" if "ancestor" in ids else (ids[0] if ids else None))
+    return html.Div(className="library", children=[
+        dcc.Store(id="lib-query"),
+        html.Div(id="lib-query-sink", hidden=True),
+        note,
+        html.H2("Solutions"),
+        html.Div(id="lib-problems", children=_problems(library)),
+        html.Div(id="lib-table", className="table-box", children=solutions_table(library)),
+        html.Div(className="upload-row", children=[
+            dcc.Upload(id="lib-upload", className="upload", max_size=20_000_000,
+                       accept=".json,application/json",
+                       children=html.Div(["Drop a genome or population file (.json) here, or ",
+                                          html.U("choose one")])),
+            html.Div(id="lib-upload-message"),
+        ]),
+        html.H2("Genome"),
+        html.Div(className="viewer-controls", children=[
+            dcc.Dropdown(id="lib-solution", options=_options(solutions),
+                         value=chosen, clearable=False, className="viewer-dropdown"),
+            html.Button("Download JSON", id="lib-download-button", className="button"),
+            dcc.Download(id="lib-download"),
+            dcc.Link("Open in Explore ›", id="lib-explore-link", href="/explore",
+                     className="button link-button"),
+        ]),
+        html.Div(id="lib-message"),
+        html.Div(className="viewer", children=[
+            html.Div(id="lib-details", className="details"),
+            dcc.Graph(id="lib-genome", className="genome-graph", config={"displaylogo": False},
+                      figure={"layout": {"xaxis": {"visible": False}, "yaxis": {"visible": False}}}),
+        ]),
+    ])
+
+
+@callback(
+    Output("lib-genome", "figure"),
+    Output("lib-details", "children"),
+    Output("lib-explore-link", "href"),
+    Output("lib-message", "children"),
+    Output("lib-query", "data"),
+    Input("lib-solution", "value"),
+)
+def show_genome(solution_id):
+    """A solution -> its weights heatmap, τ and β, and its details."""
+    try:
+        library = default_library()
+        solution = library.get(solution_id)
+        genome = library.genome(solution)
+        details = html.Dl([
+            html.Dt("name"), html.Dd(solution.name),
+            html.Dt("source"), html.Dd(solution.source),
+            html.Dt("evolved under"), html.Dd(solution.condition_text()),
+            html.Dt("fitness F"),
+            html.Dd("unknown" if solution.fitness is None else f"{solution.fitness:.4f}"),
+            html.Dt("provenance"), html.Dd(solution.provenance or "—"),
+        ])
+        return (figures.genome_figure(genome), details, _explore_href(solution), None,
+                query_string({"solution": solution.id}))
+    except Exception as exc:
+        return no_update, None, no_update, message(problem_text(exc)), no_update
+
+
+@callback(
+    Output("lib-download", "data"),
+    Output("lib-message", "children", allow_duplicate=True),
+    Input("lib-download-button", "n_clicks"),
+    State("lib-solution", "value"),
+    prevent_initial_call=True,
+)
+def download_genome(_n, solution_id):
+    """The chosen genome as a genome file (selfcause.genome/1 JSON)."""
+    try:
+        text = default_library().genome_json(solution_id)
+        return dcc.send_string(text, f"{solution_id}.json", type="application/json"), no_update
+    except Exception as exc:
+        return no_update, message(problem_text(exc))
+
+
+@callback(
+    Output("lib-table", "children"),
+    Output("lib-solution", "options"),
+    Output("lib-solution", "value"),
+    Output("lib-upload-message", "children"),
+    Input("lib-upload", "contents"),
+    State("lib-upload", "filename"),
+    prevent_initial_call=True,
+)
+def upload(contents, filename):
+    """Validate an uploaded file; store it and show it, or say what is wrong (and store nothing)."""
+    try:
+        library = default_library()
+        new_id = library.add_upload(decode_upload(contents), filename or "<upload>")
+        options = _options(library.solutions())
+        return (solutions_table(library), options, new_id,
+                message(f"Stored {filename} as {new_id}.", "info"))
+    except Exception as exc:
+        return no_update, no_update, no_update, message(f"Not stored: {problem_text(exc)}")
+
+
+dash.clientside_callback(REPLACE_QUERY_JS, Output("lib-query-sink", "children"), Input("lib-query", "data"))

@@ -1,0 +1,155 @@
+"""Model (the home page): the robot, its sensors, the CTRNN and the interference functions.
+
+URL query parameters: ``lam`` (λ, 0..1, default 0.5) and ``s`` (the environmental
+stimulation used in the plot of the mixed input, 0..1, default 0).
+"""
+
+from __future__ import annotations
+
+import dash
+from dash import Input, Output, callback, dcc, html, no_update
+
+from selfcause import figures
+from selfcause.params import DEFAULT_PARAMS as P
+
+from ._common import REPLACE_QUERY_JS, first, message, problem_text, query_string, safe_layout
+
+dash.register_page(__name__, path="/", name="Model", title="selfcause: the model", order=0)
+
+INTRO = r"""
+## The robot and its self-caused stimuli
+
+A two-wheeled robot (radius $r = {r:g}$) has to find a light and stay near it. It is steered by a
+continuous-time recurrent neural network (CTRNN) of $N = 10$ neurons: neurons 1 and 2 read the left and
+right light sensors, neurons 9 and 10 drive the left and right wheels. The twist of Garner & Egbert (2022):
+the robot's **own motors leak into its sensors**, so part of what it senses is caused by what it does.
+How it copes without predicting its own stimulation is the paper's question.
+"""
+
+SENSORS = r"""
+### Sensors
+
+Each sensor sits on the body at $\theta = \pm\pi/3$ from the facing $\alpha$ and faces outwards along
+$\mathbf b = (\cos(\alpha+\theta), \sin(\alpha+\theta))$. With $\mathbf c$ the vector from the sensor to the
+light and $D = |\mathbf c|$, the environmental stimulation is
+
+$$ s = \frac{{\max(0,\ \mathbf b \cdot \mathbf c / D)}}{{1 + D^2}}\,\varepsilon, \qquad \varepsilon = {eps:g}. $$
+
+### Interference and the mixed input
+
+Each sensor also receives interference $\psi(m)$ from the motor on its own side, weighted by $\lambda$:
+
+$$ s' = \lambda\,\psi(m) + (1 - \lambda)\,s $$
+
+and the input neurons receive $I_1 = \omega_I\, s'_L$ and $I_2 = \omega_I\, s'_R$, with $\omega_I = {wi:g}$.
+
+| function | $\psi$ | in the paper |
+|---|---|---|
+| none | $0$ | the control |
+| sigmoid | $1/(1 + e^{{-k(\lvert m\rvert - p)}})$, $k = {k:g}$, $p = {p:g}$ | avoidable |
+| squared | $m^2$ | unavoidable |
+| sinusoidal | $(\sin c + 1)/2$, $\dot c = (b + \lvert m\rvert)\, r_f$, $b = {b:g}$, $r_f = {rf:g}$ | time dependent |
+"""  # noqa: E501 (a Markdown table row and display equations are one line each)
+
+CTRNN = r"""
+### The CTRNN and the body
+
+$$ \tau_i\,\dot y_i = -y_i + \sum_j \omega_{{ij}}\,\sigma(y_j + \beta_j) + I_i, \qquad \sigma(x) = \frac{{1}}{{1 + e^{{-x}}}} $$
+
+with $\omega_{{ij}}$ the weight from neuron $j$ to neuron $i$. The motors are
+$m = 2/(1 + e^{{-y/\sqrt{{\omega_{{max}}}}}}) - 1 \in (-1, 1)$ of the states of neurons 9 and 10
+($\omega_{{max}} = {wmax:g}$), and the body moves by
+
+$$ \dot x = (m_L + m_R)\cos\alpha, \quad \dot y = (m_L + m_R)\sin\alpha, \quad \dot\alpha = (m_R - m_L)\, r. $$
+
+Everything is integrated by Euler steps of $\Delta t = {dt:g}$ from $x = y = 0$, $\alpha = \pi/2$ (facing
+$+y$). Fitness (lower is better) is the time-weighted mean squared distance to the light,
+$F = \sum_k d_k^2 t_k / \sum_k t_k$. A genetic algorithm evolved $\tau$, $\beta$ and $\omega$: first without
+interference (the **ancestor**), then with each interference function at $\lambda = 0.5$.
+"""  # noqa: E501
+
+
+def _fmt(text: str) -> str:
+    return text.format(r=P.radius, eps=P.intensity, wi=P.input_weight, k=P.sigmoid_k, p=P.sigmoid_p,
+                       b=P.sine_base, rf=P.sine_rate, wmax=P.weight_max, dt=P.dt)
+
+
+def _number(query, key, default):
+    raw = first(query, key)
+    if raw is None:
+        return default, None
+    try:
+        value = float(raw)
+    except ValueError:
+        value = float("nan")
+    if not 0.0 <= value <= 1.0:
+        return default, f"URL {key}={str(raw)[:30]}: must be a number between 0 and 1; using {default:g}."
+    return value, None
+
+
+@safe_layout
+def layout(**query):
+    lam, bad_lam = _number(query, "lam", 0.5)
+    s, bad_s = _number(query, "s", 0.0)
+    return html.Div(className="model", children=[
+        dcc.Store(id="mo-query"),
+        html.Div(id="mo-query-sink", hidden=True),
+        message([m for m in (bad_lam, bad_s) if m], "warning"),
+        html.Div(className="model-grid", children=[
+            html.Div(className="model-text", children=[
+                dcc.Markdown(_fmt(INTRO), mathjax=True),
+                dcc.Link("Explore the ancestor's 12 trajectories ›", href="/explore", id="mo-explore",
+                         className="button cta"),
+                dcc.Markdown(_fmt(SENSORS), mathjax=True),
+                dcc.Markdown(_fmt(CTRNN), mathjax=True),
+            ]),
+            html.Div(className="model-figures", children=[
+                dcc.Graph(id="mo-robot", figure=figures.robot_figure(), className="robot-graph",
+                          config={"displayModeBar": False, "staticPlot": True}),
+                html.Div("The robot at the start, facing +y: wheels at ±π/2, light sensors (yellow) at ±π/3.",
+                         className="caption"),
+                html.H3("Interference functions (the paper's Figure 4)"),
+                html.Div(className="psi-controls", children=[
+                    html.Div(className="control", children=[
+                        html.Label("λ, weight of interference", className="control-label"),
+                        dcc.Slider(id="mo-lam", min=0, max=1, step=0.01, value=lam,
+                                   marks={0: "0", 0.5: "0.5", 1: "1"}),
+                    ]),
+                    html.Div(className="control", children=[
+                        html.Label("s, environmental stimulation", className="control-label"),
+                        dcc.Slider(id="mo-s", min=0, max=1, step=0.01, value=s,
+                                   marks={0: "0", 0.5: "0.5", 1: "1"}),
+                    ]),
+                ]),
+                html.Div(id="mo-message"),
+                dcc.Graph(id="mo-psi", className="psi-graph", figure=figures.interference_figure(lam, s),
+                          config={"displaylogo": False, "displayModeBar": False}),
+                html.Div(className="caption", children=(
+                    "Left: the mixed input s′ = λψ(m) + (1 − λ)s (solid) and ψ(m) (dotted) against the motor "
+                    "activity m. Right: the sinusoidal function follows the history of m (orange): its phase "
+                    "runs faster when |m| is large. λ = 0: the sensor sees only the light; λ = 1: only its "
+                    "own motor.")),
+            ]),
+        ]),
+    ])
+
+
+@callback(
+    Output("mo-psi", "figure"),
+    Output("mo-message", "children"),
+    Output("mo-query", "data"),
+    Input("mo-lam", "value"),
+    Input("mo-s", "value"),
+    prevent_initial_call=True,
+)
+def update_psi(lam, s):
+    """λ and s -> the interference plot."""
+    try:
+        if lam is None or s is None or not (0 <= lam <= 1 and 0 <= s <= 1):
+            raise ValueError(f"λ and s must be numbers between 0 and 1, got λ = {lam}, s = {s}")
+        return figures.interference_figure(lam, s), None, query_string({"lam": f"{lam:g}", "s": f"{s:g}"})
+    except Exception as exc:
+        return no_update, message(problem_text(exc)), no_update
+
+
+dash.clientside_callback(REPLACE_QUERY_JS, Output("mo-query-sink", "children"), Input("mo-query", "data"))

@@ -1,0 +1,474 @@
+"""Figures: pure functions from results to plotly Figures (no dash here).
+
+* :func:`arena_figure`: every trajectory with facing triangles, a star at the end
+  of the evolution trial, the lights as circles in their trajectory's colour,
+  the robot at time t, equal axis scales (the paper's Figure 1); optionally an
+  invisible grid layer whose clicks report a point (to place a light).
+* :func:`timeseries_figure`: one light's sensors (environment s, interference ψ,
+  mixed input s′), motors (m_L, m_R and the net m_L + m_R) and neuron outputs
+  σ(y + β), with a time cursor (the paper's Figures 2, 3, 7, 10, 12).
+* :func:`robot_figure`, :func:`interference_figure`: the Model page's drawing of
+  the robot and its ψ(m) curves (the paper's Figure 4).
+* :func:`genome_figure`: a genome's weights as a heatmap, with τ and β.
+
+Colours: :data:`LIGHT_COLOURS` gives light h of the clock (and light h of any
+other set) the same colour in every figure. Time is in model units; lengths are
+in the model's (arbitrary) unit, in which the robot's radius is 0.25.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import plotly.graph_objects as go
+
+from .params import DEFAULT_PARAMS, N_NEURONS, ModelParams
+
+__all__ = [
+    "ARENA_ROBOT_TRACE",
+    "LIGHT_COLOURS",
+    "arena_figure",
+    "decimation",
+    "genome_figure",
+    "interference_curves",
+    "interference_figure",
+    "light_colour",
+    "neuron_label",
+    "robot_figure",
+    "robot_pose",
+    "sample_at",
+    "timeseries_figure",
+]
+
+LIGHT_COLOURS = (
+    "#1f77b4",  # 1 blue
+    "#ff7f0e",  # 2 orange
+    "#2ca02c",  # 3 green
+    "#d62728",  # 4 red
+    "#9467bd",  # 5 purple
+    "#8c564b",  # 6 brown
+    "#e377c2",  # 7 pink
+    "#17becf",  # 8 cyan
+    "#bcbd22",  # 9 olive
+    "#7f7f7f",  # 10 grey
+    "#393b79",  # 11 navy
+    "#000000",  # 12 black
+)
+"""One colour per light label 1..12 (label h gets ``LIGHT_COLOURS[h - 1]``)."""
+
+SENSOR_COLOURS = {"env": "#1f77b4", "psi": "#ff7f0e", "input": "#000000"}
+MOTOR_COLOURS = {"left": "#9467bd", "right": "#2ca02c", "net": "#888888"}
+FONT = {"size": 16, "family": "Arial, Helvetica, sans-serif", "color": "#111111"}
+ARENA_ROBOT_TRACE = -1
+"""The robot-at-time-t trace is the arena figure's last trace (see :func:`robot_pose`)."""
+_GRID = "#dddddd"
+_VALIDATE = False
+"""Check every property against plotly's schema when building (slow; the tests switch it on)."""
+
+
+def _figure(traces: list[dict], layout: dict) -> go.Figure:
+    return go.Figure(data=traces, layout=layout, _validate=_VALIDATE)
+
+
+def _f32(values) -> np.ndarray:
+    """Plot data as float32: half the bytes to the browser, far more precision than a screen shows."""
+    return np.asarray(values, dtype=np.float32)
+
+
+def light_colour(label: int) -> str:
+    """The colour of light ``label`` (1-based; labels above 12 wrap round)."""
+    return LIGHT_COLOURS[(int(label) - 1) % len(LIGHT_COLOURS)]
+
+
+def neuron_label(i: int) -> str:
+    """The paper's name (1..10) and role of neuron ``i`` (0..9 in code)."""
+    roles = {0: " L in", 1: " R in", 8: " L motor", 9: " R motor"}
+    return f"{i + 1}{roles.get(i, '')}"
+
+
+def decimation(n_samples: int, max_points: int) -> np.ndarray:
+    """Indices of at most about ``max_points`` evenly spaced samples, first and last included."""
+    step = max(1, math.ceil(n_samples / max(1, max_points)))
+    index = np.arange(0, n_samples, step)
+    if index[-1] != n_samples - 1:
+        index = np.append(index, n_samples - 1)
+    return index
+
+
+def sample_at(run, t: float) -> int:
+    """The index of the recorded sample nearest to time ``t`` (clamped to the run)."""
+    times = run.t
+    if not math.isfinite(t):
+        return 0
+    return int(np.clip(np.searchsorted(times, t - 0.5 * _sample_dt(run)), 0, times.size - 1))
+
+
+def _sample_dt(run) -> float:
+    return float(run.t[1] - run.t[0]) if run.t.size > 1 else run.condition.params.dt
+
+
+def _marker_angle(alpha) -> np.ndarray:
+    """Plotly's marker angle (degrees clockwise from up) for a facing α (radians from +x)."""
+    return 90.0 - np.degrees(alpha)
+
+
+def robot_pose(run, t: float) -> dict:
+    """x, y and marker angle of the robot on every light at time ``t`` (lists, for a Patch)."""
+    k = sample_at(run, t)
+    return {
+        "x": run.column("x")[:, k].tolist(),
+        "y": run.column("y")[:, k].tolist(),
+        "angle": _marker_angle(run.column("alpha")[:, k]).tolist(),
+        "t": float(run.t[k]),
+    }
+
+
+def _axis(title: str, **extra) -> dict:
+    return {"title": {"text": title, "font": FONT}, "tickfont": {"size": 14}, "gridcolor": _GRID,
+            "zerolinecolor": "#bbbbbb", "showline": True, "linecolor": "#444444", "mirror": True, **extra}
+
+
+def _outward(points: np.ndarray) -> list[str]:
+    """A text position for each point's label on the side away from the origin (the start)."""
+    names = ("middle right", "top right", "top center", "top left", "middle left", "bottom left",
+             "bottom center", "bottom right")
+    angle = np.arctan2(points[:, 1], points[:, 0])
+    angle[np.hypot(points[:, 0], points[:, 1]) < 1e-9] = np.pi / 2
+    return [names[int(round(a / (np.pi / 4))) % 8] for a in angle]
+
+
+def _arena_bounds(xs: list, ys: list, pad: float = 0.6) -> tuple[float, float, float, float]:
+    x = np.concatenate([np.ravel(a) for a in xs])
+    y = np.concatenate([np.ravel(a) for a in ys])
+    # room for the markers and labels, which have a size on screen, not in data units
+    pad += 0.06 * max(float(np.ptp(x)), float(np.ptp(y)))
+    x0, x1 = min(-3.5, float(x.min()) - pad), max(3.5, float(x.max()) + pad)
+    y0, y1 = min(-3.5, float(y.min()) - pad), max(3.5, float(y.max()) + pad)
+    # Equal scales: give both axes the larger span, centred on the data.
+    half = max(x1 - x0, y1 - y0) / 2
+    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+    return cx - half, cx + half, cy - half, cy + half
+
+
+def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: int | None = None,
+                 clickable: bool = False, max_points: int = 1500, n_triangles: int = 40) -> go.Figure:
+    """The trajectories of a run in the arena (the paper's Figure 1), without a legend.
+
+    Each light and its trajectory share a colour and the light is labelled
+    with its number; the symbols (▲ facing, ★ end of the evolution trial,
+    ● light, large ▲ robot at time t) are for the page to explain.
+
+    run: a :class:`selfcause.sim.Trajectories`. star_time: the evolution trial
+    duration, where a star marks each trajectory (none if the run is shorter,
+    or None). t: where the robot is drawn (the last trace, see
+    :data:`ARENA_ROBOT_TRACE`). focus: index of a light to draw thicker.
+    clickable: add an invisible grid (the first trace) whose click events give
+    a point of the arena. Lines are thinned to about ``max_points`` per light;
+    about ``n_triangles`` facing triangles are drawn along each.
+    """
+    xs, ys, alpha = run.column("x"), run.column("y"), run.column("alpha")
+    n_lights, n_samples = xs.shape
+    colours = [light_colour(h) for h in run.labels]
+    index = decimation(n_samples, max_points)
+    x0, x1, y0, y1 = _arena_bounds([xs, run.lights[:, 0]], [ys, run.lights[:, 1]])
+    traces: list[dict] = []
+
+    if clickable:
+        step = max(0.1, round((x1 - x0) / 120, 1))
+        gx = np.round(np.arange(math.floor(x0 / step) * step, x1 + step, step), 2)
+        gy = np.round(np.arange(math.floor(y0 / step) * step, y1 + step, step), 2)
+        traces.append({
+            "type": "heatmap", "x": gx.tolist(), "y": gy.tolist(),
+            "z": np.zeros((gy.size, gx.size), dtype=np.int8),
+            "colorscale": [[0, "rgba(0,0,0,0)"], [1, "rgba(0,0,0,0)"]], "showscale": False,
+            "hovertemplate": "(%{x:.1f}, %{y:.1f})<br>click to put the light here<extra></extra>",
+            "name": "click layer", "showlegend": False,
+        })
+
+    for i in range(n_lights):
+        wide = focus is not None and i == focus
+        traces.append({
+            "type": "scatter", "mode": "lines", "x": _f32(xs[i, index]), "y": _f32(ys[i, index]),
+            "line": {"color": colours[i], "width": 3.5 if wide else 2},
+            "opacity": 1.0 if (focus is None or wide) else 0.75,
+            "name": f"light {run.labels[i]}", "legendgroup": f"light {run.labels[i]}",
+            "showlegend": False, "hoverinfo": "skip",
+        })
+
+    # Facing triangles, every `every` samples, one trace for all lights.
+    every = max(1, round((n_samples - 1) / max(1, n_triangles)))
+    k = np.arange(every, n_samples, every)
+    traces.append({
+        "type": "scatter", "mode": "markers", "x": _f32(xs[:, k].ravel()), "y": _f32(ys[:, k].ravel()),
+        "marker": {"symbol": "triangle-up", "size": 9, "angle": _f32(_marker_angle(alpha[:, k]).ravel()),
+                   "color": np.repeat(colours, k.size).tolist(), "line": {"width": 0}},
+        "name": "facing", "showlegend": True, "hoverinfo": "skip",
+    })
+
+    if star_time is not None and star_time <= run.t[-1] + 1e-9:
+        ks = sample_at(run, star_time)
+        traces.append({
+            "type": "scatter", "mode": "markers", "x": xs[:, ks], "y": ys[:, ks],
+            "marker": {"symbol": "star", "size": 17, "color": colours, "line": {"width": 1, "color": "#000"}},
+            "name": f"t = {star_time:g} (evolution T)", "showlegend": True, "hoverinfo": "skip",
+        })
+
+    traces.append({
+        "type": "scatter", "mode": "markers+text", "x": run.lights[:, 0], "y": run.lights[:, 1],
+        "marker": {"symbol": "circle", "size": 20, "color": colours, "line": {"width": 1.5, "color": "#000"}},
+        "text": [str(h) for h in run.labels], "textposition": _outward(run.lights),
+        "textfont": {"size": 16, "color": colours},
+        "name": "light", "showlegend": True, "hoverinfo": "skip",
+    })
+    pose = robot_pose(run, t)
+    traces.append({
+        "type": "scatter", "mode": "markers", "x": pose["x"], "y": pose["y"],
+        "marker": {"symbol": "triangle-up", "size": 17, "angle": pose["angle"], "color": colours,
+                   "line": {"width": 2, "color": "#000"}},
+        "name": "robot at t", "showlegend": True, "hoverinfo": "skip",
+    })
+
+    layout = {
+        "template": "plotly_white", "font": FONT,
+        "margin": {"l": 60, "r": 10, "t": 10, "b": 50}, "showlegend": False,
+        "xaxis": _axis("x", range=[x0, x1], constrain="domain", zeroline=False),
+        "yaxis": _axis("y", range=[y0, y1], scaleanchor="x", scaleratio=1, constrain="domain",
+                       zeroline=False),
+        "hovermode": "closest", "dragmode": "pan" if not clickable else "zoom",
+        "plot_bgcolor": "#ffffff", "paper_bgcolor": "#ffffff",
+        "clickmode": "event",
+    }
+    return _figure(traces, layout)
+
+
+def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
+                      max_points: int = 2500) -> go.Figure:
+    """One light's sensorimotor time series (the paper's Figures 2, 3, 7, 10, 12).
+
+    Rows, top to bottom: the left sensor and the right sensor (environmental
+    stimulation s, interference ψ, mixed input s′ = λψ + (1 − λ)s); the motors
+    m_L, m_R and the net m_L + m_R; the neuron outputs σ(y_i + β_i) as a heatmap
+    (the states y_i if no genome is given). A dotted vertical line (layout shape
+    0) marks time ``t``.
+    """
+    index = decimation(run.t.size, max_points)
+    time = _f32(run.t[index])
+    col = lambda name: _f32(run.column(name)[light, index])  # noqa: E731
+    rows = [("left<br>sensor", "y"), ("right<br>sensor", "y2"), ("motor", "y3"), ("neuron", "y4")]
+    domains = [(0.79, 1.0), (0.555, 0.765), (0.32, 0.53), (0.0, 0.295)]
+    traces: list[dict] = []
+    for row, side in ((0, "left"), (1, "right")):
+        axis = rows[row][1]
+        for key, label, dash, width in (("env", "s (environment)", "solid", 2.5),
+                                        ("psi", "ψ (interference)", "dot", 2),
+                                        ("input", "s′ (mixed input)", "solid", 1.5)):
+            traces.append({
+                "type": "scatter", "mode": "lines", "x": time, "y": col(f"{key}_{side}"), "yaxis": axis,
+                "xaxis": "x", "name": label, "legendgroup": key, "showlegend": row == 0,
+                "line": {"color": SENSOR_COLOURS[key], "dash": dash, "width": width},
+                "hovertemplate": f"{side} {label}: %{{y:.3f}}<extra>t = %{{x:.2f}}</extra>",
+            })
+    m_l, m_r = col("motor_left"), col("motor_right")
+    for values, label, key, width in ((m_l + m_r, "m<sub>L</sub> + m<sub>R</sub> (net)", "net", 3),
+                                      (m_l, "m<sub>L</sub> (left motor)", "left", 2),
+                                      (m_r, "m<sub>R</sub> (right motor)", "right", 2)):
+        traces.append({
+            "type": "scatter", "mode": "lines", "x": time, "y": values, "yaxis": "y3", "xaxis": "x",
+            "name": label, "line": {"color": MOTOR_COLOURS[key], "width": width},
+            "hovertemplate": f"{label}: %{{y:.3f}}<extra>t = %{{x:.2f}}</extra>",
+        })
+    states = np.stack([col(f"n{i}") for i in range(N_NEURONS)])
+    if genome is not None:
+        z = 1.0 / (1.0 + np.exp(-(states + np.asarray(genome.bias)[:, None])))
+        z_title, zrange = "σ(y+β)", (0.0, 1.0)
+    else:
+        z = states
+        z_title, zrange = "y", (float(z.min()), float(z.max()) or 1.0)
+    traces.append({
+        "type": "heatmap", "x": time, "y": list(range(1, N_NEURONS + 1)), "z": _f32(z),
+        "yaxis": "y4", "xaxis": "x",
+        "colorscale": "Viridis", "zmin": zrange[0], "zmax": zrange[1], "name": "neuron outputs",
+        "colorbar": {"title": {"text": z_title, "side": "right"}, "len": 0.3, "y": 0.0, "yanchor": "bottom",
+                     "thickness": 14, "tickfont": {"size": 12}},
+        "hovertemplate": "neuron %{y}: %{z:.3f}<extra>t = %{x:.2f}</extra>",
+    })
+
+    t_end = float(run.t[-1])
+    layout = {
+        "template": "plotly_white", "font": FONT,
+        "margin": {"l": 80, "r": 10, "t": 80, "b": 55},
+        "xaxis": _axis("time (model units)", range=[0, t_end], anchor="y4"),
+        "legend": {"orientation": "h", "x": 0, "y": 1.0, "yanchor": "bottom", "font": {"size": 14},
+                   "entrywidth": 0.36, "entrywidthmode": "fraction"},
+        "hovermode": "closest",
+        "shapes": [{"type": "line", "xref": "x", "yref": "paper", "x0": t, "x1": t, "y0": 0, "y1": 1,
+                    "line": {"color": "#000000", "width": 1.5, "dash": "dot"}}],
+    }
+    y_extra = {"y": {}, "y2": {}, "y3": {"range": [-2.05, 2.05]}, "y4": {}}
+    for (title, axis), domain in zip(rows, domains, strict=True):
+        name = "yaxis" + axis[1:]
+        layout[name] = _axis(title, domain=list(domain), anchor="x", **y_extra[axis])
+        layout[name]["title"]["font"] = {"size": 15}
+    layout["yaxis4"].update(
+        tickvals=[1, 2, 9, 10], ticktext=["1 L in", "2 R in", "9 L mot", "10 R mot"], tickfont={"size": 12},
+        autorange="reversed")
+    return _figure(traces, layout)
+
+
+# --- the Model page ----------------------------------------------------------------
+
+
+def interference_curves(kind: str, m: np.ndarray, params: ModelParams = DEFAULT_PARAMS) -> np.ndarray:
+    """ψ(m) of a pure function of m (none, sigmoid, squared), vectorised."""
+    m = np.asarray(m, dtype=float)
+    if kind == "none":
+        return np.zeros_like(m)
+    if kind == "sigmoid":
+        return 1.0 / (1.0 + np.exp(-params.sigmoid_k * (np.abs(m) - params.sigmoid_p)))
+    if kind == "squared":
+        return m * m
+    raise ValueError(f"interference: {kind!r} is not a function of m alone; choose none, sigmoid or squared")
+
+
+def _sinusoidal_history(t: np.ndarray, m: np.ndarray, params: ModelParams) -> np.ndarray:
+    """ψ(t) = (sin c + 1)/2 with ċ = (b + |m|)·r_f, c(0) = 0, by the Euler rule of the model."""
+    dt = np.diff(t, prepend=t[0])
+    rate = (params.sine_base + np.abs(m)) * params.sine_rate
+    c = np.concatenate([[0.0], np.cumsum(rate[:-1] * dt[1:])])
+    return (np.sin(c) + 1.0) / 2.0
+
+
+def interference_figure(lam: float = 0.5, s: float = 0.0, params: ModelParams = DEFAULT_PARAMS) -> go.Figure:
+    """ψ and the mixed input s′ = λψ + (1 − λ)s for each interference function (the paper's Figure 4).
+
+    Left: none, sigmoid and squared, functions of the motor activity m. Right:
+    the sinusoidal one, a function of time driven by an example motor history
+    m(t) (orange), as in the paper's Figure 4C.
+    """
+    m = np.linspace(-1.0, 1.0, 401)
+    colours = {"none": "#7f7f7f", "sigmoid": "#1f77b4", "squared": "#d62728", "sinusoidal": "#1f77b4"}
+    traces: list[dict] = []
+    for kind in ("none", "sigmoid", "squared"):
+        psi = interference_curves(kind, m, params)
+        traces.append({"type": "scatter", "mode": "lines", "x": m, "y": lam * psi + (1 - lam) * s,
+                       "name": kind, "legendgroup": kind,
+                       "line": {"color": colours[kind], "width": 3}, "xaxis": "x", "yaxis": "y"})
+        if kind != "none":
+            traces.append({"type": "scatter", "mode": "lines", "x": m, "y": psi, "name": f"ψ {kind}",
+                           "legendgroup": kind, "showlegend": False,
+                           "line": {"color": colours[kind], "width": 1.5, "dash": "dot"},
+                           "xaxis": "x", "yaxis": "y"})
+    t = np.linspace(0.0, 10.0, 1001)
+    motor = 0.9 * np.sin(2 * np.pi * t / 10.0)
+    psi = _sinusoidal_history(t, motor, params)
+    traces += [
+        {"type": "scatter", "mode": "lines", "x": t, "y": motor, "name": "motor m(t)",
+         "line": {"color": "#ff7f0e", "width": 2.5}, "xaxis": "x2", "yaxis": "y2"},
+        {"type": "scatter", "mode": "lines", "x": t, "y": psi, "name": "ψ(t)",
+         "line": {"color": "#1f77b4", "width": 1.5, "dash": "dot"}, "xaxis": "x2", "yaxis": "y2"},
+        {"type": "scatter", "mode": "lines", "x": t, "y": lam * psi + (1 - lam) * s,
+         "name": "s′(t)", "line": {"color": "#1f77b4", "width": 3}, "xaxis": "x2", "yaxis": "y2"},
+    ]
+    layout = {
+        "template": "plotly_white", "font": FONT, "margin": {"l": 70, "r": 20, "t": 75, "b": 55},
+        "xaxis": _axis("motor activity m", domain=[0, 0.44], range=[-1, 1]),
+        "yaxis": _axis("ψ (dotted), s′ (solid)", range=[-0.05, 1.05]),
+        "xaxis2": _axis("time (model units)", domain=[0.56, 1], anchor="y2"),
+        "yaxis2": _axis("m, ψ, s′", anchor="x2", range=[-1.05, 1.05]),
+        "legend": {"orientation": "h", "x": 0, "y": 1.09, "yanchor": "bottom", "font": {"size": 14}},
+        "annotations": [
+            {"text": "ψ(m): none, sigmoid, squared", "x": 0.0, "xanchor": "left", "y": 1.02, "xref": "paper",
+             "yref": "paper", "showarrow": False, "yanchor": "bottom", "font": {"size": 16}},
+            {"text": "ψ(t): sinusoidal", "x": 0.56, "xanchor": "left", "y": 1.02, "xref": "paper",
+             "yref": "paper",
+             "showarrow": False, "yanchor": "bottom", "font": {"size": 16}},
+        ],
+    }
+    return _figure(traces, layout)
+
+
+def robot_figure(params: ModelParams = DEFAULT_PARAMS) -> go.Figure:
+    """The robot at the start (facing +y): body, wheels at ±π/2, sensors at ±θ with their facing."""
+    r = params.radius
+    alpha = math.pi / 2
+    a = np.linspace(0, 2 * math.pi, 121)
+    traces: list[dict] = [{"type": "scatter", "mode": "lines", "x": r * np.cos(a), "y": r * np.sin(a),
+                           "fill": "toself", "fillcolor": "#eeeeee", "line": {"color": "#333", "width": 3},
+                           "name": "body", "hoverinfo": "skip", "showlegend": False}]
+    shapes, annotations = [], []
+    for side, sign in (("left", 1), ("right", -1)):
+        # wheel: a rectangle tangent to the body at angle α ± π/2
+        wx, wy = r * math.cos(alpha + sign * math.pi / 2), r * math.sin(alpha + sign * math.pi / 2)
+        shapes.append({"type": "rect", "x0": wx - 0.035, "x1": wx + 0.035,
+                       "y0": wy - 0.11, "y1": wy + 0.11, "fillcolor": "#444", "line": {"color": "#222"}})
+        annotations.append({"x": wx - sign * 0.06, "y": wy - 0.17,
+                            "text": f"{side} wheel<br>m<sub>{side[0].upper()}</sub>", "showarrow": False,
+                            "font": {"size": 14}, "xanchor": "right" if sign > 0 else "left"})
+        theta = alpha + sign * params.sensor_angle
+        sx, sy = r * math.cos(theta), r * math.sin(theta)
+        traces.append({"type": "scatter", "mode": "markers", "x": [sx], "y": [sy], "hoverinfo": "skip",
+                       "marker": {"size": 16, "color": "#ffbf00", "line": {"width": 2, "color": "#000"}},
+                       "showlegend": False, "name": f"{side} sensor"})
+        annotations.append({"ax": sx, "ay": sy, "x": sx + 0.18 * math.cos(theta),
+                            "y": sy + 0.18 * math.sin(theta),
+                            "xref": "x", "yref": "y", "axref": "x", "ayref": "y", "showarrow": True,
+                            "arrowhead": 2, "arrowwidth": 2, "arrowcolor": "#b8860b", "text": ""})
+        annotations.append({"x": sx + 0.25 * math.cos(theta), "y": sy + 0.25 * math.sin(theta),
+                            "text": f"{side} sensor<br>θ = {'+' if sign > 0 else '−'}π/3", "showarrow": False,
+                            "font": {"size": 14}, "xanchor": "right" if sign > 0 else "left"})
+    annotations.append({"ax": 0, "ay": 0, "x": 0, "y": r + 0.28, "xref": "x", "yref": "y", "axref": "x",
+                        "ayref": "y", "showarrow": True, "arrowhead": 3, "arrowwidth": 3,
+                        "arrowcolor": "#d62728",
+                        "text": ""})
+    annotations.append({"x": 0, "y": r + 0.31, "text": "facing α", "showarrow": False, "yanchor": "bottom",
+                        "font": {"size": 15, "color": "#d62728"}})
+    annotations.append({"x": 0, "y": -r - 0.05, "text": f"radius r = {r:g}", "showarrow": False,
+                        "yanchor": "top", "font": {"size": 14}})
+    layout = {
+        "template": "plotly_white", "font": FONT, "margin": {"l": 10, "r": 10, "t": 10, "b": 10},
+        "xaxis": {"range": [-0.75, 0.75], "visible": False},
+        "yaxis": {"range": [-0.5, 0.75], "visible": False, "scaleanchor": "x", "scaleratio": 1},
+        "shapes": shapes, "annotations": annotations, "showlegend": False, "dragmode": False,
+    }
+    return _figure(traces, layout)
+
+
+def genome_figure(genome) -> go.Figure:
+    """A genome: weights ω[i][j] (from neuron j, columns, to neuron i, rows) as a heatmap, then τ and β."""
+    labels = [neuron_label(i) for i in range(N_NEURONS)]
+    w = np.asarray(genome.weights)
+    traces = [
+        {"type": "heatmap", "z": w, "x": labels, "y": labels, "zmin": -5, "zmax": 5, "zmid": 0,
+         "colorscale": "RdBu", "reversescale": True, "xaxis": "x", "yaxis": "y",
+         "colorbar": {"title": {"text": "ω"}, "x": 0.5, "len": 1.0, "thickness": 14},
+         "text": np.round(w, 1).astype(str), "texttemplate": "%{text}", "textfont": {"size": 11},
+         "hovertemplate": "from %{x} to %{y}: %{z:.3f}<extra></extra>", "name": "weights"},
+        {"type": "bar", "x": np.asarray(genome.tau), "y": labels, "orientation": "h", "xaxis": "x2",
+         "yaxis": "y2", "marker": {"color": "#1f77b4"}, "name": "τ",
+         "hovertemplate": "τ of %{y}: %{x:.3f}<extra></extra>"},
+        {"type": "bar", "x": np.asarray(genome.bias), "y": labels, "orientation": "h", "xaxis": "x3",
+         "yaxis": "y3", "marker": {"color": "#d62728"}, "name": "β",
+         "hovertemplate": "β of %{y}: %{x:.3f}<extra></extra>"},
+    ]
+    ticks = {"tickfont": {"size": 13}}
+    layout = {
+        "template": "plotly_white", "font": FONT, "showlegend": False,
+        "margin": {"l": 90, "r": 20, "t": 40, "b": 70},
+        "xaxis": _axis("from neuron j", domain=[0, 0.46], tickangle=-45, type="category", **ticks),
+        "yaxis": _axis("to neuron i", autorange="reversed", type="category", **ticks),
+        "xaxis2": _axis("time constant τ", domain=[0.58, 0.77], anchor="y2", range=[0, 3]),
+        "yaxis2": _axis("", anchor="x2", autorange="reversed", showticklabels=False, type="category"),
+        "xaxis3": _axis("bias β", domain=[0.81, 1.0], anchor="y3", range=[-5, 5]),
+        "yaxis3": _axis("", anchor="x3", autorange="reversed", showticklabels=False, type="category"),
+    }
+    return _figure(traces, layout)
+
+
+INTERFERENCE_NAMES = {
+    "none": "none (the control)",
+    "sigmoid": "sigmoid (avoidable)",
+    "squared": "squared (unavoidable)",
+    "sinusoidal": "sinusoidal (time-dep.)",
+}
+"""Labels for the interference functions, in :data:`selfcause.params.INTERFERENCE_KINDS` order."""

@@ -1,0 +1,207 @@
+"""The running app in headless Chromium: pages load cleanly, Explore reacts, URLs and uploads work."""
+
+from __future__ import annotations
+
+import json
+from urllib.parse import parse_qs, urlparse
+
+import pytest
+from dash.testing.wait import until
+from selenium.webdriver.common.action_chains import ActionChains
+from selenium.webdriver.common.by import By
+from selenium.webdriver.common.keys import Keys
+
+pytestmark = pytest.mark.browser
+
+PLOT_JS = """
+const gd = document.querySelector(arguments[0] + ' .js-plotly-plot');
+if (!gd || !gd._fullData) { return null; }
+const list = (v) => (v && v.length !== undefined) ? Array.from(v).slice(0, 400).map(Number) : [];
+return {
+    traces: gd._fullData.map(t => ({name: t.name, type: t.type, mode: t.mode || null,
+                                     n: (t.x && t.x.length) || 0, x: list(t.x), y: list(t.y)})),
+    shapes: (gd.layout.shapes || []).map(s => ({x0: s.x0})),
+};
+"""
+
+
+def plot(br, graph_id):
+    return br.driver.execute_script(PLOT_JS, f"#{graph_id}")
+
+
+def trace(br, graph_id, name):
+    data = plot(br, graph_id)
+    if not data:
+        return None
+    return next((t for t in data["traces"] if t["name"] == name), None)
+
+
+def trajectories(br):
+    data = plot(br, "ex-arena")
+    if not data:
+        return []
+    return [t for t in data["traces"] if t["mode"] == "lines" and t["name"].startswith("light ")]
+
+
+def console_errors(br):
+    return [e for e in br.get_logs() if e.get("level") == "SEVERE"]
+
+
+def wait_for(condition, timeout=10, what="condition"):
+    return until(condition, timeout=timeout, msg=f"timed out waiting for {what}")
+
+
+def open_page(br, path):
+    br.driver.get(br.base + path)
+    br.wait_for_element_by_css_selector("#_pages_content", timeout=15)
+
+
+def set_number(br, selector, value):
+    box = br.wait_for_element_by_css_selector(selector)
+    box.send_keys(Keys.CONTROL, "a")
+    box.send_keys(Keys.DELETE)
+    box.send_keys(str(value), Keys.ENTER, Keys.TAB)  # Dash 4 sliders commit a typed value on blur
+
+
+def choose(br, dropdown_id, label):
+    br.wait_for_element_by_css_selector(f"#{dropdown_id}").click()
+    option = wait_for(lambda: next((o for o in br.driver.find_elements(By.CSS_SELECTOR, "[role=option]")
+                                    if label in o.text), None), what=f"option {label!r}")
+    option.click()
+
+
+def query(br):
+    return {k: v[-1] for k, v in parse_qs(urlparse(br.driver.current_url).query).items()}
+
+
+def test_every_page_loads_without_console_errors(br):
+    open_page(br, "/")
+    br.wait_for_element_by_css_selector("mjx-container", timeout=15)  # MathJax typeset the equations
+    wait_for(lambda: plot(br, "mo-psi") and plot(br, "mo-robot"), what="the Model page's plots")
+    open_page(br, "/explore")
+    wait_for(lambda: len(trajectories(br)) == 12, what="12 trajectories")
+    wait_for(lambda: plot(br, "ex-timeseries") and len(plot(br, "ex-timeseries")["traces"]) > 5,
+             what="the time series")
+    open_page(br, "/library")
+    wait_for(lambda: plot(br, "lib-genome") and plot(br, "lib-genome")["traces"], what="the genome heatmap")
+    assert "ancestor" in br.find_element("#lib-table").text
+    assert console_errors(br) == []
+
+
+def test_explore_opens_on_the_ancestors_12_clock_trajectories(br):
+    open_page(br, "/explore")
+    lines = wait_for(lambda: len(trajectories(br)) == 12 and trajectories(br), timeout=5,
+                     what="12 trajectories within 5 s")
+    assert [t["name"] for t in lines] == [f"light {h}" for h in range(1, 13)]
+    lights = trace(br, "ex-arena", "light")
+    assert lights["n"] == 12 and lights["y"][11] == pytest.approx(3.0)  # light 12 at (0, 3)
+    wait_for(lambda: query(br).get("solution") == "ancestor", what="the state in the URL")
+    assert query(br)["lights"] == "clock" and query(br)["lam"] == "0"
+    assert console_errors(br) == []
+
+
+def test_changing_lambda_or_interference_changes_the_trajectories(br):
+    open_page(br, "/explore?interference=squared&lam=0&duration=20")
+    wait_for(lambda: len(trajectories(br)) == 12, what="12 trajectories")
+    before = trace(br, "ex-arena", "light 12")["x"]
+    set_number(br, "#ex-lam input[type=number]", 0.5)
+    wait_for(lambda: trace(br, "ex-arena", "light 12")["x"] != before, what="new trajectories after λ")
+    assert query(br)["lam"] == "0.5"
+    after_lam = trace(br, "ex-arena", "light 12")["x"]
+    choose(br, "ex-interference", "sinusoidal")
+    wait_for(lambda: trace(br, "ex-arena", "light 12")["x"] != after_lam,
+             what="new trajectories after the interference function")
+    assert query(br)["interference"] == "sinusoidal"
+    assert console_errors(br) == []
+
+
+def test_clicking_the_arena_moves_the_light(br):
+    open_page(br, "/explore?duration=10")
+    wait_for(lambda: len(trajectories(br)) == 12, what="12 trajectories")
+    x0, x1 = br.driver.execute_script(
+        "return document.querySelector('#ex-arena .js-plotly-plot')._fullLayout.xaxis.range")
+    drag = br.wait_for_element_by_css_selector("#ex-arena .nsewdrag")  # the plot area
+    ActionChains(br.driver).move_to_element_with_offset(drag, drag.size["width"] // 4, 0).click().perform()
+    wait_for(lambda: len(trajectories(br)) == 1, what="one trajectory after the click")
+    light = trace(br, "ex-arena", "light")
+    assert light["n"] == 1
+    assert light["x"][0] == pytest.approx(x0 + 0.75 * (x1 - x0), abs=0.03 * (x1 - x0))  # where it was clicked
+    assert float(br.find_element("#ex-light-x").get_attribute("value")) == pytest.approx(light["x"][0])
+    assert br.find_element("#ex-lights input[value=one]").is_selected()
+    assert "light" in query(br) and "lights" not in query(br)
+    assert console_errors(br) == []
+
+
+def test_a_url_with_parameters_opens_that_exact_view(br):
+    open_page(br, "/explore?solution=squared&interference=sigmoid&lam=0.3&duration=20&light=1,-2&focus=1&t=5")
+    wait_for(lambda: len(trajectories(br)) == 1, what="one trajectory")
+    light = trace(br, "ex-arena", "light")
+    assert (light["x"][0], light["y"][0]) == (1.0, -2.0)
+    assert "squared" in br.find_element("#ex-solution").text
+    assert "sigmoid" in br.find_element("#ex-interference").text
+    assert br.find_element("#ex-lam input[type=number]").get_attribute("value") == "0.3"
+    assert br.find_element("#ex-duration").get_attribute("value") == "20"
+    assert br.find_element("#ex-time input[type=number]").get_attribute("value") == "5"
+    wait_for(lambda: plot(br, "ex-timeseries") and plot(br, "ex-timeseries")["shapes"][0]["x0"] == 5,
+             what="the time cursor at t = 5")
+    assert query(br) == {"solution": "squared", "interference": "sigmoid", "lam": "0.3", "duration": "20",
+                         "light": "1,-2", "focus": "1", "t": "5"}
+    assert console_errors(br) == []
+
+
+def test_bad_values_show_messages_and_never_break_the_page(br):
+    open_page(br, "/explore?lam=1.5&duration=0")
+    warning = br.wait_for_element_by_css_selector("#ex-url-message .message-warning")
+    assert "lam: must be between 0 and 1" in warning.text and "duration: must be > 0" in warning.text
+    wait_for(lambda: len(trajectories(br)) == 12, what="the default view")
+    set_number(br, "#ex-duration", 500)
+    error = br.wait_for_element_by_css_selector("#ex-message .message-error")
+    assert "duration: must be > 0 and <= 200, got 500" in error.text
+    set_number(br, "#ex-duration", 20)
+    wait_for(lambda: not br.driver.find_elements(By.CSS_SELECTOR, "#ex-message .message-error"),
+             what="the message to clear")
+    assert console_errors(br) == []
+
+
+def test_the_time_slider_moves_the_robot_and_the_cursor(br):
+    open_page(br, "/explore?duration=20&t=0")
+    wait_for(lambda: len(trajectories(br)) == 12, what="12 trajectories")
+    start = trace(br, "ex-arena", "robot at t")["y"]
+    set_number(br, "#ex-time input[type=number]", 15)
+    wait_for(lambda: plot(br, "ex-timeseries")["shapes"][0]["x0"] == 15, what="the cursor at t = 15")
+    wait_for(lambda: trace(br, "ex-arena", "robot at t")["y"] != start, what="the robot to move")
+    br.find_element("#ex-play").click()
+    wait_for(lambda: plot(br, "ex-timeseries")["shapes"][0]["x0"] != 15, what="play to advance time")
+    br.find_element("#ex-play").click()
+    assert query(br)["t"] != "0"
+    assert console_errors(br) == []
+
+
+def test_a_bad_upload_shows_its_message_and_stores_nothing(br, tmp_path, app_dirs):
+    bad = tmp_path / "broken.json"
+    bad.write_text(json.dumps({"format": "selfcause.genome/1", "tau": [1.0] * 10, "bias": [0.0] * 10}))
+    open_page(br, "/library")
+    rows = len(br.wait_for_element_by_css_selector("#lib-table").find_elements(By.CSS_SELECTOR, "tbody tr"))
+    br.driver.find_element(By.CSS_SELECTOR, "#lib-upload input[type=file]").send_keys(str(bad))
+    message = br.wait_for_element_by_css_selector("#lib-upload-message .message-error")
+    assert "Not stored: broken.json: missing field 'weights'" in message.text
+    assert len(br.find_element("#lib-table").find_elements(By.CSS_SELECTOR, "tbody tr")) == rows
+    store = app_dirs["home"] / "library"
+    assert not store.exists() or not list(store.glob("uploaded-*.json"))
+    assert console_errors(br) == []
+
+
+def test_a_good_upload_is_listed_and_can_be_explored(br, app_dirs, upload_genome_file):
+    open_page(br, "/library")
+    br.wait_for_element_by_css_selector("#lib-table")
+    br.driver.find_element(By.CSS_SELECTOR, "#lib-upload input[type=file]").send_keys(str(upload_genome_file))
+    message = br.wait_for_element_by_css_selector("#lib-upload-message .message-info")
+    new_id = message.text.split(" as ")[-1].rstrip(".")
+    assert new_id.startswith("uploaded-") and (app_dirs["home"] / "library" / f"{new_id}.json").is_file()
+    wait_for(lambda: new_id in br.find_element("#lib-table").text, what="the new row")
+    row = next(r for r in br.find_element("#lib-table").find_elements(By.CSS_SELECTOR, "tbody tr")
+               if new_id in r.text)
+    row.find_element(By.CSS_SELECTOR, ".explore-link").click()
+    wait_for(lambda: query(br).get("solution") == new_id, what="Explore with the upload")
+    wait_for(lambda: len(trajectories(br)) == 12, what="its 12 trajectories")
+    assert console_errors(br) == []

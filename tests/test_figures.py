@@ -1,0 +1,208 @@
+"""Tests of selfcause.figures: figures checked as objects (traces, data, axes), not as JSON text."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import plotly.graph_objects as go
+import pytest
+
+from selfcause import figures
+from selfcause.genome import Genome
+from selfcause.params import DEFAULT_PARAMS, INPUT_NEURONS
+from selfcause.sim import Condition, simulate
+
+
+@pytest.fixture(scope="module")
+def genome():
+    rng = np.random.default_rng(3)
+    weights = rng.uniform(-5, 5, (10, 10))
+    weights[list(INPUT_NEURONS)] = 0.0
+    return Genome.from_arrays(rng.uniform(0.2, 3, 10), np.clip(-0.5 * weights.sum(1), -5, 5), weights)
+
+
+@pytest.fixture(scope="module")
+def run(genome):
+    return simulate(genome, "clock", Condition("squared", 0.5, 20.0))
+
+
+def lines(fig):
+    return [t for t in fig.data if t.type == "scatter" and t.mode == "lines"]
+
+
+def by_name(fig, name):
+    return next(t for t in fig.data if t.name == name)
+
+
+def test_arena_has_one_line_per_light_in_its_colour(run):
+    fig = figures.arena_figure(run, star_time=10.0, t=5.0)
+    trajectories = lines(fig)
+    assert len(trajectories) == 12
+    assert [t.name for t in trajectories] == [f"light {h}" for h in range(1, 13)]
+    assert [t.line.color for t in trajectories] == list(figures.LIGHT_COLOURS)
+    first = trajectories[0]
+    assert first.x[0] == 0 and first.y[0] == 0
+    assert np.isclose(first.x[-1], run.column("x")[0, -1], atol=1e-5)
+    lights = by_name(fig, "light")
+    assert np.allclose(lights.x, run.lights[:, 0]) and np.allclose(lights.y, run.lights[:, 1])
+    assert list(lights.marker.color) == list(figures.LIGHT_COLOURS)
+
+
+def test_arena_axes_are_equal_and_titled(run):
+    fig = figures.arena_figure(run)
+    assert fig.layout.yaxis.scaleanchor == "x" and fig.layout.yaxis.scaleratio == 1
+    x0, x1 = fig.layout.xaxis.range
+    y0, y1 = fig.layout.yaxis.range
+    assert math.isclose(x1 - x0, y1 - y0)
+    assert x0 <= run.column("x").min() and x1 >= run.column("x").max()
+    assert fig.layout.xaxis.title.text == "x" and fig.layout.yaxis.title.text == "y"
+
+
+def test_star_marks_the_end_of_the_evolution_trial(run, genome):
+    fig = figures.arena_figure(run, star_time=10.0)
+    star = by_name(fig, "t = 10 (evolution T)")
+    k = int(round(10.0 / DEFAULT_PARAMS.dt))
+    assert run.t[k] == pytest.approx(10.0)
+    assert np.allclose(star.x, run.column("x")[:, k]) and np.allclose(star.y, run.column("y")[:, k])
+    assert star.marker.symbol == "star"
+    # a run shorter than the evolution trial has no star
+    short = simulate(genome, "clock", Condition("none", 0.0, 5.0))
+    assert not any(t.marker.symbol == "star" for t in figures.arena_figure(short, star_time=10.0).data
+                   if t.type == "scatter" and t.mode == "markers")
+
+
+def test_facing_triangles_point_along_alpha(run):
+    fig = figures.arena_figure(run, n_triangles=20)
+    facing = by_name(fig, "facing")
+    assert facing.marker.symbol == "triangle-up"
+    n = len(facing.x)
+    assert 12 * 15 <= n <= 12 * 25
+    # the robot starts facing +y (α = π/2): plotly angle 0 is "up"
+    alpha = run.column("alpha")
+    every = max(1, round((run.t.size - 1) / 20))
+    assert facing.marker.angle[0] == pytest.approx(90 - math.degrees(alpha[0, every]), abs=1e-3)
+
+
+def test_robot_trace_is_last_and_follows_time(run):
+    fig = figures.arena_figure(run, t=7.5)
+    robot = fig.data[figures.ARENA_ROBOT_TRACE]
+    assert robot.name == "robot at t"
+    k = figures.sample_at(run, 7.5)
+    assert run.t[k] == pytest.approx(7.5)
+    assert np.allclose(robot.x, run.column("x")[:, k])
+    pose = figures.robot_pose(run, 7.5)
+    assert pose["t"] == pytest.approx(7.5) and pose["x"] == list(robot.x)
+    assert figures.sample_at(run, -3) == 0 and figures.sample_at(run, 1e9) == run.t.size - 1
+
+
+def test_clickable_arena_has_an_invisible_grid_first(run):
+    fig = figures.arena_figure(run, clickable=True)
+    grid = fig.data[0]
+    assert grid.type == "heatmap" and grid.showscale is False
+    assert all("rgba(0,0,0,0)" == c for _, c in grid.colorscale)
+    assert grid.x[0] <= fig.layout.xaxis.range[0] + 0.2 and grid.x[-1] >= fig.layout.xaxis.range[1] - 0.2
+    assert len(grid.x) <= 130 and len(grid.y) <= 130
+
+
+def test_decimation_keeps_the_ends():
+    index = figures.decimation(5001, 1500)
+    assert index[0] == 0 and index[-1] == 5000 and len(index) <= 1502
+    assert list(figures.decimation(3, 1500)) == [0, 1, 2]
+
+
+def test_timeseries_rows_hold_the_recorded_columns(run, genome):
+    light = 11
+    fig = figures.timeseries_figure(run, light, genome=genome, t=4.0, max_points=10_000)
+    env = [t for t in fig.data if t.name == "s (environment)"]
+    assert [t.yaxis for t in env] == ["y", "y2"]
+    assert np.allclose(env[0].y, run.column("env_left")[light], atol=1e-5)
+    assert np.allclose(env[1].y, run.column("env_right")[light], atol=1e-5)
+    psi = [t for t in fig.data if t.name == "ψ (interference)"]
+    assert np.allclose(psi[1].y, run.column("psi_right")[light], atol=1e-5)
+    mixed = [t for t in fig.data if t.name == "s′ (mixed input)"]
+    lam = run.condition.lam
+    expected = lam * run.column("psi_left")[light] + (1 - lam) * run.column("env_left")[light]
+    assert np.allclose(mixed[0].y, expected, atol=1e-5)
+    net = next(t for t in fig.data if "net" in t.name)
+    assert np.allclose(net.y, run.column("motor_left")[light] + run.column("motor_right")[light], atol=1e-5)
+    neurons = next(t for t in fig.data if t.type == "heatmap")
+    expected = 1 / (1 + np.exp(-(run.column("n3")[light] + genome.bias[3])))
+    assert np.allclose(np.asarray(neurons.z)[3], expected, atol=1e-5)
+    assert fig.layout.xaxis.title.text == "time (model units)"
+    assert fig.layout.shapes[0].x0 == 4.0 and fig.layout.shapes[0].yref == "paper"
+
+
+def test_timeseries_is_thinned_for_long_runs(run):
+    fig = figures.timeseries_figure(run, 0, max_points=500)
+    assert all(len(t.x) <= 502 for t in fig.data)
+
+
+def test_interference_curves_are_the_models():
+    m = np.array([-1.0, -0.5, 0.0, 0.3, 1.0])
+    assert np.all(figures.interference_curves("none", m) == 0)
+    assert np.allclose(figures.interference_curves("squared", m), m**2)
+    sig = figures.interference_curves("sigmoid", m)
+    assert sig[1] == pytest.approx(0.5) and sig[0] > 0.99 and sig[2] < 1e-10
+    with pytest.raises(ValueError, match="not a function of m alone"):
+        figures.interference_curves("sinusoidal", m)
+
+
+def test_interference_figure_shows_the_mixed_input():
+    fig = figures.interference_figure(lam=0.25, s=0.4)
+    squared = by_name(fig, "squared")
+    assert np.allclose(squared.y, 0.25 * np.asarray(squared.x) ** 2 + 0.75 * 0.4)
+    none = by_name(fig, "none")
+    assert np.allclose(none.y, 0.75 * 0.4)
+    # sinusoidal: with the example m(t), ψ = (sin c + 1)/2, ċ = (b + |m|) r_f
+    psi = by_name(fig, "ψ(t)")
+    motor = by_name(fig, "motor m(t)")
+    t = np.asarray(psi.x)
+    rate = (DEFAULT_PARAMS.sine_base + np.abs(np.asarray(motor.y))) * DEFAULT_PARAMS.sine_rate
+    c = np.concatenate([[0.0], np.cumsum(rate[:-1] * np.diff(t))])
+    assert np.allclose(psi.y, (np.sin(c) + 1) / 2)
+
+
+def test_sinusoidal_history_at_rest_runs_at_the_base_rate():
+    t = np.linspace(0, 5, 501)
+    psi = figures._sinusoidal_history(t, np.zeros_like(t), DEFAULT_PARAMS)
+    c = DEFAULT_PARAMS.sine_base * DEFAULT_PARAMS.sine_rate * t
+    assert np.allclose(psi, (np.sin(c) + 1) / 2)
+
+
+def test_robot_figure_places_the_sensors_at_plus_minus_pi_over_3():
+    fig = figures.robot_figure()
+    r = DEFAULT_PARAMS.radius
+    left, right = by_name(fig, "left sensor"), by_name(fig, "right sensor")
+    assert left.x[0] == pytest.approx(r * math.cos(math.pi / 2 + math.pi / 3))
+    assert right.y[0] == pytest.approx(r * math.sin(math.pi / 2 - math.pi / 3))
+    assert fig.layout.yaxis.scaleanchor == "x"
+
+
+def test_genome_figure_shows_the_weights_tau_and_bias(genome):
+    fig = figures.genome_figure(genome)
+    heat = fig.data[0]
+    assert heat.type == "heatmap" and np.array_equal(np.asarray(heat.z), genome.weights)
+    assert list(heat.y) == [figures.neuron_label(i) for i in range(10)]
+    assert fig.layout.yaxis.type == "category"
+    assert np.array_equal(by_name(fig, "τ").x, genome.tau)
+    assert np.array_equal(by_name(fig, "β").x, genome.bias)
+
+
+def test_light_colours_are_distinct_and_wrap():
+    assert len(set(figures.LIGHT_COLOURS)) == 12
+    assert figures.light_colour(13) == figures.light_colour(1)
+
+
+def test_every_figure_passes_plotly_validation(monkeypatch, run, genome):
+    """Built fast without validation in the app; here every property is checked against plotly's schema."""
+    monkeypatch.setattr(figures, "_VALIDATE", True)
+    built = [
+        figures.arena_figure(run, clickable=True, focus=3, t=2.0),
+        figures.timeseries_figure(run, 2, genome=genome),
+        figures.timeseries_figure(run, 2),
+        figures.interference_figure(0.5, 0.2),
+        figures.robot_figure(),
+        figures.genome_figure(genome),
+    ]
+    assert all(isinstance(f, go.Figure) and f.data for f in built)

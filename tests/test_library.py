@@ -1,0 +1,221 @@
+"""Tests of selfcause.library: the shipped list, the persistent user store, the run cache."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import threading
+
+import numpy as np
+import pytest
+
+from selfcause import library as library_module
+from selfcause.genome import (
+    Genome,
+    GenomeFileError,
+    Population,
+    load_genome,
+    parse_genome_text,
+    save_population,
+)
+from selfcause.library import Library, add_solution, cached_simulate, default_library, genome_digest
+from selfcause.params import INPUT_NEURONS
+from selfcause.sim import Condition
+
+
+def random_genome(seed: int, name: str | None = None) -> Genome:
+    rng = np.random.default_rng(seed)
+    weights = rng.uniform(-5, 5, (10, 10))
+    weights[list(INPUT_NEURONS)] = 0.0
+    bias = np.clip(-0.5 * weights.sum(axis=1), -5, 5)
+    return Genome.from_arrays(rng.uniform(0.2, 3, 10), bias, weights, name=name)
+
+
+def write_population(path, interference="none", lam=0.0, duration=10.0, size=3, seed=0, fitness=True):
+    meta = {"condition": {"interference": interference, "lam": lam, "duration": duration},
+            "seed": seed, "generations": 7}
+    if fitness:
+        meta["fitness"] = [0.5 + i for i in range(size)]
+    population = Population([random_genome(seed + i) for i in range(size)], meta=meta)
+    save_population(path, population)
+    return population
+
+
+@pytest.fixture
+def data_dir(tmp_path):
+    folder = tmp_path / "populations"
+    folder.mkdir()
+    write_population(folder / "squared.json", "squared", 0.5, 20.0, seed=10)
+    write_population(folder / "ancestor.json", seed=0)
+    write_population(folder / "zeta.json", "sigmoid", 0.5, 10.0, seed=20, fitness=False)
+    return folder
+
+
+@pytest.fixture
+def lib(data_dir, tmp_path):
+    return Library(data_dir, tmp_path / "home")
+
+
+def test_shipped_solutions_are_the_first_members_in_paper_order(lib, data_dir):
+    solutions = lib.solutions()
+    assert [s.id for s in solutions] == ["ancestor", "squared", "zeta"]
+    ancestor = solutions[0]
+    assert ancestor.source == "shipped"
+    assert ancestor.condition == {"interference": "none", "lam": 0.0, "duration": 10.0}
+    assert ancestor.fitness == 0.5
+    assert "seed 0" in ancestor.provenance and "generations 7" in ancestor.provenance
+    assert lib.genome("ancestor") == load_genome(data_dir / "ancestor.json", 0)
+    assert lib.get("squared").evolution_duration == 20.0
+    assert lib.get("zeta").fitness is None
+
+
+def test_replicates_follow_their_experiment(lib, data_dir):
+    for name in ("squared-r2", "squared-r10", "ancestor-r1", "control"):
+        write_population(data_dir / f"{name}.json", seed=3)
+    assert [s.id for s in lib.solutions()] == ["ancestor", "ancestor-r1", "control", "squared", "squared-r2",
+                                               "squared-r10", "zeta"]
+
+
+def test_unknown_condition_defaults_to_the_paper_duration(lib, data_dir):
+    save_population(data_dir / "bare.json", Population([random_genome(3)]))
+    bare = lib.get("bare")
+    assert bare.condition is None and bare.evolution_duration == 10.0
+    assert bare.condition_text() == "unknown"
+
+
+def test_a_bad_shipped_file_is_skipped_and_reported(lib, data_dir):
+    (data_dir / "broken.json").write_text('{"format": "selfcause.population/1", "genomes": [')
+    ids = [s.id for s in lib.solutions()]
+    assert "broken" not in ids and "ancestor" in ids
+    assert len(lib.problems) == 1 and "broken.json" in lib.problems[0]
+
+
+def test_unknown_id_is_a_lookup_error_with_one_line():
+    with pytest.raises(LookupError, match="no solution called 'nope'"):
+        Library("/nonexistent", "/nonexistent-home").get("nope")
+
+
+def test_added_solution_survives_a_restart(lib, data_dir, tmp_path):
+    genome = random_genome(42, name="mine")
+    sid = lib.add_solution(genome, source="evolved", provenance={"job": "j-1", "seed": 9},
+                           condition={"interference": "squared", "lam": 0.5, "duration": 20}, fitness=1.25)
+    assert sid.startswith("evolved-")
+    again = Library(data_dir, tmp_path / "home")  # a new process would build a new one
+    solution = again.get(sid)
+    assert (solution.name, solution.source, solution.fitness) == ("mine", "evolved", 1.25)
+    assert solution.condition == {"interference": "squared", "lam": 0.5, "duration": 20.0}
+    assert "job j-1" in solution.provenance
+    stored = again.genome(sid)
+    assert np.array_equal(stored.weights, genome.weights) and np.array_equal(stored.tau, genome.tau)
+    index = json.loads((tmp_path / "home" / "library" / "index.json").read_text())
+    assert index["format"] == library_module.INDEX_FORMAT
+    assert [r["id"] for r in index["solutions"]] == [sid]
+    # shipped first, then user solutions
+    assert [s.id for s in again.solutions()][-1] == sid
+
+
+def test_a_lost_or_damaged_index_is_rebuilt_from_the_files(lib, tmp_path):
+    first = lib.add_solution(random_genome(1), source="uploaded", provenance="by hand")
+    second = lib.add_solution(random_genome(2), source="evolved")
+    index = tmp_path / "home" / "library" / "index.json"
+    index.write_text("{not json")
+    assert {first, second} <= {s.id for s in lib.solutions()}
+    index.unlink()
+    assert {first, second} <= {s.id for s in lib.solutions()}
+    assert index.exists()
+
+
+def test_a_bad_upload_names_the_problem_and_stores_nothing(lib, tmp_path):
+    bad = json.dumps({"format": "selfcause.genome/1", "tau": [1.0] * 9, "bias": [0.0] * 10,
+                      "weights": [[0.0] * 10] * 10})
+    with pytest.raises(GenomeFileError, match=r"bad\.json: tau: expected a list of 10 numbers"):
+        lib.add_upload(bad.encode(), "bad.json")
+    with pytest.raises(GenomeFileError, match="not valid JSON"):
+        lib.add_upload(b"\x00\x01", "junk.json")
+    with pytest.raises(GenomeFileError, match="too large"):
+        lib.add_upload(b" " * (library_module.MAX_UPLOAD_BYTES + 1), "big.json")
+    store = tmp_path / "home" / "library"
+    assert not list(store.glob("*.json")) if store.exists() else True
+    assert all(s.source == "shipped" for s in lib.solutions())
+
+
+def test_an_uploaded_population_contributes_its_first_member(lib, tmp_path):
+    population = write_population(tmp_path / "pop.json", "sinusoidal", 0.5, 20.0, size=2, seed=5)
+    sid = lib.add_upload((tmp_path / "pop.json").read_bytes(), "pop.json")
+    solution = lib.get(sid)
+    assert solution.source == "uploaded" and solution.name == "pop [0]"
+    assert solution.condition["interference"] == "sinusoidal" and solution.fitness == 0.5
+    assert "uploaded as pop.json" in solution.provenance
+    assert np.array_equal(lib.genome(sid).weights, population[0].weights)
+
+
+def test_download_text_is_a_valid_genome_file(lib):
+    text = lib.genome_json("squared")
+    genome = parse_genome_text(text)
+    assert genome.name == "squared"
+    assert json.loads(text)["condition"]["interference"] == "squared"
+    assert np.array_equal(genome.weights, lib.genome("squared").weights)
+
+
+def test_remove_deletes_user_solutions_only(lib):
+    sid = lib.add_solution(random_genome(3))
+    lib.remove(sid)
+    assert sid not in {s.id for s in lib.solutions()}
+    with pytest.raises(ValueError, match="shipped"):
+        lib.remove("ancestor")
+
+
+def test_concurrent_adds_all_land_in_the_index(lib):
+    ids: list[str] = []
+    threads = [threading.Thread(target=lambda i=i: ids.append(lib.add_solution(random_genome(i))))
+               for i in range(6)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(set(ids)) == 6
+    assert set(ids) <= {s.id for s in lib.solutions()}
+
+
+def test_bad_arguments_to_add_solution_are_refused(lib):
+    with pytest.raises(GenomeFileError):
+        lib.add_solution("not a genome")
+    with pytest.raises(ValueError, match="source"):
+        lib.add_solution(random_genome(1), source="shipped")
+
+
+def test_default_library_follows_the_environment(monkeypatch, data_dir, tmp_path):
+    monkeypatch.setenv("SELFCAUSE_DATA", str(data_dir))
+    monkeypatch.setenv("SELFCAUSE_HOME", str(tmp_path / "elsewhere"))
+    lib = default_library()
+    assert lib.data_dir == data_dir and lib.home == tmp_path / "elsewhere"
+    sid = add_solution(random_genome(8), source="evolved", provenance="job 3")
+    assert (tmp_path / "elsewhere" / "library" / f"{sid}.json").is_file()
+    monkeypatch.delenv("SELFCAUSE_HOME")
+    assert default_library().home == library_module.repo_root() / "var"
+
+
+def test_cached_simulate_remembers_runs(lib):
+    genome = lib.genome("ancestor")
+    condition = Condition("squared", 0.5, 2.0)
+    library_module.clear_run_cache()
+    first = cached_simulate(genome, "clock", condition)
+    assert cached_simulate(genome, "clock", condition) is first
+    assert cached_simulate(genome, "clock", condition.with_(lam=0.25)) is not first
+    assert cached_simulate(genome, [(1.0, 2.0)], condition).lights.shape == (1, 2)
+    assert genome_digest(genome) == genome_digest(Genome.from_arrays(genome.tau, genome.bias, genome.weights))
+
+
+def test_the_run_cache_is_bounded(monkeypatch, lib):
+    monkeypatch.setattr(library_module, "RUN_CACHE_ENTRIES", 2)
+    library_module.clear_run_cache()
+    genome = lib.genome("ancestor")
+    for lam in (0.1, 0.2, 0.3):
+        cached_simulate(genome, [(1.0, 1.0)], Condition("none", lam, 0.5))
+    assert len(library_module._RUNS) == 2
+
+
+def test_library_and_figures_never_import_dash():
+    code = "import sys, selfcause.library, selfcause.figures; sys.exit('dash' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
