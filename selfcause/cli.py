@@ -95,6 +95,15 @@ def build_parser() -> argparse.ArgumentParser:
     _add_condition_flags(ev)
     ev.add_argument("--out", required=True, metavar="FILE.json", help="output JSON file")
 
+    serve = sub.add_parser("serve", help="open the explorer (the same as python app.py)",
+                           description="Start the Dash explorer and one background GA worker.",
+                           add_help=False)
+    serve.add_argument("app_args", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
+
+    from . import cli_evolve, cli_jobs
+
+    cli_evolve.add_commands(sub, COMMANDS)
+    cli_jobs.add_commands(sub, COMMANDS)
     return parser
 
 
@@ -160,7 +169,24 @@ def cmd_evaluate(args) -> None:
     _atomic_write(args.out, write)
 
 
-COMMANDS = {"simulate": cmd_simulate, "evaluate": cmd_evaluate}
+def cmd_serve(args) -> None:
+    """Hand over to app.py's own argument parser (--host, --port, ...)."""
+    import importlib.util
+
+    from .library import repo_root
+
+    path = repo_root() / "app.py"
+    if not path.is_file():
+        raise UsageError(f"serve: {path} not found; run from a clone of the selfcause repository")
+    spec = importlib.util.spec_from_file_location("selfcause_app", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    status = module.main(args.app_args)
+    if status:
+        raise SystemExit(status)
+
+
+COMMANDS = {"simulate": cmd_simulate, "evaluate": cmd_evaluate, "serve": cmd_serve}
 
 
 def main(argv: list[str] | None = None) -> int:

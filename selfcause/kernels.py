@@ -35,6 +35,9 @@ RECORD_COLUMNS = (
     "motor_left", "motor_right",
 ) + tuple(f"n{i}" for i in range(N_NEURONS))
 N_RECORD_COLUMNS = len(RECORD_COLUMNS)
+TRACE_COLUMNS = ("x", "y", "alpha", "motor_left", "motor_right")
+"""What trace_trials keeps of each sample."""
+N_TRACE_COLUMNS = len(TRACE_COLUMNS)
 
 
 @njit(cache=True)
@@ -153,34 +156,74 @@ def _record_one(tau, bias, weights, lx, ly, kind, lam, n_steps, record_every, en
     return weighted
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def score_trials(tau, bias, weights, genome_of_trial, light_xy, kind, lam, n_steps,
-                 env_gain, psi_gain, params):
+                 env_gain, psi_gain, params, lanes=LANES):
     """Fitness of many trials: trial n runs genome genome_of_trial[n] on light_xy[n].
 
     tau, bias (P, N) and weights (P, N, N) hold the population. Returns
     fitness (n_trials,), F = Σ d_k² t_k / Σ t_k. Same model as record_trials.
+    lanes: trials per SIMD block (see block_lanes for small batches).
     """
+    no_trace = np.zeros((1, 1, N_TRACE_COLUMNS))
+    return _run_blocks(tau, bias, weights, genome_of_trial, light_xy, kind, lam, n_steps, env_gain,
+                       psi_gain, params, no_trace, 0, lanes)
+
+
+@njit(cache=True)
+def trace_samples(n_steps, record_every):
+    """Samples trace_trials keeps: every record_every-th, plus the last if it falls between."""
+    return (n_steps + record_every - 1) // record_every + 1
+
+
+@njit(cache=True, error_model="numpy")
+def trace_trials(tau, bias, weights, genome_of_trial, light_xy, kind, lam, n_steps, record_every,
+                 env_gain, psi_gain, params, lanes=LANES):
+    """score_trials that also keeps x, y, α, m_L, m_R every record_every samples.
+
+    Returns (fitness (n_trials,), trace (n_trials, n_samples, 5)) with the
+    columns of TRACE_COLUMNS at samples k = 0, record_every, 2·record_every, ...
+    and always the last sample K: the fast path for long runs of many lights
+    where only the path and the motors are plotted.
+    """
+    trace = np.zeros((genome_of_trial.shape[0], trace_samples(n_steps, record_every), N_TRACE_COLUMNS))
+    fitness = _run_blocks(tau, bias, weights, genome_of_trial, light_xy, kind, lam, n_steps, env_gain,
+                          psi_gain, params, trace, record_every, lanes)
+    return fitness, trace
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def _run_blocks(tau, bias, weights, genome_of_trial, light_xy, kind, lam, n_steps, env_gain, psi_gain,
+                params, trace, record_every, lanes):
     n_trials = genome_of_trial.shape[0]
-    n_blocks = (n_trials + LANES - 1) // LANES
+    n_blocks = (n_trials + lanes - 1) // lanes
     fitness = np.empty(n_trials)
     sum_t = 0.0
     for k in range(n_steps + 1):
         sum_t += k * params.dt
     for block in prange(n_blocks):
-        weighted = _score_block(block * LANES, LANES, tau, bias, weights, genome_of_trial, light_xy,
-                                kind, lam, n_steps, env_gain, psi_gain, params)
-        for lane in range(LANES):
-            trial = block * LANES + lane
+        weighted = _score_block(block * lanes, lanes, tau, bias, weights, genome_of_trial, light_xy,
+                                kind, lam, n_steps, env_gain, psi_gain, params, trace, record_every)
+        for lane in range(lanes):
+            trial = block * lanes + lane
             if trial < n_trials:
                 fitness[trial] = weighted[lane] / sum_t
     return fitness
 
 
+def block_lanes(n_trials: int, n_threads: int) -> int:
+    """Lanes per block: LANES, or fewer (a multiple of 8) so a small batch still fills every thread."""
+    per_thread = (n_trials + n_threads - 1) // n_threads
+    return max(8, min(LANES, (per_thread + 7) // 8 * 8))
+
+
 @njit(cache=True, error_model="numpy")
 def _score_block(first, lanes, tau, bias, weights, genome_of_trial, light_xy, kind, lam, n_steps,
-                 env_gain, psi_gain, params):
-    """Σ_k d_k² t_k for the LANES trials starting at `first` (the last trial pads a short block)."""
+                 env_gain, psi_gain, params, trace, record_every):
+    """Σ_k d_k² t_k for the LANES trials starting at `first` (the last trial pads a short block).
+
+    With record_every > 0, also writes TRACE_COLUMNS of every record_every-th sample into trace.
+    """
     n = N_NEURONS
     last = genome_of_trial.shape[0] - 1
     # Per-lane copies, lane index last, so every inner loop is contiguous over lanes.
@@ -233,14 +276,19 @@ def _score_block(first, lanes, tau, bias, weights, genome_of_trial, light_xy, ki
         for lane in range(lanes):
             d2 = (x[lane] - lx[lane]) ** 2 + (y[lane] - ly[lane]) ** 2
             weighted[lane] += d2 * t
+        for lane in range(lanes):
+            m_l[lane] = 2.0 / (1.0 + vexp(state[MOTOR_LEFT, lane] * neg_inv_sqrt_wmax)) - 1.0
+            m_r[lane] = 2.0 / (1.0 + vexp(state[MOTOR_RIGHT, lane] * neg_inv_sqrt_wmax)) - 1.0
+        if record_every > 0 and (k % record_every == 0 or k == n_steps):
+            sample = (k + record_every - 1) // record_every
+            for lane in range(min(lanes, last + 1 - first)):
+                row = trace[first + lane, sample]
+                row[0], row[1], row[2], row[3], row[4] = x[lane], y[lane], alpha[lane], m_l[lane], m_r[lane]
         if k == n_steps:
             break
         for j in range(n):
             for lane in range(lanes):
                 out[j, lane] = 1.0 / (1.0 + vexp(neg_bias[j, lane] - state[j, lane]))
-        for lane in range(lanes):
-            m_l[lane] = 2.0 / (1.0 + vexp(state[MOTOR_LEFT, lane] * neg_inv_sqrt_wmax)) - 1.0
-            m_r[lane] = 2.0 / (1.0 + vexp(state[MOTOR_RIGHT, lane] * neg_inv_sqrt_wmax)) - 1.0
         if kind == SIGMOID:
             for lane in range(lanes):
                 psi_l[lane] = 1.0 / (1.0 + vexp(-sig_k * (abs(m_l[lane]) - sig_p)))

@@ -248,6 +248,38 @@ def simulate(genome: Genome, lights="clock", condition: Condition | None = None,
     return Trajectories(cond, xy, labels, rec, fitness, final)
 
 
+def trace(genome: Genome, lights="clock", condition: Condition | None = None, *, record_every: int = 10,
+          **overrides) -> Trajectories:
+    """A fast, thin `simulate`: only t, x, y, α, m_L and m_R, every record_every-th sample.
+
+    Runs the batched SIMD kernel (about three times the speed of simulate), for
+    long runs of many lights where only the paths and motors are shown. The
+    last sample (t = T) is always kept. Probes are not supported here.
+    """
+    cond = _condition(condition, overrides)
+    if cond.probes:
+        raise ValueError("probes: trace() runs without probes; use simulate() for probe experiments")
+    every = int(record_every)
+    if every < 1:
+        raise ValueError(f"record_every: must be >= 1, got {record_every}")
+    xy, labels = as_lights(lights)
+    n = xy.shape[0]
+    fitness, data = kernels.trace_trials(genome.tau[None], genome.bias[None], genome.weights[None],
+                                         np.zeros(n, dtype=np.int64), np.ascontiguousarray(xy),
+                                         cond.kind_code, cond.lam, cond.n_steps, every, cond.env_gain(),
+                                         cond.psi_gain(), cond.params, _lanes(n))
+    steps = np.minimum(np.arange(data.shape[1]) * every, cond.n_steps)
+    t = np.broadcast_to((steps * cond.params.dt)[None, :, None], (n, data.shape[1], 1))
+    return Trajectories(cond, xy, labels, np.concatenate([t, data], axis=2), fitness,
+                        data[:, -1, :3].copy(), ("t",) + kernels.TRACE_COLUMNS)
+
+
+def _lanes(n_trials: int) -> int:
+    import numba
+
+    return kernels.block_lanes(n_trials, numba.get_num_threads())
+
+
 def _population_arrays(population) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     if isinstance(population, Genome):
         return population.tau[None], population.bias[None], population.weights[None]
@@ -274,7 +306,8 @@ def fitness_table(population, lights="clock", condition: Condition | None = None
     genome_of_trial = np.repeat(np.arange(n_pop), n_lights)
     trial_lights = np.ascontiguousarray(np.tile(xy, (n_pop, 1)))
     fitness = kernels.score_trials(tau, bias, weights, genome_of_trial, trial_lights, cond.kind_code,
-                                   cond.lam, cond.n_steps, cond.env_gain(), cond.psi_gain(), cond.params)
+                                   cond.lam, cond.n_steps, cond.env_gain(), cond.psi_gain(), cond.params,
+                                   _lanes(genome_of_trial.size))
     return fitness.reshape(n_pop, n_lights)
 
 
@@ -291,8 +324,11 @@ def warm_up() -> None:
     gains = np.ones(2)
     kernels.record_trials(tau, np.zeros(10), np.zeros((10, 10)), np.zeros((1, 2)) + 1.0, 0, 0.0, 1, 1,
                           gains, gains, probe, DEFAULT_PARAMS)
-    kernels.score_trials(*genome_arrays, np.zeros(1, dtype=np.int64), np.ones((1, 2)), 0, 0.0, 1,
-                         gains, gains, DEFAULT_PARAMS)
+    for lanes in (kernels.LANES, 8):  # the default and an explicit lane count compile separately
+        kernels.score_trials(*genome_arrays, np.zeros(1, dtype=np.int64), np.ones((1, 2)), 0, 0.0, 1,
+                             gains, gains, DEFAULT_PARAMS, lanes)
+        kernels.trace_trials(*genome_arrays, np.zeros(1, dtype=np.int64), np.ones((1, 2)), 0, 0.0, 1, 1,
+                             gains, gains, DEFAULT_PARAMS, lanes)
 
 
 def parse_lights(texts: Iterable[str]) -> list[tuple[float, float]]:
@@ -307,6 +343,6 @@ def parse_lights(texts: Iterable[str]) -> list[tuple[float, float]]:
 
 
 __all__: Sequence[str] = (
-    "Condition", "Probe", "Trajectories", "simulate", "evaluate", "fitness_table", "warm_up",
+    "Condition", "Probe", "Trajectories", "simulate", "trace", "evaluate", "fitness_table", "warm_up",
     "as_lights", "parse_lights", "LESIONS", "PROBE_KINDS", "MAX_DURATION",
 )

@@ -15,7 +15,7 @@ from selfcause import kernels
 from selfcause.genome import Genome, Population
 from selfcause.lights import clock_lights
 from selfcause.params import DEFAULT_PARAMS, INTERFERENCE_KINDS
-from selfcause.sim import LESIONS, Condition, Probe, fitness_table, simulate
+from selfcause.sim import LESIONS, Condition, Probe, fitness_table, simulate, trace
 
 KINDS = INTERFERENCE_KINDS
 LESION_SETS = [(), ("interference-left",), ("interference-right", "environment-left"),
@@ -254,3 +254,20 @@ def test_all_lesion_names_are_accepted():
     run = simulate(random_genome(1), "clock", interference="squared", lam=0.5, duration=1,
                    lesions=frozenset(LESIONS))
     assert np.all(run.column("env_left") == 0) and np.all(run.column("psi_right") == 0)
+
+
+@pytest.mark.parametrize("every", [1, 7, 10])
+def test_fast_trace_follows_the_recorded_run(every):
+    genome = random_genome(23)
+    lesions = frozenset({"interference-left"})
+    full = simulate(genome, "clock", interference="sinusoidal", lam=0.5, duration=3.05, lesions=lesions)
+    thin = trace(genome, "clock", interference="sinusoidal", lam=0.5, duration=3.05, lesions=lesions,
+                 record_every=every)
+    index = np.minimum(np.arange(thin.t.size) * every, full.t.size - 1)
+    assert index[-1] == full.t.size - 1  # the last sample is always kept
+    np.testing.assert_allclose(thin.t, full.t[index], rtol=0, atol=1e-12)
+    for name in ("x", "y", "alpha", "motor_left", "motor_right"):
+        np.testing.assert_allclose(thin.column(name), full.column(name)[:, index], rtol=0, atol=1e-9,
+                                   err_msg=name)
+    np.testing.assert_allclose(thin.fitness, full.fitness, rtol=1e-9)
+    np.testing.assert_allclose(thin.final_distance, full.final_distance, rtol=1e-9)

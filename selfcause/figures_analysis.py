@@ -1,0 +1,134 @@
+"""Figures of the analysis pages: rainclouds, probe responses, fitness curves (no dash here).
+
+* :func:`raincloud_figure`: one panel per motor; per solution a box (quartiles,
+  median line, mean marker, 1.5-IQR whiskers), a half-violin density to its
+  right and jittered points to its left (the paper's Figures 5 and 8).
+* :func:`probe_figure`: two conditions overlaid: the probe stimulus, the
+  interference, the motors and the input neurons' outputs (Figures 11, 13).
+* :func:`fitness_figure`: a GA run's best and median fitness by generation.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from plotly.subplots import make_subplots
+
+from .analysis import box_stats, density
+from .figures import FONT, _axis, _f32, _figure
+
+SOLUTION_COLOURS = {"ancestor": "#444444", "control": "#1f77b4", "sigmoid": "#d62728",
+                    "squared": "#2ca02c", "sinusoidal": "#9467bd"}
+_OTHER_COLOURS = ("#ff7f0e", "#8c564b", "#e377c2", "#17becf", "#bcbd22")
+POINTS_PER_CLOUD = 1200
+"""Jittered points drawn per solution and motor (a fixed-seed sample: every point would swamp the browser)."""
+
+
+def solution_colour(name: str, index: int) -> str:
+    return SOLUTION_COLOURS.get(name, _OTHER_COLOURS[index % len(_OTHER_COLOURS)])
+
+
+def raincloud_figure(samples: dict, *, squared: bool = False, window=(20.0, 50.0)) -> object:
+    """samples: {solution name: {"motor_left": values, "motor_right": values}} in display order."""
+    fig = make_subplots(rows=1, cols=2, horizontal_spacing=0.08,
+                        subplot_titles=("left motor m<sub>L</sub>", "right motor m<sub>R</sub>"))
+    rng = np.random.default_rng(0)  # the jitter only: fixed so a view looks the same each time
+    names = list(samples)
+    for col, motor in enumerate(("motor_left", "motor_right"), start=1):
+        for i, name in enumerate(names):
+            values = np.asarray(samples[name][motor], dtype=float)
+            colour = solution_colour(name, i)
+            stats = box_stats(values)
+            fig.add_trace(dict(type="box", x=[i], q1=[stats.q1], median=[stats.median], q3=[stats.q3],
+                               lowerfence=[stats.whisker_low], upperfence=[stats.whisker_high],
+                               mean=[stats.mean], width=0.18, boxpoints=False, name=name,
+                               line={"color": colour, "width": 2}, fillcolor="rgba(255,255,255,0)",
+                               legendgroup=name, showlegend=col == 1,
+                               hovertemplate=f"{name}<br>median %{{median:.3f}}<br>mean %{{mean:.3f}}"
+                                             "<extra></extra>"), row=1, col=col)
+            # The mean, drawn as the paper does: a cross on the box.
+            fig.add_trace(dict(type="scatter", x=[i], y=[stats.mean], mode="markers",
+                               marker={"symbol": "x-thin", "size": 14, "line": {"width": 3, "color": "#111"}},
+                               legendgroup=name, showlegend=False, hoverinfo="skip"), row=1, col=col)
+            grid, dens = density(values)
+            half = 0.38 * dens / dens.max()
+            fig.add_trace(dict(type="scatter", x=_f32(np.concatenate([i + 0.12 + half, [i + 0.12] * 2])),
+                               y=_f32(np.concatenate([grid, [grid[-1], grid[0]]])), mode="lines",
+                               fill="toself", fillcolor=_rgba(colour, 0.35),
+                               line={"color": colour, "width": 1},
+                               legendgroup=name, showlegend=False, hoverinfo="skip"), row=1, col=col)
+            pick = rng.choice(values.size, size=min(POINTS_PER_CLOUD, values.size), replace=False)
+            fig.add_trace(dict(type="scattergl", x=_f32(i - 0.14 - 0.22 * rng.random(pick.size)),
+                               y=_f32(values[pick]), mode="markers",
+                               marker={"size": 3, "color": colour, "opacity": 0.45},
+                               legendgroup=name, showlegend=False, hoverinfo="skip"), row=1, col=col)
+        label = "ψ = m²" if squared else "motor activity m"
+        fig.update_yaxes(_axis(label), row=1, col=col)
+        fig.update_xaxes(_axis("", tickvals=list(range(len(names))), ticktext=names, zeroline=False,
+                               range=[-0.6, len(names) - 0.4]),
+                         row=1, col=col)
+    for annotation in fig.layout.annotations:
+        annotation.font = {**FONT, "size": 18}
+    fig.update_layout(font=FONT, plot_bgcolor="white", paper_bgcolor="white", height=520,
+                      margin={"l": 70, "r": 20, "t": 90, "b": 60},
+                      title={"text": f"{'interference ψ = m²' if squared else 'motor activity'} over the "
+                                     f"12 clock lights, {window[0]:g} ≤ t ≤ {window[1]:g}",
+                             "font": {**FONT, "size": 18}, "y": 0.97},
+                      legend={"orientation": "h", "y": -0.12, "font": {"size": 15}})
+    return fig
+
+
+def _rgba(hex_colour: str, alpha: float) -> str:
+    r, g, b = (int(hex_colour[i:i + 2], 16) for i in (1, 3, 5))
+    return f"rgba({r},{g},{b},{alpha})"
+
+
+LEFT, RIGHT = "#1f77b4", "#d62728"
+"""Side colours in the probe figure: left blue, right red, in every row."""
+PROBE_ROWS = ("probe stimulus p", "interference ψ", "motors m", "input neuron outputs σ(y + β)")
+
+
+def probe_figure(runs: dict, genome, light: int = 0) -> object:
+    """runs: {condition label: Trajectories}, overlaid (solid, then dashed), one light's time series."""
+    fig = make_subplots(rows=4, cols=1, shared_xaxes=True, vertical_spacing=0.05, subplot_titles=PROBE_ROWS)
+    dashes = ("solid", "dash", "dot", "dashdot")
+    for n, (label, run) in enumerate(runs.items()):
+        t = _f32(run.t)
+        dash = dashes[n % len(dashes)]
+        series = [
+            (1, "probe_left", "left", LEFT), (1, "probe_right", "right", RIGHT),
+            (2, "psi_left", "left", LEFT), (2, "psi_right", "right", RIGHT),
+            (3, "motor_left", "left", LEFT), (3, "motor_right", "right", RIGHT),
+        ]
+        for row, column, side, colour in series:
+            fig.add_trace(dict(type="scatter", x=t, y=_f32(run.column(column)[light]), mode="lines",
+                               name=f"{label}: {side}", legendgroup=label, showlegend=row == 1,
+                               line={"color": colour, "dash": dash, "width": 2.5}), row=row, col=1)
+        for neuron, side, colour in ((0, "left", LEFT), (1, "right", RIGHT)):
+            out = 1.0 / (1.0 + np.exp(-(run.column(f"n{neuron}")[light] + genome.bias[neuron])))
+            fig.add_trace(dict(type="scatter", x=t, y=_f32(out), mode="lines", name=f"{label}: {side} input",
+                               legendgroup=label, showlegend=False,
+                               line={"color": colour, "dash": dash, "width": 2.5}), row=4, col=1)
+    for row in range(1, 5):
+        fig.update_yaxes(_axis(""), row=row, col=1)
+        fig.update_xaxes(_axis("time (model units)" if row == 4 else ""), row=row, col=1)
+    for annotation in fig.layout.annotations:
+        annotation.font = {**FONT, "size": 16}
+    fig.update_layout(font=FONT, plot_bgcolor="white", paper_bgcolor="white", height=760,
+                      margin={"l": 60, "r": 20, "t": 40, "b": 50},
+                      legend={"orientation": "h", "y": -0.08, "font": {"size": 14}})
+    return fig
+
+
+def fitness_figure(rows: list[dict], generations: int | None = None) -> object:
+    """Best and median fitness by generation (lower is better), from a job's progress rows."""
+    gen = [r["generation"] for r in rows]
+    traces = [dict(type="scatter", x=gen, y=[r["best"] for r in rows], mode="lines", name="best",
+                   line={"color": "#d62728", "width": 3}),
+              dict(type="scatter", x=gen, y=[r["median"] for r in rows], mode="lines", name="median",
+                   line={"color": "#1f77b4", "width": 2})]
+    layout = {"font": FONT, "plot_bgcolor": "white", "paper_bgcolor": "white", "height": 420,
+              "margin": {"l": 70, "r": 20, "t": 30, "b": 60},
+              "xaxis": _axis("generation", range=[0, generations] if generations else None),
+              "yaxis": _axis("fitness (lower is better)", type="log"),
+              "legend": {"orientation": "h", "y": 1.08, "font": {"size": 15}}}
+    return _figure(traces, layout)

@@ -1,0 +1,250 @@
+"""The job queue with its real diskcache store and real `selfcause worker` processes."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from selfcause.evolve import EvolveConfig, evolve
+from selfcause.genome import Population, save_population
+from selfcause.jobs import JobError, JobSpec, JobStore
+from selfcause.library import Library
+
+pytestmark = pytest.mark.slow
+
+SMALL = dict(interference="squared", lam=0.5, duration=2.0, population_size=12)
+RUN_FILES = ("population.json", "history.csv", "best.json")
+
+
+def start_worker(home, *extra):
+    """A worker in its own process, as `selfcause worker` runs it (its stderr in home/worker-*.log)."""
+    home.mkdir(parents=True, exist_ok=True)
+    with open(home / f"worker-{time.monotonic_ns()}.log", "wb") as log:
+        return subprocess.Popen([sys.executable, "-m", "selfcause.cli", "worker", "--home", str(home),
+                                 "--threads", "1", *extra], stdout=subprocess.DEVNULL, stderr=log)
+
+
+def worker_logs(home):
+    return "".join(p.read_text() for p in sorted(home.glob("worker-*.log")))
+
+
+def wait_for(predicate, timeout=60.0, every=0.05):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(every)
+    raise AssertionError("timed out waiting")
+
+
+def state_of(home, job_id):
+    store = JobStore(home)
+    try:
+        return store.get(job_id)
+    finally:
+        store.close()
+
+
+def progress_of(home, job_id):
+    store = JobStore(home)
+    try:
+        return store.progress(job_id)
+    finally:
+        store.close()
+
+
+def uninterrupted(tmp_path, spec: JobSpec):
+    out = tmp_path / "uninterrupted"
+    evolve(EvolveConfig(interference=spec.interference, lam=spec.lam, duration=spec.duration,
+                        generations=spec.generations, seed=spec.seed, population_size=spec.population_size),
+           out)
+    return out
+
+
+@pytest.fixture
+def home(tmp_path):
+    return tmp_path / "home"
+
+
+def test_submit_run_progress_and_result_lands_in_the_library(home):
+    store = JobStore(home)
+    job_id = store.submit(JobSpec(generations=400, seed=1, **SMALL))
+    store.close()
+    worker = start_worker(home, "--once")
+    try:
+        counts = [len(wait_for(lambda: progress_of(home, job_id)))]
+        while state_of(home, job_id)["state"] != "done":
+            counts.append(len(progress_of(home, job_id)))
+            time.sleep(0.1)
+        assert worker.wait(timeout=60) == 0
+    finally:
+        worker.kill()
+    record = state_of(home, job_id)
+    rows = progress_of(home, job_id)
+    assert [r["generation"] for r in rows] == list(range(1, 401))
+    assert counts == sorted(counts) and counts[0] < 400  # it grew while we watched
+    solution = Library(home=home).get(record["result"]["solution_id"])
+    assert solution.source == "evolved" and "job-0001" in solution.provenance
+
+
+def test_cancel_stops_a_running_job_within_two_seconds(home):
+    store = JobStore(home)
+    job_id = store.submit(JobSpec(generations=100_000, seed=2, **SMALL))
+    worker = start_worker(home)
+    try:
+        wait_for(lambda: len(progress_of(home, job_id)) > 20)
+        asked = time.monotonic()
+        store.cancel(job_id)
+        wait_for(lambda: state_of(home, job_id)["state"] == "cancelled", timeout=10)
+        assert time.monotonic() - asked < 2.0
+        assert worker.poll() is None  # the worker carries on serving the queue
+    finally:
+        worker.terminate()
+        worker.wait(timeout=30)
+        store.close()
+
+
+def test_a_sigkilled_worker_is_restarted_and_the_job_ends_as_if_never_stopped(home, tmp_path):
+    spec = JobSpec(generations=1500, seed=3, **SMALL)
+    store = JobStore(home)
+    job_id = store.submit(spec)
+    store.close()
+    worker = start_worker(home)
+    wait_for(lambda: len(progress_of(home, job_id)) > 120)
+    worker.send_signal(signal.SIGKILL)
+    worker.wait(timeout=30)
+    assert state_of(home, job_id)["state"] == "running"  # nobody knows yet
+    again = start_worker(home, "--once")
+    assert again.wait(timeout=120) == 0, worker_logs(home)
+    record = state_of(home, job_id)
+    assert record["state"] == "done" and record["resumed"] == 1
+    reference = uninterrupted(tmp_path, spec)
+    run = home / "jobs" / "runs" / job_id / "ga"
+    for name in RUN_FILES:
+        assert (run / name).read_bytes() == (reference / name).read_bytes(), name
+    assert [r["generation"] for r in progress_of(home, job_id)] == list(range(1, 1501))
+
+
+def test_a_stopped_worker_leaves_its_job_queued_and_resumable(home, tmp_path):
+    spec = JobSpec(generations=1500, seed=4, **SMALL)
+    store = JobStore(home)
+    job_id = store.submit(spec)
+    store.close()
+    worker = start_worker(home)
+    wait_for(lambda: len(progress_of(home, job_id)) > 100)
+    worker.terminate()  # what stopping the app does
+    assert worker.wait(timeout=30) == 0
+    assert state_of(home, job_id)["state"] == "queued"
+    assert start_worker(home, "--once").wait(timeout=120) == 0
+    reference = uninterrupted(tmp_path, spec)
+    for name in RUN_FILES:
+        assert (home / "jobs" / "runs" / job_id / "ga" / name).read_bytes() == (reference / name).read_bytes()
+
+
+def test_two_workers_never_run_the_same_job_and_every_job_finishes(home):
+    store = JobStore(home)
+    ids = [store.submit(JobSpec(generations=60, seed=10 + k, **SMALL)) for k in range(6)]
+    store.close()
+    workers = [start_worker(home, "--once") for _ in range(2)]
+    for worker in workers:
+        assert worker.wait(timeout=180) == 0
+    records = [state_of(home, job_id) for job_id in ids]
+    assert all(r["state"] == "done" for r in records)
+    assert all(r["claims"] == 1 for r in records)
+    solutions = {r["result"]["solution_id"] for r in records}
+    assert len(solutions) == 6
+
+
+@pytest.mark.parametrize("changes, field", [
+    ({"interference": "cubic"}, "interference"),
+    ({"lam": 1.5}, "lam"),
+    ({"generations": 0}, "generations"),
+    ({"population_size": 11}, "population_size"),
+    ({"start": "/no/such/population.json"}, "start population"),
+    ({"duration": 0}, "duration"),
+])
+def test_bad_submissions_are_refused_before_they_are_queued(home, changes, field):
+    store = JobStore(home)
+    spec = dict(SMALL, generations=5, seed=1)
+    spec.update(changes)
+    with pytest.raises(JobError, match=f"^{field}"):
+        store.submit(JobSpec(**spec))
+    assert store.list() == []
+    store.close()
+
+
+def test_a_start_population_of_the_wrong_size_is_refused(home, tmp_path):
+    from conftest import random_genome
+
+    path = tmp_path / "start.json"
+    save_population(path, Population(tuple(random_genome(s) for s in range(4))))
+    store = JobStore(home)
+    with pytest.raises(JobError, match="start population.*4 genomes"):
+        store.submit(JobSpec(generations=5, seed=1, start=str(path), **SMALL))
+    job_id = store.submit(JobSpec(generations=5, seed=1, start=str(path),
+                                  **dict(SMALL, population_size=4)))
+    assert (home / "jobs" / "runs" / job_id / "start.json").read_bytes() == path.read_bytes()
+    store.close()
+
+
+def test_cancelling_a_queued_job_is_immediate_and_the_queue_survives_reopening(home):
+    store = JobStore(home)
+    job_id = store.submit(JobSpec(generations=5, seed=1, **SMALL))
+    assert store.cancel(job_id)["state"] == "cancelled"
+    store.close()
+    reopened = JobStore(home)
+    assert [r["state"] for r in reopened.list()] == ["cancelled"]
+    with pytest.raises(JobError, match="no job"):
+        reopened.get("job-9999")
+    reopened.close()
+
+
+def test_the_jobs_command_drives_the_same_queue(home):
+    def cli(*args):
+        return subprocess.run([sys.executable, "-m", "selfcause.cli", *args, "--home", str(home)],
+                              capture_output=True, text=True, timeout=60)
+
+    submitted = cli("jobs", "submit", "--interference", "none", "--lam", "0", "--duration", "1",
+                    "--generations", "3", "--seed", "5", "--population-size", "4")
+    assert submitted.returncode == 0, submitted.stderr
+    job_id = submitted.stdout.strip()
+    store = JobStore(home)
+    assert store.get(job_id)["state"] == "queued"
+    store.close()
+    listing = cli("jobs", "list")
+    assert job_id in listing.stdout and "queued" in listing.stdout
+    assert '"state": "queued"' in cli("jobs", "show", job_id).stdout
+    bad = cli("jobs", "submit", "--interference", "none", "--lam", "3", "--duration", "1",
+              "--generations", "3", "--seed", "5")
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
+    missing = cli("jobs", "show", "job-0404")
+    assert missing.returncode == 2 and "no job" in missing.stderr
+    assert "cancelled" in cli("jobs", "cancel", job_id).stdout
+
+
+def test_worker_exits_when_its_parent_is_gone(home):
+    """The app starts its worker with --parent-pid; a killed app must not leave it running."""
+    shell = subprocess.Popen(["bash", "-c", f"{sys.executable} -m selfcause.cli worker --home {home} "
+                              f"--threads 1 --parent-pid $$ & echo $!; sleep 30"],
+                             stdout=subprocess.PIPE, text=True)
+    pid = int(shell.stdout.readline())
+    time.sleep(1.0)
+    shell.kill()
+    shell.wait()
+    shell.stdout.close()
+
+    def gone():
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return True
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().split()[2] == "Z"
+
+    wait_for(gone, timeout=30)
