@@ -16,8 +16,11 @@ builds the app for tests and WSGI servers (``server = create_app().server``).
 from __future__ import annotations
 
 import argparse
+import atexit
 import logging
 import os
+import signal
+import subprocess
 import sys
 from pathlib import Path
 
@@ -28,7 +31,8 @@ ROOT = Path(__file__).resolve().parent
 if str(ROOT) not in sys.path:  # so `python /path/to/app.py` finds the selfcause package beside it
     sys.path.insert(0, str(ROOT))
 
-NAV = (("Model", "/"), ("Explore", "/explore"), ("Library", "/library"))
+NAV = (("Model", "/"), ("Explore", "/explore"), ("Rainclouds", "/rainclouds"), ("Lesions", "/lesions"),
+       ("Probes", "/probes"), ("Paper figures", "/paper"), ("Evolve", "/evolve"), ("Library", "/library"))
 TITLE = "selfcause: coping with self-caused stimuli"
 
 
@@ -38,7 +42,8 @@ def _navbar() -> html.Nav:
         html.Span("Garner & Egbert (2022): a light-seeking robot whose motors leak into its sensors",
                   className="tagline"),
         html.Div(className="nav-links", children=[
-            dcc.Link(label, href=href, className="nav-link", id=f"nav-{label.lower()}") for label, href in NAV
+            dcc.Link(label, href=href, className="nav-link", id=f"nav-{href.strip('/') or 'model'}")
+            for label, href in NAV
         ]),
     ])
 
@@ -79,7 +84,37 @@ def build_parser(prog: str | None = None) -> argparse.ArgumentParser:
     parser.add_argument("--port", type=int, default=8050, help="port (default 8050)")
     parser.add_argument("--debug", action="store_true",
                         help="Dash debug mode: reload on code changes, error pop-ups in the page")
+    parser.add_argument("--no-worker", action="store_true",
+                        help="do not start the background GA worker (run `selfcause worker` yourself)")
     return parser
+
+
+WORKER_THREADS = os.cpu_count() or 1
+"""One worker with every core: a GA generation is one parallel batch of trials, so one job runs
+fastest with all cores; a second worker would halve each job's speed, not add throughput."""
+
+
+def start_worker() -> subprocess.Popen:
+    """One `selfcause worker` in a fresh process (not a fork: the parent already runs OpenMP threads).
+
+    It serves the same queue as `selfcause jobs` ($SELFCAUSE_HOME/jobs) and exits if this app
+    process dies; stopping the app stops it, leaving its job queued to resume from its checkpoint.
+    """
+    env = dict(os.environ, NUMBA_NUM_THREADS=str(WORKER_THREADS))
+    worker = subprocess.Popen([sys.executable, "-m", "selfcause.cli", "worker", "--threads",
+                               str(WORKER_THREADS), "--parent-pid", str(os.getpid())], env=env, cwd=ROOT)
+
+    def stop():
+        if worker.poll() is None:
+            worker.terminate()
+            try:
+                worker.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                worker.kill()
+
+    atexit.register(stop)
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))  # run atexit on a plain kill too
+    return worker
 
 
 def main(argv: list[str] | None = None, prog: str | None = None) -> int:
@@ -90,7 +125,10 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     args = build_parser(prog).parse_args(argv)
     logging.getLogger("werkzeug").setLevel(logging.WARNING)
     print("selfcause: compiling the simulation kernels (cached after the first time)...", flush=True)
-    app = create_app(warm_up=True)
+    app = create_app(warm_up=True)  # warm Numba's cache before the worker loads it
+    # Under --debug the reloader runs this twice; only its serving child starts a worker.
+    if not args.no_worker and (not args.debug or os.environ.get("WERKZEUG_RUN_MAIN") == "true"):
+        start_worker()
     host = "127.0.0.1" if args.host == "0.0.0.0" else args.host
     print(f"selfcause: open http://{host}:{args.port}/ (the model) or http://{host}:{args.port}/explore",
           flush=True)

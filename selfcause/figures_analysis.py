@@ -129,6 +129,6 @@ def fitness_figure(rows: list[dict], generations: int | None = None) -> object:
     layout = {"font": FONT, "plot_bgcolor": "white", "paper_bgcolor": "white", "height": 420,
               "margin": {"l": 70, "r": 20, "t": 30, "b": 60},
               "xaxis": _axis("generation", range=[0, generations] if generations else None),
-              "yaxis": _axis("fitness (lower is better)", type="log"),
+              "yaxis": _axis("fitness F (lower is better)", type="log", dtick="D2"),
               "legend": {"orientation": "h", "y": 1.08, "font": {"size": 15}}}
     return _figure(traces, layout)

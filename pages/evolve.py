@@ -1,0 +1,248 @@
+"""Evolve: submit GA runs to the background queue and watch them, live.
+
+The queue is the one `selfcause jobs` and `selfcause worker` use
+($SELFCAUSE_HOME/jobs, default var/jobs); `python app.py` starts one worker
+for it. Everything shown is read from that store every second, so closing
+the tab loses nothing: open the page again and the run and its curve are
+there. URL query parameter: ``job`` (a job id) selects the job shown.
+"""
+
+from __future__ import annotations
+
+import datetime
+import threading
+
+import dash
+from dash import Input, Output, State, callback, dcc, html, no_update
+
+from selfcause.figures_analysis import fitness_figure
+from selfcause.jobs import JobSpec, JobStore, default_home
+from selfcause.library import default_library
+from selfcause.params import INTERFERENCE_KINDS
+
+from ._common import REPLACE_QUERY_JS, first, message, problem_text, query_string, safe_layout
+
+dash.register_page(__name__, path="/evolve", name="Evolve", title="selfcause: Evolve", order=6)
+
+POLL_MS = 1000
+_STORES: dict[str, JobStore] = {}
+_STORES_LOCK = threading.Lock()
+
+
+def store() -> JobStore:
+    """This process's handle on the queue (one diskcache connection per process and home)."""
+    home = str(default_home())
+    with _STORES_LOCK:
+        if home not in _STORES:
+            _STORES[home] = JobStore(home)
+        return _STORES[home]
+
+
+def _start_options():
+    options = [{"label": "random (centre-crossing)", "value": "random"}]
+    for s in default_library().solutions():
+        if s.source == "shipped":
+            options.append({"label": f"population of {s.name}", "value": s.id})
+    return options
+
+
+def _field(label, control, hint=None):
+    return html.Div(className="control", children=[html.Label(label, className="control-label"), control,
+                                                   html.Div(hint, className="hint") if hint else None])
+
+
+def _number(id_, value, **extra):
+    return dcc.Input(id=id_, type="number", value=value, className="number-input", debounce=True, **extra)
+
+
+def _when(stamp) -> str:
+    if not stamp:
+        return "—"
+    return datetime.datetime.fromtimestamp(stamp).strftime("%H:%M:%S")
+
+
+def explore_href(record) -> str | None:
+    """The Explore view of a finished job's best genome, in the condition it was evolved under."""
+    solution = (record["result"] or {}).get("solution_id")
+    if not solution:
+        return None
+    spec = record["spec"]
+    duration = min(max(spec["duration"], 50.0), 200.0)  # long enough to see the orbit; Explore's limit
+    return "/explore" + query_string({"solution": solution, "interference": spec["interference"],
+                                      "lam": f"{spec['lam']:g}", "duration": f"{duration:g}"})
+
+
+def jobs_table(records, selected=None) -> html.Table:
+    """The queue, newest first: one row per job, the selected one highlighted."""
+    head = html.Thead(html.Tr([html.Th(h) for h in ("job", "state", "condition", "progress", "best F",
+                                                    "seed", "submitted", "")]))
+    rows = []
+    for r in reversed(records):
+        spec = r["spec"]
+        href = explore_href(r)
+        links = [dcc.Link("explore ›", href=href, className="explore-link nowrap")] if href else []
+        rows.append(html.Tr(className="selected" if r["id"] == selected else None, children=[
+            html.Td(dcc.Link(r["id"], href=f"/evolve?job={r['id']}", className="solution-link mono")),
+            html.Td(r["state"] + (" (cancelling)" if r["cancel"] and r["state"] == "running" else ""),
+                    className=f"state state-{r['state']}"),
+            html.Td(f"{spec['interference']}, λ = {spec['lam']:g}, T = {spec['duration']:g}",
+                    className="nowrap"),
+            html.Td(f"{r['generation']} / {spec['generations']}", className="num nowrap"),
+            html.Td("—" if r["best"] is None else f"{r['best']:.3f}", className="num"),
+            html.Td(str(spec["seed"]), className="num"),
+            html.Td(_when(r["submitted"]), className="nowrap"),
+            html.Td(links),
+        ]))
+    if not rows:
+        rows = [html.Tr(html.Td("No jobs yet: submit one, or use `selfcause jobs submit`.", colSpan=8))]
+    return html.Table([head, html.Tbody(rows)], className="table", id="evo-table-inner")
+
+
+@safe_layout
+def layout(**query):
+    wanted = first(query, "job")
+    return html.Div(className="evolve", children=[
+        dcc.Store(id="evo-query"),
+        dcc.Store(id="evo-selected", data=wanted),
+        html.Div(id="evo-query-sink", hidden=True),
+        dcc.Interval(id="evo-poll", interval=POLL_MS),
+        html.Div(className="evolve-grid", children=[
+            html.Div(className="controls", children=[
+                html.H2("New GA run"),
+                _field("interference ψ", dcc.Dropdown(id="evo-interference", value="sigmoid",
+                                                      options=list(INTERFERENCE_KINDS), clearable=False)),
+                _field("λ (0..1)", _number("evo-lam", 0.5, min=0, max=1, step="any")),
+                _field("trial duration T", _number("evo-duration", 10, min=0.01, step="any")),
+                _field("generations", _number("evo-generations", 200, min=1, step=1)),
+                _field("seed", _number("evo-seed", 1, min=0, step=1), "one seed fixes the whole run"),
+                _field("start from", dcc.Dropdown(id="evo-start", options=_start_options(), value="random",
+                                                  clearable=False),
+                       "a shipped population is the paper's ancestral-population protocol"),
+                _field("population size", _number("evo-size", 50, min=2, step=2),
+                       "even; ignored when starting from a population"),
+                html.Button("Submit", id="evo-submit", className="cta"),
+                html.Div(id="evo-submit-message"),
+            ]),
+            html.Div(className="evolve-main", children=[
+                html.H2("Queue"),
+                html.Div(id="evo-table", className="table-box"),
+                html.Div(className="job-head", children=[
+                    html.H2(id="evo-job-title", children="Fitness"),
+                    html.Button("Cancel this job", id="evo-cancel", className="button", disabled=True),
+                    dcc.Link("Open the result on Explore ›", id="evo-explore", href="/explore",
+                             className="cta", style={"display": "none"}),
+                ]),
+                html.Div(id="evo-job-message"),
+                dcc.Graph(id="evo-curve", className="curve-graph", config={"displaylogo": False},
+                          figure=fitness_figure([])),
+                html.Div(id="evo-job-details", className="summary"),
+            ]),
+        ]),
+    ])
+
+
+def _int(value, name):
+    if value is None or isinstance(value, bool):
+        raise ValueError(f"{name}: give a whole number")
+    if float(value) != int(value):
+        raise ValueError(f"{name}: must be a whole number, got {value}")
+    return int(value)
+
+
+def spec_from_form(interference, lam, duration, generations, seed, start, size) -> JobSpec:
+    """The form's values as a checked JobSpec (ValueError with a one-line message if not)."""
+    if lam is None or duration is None:
+        raise ValueError("lam and duration: give a number for each")
+    path, population_size = "random", _int(size, "population size")
+    if start != "random":
+        solution = default_library().get(start)
+        from selfcause.genome import load_population
+
+        path, population_size = solution.path, len(load_population(solution.path))
+    return JobSpec(interference, float(lam), float(duration), _int(generations, "generations"),
+                   _int(seed, "seed"), population_size, None, path)
+
+
+@callback(
+    Output("evo-submit-message", "children"),
+    Output("evo-selected", "data", allow_duplicate=True),
+    Input("evo-submit", "n_clicks"),
+    State("evo-interference", "value"), State("evo-lam", "value"), State("evo-duration", "value"),
+    State("evo-generations", "value"), State("evo-seed", "value"), State("evo-start", "value"),
+    State("evo-size", "value"),
+    prevent_initial_call=True,
+)
+def submit(_n, interference, lam, duration, generations, seed, start, size):
+    """Check the form and queue the run; a bad value is refused with a message, nothing queued."""
+    try:
+        job_id = store().submit(spec_from_form(interference, lam, duration, generations, seed, start, size))
+    except Exception as exc:
+        return message(f"Not queued: {problem_text(exc)}"), no_update
+    return message(f"Queued {job_id}.", "info"), job_id
+
+
+@callback(
+    Output("evo-table", "children"),
+    Output("evo-curve", "figure"),
+    Output("evo-job-title", "children"),
+    Output("evo-job-details", "children"),
+    Output("evo-cancel", "disabled"),
+    Output("evo-explore", "href"),
+    Output("evo-explore", "style"),
+    Output("evo-job-message", "children"),
+    Output("evo-query", "data"),
+    Input("evo-poll", "n_intervals"),
+    Input("evo-selected", "data"),
+)
+def refresh(_tick, selected):
+    """Every second: the queue table, and the selected job's curve, state and result link."""
+    try:
+        records = store().list()
+        ids = [r["id"] for r in records]
+        if selected not in ids:
+            selected = ids[-1] if ids else None
+        table = jobs_table(records, selected)
+        if selected is None:
+            return table, fitness_figure([]), "Fitness", None, True, "/explore", {"display": "none"}, None, ""
+        record = store().get(selected)
+        spec = record["spec"]
+        rows = store().progress(selected)
+        figure = fitness_figure(rows, spec["generations"])
+        details = (f"{record['state']}: generation {record['generation']} of {spec['generations']}; "
+                   f"{spec['interference']}, λ = {spec['lam']:g}, T = {spec['duration']:g}, "
+                   f"seed {spec['seed']}, population {spec['population_size']} from "
+                   f"{spec.get('start_name') or spec['start']}"
+                   + (f"; resumed {record['resumed']}×" if record["resumed"] else ""))
+        error = message(f"Failed: {record['error']}") if record["state"] == "failed" else None
+        link = explore_href(record)
+        style = {} if link else {"display": "none"}
+        link = link or "/explore"
+        can_cancel = record["state"] in ("queued", "running") and not record["cancel"]
+        return (table, figure, f"Fitness of {selected}", details, not can_cancel, link, style, error,
+                query_string({"job": selected}))
+    except Exception as exc:
+        return (no_update, no_update, no_update, no_update, no_update, no_update, no_update,
+                message(problem_text(exc)), no_update)
+
+
+@callback(
+    Output("evo-job-message", "children", allow_duplicate=True),
+    Input("evo-cancel", "n_clicks"),
+    State("evo-selected", "data"),
+    State("evo-query", "data"),
+    prevent_initial_call=True,
+)
+def cancel(_n, selected, query):
+    """Cancel the job shown (the worker stops it within a generation)."""
+    job_id = selected or (query or "").removeprefix("?job=") or None
+    try:
+        if not job_id:
+            raise ValueError("cancel: no job selected")
+        record = store().cancel(job_id)
+        state = "cancelling" if record["state"] == "running" else record["state"]
+        return message(f"{job_id}: {state}.", "info")
+    except Exception as exc:
+        return message(problem_text(exc))
+
+
+dash.clientside_callback(REPLACE_QUERY_JS, Output("evo-query-sink", "children"), Input("evo-query", "data"))

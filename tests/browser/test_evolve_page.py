@@ -1,0 +1,62 @@
+"""The Evolve page in headless Chromium, with the app's own background worker running the job."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from browser.test_app import console_errors, open_page, plot, set_number, trajectories, wait_for
+
+pytestmark = pytest.mark.browser
+
+
+def curve_length(br):
+    data = plot(br, "evo-curve")
+    if not data:
+        return 0
+    best = next((t for t in data["traces"] if t["name"] == "best"), None)
+    return best["n"] if best else 0
+
+
+def test_a_run_submitted_on_the_page_grows_its_curve_and_lands_in_the_library(br):
+    open_page(br, "/evolve")
+    set_number(br, "#evo-duration", 5)
+    set_number(br, "#evo-generations", 1000)
+    br.find_element("#evo-submit").click()
+    wait_for(lambda: "Queued job-" in br.find_element("#evo-submit-message").text, what="the job id")
+    job_id = br.find_element("#evo-submit-message").text.split()[1].rstrip(".")
+    seen = []
+    deadline = time.monotonic() + 120
+    while "done" not in br.find_element("#evo-job-details").text:
+        n = curve_length(br)
+        if n and (not seen or n != seen[-1]):
+            seen.append(n)
+        assert time.monotonic() < deadline, f"the job did not finish; curve lengths seen {seen}"
+        time.sleep(0.2)
+    assert any(0 < n < 1000 for n in seen), seen  # we watched it part-way
+    assert seen == sorted(seen)  # it only grew
+    wait_for(lambda: curve_length(br) == 1000, what="the whole curve")
+    explore = br.find_element("#evo-explore")
+    wait_for(lambda: explore.is_displayed(), what="the Explore link")
+    assert console_errors(br) == []
+
+    open_page(br, "/library")
+    wait_for(lambda: job_id in br.find_element("#lib-table").text, what="the evolved solution in the library")
+
+    open_page(br, "/evolve?job=" + job_id)
+    link = wait_for(lambda: br.find_element("#evo-explore") if br.find_element("#evo-explore").is_displayed()
+                    else None, what="the Explore link")
+    link.click()
+    wait_for(lambda: len(trajectories(br)) == 12, what="the evolved solution's 12 trajectories")
+    assert "solution=evolved-" in br.driver.current_url and "interference=sigmoid" in br.driver.current_url
+    assert console_errors(br) == []
+
+
+def test_bad_values_are_refused_on_the_page(br):
+    open_page(br, "/evolve")
+    set_number(br, "#evo-lam", 1.5)
+    br.find_element("#evo-submit").click()
+    wait_for(lambda: "Not queued" in br.find_element("#evo-submit-message").text, what="the refusal")
+    assert "lam" in br.find_element("#evo-submit-message").text
+    assert console_errors(br) == []

@@ -1,0 +1,99 @@
+"""The Evolve page's callbacks, called directly against a real job store (no browser)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from test_pages import _app, store  # noqa: E402, F401  (the one app; `store` sets up the data folders)
+
+_app()
+from pages import evolve  # noqa: E402
+from selfcause.jobs import JobStore  # noqa: E402
+
+FORM = dict(interference="squared", lam=0.5, duration=2, generations=5, seed=3, start="random", size=10)
+
+
+@pytest.fixture(autouse=True)
+def home(tmp_path, monkeypatch, store):  # noqa: F811 - `store` (test_pages) makes the data folders
+    monkeypatch.setenv("SELFCAUSE_HOME", str(tmp_path / "home"))
+    evolve._STORES.clear()
+    yield tmp_path / "home"
+    for queue in evolve._STORES.values():
+        queue.close()
+    evolve._STORES.clear()
+
+
+def _text(component) -> str:
+    if component is None:
+        return ""
+    if isinstance(component, str):
+        return component
+    children = getattr(component, "children", None)
+    if isinstance(children, (list, tuple)):
+        return " ".join(_text(c) for c in children)
+    return _text(children)
+
+
+def test_submitting_the_form_queues_the_run(home):
+    note, selected = evolve.submit(1, *FORM.values())
+    assert "Queued job-0001" in _text(note) and selected == "job-0001"
+    queue = JobStore(home)
+    record = queue.get("job-0001")
+    queue.close()
+    assert record["state"] == "queued" and record["spec"]["population_size"] == 10
+
+
+def test_starting_from_a_shipped_population_uses_its_file_and_size(home):
+    form = dict(FORM, start="ancestor", size=50)
+    evolve.submit(1, *form.values())
+    queue = JobStore(home)
+    spec = queue.get("job-0001")["spec"]
+    queue.close()
+    assert spec["population_size"] == 2 and spec["start_name"] == "ancestor.json"
+
+
+@pytest.mark.parametrize("changes, words", [
+    ({"interference": "cubic"}, "interference"), ({"lam": 1.5}, "lam"), ({"lam": None}, "lam"),
+    ({"generations": 0}, "generations"), ({"generations": 2.5}, "generations"),
+    ({"size": 7}, "population_size"), ({"duration": 0}, "duration"), ({"start": "nowhere"}, "nowhere"),
+])
+def test_bad_submissions_get_a_message_and_nothing_is_queued(home, changes, words):
+    note, selected = evolve.submit(1, *dict(FORM, **changes).values())
+    assert "Not queued" in _text(note) and words in _text(note)
+    assert selected is evolve.no_update
+    queue = JobStore(home)
+    assert queue.list() == []
+    queue.close()
+
+
+def test_refresh_shows_the_queue_and_the_selected_jobs_curve(home):
+    evolve.submit(1, *FORM.values())
+    evolve.submit(1, *dict(FORM, seed=4).values())
+    table, figure, title, details, cancel_disabled, href, style, error, query = evolve.refresh(0, "job-0001")
+    assert "job-0001" in str(table) and "job-0002" in str(table)
+    assert title == "Fitness of job-0001" and "queued" in details and query == "?job=job-0001"
+    assert cancel_disabled is False and style == {"display": "none"} and error is None
+    assert [t.name for t in figure.data] == ["best", "median"]
+
+
+def test_cancel_button_cancels_the_shown_job(home):
+    evolve.submit(1, *FORM.values())
+    note = evolve.cancel(1, "job-0001", "?job=job-0001")
+    assert "cancelled" in _text(note)
+    *_, cancel_disabled, _href, _style, _error, _query = evolve.refresh(0, "job-0001")
+    assert cancel_disabled is True
+
+
+def test_a_done_job_links_to_explore_in_its_own_condition():
+    record = {"spec": {"interference": "sigmoid", "lam": 0.5, "duration": 10},
+              "result": {"solution_id": "evolved-1234"}}
+    expected = "/explore?solution=evolved-1234&interference=sigmoid&lam=0.5&duration=50"
+    assert evolve.explore_href(record) == expected
+    assert evolve.explore_href({"spec": {}, "result": None}) is None
