@@ -95,10 +95,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_condition_flags(ev)
     ev.add_argument("--out", required=True, metavar="FILE.json", help="output JSON file")
 
-    serve = sub.add_parser("serve", help="open the explorer (the same as python app.py)",
-                           description="Start the Dash explorer and one background GA worker.",
-                           add_help=False)
-    serve.add_argument("app_args", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
+    # `serve` hands its flags to app.py's own parser (main() routes it before parsing).
+    sub.add_parser("serve", help="open the explorer and its GA worker (the same as python app.py)",
+                   add_help=False)
 
     from . import cli_evolve, cli_jobs
 
@@ -169,24 +168,24 @@ def cmd_evaluate(args) -> None:
     _atomic_write(args.out, write)
 
 
-def cmd_serve(args) -> None:
+def cmd_serve(app_args: list[str]) -> None:
     """Hand over to app.py's own argument parser (--host, --port, ...)."""
-    import importlib.util
+    import importlib
 
     from .library import repo_root
 
-    path = repo_root() / "app.py"
-    if not path.is_file():
-        raise UsageError(f"serve: {path} not found; run from a clone of the selfcause repository")
-    spec = importlib.util.spec_from_file_location("selfcause_app", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    status = module.main(args.app_args)
+    root = repo_root()
+    if not (root / "app.py").is_file():
+        raise UsageError(f"serve: {root / 'app.py'} not found; run from a clone of the selfcause repository")
+    # Dash names page modules after their folder relative to the working directory.
+    os.chdir(root)
+    sys.path.insert(0, str(root))
+    status = importlib.import_module("app").main(app_args, prog="selfcause serve")
     if status:
         raise SystemExit(status)
 
 
-COMMANDS = {"simulate": cmd_simulate, "evaluate": cmd_evaluate, "serve": cmd_serve}
+COMMANDS = {"simulate": cmd_simulate, "evaluate": cmd_evaluate}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -194,6 +193,10 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     command = "selfcause"
     try:
+        if argv[:1] == ["serve"]:
+            command = "selfcause serve"
+            cmd_serve(argv[1:])
+            return 0
         args = parser.parse_args(_join_negative_values(argv))
         if args.command is None:
             parser.print_help()

@@ -177,3 +177,32 @@ def test_module_entry_point_runs():
     result = subprocess.run([sys.executable, "-m", "selfcause.cli", "--help"], capture_output=True,
                             text=True, timeout=60)
     assert result.returncode == 0 and "simulate" in result.stdout
+
+
+def test_serve_starts_the_app_from_any_folder(tmp_path):
+    import socket
+    import time
+    import urllib.request
+
+    help_text = run_cli("serve", "--help")
+    assert help_text.returncode == 0 and "--port" in help_text.stdout and "--host" in help_text.stdout
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    with open(tmp_path / "serve.log", "wb") as log:
+        proc = subprocess.Popen(["selfcause", "serve", "--port", str(port), "--no-worker"], cwd=tmp_path,
+                                stdout=log, stderr=subprocess.STDOUT)
+    try:
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/explore", timeout=2) as response:
+                    assert response.status == 200
+                    break
+            except OSError:
+                log_text = (tmp_path / "serve.log").read_text()
+                assert proc.poll() is None and time.monotonic() < deadline, log_text
+                time.sleep(0.3)
+    finally:
+        proc.terminate()
+        proc.wait(timeout=30)
