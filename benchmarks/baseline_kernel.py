@@ -82,25 +82,28 @@ def baseline_score_trials(tau, bias, weights, genome_of_trial, light_xy, kind, l
 
 
 def main(argv=None) -> int:
-    """Whole-process baseline: `python benchmarks/baseline_kernel.py POPULATION.json T OUT.json`.
+    """Whole process: `python benchmarks/baseline_kernel.py POPULATION.json T OUT.json [KIND LAM]`.
 
-    Does what `selfcause evaluate --clock --interference none --lam 0` does, with the
-    baseline kernel, so the two can be timed as whole processes.
+    Does what `selfcause evaluate --clock --interference KIND --lam LAM` does (default none, 0),
+    with the baseline kernel, so the two can be timed as whole processes.
     """
     import json
     import sys
 
     from selfcause.genome import load_population
     from selfcause.lights import clock_lights
-    from selfcause.params import DEFAULT_PARAMS, n_updates
+    from selfcause.params import DEFAULT_PARAMS, interference_code, n_updates
 
-    path, duration, out = (sys.argv[1:] if argv is None else argv)
+    args = sys.argv[1:] if argv is None else argv
+    path, duration, out = args[:3]
+    kind, lam = (args[3], float(args[4])) if len(args) > 3 else ("none", 0.0)
     tau, bias, weights = load_population(path).arrays()
     n_pop = tau.shape[0]
     lights = np.ascontiguousarray(np.tile(clock_lights(), (n_pop, 1)))
     gains = np.ones(2)
-    fitness = baseline_score_trials(tau, bias, weights, np.repeat(np.arange(n_pop), 12), lights, 0, 0.0,
-                                    n_updates(float(duration)), gains, gains, DEFAULT_PARAMS)
+    fitness = baseline_score_trials(tau, bias, weights, np.repeat(np.arange(n_pop), 12), lights,
+                                    interference_code(kind), lam, n_updates(float(duration)), gains, gains,
+                                    DEFAULT_PARAMS)
     with open(out, "w") as fh:
         json.dump({"fitness": fitness.reshape(n_pop, 12).mean(axis=1).tolist()}, fh)
     return 0

@@ -87,7 +87,10 @@ def in_process(population: Population, duration: float, kind: int, repeats: int)
     numba.set_num_threads(threads_all)
 
 
-def whole_process(population: Population, duration: float, repeats: int) -> None:
+def whole_process(population: Population, duration: float, repeats: int, kind: int) -> None:
+    from selfcause.params import INTERFERENCE_KINDS
+
+    name, lam = INTERFERENCE_KINDS[kind], ("0" if kind == 0 else "0.5")
     here = os.path.dirname(os.path.abspath(__file__))
     with tempfile.TemporaryDirectory() as tmp:
         pop_path = os.path.join(tmp, "population.json")
@@ -95,25 +98,26 @@ def whole_process(population: Population, duration: float, repeats: int) -> None
         fast_out, base_out = os.path.join(tmp, "fast.json"), os.path.join(tmp, "base.json")
         commands = {
             "baseline": [sys.executable, os.path.join(here, "baseline_kernel.py"), pop_path, str(duration),
-                         base_out],
+                         base_out, name, lam],
             "selfcause evaluate": ["selfcause", "evaluate", "--population", pop_path, "--clock",
-                                   "--interference", "none", "--lam", "0", "--duration", str(duration),
+                                   "--interference", name, "--lam", lam, "--duration", str(duration),
                                    "--out", fast_out],
         }
         times = {}
-        for name, command in commands.items():
+        for label, command in commands.items():
             subprocess.run(command, check=True)  # warm Numba's cache
-            times[name] = best_of(lambda c=command: subprocess.run(c, check=True), repeats)[0]
+            times[label] = best_of(lambda c=command: subprocess.run(c, check=True), repeats)[0]
         fast = np.array(json.load(open(fast_out))["fitness"])
         base = np.array(json.load(open(base_out))["fitness"])
     print(f"\nwhole process, population {len(population)} x 12 clock lights, T = {duration:g}, "
-          f"best of {repeats} (start-up included)")
+          f"interference {name}, lambda {lam}, best of {repeats} (start-up included)")
     print(f"{'command':>20} | {'seconds':>8}")
     print("-" * 32)
-    for name, seconds in times.items():
-        print(f"{name:>20} | {seconds:>8.2f}")
-    print(f"speed-up {times['baseline'] / times['selfcause evaluate']:.2f}x; "
-          f"max rel diff in mean fitness {np.max(np.abs(fast / base - 1)):.1e}")
+    for command, seconds in times.items():
+        print(f"{command:>20} | {seconds:>8.2f}")
+    rel = np.abs(fast / base - 1)
+    print(f"speed-up {times['baseline'] / times['selfcause evaluate']:.2f}x; mean fitness per genome: "
+          f"max rel diff {rel.max():.1e}, {np.mean(rel <= 1e-9):.0%} of genomes within 1e-9")
 
 
 def main() -> None:
@@ -123,11 +127,18 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--interference", type=int, default=2, help="kernel code: 0 none .. 3 sinusoidal")
     parser.add_argument("--whole-process", action="store_true")
+    parser.add_argument("--population", metavar="FILE", default=None,
+                        help="a population file to time instead of random genomes (repeated to the size)")
     args = parser.parse_args()
     population = random_population(args.population_size)
+    if args.population:
+        from selfcause.genome import load_population
+
+        members = load_population(args.population).genomes
+        population = Population(tuple(members[i % len(members)] for i in range(args.population_size)))
     in_process(population, args.duration, args.interference, args.repeats)
     if args.whole_process:
-        whole_process(population, args.duration, args.repeats)
+        whole_process(population, args.duration, args.repeats, args.interference)
 
 
 if __name__ == "__main__":
