@@ -6,7 +6,7 @@
     >>> stats = step(state, Condition("none", 0.0, 10.0))   # one generation, in place
     >>> stats.best, stats.median, stats.mean, stats.diversity
 
-One generation (MODEL.md, "The GA"):
+One generation (README.md, "The model: the GA"):
 
 1. draw φ ~ U[0, 2π) and score every member on ``square_lights(φ)``, the four
    lights at radius 3 and angles φ, φ + π/2, φ + π, φ + 3π/2: a member's

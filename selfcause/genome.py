@@ -6,7 +6,7 @@ from neuron j to neuron i. The input neurons' rows are always zero. A
 population is one or more genomes plus metadata (condition, seed, generation,
 one fitness per genome, ...).
 
-Files (see MODEL.md, "File formats")::
+Files (see README.md, "The model: files")::
 
     {"format": "selfcause.genome/1", "tau": [...], "bias": [...],
      "weights": [[...], ...], "name": ..., <other keys>}

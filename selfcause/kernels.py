@@ -1,6 +1,6 @@
 """The model's Numba kernels: arrays and scalars in, arrays out.
 
-Two kernels compute the same model (MODEL.md; README "The model"):
+Two kernels compute the same model (README.md, "The model"):
 
 * ``record_trials`` runs each trial in plain scalar code (lights in parallel) with libm's
   exp/sin/cos and records every variable for plotting and export. It is the

@@ -24,7 +24,7 @@ probe_value(kind, onset, duration, amplitude, t)
 import math
 
 # ---------------------------------------------------------------------------
-# Model constants (MODEL.md, "Constants" and "One step of the simulation")
+# Model constants (README.md, "The model")
 # ---------------------------------------------------------------------------
 DT = 0.01                      # Δt, Euler step
 ROBOT_RADIUS = 0.25            # r, robot radius and turning factor in α̇
@@ -96,7 +96,7 @@ def motor_output(y):
 
 
 def sensor_stimulation(x, y, alpha, theta, lx, ly):
-    """Environmental stimulation s of the sensor at angle θ (MODEL.md step 2)."""
+    """Environmental stimulation s of the sensor at angle θ (README.md, "The model", step 2)."""
     sx = x + ROBOT_RADIUS * math.cos(alpha + theta)   # sensor x = x + r cos(α+θ)
     sy = y + ROBOT_RADIUS * math.sin(alpha + theta)   # sensor y = y + r sin(α+θ)
     bx = math.cos(alpha + theta)                      # b = (cos(α+θ), ·)

@@ -117,7 +117,7 @@ def test_diversity_is_zero_for_clones_and_about_0_29_for_uniform_genes():
 
 
 def expected_generation(state: GAState, condition, mutation):
-    """One generation recomputed from MODEL.md and the documented draw order."""
+    """One generation recomputed from the README's GA protocol and the documented draw order."""
     rng = copy.deepcopy(state.rng)
     phi = rng.uniform(0.0, 2 * math.pi)
     fitness = sim.fitness_table(state.arrays(), square_lights(phi), condition).mean(axis=1)
@@ -253,7 +253,7 @@ def test_run_hook_sees_every_generation_and_can_stop_it():
 
 @pytest.mark.slow
 def test_500_generations_from_random_reach_clock_fitness_2_at_the_default_mutation():
-    # MODEL.md protocol at T = 10, P = 50; 16 of 16 seeds measured reach <= 2.0 (README of
+    # The GA protocol at T = 10, P = 50; 16 of 16 seeds measured reach <= 2.0 (README of
     # data/populations); this checks one of them (about 3 s).
     condition = sim.Condition("none", 0.0, 10.0)
     state = random_state(1, 50)
