@@ -156,27 +156,26 @@ def _record_one(tau, bias, weights, lx, ly, kind, lam, n_steps, record_every, en
     return weighted
 
 
-@njit(cache=True, error_model="numpy")
 def score_trials(tau, bias, weights, genome_of_trial, light_xy, kind, lam, n_steps,
                  env_gain, psi_gain, params, lanes=LANES):
     """Fitness of many trials: trial n runs genome genome_of_trial[n] on light_xy[n].
 
     tau, bias (P, N) and weights (P, N, N) hold the population. Returns
     fitness (n_trials,), F = Σ d_k² t_k / Σ t_k. Same model as record_trials.
-    lanes: trials per SIMD block (see block_lanes for small batches).
+    lanes: trials per SIMD block (see block_lanes for small batches). A plain
+    function over the one jitted kernel _run_blocks, which score_trials and
+    trace_trials share, so Numba compiles (and caches) it once.
     """
     no_trace = np.zeros((1, 1, N_TRACE_COLUMNS))
     return _run_blocks(tau, bias, weights, genome_of_trial, light_xy, kind, lam, n_steps, env_gain,
                        psi_gain, params, no_trace, 0, lanes)
 
 
-@njit(cache=True)
 def trace_samples(n_steps, record_every):
     """Samples trace_trials keeps: every record_every-th, plus the last if it falls between."""
     return (n_steps + record_every - 1) // record_every + 1
 
 
-@njit(cache=True, error_model="numpy")
 def trace_trials(tau, bias, weights, genome_of_trial, light_xy, kind, lam, n_steps, record_every,
                  env_gain, psi_gain, params, lanes=LANES):
     """score_trials that also keeps x, y, α, m_L, m_R every record_every samples.

@@ -324,11 +324,11 @@ def warm_up() -> None:
     gains = np.ones(2)
     kernels.record_trials(tau, np.zeros(10), np.zeros((10, 10)), np.zeros((1, 2)) + 1.0, 0, 0.0, 1, 1,
                           gains, gains, probe, DEFAULT_PARAMS)
-    for lanes in (kernels.LANES, 8):  # the default and an explicit lane count compile separately
-        kernels.score_trials(*genome_arrays, np.zeros(1, dtype=np.int64), np.ones((1, 2)), 0, 0.0, 1,
-                             gains, gains, DEFAULT_PARAMS, lanes)
-        kernels.trace_trials(*genome_arrays, np.zeros(1, dtype=np.int64), np.ones((1, 2)), 0, 0.0, 1, 1,
-                             gains, gains, DEFAULT_PARAMS, lanes)
+    lanes = 8  # sim passes the lane count explicitly, so this is the signature every call uses
+    kernels.score_trials(*genome_arrays, np.zeros(1, dtype=np.int64), np.ones((1, 2)), 0, 0.0, 1,
+                         gains, gains, DEFAULT_PARAMS, lanes)
+    kernels.trace_trials(*genome_arrays, np.zeros(1, dtype=np.int64), np.ones((1, 2)), 0, 0.0, 1, 1,
+                         gains, gains, DEFAULT_PARAMS, lanes)
 
 
 def parse_lights(texts: Iterable[str]) -> list[tuple[float, float]]:
