@@ -279,9 +279,12 @@ class Library:
         origin = meta.get("from") or meta.get("parent") or meta.get("start")
         if origin:
             bits.append(f"from {origin}")
-        name = meta.get("name") if isinstance(meta.get("name"), str) else None
+        # The file's stem names a shipped solution: control.json is "control" even though it is
+        # a copy of the replicate control-r1.json and its metadata and genomes say so.
+        if meta.get("name") and meta["name"] != path.stem:
+            bits.append(f"a copy of {meta['name']}")
         return Solution(
-            id=path.stem, name=name or population[0].name or path.stem, source="shipped",
+            id=path.stem, name=path.stem, source="shipped",
             condition=_checked_condition(meta.get("condition")), fitness=fitness,
             provenance=", ".join(bits), path=str(path), index=0)
 
