@@ -211,9 +211,12 @@ def _run_blocks(tau, bias, weights, genome_of_trial, light_xy, kind, lam, n_step
 
 
 def block_lanes(n_trials: int, n_threads: int) -> int:
-    """Lanes per block: LANES, or fewer (a multiple of 8) so a small batch still fills every thread."""
-    per_thread = (n_trials + n_threads - 1) // n_threads
-    return max(8, min(LANES, (per_thread + 7) // 8 * 8))
+    """Lanes per block: at most LANES, a multiple of 4 (one AVX2 register), and sized so the
+    blocks split evenly over the threads with little padding (200 trials on 2 threads: 4 x 52)."""
+    n_blocks = -(-n_trials // LANES)
+    n_blocks = -(-n_blocks // n_threads) * n_threads
+    lanes = -(-n_trials // n_blocks)
+    return max(4, min(LANES, -(-lanes // 4) * 4))
 
 
 @njit(cache=True, error_model="numpy")
