@@ -4,7 +4,9 @@
     python app.py --port 8077 --host 0.0.0.0 --debug
 
 Pages (one module each in pages/): Model (``/``), Explore (``/explore``),
-Library (``/library``). Solutions come from ``data/populations`` (or
+Rainclouds, Lesions, Probes, Paper figures (``/paper``), Evolve (``/evolve``,
+fed by one background GA worker this starts) and Library (``/library``).
+Solutions come from ``data/populations`` (or
 ``$SELFCAUSE_DATA``); uploaded and evolved ones are kept under ``var/`` (or
 ``$SELFCAUSE_HOME``). Numba's kernels are compiled (or loaded from its cache)
 before the server starts, so no click waits for them.
@@ -77,7 +79,8 @@ def create_app(warm_up: bool = True) -> Dash:
 def build_parser(prog: str | None = None) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog=prog or ("app.py" if os.path.basename(sys.argv[0]) == "app.py" else "selfcause serve"),
-        description="Serve the selfcause explorer (Model, Explore and Library pages) in the browser.")
+        description="Serve the selfcause explorer in the browser (Model, Explore, Rainclouds, Lesions, "
+                    "Probes, Paper figures, Evolve, Library), with one background GA worker.")
     parser.add_argument("--host", default="127.0.0.1",
                         help="address to listen on (default 127.0.0.1: this computer only; "
                              "0.0.0.0 opens it to the network)")

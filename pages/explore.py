@@ -18,6 +18,9 @@ t             the time of the robot marker and the cursor            10
 ============  =====================================================  ==========
 
 Example: ``/explore?solution=ancestor&interference=squared&lam=0.5&duration=50&lights=clock&focus=12&t=10``.
+
+Under the arena, each light's orbit type over the last half of the run
+(selfcause.analysis.classify_orbit; the rule is spelled out on the page).
 """
 
 from __future__ import annotations
@@ -26,10 +29,12 @@ import dash
 from dash import Input, Output, Patch, State, callback, clientside_callback, dcc, html, no_update
 
 from selfcause import figures
+from selfcause.analysis import orbit_types
 from selfcause.library import default_library
 from selfcause.params import INTERFERENCE_KINDS
 
 from . import _explore_state as st
+from ._analysis_common import STYLES, orbit_chips, orbit_key, orbit_rule_box
 from ._common import REPLACE_QUERY_JS, decode_upload, message, problem_text, safe_layout
 
 dash.register_page(__name__, path="/explore", name="Explore", title="selfcause: Explore", order=1)
@@ -126,6 +131,10 @@ def layout(**query):
                 ]),
                 html.Div(id="ex-key", className="key"),
                 html.Div(id="ex-summary", className="summary"),
+                html.Div(id="ex-orbits"),
+                html.Details(className="rule", style=STYLES["rule"], children=[
+                    html.Summary("Orbit types: what T1, T2, B mean"), orbit_key(),
+                    orbit_rule_box(open_=True)]),
             ]),
             html.Section(className="series-panel", children=[
                 html.H3(id="ex-series-title", className="series-title"),
@@ -188,6 +197,7 @@ def place_light(click):
     Output("ex-summary", "children"),
     Output("ex-solution-info", "children"),
     Output("ex-key", "children"),
+    Output("ex-orbits", "children"),
     *(Input(c, "value") for c in CONTROLS),
     State("ex-time", "value"),
 )
@@ -202,10 +212,16 @@ def update_view(solution, interference, lam, duration, mode, x, y, focus, t):
         series = figures.timeseries_figure(run, view.focus_index, genome=view.genome, t=s.t)
     except Exception as exc:
         return (no_update, no_update, message(problem_text(exc)), no_update, no_update, no_update,
-                no_update, no_update, None, query, no_update, no_update, no_update, no_update)
+                no_update, no_update, None, query, no_update, no_update, no_update, no_update, no_update)
     return (arena, series, None, _focus_options(s.mode), s.focus, s.duration, _time_marks(view),
             s.t, _view_data(view, len(arena.data)), s.to_query(), _series_title(view), _summary(view),
-            _solution_info(view.solution), _key(view))
+            _solution_info(view.solution), _key(view), _orbits(view))
+
+
+def _orbits(view):
+    """Each light's orbit type over the last half of the run (selfcause.analysis.classify_orbit)."""
+    run = view.run
+    return orbit_chips(run.labels, orbit_types(run), f"Orbit type (t ≥ {view.state.duration / 2:g}):")
 
 
 def _key(view):

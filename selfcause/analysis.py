@@ -27,7 +27,15 @@ ORBIT_TYPE2_FORWARD = 0.95
 ORBIT_TYPE1_MIN = 0.05
 """Type 1 spends at least this fraction driving forwards and at least this fraction backwards."""
 
-ORBIT_LABELS = {1: "Type 1", 2: "Type 2", 0: "no orbit"}
+ORBIT_LABELS = {1: "Type 1", 2: "Type 2", 3: "circling backwards", 0: "no orbit"}
+"""Short names of the orbit classes that :func:`classify_orbit` returns."""
+ORBIT_MEANINGS = {
+    1: "forward and backward passes near the light (the ancestor's orbit in the paper)",
+    2: "circles the light while driving forwards",
+    3: "circles the light while driving backwards (not a type the paper names)",
+    0: "not near the light, standing still, or none of the above",
+}
+"""One line per orbit class, for keys and captions."""
 
 
 # --- rainclouds ---------------------------------------------------------------------------------
@@ -118,6 +126,10 @@ class LesionComparison:
     def reached_lesioned(self) -> np.ndarray:
         return self.lesioned.final_distance < self.threshold
 
+    def orbit_types(self) -> tuple[np.ndarray, np.ndarray]:
+        """(intact, lesioned) orbit classes per light (see :func:`classify_orbit`)."""
+        return orbit_types(self.intact), orbit_types(self.lesioned)
+
 
 def compare_lesion(genome, condition: Condition, lesions, lights="clock", threshold: float = REACH_THRESHOLD,
                    record_every: int = 1) -> LesionComparison:
@@ -129,6 +141,29 @@ def compare_lesion(genome, condition: Condition, lesions, lights="clock", thresh
                             simulate(genome, lights, lesioned, record_every=record_every), float(threshold))
 
 
+# --- probes ------------------------------------------------------------------------------------
+
+def probe_response(run: Trajectories, onset: float, span: float = 5.0, light: int = 0) -> dict:
+    """How one light's motors respond to a probe over onset ≤ t ≤ onset + span (clipped to the run).
+
+    Returns max m_L, max m_R, max m_L + m_R, the time spent driving forwards
+    (m_L + m_R > 0) and the mean interference ψ on each side (when recorded).
+    """
+    end = min(onset + span, float(run.t[-1]))
+    mask = window_mask(run.t, (onset, end)) if onset < end else np.zeros(run.t.size, dtype=bool)
+    if not mask.any():
+        raise ValueError(f"probe onset: {onset:g} is after the end of the run ({run.t[-1]:g})")
+    m_l, m_r = run.column("motor_left")[light, mask], run.column("motor_right")[light, mask]
+    net = m_l + m_r
+    step = float(run.t[1] - run.t[0]) if run.t.size > 1 else 0.0
+    out = {"max_left": float(m_l.max()), "max_right": float(m_r.max()), "max_net": float(net.max()),
+           "forward_time": float(np.count_nonzero(net > 0) * step)}
+    for side in ("left", "right"):
+        if f"psi_{side}" in run.columns:
+            out[f"mean_psi_{side}"] = float(run.column(f"psi_{side}")[light, mask].mean())
+    return out
+
+
 # --- orbit types -------------------------------------------------------------------------------
 
 def classify_orbit(speed: np.ndarray, distance: np.ndarray) -> int:
@@ -137,8 +172,13 @@ def classify_orbit(speed: np.ndarray, distance: np.ndarray) -> int:
     Read over the last ORBIT_WINDOW_FRACTION of the samples given:
     0 (no orbit) if the mean distance there is ORBIT_NEAR or more; 2 (circling
     while driving forwards) if m_L + m_R > 0 in at least ORBIT_TYPE2_FORWARD of
-    the samples; 1 (forward and backward passes) if it drives forwards and
+    the samples; 3 (circling while driving backwards) if m_L + m_R < 0 that
+    often; 1 (forward and backward passes) if it drives forwards and
     backwards each at least ORBIT_TYPE1_MIN of the time; otherwise 0.
+
+    Class 3 is not in the paper: the shipped ancestor's long-run orbit is a
+    small circle driven backwards all the time, which the paper's two types
+    do not cover.
     """
     speed = np.asarray(speed, dtype=float)
     distance = np.asarray(distance, dtype=float)
@@ -152,13 +192,109 @@ def classify_orbit(speed: np.ndarray, distance: np.ndarray) -> int:
     backward = float(np.mean(speed < 0))
     if forward >= ORBIT_TYPE2_FORWARD:
         return 2
+    if backward >= ORBIT_TYPE2_FORWARD:
+        return 3
     if forward >= ORBIT_TYPE1_MIN and backward >= ORBIT_TYPE1_MIN:
         return 1
     return 0
 
 
 def orbit_types(run: Trajectories) -> np.ndarray:
-    """(n_lights,) orbit type (0, 1, 2) of every trajectory of a run."""
+    """(n_lights,) orbit type (0, 1, 2, 3) of every trajectory of a run."""
     speed = run.column("motor_left") + run.column("motor_right")
     distance = run.distance()
     return np.array([classify_orbit(speed[i], distance[i]) for i in range(speed.shape[0])])
+
+
+def orbit_rule() -> list[str]:
+    """The orbit rule in words, with the thresholds the code uses (one source for pages and docs)."""
+    tail = int(round(100 * ORBIT_WINDOW_FRACTION))
+    one_way = int(round(100 * ORBIT_TYPE2_FORWARD))
+    both = int(round(100 * ORBIT_TYPE1_MIN))
+    return [
+        f"Read from the last {tail}% of the run (the orbit phase; the approach is left out), from the net "
+        "motor activity m_L + m_R (its sign says forwards or backwards) and the distance to the light.",
+        f"No orbit: the mean distance there is {ORBIT_NEAR:g} or more.",
+        f"Type 2: drives forwards (m_L + m_R > 0) in at least {one_way}% of the samples: it circles the "
+        "light.",
+        f"Circling backwards: m_L + m_R < 0 in at least {one_way}% of the samples (not one of the paper's "
+        "types; the shipped ancestor does this).",
+        f"Type 1: drives forwards at least {both}% and backwards at least {both}% of the time: forward and "
+        "backward passes near the light.",
+    ]
+
+
+def describe_lights(labels) -> str:
+    """Light labels as short ranges: [1, 2, 3, 5, 7, 8] -> '1-3, 5, 7-8'."""
+    values = sorted(int(v) for v in labels)
+    if not values:
+        return "none"
+    parts, start, prev = [], values[0], values[0]
+    for v in values[1:] + [None]:
+        if v is not None and v == prev + 1:
+            prev = v
+            continue
+        parts.append(f"{start}" if start == prev else f"{start}-{prev}")
+        if v is not None:
+            start = prev = v
+    return ", ".join(parts)
+
+
+def orbit_summary(labels, types) -> str:
+    """'Type 1 on lights 1-6, 8; no orbit on 7, 9-12' for a run's lights and their orbit classes."""
+    labels, types = np.asarray(labels), np.asarray(types)
+    parts = []
+    for code in (1, 2, 3, 0):
+        chosen = labels[types == code]
+        if chosen.size:
+            parts.append(f"{ORBIT_LABELS[code]} on {'light' if chosen.size == 1 else 'lights'} "
+                         f"{describe_lights(chosen)}")
+    return "; ".join(parts)
+
+
+# --- tables for the pages' downloads ----------------------------------------------------------
+
+def raincloud_rows(samples: dict) -> list[dict]:
+    """One row per solution and motor: n, min, q1, median, mean, q3, max (what the table shows).
+
+    samples: {solution: {"motor_left": values, "motor_right": values}}, as :func:`motor_samples` gives.
+    """
+    rows = []
+    for name, motors in samples.items():
+        for motor in ("motor_left", "motor_right"):
+            rows.append({"solution": name, "motor": motor, **box_stats(motors[motor]).as_row()})
+    return rows
+
+
+def motor_frame(runs: dict, window=RAINCLOUD_WINDOW, squared: bool = False):
+    """A pandas DataFrame of the samples behind a raincloud: solution, light, t, m_L, m_R (and ψ = m²).
+
+    runs: {solution: Trajectories}. Only the samples within the window are kept.
+    """
+    import pandas as pd
+
+    frames = []
+    for name, run in runs.items():
+        mask = window_mask(run.t, window)
+        n_lights, n = run.labels.size, int(mask.sum())
+        part = {"solution": np.repeat(name, n_lights * n), "light": np.repeat(run.labels, n),
+                "t": np.tile(run.t[mask], n_lights)}
+        for motor in ("motor_left", "motor_right"):
+            part[motor] = run.column(motor)[:, mask].ravel()
+        if squared:
+            part["psi_left"] = part["motor_left"] ** 2
+            part["psi_right"] = part["motor_right"] ** 2
+        frames.append(pd.DataFrame(part))
+    return pd.concat(frames, ignore_index=True)
+
+
+def runs_frame(runs: dict):
+    """Several runs in one pandas DataFrame, a first column ``run`` naming each (e.g. intact, lesioned)."""
+    import pandas as pd
+
+    frames = []
+    for name, run in runs.items():
+        frame = run.to_frame()
+        frame.insert(0, "run", name)
+        frames.append(frame)
+    return pd.concat(frames, ignore_index=True)

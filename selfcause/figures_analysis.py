@@ -14,7 +14,7 @@ import numpy as np
 from plotly.subplots import make_subplots
 
 from .analysis import box_stats, density
-from .figures import FONT, _axis, _f32, _figure
+from .figures import FONT, _axis, _f32, _figure, decimation
 
 SOLUTION_COLOURS = {"ancestor": "#444444", "control": "#1f77b4", "sigmoid": "#d62728",
                     "squared": "#2ca02c", "sinusoidal": "#9467bd"}
@@ -28,8 +28,12 @@ def solution_colour(name: str, index: int) -> str:
 
 
 def raincloud_figure(samples: dict, *, squared: bool = False, window=(20.0, 50.0)) -> object:
-    """samples: {solution name: {"motor_left": values, "motor_right": values}} in display order."""
-    fig = make_subplots(rows=1, cols=2, horizontal_spacing=0.08,
+    """samples: {solution name: {"motor_left": values, "motor_right": values}} in display order.
+
+    Both panels share a fixed y range (m in [−1, 1], ψ = m² in [0, 1]) so
+    solutions and motors compare at a glance; the x axis names the solutions.
+    """
+    fig = make_subplots(rows=1, cols=2, horizontal_spacing=0.07, shared_yaxes=True,
                         subplot_titles=("left motor m<sub>L</sub>", "right motor m<sub>R</sub>"))
     rng = np.random.default_rng(0)  # the jitter only: fixed so a view looks the same each time
     names = list(samples)
@@ -40,40 +44,40 @@ def raincloud_figure(samples: dict, *, squared: bool = False, window=(20.0, 50.0
             stats = box_stats(values)
             fig.add_trace(dict(type="box", x=[i], q1=[stats.q1], median=[stats.median], q3=[stats.q3],
                                lowerfence=[stats.whisker_low], upperfence=[stats.whisker_high],
-                               mean=[stats.mean], width=0.18, boxpoints=False, name=name,
-                               line={"color": colour, "width": 2}, fillcolor="rgba(255,255,255,0)",
-                               legendgroup=name, showlegend=col == 1,
+                               mean=[stats.mean], width=0.2, boxpoints=False, name=name,
+                               line={"color": colour, "width": 2.5}, fillcolor="rgba(255,255,255,0.6)",
+                               legendgroup=name, showlegend=False,
                                hovertemplate=f"{name}<br>median %{{median:.3f}}<br>mean %{{mean:.3f}}"
                                              "<extra></extra>"), row=1, col=col)
             # The mean, drawn as the paper does: a cross on the box.
-            fig.add_trace(dict(type="scatter", x=[i], y=[stats.mean], mode="markers",
+            fig.add_trace(dict(type="scatter", x=[i], y=[stats.mean], mode="markers", name=f"{name} mean",
                                marker={"symbol": "x-thin", "size": 14, "line": {"width": 3, "color": "#111"}},
                                legendgroup=name, showlegend=False, hoverinfo="skip"), row=1, col=col)
             grid, dens = density(values)
-            half = 0.38 * dens / dens.max()
+            half = 0.36 * dens / dens.max()
             fig.add_trace(dict(type="scatter", x=_f32(np.concatenate([i + 0.12 + half, [i + 0.12] * 2])),
                                y=_f32(np.concatenate([grid, [grid[-1], grid[0]]])), mode="lines",
-                               fill="toself", fillcolor=_rgba(colour, 0.35),
+                               fill="toself", fillcolor=_rgba(colour, 0.35), name=f"{name} density",
                                line={"color": colour, "width": 1},
                                legendgroup=name, showlegend=False, hoverinfo="skip"), row=1, col=col)
             pick = rng.choice(values.size, size=min(POINTS_PER_CLOUD, values.size), replace=False)
             fig.add_trace(dict(type="scattergl", x=_f32(i - 0.14 - 0.22 * rng.random(pick.size)),
-                               y=_f32(values[pick]), mode="markers",
+                               y=_f32(values[pick]), mode="markers", name=f"{name} samples",
                                marker={"size": 3, "color": colour, "opacity": 0.45},
                                legendgroup=name, showlegend=False, hoverinfo="skip"), row=1, col=col)
-        label = "ψ = m²" if squared else "motor activity m"
-        fig.update_yaxes(_axis(label), row=1, col=col)
+        label = "interference ψ = m²" if squared else "motor activity m"
+        fig.update_yaxes(_axis(label if col == 1 else "", range=[-0.03, 1.03] if squared else [-1.06, 1.06],
+                               dtick=0.25 if squared else 0.5), row=1, col=col)
         fig.update_xaxes(_axis("", tickvals=list(range(len(names))), ticktext=names, zeroline=False,
-                               range=[-0.6, len(names) - 0.4]),
+                               range=[-0.6, len(names) - 0.4], tickfont={"size": 15}),
                          row=1, col=col)
     for annotation in fig.layout.annotations:
         annotation.font = {**FONT, "size": 18}
-    fig.update_layout(font=FONT, plot_bgcolor="white", paper_bgcolor="white", height=520,
-                      margin={"l": 70, "r": 20, "t": 90, "b": 60},
-                      title={"text": f"{'interference ψ = m²' if squared else 'motor activity'} over the "
-                                     f"12 clock lights, {window[0]:g} ≤ t ≤ {window[1]:g}",
-                             "font": {**FONT, "size": 18}, "y": 0.97},
-                      legend={"orientation": "h", "y": -0.12, "font": {"size": 15}})
+    what = "interference ψ = m² of the motor activity" if squared else "motor activity"
+    fig.update_layout(font=FONT, plot_bgcolor="white", paper_bgcolor="white", showlegend=False,
+                      margin={"l": 75, "r": 15, "t": 80, "b": 45},
+                      title={"text": f"{what} over the 12 clock lights, {window[0]:g} ≤ t ≤ {window[1]:g}",
+                             "font": {**FONT, "size": 18}, "y": 0.98, "x": 0.5, "xanchor": "center"})
     return fig
 
 
@@ -84,38 +88,64 @@ def _rgba(hex_colour: str, alpha: float) -> str:
 
 LEFT, RIGHT = "#1f77b4", "#d62728"
 """Side colours in the probe figure: left blue, right red, in every row."""
-PROBE_ROWS = ("probe stimulus p", "interference ψ", "motors m", "input neuron outputs σ(y + β)")
+PROBE_ROWS = ("stimulus: probe p", "interference ψ", "motors m", "input neuron outputs σ(y + β)")
+LIT_TITLE = "stimulus: probe p (thick) and light s (thin)"
+_DASHES = ("solid", "dash", "dot", "dashdot")
 
 
-def probe_figure(runs: dict, genome, light: int = 0) -> object:
-    """runs: {condition label: Trajectories}, overlaid (solid, then dashed), one light's time series."""
-    fig = make_subplots(rows=4, cols=1, shared_xaxes=True, vertical_spacing=0.05, subplot_titles=PROBE_ROWS)
-    dashes = ("solid", "dash", "dot", "dashdot")
+def probe_figure(runs: dict, genome, light: int = 0, *, max_points: int = 3000) -> object:
+    """runs: {condition label: Trajectories}, overlaid (solid, then dashed), one light's time series.
+
+    Rows: the probe stimulus p (and, thin, the light's stimulation s when the
+    light is on), the interference ψ, the motors m and the input neurons'
+    outputs σ(y + β). Colour is the side (left blue, right red); the line
+    style is the condition. Lines are thinned to about ``max_points`` samples.
+    """
+    lit = any(run.condition.light_on for run in runs.values())
+    titles = (LIT_TITLE,) + PROBE_ROWS[1:] if lit else PROBE_ROWS
+    fig = make_subplots(rows=4, cols=1, shared_xaxes=True, vertical_spacing=0.055, subplot_titles=titles)
     for n, (label, run) in enumerate(runs.items()):
-        t = _f32(run.t)
-        dash = dashes[n % len(dashes)]
+        index = decimation(run.t.size, max_points)
+        t = _f32(run.t[index])
+        dash = _DASHES[n % len(_DASHES)]
         series = [
-            (1, "probe_left", "left", LEFT), (1, "probe_right", "right", RIGHT),
-            (2, "psi_left", "left", LEFT), (2, "psi_right", "right", RIGHT),
-            (3, "motor_left", "left", LEFT), (3, "motor_right", "right", RIGHT),
+            (1, "probe_left", LEFT, 2.5), (1, "probe_right", RIGHT, 2.5),
+            (2, "psi_left", LEFT, 2.5), (2, "psi_right", RIGHT, 2.5),
+            (3, "motor_left", LEFT, 2.5), (3, "motor_right", RIGHT, 2.5),
         ]
-        for row, column, side, colour in series:
-            fig.add_trace(dict(type="scatter", x=t, y=_f32(run.column(column)[light]), mode="lines",
-                               name=f"{label}: {side}", legendgroup=label, showlegend=row == 1,
-                               line={"color": colour, "dash": dash, "width": 2.5}), row=row, col=1)
+        if run.condition.light_on:
+            series += [(1, "env_left", LEFT, 1.2), (1, "env_right", RIGHT, 1.2)]
+        for row, column, colour, width in series:
+            fig.add_trace(dict(type="scatter", x=t, y=_f32(run.column(column)[light, index]), mode="lines",
+                               name=f"{label}: {column.replace('_', ' ')}", showlegend=False,
+                               line={"color": colour, "dash": dash, "width": width},
+                               hovertemplate=f"{label}<br>{column}: %{{y:.3f}}<extra>t = %{{x:.2f}}</extra>"),
+                          row=row, col=1)
         for neuron, side, colour in ((0, "left", LEFT), (1, "right", RIGHT)):
-            out = 1.0 / (1.0 + np.exp(-(run.column(f"n{neuron}")[light] + genome.bias[neuron])))
+            out = 1.0 / (1.0 + np.exp(-(run.column(f"n{neuron}")[light, index] + genome.bias[neuron])))
             fig.add_trace(dict(type="scatter", x=t, y=_f32(out), mode="lines", name=f"{label}: {side} input",
-                               legendgroup=label, showlegend=False,
-                               line={"color": colour, "dash": dash, "width": 2.5}), row=4, col=1)
+                               showlegend=False, line={"color": colour, "dash": dash, "width": 2.5},
+                               hovertemplate=f"{label}<br>σ(y + β) {side}: %{{y:.3f}}"
+                                             "<extra>t = %{x:.2f}</extra>"),
+                          row=4, col=1)
+    # The legend: one entry per condition (its line style) and per side (its colour).
+    for n, label in enumerate(runs):
+        fig.add_trace(dict(type="scatter", x=[None], y=[None], mode="lines", name=label,
+                           line={"color": "#333333", "dash": _DASHES[n % len(_DASHES)], "width": 2.5}),
+                      row=1, col=1)
+    for side, colour in (("left sensor / motor", LEFT), ("right sensor / motor", RIGHT)):
+        fig.add_trace(dict(type="scatter", x=[None], y=[None], mode="lines", name=side,
+                           line={"color": colour, "width": 4}), row=1, col=1)
+    ranges = {2: [-0.03, 1.03], 3: [-1.05, 1.05], 4: [-0.03, 1.03]}
     for row in range(1, 5):
-        fig.update_yaxes(_axis(""), row=row, col=1)
+        fig.update_yaxes(_axis("", range=ranges.get(row)), row=row, col=1)
         fig.update_xaxes(_axis("time (model units)" if row == 4 else ""), row=row, col=1)
     for annotation in fig.layout.annotations:
         annotation.font = {**FONT, "size": 16}
-    fig.update_layout(font=FONT, plot_bgcolor="white", paper_bgcolor="white", height=760,
-                      margin={"l": 60, "r": 20, "t": 40, "b": 50},
-                      legend={"orientation": "h", "y": -0.08, "font": {"size": 14}})
+    fig.update_layout(font=FONT, plot_bgcolor="white", paper_bgcolor="white",
+                      margin={"l": 60, "r": 20, "t": 75, "b": 50}, hovermode="closest",
+                      legend={"orientation": "h", "x": 0, "y": 1.04, "yanchor": "bottom",
+                              "font": {"size": 15}})
     return fig
 
 

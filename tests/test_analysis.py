@@ -7,15 +7,25 @@ import pytest
 from conftest import random_genome
 
 from selfcause.analysis import (
+    ORBIT_LABELS,
     ORBIT_NEAR,
+    ORBIT_TYPE1_MIN,
+    ORBIT_TYPE2_FORWARD,
     box_stats,
     classify_orbit,
     compare_lesion,
     density,
+    describe_lights,
+    motor_frame,
     motor_samples,
+    orbit_rule,
+    orbit_summary,
     orbit_types,
+    probe_response,
+    raincloud_rows,
+    runs_frame,
 )
-from selfcause.sim import Condition, simulate
+from selfcause.sim import Condition, Trajectories, simulate
 
 
 def test_box_stats_agree_with_numpy():
@@ -85,7 +95,7 @@ def test_orbit_input_is_checked():
 def test_orbit_types_of_a_run_have_one_class_per_light():
     run = simulate(random_genome(2), "clock", interference="none", lam=0, duration=2)
     types = orbit_types(run)
-    assert types.shape == (12,) and set(types) <= {0, 1, 2}
+    assert types.shape == (12,) and set(types) <= set(ORBIT_LABELS)
 
 
 def test_motor_samples_pool_the_window_and_square_on_request():
@@ -110,3 +120,91 @@ def test_an_environment_lesion_changes_the_run():
                                                                                 "environment-right"})
     assert np.any(comparison.intact.column("x") != comparison.lesioned.column("x"))
     assert np.all(comparison.lesioned.column("env_left") == 0)
+
+
+# --- additions for the analysis pages ---------------------------------------------------------
+
+
+def test_orbit_circling_backwards_is_its_own_class():
+    """The shipped ancestor's orbit: a small circle driven backwards all the time (not a paper type)."""
+    assert classify_orbit(*_trace([-0.12, -0.13])) == 3
+    assert ORBIT_LABELS[3] == "circling backwards"
+    mostly_back = [-0.5] * 97 + [0.5] * 3  # 3 % forwards: below Type 1's minimum, above nothing
+    assert classify_orbit(*_trace(mostly_back)) == 3
+    assert classify_orbit(*_trace([-0.5] * 90 + [0.5] * 10)) == 1
+
+
+def test_the_rule_in_words_names_the_thresholds_the_code_uses():
+    text = " ".join(orbit_rule())
+    assert f"{ORBIT_NEAR:g}" in text
+    assert f"{round(100 * ORBIT_TYPE2_FORWARD)}%" in text and f"{round(100 * ORBIT_TYPE1_MIN)}%" in text
+
+
+def test_describe_lights_and_the_orbit_summary():
+    assert describe_lights([5, 1, 2, 3, 7, 8, 12]) == "1-3, 5, 7-8, 12"
+    assert describe_lights([]) == "none"
+    summary = orbit_summary(np.arange(1, 13), np.array([1] * 6 + [0] * 5 + [2]))
+    assert summary == "Type 1 on lights 1-6; Type 2 on light 12; no orbit on lights 7-11"
+
+
+def test_raincloud_rows_agree_with_numpy():
+    rng = np.random.default_rng(8)
+    samples = {"a": {"motor_left": rng.normal(size=900), "motor_right": rng.uniform(-1, 1, 900)},
+               "b": {"motor_left": rng.normal(1, 2, 500), "motor_right": rng.normal(size=500) ** 2}}
+    rows = raincloud_rows(samples)
+    assert [(r["solution"], r["motor"]) for r in rows] == [("a", "motor_left"), ("a", "motor_right"),
+                                                          ("b", "motor_left"), ("b", "motor_right")]
+    for row in rows:
+        v = samples[row["solution"]][row["motor"]]
+        q1, median, q3 = np.percentile(v, [25, 50, 75])
+        assert (row["min"], row["q1"], row["median"], row["q3"]) == (v.min(), q1, median, q3)
+        assert row["max"] == v.max()
+        assert row["mean"] == pytest.approx(v.mean()) and row["n"] == v.size
+
+
+def _constructed_run(columns: dict, duration: float = 10.0) -> Trajectories:
+    """A Trajectories of one light from given columns (each sampled at t = 0, 0.01, ..., duration)."""
+    t = np.arange(round(duration / 0.01) + 1) * 0.01
+    names = ("t", *columns)
+    data = np.stack([t, *(np.broadcast_to(np.asarray(v, dtype=float), t.shape) for v in columns.values())],
+                    axis=-1)[None]
+    return Trajectories(Condition(duration=duration), np.array([[0.0, 3.0]]), np.array([1]), data,
+                        np.zeros(1), np.zeros((1, 3)), names)
+
+
+def test_probe_response_reads_the_window_after_the_onset():
+    t = np.arange(1001) * 0.01
+    left = np.where((t >= 4) & (t < 6), 0.8, -0.6)  # drives forwards for 2 time units after t = 4
+    run = _constructed_run({"motor_left": left, "motor_right": np.full(t.size, 0.3),
+                            "psi_left": left ** 2, "psi_right": np.full(t.size, 0.09)})
+    r = probe_response(run, onset=4.0, span=5.0)
+    assert r["max_left"] == 0.8 and r["max_right"] == 0.3 and r["max_net"] == pytest.approx(1.1)
+    assert r["forward_time"] == pytest.approx(2.0, abs=0.011)
+    window = (t >= 4 - 1e-9) & (t <= 9 + 1e-9)
+    assert r["mean_psi_left"] == pytest.approx((left[window] ** 2).mean())
+    with pytest.raises(ValueError, match="after the end"):
+        probe_response(run, onset=12.0)
+
+
+def test_motor_frame_keeps_the_window_and_squares_on_request():
+    run = simulate(random_genome(3), "clock", interference="squared", lam=0.5, duration=3)
+    frame = motor_frame({"x": run}, window=(1, 2), squared=True)
+    assert len(frame) == 12 * 101 and set(frame["solution"]) == {"x"}
+    assert frame["t"].between(1 - 1e-9, 2 + 1e-9).all()
+    np.testing.assert_array_equal(frame["psi_left"], frame["motor_left"] ** 2)
+    pooled = motor_samples(run, (1, 2))["motor_right"]
+    np.testing.assert_array_equal(np.sort(frame["motor_right"]), np.sort(pooled))
+
+
+def test_runs_frame_names_each_run():
+    run = simulate(random_genome(3), [(1.0, 1.0)], duration=1)
+    frame = runs_frame({"intact": run, "lesioned": run})
+    assert list(frame.columns[:3]) == ["run", "light", "light_x"] and len(frame) == 2 * 101
+    assert list(frame["run"].unique()) == ["intact", "lesioned"]
+
+
+def test_lesion_comparison_gives_orbit_types_of_both_runs():
+    comparison = compare_lesion(random_genome(4), Condition("squared", 0.5, 4.0), {"interference-left"})
+    intact, lesioned = comparison.orbit_types()
+    np.testing.assert_array_equal(intact, orbit_types(comparison.intact))
+    assert lesioned.shape == (12,)

@@ -3,12 +3,15 @@
 Headless is on without any flag. Chromium and its driver are Debian's
 (/usr/bin/chromium, /usr/bin/chromedriver); the environment variables below
 point Selenium and dash.testing at them (set them yourself to use others).
-The app gets its own shipped-data folder and user store in a temporary
-folder, so the tests never touch data/ or var/.
+The app (``server``, ``br``) gets its own shipped-data folder and user store
+in a temporary folder, so the tests never touch data/ or var/; the analysis
+pages' tests use ``shipped_server`` / ``sbr``, which serves the repository's
+data/populations read only (those pages exist to show the shipped solutions).
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import socket
 import subprocess
@@ -56,13 +59,12 @@ def app_dirs(tmp_path_factory):
     return {"data": data, "home": tmp_path_factory.mktemp("home")}
 
 
-@pytest.fixture(scope="session")
-def server(app_dirs):
-    """The app as a user starts it, on a free port; yields its base URL."""
+@contextlib.contextmanager
+def _running_app(data, home):
+    """``python app.py`` on a free port with this shipped folder and user store; yields its base URL."""
     port = _free_port()
-    env = dict(os.environ, SELFCAUSE_DATA=str(app_dirs["data"]), SELFCAUSE_HOME=str(app_dirs["home"]),
-               PYTHONUNBUFFERED="1")
-    log = open(app_dirs["home"] / "server.log", "w")  # noqa: SIM115 - closed below
+    env = dict(os.environ, SELFCAUSE_DATA=str(data), SELFCAUSE_HOME=str(home), PYTHONUNBUFFERED="1")
+    log = open(home / "server.log", "w")  # noqa: SIM115 - closed below
     proc = subprocess.Popen([sys.executable, str(ROOT / "app.py"), "--port", str(port)], cwd=ROOT, env=env,
                             stdout=log, stderr=subprocess.STDOUT)
     url = f"http://127.0.0.1:{port}"
@@ -77,15 +79,31 @@ def server(app_dirs):
         if proc.poll() is not None or time.monotonic() > deadline:
             proc.kill()
             log.close()
-            pytest.fail("the app did not start:\n" + (app_dirs["home"] / "server.log").read_text()[-3000:])
+            pytest.fail("the app did not start:\n" + (home / "server.log").read_text()[-3000:])
         time.sleep(0.2)
-    yield url
-    proc.terminate()
     try:
-        proc.wait(timeout=10)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-    log.close()
+        yield url
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+        log.close()
+
+
+@pytest.fixture(scope="session")
+def server(app_dirs):
+    """The app as a user starts it, on a free port; yields its base URL."""
+    with _running_app(app_dirs["data"], app_dirs["home"]) as url:
+        yield url
+
+
+@pytest.fixture(scope="session")
+def shipped_server(tmp_path_factory):
+    """The app serving the repository's own shipped solutions (data/populations, read only), its own store."""
+    with _running_app(ROOT / "data" / "populations", tmp_path_factory.mktemp("shipped-home")) as url:
+        yield url
 
 
 @pytest.fixture(scope="session")
@@ -112,6 +130,15 @@ def br(browser, server):
     browser.driver.get("about:blank")
     browser.reset_log_timestamp()
     browser.base = server
+    yield browser
+
+
+@pytest.fixture
+def sbr(browser, shipped_server):
+    """The browser, its console log reset, and ``sbr.base`` the URL of the app with the shipped solutions."""
+    browser.driver.get("about:blank")
+    browser.reset_log_timestamp()
+    browser.base = shipped_server
     yield browser
 
 

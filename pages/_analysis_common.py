@@ -1,0 +1,325 @@
+"""Pieces shared by the analysis pages (Rainclouds, Lesions, Probes, Paper figures).
+
+Pure Python plus small Dash layout helpers: number checks that raise one-line
+ValueErrors, the "own or chosen" evolution condition of a solution, a cache
+of `sim.trace` runs (the library caches `simulate` runs), HTML tables and
+the download of a DataFrame. Callbacks call these; tests call them directly.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from collections import OrderedDict
+
+from dash import dcc, html
+
+from selfcause import figures
+from selfcause.analysis import ORBIT_LABELS, ORBIT_MEANINGS, orbit_rule
+from selfcause.library import Library, Solution, genome_digest
+from selfcause.params import INTERFERENCE_KINDS
+from selfcause.sim import LESIONS, Condition, trace
+
+from ._common import first
+
+OWN = "own"
+"""The condition-control value meaning 'each solution in its own evolution condition'."""
+DEFAULT_LAM = 0.5
+"""λ of a chosen (not own) condition when the URL does not give one: the paper's value."""
+PAPER_SOLUTIONS = ("ancestor", "control", "sigmoid", "squared", "sinusoidal")
+"""The five solutions the paper compares (Figures 5 and 8), in its order."""
+LOADING_OVERLAY = {"visibility": "visible", "opacity": 0.6}
+"""As on Explore: while a recompute runs (over 300 ms) the old figure stays, dimmed, under a spinner."""
+
+LESION_NAMES = {
+    "interference-left": "no left interference",
+    "interference-right": "no right interference",
+    "environment-left": "left sensor blind to the light",
+    "environment-right": "right sensor blind to the light",
+}
+"""How each lesion reads on the pages (sim.LESIONS gives the ids)."""
+assert set(LESION_NAMES) == set(LESIONS)
+
+
+# --- checked numbers --------------------------------------------------------------------------
+
+def number(name: str, value, lo: float | None = None, hi: float | None = None, *,
+           lo_open: bool = False) -> float:
+    """A finite float within [lo, hi] (or (lo, hi] with lo_open), else a one-line ValueError."""
+    if value is None or value == "":
+        raise ValueError(f"{name}: enter a number")
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a number, got {str(value)[:40]!r}") from None
+    if not math.isfinite(x):
+        raise ValueError(f"{name}: expected a finite number, got {str(value)[:40]!r}")
+    too_low = lo is not None and (x <= lo if lo_open else x < lo)
+    if too_low or (hi is not None and x > hi):
+        low = f"> {lo:g}" if lo_open else f">= {lo:g}"
+        raise ValueError(f"{name}: must be {low} and <= {hi:g}, got {x:g}")
+    return x
+
+
+def num_text(value) -> str | None:
+    """A number as short URL text (``0.5``, ``50``), or None."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        return None
+    return f"{x:.6g}" if math.isfinite(x) else None
+
+
+def parse_lesions(value) -> frozenset:
+    """Lesion ids from a list or from URL text ``interference-left,environment-right`` (``intact``: none)."""
+    if value is None:
+        return frozenset()
+    items = str(value).split(",") if isinstance(value, str) else list(value)
+    chosen = set()
+    for item in items:
+        item = str(item).strip()
+        if not item or item in ("intact", "none"):
+            continue
+        if item not in LESIONS:
+            raise ValueError(f"lesion: unknown {item[:40]!r}; choose from {', '.join(LESIONS)}")
+        chosen.add(item)
+    return frozenset(chosen)
+
+
+def lesion_text(lesions) -> str:
+    """``interference-left,interference-right`` in sim.LESIONS order (URL form), or ``intact``."""
+    ordered = [lesion for lesion in LESIONS if lesion in lesions]
+    return ",".join(ordered) if ordered else "intact"
+
+
+def lesion_words(lesions) -> str:
+    """``no left interference + no right interference``, or ``intact``."""
+    ordered = [LESION_NAMES[lesion] for lesion in LESIONS if lesion in lesions]
+    return " + ".join(ordered) if ordered else "intact"
+
+
+def query_take(query: dict, problems: list[str], key: str, parse, default):
+    """``parse(value)`` of a URL parameter, or ``default`` (and a message in problems) if it is bad."""
+    raw = first(query, key)
+    if raw is None:
+        return default
+    try:
+        return parse(raw)
+    except (ValueError, LookupError) as exc:
+        problems.append(f"URL {key}={str(raw)[:40]}: {exc}; using the default.")
+        return default
+
+
+# --- solutions and their conditions -----------------------------------------------------------
+
+def solution_options(library: Library) -> list[dict]:
+    return [{"label": s.id if s.source == "shipped" else f"{s.name} ({s.source})", "value": s.id}
+            for s in library.solutions()]
+
+
+def pick_solution(library: Library, preferred: str) -> str | None:
+    """``preferred`` if the library has it, else ``ancestor``, else its first solution, else None."""
+    ids = [s.id for s in library.solutions()]
+    for wanted in (preferred, "ancestor"):
+        if wanted in ids:
+            return wanted
+    return ids[0] if ids else None
+
+
+def get_solution(library: Library, solution_id) -> Solution:
+    if not solution_id:
+        raise ValueError("solution: pick one (the library is empty: upload a genome file on Explore)")
+    return library.get(solution_id)
+
+
+def own_condition(solution: Solution) -> tuple[str, float]:
+    """(interference, λ) the solution was evolved with; none and 0 when its file does not say."""
+    c = solution.condition
+    if not c:
+        return "none", 0.0
+    return c["interference"], float(c["lam"])
+
+
+def check_interference(value) -> str:
+    """``own`` or one of the interference functions."""
+    if value == OWN:
+        return OWN
+    Condition(interference=value)  # raises the one-line message
+    return str(value)
+
+
+def condition_for(solution: Solution, interference: str, lam, duration: float, **extra) -> Condition:
+    """The checked condition a solution runs in: its own (interference == 'own') or the one chosen."""
+    if interference == OWN:
+        kind, weight = own_condition(solution)
+    else:
+        if lam is None or lam == "":
+            raise ValueError("lam: enter a number between 0 and 1")
+        kind, weight = check_interference(interference), lam
+    return Condition(interference=kind, lam=weight, duration=duration, **extra)
+
+
+def condition_words(condition: Condition) -> str:
+    return f"{condition.interference}, λ = {condition.lam:g}"
+
+
+def condition_controls(prefix: str, interference: str, lam: float) -> list:
+    """The "run in" dropdown (own, or a chosen function) and its λ slider, ids {prefix}-interference, -lam."""
+    return [
+        label("Run each solution in", dcc.Dropdown(
+            id=f"{prefix}-interference", clearable=False, searchable=False, value=interference,
+            options=[{"label": "its own evolution condition", "value": OWN}]
+                    + [{"label": figures.INTERFERENCE_NAMES[k], "value": k} for k in INTERFERENCE_KINDS])),
+        label("λ (when a function is chosen)", dcc.Slider(
+            id=f"{prefix}-lam", min=0, max=1, step=0.01, value=lam, marks={0: "0", 0.5: "0.5", 1: "1"},
+            updatemode="mouseup", disabled=interference == OWN)),
+    ]
+
+
+# --- a cache of sim.trace runs ------------------------------------------------------------------
+
+_TRACES: OrderedDict = OrderedDict()
+_TRACES_LOCK = threading.Lock()
+TRACE_CACHE_ENTRIES = 48
+"""Trace runs remembered (the least recently used are dropped); a T = 1000 run of 12 lights is ~3 MB."""
+
+
+def cached_trace(genome, lights, condition: Condition, record_every: int):
+    """``sim.trace(genome, lights, condition, record_every=...)``, remembered by genome numbers, condition."""
+    key = (genome_digest(genome), lights if isinstance(lights, str) else tuple(map(tuple, lights)),
+           condition, int(record_every))
+    with _TRACES_LOCK:
+        if key in _TRACES:
+            _TRACES.move_to_end(key)
+            return _TRACES[key]
+    run = trace(genome, lights, condition, record_every=record_every)
+    with _TRACES_LOCK:
+        _TRACES[key] = run
+        while len(_TRACES) > TRACE_CACHE_ENTRIES:
+            _TRACES.popitem(last=False)
+    return run
+
+
+def clear_trace_cache() -> None:
+    with _TRACES_LOCK:
+        _TRACES.clear()
+
+
+# --- layout pieces ----------------------------------------------------------------------------
+# Inline styles: assets/style.css belongs to the shell; these pages only add a few layout rules.
+
+STYLES = {
+    "grid": {"display": "grid", "gridTemplateColumns": "280px minmax(0, 1fr)", "gap": "0.9rem",
+             "alignItems": "start"},
+    "pair": {"display": "grid", "gridTemplateColumns": "minmax(0, 1fr) minmax(0, 1fr)", "gap": "0.8rem"},
+    "scroll": {"overflowX": "auto", "margin": "0.4rem 0"},
+    "fieldset": {"border": "1px solid #bbb", "borderRadius": "4px", "padding": "0.3rem 0.5rem 0.5rem",
+                 "margin": "0 0 0.55rem"},
+    "legend": {"fontWeight": "bold", "fontSize": "0.95rem"},
+    "numbers": {"display": "grid", "gridTemplateColumns": "1fr 1fr 1fr", "gap": "0.3rem",
+                "marginTop": "0.3rem"},
+    "number": {"width": "100%", "boxSizing": "border-box"},
+    "rule": {"fontSize": "0.95rem", "margin": "0.4rem 0"},
+}
+ORBIT_STYLE = {
+    1: {"background": "#dbe9f8", "color": "#0b3d75"},
+    2: {"background": "#dcf2dc", "color": "#185c18"},
+    3: {"background": "#fde7cf", "color": "#7a3d00"},
+    0: {"background": "#eeeeee", "color": "#444444"},
+}
+_CHIP = {"display": "inline-block", "minWidth": "1.9rem", "textAlign": "center", "borderRadius": "3px",
+         "fontWeight": "bold", "padding": "0 0.2rem"}
+
+def label(text, *children, hint=None, **kwargs):
+    """A control with its label (and a hint under it), as on Explore."""
+    return html.Div(className="control", **kwargs, children=[
+        html.Label(text, className="control-label"), *children,
+        html.Div(hint, className="hint") if hint else None,
+    ])
+
+
+def downloads(prefix: str):
+    """CSV and Parquet buttons (``{prefix}-download-csv``, ``-parquet``) and the dcc.Download."""
+    return html.Div(className="downloads", children=[
+        html.Span("Data:", className="control-label"),
+        html.Button("CSV", id=f"{prefix}-download-csv", className="button"),
+        html.Button("Parquet", id=f"{prefix}-download-parquet", className="button"),
+        dcc.Download(id=f"{prefix}-download"),
+    ])
+
+
+def send_frame(frame, name: str, parquet: bool):
+    """dcc.send_data_frame of a DataFrame as ``name.csv`` or ``name.parquet``."""
+    if parquet:
+        return dcc.send_data_frame(frame.to_parquet, name + ".parquet", index=False)
+    return dcc.send_data_frame(frame.to_csv, name + ".csv", index=False, float_format="%.10g")
+
+
+def empty_figure() -> dict:
+    return {"layout": {"xaxis": {"visible": False}, "yaxis": {"visible": False}}}
+
+
+def graph(graph_id: str, height: int, **config):
+    """A dcc.Graph ``height`` pixels tall under a dcc.Loading spinner, blank until its callback fills it."""
+    return dcc.Loading(type="circle", delay_show=300, overlay_style=LOADING_OVERLAY,
+                       children=dcc.Graph(id=graph_id, style={"height": f"{height}px"}, figure=empty_figure(),
+                                          config={"displaylogo": False, **config}))
+
+
+def table(header: list, rows: list[list], class_name: str = "table", **kwargs) -> html.Table:
+    """A plain table; cells that are numbers are right-aligned."""
+    def cell(value):
+        if isinstance(value, float):
+            return html.Td(f"{value:.3f}", className="num")
+        if isinstance(value, int):
+            return html.Td(str(value), className="num")
+        return html.Td(value)
+
+    return html.Table([html.Thead(html.Tr([html.Th(h) for h in header])),
+                       html.Tbody([html.Tr([cell(v) for v in row]) for row in rows])],
+                      className=class_name, **kwargs)
+
+
+def light_header(labels) -> list:
+    """Column headers ``● 1`` .. ``● 12`` in each light's colour."""
+    return [html.Span([html.Span("●", style={"color": figures.light_colour(h)}), f" {int(h)}"],
+                      className="nowrap") for h in labels]
+
+
+ORBIT_SHORT = {1: "T1", 2: "T2", 3: "B", 0: "–"}
+"""Orbit classes in table cells (orbit_key() explains them)."""
+
+
+def orbit_cell(code: int):
+    code = int(code)
+    return html.Span(ORBIT_SHORT[code], className=f"orbit orbit-{code}", style={**_CHIP, **ORBIT_STYLE[code]},
+                     title=f"{ORBIT_LABELS[code]}: {ORBIT_MEANINGS[code]}")
+
+
+def orbit_chips(labels, types, title: str):
+    """Each light's number and orbit class as a wrapping row of chips, after a bold title."""
+    chips = [html.Span([html.Span("●", style={"color": figures.light_colour(h)}), f" {int(h)} ",
+                        orbit_cell(t)], className="orbit-chip", style={"whiteSpace": "nowrap"})
+             for h, t in zip(labels, types, strict=True)]
+    return html.Div(style={"display": "flex", "flexWrap": "wrap", "gap": "0.15rem 0.75rem",
+                           "alignItems": "center", "margin": "0.3rem 0"},
+                    children=[html.Span(title, className="control-label", style={"display": "inline"}),
+                              *chips])
+
+
+def orbit_key():
+    """One line saying what T1, T2, B and – mean."""
+    parts = []
+    for code in (1, 2, 3, 0):
+        parts += [html.Span(ORBIT_SHORT[code], className=f"orbit orbit-{code}",
+                            style={**_CHIP, **ORBIT_STYLE[code]}),
+                  f" {ORBIT_LABELS[code]}: {ORBIT_MEANINGS[code]}", html.Br() if code != 0 else None]
+    return html.Div(parts, className="key orbit-key")
+
+
+def orbit_rule_box(open_: bool = False):
+    """The orbit classification rule in words (from selfcause.analysis, one source)."""
+    return html.Details(className="rule", open=open_, style=STYLES["rule"], children=[
+        html.Summary("How orbit types are decided"),
+        html.Ul([html.Li(line) for line in orbit_rule()]),
+    ])

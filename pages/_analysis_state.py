@@ -1,0 +1,404 @@
+"""State of the Rainclouds, Lesions and Probes pages: parsed from the URL, checked, computed, back to a URL.
+
+Pure Python (no Dash components) like pages/_explore_state.py: each page has a
+frozen ``*State`` (what its controls hold; ``to_query()`` spells it as a URL),
+a ``*_from_query(query)`` that refuses bad URL values one message each, and a
+``build_*(control values)`` that checks the values (one-line ValueError /
+LookupError naming the bad one), runs or fetches the simulations from the
+server-side caches, and returns a ``*View`` the callbacks turn into figures.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+from selfcause.analysis import (
+    REACH_THRESHOLD,
+    LesionComparison,
+    motor_samples,
+    orbit_types,
+    probe_response,
+)
+from selfcause.library import Library, Solution, cached_simulate, default_library
+from selfcause.sim import Condition, Probe, Trajectories
+
+from ._analysis_common import (
+    DEFAULT_LAM,
+    OWN,
+    PAPER_SOLUTIONS,
+    cached_trace,
+    check_interference,
+    condition_for,
+    get_solution,
+    lesion_text,
+    lesion_words,
+    num_text,
+    number,
+    parse_lesions,
+    pick_solution,
+    query_take,
+)
+from ._common import query_string
+
+# --- Rainclouds --------------------------------------------------------------------------------
+
+RC_MAX_T = 200.0
+"""Latest window end on the Rainclouds page (the paper's window ends at 50)."""
+RC_MAX_SOLUTIONS = 8
+
+
+@dataclass(frozen=True)
+class RaincloudState:
+    solutions: tuple = ()
+    t0: float = 20.0
+    t1: float = 50.0
+    psi: bool = False
+    interference: str = OWN
+    lam: float = DEFAULT_LAM
+
+    def to_query(self) -> str:
+        params = {"solutions": ",".join(self.solutions), "t0": num_text(self.t0), "t1": num_text(self.t1),
+                  "psi": "1" if self.psi else "0", "interference": self.interference}
+        if self.interference != OWN:
+            params["lam"] = num_text(self.lam)
+        return query_string(params)
+
+
+def default_solutions(library: Library) -> tuple:
+    """The paper's five where the library has them, else its first five solutions."""
+    ids = [s.id for s in library.solutions()]
+    chosen = tuple(s for s in PAPER_SOLUTIONS if s in ids)
+    return chosen or tuple(ids[:5])
+
+
+def check_solutions(library: Library, value) -> tuple:
+    """Solution ids from a list or URL text ``ancestor,sigmoid``: at least one, each in the library."""
+    items = value.split(",") if isinstance(value, str) else list(value or [])
+    ids = tuple(dict.fromkeys(str(i).strip() for i in items if str(i).strip()))
+    if not ids:
+        raise ValueError("solutions: pick at least one")
+    if len(ids) > RC_MAX_SOLUTIONS:
+        raise ValueError(f"solutions: at most {RC_MAX_SOLUTIONS} at once, got {len(ids)}")
+    for sid in ids:
+        library.get(sid)
+    return ids
+
+
+def check_window(t0, t1) -> tuple[float, float]:
+    start = number("window start t0", t0, 0.0, RC_MAX_T)
+    end = number("window end t1", t1, 0.0, RC_MAX_T, lo_open=True)
+    if not start < end:
+        raise ValueError(f"window: the start {start:g} must be before the end {end:g}")
+    return start, end
+
+
+def _psi(raw) -> bool:
+    if str(raw) not in ("0", "1"):
+        raise ValueError("psi: expected 0 (motor activity) or 1 (ψ = m²)")
+    return str(raw) == "1"
+
+
+def _lam(raw) -> float:
+    return Condition(lam=number("lam", raw, 0.0, 1.0)).lam
+
+
+def rainclouds_from_query(query: dict, library: Library | None = None) -> tuple[RaincloudState, list[str]]:
+    library = library or default_library()
+    problems: list[str] = []
+    base = RaincloudState(solutions=default_solutions(library))
+    solutions = query_take(query, problems, "solutions", lambda raw: check_solutions(library, raw),
+                           base.solutions)
+    t0 = query_take(query, problems, "t0", lambda raw: number("t0", raw, 0.0, RC_MAX_T), base.t0)
+    t1 = query_take(query, problems, "t1", lambda raw: number("t1", raw, 0.0, RC_MAX_T, lo_open=True),
+                    base.t1)
+    if not t0 < t1:
+        problems.append(f"URL t0={t0:g}, t1={t1:g}: the window must start before it ends; using 20..50.")
+        t0, t1 = base.t0, base.t1
+    psi = query_take(query, problems, "psi", _psi, base.psi)
+    interference = query_take(query, problems, "interference", check_interference, base.interference)
+    lam = query_take(query, problems, "lam", _lam, base.lam)
+    return RaincloudState(solutions, t0, t1, psi, interference, lam), problems
+
+
+@dataclass(frozen=True)
+class RaincloudView:
+    state: RaincloudState
+    solutions: dict
+    """{id: Solution}, in display order."""
+    conditions: dict
+    """{id: the Condition it ran in}."""
+    runs: dict
+    """{id: Trajectories}: every sample of every variable (the runs Explore shows, from the same cache)."""
+    samples: dict
+    """{id: {"motor_left": values, "motor_right": values}} within the window (squared if psi)."""
+
+    @property
+    def window(self) -> tuple[float, float]:
+        return self.state.t0, self.state.t1
+
+
+def build_rainclouds(solutions, t0, t1, psi, interference, lam,
+                     library: Library | None = None) -> RaincloudView:
+    """Every chosen solution on the 12 clock lights up to t1, its motors pooled over t0 ≤ t ≤ t1."""
+    library = library or default_library()
+    ids = check_solutions(library, solutions)
+    start, end = check_window(t0, t1)
+    interference = check_interference(interference)
+    psi = bool(psi)
+    chosen, conditions, runs, samples = {}, {}, {}, {}
+    for sid in ids:
+        solution = library.get(sid)
+        condition = condition_for(solution, interference, lam, end)
+        run = cached_simulate(library.genome(solution), "clock", condition)
+        chosen[sid], conditions[sid], runs[sid] = solution, condition, run
+        samples[sid] = motor_samples(run, (start, end), squared=psi)
+    weight = lam if interference != OWN else DEFAULT_LAM
+    state = RaincloudState(ids, start, end, psi, interference, float(weight))
+    return RaincloudView(state, chosen, conditions, runs, samples)
+
+
+# --- Lesions -----------------------------------------------------------------------------------
+
+LE_MAX_T = 1000.0
+"""Longest run on the Lesions page (10^5 steps, run by the fast trace kernel)."""
+LE_MIN_SLIDER = 10.0
+LE_MAX_THRESHOLD = 10.0
+TRACE_SAMPLES = 5000
+"""Samples kept per light of a lesion run (decimated evenly); the arena thins them further."""
+DEFAULT_LESIONS = frozenset({"interference-left"})
+
+
+@dataclass(frozen=True)
+class LesionState:
+    solution: str | None = None
+    lesions: frozenset = DEFAULT_LESIONS
+    duration: float = 50.0
+    threshold: float = REACH_THRESHOLD
+    interference: str = OWN
+    lam: float = DEFAULT_LAM
+
+    def to_query(self) -> str:
+        params = {"solution": self.solution, "lesions": lesion_text(self.lesions),
+                  "duration": num_text(self.duration), "threshold": num_text(self.threshold),
+                  "interference": self.interference}
+        if self.interference != OWN:
+            params["lam"] = num_text(self.lam)
+        return query_string(params)
+
+
+def check_lesion_duration(value) -> float:
+    return number("duration", value, LE_MIN_SLIDER, LE_MAX_T)
+
+
+def check_threshold(value) -> float:
+    return number("threshold", value, 0.0, LE_MAX_THRESHOLD, lo_open=True)
+
+
+def check_some_lesions(value) -> frozenset:
+    lesions = parse_lesions(value)
+    if not lesions:
+        raise ValueError("lesions: pick at least one lesion to compare with the intact run")
+    return lesions
+
+
+def lesions_from_query(query: dict, library: Library | None = None) -> tuple[LesionState, list[str]]:
+    library = library or default_library()
+    problems: list[str] = []
+    base = LesionState(solution=pick_solution(library, "squared"))
+    values = {
+        "solution": query_take(query, problems, "solution", lambda raw: library.get(raw).id, base.solution),
+        "lesions": query_take(query, problems, "lesions", check_some_lesions, base.lesions),
+        "duration": query_take(query, problems, "duration", check_lesion_duration, base.duration),
+        "threshold": query_take(query, problems, "threshold", check_threshold, base.threshold),
+        "interference": query_take(query, problems, "interference", check_interference, base.interference),
+        "lam": query_take(query, problems, "lam", _lam, base.lam),
+    }
+    return replace(base, **values), problems
+
+
+@dataclass(frozen=True)
+class LesionView:
+    state: LesionState
+    solution: Solution
+    comparison: LesionComparison
+    intact_types: object
+    lesioned_types: object
+
+    @property
+    def lesioned_condition(self) -> Condition:
+        return self.comparison.lesioned.condition
+
+
+def trace_every(condition: Condition) -> int:
+    """Keep every k-th step so a run has at most about TRACE_SAMPLES samples per light."""
+    return max(1, math.ceil(condition.n_steps / TRACE_SAMPLES))
+
+
+def build_lesions(solution, lesions, duration, threshold, interference, lam,
+                  library: Library | None = None) -> LesionView:
+    """The solution on the 12 clock lights intact and lesioned (fast trace kernel, decimated)."""
+    library = library or default_library()
+    chosen = get_solution(library, solution)
+    lesions = check_some_lesions(lesions)
+    duration = check_lesion_duration(duration)
+    threshold = check_threshold(threshold)
+    interference = check_interference(interference)
+    intact = condition_for(chosen, interference, lam, duration)
+    lesioned = intact.with_(lesions=lesions)
+    genome, every = library.genome(chosen), trace_every(intact)
+    comparison = LesionComparison(cached_trace(genome, "clock", intact, every),
+                                  cached_trace(genome, "clock", lesioned, every), threshold)
+    weight = lam if interference != OWN else DEFAULT_LAM
+    state = LesionState(chosen.id, lesions, duration, threshold, interference, float(weight))
+    return LesionView(state, chosen, comparison, orbit_types(comparison.intact),
+                      orbit_types(comparison.lesioned))
+
+
+# --- Probes ------------------------------------------------------------------------------------
+
+PR_MAX_T = 200.0
+"""Longest probe run (every sample of every variable is recorded)."""
+NO_PROBE = "no-probe"
+"""A token of a probe-page condition: this run gets no probe (the unstimulated baseline)."""
+DEFAULT_PROBE = Probe("right", "spike-and-plateau", 8.0, 0.5, 1.0)
+"""The paper's Figure 11: a spike-and-plateau on the right sensor at t = 8."""
+DARK_LIGHTS = [(0.0, 3.0)]
+"""With the light removed its position does not matter: one trial is run."""
+RESPONSE_SPAN = 5.0
+"""The probe table reads the motor response over onset ≤ t ≤ onset + this."""
+
+
+def parse_probe_condition(value) -> frozenset:
+    """A probe-page condition: lesion ids and optionally ``no-probe``, from a list or URL text."""
+    if value is None:
+        return frozenset()
+    items = str(value).split(",") if isinstance(value, str) else list(value)
+    tokens = {str(i).strip() for i in items}
+    no_probe = NO_PROBE in tokens
+    return parse_lesions(tokens - {NO_PROBE}) | ({NO_PROBE} if no_probe else set())
+
+
+def probe_condition_text(tokens) -> str:
+    text = lesion_text(tokens - {NO_PROBE})
+    if NO_PROBE in tokens:
+        return NO_PROBE if text == "intact" else f"{text},{NO_PROBE}"
+    return text
+
+
+def probe_condition_words(tokens) -> str:
+    words = lesion_words(tokens - {NO_PROBE})
+    return f"{words}, no probe" if NO_PROBE in tokens else words
+
+
+def probe_text(probe: Probe) -> str:
+    return ",".join([probe.side, probe.kind] + [num_text(v) for v in (probe.onset, probe.duration,
+                                                                       probe.amplitude)])
+
+
+def check_light(value) -> int | None:
+    """``off`` (None: the light removed) or a clock light 1..12."""
+    if value is None or str(value) in ("off", "none", ""):
+        return None
+    h = number("light", value, 1, 12)
+    if h != int(h):
+        raise ValueError(f"light: expected off or a clock light 1..12, got {value}")
+    return int(h)
+
+
+def check_probe_duration(value) -> float:
+    return number("duration", value, 0.0, PR_MAX_T, lo_open=True)
+
+
+@dataclass(frozen=True)
+class ProbeState:
+    solution: str | None = None
+    light: int | None = None
+    probe: Probe = DEFAULT_PROBE
+    a: frozenset = frozenset()
+    b: frozenset = field(default_factory=lambda: frozenset({"interference-left"}))
+    duration: float = 20.0
+    interference: str = OWN
+    lam: float = DEFAULT_LAM
+
+    def to_query(self) -> str:
+        params = {"solution": self.solution, "light": "off" if self.light is None else str(self.light),
+                  "probe": probe_text(self.probe), "a": probe_condition_text(self.a),
+                  "b": probe_condition_text(self.b), "duration": num_text(self.duration),
+                  "interference": self.interference}
+        if self.interference != OWN:
+            params["lam"] = num_text(self.lam)
+        return query_string(params)
+
+
+def probes_from_query(query: dict, library: Library | None = None) -> tuple[ProbeState, list[str]]:
+    library = library or default_library()
+    problems: list[str] = []
+    base = ProbeState(solution=pick_solution(library, "squared"))
+    values = {
+        "solution": query_take(query, problems, "solution", lambda raw: library.get(raw).id, base.solution),
+        "light": query_take(query, problems, "light", check_light, base.light),
+        "probe": query_take(query, problems, "probe", Probe.parse, base.probe),
+        "a": query_take(query, problems, "a", parse_probe_condition, base.a),
+        "b": query_take(query, problems, "b", parse_probe_condition, base.b),
+        "duration": query_take(query, problems, "duration", check_probe_duration, base.duration),
+        "interference": query_take(query, problems, "interference", check_interference, base.interference),
+        "lam": query_take(query, problems, "lam", _lam, base.lam),
+    }
+    state = replace(base, **values)
+    if state.probe.onset >= state.duration:
+        problems.append(f"URL probe onset {state.probe.onset:g}: after the end of the run "
+                        f"(T = {state.duration:g}); using the default probe and duration.")
+        state = replace(state, probe=base.probe, duration=max(base.duration, base.probe.onset + 1))
+    return state, problems
+
+
+@dataclass(frozen=True)
+class ProbeView:
+    state: ProbeState
+    solution: Solution
+    genome: object
+    runs: dict
+    """{"A: intact": Trajectories, "B: no left interference": Trajectories} (full recordings)."""
+    light_index: int
+    responses: dict
+    """{run label: probe_response(...) of the shown light}."""
+
+
+def build_probes(solution, light, side, kind, onset, probe_duration, amplitude, a, b, duration,
+                 interference, lam, library: Library | None = None) -> ProbeView:
+    """Conditions A and B with the probe (unless no-probe), on one clock light or with the light removed."""
+    library = library or default_library()
+    chosen = get_solution(library, solution)
+    light = check_light(light)
+    probe = Probe(side, kind, number("probe onset", onset), number("probe duration", probe_duration),
+                  number("probe amplitude", amplitude))
+    duration = check_probe_duration(duration)
+    if probe.onset >= duration:
+        raise ValueError(f"probe onset: {probe.onset:g} is not before the end of the run (T = {duration:g})")
+    interference = check_interference(interference)
+    genome = library.genome(chosen)
+    lights = DARK_LIGHTS if light is None else "clock"
+    runs, responses = {}, {}
+    tokens = {"A": parse_probe_condition(a), "B": parse_probe_condition(b)}
+    for name, chosen_tokens in tokens.items():
+        condition = condition_for(chosen, interference, lam, duration,
+                                  lesions=chosen_tokens - {NO_PROBE},
+                                  probes=() if NO_PROBE in chosen_tokens else (probe,),
+                                  light_on=light is not None)
+        label = f"{name}: {probe_condition_words(chosen_tokens)}"
+        run = cached_simulate(genome, lights, condition)
+        runs[label] = run
+    index = 0 if light is None else light - 1
+    for label, run in runs.items():
+        responses[label] = probe_response(run, probe.onset, RESPONSE_SPAN, light=index)
+    weight = lam if interference != OWN else DEFAULT_LAM
+    state = ProbeState(chosen.id, light, probe, tokens["A"], tokens["B"], duration, interference,
+                       float(weight))
+    return ProbeView(state, chosen, genome, runs, index, responses)
+
+
+def condition_of_runs(view) -> Condition:
+    """The base condition (interference, λ) the page's runs used."""
+    run: Trajectories = next(iter(view.runs.values()))
+    return run.condition

@@ -1,0 +1,192 @@
+"""Lesions: a solution intact and lesioned, side by side on the 12 clock lights (Figure 9).
+
+URL query parameters (all optional; the page writes them back as you change
+the controls; a bad value shows a message and falls back to its default):
+
+============  ===========================================================  ==================
+parameter     meaning                                                      default
+============  ===========================================================  ==================
+solution      a library id                                                 squared
+lesions       comma separated: interference-left, interference-right,      interference-left
+              environment-left, environment-right
+duration      trial duration T, 10 ≤ T ≤ 1000 (runs use the trace kernel)  50
+threshold     a light is reached if the distance at T is below this        0.5
+interference  ``own`` (the solution's evolution condition) or a function   own
+lam           λ of that function (ignored with ``own``)                    0.5
+============  ===========================================================  ==================
+
+Example: ``/lesions?solution=squared&lesions=interference-left&duration=200&threshold=0.5``.
+"""
+
+from __future__ import annotations
+
+import dash
+from dash import Input, Output, State, callback, clientside_callback, dcc, html, no_update
+
+from selfcause import figures
+from selfcause.analysis import orbit_summary, runs_frame
+from selfcause.library import default_library
+from selfcause.sim import LESIONS
+
+from . import _analysis_state as st
+from ._analysis_common import (
+    LESION_NAMES,
+    OWN,
+    STYLES,
+    condition_controls,
+    condition_words,
+    downloads,
+    graph,
+    label,
+    lesion_words,
+    light_header,
+    orbit_cell,
+    orbit_key,
+    orbit_rule_box,
+    send_frame,
+    solution_options,
+)
+from ._common import REPLACE_QUERY_JS, message, problem_text, query_string, safe_layout
+
+dash.register_page(__name__, path="/lesions", name="Lesions", title="selfcause: Lesions", order=4)
+
+CONTROLS = ("le-solution", "le-lesions", "le-duration", "le-threshold", "le-interference", "le-lam")
+DURATION_MARKS = {10: "10", 200: "200", 500: "500", 1000: "1000"}
+
+
+@safe_layout
+def layout(**query):
+    library = default_library()
+    state, problems = st.lesions_from_query(query, library)
+    return html.Div(className="analysis", children=[
+        dcc.Store(id="le-query"),
+        html.Div(id="le-query-sink", hidden=True),
+        html.Div(id="le-url-message", children=message(problems, "warning")),
+        html.Div(className="analysis-grid", style=STYLES["grid"], children=[
+            html.Aside(className="controls", children=[
+                label("Solution", dcc.Dropdown(id="le-solution", options=solution_options(library),
+                                               value=state.solution, clearable=False)),
+                label("Lesions (one or several)", dcc.Checklist(
+                    id="le-lesions", className="checklist", value=[x for x in LESIONS if x in state.lesions],
+                    options=[{"label": f" {LESION_NAMES[x]}", "value": x} for x in LESIONS]),
+                    hint="no X interference: ψ = 0 on that sensor; blind: s = 0 there"),
+                label("Duration T (time units)", dcc.Slider(
+                    id="le-duration", min=st.LE_MIN_SLIDER, max=st.LE_MAX_T, step=1, value=state.duration,
+                    marks=DURATION_MARKS, updatemode="mouseup"),
+                    hint="up to 1000: long runs show the orbit that each trajectory settles into"),
+                label("Reached: distance at T below", dcc.Input(
+                    id="le-threshold", type="number", value=state.threshold, step="any", debounce=True,
+                    className="number-input")),
+                *condition_controls("le", state.interference, state.lam),
+                downloads("le"),
+            ]),
+            html.Section(className="analysis-main", children=[
+                html.Div(id="le-message"),
+                html.Div(id="le-condition", className="summary"),
+                html.Div(className="pair", style=STYLES["pair"], children=[
+                    html.Div(children=[html.H3(id="le-intact-title", children="Intact"),
+                                       graph("le-intact", 470, displayModeBar=False)]),
+                    html.Div(children=[html.H3(id="le-lesioned-title", children="Lesioned"),
+                                       graph("le-lesioned", 470, displayModeBar=False)]),
+                ]),
+                html.Div(id="le-key", className="key"),
+                html.Div(id="le-table", className="table-scroll", style=STYLES["scroll"]),
+                orbit_key(),
+                orbit_rule_box(),
+            ]),
+        ]),
+    ])
+
+
+def _title(run_name, reached, n):
+    return f"{run_name}: {int(reached.sum())} of {n} lights reached"
+
+
+CELL = {"padding": "0.2rem 0.3rem", "whiteSpace": "nowrap"}
+
+
+def _table(view):
+    """Per light: the distance at T (✓ reached) and the orbit type, intact and lesioned."""
+    c = view.comparison
+    rows = []
+    for name, run, reached, types in (("intact", c.intact, c.reached_intact, view.intact_types),
+                                      ("lesioned", c.lesioned, c.reached_lesioned, view.lesioned_types)):
+        rows.append(html.Tr([html.Th(f"{name}: distance", style=CELL)] + [
+            html.Td(f"{d:.2f}{' ✓' if r else ''}", className="num" + (" reached" if r else ""),
+                    style={**CELL, "fontWeight": "bold" if r else "normal"})
+            for d, r in zip(run.final_distance, reached, strict=True)]))
+        rows.append(html.Tr([html.Th(f"{name}: orbit", style=CELL)]
+                            + [html.Td(orbit_cell(t), style=CELL) for t in types]))
+    head = html.Thead(html.Tr([html.Th("light", style=CELL)]
+                              + [html.Th(h, style=CELL) for h in light_header(c.intact.labels)]))
+    return html.Table([head, html.Tbody(rows)], className="table lights-table", id="le-lights-table",
+                      style={"fontSize": "0.92rem"})
+
+
+def _key(view):
+    c = view.comparison
+    labels = c.intact.labels
+    star = view.solution.evolution_duration
+    return [f"✓ reached (distance at T < {c.threshold:g}). Orbit types are read from the last half of the "
+            f"run (t ≥ {view.state.duration / 2:g}): intact, {orbit_summary(labels, view.intact_types)}; "
+            f"lesioned, {orbit_summary(labels, view.lesioned_types)}. ",
+            f"★ at t = {star:g} (the evolution trial); ● light; large ▲ the robot at T."
+            if star <= view.state.duration else "● light; large ▲ the robot at T."]
+
+
+@callback(
+    Output("le-intact", "figure"),
+    Output("le-lesioned", "figure"),
+    Output("le-intact-title", "children"),
+    Output("le-lesioned-title", "children"),
+    Output("le-table", "children"),
+    Output("le-key", "children"),
+    Output("le-condition", "children"),
+    Output("le-message", "children"),
+    Output("le-query", "data"),
+    Output("le-lam", "disabled"),
+    *(Input(c, "value") for c in CONTROLS),
+)
+def update(solution, lesions, duration, threshold, interference, lam):
+    """Controls -> checked state -> (cached) intact and lesioned runs -> two arenas and a table."""
+    disabled = interference == OWN
+    try:
+        view = st.build_lesions(solution, lesions, duration, threshold, interference, lam)
+        c, s = view.comparison, view.state
+        star = view.solution.evolution_duration
+        arenas = [figures.arena_figure(run, star_time=star, t=s.duration) for run in (c.intact, c.lesioned)]
+        n = len(c.intact.labels)
+        titles = [_title("Intact", c.reached_intact, n),
+                  _title(lesion_words(s.lesions).capitalize(), c.reached_lesioned, n)]
+        own = " (its evolution condition)" if s.interference == OWN else " (chosen)"
+        note = (f"{s.solution} in {condition_words(c.intact.condition)}{own}, T = {s.duration:g}; lesioned: "
+                f"{lesion_words(s.lesions)}. A light is reached if the distance at T is below "
+                f"{c.threshold:g}.")
+        return (*arenas, *titles, _table(view), _key(view), note, None, s.to_query(), disabled)
+    except Exception as exc:
+        raw = query_string({"solution": solution, "lesions": ",".join(lesions or []) or "intact",
+                            "duration": duration, "threshold": threshold, "interference": interference})
+        return (no_update,) * 7 + (message(problem_text(exc)), raw, disabled)
+
+
+clientside_callback(REPLACE_QUERY_JS, Output("le-query-sink", "children"), Input("le-query", "data"))
+
+
+@callback(
+    Output("le-download", "data"),
+    Output("le-message", "children", allow_duplicate=True),
+    Input("le-download-csv", "n_clicks"),
+    Input("le-download-parquet", "n_clicks"),
+    *(State(c, "value") for c in CONTROLS),
+    prevent_initial_call=True,
+)
+def download(_csv, _parquet, solution, lesions, duration, threshold, interference, lam):
+    """Both runs (a column ``run``: intact or lesioned): light, t, x, y, α, m_L, m_R, decimated as shown."""
+    try:
+        view = st.build_lesions(solution, lesions, duration, threshold, interference, lam)
+        frame = runs_frame({"intact": view.comparison.intact, "lesioned": view.comparison.lesioned})
+        s = view.state
+        name = f"selfcause-lesions-{s.solution}-{'+'.join(sorted(s.lesions))}-T{s.duration:g}"
+        return send_frame(frame, name, dash.ctx.triggered_id == "le-download-parquet"), no_update
+    except Exception as exc:
+        return no_update, message(problem_text(exc))

@@ -1,0 +1,139 @@
+"""Paper figures: the paper's Figures 1-13, each reproduced live from the shipped solutions.
+
+Every figure comes with a caption in our words (saying where the shipped
+solutions differ from the paper), a link that opens the same view, its
+parameters filled in, on the interactive page, and the data behind it (CSV). The figures are built lazily,
+one callback each, after the page has loaded.
+
+URL query parameter: ``figure`` (1..13) scrolls to that figure.
+"""
+
+from __future__ import annotations
+
+import dash
+from dash import MATCH, Input, Output, State, callback, clientside_callback, dcc, html, no_update
+
+from . import _analysis_paper as paper
+from ._analysis_common import LOADING_OVERLAY, empty_figure, send_frame
+from ._common import first, message, problem_text, safe_layout
+
+dash.register_page(__name__, path="/paper", name="Paper figures", title="selfcause: the paper's figures",
+                   order=6)
+
+INTRO = ("Garner & Egbert (2022) show 13 figures, all of them from the model: Figure 4 plots the "
+         "interference functions from their equations; the other twelve show evolved solutions. Each is "
+         "reproduced below, live, from the solutions shipped in data/populations (evolved again by this "
+         "project's GA, so they are not the paper's genomes). Each caption says what matches and what does "
+         "not; the link under it opens the same view on the interactive page, where every parameter can be "
+         "changed.")
+STATUS_CLASS = {"reproduced": "ok", "partly reproduced": "partly", "not reproduced": "no",
+                "from the model's equations": "model"}
+STATUS_STYLE = {"ok": {"background": "#dcf2dc", "color": "#185c18"},
+                "partly": {"background": "#fff4d6", "color": "#6b4a00"},
+                "no": {"background": "#fde8e8", "color": "#8a1010"},
+                "model": {"background": "#e5f1ff", "color": "#0b3d75"}}
+HEIGHTS = {("explore", "arena"): 430, ("explore", "series"): 600, ("rainclouds", "main"): 470,
+           ("lesions", "main"): 430, ("probes", "main"): 640, ("model", "main"): 420}
+"""Pixel height of each kind of live figure on this page."""
+CARD = {"display": "grid", "gridTemplateColumns": "minmax(280px, 0.75fr) minmax(0, 1.65fr)", "gap": "1.2rem",
+        "borderTop": "2px solid #bbb", "padding": "0.8rem 0 0.6rem", "alignItems": "start"}
+
+
+def _card(fig: paper.PaperFigure):
+    parts = []
+    for part in fig.parts:
+        key = f"{fig.number}-{part}"
+        parts.append(html.Div(className=f"paper-part paper-{part}", children=[
+            dcc.Loading(type="circle", delay_show=200, overlay_style=LOADING_OVERLAY, children=dcc.Graph(
+                id={"type": "pf-graph", "index": key}, className=f"paper-graph paper-graph-{fig.page}-{part}",
+                style={"height": f"{HEIGHTS[fig.page, part]}px"}, figure=empty_figure(),
+                config={"displaylogo": False, "displayModeBar": False})),
+            html.Div(id={"type": "pf-note", "index": key}, className="hint paper-note"),
+        ]))
+    status = STATUS_CLASS[fig.status]
+    return html.Article(id=f"figure-{fig.number}", className="paper-card", style=CARD, children=[
+        html.Div(className="paper-text", children=[
+            html.H2(f"Figure {fig.number}. {fig.title}"),
+            html.Span(fig.status, className=f"status status-{status}",
+                      style={**STATUS_STYLE[status], "fontWeight": "bold", "padding": "0.1rem 0.5rem",
+                             "borderRadius": "3px"}),
+            html.P(fig.caption, className="paper-caption"),
+            dcc.Link(f"Open on the {fig.page_name} page ›", href=fig.href, className="button cta paper-link",
+                     id=f"pf-link-{fig.number}"),
+            html.Div(className="downloads", children=[
+                html.Span("Data:", className="control-label"),
+                html.Button("CSV", id={"type": "pf-download-csv", "index": fig.number}, className="button"),
+                dcc.Download(id={"type": "pf-download", "index": fig.number}),
+                html.Span(id={"type": "pf-download-message", "index": fig.number}),
+            ]),
+            html.Div(fig.href, className="hint mono paper-href", style={"wordBreak": "break-all"}),
+        ]),
+        html.Div(className=f"paper-figures paper-figures-{len(fig.parts)}", children=parts,
+                 style={"display": "grid", "gap": "0.5rem",
+                        "gridTemplateColumns": " ".join(["minmax(0, 1fr)"] * len(fig.parts))}),
+    ])
+
+
+@safe_layout
+def layout(**query):
+    wanted = first(query, "figure")
+    note = None
+    if wanted is not None and wanted not in {str(f.number) for f in paper.FIGURES}:
+        note = message(f"URL figure={str(wanted)[:20]}: no such figure; the paper has 1 to 13.", "warning")
+    contents = html.Nav(className="paper-contents", children=[
+        html.A(f"{f.number}", href=f"#figure-{f.number}", title=f.title, className="paper-jump",
+               style={"margin": "0 0.35rem", "fontWeight": "bold", "color": "#0b5cad"})
+        for f in paper.FIGURES])
+    return html.Div(className="paper", children=[
+        note,
+        html.H2("The paper's figures, reproduced live"),
+        html.P(INTRO, className="paper-intro", style={"maxWidth": "75rem", "fontSize": "1.05rem"}),
+        html.Div(["Jump to figure ", contents], className="paper-nav", style={"display": "flex"}),
+        *(_card(f) for f in paper.FIGURES),
+    ])
+
+
+@callback(
+    Output({"type": "pf-graph", "index": MATCH}, "figure"),
+    Output({"type": "pf-note", "index": MATCH}, "children"),
+    Input({"type": "pf-graph", "index": MATCH}, "id"),
+)
+def draw(component_id):
+    """Build one paper figure (one part of it) when the page has loaded."""
+    try:
+        number, part = str(component_id["index"]).split("-", 1)
+        fig, note = paper.build_part(int(number), part)
+        return fig, note
+    except Exception as exc:
+        return no_update, message(problem_text(exc))
+
+
+@callback(
+    Output({"type": "pf-download", "index": MATCH}, "data"),
+    Output({"type": "pf-download-message", "index": MATCH}, "children"),
+    Input({"type": "pf-download-csv", "index": MATCH}, "n_clicks"),
+    State({"type": "pf-download-csv", "index": MATCH}, "id"),
+    prevent_initial_call=True,
+)
+def download(_clicks, component_id):
+    """The data behind one paper figure, as its interactive page would download it (CSV)."""
+    try:
+        number = int(component_id["index"])
+        return send_frame(paper.data_frame(number), f"selfcause-paper-figure-{number}", False), None
+    except Exception as exc:
+        return no_update, message(problem_text(exc))
+
+
+# Scroll to ?figure=N once the page is there (a plain #figure-N anchor works too).
+clientside_callback(
+    """
+    function(id) {
+        const n = new URLSearchParams(window.location.search).get('figure');
+        const el = n && document.getElementById('figure-' + n);
+        if (el) { setTimeout(() => el.scrollIntoView(), 50); }
+        return window.dash_clientside.no_update;
+    }
+    """,
+    Output("figure-1", "className"),
+    Input("figure-1", "id"),
+)

@@ -1,0 +1,190 @@
+"""Probes: an artificial stimulus on one sensor, and the response under two conditions (Figures 11, 13).
+
+URL query parameters (all optional; the page writes them back as you change
+the controls; a bad value shows a message and falls back to its default):
+
+============  ==============================================================  ==============================
+parameter     meaning                                                         default
+============  ==============================================================  ==============================
+solution      a library id                                                    squared
+light         ``off`` (the light removed: the probe is seen alone) or a       off
+              clock light 1..12
+probe         SIDE,KIND,ONSET,DURATION,AMPLITUDE; KIND is spike, plateau,     right,spike-and-plateau,8,0.5,1
+              spike-and-plateau or square (README, "Probes")
+a, b          the two conditions overlaid (A solid, B dashed): ``intact``,    a=intact,
+              or comma separated lesions, optionally with ``no-probe``        b=interference-left
+duration      trial duration T, 0 < T ≤ 200, after the probe's onset          20
+interference  ``own`` (the solution's evolution condition) or a function      own
+lam           λ of that function (ignored with ``own``)                       0.5
+============  ==============================================================  ==============================
+
+Example: ``/probes?solution=squared&light=off&probe=right,spike-and-plateau,8,0.5,1&a=intact&b=interference-left&duration=20``.
+"""  # noqa: E501 (the example URL is one line)
+
+from __future__ import annotations
+
+import dash
+from dash import Input, Output, State, callback, clientside_callback, dcc, html, no_update
+
+from selfcause.analysis import runs_frame
+from selfcause.figures_analysis import probe_figure
+from selfcause.library import default_library
+from selfcause.sim import LESIONS, PROBE_KINDS
+
+from . import _analysis_state as st
+from ._analysis_common import (
+    LESION_NAMES,
+    OWN,
+    STYLES,
+    condition_controls,
+    condition_words,
+    downloads,
+    graph,
+    label,
+    send_frame,
+    solution_options,
+    table,
+)
+from ._common import REPLACE_QUERY_JS, message, problem_text, query_string, safe_layout
+
+dash.register_page(__name__, path="/probes", name="Probes", title="selfcause: Probes", order=5)
+
+CONTROLS = ("pr-solution", "pr-light", "pr-side", "pr-kind", "pr-onset", "pr-probe-duration", "pr-amplitude",
+            "pr-a", "pr-b", "pr-duration", "pr-interference", "pr-lam")
+CONDITION_OPTIONS = ([{"label": f" {LESION_NAMES[x]}", "value": x} for x in LESIONS]
+                     + [{"label": " no probe (baseline)", "value": st.NO_PROBE}])
+LIGHT_OPTIONS = ([{"label": "removed (the probe alone)", "value": "off"}]
+                 + [{"label": f"clock light {h}", "value": str(h)} for h in range(1, 13)])
+
+
+def _number_box(component_id, value, text):
+    return html.Div(className="probe-number", children=[
+        html.Label(text, htmlFor=component_id, className="hint"),
+        dcc.Input(id=component_id, type="number", value=value, step="any", debounce=True,
+                  className="number-input", style=STYLES["number"])])
+
+
+@safe_layout
+def layout(**query):
+    library = default_library()
+    state, problems = st.probes_from_query(query, library)
+    p = state.probe
+    return html.Div(className="analysis", children=[
+        dcc.Store(id="pr-query"),
+        html.Div(id="pr-query-sink", hidden=True),
+        html.Div(id="pr-url-message", children=message(problems, "warning")),
+        html.Div(className="analysis-grid", style=STYLES["grid"], children=[
+            html.Aside(className="controls", children=[
+                label("Solution", dcc.Dropdown(id="pr-solution", options=solution_options(library),
+                                               value=state.solution, clearable=False)),
+                label("Light", dcc.Dropdown(id="pr-light", options=LIGHT_OPTIONS, clearable=False,
+                                            value="off" if state.light is None else str(state.light))),
+                html.Fieldset(className="probe-box", style=STYLES["fieldset"], children=[
+                    html.Legend("Probe stimulus p(t)", style=STYLES["legend"]),
+                    dcc.RadioItems(id="pr-side", value=p.side, className="radio inline", options=[
+                        {"label": " left sensor", "value": "left"},
+                        {"label": " right sensor", "value": "right"}]),
+                    dcc.Dropdown(id="pr-kind", options=list(PROBE_KINDS), value=p.kind, clearable=False,
+                                 searchable=False),
+                    html.Div(className="probe-numbers", style=STYLES["numbers"], children=[
+                        _number_box("pr-onset", p.onset, "onset"),
+                        _number_box("pr-probe-duration", p.duration, "duration d"),
+                        _number_box("pr-amplitude", p.amplitude, "amplitude A"),
+                    ]),
+                    html.Div("spike A·e^(−u/d); plateau: a ramp over d to A; spike-and-plateau jumps to A "
+                             "and relaxes to A/2; square: A for d (u = t − onset)", className="hint"),
+                ]),
+                label("Condition A (solid lines)", dcc.Checklist(
+                    id="pr-a", className="checklist", options=CONDITION_OPTIONS,
+                    value=[o["value"] for o in CONDITION_OPTIONS if o["value"] in state.a]),
+                    hint="nothing ticked: intact"),
+                label("Condition B (dashed lines)", dcc.Checklist(
+                    id="pr-b", className="checklist", options=CONDITION_OPTIONS,
+                    value=[o["value"] for o in CONDITION_OPTIONS if o["value"] in state.b])),
+                label("Duration T (time units)", dcc.Input(
+                    id="pr-duration", type="number", value=state.duration, step="any", debounce=True,
+                    className="number-input"), hint=f"0 < T ≤ {st.PR_MAX_T:g}"),
+                *condition_controls("pr", state.interference, state.lam),
+                downloads("pr"),
+            ]),
+            html.Section(className="analysis-main", children=[
+                html.Div(id="pr-message"),
+                html.Div(id="pr-condition", className="summary"),
+                graph("pr-graph", 760, displayModeBar=False),
+                html.H3(id="pr-table-title", children="Response to the probe"),
+                html.Div(id="pr-table"),
+            ]),
+        ]),
+    ])
+
+
+def _response_table(view):
+    rows = []
+    for name, r in view.responses.items():
+        rows.append([name, r["max_left"], r["max_right"], r["max_net"], r["forward_time"],
+                     r.get("mean_psi_left", float("nan")), r.get("mean_psi_right", float("nan"))])
+    return table(["condition", "max m_L", "max m_R", "max m_L + m_R", "time forwards", "mean ψ_L",
+                  "mean ψ_R"], rows, id="pr-response")
+
+
+def _note(view):
+    s, run = view.state, next(iter(view.runs.values()))
+    where = "the light removed" if s.light is None else f"clock light {s.light}"
+    own = " (its evolution condition)" if s.interference == OWN else " (chosen)"
+    return (f"{s.solution} in {condition_words(run.condition)}{own}, {where}, T = {s.duration:g}; "
+            f"probe: {s.probe.kind} on the {s.probe.side} sensor at t = {s.probe.onset:g} "
+            f"(d = {s.probe.duration:g}, A = {s.probe.amplitude:g}).")
+
+
+@callback(
+    Output("pr-graph", "figure"),
+    Output("pr-table", "children"),
+    Output("pr-table-title", "children"),
+    Output("pr-condition", "children"),
+    Output("pr-message", "children"),
+    Output("pr-query", "data"),
+    Output("pr-lam", "disabled"),
+    *(Input(c, "value") for c in CONTROLS),
+)
+def update(solution, light, side, kind, onset, probe_duration, amplitude, a, b, duration, interference, lam):
+    """Controls -> checked state -> (cached) runs of conditions A and B -> overlaid time series."""
+    disabled = interference == OWN
+    try:
+        view = st.build_probes(solution, light, side, kind, onset, probe_duration, amplitude, a, b, duration,
+                               interference, lam)
+        s = view.state
+        fig = probe_figure(view.runs, view.genome, light=view.light_index)
+        title = (f"Response to the probe, {s.probe.onset:g} ≤ t ≤ {s.probe.onset + st.RESPONSE_SPAN:g}"
+                 " (m: motor activity; time in model units)")
+        return fig, _response_table(view), title, _note(view), None, s.to_query(), disabled
+    except Exception as exc:
+        raw = query_string({"solution": solution, "light": light,
+                            "probe": ",".join(str(v) for v in (side, kind, onset, probe_duration, amplitude)),
+                            "a": ",".join(a or []) or "intact", "b": ",".join(b or []) or "intact",
+                            "duration": duration, "interference": interference})
+        return no_update, no_update, no_update, no_update, message(problem_text(exc)), raw, disabled
+
+
+clientside_callback(REPLACE_QUERY_JS, Output("pr-query-sink", "children"), Input("pr-query", "data"))
+
+
+@callback(
+    Output("pr-download", "data"),
+    Output("pr-message", "children", allow_duplicate=True),
+    Input("pr-download-csv", "n_clicks"),
+    Input("pr-download-parquet", "n_clicks"),
+    *(State(c, "value") for c in CONTROLS),
+    prevent_initial_call=True,
+)
+def download(_csv, _parquet, *values):
+    """Every recorded variable of the shown light under both conditions (a column ``run``: A or B)."""
+    try:
+        view = st.build_probes(*values)
+        frame = runs_frame(view.runs)
+        label_shown = int(next(iter(view.runs.values())).labels[view.light_index])
+        frame = frame[frame["light"] == label_shown].reset_index(drop=True)
+        s = view.state
+        name = f"selfcause-probes-{s.solution}-{s.probe.side}-{s.probe.kind}-T{s.duration:g}"
+        return send_frame(frame, name, dash.ctx.triggered_id == "pr-download-parquet"), no_update
+    except Exception as exc:
+        return no_update, message(problem_text(exc))

@@ -1,0 +1,151 @@
+"""Rainclouds: the distribution of motor activity (or of ψ = m²) over the 12 clock lights (Figures 5, 8).
+
+URL query parameters (all optional; the page writes them back as you change
+the controls; a bad value shows a message and falls back to its default):
+
+============  ===========================================================  ===============================
+parameter     meaning                                                      default
+============  ===========================================================  ===============================
+solutions     library ids, comma separated                                 ancestor,control,sigmoid,
+                                                                           squared,sinusoidal
+t0, t1        the time window t0 ≤ t ≤ t1 (0 ≤ t0 < t1 ≤ 200)             20, 50
+psi           0: motor activity m (Figure 5); 1: ψ = m² of it (Figure 8)  0
+interference  ``own``: each solution in its own evolution condition, or    own
+              one function for all: none, sigmoid, squared, sinusoidal
+lam           λ of that function (ignored with ``own``)                    0.5
+============  ===========================================================  ===============================
+
+Example: ``/rainclouds?solutions=ancestor,sigmoid&t0=20&t1=50&psi=1&interference=own``.
+"""
+
+from __future__ import annotations
+
+import dash
+from dash import Input, Output, State, callback, clientside_callback, dcc, html, no_update
+
+from selfcause.analysis import motor_frame, raincloud_rows
+from selfcause.figures_analysis import raincloud_figure
+from selfcause.library import default_library
+
+from . import _analysis_state as st
+from ._analysis_common import (
+    OWN,
+    STYLES,
+    condition_controls,
+    condition_words,
+    downloads,
+    graph,
+    label,
+    send_frame,
+    solution_options,
+    table,
+)
+from ._common import REPLACE_QUERY_JS, message, problem_text, query_string, safe_layout
+
+dash.register_page(__name__, path="/rainclouds", name="Rainclouds", title="selfcause: Rainclouds", order=3)
+
+CONTROLS = ("rc-solutions", "rc-t0", "rc-t1", "rc-psi", "rc-interference", "rc-lam")
+MOTOR_NAMES = {"motor_left": "left m_L", "motor_right": "right m_R"}
+
+
+@safe_layout
+def layout(**query):
+    library = default_library()
+    state, problems = st.rainclouds_from_query(query, library)
+    return html.Div(className="analysis", children=[
+        dcc.Store(id="rc-query"),
+        html.Div(id="rc-query-sink", hidden=True),
+        html.Div(id="rc-url-message", children=message(problems, "warning")),
+        html.Div(className="analysis-grid", style=STYLES["grid"], children=[
+            html.Aside(className="controls", children=[
+                label("Solutions", dcc.Dropdown(id="rc-solutions", options=solution_options(library),
+                                                value=list(state.solutions), multi=True, clearable=False)),
+                label("Time window (model time units)", html.Div(className="xy", children=[
+                    html.Label("from", htmlFor="rc-t0"),
+                    dcc.Input(id="rc-t0", type="number", value=state.t0, step="any", debounce=True,
+                              className="number-input"),
+                    html.Label("to", htmlFor="rc-t1"),
+                    dcc.Input(id="rc-t1", type="number", value=state.t1, step="any", debounce=True,
+                              className="number-input"),
+                ]), hint=f"0 ≤ from < to ≤ {st.RC_MAX_T:g}; the paper uses 20 to 50"),
+                label("Show", dcc.RadioItems(id="rc-psi", value=int(state.psi), className="radio", options=[
+                    {"label": " motor activity m (Figure 5)", "value": 0},
+                    {"label": " interference ψ = m² of it (Figure 8)", "value": 1}])),
+                *condition_controls("rc", state.interference, state.lam),
+                downloads("rc"),
+            ]),
+            html.Section(className="analysis-main", children=[
+                html.Div(id="rc-message"),
+                html.Div(id="rc-conditions", className="summary"),
+                graph("rc-graph", 540, displayModeBar=False),
+                html.Div(className="key", children=(
+                    "Each solution's cloud pools every sample (Δt = 0.01) of both motors on all 12 clock "
+                    "lights within the window. Box: quartiles with the median as a line; × the mean; "
+                    "whiskers reach the furthest sample within 1.5 IQR of the box. Right of the box: a "
+                    "half-violin (kernel density); left: 1200 of the samples, jittered sideways.")),
+                html.H3("Statistics"),
+                html.Div(id="rc-table"),
+            ]),
+        ]),
+    ])
+
+
+def _conditions_note(view):
+    own = view.state.interference == OWN
+    head = "Each solution runs in its own evolution condition: " if own else "All solutions run in "
+    if not own:
+        return head + condition_words(next(iter(view.conditions.values()))) + " (chosen above)."
+    return head + "; ".join(f"{sid} in {condition_words(c)}" for sid, c in view.conditions.items()) + "."
+
+
+def _stats_table(view):
+    unit = "ψ = m²" if view.state.psi else "m"
+    rows = [[r["solution"], MOTOR_NAMES[r["motor"]], r["n"], r["min"], r["q1"], r["median"], r["mean"],
+             r["q3"], r["max"]] for r in raincloud_rows(view.samples)]
+    return table(["solution", f"motor ({unit})", "samples", "min", "Q1", "median", "mean", "Q3", "max"], rows,
+                 id="rc-stats")
+
+
+@callback(
+    Output("rc-graph", "figure"),
+    Output("rc-table", "children"),
+    Output("rc-conditions", "children"),
+    Output("rc-message", "children"),
+    Output("rc-query", "data"),
+    Output("rc-lam", "disabled"),
+    *(Input(c, "value") for c in CONTROLS),
+)
+def update(solutions, t0, t1, psi, interference, lam):
+    """Controls -> checked state -> (cached) runs -> raincloud figure and table."""
+    disabled = interference == OWN
+    try:
+        view = st.build_rainclouds(solutions, t0, t1, psi, interference, lam)
+        fig = raincloud_figure(view.samples, squared=view.state.psi, window=view.window)
+        return fig, _stats_table(view), _conditions_note(view), None, view.state.to_query(), disabled
+    except Exception as exc:
+        raw = query_string({"solutions": ",".join(solutions or []), "t0": t0, "t1": t1, "psi": psi,
+                            "interference": interference})
+        return no_update, no_update, no_update, message(problem_text(exc)), raw, disabled
+
+
+clientside_callback(REPLACE_QUERY_JS, Output("rc-query-sink", "children"), Input("rc-query", "data"))
+
+
+@callback(
+    Output("rc-download", "data"),
+    Output("rc-message", "children", allow_duplicate=True),
+    Input("rc-download-csv", "n_clicks"),
+    Input("rc-download-parquet", "n_clicks"),
+    *(State(c, "value") for c in CONTROLS),
+    prevent_initial_call=True,
+)
+def download(_csv, _parquet, solutions, t0, t1, psi, interference, lam):
+    """The samples behind the clouds: solution, light, t, m_L, m_R (and ψ with psi on)."""
+    try:
+        view = st.build_rainclouds(solutions, t0, t1, psi, interference, lam)
+        frame = motor_frame(view.runs, view.window, squared=view.state.psi)
+        s = view.state
+        name = f"selfcause-rainclouds-{'psi' if s.psi else 'motor'}-t{s.t0:g}-{s.t1:g}"
+        return send_frame(frame, name, dash.ctx.triggered_id == "rc-download-parquet"), no_update
+    except Exception as exc:
+        return no_update, message(problem_text(exc))
