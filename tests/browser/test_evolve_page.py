@@ -26,7 +26,13 @@ def test_a_run_submitted_on_the_page_grows_its_curve_and_lands_in_the_library(br
     br.find_element("#evo-submit").click()
     wait_for(lambda: "Queued job-" in br.find_element("#evo-submit-message").text, what="the job id")
     job_id = br.find_element("#evo-submit-message").text.split()[1].rstrip(".")
-    seen = []
+    wait_for(lambda: 0 < curve_length(br) < 1000, timeout=60, what="a part-grown curve")
+    before = curve_length(br)
+    br.driver.get("about:blank")  # the tab is closed; the worker goes on
+    time.sleep(1.0)
+    open_page(br, "/evolve?job=" + job_id)
+    wait_for(lambda: curve_length(br) >= before, what="the curve again after reopening the page")
+    seen = [before]
     deadline = time.monotonic() + 120
     while "done" not in br.find_element("#evo-job-details").text:
         n = curve_length(br)
