@@ -317,18 +317,17 @@ def evaluate(population, lights="clock", condition: Condition | None = None, **o
 
 
 def warm_up() -> None:
-    """Compile (or load from Numba's cache) every kernel, so no user waits for it."""
-    tau = np.full(10, 1.0)
-    genome_arrays = (tau[None], np.zeros((1, 10)), np.zeros((1, 10, 10)))
-    probe = np.zeros((2, 2))
-    gains = np.ones(2)
-    kernels.record_trials(tau, np.zeros(10), np.zeros((10, 10)), np.zeros((1, 2)) + 1.0, 0, 0.0, 1, 1,
-                          gains, gains, probe, DEFAULT_PARAMS)
-    lanes = 8  # sim passes the lane count explicitly, so this is the signature every call uses
-    kernels.score_trials(*genome_arrays, np.zeros(1, dtype=np.int64), np.ones((1, 2)), 0, 0.0, 1,
-                         gains, gains, DEFAULT_PARAMS, lanes)
-    kernels.trace_trials(*genome_arrays, np.zeros(1, dtype=np.int64), np.ones((1, 2)), 0, 0.0, 1, 1,
-                         gains, gains, DEFAULT_PARAMS, lanes)
+    """Compile (or load from Numba's cache) every kernel, so no user waits for it.
+
+    Through the public functions, with a real (read-only) Genome and a Population,
+    because Numba compiles read-only and writable arrays separately.
+    """
+    weights = np.zeros((10, 10))
+    genome = Genome.from_arrays(np.ones(10), np.zeros(10), weights)
+    probe = (Probe("left", "square", 0.0, 0.01, 1.0),)
+    simulate(genome, [(1.0, 1.0)], Condition(duration=0.02, probes=probe))
+    trace(genome, [(1.0, 1.0)], Condition(duration=0.02), record_every=1)
+    fitness_table(Population((genome,)), [(1.0, 1.0)], Condition(duration=0.02))
 
 
 def parse_lights(texts: Iterable[str]) -> list[tuple[float, float]]:

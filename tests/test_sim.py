@@ -113,3 +113,30 @@ def test_bad_lights_are_refused():
     for bad in ([], [(0, float("nan"))], "square", [("a", 1)]):
         with pytest.raises(ValueError, match="^lights"):
             simulate(random_genome(1), bad, duration=1)
+
+
+def test_warm_up_compiles_everything_a_user_click_needs():
+    """After warm_up, simulating, tracing and scoring real genomes compile nothing new."""
+    import subprocess
+    import sys
+
+    code = """
+from selfcause import sim, kernels
+from selfcause.ga import random_state, step
+from selfcause.genome import Genome, Population
+import numpy as np
+sim.warm_up()
+before = (len(kernels.record_trials.signatures), len(kernels._run_blocks.signatures))
+w = np.zeros((10, 10)); w[8, 3] = 1.0
+g = Genome.from_arrays(np.full(10, 0.5), np.zeros(10), w)
+sim.simulate(g, "clock", interference="squared", lam=0.5, duration=0.5)
+sim.simulate(g, [(1.0, -2.0)], interference="sigmoid", lam=0.5, duration=0.5, record_every=5,
+             probes=(sim.Probe("left", "spike", 0.1, 0.1, 1.0),), light_on=False)
+sim.trace(g, "clock", interference="sinusoidal", lam=0.5, duration=0.5)
+sim.evaluate(Population((g, g)), "clock", duration=0.5)
+step(random_state(1, 10), sim.Condition(duration=0.5))
+after = (len(kernels.record_trials.signatures), len(kernels._run_blocks.signatures))
+print(before == after, before, after)
+"""
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.startswith("True"), result.stdout
