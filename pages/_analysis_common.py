@@ -2,23 +2,21 @@
 
 Pure Python plus small Dash layout helpers: number checks that raise one-line
 ValueErrors, the "own or chosen" evolution condition of a solution, a cache
-of `sim.trace` runs (the library caches `simulate` runs), HTML tables and
+of runs (through the library's run cache), HTML tables and
 the download of a DataFrame. Callbacks call these; tests call them directly.
 """
 
 from __future__ import annotations
 
 import math
-import threading
-from collections import OrderedDict
 
 from dash import dcc, html
 
 from selfcause import figures
 from selfcause.analysis import ORBIT_LABELS, ORBIT_MEANINGS, orbit_rule
-from selfcause.library import Library, Solution, genome_digest
+from selfcause.library import Library, Solution, cached_trace, clear_run_cache  # noqa: F401 (re-exported)
 from selfcause.params import INTERFERENCE_KINDS
-from selfcause.sim import LESIONS, Condition, trace
+from selfcause.sim import LESIONS, Condition
 
 from ._common import first
 
@@ -178,31 +176,8 @@ def condition_controls(prefix: str, interference: str, lam: float) -> list:
 
 # --- a cache of sim.trace runs ------------------------------------------------------------------
 
-_TRACES: OrderedDict = OrderedDict()
-_TRACES_LOCK = threading.Lock()
-TRACE_CACHE_ENTRIES = 48
-"""Trace runs remembered (the least recently used are dropped); a T = 1000 run of 12 lights is ~3 MB."""
-
-
-def cached_trace(genome, lights, condition: Condition, record_every: int):
-    """``sim.trace(genome, lights, condition, record_every=...)``, remembered by genome numbers, condition."""
-    key = (genome_digest(genome), lights if isinstance(lights, str) else tuple(map(tuple, lights)),
-           condition, int(record_every))
-    with _TRACES_LOCK:
-        if key in _TRACES:
-            _TRACES.move_to_end(key)
-            return _TRACES[key]
-    run = trace(genome, lights, condition, record_every=record_every)
-    with _TRACES_LOCK:
-        _TRACES[key] = run
-        while len(_TRACES) > TRACE_CACHE_ENTRIES:
-            _TRACES.popitem(last=False)
-    return run
-
-
-def clear_trace_cache() -> None:
-    with _TRACES_LOCK:
-        _TRACES.clear()
+# Trace runs share the library's bounded run cache (selfcause.library.cached_trace).
+clear_trace_cache = clear_run_cache
 
 
 # --- layout pieces ----------------------------------------------------------------------------

@@ -66,6 +66,7 @@ __all__ = [
     "Solution",
     "add_solution",
     "cached_simulate",
+    "cached_trace",
     "clear_run_cache",
     "default_library",
     "genome_digest",
@@ -518,14 +519,23 @@ def cached_simulate(genome: Genome, lights, condition, record_every: int = 1):
     Keyed by the genome's numbers, the lights and the (hashable, checked)
     condition; bounded by :data:`RUN_CACHE_BYTES` and :data:`RUN_CACHE_ENTRIES`.
     """
-    from .sim import simulate
+    return _cached_run("simulate", genome, lights, condition, record_every)
 
-    key = (genome_digest(genome), _lights_key(lights), condition, int(record_every))
+
+def cached_trace(genome: Genome, lights, condition, record_every: int = 10):
+    """``sim.trace(...)`` (the fast, thin run for long durations), remembered like cached_simulate."""
+    return _cached_run("trace", genome, lights, condition, record_every)
+
+
+def _cached_run(kind: str, genome: Genome, lights, condition, record_every: int):
+    from . import sim
+
+    key = (kind, genome_digest(genome), _lights_key(lights), condition, int(record_every))
     with _RUNS_LOCK:
         if key in _RUNS:
             _RUNS.move_to_end(key)
             return _RUNS[key]
-    run = simulate(genome, lights, condition, record_every=record_every)
+    run = getattr(sim, kind)(genome, lights, condition, record_every=record_every)
     with _RUNS_LOCK:
         _RUNS[key] = run
         _RUNS.move_to_end(key)
