@@ -49,12 +49,16 @@ def _add_condition_flags(p: argparse.ArgumentParser) -> None:
                        help="a light position, e.g. --light 3,0 or --light -1.5,2 (repeatable)")
     where.add_argument("--clock", action="store_true",
                        help="the 12 clock lights at radius 3 (light h at angle pi/2 - h*pi/6)")
+    add_condition_args(p, "trial duration in time units (dt = 0.01, so T = 10 is 1000 steps)")
+
+
+def add_condition_args(p: argparse.ArgumentParser, duration_help: str) -> None:
+    """--interference, --lam and --duration, as every command that runs the model spells them."""
     p.add_argument("--interference", required=True, choices=INTERFERENCE_KINDS, metavar="KIND",
                    help="interference function psi(m): " + ", ".join(INTERFERENCE_KINDS))
     p.add_argument("--lam", required=True, type=float, metavar="L",
                    help="lambda in [0, 1]: weight of interference in the sensor input")
-    p.add_argument("--duration", required=True, type=float, metavar="T",
-                   help="trial duration in time units (dt = 0.01, so T = 10 is 1000 steps)")
+    p.add_argument("--duration", required=True, type=float, metavar="T", help=duration_help)
 
 
 def build_parser() -> argparse.ArgumentParser:

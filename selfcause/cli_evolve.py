@@ -12,8 +12,8 @@ import argparse
 import os
 import sys
 
+from .cli import add_condition_args
 from .ga import MUTATION
-from .params import INTERFERENCE_KINDS
 
 
 def _int_at_least(minimum: int):
@@ -54,12 +54,8 @@ def add_commands(sub, commands: dict) -> None:
                     "winner). One seed fixes the run. Writes DIR/population.json (best first by mean "
                     "fitness on the 12 clock lights in the run's condition), DIR/best.json and "
                     "DIR/history.csv, and a checkpoint that --resume continues exactly.")
-    ev.add_argument("--interference", required=True, choices=INTERFERENCE_KINDS, metavar="KIND",
-                    help="interference function psi(m): " + ", ".join(INTERFERENCE_KINDS))
-    ev.add_argument("--lam", required=True, type=float, metavar="L",
-                    help="lambda in [0, 1]: weight of interference in the sensor input")
-    ev.add_argument("--duration", required=True, type=float, metavar="T",
-                    help="trial duration in time units (the paper uses 10, or 20 for squared and sinusoidal)")
+    add_condition_args(ev, "trial duration in time units (the paper uses 10, or 20 for squared and "
+                           "sinusoidal)")
     ev.add_argument("--generations", required=True, type=_int_at_least(1), metavar="G",
                     help="generations to run (every member is in one tournament a generation)")
     ev.add_argument("--seed", required=True, type=_int_at_least(0), metavar="S",

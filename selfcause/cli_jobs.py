@@ -7,7 +7,7 @@ import os
 import sys
 import time
 
-from .params import INTERFERENCE_KINDS
+from .cli import add_condition_args
 
 
 def _home_flag(p: argparse.ArgumentParser) -> None:
@@ -25,10 +25,7 @@ def add_commands(sub, commands: dict) -> None:
 
     submit = jobs_sub.add_parser("submit", help="queue a GA run; prints its job id",
                                  description="Queue a GA run (checked before it is queued).")
-    submit.add_argument("--interference", required=True, choices=INTERFERENCE_KINDS, metavar="KIND",
-                        help="interference function: " + ", ".join(INTERFERENCE_KINDS))
-    submit.add_argument("--lam", required=True, type=float, metavar="L", help="lambda in [0, 1]")
-    submit.add_argument("--duration", required=True, type=float, metavar="T", help="trial duration")
+    add_condition_args(submit, "trial duration in time units")
     submit.add_argument("--generations", required=True, type=int, metavar="G", help="generations to run")
     submit.add_argument("--seed", required=True, type=int, metavar="S", help="the run's seed")
     submit.add_argument("--population-size", type=int, default=None, metavar="P",
