@@ -149,6 +149,10 @@ def probe_figure(runs: dict, genome, light: int = 0, *, max_points: int = 3000) 
     return fig
 
 
+_LOG_TICKS = [m * 10.0 ** e for e in range(-3, 5) for m in (1, 2, 5)]
+"""1-2-5 ticks with their values written out (plotly's own log labels drop the magnitude)."""
+
+
 def fitness_figure(rows: list[dict], generations: int | None = None) -> object:
     """Best and median fitness by generation (lower is better), from a job's progress rows."""
     gen = [r["generation"] for r in rows]
@@ -159,6 +163,7 @@ def fitness_figure(rows: list[dict], generations: int | None = None) -> object:
     layout = {"font": FONT, "plot_bgcolor": "white", "paper_bgcolor": "white", "height": 420,
               "margin": {"l": 70, "r": 20, "t": 30, "b": 60},
               "xaxis": _axis("generation", range=[0, generations] if generations else None),
-              "yaxis": _axis("fitness F (lower is better)", type="log", dtick="D2"),
+              "yaxis": _axis("fitness F (lower is better)", type="log", tickvals=_LOG_TICKS,
+                             ticktext=[f"{v:g}" for v in _LOG_TICKS]),
               "legend": {"orientation": "h", "y": 1.08, "font": {"size": 15}}}
     return _figure(traces, layout)
