@@ -12,7 +12,8 @@ Solutions come from ``data/populations`` (or
 before the server starts, so no click waits for them.
 
 ``main(argv)`` is the command (``selfcause serve`` calls it); ``create_app()``
-builds the app for tests and WSGI servers (``server = create_app().server``).
+builds the app for tests; ``app.server`` is the Flask app for WSGI servers
+(``gunicorn app:server`` in a checkout, ``selfcause.web.app:server`` installed).
 """
 
 from __future__ import annotations
@@ -30,8 +31,15 @@ import dash
 from dash import Dash, dcc, html
 
 ROOT = Path(__file__).resolve().parent
-if str(ROOT) not in sys.path:  # so `python /path/to/app.py` finds the selfcause package beside it
+"""This file's folder, with pages/ and assets/: a checkout's root, or selfcause/web in a wheel."""
+INSTALLED = __package__ == "selfcause.web"
+"""True when this is the copy an installed wheel carries (selfcause.paths decides where things are)."""
+if not INSTALLED and str(ROOT) not in sys.path:  # `python /path/to/app.py` finds selfcause beside it
     sys.path.insert(0, str(ROOT))
+# Dash names each page module after its folder under the app's package: a checkout's top-level
+# `pages` package; in a wheel `selfcause.web.pages` (selfcause.web has no __init__, so Dash is told
+# the package is `selfcause` and finds the pages at web/pages under it).
+_DASH_NAME = "selfcause" if INSTALLED else __name__
 
 NAV = (("Model", "/"), ("Explore", "/explore"), ("Rainclouds", "/rainclouds"), ("Lesions", "/lesions"),
        ("Probes", "/probes"), ("Paper figures", "/paper"), ("Evolve", "/evolve"), ("Library", "/library"))
@@ -61,7 +69,7 @@ def create_app(warm_up: bool = True) -> Dash:
 
         compile_kernels()
     app = Dash(
-        __name__,
+        _DASH_NAME,
         use_pages=True,
         pages_folder=str(ROOT / "pages"),
         assets_folder=str(ROOT / "assets"),
@@ -81,10 +89,10 @@ def build_parser(prog: str | None = None) -> argparse.ArgumentParser:
         prog=prog or ("app.py" if os.path.basename(sys.argv[0]) == "app.py" else "selfcause serve"),
         description="Serve the selfcause explorer in the browser (Model, Explore, Rainclouds, Lesions, "
                     "Probes, Paper figures, Evolve, Library), with one background GA worker.")
-    parser.add_argument("--host", default="127.0.0.1",
-                        help="address to listen on (default 127.0.0.1: this computer only; "
+    parser.add_argument("--host", default=None,
+                        help="address to listen on (default $HOST, else 127.0.0.1: this computer only; "
                              "0.0.0.0 opens it to the network)")
-    parser.add_argument("--port", type=int, default=8050, help="port (default 8050)")
+    parser.add_argument("--port", type=int, default=None, help="port (default $PORT, else 8050)")
     parser.add_argument("--debug", action="store_true",
                         help="Dash debug mode: reload on code changes, error pop-ups in the page")
     parser.add_argument("--no-worker", action="store_true",
@@ -104,8 +112,10 @@ def start_worker() -> subprocess.Popen:
     process dies; stopping the app stops it, leaving its job queued to resume from its checkpoint.
     """
     env = dict(os.environ, NUMBA_NUM_THREADS=str(WORKER_THREADS))
+    # From a checkout, run in its root so `-m selfcause.cli` finds this selfcause even if not installed.
     worker = subprocess.Popen([sys.executable, "-m", "selfcause.cli", "worker", "--threads",
-                               str(WORKER_THREADS), "--parent-pid", str(os.getpid())], env=env, cwd=ROOT)
+                               str(WORKER_THREADS), "--parent-pid", str(os.getpid())], env=env,
+                              cwd=None if INSTALLED else ROOT)
 
     def stop():
         if worker.poll() is None:
@@ -125,7 +135,15 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
 
     ``prog`` names the command in ``--help`` (``selfcause serve`` when the CLI calls this).
     """
-    args = build_parser(prog).parse_args(argv)
+    parser = build_parser(prog)
+    args = parser.parse_args(argv)
+    # Dash's own HOST and PORT environment variables, when no flag is given.
+    args.host = args.host or os.environ.get("HOST") or "127.0.0.1"
+    if args.port is None:
+        try:
+            args.port = int(os.environ.get("PORT") or 8050)
+        except ValueError:
+            parser.error(f"$PORT: expected a port number, got {os.environ['PORT']!r}")
     logging.getLogger("werkzeug").setLevel(logging.WARNING)
     print("selfcause: compiling the simulation kernels (cached after the first time)...", flush=True)
     app = create_app(warm_up=True)  # warm Numba's cache before the worker loads it
@@ -137,6 +155,20 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
           flush=True)
     app.run(host=args.host, port=args.port, debug=args.debug)
     return 0
+
+
+def __getattr__(name: str):
+    """``app.server``: the Flask app for a WSGI server (``gunicorn app:server``), built on first use.
+
+    Each WSGI worker process builds its own (and warms Numba itself): never gunicorn's
+    --preload, which would start Numba's threads in the master before it forks the workers.
+    No GA worker is started here; run ``selfcause worker`` as its own process.
+    """
+    if name == "server":
+        global server
+        server = create_app(warm_up=True).server
+        return server
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 if __name__ == "__main__":

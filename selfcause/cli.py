@@ -143,11 +143,16 @@ def cmd_simulate(args) -> None:
                           light_on=not args.no_light)
     lights = _lights(args)
     genome = load_genome(args.genome, args.index)
-    frame = simulate(genome, lights, condition).to_frame()
+    run = simulate(genome, lights, condition)
+    frame = run.to_frame()
     if ext == ".csv":
         _atomic_write(args.out, lambda tmp: frame.to_csv(tmp, index=False, float_format="%.17g"))
     else:
         _atomic_write(args.out, lambda tmp: frame.to_parquet(tmp, index=False))
+    n_lights = len(run.lights)
+    _said(f"selfcause simulate: wrote {args.out} ({len(frame)} rows: {n_lights} light"
+          f"{'s' if n_lights != 1 else ''} x {len(run.t)} samples, T = {condition.duration:g}, "
+          f"{condition.interference} lam = {condition.lam:g})")
 
 
 def cmd_evaluate(args) -> None:
@@ -170,21 +175,32 @@ def cmd_evaluate(args) -> None:
             json.dump(report, fh, indent=1)
 
     _atomic_write(args.out, write)
+    n_lights = 12 if args.clock else len(lights)
+    _said(f"selfcause evaluate: wrote {args.out} ({len(fitness)} genome{'s' if len(fitness) != 1 else ''} "
+          f"x {n_lights} light{'s' if n_lights != 1 else ''}, T = {condition.duration:g}, "
+          f"{condition.interference} lam = {condition.lam:g}; best {min(fitness):.4g})")
+
+
+def _said(line: str) -> None:
+    """What a command wrote, on stderr (stdout stays free for data)."""
+    print(line, file=sys.stderr)
 
 
 def cmd_serve(app_args: list[str]) -> None:
     """Hand over to app.py's own argument parser (--host, --port, ...)."""
     import importlib
 
-    from .library import repo_root
+    from .paths import source_checkout
 
-    root = repo_root()
-    if not (root / "app.py").is_file():
-        raise UsageError(f"serve: {root / 'app.py'} not found; run from a clone of the selfcause repository")
-    # Dash names page modules after their folder relative to the working directory.
-    os.chdir(root)
-    sys.path.insert(0, str(root))
-    status = importlib.import_module("app").main(app_args, prog="selfcause serve")
+    root = source_checkout()
+    if root is None:  # an installed wheel carries app.py as selfcause/web/app.py
+        module = importlib.import_module("selfcause.web.app")
+    else:
+        # Dash names a checkout's page modules after their folder relative to the app's folder.
+        os.chdir(root)
+        sys.path.insert(0, str(root))
+        module = importlib.import_module("app")
+    status = module.main(app_args, prog="selfcause serve")
     if status:
         raise SystemExit(status)
 

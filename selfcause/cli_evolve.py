@@ -72,7 +72,9 @@ def add_commands(sub, commands: dict) -> None:
     ev.add_argument("--out", required=True, metavar="DIR",
                     help="output folder (created if needed; must not hold another run)")
     ev.add_argument("--resume", action="store_true",
-                    help="continue the run checkpointed in DIR; the other flags must match it")
+                    help="continue the run checkpointed in DIR; the other flags must match it, except a "
+                         "larger --generations, which extends a finished run (exactly as if it had been "
+                         "asked for at the start)")
 
     rep = sub.add_parser(
         "reproduce", help="regenerate the shipped populations of the paper's experiments",

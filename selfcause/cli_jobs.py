@@ -37,9 +37,13 @@ def add_commands(sub, commands: dict) -> None:
     _home_flag(submit)
 
     listing = jobs_sub.add_parser("list", help="every job with its state and progress")
+    listing.add_argument("--json", action="store_true",
+                         help="one JSON array of every job record, for scripts")
     _home_flag(listing)
     show = jobs_sub.add_parser("show", help="one job in full, with its latest progress")
     show.add_argument("job_id", metavar="ID")
+    show.add_argument("--json", action="store_true",
+                      help="the whole job record as JSON (times as Unix seconds), for scripts")
     _home_flag(show)
     cancel = jobs_sub.add_parser("cancel", help="cancel a queued or running job")
     cancel.add_argument("job_id", metavar="ID")
@@ -75,6 +79,8 @@ def cmd_jobs(args) -> None:
             spec = JobSpec(args.interference, args.lam, args.duration, args.generations, args.seed,
                            size, args.mutation, args.start or "random")
             print(store.submit(spec))
+        elif args.jobs_command == "list" and args.json:
+            print(dumps(store.list()))
         elif args.jobs_command == "list":
             rows = [describe(r) for r in store.list()]
             header = ("id", "state", "interference", "lam", "duration", "generation", "seed", "best")
@@ -85,12 +91,74 @@ def cmd_jobs(args) -> None:
         elif args.jobs_command == "show":
             record = store.get(args.job_id)
             progress = store.progress(args.job_id)
-            print(dumps({**record, "progress_rows": len(progress), "last_progress": progress[-1:]}))
+            if args.json:
+                print(dumps({**record, "progress_rows": len(progress), "last_progress": progress[-1:]}))
+            else:
+                print(readable(record, progress, store.run_dir(args.job_id)))
         elif args.jobs_command == "cancel":
             record = store.cancel(args.job_id)
             print(f"{record['id']}: {'cancelling' if record['state'] == 'running' else record['state']}")
     finally:
         store.close()
+
+
+def _when(seconds: float | None) -> str:
+    if seconds is None:
+        return "-"
+    return time.strftime("%Y-%m-%d %H:%M:%S %Z", time.localtime(seconds))
+
+
+def _span(seconds: float) -> str:
+    seconds = max(0.0, seconds)
+    if seconds < 60:
+        return f"{seconds:.1f} s"
+    minutes, secs = divmod(int(round(seconds)), 60)
+    hours, minutes = divmod(minutes, 60)
+    return f"{hours} h {minutes:02d} min" if hours else f"{minutes} min {secs:02d} s"
+
+
+def readable(record: dict, progress: list, run_dir) -> str:
+    """`selfcause jobs show ID` for a person: the fields that matter, times as local dates and spans."""
+    spec = record["spec"]
+    start = spec.get("start_name") or spec.get("start") or "random"
+    mutation = "" if spec.get("mutation") is None else f", mutation {spec['mutation']:g}"
+    state = record["state"] + (" (cancel requested)" if record.get("cancel") and record["state"] == "running"
+                               else "")
+    lines = [
+        ("state", state),
+        ("condition", f"{spec['interference']}, λ = {spec['lam']:g}, T = {spec['duration']:g}"),
+        ("generations", f"{record['generation']} of {spec['generations']} (seed {spec['seed']}, "
+                        f"population {spec['population_size']}, from {start}{mutation})"),
+        ("best", "-" if record["best"] is None else f"{record['best']:.6g} (lower is better)"),
+        ("submitted", _when(record["submitted"])),
+    ]
+    if record["started"] is not None:
+        lines.append(("started", f"{_when(record['started'])} "
+                                 f"(queued {_span(record['started'] - record['submitted'])})"))
+    if record["finished"] is not None:
+        ran = "" if record["started"] is None else f" (ran {_span(record['finished'] - record['started'])})"
+        lines.append(("finished", _when(record["finished"]) + ran))
+    elif record["state"] == "running" and record.get("heartbeat") is not None:
+        lines.append(("last heartbeat", _when(record["heartbeat"])))
+    if record.get("worker"):
+        worker = record["worker"]
+        lines.append(("worker", ", ".join(f"{k} {v}" for k, v in worker.items()) if isinstance(worker, dict)
+                      else str(worker)))
+    if record.get("resumed"):
+        lines.append(("resumed", f"{record['resumed']} time(s) from its checkpoint"))
+    if record.get("error"):
+        lines.append(("error", record["error"]))
+    solution = (record.get("result") or {}).get("solution_id")
+    if solution:
+        lines.append(("solution", f"{solution} (in the library)"))
+    if progress:
+        last = progress[-1]
+        lines.append(("progress", f"{len(progress)} generation rows, the last: " + ", ".join(
+            f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
+            for k, v in (last.items() if isinstance(last, dict) else enumerate(last)))))
+    lines.append(("run folder", str(run_dir)))
+    width = max(len(name) for name, _ in lines)
+    return "\n".join([record["id"]] + [f"  {name:<{width}}  {value}" for name, value in lines])
 
 
 def cmd_worker(args) -> None:

@@ -240,7 +240,18 @@ _FLAG_OF = {"interference": "--interference", "lam": "--lam", "duration": "--dur
 
 
 def _check_same(out_dir: str, saved: dict, record: dict) -> None:
+    """Refuse to resume with other settings; more generations than before extend the run.
+
+    Extending is exact: a generation does not depend on how many follow it, so a run of 200
+    continued to 300 writes the very files of a run of 300 (the checkpoint records the new total).
+    """
     for key in record:
+        if key == "generations" and isinstance(saved.get(key), int) and record[key] >= saved[key]:
+            continue
+        if key == "generations" and isinstance(saved.get(key), int):
+            raise RunFolderError(
+                f"{out_dir}: the checkpoint's run has --generations {saved[key]}, not {record[key]}; "
+                f"resume with --generations {saved[key]}, or more to extend it")
         if saved.get(key) != record[key]:
             raise RunFolderError(
                 f"{out_dir}: the checkpoint's run has {_FLAG_OF.get(key, key)} {_show(saved.get(key))}, "
@@ -518,14 +529,13 @@ class ReproduceResult:
     """step name -> wall seconds, and "total"."""
 
 
-def _project_data_dir() -> str:
-    return os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "data", "populations")
-
-
 def default_reproduce_dir() -> str | None:
     """The project's data/populations folder, when the package runs from a source checkout."""
-    folder = _project_data_dir()
-    return folder if os.path.isdir(folder) else None
+    from .paths import source_checkout
+
+    checkout = source_checkout()
+    folder = None if checkout is None else os.path.join(checkout, "data", "populations")
+    return folder if folder is not None and os.path.isdir(folder) else None
 
 
 def _run_step(config: EvolveConfig, work: str, label: str, progress: bool) -> EvolveResult:

@@ -10,6 +10,7 @@
 * :func:`robot_figure`, :func:`interference_figure`: the Model page's drawing of
   the robot and its ψ(m) curves (the paper's Figure 4).
 * :func:`genome_figure`: a genome's weights as a heatmap, with τ and β.
+* :func:`raincloud`: motor (or ψ = m²) distributions of several runs (the paper's Figures 5, 8).
 
 Colours: :data:`LIGHT_COLOURS` gives light h of the clock (and light h of any
 other set) the same colour in every figure. Time is in model units; lengths are
@@ -35,6 +36,7 @@ __all__ = [
     "interference_figure",
     "light_colour",
     "neuron_label",
+    "raincloud",
     "robot_figure",
     "robot_pose",
     "sample_at",
@@ -472,3 +474,19 @@ INTERFERENCE_NAMES = {
     "sinusoidal": "sinusoidal (time-dep.)",
 }
 """Labels for the interference functions, in :data:`selfcause.params.INTERFERENCE_KINDS` order."""
+
+
+def raincloud(runs: dict, *, squared: bool = False, window=(20.0, 50.0)) -> go.Figure:
+    """Rainclouds of the motor activity of several runs (the paper's Figures 5 and 8).
+
+    runs: {label: Trajectories} in display order, each pooled over its lights within
+    ``window`` (the paper's 20 ≤ t ≤ 50, so the runs must last at least until its end);
+    squared=True shows ψ = m² instead of m.
+    """
+    from .analysis import motor_samples
+    from .figures_analysis import raincloud_figure
+
+    if not runs:
+        raise ValueError("runs: give at least one {label: Trajectories}")
+    samples = {str(label): motor_samples(run, window, squared=squared) for label, run in runs.items()}
+    return raincloud_figure(samples, squared=squared, window=window)

@@ -309,6 +309,16 @@ class Genome:
     def __post_init__(self) -> None:
         self._normalise(validate=True, where="")
 
+    def __repr__(self) -> str:  # one line: the arrays are genome.tau, .bias, .weights
+        from .reprs import genome_line
+
+        return genome_line(self)
+
+    def _repr_html_(self) -> str:
+        from .reprs import genome_html
+
+        return genome_html(self)
+
     def _normalise(self, validate: bool, where: str) -> None:
         set_ = object.__setattr__
         set_(self, "tau", _as_float_array(self.tau, _join(where, "tau"), (N_NEURONS,)))
@@ -500,7 +510,14 @@ class Population:
         return iter(self.genomes)
 
     def __repr__(self) -> str:
-        return f"Population({len(self.genomes)} genomes, meta keys {sorted(self.meta)})"
+        from .reprs import population_line
+
+        return population_line(self)
+
+    def _repr_html_(self) -> str:
+        from .reprs import population_html
+
+        return population_html(self)
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """New, writeable, C-contiguous float64 arrays: tau (P, N), bias (P, N), weights (P, N, N)."""

@@ -45,9 +45,10 @@ class JobError(ValueError):
 
 
 def default_home() -> Path:
-    from .library import repo_root
+    """``$SELFCAUSE_HOME``, else ``var/`` in a checkout, else the per-user data folder (selfcause.paths)."""
+    from .paths import home_dir
 
-    return Path(os.environ.get("SELFCAUSE_HOME") or repo_root() / "var")
+    return home_dir()
 
 
 @dataclass(frozen=True)

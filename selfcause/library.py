@@ -51,6 +51,7 @@ from .genome import (
     parse_population_text,
     save_genome,
 )
+from .paths import home_dir, shipped_data_dir
 
 try:  # POSIX advisory locks: the app and a job worker may add solutions at once.
     import fcntl
@@ -93,11 +94,11 @@ def repo_root() -> Path:
 
 
 def _default_data_dir() -> Path:
-    return Path(os.environ.get("SELFCAUSE_DATA") or repo_root() / "data" / "populations")
+    return shipped_data_dir()
 
 
 def _default_home() -> Path:
-    return Path(os.environ.get("SELFCAUSE_HOME") or repo_root() / "var")
+    return home_dir()
 
 
 def _now() -> str:

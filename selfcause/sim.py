@@ -197,6 +197,35 @@ class Trajectories:
     final: np.ndarray
     columns: tuple = kernels.RECORD_COLUMNS
 
+    def __repr__(self) -> str:  # one line: the numbers are run.data, run.column(name), run.to_frame()
+        from .reprs import trajectories_line
+
+        return trajectories_line(self)
+
+    def _repr_html_(self) -> str:
+        from .reprs import trajectories_html
+
+        return trajectories_html(self)
+
+    def plot(self, **options):
+        """The trajectories in the arena, a plotly Figure (:func:`selfcause.figures.arena_figure`)."""
+        from .figures import arena_figure
+
+        return arena_figure(self, **options)
+
+    def plot_timeseries(self, light: int = 0, genome: Genome | None = None, **options):
+        """One light's sensors, motors and neurons: a plotly Figure (figures.timeseries_figure).
+
+        light is the index of the light in this run (0 for the first; clock light h is h - 1);
+        give the genome to see the neurons' outputs σ(y + β) rather than their states y.
+        """
+        from .figures import timeseries_figure
+
+        if isinstance(light, bool) or not isinstance(light, (int, np.integer)) \
+                or not 0 <= light < len(self.lights):
+            raise ValueError(f"light: expected an index 0..{len(self.lights) - 1}, got {light!r}")
+        return timeseries_figure(self, int(light), genome=genome, **options)
+
     def column(self, name: str) -> np.ndarray:
         """(n_lights, n_samples) values of one recorded variable."""
         return self.data[:, :, self.columns.index(name)]

@@ -181,11 +181,40 @@ def test_a_folder_holding_a_run_is_not_overwritten_and_resume_needs_the_same_set
     before = read(out, "population.json")
     one_line_error(capsys, evolve_args(out, generations=5), "holds a run", "--resume")
     one_line_error(capsys, evolve_args(out, "--resume", generations=5, seed=9), "--seed 4, not 9")
-    one_line_error(capsys, evolve_args(out, "--resume", generations=6), "--generations 5, not 6")
+    one_line_error(capsys, evolve_args(out, "--resume", generations=4), "--generations 5, not 4",
+                   "or more to extend it")
     one_line_error(capsys, evolve_args(out, "--resume", "--mutation", "0.1", generations=5), "--mutation")
     one_line_error(capsys, evolve_args(out, "--resume", generations=5, duration="3"), "--duration")
     assert read(out, "population.json") == before
     one_line_error(capsys, evolve_args(tmp_path / "empty", "--resume"), "no checkpoint.json")
+
+
+def test_resume_with_more_generations_extends_a_finished_run_to_the_files_of_a_longer_run(tmp_path, capsys):
+    """A run of 300 equals a run of 200 extended to 300, byte for byte (the checkpoint too)."""
+    straight, extended = tmp_path / "straight", tmp_path / "extended"
+    assert run_cli(capsys, evolve_args(straight, generations=300))[0] == 0
+    assert run_cli(capsys, evolve_args(extended, generations=200))[0] == 0
+    assert read(extended, "population.json") != read(straight, "population.json")
+    code, _, err = run_cli(capsys, evolve_args(extended, "--resume", generations=300))
+    assert code == 0, err
+    for name in (*OUTPUTS, "checkpoint.json"):
+        assert read(extended, name) == read(straight, name), name
+    assert load_population(extended / "population.json").meta["generations"] == 300
+    assert len(read(extended, "history.csv").splitlines()) == 1 + 300
+
+
+def test_a_stopped_run_resumed_with_more_generations_matches_the_longer_run(tmp_path):
+    config = EvolveConfig(**SMALL)
+    longer = EvolveConfig(**{**SMALL, "generations": 45})
+    evolve(longer, tmp_path / "straight")
+
+    def stop_at_12(stats, state):
+        return stats.generation < 12
+
+    assert not evolve(config, tmp_path / "stopped", hook=stop_at_12).completed
+    result = evolve(longer, tmp_path / "stopped", resume=True)
+    assert result.completed and result.generation == 45
+    assert same_outputs(tmp_path / "stopped", tmp_path / "straight")
 
 
 @pytest.mark.parametrize("extra, fragment", [
