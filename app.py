@@ -100,6 +100,18 @@ def build_parser(prog: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+def address(args: argparse.Namespace, parser: argparse.ArgumentParser) -> tuple[str, int]:
+    """(host, port): the flags, else Dash's own HOST and PORT environment variables, else 127.0.0.1:8050."""
+    host = args.host or os.environ.get("HOST") or "127.0.0.1"
+    if args.port is not None:
+        return host, args.port
+    try:
+        port = int(os.environ.get("PORT") or 8050)
+    except ValueError:
+        parser.error(f"$PORT: expected a port number, got {os.environ['PORT']!r}")
+    return host, port
+
+
 WORKER_THREADS = os.cpu_count() or 1
 """One worker with every core: a GA generation is one parallel batch of trials, so one job runs
 fastest with all cores; a second worker would halve each job's speed, not add throughput."""
@@ -137,13 +149,7 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     """
     parser = build_parser(prog)
     args = parser.parse_args(argv)
-    # Dash's own HOST and PORT environment variables, when no flag is given.
-    args.host = args.host or os.environ.get("HOST") or "127.0.0.1"
-    if args.port is None:
-        try:
-            args.port = int(os.environ.get("PORT") or 8050)
-        except ValueError:
-            parser.error(f"$PORT: expected a port number, got {os.environ['PORT']!r}")
+    args.host, args.port = address(args, parser)
     logging.getLogger("werkzeug").setLevel(logging.WARNING)
     print("selfcause: compiling the simulation kernels (cached after the first time)...", flush=True)
     app = create_app(warm_up=True)  # warm Numba's cache before the worker loads it

@@ -68,12 +68,14 @@ def test_simulate_agrees_with_the_reference_column_by_column(tmp_path, genome_fi
             np.testing.assert_allclose(ours[name].to_numpy(), ref[name], rtol=0, atol=1e-7, err_msg=name)
 
 
-def test_simulate_clock_to_parquet_with_probe_and_no_light(tmp_path, population_file):
+def test_simulate_clock_to_parquet_with_probe_and_no_light(tmp_path, population_file, capsys):
     out = tmp_path / "run.parquet"
     status = main(["simulate", "--genome", str(population_file), "--index", "2", "--clock",
                    "--interference", "squared", "--lam", "0.5", "--duration", "2", "--no-light",
                    "--probe", "right,spike-and-plateau,0.5,0.2,1", "--out", str(out)])
     assert status == 0
+    assert capsys.readouterr().err == (f"selfcause simulate: wrote {out} (2412 rows: 12 lights x 201 "
+                                       f"samples, T = 2, squared lam = 0.5)\n")
     frame = pd.read_parquet(out)
     assert sorted(frame["light"].unique()) == list(range(1, 13))
     ref_lights = {h: (x, y) for h, x, y in reference_clock_lights()}
@@ -87,6 +89,9 @@ def test_evaluate_writes_one_fitness_per_genome_in_file_order(tmp_path, populati
     result = run_cli("evaluate", "--population", population_file, "--clock", "--interference", "squared",
                      "--lam", "0.5", "--duration", "4", "--out", out)
     assert result.returncode == 0, result.stderr
+    best = min(json.loads(out.read_text())["fitness"])
+    assert result.stderr == (f"selfcause evaluate: wrote {out} (5 genomes x 12 lights, T = 4, "
+                             f"squared lam = 0.5; best {best:.4g})\n")
     report = json.loads(out.read_text())
     expected = evaluate(load_population(population_file), "clock", interference="squared", lam=0.5,
                         duration=4)
@@ -174,9 +179,31 @@ def test_usage_errors_through_the_real_script_have_no_traceback(tmp_path):
 
 
 def test_module_entry_point_runs():
-    result = subprocess.run([sys.executable, "-m", "selfcause.cli", "--help"], capture_output=True,
-                            text=True, timeout=60)
-    assert result.returncode == 0 and "simulate" in result.stdout
+    for module in ("selfcause.cli", "selfcause"):
+        result = subprocess.run([sys.executable, "-m", module, "--help"], capture_output=True,
+                                text=True, timeout=60)
+        assert result.returncode == 0 and "simulate" in result.stdout, module
+    bad = subprocess.run([sys.executable, "-m", "selfcause", "simulate"], capture_output=True, text=True,
+                         timeout=60)
+    assert bad.returncode == 2 and bad.stderr.startswith("selfcause simulate: error:")
+
+
+def test_serve_takes_host_and_port_from_dashs_environment_variables_when_no_flag_is_given(monkeypatch):
+    import app
+
+    parser = app.build_parser("selfcause serve")
+    monkeypatch.delenv("HOST", raising=False)
+    monkeypatch.delenv("PORT", raising=False)
+    assert app.address(parser.parse_args([]), parser) == ("127.0.0.1", 8050)
+    monkeypatch.setenv("HOST", "127.0.0.2")
+    monkeypatch.setenv("PORT", "8123")
+    assert app.address(parser.parse_args([]), parser) == ("127.0.0.2", 8123)
+    assert app.address(parser.parse_args(["--host", "127.0.0.3", "--port", "9000"]), parser) == \
+        ("127.0.0.3", 9000)
+    monkeypatch.setenv("PORT", "eighty")
+    with pytest.raises(SystemExit) as stop:
+        app.address(parser.parse_args([]), parser)
+    assert stop.value.code == 2
 
 
 def test_serve_starts_the_app_from_any_folder(tmp_path):

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -219,7 +221,18 @@ def test_the_jobs_command_drives_the_same_queue(home):
     store.close()
     listing = cli("jobs", "list")
     assert job_id in listing.stdout and "queued" in listing.stdout
-    assert '"state": "queued"' in cli("jobs", "show", job_id).stdout
+    shown = cli("jobs", "show", job_id).stdout.splitlines()
+    assert shown[0] == job_id
+    fields = dict(re.split(r"\s{2,}", line.strip(), maxsplit=1) for line in shown[1:])
+    assert fields["state"] == "queued"
+    assert fields["condition"] == "none, λ = 0, T = 1"
+    assert fields["generations"] == "0 of 3 (seed 5, population 4, from random)"
+    assert re.fullmatch(r"20\d\d-\d\d-\d\d \d\d:\d\d:\d\d \S+", fields["submitted"])
+    assert fields["run folder"] == str(home / "jobs" / "runs" / job_id)
+    record = json.loads(cli("jobs", "show", job_id, "--json").stdout)
+    assert record["state"] == "queued" and record["spec"]["generations"] == 3
+    listed = json.loads(cli("jobs", "list", "--json").stdout)
+    assert [r["id"] for r in listed] == [job_id] and listed[0]["spec"]["seed"] == 5
     bad = cli("jobs", "submit", "--interference", "none", "--lam", "3", "--duration", "1",
               "--generations", "3", "--seed", "5")
     assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
