@@ -12,8 +12,8 @@ from .cli import add_condition_args
 
 def _home_flag(p: argparse.ArgumentParser) -> None:
     p.add_argument("--home", metavar="DIR", default=None,
-                   help="selfcause's data folder (default $SELFCAUSE_HOME, else var/ in the repository); "
-                        "the queue is DIR/jobs")
+                   help="selfcause's data folder (default $SELFCAUSE_HOME, else var/ in a clone, else "
+                        "the per-user data folder; see the README's Data folders); the queue is DIR/jobs")
 
 
 def add_commands(sub, commands: dict) -> None:

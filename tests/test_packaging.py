@@ -111,3 +111,18 @@ def test_app_server_is_a_wsgi_app_serving_the_pages(tmp_path):
     assert lines[:3] == ["/ 200", "/explore 200", "/assets/style.css 200"]
     assert lines[3] == str(sorted(["/", "/evolve", "/explore", "/lesions", "/library", "/paper", "/probes",
                                    "/rainclouds"]))
+
+
+def test_ci_installs_every_declared_dependency_at_a_tested_version():
+    pins = {}
+    for line in (ROOT / ".ci" / "constraints.txt").read_text().splitlines():
+        if line.strip() and not line.startswith("#"):
+            name, version = line.split("==")
+            pins[name.lower().replace("_", "-")] = version
+    declared = PYPROJECT["project"]["dependencies"] + PYPROJECT["project"]["optional-dependencies"]["test"]
+    for requirement in declared:
+        name = requirement.split(">")[0].split("=")[0].split("[")[0].strip().lower()
+        assert name in pins, f"{name} is declared but .ci/constraints.txt pins no version of it"
+    assert "setuptools" not in pins  # [build-system] picks the build backend
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert "-c .ci/constraints.txt" in ci and "ruff check ." in ci

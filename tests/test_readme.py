@@ -22,3 +22,18 @@ def test_readme_opens_with_two_commands_and_ci_runs_the_second():
     assert ci == [commands[1]]
     assert "pytest" in commands[1] and ".[test]" in commands[1]
     assert commands[0].startswith("pip install -e .")
+
+
+def _python_blocks() -> list[str]:
+    return re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
+
+
+def test_the_library_snippet_runs_and_its_comments_hold(tmp_path, monkeypatch):
+    (snippet,) = _python_blocks()
+    monkeypatch.chdir(tmp_path)  # it must not depend on the working directory
+    namespace: dict = {}
+    exec(compile(snippet, "README.md", "exec"), namespace)  # noqa: S102 - the project's own README
+    assert repr(namespace["ancestor"]) in snippet  # the printed line shown is the real one
+    assert repr(namespace["run"]).startswith("Trajectories(12 lights x 5001 samples, squared λ=0.5 T=50")
+    assert int((namespace["lesioned"].final_distance < 0.5).sum()) == 6
+    assert namespace["run"].column("motor_left").shape == (12, 5001)

@@ -145,7 +145,7 @@ def test_serve_shows_the_explore_page_with_the_ancestors_12_trajectories(install
     with _serving(installed) as url:
         with urllib.request.urlopen(url + "/explore", timeout=10) as response:
             page = response.read().decode()
-        assert "<title>selfcause: Explore</title>" in page
+        assert '<meta property="og:title" content="selfcause: Explore">' in page  # the Explore page's own
         with urllib.request.urlopen(url + "/assets/style.css", timeout=10) as response:
             assert response.status == 200 and b".navbar" in response.read()
         browser.driver.get(url + "/explore")
