@@ -1,0 +1,62 @@
+"""Notebook manners: one-line reprs, small HTML tables, plot methods returning plotly figures."""
+
+from __future__ import annotations
+
+import plotly.graph_objects as go
+import pytest
+from conftest import random_genome
+
+from selfcause import figures
+from selfcause.genome import Population
+from selfcause.sim import simulate
+
+
+def test_a_genome_prints_one_short_line_and_a_ten_row_table():
+    genome = random_genome(3)
+    genome = type(genome).from_arrays(genome.tau, genome.bias, genome.weights, name="g-3",
+                                      meta={"fitness": 1.25})
+    line = repr(genome)
+    assert "\n" not in line and len(line) < 150
+    assert line.startswith("Genome('g-3', τ ") and line.endswith("fitness 1.25)")
+    table = genome._repr_html_()
+    assert table.count("<tr>") == 1 + 10 and "left motor" in table
+
+
+def test_a_population_prints_its_size_condition_and_best_fitness():
+    members = [random_genome(s) for s in range(4)]
+    meta = {"name": "demo", "condition": {"interference": "squared", "lam": 0.5, "duration": 20.0},
+            "seed": 9, "generations": 7, "fitness": [3.0, 1.5, 2.0, 4.0]}
+    population = Population(members, meta=meta)
+    assert repr(population) == ("Population(4 genomes, 'demo', squared λ=0.5 T=20, seed 9, generations 7, "
+                                "best fitness 1.5)")
+    table = population._repr_html_()
+    assert table.count("<tr>") == 1 + 4
+    assert table.index("<td>1</td>") < table.index("<td>0</td>")  # best first
+
+
+def test_a_run_prints_one_line_and_plots_as_plotly_figures():
+    genome = random_genome(5)
+    run = simulate(genome, "clock", interference="sigmoid", lam=0.5, duration=3,
+                   lesions={"interference-left"})
+    line = repr(run)
+    assert line.startswith("Trajectories(12 lights x 301 samples, sigmoid λ=0.5 T=3, "
+                           "lesions interference-left")
+    assert "\n" not in line and len(line) < 200
+    assert run._repr_html_().count("<tr>") == 1 + 12
+    arena = run.plot()
+    assert isinstance(arena, go.Figure)
+    assert len([t for t in arena.data if t.mode == "lines" and (t.name or "").startswith("light ")]) == 12
+    series = run.plot_timeseries(11, genome=genome)
+    assert isinstance(series, go.Figure) and len(series.data) > 5
+    with pytest.raises(ValueError, match="light: expected an index 0..11"):
+        run.plot_timeseries(12)
+
+
+def test_raincloud_takes_runs_by_label():
+    runs = {name: simulate(random_genome(seed), "clock", duration=25) for name, seed in (("a", 1), ("b", 2))}
+    fig = figures.raincloud(runs, squared=True)
+    assert isinstance(fig, go.Figure) and {"a", "b"} <= {t.name for t in fig.data}
+    with pytest.raises(ValueError, match="no samples between 20 and 50"):
+        figures.raincloud({"short": simulate(random_genome(1), "clock", duration=5)})
+    with pytest.raises(ValueError, match="at least one"):
+        figures.raincloud({})
