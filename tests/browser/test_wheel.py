@@ -85,7 +85,7 @@ def test_the_installed_package_lives_in_the_venv_and_carries_app_pages_assets_an
     assert Path(package_file) == site / "selfcause" / "__init__.py"
     assert checkout == "None"
     assert Path(app_dir) == site / "selfcause" / "web"
-    assert {"app.py", "pages", "assets"} <= {p.name for p in Path(app_dir).iterdir()}
+    assert {p.name for p in Path(app_dir).iterdir()} - {"__pycache__"} == {"app.py", "pages", "assets"}
     assert (Path(app_dir) / "pages" / "explore.py").is_file()
     assert (Path(app_dir) / "assets" / "style.css").is_file()
     assert Path(data_dir) == site / "selfcause" / "data" / "populations"
