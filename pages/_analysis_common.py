@@ -111,7 +111,7 @@ def query_take(query: dict, problems: list[str], key: str, parse, default):
 # --- solutions and their conditions -----------------------------------------------------------
 
 def solution_options(library: Library) -> list[dict]:
-    return [{"label": s.id if s.source == "shipped" else f"{s.name} ({s.source})", "value": s.id}
+    return [{"label": s.name if s.source == "shipped" else f"{s.name} ({s.source})", "value": s.id}
             for s in library.solutions()]
 
 

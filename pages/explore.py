@@ -45,9 +45,16 @@ CONTROLS = ("ex-solution", "ex-interference", "ex-lam", "ex-duration", "ex-light
             "ex-light-y", "ex-focus")
 
 
-def _solution_options(library):
-    return [{"label": s.id if s.source == "shipped" else f"{s.name} ({s.source})", "value": s.id}
-            for s in library.solutions()]
+def _solution_options(library, current: str | None = None):
+    """Every listed solution; plus ``current`` when it is a census run (those are opened, not listed)."""
+    options = [{"label": s.name if s.source == "shipped" else f"{s.name} ({s.source})", "value": s.id}
+               for s in library.solutions()]
+    if current and current not in {o["value"] for o in options}:
+        try:
+            options.append({"label": library.get(current).name, "value": current})
+        except LookupError:
+            pass
+    return options
 
 
 def _focus_options(mode):
@@ -74,7 +81,8 @@ def layout(**query):
         html.Div(className="explore-grid", children=[
             html.Aside(className="controls", children=[
                 _label("Solution", dcc.Dropdown(
-                    id="ex-solution", options=_solution_options(library), value=state.solution,
+                    id="ex-solution", options=_solution_options(library, state.solution),
+                    value=state.solution,
                     clearable=False, searchable=True), html.Div(id="ex-solution-info", className="hint")),
                 dcc.Upload(id="ex-upload", className="upload upload-small", max_size=20_000_000,
                            accept=".json,application/json",

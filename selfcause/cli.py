@@ -103,10 +103,11 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("serve", help="open the explorer and its GA worker (the same as python app.py)",
                    add_help=False)
 
-    from . import cli_evolve, cli_jobs
+    from . import cli_census, cli_evolve, cli_jobs
 
     cli_evolve.add_commands(sub, COMMANDS)
     cli_jobs.add_commands(sub, COMMANDS)
+    cli_census.add_commands(sub, COMMANDS)
     return parser
 
 
@@ -229,4 +230,8 @@ def _one_line(exc: BaseException) -> str:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    # Through the package's module, so that the subcommands' `from .cli import UsageError` is the
+    # class main() catches (run as __main__, this file would otherwise be a second copy of it).
+    from selfcause.cli import main as _main
+
+    sys.exit(_main())

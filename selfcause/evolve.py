@@ -141,7 +141,9 @@ def _count(name: str, value: Any, minimum: int) -> int:
     return int(value)
 
 
-def _digest(tau: np.ndarray, bias: np.ndarray, weights: np.ndarray) -> str:
+def population_digest(tau: np.ndarray, bias: np.ndarray, weights: np.ndarray) -> str:
+    """SHA-256 of a population's arrays (little-endian float64, τ then β then ω): what a run records
+    of its start population, so a census can find a run's ancestor by content."""
     h = hashlib.sha256()
     for array in (tau, bias, weights):
         h.update(np.ascontiguousarray(array, dtype="<f8").tobytes())
@@ -172,7 +174,7 @@ def _prepare(config: EvolveConfig) -> tuple[dict, Population | None]:
         except ValueError:
             raise ValueError(f"{os.fsdecode(config.start)}: has {len(start)} members; "
                              f"the GA pairs members, so it needs an even number") from None
-        digest = _digest(*start.arrays())
+        digest = population_digest(*start.arrays())
     record = {
         "interference": condition.interference, "lam": condition.lam, "duration": condition.duration,
         "generations": generations, "seed": seed, "population_size": size, "mutation": mutation,

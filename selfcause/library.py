@@ -26,6 +26,7 @@ Nothing here imports dash: the app's pages call these functions.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import datetime as _dt
 import hashlib
 import json
@@ -96,6 +97,16 @@ def _default_data_dir() -> Path:
     return Path(os.environ.get("SELFCAUSE_DATA") or repo_root() / "data" / "populations")
 
 
+def default_data_dir() -> Path:
+    """The shipped populations' folder: ``$SELFCAUSE_DATA`` or the project's ``data/populations``."""
+    return _default_data_dir()
+
+
+def default_census_dir() -> Path:
+    """The shipped census: ``census.csv``, its genomes and ``exhibits/`` (``data/census``)."""
+    return repo_root() / "data" / "census"
+
+
 def _default_home() -> Path:
     return Path(os.environ.get("SELFCAUSE_HOME") or repo_root() / "var")
 
@@ -104,10 +115,13 @@ def _now() -> str:
     return _dt.datetime.now(_dt.UTC).replace(microsecond=0).isoformat().replace("+00:00", "Z")
 
 
-def _shipped_order(solution) -> tuple:
-    """The paper's experiments first, each followed by its replicates (``sigmoid-r1``, ...), then the rest."""
+def _shipped_order(solution, exhibit: bool = False) -> tuple:
+    """The paper's experiments first, each followed by its census exhibits (``sigmoid-avoids-left``)
+    and its replicates (``sigmoid-r1``, ...), then the rest."""
     match = re.match(r"^(.*)-r(\d+)$", solution.id)
     base, replicate = (match.group(1), int(match.group(2))) if match else (solution.id, 0)
+    if exhibit:
+        base, replicate = solution.id.split("-", 1)[0], 0.5
     order = _PREFERRED_ORDER.index(base) if base in _PREFERRED_ORDER else len(_PREFERRED_ORDER)
     return (order, base, replicate, solution.id)
 
@@ -220,6 +234,8 @@ class Library:
         self.data_dir = Path(data_dir) if data_dir is not None else _default_data_dir()
         self.home = Path(home) if home is not None else _default_home()
         self.store_dir = self.home / "library"
+        self.exhibits_dir = self.data_dir.parent / "census" / "exhibits"
+        """Census exhibits, listed as shipped solutions beside the paper's (``data/census/exhibits``)."""
         self._lock = threading.RLock()
         self._files: dict[str, tuple[tuple, Any]] = {}  # path -> (stat key, Population | Genome)
         self.problems: list[str] = []
@@ -249,22 +265,38 @@ class Library:
 
     def _shipped(self) -> list[Solution]:
         problems, found = [], []
-        try:
-            paths = sorted(self.data_dir.glob("*.json"))
-        except OSError:
-            paths = []
-        for path in paths:
-            if path.name.startswith("."):
-                continue
+        for folder, exhibit in ((self.data_dir, False), (self.exhibits_dir, True)):
             try:
-                population = self._cached(path, load_population)
-            except GenomeFileError as exc:
-                problems.append(str(exc))
-                continue
-            found.append(self._shipped_solution(path, population))
-        found.sort(key=_shipped_order)
+                paths = sorted(folder.glob("*.json"))
+            except OSError:
+                paths = []
+            for path in paths:
+                if path.name.startswith("."):
+                    continue
+                try:
+                    population = self._cached(path, load_population)
+                except GenomeFileError as exc:
+                    problems.append(str(exc))
+                    continue
+                solution = (self._exhibit(path, population) if exhibit
+                            else self._shipped_solution(path, population))
+                found.append((_shipped_order(solution, exhibit), solution))
+        found.sort(key=lambda pair: pair[0])
         self.problems = problems
-        return found
+        return [solution for _, solution in found]
+
+    def _exhibit(self, path: Path, population: Population) -> Solution:
+        """A census exhibit (data/census/exhibits), named for its label: "sigmoid avoids-left (seed 7)"."""
+        meta = population.meta
+        solution = self._shipped_solution(path, population)
+        bits = [str(meta.get("experiment") or "census exhibit"), f"census/exhibits/{path.name}"]
+        for key in ("run", "seed", "generations", "mutation"):
+            if key in meta:
+                bits.append(f"{key} {meta[key]}")
+        if meta.get("from"):
+            bits.append(f"from {meta['from']}")
+        return dataclasses.replace(solution, name=str(meta.get("name") or path.stem),
+                                   provenance=", ".join(bits))
 
     def _shipped_solution(self, path: Path, population: Population) -> Solution:
         meta = population.meta
@@ -369,7 +401,15 @@ class Library:
         return self._shipped() + self._user()
 
     def get(self, solution_id: str) -> Solution:
-        """The solution with this id; ``LookupError`` with a one-line message if there is none."""
+        """The solution with this id; ``LookupError`` with a one-line message if there is none.
+
+        Ids ``census.KEY.ROW`` name row ROW of a census table (:func:`selfcause.census.census_solution`):
+        every census run can be opened, though only the exhibits are listed.
+        """
+        if isinstance(solution_id, str) and solution_id.startswith("census."):
+            from .census import census_solution
+
+            return census_solution(solution_id, self)
         for solution in self.solutions():
             if solution.id == solution_id:
                 return solution

@@ -1,0 +1,92 @@
+"""The `selfcause census` command (registered by cli.build_parser).
+
+selfcause census RUNS... --out FILE.csv|FILE.parquet [--ancestor POPULATION.json ...]
+                 [--genomes POPULATION.json] [--exhibits DIR]
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+
+def add_commands(sub, commands: dict) -> None:
+    """Add the census subparser to ``sub`` and its handler to ``commands``."""
+    p = sub.add_parser(
+        "census",
+        help="label the strategy of each run's best genome (avoids, needs its interference, ...)",
+        description="Classify the best genome of each run folder (a selfcause evolve output, or every "
+        "finished run of a sweep folder) in its own condition: lights reached intact and "
+        "without each side's interference, the share of time each motor stays below "
+        "|m| = 0.5, mean interference, orbit classes and the input biases, and the labels "
+        "those earn (README.md, 'What evolution finds'). Writes one row per run.",
+    )
+    p.add_argument(
+        "runs",
+        nargs="+",
+        metavar="RUN",
+        help="a run folder, or a sweep folder whose finished runs/* are all taken",
+    )
+    p.add_argument(
+        "--out",
+        required=True,
+        metavar="FILE.csv|FILE.parquet",
+        help="the census table; the extension picks the format",
+    )
+    p.add_argument(
+        "--ancestor",
+        action="append",
+        default=[],
+        metavar="POPULATION.json",
+        help="the population runs started from (repeatable; each run is matched to its own by "
+        "content); default: the shipped data/populations/ancestor.json",
+    )
+    p.add_argument(
+        "--genomes",
+        metavar="POPULATION.json",
+        help="also write the runs' best genomes into one population file (member i = row i); "
+        "genome_file and genome_index then point into it",
+    )
+    p.add_argument(
+        "--exhibits",
+        metavar="DIR",
+        help="also write, per condition and label, the fittest run earning it as a solution "
+        "file into DIR (replacing DIR's old exhibits)",
+    )
+    commands["census"] = cmd_census
+
+
+def cmd_census(args) -> None:
+    from .census import census_rows, find_runs, read_census, write_census, write_exhibits, write_genomes
+    from .cli import UsageError
+    from .library import default_data_dir
+
+    out = args.out
+    if not out.endswith((".csv", ".parquet")):
+        raise UsageError(f"--out: expected a .csv or .parquet file, got {out!r}")
+    out_dir = os.path.dirname(os.path.abspath(out))
+    for flag, path in (("--out", out), ("--genomes", args.genomes)):
+        if path is not None and not os.path.isdir(os.path.dirname(os.path.abspath(path))):
+            raise UsageError(f"{flag}: folder {os.path.dirname(os.path.abspath(path))} does not exist")
+    if args.genomes is not None and not args.genomes.endswith(".json"):
+        raise UsageError(f"--genomes: expected a .json file, got {args.genomes!r}")
+    ancestors = args.ancestor or [str(default_data_dir() / "ancestor.json")]
+    runs, unfinished = find_runs(args.runs)
+    if not runs:
+        raise UsageError("no finished run in " + ", ".join(args.runs))
+
+    def where(i, run):
+        if args.genomes is not None:
+            return os.path.relpath(os.path.abspath(args.genomes), out_dir), i
+        return os.path.relpath(os.path.abspath(run / "best.json"), out_dir), 0
+
+    rows, genomes = census_rows(runs, ancestors, genome_file=where)
+    if args.genomes is not None:
+        write_genomes(genomes, rows, args.genomes)
+    write_census(rows, out)
+    labelled = sum(bool(r["labels"]) for r in rows)
+    skipped = f" (skipped {len(unfinished)} unfinished)" if unfinished else ""
+    print(f"wrote {out}: {len(rows)} runs{skipped}, {labelled} with at least one label", file=sys.stderr)
+    if args.exhibits is not None:
+        written = write_exhibits(read_census(out), out_dir, args.exhibits)
+        print(f"wrote {len(written)} exhibits into {args.exhibits}", file=sys.stderr)

@@ -1,0 +1,134 @@
+"""Figures of the census (the Strategies page): label counts and fitness against motor avoidance."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .census import AVOID_SHARE, LABELS, label_counts
+from .figures import FONT, _axis, _figure
+from .figures_analysis import solution_colour
+
+SIDES = {"left": "left motor", "right": "right motor", "larger": "the more avoiding motor"}
+"""Which below-threshold share the scatter plots: one side, or the larger of the two."""
+
+
+def below_share(frame, side: str) -> np.ndarray:
+    """The share of samples with |m| < 0.5 of each row on ``side`` (left, right or the larger)."""
+    if side not in SIDES:
+        raise ValueError(f"side: expected one of {', '.join(SIDES)}, got {side!r}")
+    if side == "larger":
+        return np.maximum(
+            frame["below_threshold_left"].to_numpy(float), frame["below_threshold_right"].to_numpy(float)
+        )
+    return frame[f"below_threshold_{side}"].to_numpy(float)
+
+
+def label_counts_figure(frame):
+    """Grouped bars: per label, how many runs of each condition earned it, labelled 'k/N'."""
+    counts = label_counts(frame)
+    conditions = list(dict.fromkeys(c["condition"] for c in counts))
+    traces = []
+    for i, condition in enumerate(conditions):
+        mine = [c for c in counts if c["condition"] == condition]
+        traces.append(
+            dict(
+                type="bar",
+                name=f"{condition} (N = {mine[0]['total']})",
+                x=list(LABELS),
+                y=[c["count"] for c in mine],
+                text=[f"{c['count']}/{c['total']}" for c in mine],
+                textposition="outside",
+                cliponaxis=False,
+                marker={"color": solution_colour(condition, i)},
+                hovertemplate=f"{condition}: %{{x}}<br>%{{text}} runs<extra></extra>",
+            )
+        )
+    top = max([c["count"] for c in counts] + [1])
+    layout = dict(
+        barmode="group",
+        font=FONT,
+        margin={"l": 60, "r": 10, "t": 40, "b": 90},
+        title={"text": "Runs earning each label, per condition (k of N)", "font": FONT},
+        xaxis=_axis("label", automargin=True),
+        yaxis=_axis("runs", range=[0, top * 1.2 + 0.5], rangemode="tozero"),
+        legend={"orientation": "h", "y": 1.0, "yanchor": "bottom", "x": 1, "xanchor": "right"},
+        autosize=True,
+        plot_bgcolor="#ffffff",
+        paper_bgcolor="#ffffff",
+    )
+    return _figure(traces, layout)
+
+
+def threshold_scatter(frame, side: str = "larger"):
+    """Fitness (12 clock lights, own condition and T) against the share of time |m| < 0.5, by condition.
+
+    Each point's customdata is its row number in ``frame``, for click-through. A dashed line marks
+    the avoids-SIDE rule (:data:`selfcause.census.AVOID_SHARE`).
+    """
+    share = below_share(frame, side)
+    traces = []
+    for i, condition in enumerate(dict.fromkeys(frame["condition"])):
+        rows = np.flatnonzero((frame["condition"] == condition).to_numpy())
+        part = frame.iloc[rows]
+        text = [
+            f"{r} (seed {s}, mutation {m:g}, from {a})<br>labels: {lab or 'none'}"
+            for r, s, m, a, lab in zip(
+                part["run"], part["seed"], part["mutation"], part["ancestor"], part["labels"], strict=True
+            )
+        ]
+        traces.append(
+            dict(
+                type="scatter",
+                mode="markers",
+                name=condition,
+                x=share[rows].tolist(),
+                y=part["fitness"].astype(float).tolist(),
+                customdata=rows.tolist(),
+                text=text,
+                marker={
+                    "size": 11,
+                    "color": solution_colour(condition, i),
+                    "line": {"width": 1, "color": "#111"},
+                },
+                hovertemplate="%{text}<br>below 0.5: %{x:.1%}<br>fitness %{y:.3f}<extra></extra>",
+            )
+        )
+    layout = dict(
+        font=FONT,
+        margin={"l": 70, "r": 10, "t": 40, "b": 60},
+        autosize=True,
+        title={"text": f"Fitness against time with |m| < 0.5 ({SIDES[side]}); click a run", "font": FONT},
+        xaxis=_axis(
+            f"share of samples with |m| < 0.5, {SIDES[side]} (20 ≤ t ≤ 50, 12 clock lights)",
+            range=[-0.02, 1.02],
+            tickformat=".0%",
+        ),
+        yaxis=_axis("fitness F (12 clock lights, own T; lower is better)", type="log"),
+        shapes=[
+            {
+                "type": "line",
+                "x0": AVOID_SHARE,
+                "x1": AVOID_SHARE,
+                "yref": "paper",
+                "y0": 0,
+                "y1": 1,
+                "line": {"dash": "dash", "color": "#444", "width": 2},
+            }
+        ],
+        annotations=[
+            {
+                "x": AVOID_SHARE,
+                "y": 1,
+                "yref": "paper",
+                "text": "avoids (99%)",
+                "showarrow": False,
+                "xanchor": "right",
+                "yanchor": "bottom",
+                "font": {"size": 13},
+            }
+        ],
+        legend={"orientation": "h", "y": 1.08, "yanchor": "bottom", "x": 0},
+        plot_bgcolor="#ffffff",
+        paper_bgcolor="#ffffff",
+    )
+    return _figure(traces, layout)
