@@ -18,145 +18,28 @@ on Explore in its own condition.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-from urllib.parse import urlencode
+from dataclasses import replace
 
 import dash
 from dash import Input, Output, State, callback, clientside_callback, dash_table, dcc, html, no_update
 
-from selfcause.census import LABELS, census_tables, read_census
+from selfcause.census import LABELS, census_tables, condition_order, read_census
 from selfcause.figures_census import SIDES, label_counts_figure, threshold_scatter
 from selfcause.library import default_library
 
-from ._common import REPLACE_QUERY_JS, first, message, problem_text, query_string, safe_layout
+from ._common import REPLACE_QUERY_JS, message, problem_text, safe_layout
+from ._strategies_state import ANY, TABLE_COLUMNS, explore_href, from_query, from_values, selected, table_rows
+
+GRAPH_CONFIG = {"displaylogo": False}
 
 dash.register_page(__name__, path="/strategies", name="Strategies", title="selfcause: Strategies", order=7)
 
-ANY = "any"
-TABLE_COLUMNS = (
-    ("condition", "condition"),
-    ("seed", "seed"),
-    ("mutation", "mutation"),
-    ("ancestor", "ancestor"),
-    ("fitness", "F (clock, own T)"),
-    ("reached", "reached"),
-    ("reached_without_left", "reached, no ψ left"),
-    ("reached_without_right", "reached, no ψ right"),
-    ("below_threshold_left", "|m_L| < 0.5"),
-    ("below_threshold_right", "|m_R| < 0.5"),
-    ("psi_left", "mean ψ_L"),
-    ("psi_right", "mean ψ_R"),
-    ("bias_0", "β₀"),
-    ("bias_1", "β₁"),
-    ("labels", "labels"),
-    ("orbits", "orbits (none/1/2/back)"),
-    ("open", ""),
-)
-"""The table's columns: (field, heading)."""
-
-
-@dataclass(frozen=True)
-class StrategiesState:
-    """What the page shows; Dash-free, so tests build it from a URL or from the controls."""
-
-    census: str = "shipped"
-    conditions: tuple[str, ...] = ()
-    """Empty: every condition in the table."""
-    label: str = ANY
-    side: str = "larger"
-
-    def to_query(self) -> str:
-        return query_string(
-            {
-                "census": self.census,
-                "conditions": ",".join(self.conditions) or None,
-                "label": None if self.label == ANY else self.label,
-                "side": None if self.side == "larger" else self.side,
-            }
-        )
-
-
-def from_values(census, conditions, label, side, tables: dict) -> StrategiesState:
-    """A checked state from control or URL values; one-line ValueError naming a bad one."""
-    if census not in tables:
-        raise ValueError(
-            f"census: no census called {str(census)[:40]!r}; there is {', '.join(tables) or 'none'}"
-        )
-    if isinstance(conditions, str):
-        conditions = [c for c in conditions.split(",") if c]
-    if label not in (ANY, *LABELS):
-        raise ValueError(f"label: expected {ANY} or one of {', '.join(LABELS)}, got {str(label)[:40]!r}")
-    if side not in SIDES:
-        raise ValueError(f"side: expected one of {', '.join(SIDES)}, got {str(side)[:40]!r}")
-    return StrategiesState(census, tuple(conditions or ()), label, side)
-
-
-def from_query(query: dict, tables: dict) -> tuple[StrategiesState, list[str]]:
-    """The state a URL asks for, and one message per refused value (which keeps its default)."""
-    state = StrategiesState(census=next(iter(tables), "shipped"))
-    problems = []
-    for key in ("census", "conditions", "label", "side"):
-        raw = first(query, key)
-        if raw is None:
-            continue
-        try:
-            state = from_values(**{**state.__dict__, key: raw}, tables=tables)
-        except ValueError as exc:
-            problems.append(f"URL {key}={str(raw)[:40]}: {exc}; using the default.")
-    return state, problems
-
-
-def selected(frame, state: StrategiesState):
-    """The rows the state shows (conditions and label filters), their original row numbers kept."""
-    keep = frame["condition"].isin(state.conditions) if state.conditions else frame["condition"].notna()
-    if state.label != ANY:
-        keep &= frame["labels"].map(lambda text: state.label in str(text).split(";"))
-    return frame[keep]
-
-
-def explore_href(state: StrategiesState, frame, row: int) -> str:
-    """Explore on census run ``row`` in its own condition (ψ, λ and its evolution T)."""
-    r = frame.loc[row]
-    return "/explore?" + urlencode(
-        {
-            "solution": f"census.{state.census}.{row}",
-            "interference": r["interference"],
-            "lam": f"{float(r['lam']):g}",
-            "duration": f"{float(r['duration']):g}",
-        }
-    )
-
-
-def table_rows(state: StrategiesState, frame) -> list[dict]:
-    rows = []
-    for row, r in frame.iterrows():
-        rows.append(
-            {
-                "row": int(row),
-                "condition": r["condition"],
-                "seed": int(r["seed"]),
-                "mutation": float(r["mutation"]),
-                "ancestor": r["ancestor"],
-                "fitness": round(float(r["fitness"]), 4),
-                "reached": int(r["reached"]),
-                "reached_without_left": int(r["reached_without_left"]),
-                "reached_without_right": int(r["reached_without_right"]),
-                "below_threshold_left": round(float(r["below_threshold_left"]), 4),
-                "below_threshold_right": round(float(r["below_threshold_right"]), 4),
-                "psi_left": round(float(r["psi_left"]), 3),
-                "psi_right": round(float(r["psi_right"]), 3),
-                "bias_0": round(float(r["bias_0"]), 3),
-                "bias_1": round(float(r["bias_1"]), 3),
-                "labels": str(r["labels"]).replace(";", " "),
-                "orbits": f"{r['orbit_none']}/{r['orbit_type1']}/{r['orbit_type2']}/{r['orbit_backwards']}",
-                "open": f"[explore ›]({explore_href(state, frame, int(row))})",
-            }
-        )
-    return rows
+def _conditions(frame) -> list[str]:
+    return sorted(set(frame["condition"]), key=condition_order)
 
 
 def _condition_options(frame):
-    return [{"label": f" {c}", "value": c} for c in dict.fromkeys(frame["condition"])]
+    return [{"label": f" {c}", "value": c} for c in _conditions(frame)]
 
 
 @safe_layout
@@ -217,7 +100,7 @@ def layout(**query):
                                 id="st-conditions",
                                 options=_condition_options(frame),
                                 inline=True,
-                                value=list(state.conditions) or list(dict.fromkeys(frame["condition"])),
+                                value=list(state.conditions) or _conditions(frame),
                             ),
                         ],
                     ),
@@ -256,8 +139,14 @@ def layout(**query):
             html.Div(
                 className="strategies-figures",
                 children=[
-                    dcc.Graph(id="st-counts", className="strategies-graph", config={"displaylogo": False}),
-                    dcc.Graph(id="st-scatter", className="strategies-graph", config={"displaylogo": False}),
+                    html.Div([
+                        html.H3("Runs earning each label, per condition (k of N)"),
+                        dcc.Graph(id="st-counts", className="strategies-graph", config=GRAPH_CONFIG),
+                    ]),
+                    html.Div([
+                        html.H3("Fitness against the time spent below |m| = 0.5 (click a run to explore it)"),
+                        dcc.Graph(id="st-scatter", className="strategies-graph", config=GRAPH_CONFIG),
+                    ]),
                 ],
             ),
             html.H3("The census table (click a column to sort; type in the second row to filter)"),
@@ -274,6 +163,11 @@ def layout(**query):
                 style_table={"overflowX": "auto"},
                 style_cell={"fontFamily": "Arial, sans-serif", "fontSize": 15, "padding": "3px 6px"},
                 style_header={"fontWeight": "bold", "whiteSpace": "normal"},
+                style_cell_conditional=[
+                    {"if": {"column_id": c}, "textAlign": "left"} for c in ("condition", "ancestor", "labels")
+                ]
+                + [{"if": {"column_id": "open"}, "minWidth": "5.5rem"}],
+                style_data={"whiteSpace": "normal", "height": "auto"},
             ),
         ],
     )
@@ -293,7 +187,7 @@ def switch_census(census, conditions):
         frame = read_census(tables[census])
     except (KeyError, ValueError):
         return no_update, no_update
-    present = list(dict.fromkeys(frame["condition"]))
+    present = _conditions(frame)
     kept = [c for c in conditions or [] if c in present]
     return _condition_options(frame), kept or present
 
@@ -316,7 +210,7 @@ def update(census, conditions, label, side):
         tables = census_tables(default_library().home)
         state = from_values(census, conditions, label, side, tables)
         frame = read_census(tables[state.census])
-        present = list(dict.fromkeys(frame["condition"]))
+        present = _conditions(frame)
         if set(state.conditions) >= set(present):  # all ticked: the URL need not list them
             state = replace(state, conditions=())
         shown = selected(frame, state)

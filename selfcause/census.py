@@ -387,7 +387,7 @@ def exhibits(frame) -> list[dict]:
     condition earning it), ``total`` (rows of that condition) and ``row`` (the row).
     """
     out = []
-    for condition in sorted(set(frame["condition"]), key=_condition_order):
+    for condition in sorted(set(frame["condition"]), key=condition_order):
         part = frame[frame["condition"] == condition]
         for label in LABELS:
             has = part[part["labels"].map(lambda text, lab=label: lab in text.split(";"))]
@@ -405,7 +405,8 @@ def exhibits(frame) -> list[dict]:
     return out
 
 
-def _condition_order(name: str) -> tuple:
+def condition_order(name: str) -> tuple:
+    """Sort key: the paper's order (ancestor, control, sigmoid, squared, sinusoidal), then by name."""
     order = ("ancestor", "control", "sigmoid", "squared", "sinusoidal")
     return (order.index(name), name) if name in order else (len(order), name)
 
@@ -542,7 +543,7 @@ def label_counts(frame) -> list[dict]:
     the paper's order.
     """
     out = []
-    for condition in sorted(set(frame["condition"]), key=_condition_order):
+    for condition in sorted(set(frame["condition"]), key=condition_order):
         part = frame[frame["condition"] == condition]
         earned = part["labels"].map(lambda text: set(filter(None, str(text).split(";"))))
         for label in LABELS:

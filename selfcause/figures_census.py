@@ -36,22 +36,22 @@ def label_counts_figure(frame):
                 name=f"{condition} (N = {mine[0]['total']})",
                 x=list(LABELS),
                 y=[c["count"] for c in mine],
-                text=[f"{c['count']}/{c['total']}" for c in mine],
+                text=[f"{c['count']}/{c['total']}" if c["count"] else "" for c in mine],
+                customdata=[f"{c['count']}/{c['total']}" for c in mine],
                 textposition="outside",
                 cliponaxis=False,
                 marker={"color": solution_colour(condition, i)},
-                hovertemplate=f"{condition}: %{{x}}<br>%{{text}} runs<extra></extra>",
+                hovertemplate=f"{condition}: %{{x}}<br>%{{customdata}} runs<extra></extra>",
             )
         )
     top = max([c["count"] for c in counts] + [1])
     layout = dict(
         barmode="group",
         font=FONT,
-        margin={"l": 60, "r": 10, "t": 40, "b": 90},
-        title={"text": "Runs earning each label, per condition (k of N)", "font": FONT},
+        margin={"l": 60, "r": 10, "t": 10, "b": 90},
         xaxis=_axis("label", automargin=True),
         yaxis=_axis("runs", range=[0, top * 1.2 + 0.5], rangemode="tozero"),
-        legend={"orientation": "h", "y": 1.0, "yanchor": "bottom", "x": 1, "xanchor": "right"},
+        legend={"orientation": "h", "y": 1.02, "yanchor": "bottom", "x": 0},
         autosize=True,
         plot_bgcolor="#ffffff",
         paper_bgcolor="#ffffff",
@@ -95,11 +95,10 @@ def threshold_scatter(frame, side: str = "larger"):
         )
     layout = dict(
         font=FONT,
-        margin={"l": 70, "r": 10, "t": 40, "b": 60},
+        margin={"l": 70, "r": 10, "t": 10, "b": 60},
         autosize=True,
-        title={"text": f"Fitness against time with |m| < 0.5 ({SIDES[side]}); click a run", "font": FONT},
         xaxis=_axis(
-            f"share of samples with |m| < 0.5, {SIDES[side]} (20 ≤ t ≤ 50, 12 clock lights)",
+            f"share of |m| < 0.5, {SIDES[side]} (20 ≤ t ≤ 50, 12 clock lights)",
             range=[-0.02, 1.02],
             tickformat=".0%",
         ),
@@ -120,14 +119,14 @@ def threshold_scatter(frame, side: str = "larger"):
                 "x": AVOID_SHARE,
                 "y": 1,
                 "yref": "paper",
-                "text": "avoids (99%)",
+                "text": "avoids: 99%",
                 "showarrow": False,
                 "xanchor": "right",
                 "yanchor": "bottom",
                 "font": {"size": 13},
             }
         ],
-        legend={"orientation": "h", "y": 1.08, "yanchor": "bottom", "x": 0},
+        legend={"orientation": "h", "y": 1.02, "yanchor": "bottom", "x": 0},
         plot_bgcolor="#ffffff",
         paper_bgcolor="#ffffff",
     )

@@ -103,8 +103,9 @@ def default_data_dir() -> Path:
 
 
 def default_census_dir() -> Path:
-    """The shipped census: ``census.csv``, its genomes and ``exhibits/`` (``data/census``)."""
-    return repo_root() / "data" / "census"
+    """The shipped census beside the shipped populations: ``census.csv``, its genomes and ``exhibits/``
+    (``data/census``, or ``$SELFCAUSE_DATA/../census``)."""
+    return _default_data_dir().parent / "census"
 
 
 def _default_home() -> Path:
