@@ -23,7 +23,8 @@ from dataclasses import replace
 import dash
 from dash import Input, Output, State, callback, clientside_callback, dash_table, dcc, html, no_update
 
-from selfcause.census import LABELS, census_tables, condition_order, read_census
+from selfcause.census import LABELS, condition_order, read_census
+from selfcause.census_exhibits import census_tables
 from selfcause.figures_census import SIDES, label_counts_figure, threshold_scatter
 from selfcause.library import default_library
 

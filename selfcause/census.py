@@ -31,8 +31,6 @@ import re
 from collections.abc import Iterable
 from pathlib import Path
 
-import numpy as np
-
 from .analysis import ORBIT_CLASSES, strategy_measures
 from .genome import Genome, Population, load_genome, load_population, save_population
 
@@ -47,12 +45,14 @@ __all__ = [
     "TWO_ORBIT_LIGHTS",
     "census_rows",
     "condition_name",
-    "exhibits",
     "find_runs",
     "labels_for",
     "read_census",
     "write_census",
-    "write_exhibits",
+    "label_counts",
+    "condition_order",
+    "natural_key",
+    "write_genomes",
 ]
 
 AVOID_SHARE = 0.99
@@ -103,8 +103,12 @@ CENSUS_COLUMNS = (
     "labels",
     *ORBIT_COLUMNS,
     "run",
+    "ancestor_bias_0",
+    "ancestor_bias_1",
 )
-"""The census table's columns, in order. ``run`` is the run folder's name."""
+"""The census table's columns, in order. ``run`` is the run folder's name (``SWEEP/RUN`` in a
+sweep); ``ancestor_bias_0``/``_1`` are the ancestor's β₀, β₁ (empty for a run from random), so
+the raised-input-biases rule can be checked from the table alone."""
 
 
 class CensusError(ValueError):
@@ -293,6 +297,8 @@ def census_rows(
             "labels": ";".join(labels_for(m, ancestor_bias)),
             **dict(zip(ORBIT_COLUMNS, m.orbits, strict=True)),
             "run": run_label(run),
+            "ancestor_bias_0": None if ancestor_bias is None else ancestor_bias[0],
+            "ancestor_bias_1": None if ancestor_bias is None else ancestor_bias[1],
         }
         rows.append(row)
         genomes.append(best)
@@ -332,7 +338,12 @@ def read_census(path: str | os.PathLike):
         frame = (
             pd.read_parquet(path)
             if path.endswith(".parquet")
-            else pd.read_csv(path, dtype={"labels": str}, keep_default_na=False, na_values={"fitness": [""]})
+            else pd.read_csv(
+                path,
+                dtype={"labels": str},
+                keep_default_na=False,
+                na_values={"fitness": [""], "ancestor_bias_0": [""], "ancestor_bias_1": [""]},
+            )
         )
     except (OSError, ValueError) as exc:
         raise CensusError(f"{path}: cannot read the census table ({exc})") from None
@@ -377,165 +388,6 @@ def write_genomes(genomes: list[Genome], rows: list[dict], path: str | os.PathLi
     )
 
 
-# --- exhibits --------------------------------------------------------------------------------
-
-
-def exhibits(frame) -> list[dict]:
-    """For every (condition, label) that any row earned, the fittest such row (lowest fitness).
-
-    Returns dicts with ``condition``, ``label``, ``count`` (rows of that
-    condition earning it), ``total`` (rows of that condition) and ``row`` (the row).
-    """
-    out = []
-    for condition in sorted(set(frame["condition"]), key=condition_order):
-        part = frame[frame["condition"] == condition]
-        for label in LABELS:
-            has = part[part["labels"].map(lambda text, lab=label: lab in text.split(";"))]
-            if len(has):
-                best = has.sort_values(["fitness", "seed"], kind="stable").iloc[0]
-                out.append(
-                    {
-                        "condition": condition,
-                        "label": label,
-                        "count": int(len(has)),
-                        "total": int(len(part)),
-                        "row": best.to_dict(),
-                    }
-                )
-    return out
-
-
-def condition_order(name: str) -> tuple:
-    """Sort key: the paper's order (ancestor, control, sigmoid, squared, sinusoidal), then by name."""
-    order = ("ancestor", "control", "sigmoid", "squared", "sinusoidal")
-    return (order.index(name), name) if name in order else (len(order), name)
-
-
-def exhibit_name(row: dict, label: str) -> str:
-    """'sigmoid avoids-left (seed 7)', with the mutation or ancestor where they are not the defaults."""
-    from .ga import MUTATION
-
-    bits = [f"seed {int(row['seed'])}"]
-    if not np.isclose(float(row["mutation"]), MUTATION):
-        bits.append(f"mutation {float(row['mutation']):g}")
-    if row["ancestor"] not in ("ancestor", "random"):
-        bits.append(f"from {row['ancestor']}")
-    return f"{row['condition']} {label} ({', '.join(bits)})"
-
-
-def write_exhibits(frame, census_dir: str | os.PathLike, out_dir: str | os.PathLike) -> list[Path]:
-    """Write one single-member population file per exhibit into ``out_dir`` (its old files replaced).
-
-    ``census_dir`` is the folder the table's genome_file paths are relative to.
-    Each file's metadata names the exhibit and records its condition, so the
-    library lists it as a shipped solution.
-    """
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    written = []
-    for ex in exhibits(frame):
-        row = ex["row"]
-        genome = load_genome(Path(census_dir) / row["genome_file"], int(row["genome_index"]))
-        name = exhibit_name(row, ex["label"])
-        stem = f"{row['condition']}-{ex['label']}"
-        meta = {
-            "name": name,
-            "experiment": f"census exhibit: {ex['label']}, earned by {ex['count']} of "
-            f"{ex['total']} {row['condition']} runs",
-            "condition": {
-                "interference": row["interference"],
-                "lam": float(row["lam"]),
-                "duration": float(row["duration"]),
-            },
-            "seed": int(row["seed"]),
-            "generations": int(row["generations"]),
-            "mutation": float(row["mutation"]),
-            "from": row["ancestor"],
-            "run": row["run"],
-            "label": ex["label"],
-            "fitness_lights": "clock",
-            "fitness": [float(row["fitness"])],
-        }
-        member = Genome.from_arrays(genome.tau, genome.bias, genome.weights, name=name)
-        path = out_dir / f"{stem}.json"
-        save_population(path, Population([member], meta))
-        written.append(path)
-    for old in out_dir.glob("*.json"):
-        if old not in written:
-            old.unlink()
-    return written
-
-
-# --- census tables the app can show ------------------------------------------------------------
-
-SHIPPED_KEY = "shipped"
-"""The key of the shipped census (``data/census/census.csv``)."""
-_KEY_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]{0,79}$")
-
-
-def census_tables(home: str | os.PathLike | None = None) -> dict[str, Path]:
-    """{key: table path} of every census the app can show: the shipped one, then each sweep's.
-
-    A sweep's census is ``$SELFCAUSE_HOME/sweeps/NAME/census.csv`` (or ``.parquet``), key NAME,
-    as ``selfcause census DIR --out DIR/census.csv`` writes it.
-    """
-    from .library import _default_home, default_census_dir
-
-    tables = {}
-    shipped = default_census_dir() / "census.csv"
-    if shipped.is_file():
-        tables[SHIPPED_KEY] = shipped
-    sweeps = Path(home) / "sweeps" if home is not None else _default_home() / "sweeps"
-    if sweeps.is_dir():
-        for folder in sorted(sweeps.iterdir(), key=lambda p: natural_key(p.name)):
-            for name in ("census.csv", "census.parquet"):
-                if (
-                    (folder / name).is_file()
-                    and _KEY_PATTERN.match(folder.name)
-                    and folder.name != SHIPPED_KEY
-                ):
-                    tables[folder.name] = folder / name
-                    break
-    return tables
-
-
-def natural_key(text: str) -> tuple:
-    """'s2' before 's10': digit runs compare as numbers."""
-    return tuple((0, int(part)) if part.isdigit() else (1, part) for part in re.split(r"(\d+)", text) if part)
-
-
-def census_solution(solution_id: str, library):
-    """The library Solution for ``census.KEY.ROW``: row ROW (0-based) of census KEY's table."""
-    from .library import Solution, _checked_condition
-
-    parts = solution_id.split(".")
-    if len(parts) != 3 or not parts[2].isdigit():
-        raise LookupError(f"solution: {solution_id[:60]!r} is not a census run (census.KEY.ROW)")
-    key, row = parts[1], int(parts[2])
-    tables = census_tables(library.home)
-    if key not in tables:
-        raise LookupError(f"solution: no census called {key[:40]!r}")
-    frame = read_census(tables[key])
-    if not 0 <= row < len(frame):
-        raise LookupError(f"solution: census {key} has no row {row} (it has {len(frame)})")
-    r = frame.iloc[row]
-    path = tables[key].parent / str(r["genome_file"])
-    labels = str(r["labels"]).replace(";", ", ") or "no label"
-    return Solution(
-        id=solution_id,
-        name=f"{r['run']} ({key} census)",
-        source="census",
-        condition=_checked_condition(
-            {"interference": r["interference"], "lam": float(r["lam"]), "duration": float(r["duration"])}
-        ),
-        fitness=float(r["fitness"]),
-        path=str(path),
-        index=int(r["genome_index"]),
-        provenance=f"census {key}, row {row}: {r['condition']}, seed {int(r['seed'])}, mutation "
-        f"{float(r['mutation']):g}, from {r['ancestor']}; {labels}",
-    )
-
-
 def label_counts(frame) -> list[dict]:
     """One dict per (condition, label): ``count`` of the condition's ``total`` rows that earned it.
 
@@ -556,3 +408,13 @@ def label_counts(frame) -> list[dict]:
                 }
             )
     return out
+
+def condition_order(name: str) -> tuple:
+    """Sort key: the paper's order (ancestor, control, sigmoid, squared, sinusoidal), then by name."""
+    order = ("ancestor", "control", "sigmoid", "squared", "sinusoidal")
+    return (order.index(name), name) if name in order else (len(order), name)
+
+
+def natural_key(text: str) -> tuple:
+    """'s2' before 's10': digit runs compare as numbers."""
+    return tuple((0, int(part)) if part.isdigit() else (1, part) for part in re.split(r"(\d+)", text) if part)

@@ -57,7 +57,8 @@ def add_commands(sub, commands: dict) -> None:
 
 
 def cmd_census(args) -> None:
-    from .census import census_rows, find_runs, read_census, write_census, write_exhibits, write_genomes
+    from .census import census_rows, find_runs, read_census, write_census, write_genomes
+    from .census_exhibits import write_exhibits
     from .cli import UsageError
     from .library import default_data_dir
 

@@ -408,7 +408,7 @@ class Library:
         every census run can be opened, though only the exhibits are listed.
         """
         if isinstance(solution_id, str) and solution_id.startswith("census."):
-            from .census import census_solution
+            from .census_exhibits import census_solution
 
             return census_solution(solution_id, self)
         for solution in self.solutions():

@@ -21,11 +21,11 @@ from selfcause.analysis import (
 from selfcause.census import (
     CENSUS_COLUMNS,
     census_rows,
-    exhibits,
     label_counts,
     labels_for,
     read_census,
 )
+from selfcause.census_exhibits import exhibits
 from selfcause.evolve import EvolveConfig, evolve
 from selfcause.genome import Genome, load_genome, load_population
 from selfcause.kernels import RECORD_COLUMNS
