@@ -42,7 +42,8 @@ if not INSTALLED and str(ROOT) not in sys.path:  # `python /path/to/app.py` find
 _DASH_NAME = "selfcause" if INSTALLED else __name__
 
 NAV = (("Model", "/"), ("Explore", "/explore"), ("Rainclouds", "/rainclouds"), ("Lesions", "/lesions"),
-       ("Probes", "/probes"), ("Paper figures", "/paper"), ("Evolve", "/evolve"), ("Library", "/library"))
+       ("Probes", "/probes"), ("Paper figures", "/paper"), ("Strategies", "/strategies"),
+       ("Evolve", "/evolve"), ("Library", "/library"))
 TITLE = "selfcause: coping with self-caused stimuli"
 
 
