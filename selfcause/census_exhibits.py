@@ -117,13 +117,13 @@ def census_tables(home: str | os.PathLike | None = None) -> dict[str, Path]:
     A sweep's census is ``$SELFCAUSE_HOME/sweeps/NAME/census.csv`` (or ``.parquet``), key NAME,
     as ``selfcause census DIR --out DIR/census.csv`` writes it.
     """
-    from .library import _default_home, default_census_dir
+    from .paths import home_dir, shipped_census_dir
 
     tables = {}
-    shipped = default_census_dir() / "census.csv"
+    shipped = shipped_census_dir() / "census.csv"
     if shipped.is_file():
         tables[SHIPPED_KEY] = shipped
-    sweeps = Path(home) / "sweeps" if home is not None else _default_home() / "sweeps"
+    sweeps = Path(home) / "sweeps" if home is not None else home_dir() / "sweeps"
     if sweeps.is_dir():
         for folder in sorted(sweeps.iterdir(), key=lambda p: natural_key(p.name)):
             for name in ("census.csv", "census.parquet"):

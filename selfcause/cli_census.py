@@ -60,7 +60,7 @@ def cmd_census(args) -> None:
     from .census import census_rows, find_runs, read_census, write_census, write_genomes
     from .census_exhibits import write_exhibits
     from .cli import UsageError
-    from .library import default_data_dir
+    from .paths import shipped_data_dir
 
     out = args.out
     if not out.endswith((".csv", ".parquet")):
@@ -71,7 +71,7 @@ def cmd_census(args) -> None:
             raise UsageError(f"{flag}: folder {os.path.dirname(os.path.abspath(path))} does not exist")
     if args.genomes is not None and not args.genomes.endswith(".json"):
         raise UsageError(f"--genomes: expected a .json file, got {args.genomes!r}")
-    ancestors = args.ancestor or [str(default_data_dir() / "ancestor.json")]
+    ancestors = args.ancestor or [str(shipped_data_dir() / "ancestor.json")]
     runs, unfinished = find_runs(args.runs)
     if not runs:
         raise UsageError("no finished run in " + ", ".join(args.runs))

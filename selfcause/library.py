@@ -98,17 +98,6 @@ def _default_data_dir() -> Path:
     return shipped_data_dir()
 
 
-def default_data_dir() -> Path:
-    """The shipped populations' folder: ``$SELFCAUSE_DATA`` or the project's ``data/populations``."""
-    return _default_data_dir()
-
-
-def default_census_dir() -> Path:
-    """The shipped census beside the shipped populations: ``census.csv``, its genomes and ``exhibits/``
-    (``data/census``, or ``$SELFCAUSE_DATA/../census``)."""
-    return _default_data_dir().parent / "census"
-
-
 def _default_home() -> Path:
     return home_dir()
 

@@ -22,7 +22,7 @@ from functools import cache
 from importlib import resources
 from pathlib import Path
 
-__all__ = ["source_checkout", "app_dir", "shipped_data_dir", "home_dir"]
+__all__ = ["source_checkout", "app_dir", "shipped_data_dir", "shipped_census_dir", "home_dir"]
 
 
 @cache
@@ -51,6 +51,12 @@ def shipped_data_dir() -> Path:
         return Path(os.environ["SELFCAUSE_DATA"])
     checkout = source_checkout()
     return checkout / "data" / "populations" if checkout is not None else _packaged("data", "populations")
+
+
+def shipped_census_dir() -> Path:
+    """The shipped census (``census.csv``, ``genomes.json``, ``exhibits/``): beside the shipped
+    populations, ``data/census`` (or ``$SELFCAUSE_DATA/../census``)."""
+    return shipped_data_dir().parent / "census"
 
 
 def home_dir() -> Path:

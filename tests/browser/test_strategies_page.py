@@ -6,7 +6,7 @@ import pytest
 from selenium.webdriver.common.by import By
 
 from selfcause.census import read_census
-from selfcause.library import default_census_dir
+from selfcause.paths import shipped_census_dir as default_census_dir
 
 from .test_app import console_errors, open_page, query, wait_for
 
