@@ -1,0 +1,447 @@
+"""Sweeps of GA runs (interference × λ × seed) on Dask distributed.
+
+    >>> from selfcause.sweep import Grid, sweep
+    >>> grid = Grid(kinds=("sigmoid", "squared"), lams=(0.5,), duration="paper", generations=4000,
+    ...             seeds=tuple(range(1, 21)), start="data/populations/ancestor.json")
+    >>> result = sweep(grid, "sweeps/main")                  # a LocalCluster, one run per core
+    >>> sweep(grid, "sweeps/main", scheduler="tcp://head:8786", resume=True)
+
+Every run is ``selfcause evolve`` with the same flags into ``DIR/runs/<name>/``
+(:mod:`selfcause.sweep_run`), so a sweep is exactly a set of evolve runs. The
+folder also holds ``sweep.json`` (the grid, :func:`Grid.to_json`),
+``status/<name>.json`` per run and ``summary.parquet`` / ``summary.csv``.
+
+Worker processes of the LocalCluster this starts are spawned, never forked:
+Dask's ``distributed.worker.multiprocessing-method`` is forced to ``spawn``
+while the cluster lives, because a process that has run Numba's OpenMP kernels
+cannot fork safely, and this process warms Numba's cache before starting them.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import logging
+import math
+import os
+import time
+import uuid
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+
+from .params import INTERFERENCE_KINDS
+from .sweep_run import RUNS, STATUS, RunSpec, read_status, run_dir, run_one, write_atomic, write_status
+
+SWEEP_FORMAT = "selfcause.sweep/1"
+SWEEP_FILE = "sweep.json"
+SUMMARY_COLUMNS = ("run", "interference", "lam", "duration", "seed", "generations", "generations_done",
+                   "best_fitness", "median_fitness", "status", "seconds", "error")
+PAPER_DURATION = {"none": 10.0, "sigmoid": 10.0, "squared": 20.0, "sinusoidal": 20.0}
+"""``--duration paper``: the paper's trial duration for each interference kind."""
+STOP_WAIT_SECONDS = 30.0
+"""After Ctrl+C, how long to wait for running tasks to checkpoint before closing the cluster."""
+CONNECT_TIMEOUT = 5.0
+"""Seconds to wait for a --scheduler before giving up (an unreachable one fails fast)."""
+
+
+class SweepError(ValueError):
+    """A sweep that cannot start as asked (bad grid, folder or scheduler); nothing was written."""
+
+
+# --- the grid ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Grid:
+    """interference kinds × λ values × seeds, with one duration rule, generation count and start."""
+
+    kinds: tuple[str, ...]
+    lams: tuple[float, ...]
+    duration: float | str
+    """A trial duration T for every run, or "paper" (:data:`PAPER_DURATION`)."""
+    generations: int
+    seeds: tuple[int, ...]
+    mutation: float | None = None
+    """None: the GA's default (:data:`selfcause.ga.MUTATION`)."""
+    start: str | os.PathLike | None = None
+    """A start population file, or None for random starts."""
+
+    def duration_of(self, kind: str) -> float:
+        return PAPER_DURATION[kind] if self.duration == "paper" else float(self.duration)
+
+    def to_json(self) -> dict:
+        """The ``grid`` of sweep.json (call on a :func:`check_grid` result)."""
+        start = None if self.start is None else os.fsdecode(self.start)
+        return {"kinds": list(self.kinds), "lams": list(self.lams), "duration": self.duration,
+                "generations": self.generations, "seeds": list(self.seeds), "mutation": self.mutation,
+                "from": start, "from_sha256": None if start is None else file_sha256(start)}
+
+    def runs(self) -> list[RunSpec]:
+        """One RunSpec per grid point, seed-major (every condition's first seed comes first)."""
+        start = None if self.start is None else os.fsdecode(self.start)
+        digest = None if start is None else file_sha256(start)
+        return [RunSpec(kind, lam, self.duration_of(kind), self.generations, seed, self.mutation,
+                        start, digest)
+                for seed in self.seeds for kind in self.kinds for lam in self.lams]
+
+
+def file_sha256(path: str | os.PathLike) -> str:
+    with open(path, "rb") as fh:
+        return hashlib.sha256(fh.read()).hexdigest()
+
+
+def parse_seeds(text: str) -> tuple[int, ...]:
+    """``A..B`` (inclusive) or ``A,B,C`` as a tuple of non-negative seeds."""
+    text = text.strip()
+    try:
+        if ".." in text:
+            first, last = (int(part) for part in text.split(".."))
+            seeds = tuple(range(first, last + 1))
+        else:
+            seeds = tuple(int(part) for part in text.split(",") if part.strip())
+    except ValueError:
+        raise SweepError(f"--seeds: expected A..B or A,B,C (integers), got {text!r}") from None
+    return seeds
+
+
+def parse_list(text: str) -> tuple[str, ...]:
+    return tuple(part.strip() for part in text.split(",") if part.strip())
+
+
+def check_grid(grid: Grid) -> Grid:
+    """The grid with its values checked and put in a canonical order; SweepError names a bad one."""
+    from .ga import MUTATION, check_mutation
+    from .sim import Condition
+
+    kinds = tuple(dict.fromkeys(grid.kinds))
+    if not kinds:
+        raise SweepError("--interference: give at least one kind")
+    for kind in kinds:
+        if kind not in INTERFERENCE_KINDS:
+            raise SweepError(f"--interference: unknown kind {kind!r}; "
+                             f"choose from {', '.join(INTERFERENCE_KINDS)}")
+    kinds = tuple(k for k in INTERFERENCE_KINDS if k in kinds)
+    lams = []
+    for lam in grid.lams:
+        value = float(lam)
+        if not math.isfinite(value) or not 0.0 <= value <= 1.0:
+            raise SweepError(f"--lam: lambda must be in [0, 1], got {lam}")
+        lams.append(value)
+    if not lams:
+        raise SweepError("--lam: give at least one value")
+    seeds = sorted(set(grid.seeds))
+    if not seeds:
+        raise SweepError("--seeds: the seed list is empty")
+    if any(isinstance(s, bool) or int(s) != s or s < 0 for s in seeds):
+        raise SweepError(f"--seeds: seeds must be non-negative integers, got {seeds}")
+    if grid.duration != "paper":
+        try:
+            float(grid.duration)
+        except (TypeError, ValueError):
+            raise SweepError(f"--duration: expected a number or 'paper', got {grid.duration!r}") from None
+    if isinstance(grid.generations, bool) or not isinstance(grid.generations, int) or grid.generations < 1:
+        raise SweepError(f"--generations: expected an integer >= 1, got {grid.generations!r}")
+    try:
+        mutation = check_mutation(MUTATION if grid.mutation is None else grid.mutation)
+    except ValueError as exc:
+        raise SweepError(f"--mutation: {exc}") from None
+    checked = Grid(kinds, tuple(sorted(set(lams))), grid.duration if grid.duration == "paper"
+                   else float(grid.duration), grid.generations, tuple(int(s) for s in seeds), mutation,
+                   None if grid.start is None else os.path.abspath(os.fsdecode(grid.start)))
+    for kind in kinds:
+        for lam in checked.lams:
+            try:
+                Condition(kind, lam, checked.duration_of(kind))
+            except ValueError as exc:
+                raise SweepError(f"--duration: {exc}") from None
+    _check_start(checked)
+    names = [spec.name for spec in checked.runs()]
+    if len(set(names)) != len(names):
+        raise SweepError("--lam: two values give the same run name (they agree to 6 significant digits)")
+    return checked
+
+
+def _check_start(grid: Grid) -> None:
+    """The start file loads and pairs up, as evolve will need it (checked once, here, not in every task)."""
+    if grid.start is None:
+        return
+    if not os.path.isfile(grid.start):
+        raise SweepError(f"--from: {grid.start}: no such file")
+    from .evolve import _prepare
+
+    try:
+        _prepare(grid.runs()[0].config())
+    except ValueError as exc:
+        raise SweepError(f"--from: {' '.join(str(exc).split())}") from None
+
+
+# --- the folder -----------------------------------------------------------------------
+
+
+def _same_grid(saved: dict, grid: dict) -> bool:
+    """Equal grids: every field, except that the start file is compared by name and contents, not path."""
+    def canonical(g: dict) -> dict:
+        g = dict(g)
+        g["kinds"] = sorted(g.get("kinds") or [])
+        g["lams"] = sorted(float(x) for x in g.get("lams") or [])
+        g["seeds"] = sorted(int(x) for x in g.get("seeds") or [])
+        d = g.get("duration")
+        g["duration"] = d if d == "paper" else float(d) if isinstance(d, (int, float)) else d
+        g["from"] = None if g.get("from") is None else os.path.basename(g["from"])
+        return g
+
+    keys = ("kinds", "lams", "duration", "generations", "seeds", "mutation", "from", "from_sha256")
+    a, b = canonical(saved), canonical(grid)
+    return all(a.get(k) == b.get(k) for k in keys)
+
+
+def check_folder(out_dir: str, grid: Grid, resume: bool) -> None:
+    """A new sweep needs a folder without one; --resume needs this grid's sweep.json there."""
+    path = os.path.join(out_dir, SWEEP_FILE)
+    if os.path.exists(out_dir) and not os.path.isdir(out_dir):
+        raise SweepError(f"--out: {out_dir} exists and is not a folder")
+    if not resume:
+        if os.path.exists(path) or os.path.exists(os.path.join(out_dir, RUNS)):
+            raise SweepError(f"--out: {out_dir} holds a sweep already; continue it with --resume "
+                             f"or choose another --out")
+        return
+    try:
+        with open(path, "rb") as fh:
+            saved = json.loads(fh.read())
+    except FileNotFoundError:
+        raise SweepError(f"--resume: {out_dir} has no {SWEEP_FILE} to resume") from None
+    except (OSError, ValueError) as exc:
+        raise SweepError(f"--resume: {path}: cannot read it ({exc})") from None
+    if not isinstance(saved, dict) or saved.get("format") != SWEEP_FORMAT \
+            or not isinstance(saved.get("grid"), dict):
+        raise SweepError(f"--resume: {path}: not a {SWEEP_FORMAT} file")
+    try:
+        same = _same_grid(saved["grid"], grid.to_json())
+    except (TypeError, ValueError):
+        same = False
+    if not same:
+        raise SweepError(f"--out: {out_dir} holds another sweep's grid ({_describe(saved['grid'])}); "
+                         f"give the same flags, or another --out")
+
+
+def _describe(g: dict) -> str:
+    return (f"kinds {g.get('kinds')}, lams {g.get('lams')}, duration {g.get('duration')}, "
+            f"generations {g.get('generations')}, seeds {g.get('seeds')}, mutation {g.get('mutation')}, "
+            f"from {g.get('from')}")
+
+
+def write_sweep_file(out_dir: str, grid: Grid) -> None:
+    from . import __version__
+
+    record = {"format": SWEEP_FORMAT, "version": __version__, "grid": grid.to_json()}
+    write_atomic(os.path.join(out_dir, SWEEP_FILE), (json.dumps(record, indent=1) + "\n").encode("utf-8"))
+
+
+# --- the summary ------------------------------------------------------------------------
+
+
+def summary_row(out_dir: str, spec: RunSpec) -> dict:
+    """The summary's row for one run, read from its folder and status file."""
+    from .evolve import BEST_FILE, HISTORY_FILE, POPULATION_FILE
+
+    folder = run_dir(out_dir, spec.name)
+    row = {"run": spec.name, "interference": spec.interference, "lam": spec.lam,
+           "duration": spec.duration, "seed": spec.seed, "generations": spec.generations,
+           "generations_done": 0, "best_fitness": math.nan, "median_fitness": math.nan,
+           "status": "pending", "seconds": math.nan, "error": ""}
+    status = read_status(out_dir, spec.name) or {}
+    if status.get("seconds") is not None:
+        row["seconds"] = status["seconds"]
+    if os.path.isfile(os.path.join(folder, BEST_FILE)):
+        try:
+            with open(os.path.join(folder, POPULATION_FILE), "rb") as fh:
+                meta = json.loads(fh.read())  # the metadata sits beside "genomes"
+            fitness = sorted(float(f) for f in meta["fitness"])
+            row.update(status="done", generations_done=int(meta["generations"]), best_fitness=fitness[0],
+                       median_fitness=_median(fitness))
+            return row
+        except (OSError, ValueError, KeyError, TypeError, IndexError) as exc:
+            row.update(status="failed", error=f"{POPULATION_FILE}: cannot read it ({exc})")
+            return row
+    try:
+        with open(os.path.join(folder, HISTORY_FILE), "rb") as fh:
+            row["generations_done"] = max(0, sum(1 for _ in fh) - 1)
+    except OSError:
+        pass
+    if status.get("status") == "failed":
+        row.update(status="failed", error=status.get("error") or "")
+    return row
+
+
+def _median(values: list[float]) -> float:
+    n = len(values)
+    return values[n // 2] if n % 2 else 0.5 * (values[n // 2 - 1] + values[n // 2])
+
+
+def write_summary(out_dir: str, rows: list[dict]) -> None:
+    """summary.parquet and summary.csv, each replaced at once."""
+    import pandas as pd
+
+    frame = pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS))
+    for ext in ("parquet", "csv"):
+        path = os.path.join(out_dir, f"summary.{ext}")
+        tmp = os.path.join(out_dir, f".summary.{uuid.uuid4().hex}.{ext}.tmp")
+        try:
+            if ext == "csv":
+                frame.to_csv(tmp, index=False, float_format="%.17g")
+            else:
+                frame.to_parquet(tmp, index=False)
+            os.replace(tmp, path)
+        finally:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+
+
+# --- the cluster --------------------------------------------------------------------------
+
+
+@contextlib.contextmanager
+def open_client(scheduler: str | None = None, workers: int | None = None,
+                threads_per_worker: int = 1) -> Iterator:
+    """A distributed Client: to ``scheduler``, or to a LocalCluster of ``workers`` spawned processes.
+
+    Each local worker runs one task at a time with NUMBA_NUM_THREADS = threads_per_worker in
+    its environment; ``workers`` defaults to cores // threads_per_worker.
+    """
+    import dask
+    from distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        try:
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT, set_as_default=False)
+        except Exception as exc:  # OSError, TimeoutError, ValueError for a bad address...
+            reason = " ".join(str(exc).split()) or type(exc).__name__
+            raise SweepError(f"--scheduler: cannot reach {scheduler} ({reason})") from None
+        with client:
+            yield client
+        return
+    if workers is None:
+        workers = max(1, (os.cpu_count() or 1) // threads_per_worker)
+    from .sim import warm_up
+
+    warm_up()  # fill Numba's cache once, so the workers load it instead of all compiling at once
+    with dask.config.set({"distributed.worker.multiprocessing-method": "spawn"}):
+        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                          dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
+                          env={"NUMBA_NUM_THREADS": str(threads_per_worker)}) as cluster, \
+                Client(cluster, set_as_default=False) as client:
+            yield client
+
+
+def dashboard_link(client) -> str | None:
+    """The scheduler's dashboard address, if it serves one."""
+    try:
+        if "dashboard" not in client.scheduler_info().get("services", {}):
+            return None
+        return client.dashboard_link
+    except Exception:
+        return None
+
+
+# --- the sweep -----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    out_dir: str
+    rows: tuple[dict, ...]
+    """The summary's rows, in grid order."""
+    seconds: float
+
+    def count(self, status: str) -> int:
+        return sum(1 for row in self.rows if row["status"] == status)
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl+C stopped the sweep; every run's checkpoint is kept and --resume continues."""
+
+    def __init__(self, result: SweepResult):
+        super().__init__("sweep interrupted")
+        self.result = result
+
+
+def _is_count(value) -> bool:
+    return not isinstance(value, bool) and isinstance(value, int) and value >= 1
+
+
+def sweep(grid: Grid, out_dir: str | os.PathLike, *, scheduler: str | None = None, workers: int | None = None,
+          threads_per_worker: int = 1, resume: bool = False,
+          on_start: Callable[[dict], None] | None = None,
+          on_run: Callable[[dict, list[dict]], None] | None = None) -> SweepResult:
+    """Run every run of ``grid`` into ``out_dir`` on Dask; see the module docstring.
+
+    Bad input raises :class:`SweepError` before anything is written. A run that
+    raises is recorded as failed (summary and status file) and the others go
+    on. KeyboardInterrupt asks every running task to stop at its next check
+    (they checkpoint), rewrites the summary and raises :class:`SweepInterrupted`.
+    ``on_start(info)`` gets {"total", "todo", "dashboard", "scheduler"}; ``on_run(row, rows)``
+    is called as each run ends.
+    """
+    from distributed import Event, as_completed, wait
+
+    started = time.perf_counter()
+    out_dir = os.path.abspath(os.fsdecode(out_dir))
+    if not _is_count(threads_per_worker):
+        raise SweepError(f"--threads-per-worker: expected an integer >= 1, got {threads_per_worker!r}")
+    if workers is not None and not _is_count(workers):
+        raise SweepError(f"--workers: expected an integer >= 1, got {workers!r}")
+    grid = check_grid(grid)
+    check_folder(out_dir, grid, resume)
+    specs = grid.runs()
+    with open_client(scheduler, workers, threads_per_worker) as client:
+        try:
+            os.makedirs(os.path.join(out_dir, RUNS), exist_ok=True)
+            os.makedirs(os.path.join(out_dir, STATUS), exist_ok=True)
+        except OSError as exc:
+            raise SweepError(f"--out: cannot create {out_dir} ({exc.strerror or exc})") from None
+        if not resume:
+            write_sweep_file(out_dir, grid)
+        rows = {spec.name: summary_row(out_dir, spec) for spec in specs}
+        write_summary(out_dir, list(rows.values()))
+        todo = [spec for spec in specs if rows[spec.name]["status"] != "done"]
+        if on_start is not None:
+            on_start({"total": len(specs), "todo": len(todo), "dashboard": dashboard_link(client),
+                      "scheduler": client.scheduler.address})
+        token = uuid.uuid4().hex[:8]
+        stop = Event(f"selfcause-sweep-stop-{token}", client=client)
+        futures = {client.submit(run_one, spec, out_dir, threads_per_worker, stop.name,
+                                 key=f"selfcause-run-{spec.name}-{token}", pure=False): spec
+                   for spec in todo}
+
+        def finished(future):
+            spec = futures[future]
+            try:
+                future.result()
+            except Exception as exc:  # the task never returned: KilledWorker, a lost scheduler...
+                from .sweep_run import one_line
+
+                write_status(out_dir, spec.name, "failed", math.nan, one_line(exc))
+            rows[spec.name] = summary_row(out_dir, spec)
+            write_summary(out_dir, list(rows.values()))
+            if on_run is not None:
+                on_run(rows[spec.name], list(rows.values()))
+
+        pending = as_completed(list(futures), loop=client.loop)
+        try:
+            for future in pending:
+                finished(future)
+        except KeyboardInterrupt:
+            stop.set()  # every task checkpoints and returns at its next check; queued ones do nothing
+            with contextlib.suppress(Exception):
+                wait(list(futures), timeout=STOP_WAIT_SECONDS)
+            client.cancel(list(futures))
+            rows = {spec.name: summary_row(out_dir, spec) for spec in specs}
+            write_summary(out_dir, list(rows.values()))
+            raise SweepInterrupted(SweepResult(out_dir, tuple(rows.values()),
+                                               time.perf_counter() - started)) from None
+    return SweepResult(out_dir, tuple(rows.values()), time.perf_counter() - started)
+
+
+__all__ = ["Grid", "SweepError", "SweepInterrupted", "SweepResult", "check_grid", "parse_seeds",
+           "sweep", "open_client", "PAPER_DURATION", "SWEEP_FORMAT", "SUMMARY_COLUMNS"]

@@ -1,0 +1,201 @@
+"""One run of a sweep, as a Dask worker executes it, and the sweep folder's per-run files.
+
+A sweep folder DIR holds ``runs/<name>/`` (exactly the folder ``selfcause evolve``
+writes) and ``status/<name>.json``, written atomically when an attempt at the run
+ends::
+
+    {"status": "done" | "failed" | "stopped", "seconds": wall seconds,
+     "error": "one line" (failed only), "generation": generations done}
+
+``seconds`` adds up every attempt that ended (a done, failed or stopped one; an
+attempt whose worker was killed is not counted). A status of the form
+``"failed: ERROR"`` (the census driver's spelling) reads as failed with that error.
+
+This module is imported by the worker processes: it imports numba (through
+selfcause.evolve) only inside :func:`run_one`, after the thread count is set.
+"""
+
+from __future__ import annotations
+
+import glob
+import json
+import os
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+
+RUNS = "runs"
+STATUS = "status"
+STOP_CHECK_SECONDS = 0.5
+"""How often a running task asks the scheduler whether the sweep was stopped (Ctrl+C)."""
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One point of a sweep's grid: the arguments of one ``selfcause evolve``."""
+
+    interference: str
+    lam: float
+    duration: float
+    generations: int
+    seed: int
+    mutation: float
+    start: str | None
+    """Absolute path of the start population, or None for a random start."""
+    start_sha256: str | None = None
+    """sha256 of the start file's bytes when the sweep was checked: a task refuses a changed file."""
+
+    @property
+    def name(self) -> str:
+        return run_name(self.interference, self.lam, self.duration, self.seed)
+
+    def config(self):
+        from .evolve import EvolveConfig
+
+        return EvolveConfig(self.interference, self.lam, self.duration, self.generations, self.seed,
+                            mutation=self.mutation, start=self.start)
+
+
+def run_name(interference: str, lam: float, duration: float, seed: int) -> str:
+    """The run folder's name, e.g. ``sigmoid-lam0.5-T10-s3``."""
+    return f"{interference}-lam{float(lam):g}-T{float(duration):g}-s{seed}"
+
+
+def run_dir(sweep_dir: str, name: str) -> str:
+    return os.path.join(sweep_dir, RUNS, name)
+
+
+def status_path(sweep_dir: str, name: str) -> str:
+    return os.path.join(sweep_dir, STATUS, name + ".json")
+
+
+def write_atomic(path: str, data: bytes) -> None:
+    """Replace ``path`` by ``data`` at once (a temporary file in the same folder, then a rename)."""
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def read_status(sweep_dir: str, name: str) -> dict | None:
+    """The run's status file as {"status": "done"|"failed"|"stopped", "seconds", "error"}, or None."""
+    try:
+        with open(status_path(sweep_dir, name), "rb") as fh:
+            data = json.loads(fh.read())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(data, dict) or not isinstance(data.get("status"), str):
+        return None
+    status, error = data["status"], data.get("error")
+    if status.startswith("failed:"):  # the census driver's "failed: <repr>"
+        status, error = "failed", error or status[len("failed:"):].strip()
+    seconds = data.get("seconds")
+    seconds = float(seconds) if isinstance(seconds, (int, float)) and not isinstance(seconds, bool) else None
+    return {"status": status, "seconds": seconds, "error": error}
+
+
+def write_status(sweep_dir: str, name: str, status: str, seconds: float, error: str | None = None,
+                 generation: int | None = None) -> None:
+    os.makedirs(os.path.join(sweep_dir, STATUS), exist_ok=True)
+    record = {"status": status, "seconds": seconds, "generation": generation}
+    if error is not None:
+        record["error"] = error
+    write_atomic(status_path(sweep_dir, name), (json.dumps(record) + "\n").encode("utf-8"))
+
+
+def one_line(exc: BaseException) -> str:
+    return f"{type(exc).__name__}: " + " ".join((str(exc) or "").split())
+
+
+def use_numba_threads(threads: int) -> None:
+    """Give this task ``threads`` Numba threads, in any worker process.
+
+    Before numba is imported, NUMBA_NUM_THREADS sizes the process's pool (a
+    LocalCluster sets it in the worker's environment already); afterwards
+    numba.set_num_threads limits this thread's parallel kernels, so a
+    worker started by hand with more cores still runs each task on ``threads``.
+    """
+    if "numba" not in sys.modules:
+        os.environ["NUMBA_NUM_THREADS"] = str(threads)
+    import numba
+
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+
+
+class _StopWhenSet:
+    """An evolve hook that ends the run (with a checkpoint) once the sweep's Dask Event is set."""
+
+    def __init__(self, event_name: str):
+        from distributed import Event
+
+        self.event = Event(event_name)
+        self.next_check = time.monotonic() + STOP_CHECK_SECONDS
+
+    def stopped(self) -> bool:
+        return self.event.is_set()
+
+    def __call__(self, stats, state) -> bool:
+        now = time.monotonic()
+        if now < self.next_check:
+            return True
+        self.next_check = now + STOP_CHECK_SECONDS
+        return not self.event.is_set()
+
+
+def _file_sha256(path: str) -> str:
+    import hashlib
+
+    with open(path, "rb") as fh:
+        return hashlib.sha256(fh.read()).hexdigest()
+
+
+def _remove_stale_temporaries(folder: str) -> None:
+    """Temporary files a killed attempt left half-written (atomic writes never got to rename them)."""
+    for path in glob.glob(os.path.join(glob.escape(folder), ".*.tmp")):
+        os.unlink(path)
+
+
+def run_one(spec: RunSpec, sweep_dir: str, threads: int = 1, stop_event: str | None = None) -> dict:
+    """Run (or continue from its checkpoint) one run of a sweep; the Dask task.
+
+    A run whose best.json exists is finished: returned as done without work.
+    Otherwise :func:`selfcause.evolve.evolve` runs it, with resume=True when its
+    folder holds a checkpoint (so a task rescheduled after its worker was
+    killed continues where the last checkpoint left it). Never raises for a
+    run's own error: the error is written to the status file and returned.
+    """
+    use_numba_threads(threads)
+    from .evolve import BEST_FILE, evolve, has_checkpoint
+
+    name, folder = spec.name, run_dir(sweep_dir, spec.name)
+    if os.path.isfile(os.path.join(folder, BEST_FILE)):
+        return {"name": name, "status": "done", "skipped": True}
+    before = read_status(sweep_dir, name)
+    spent = (before or {}).get("seconds") or 0.0
+    started = time.perf_counter()
+    status, error, generation = "failed", None, None
+    try:
+        if spec.start is not None and spec.start_sha256 is not None \
+                and _file_sha256(spec.start) != spec.start_sha256:
+            raise ValueError(f"{spec.start}: the start population changed since the sweep began")
+        hook = _StopWhenSet(stop_event) if stop_event else None
+        if hook is not None and hook.stopped():  # queued when the sweep was stopped: leave it untouched
+            return {"name": name, "status": "stopped", "skipped": True}
+        resume = has_checkpoint(folder)
+        if resume:
+            _remove_stale_temporaries(folder)
+        result = evolve(spec.config(), folder, resume=resume, hook=hook)
+        status, generation = ("done" if result.completed else "stopped"), result.generation
+    except Exception as exc:  # a run's failure is recorded; the sweep goes on
+        error = one_line(exc)
+    seconds = spent + time.perf_counter() - started
+    write_status(sweep_dir, name, status, seconds, error, generation)
+    return {"name": name, "status": status, "seconds": seconds, "error": error, "skipped": False}
