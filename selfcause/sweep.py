@@ -271,6 +271,8 @@ def summary_row(out_dir: str, spec: RunSpec) -> dict:
         pass
     if status.get("status") == "failed":
         row.update(status="failed", error=status.get("error") or "")
+    elif status.get("status") == "stopped":
+        row["status"] = "stopped"
     return row
 
 
@@ -329,6 +331,7 @@ def open_client(scheduler: str | None = None, workers: int | None = None,
     with dask.config.set({"distributed.worker.multiprocessing-method": "spawn"}):
         with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                           dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
+                          preload=["selfcause.sweep_run"],
                           env={"NUMBA_NUM_THREADS": str(threads_per_worker)}) as cluster, \
                 Client(cluster, set_as_default=False) as client:
             yield client
@@ -383,7 +386,7 @@ def sweep(grid: Grid, out_dir: str | os.PathLike, *, scheduler: str | None = Non
     ``on_start(info)`` gets {"total", "todo", "dashboard", "scheduler"}; ``on_run(row, rows)``
     is called as each run ends.
     """
-    from distributed import Event, as_completed, wait
+    from distributed import Event, as_completed
 
     started = time.perf_counter()
     out_dir = os.path.abspath(os.fsdecode(out_dir))
@@ -433,8 +436,10 @@ def sweep(grid: Grid, out_dir: str | os.PathLike, *, scheduler: str | None = Non
                 finished(future)
         except KeyboardInterrupt:
             stop.set()  # every task checkpoints and returns at its next check; queued ones do nothing
-            with contextlib.suppress(Exception):
-                wait(list(futures), timeout=STOP_WAIT_SECONDS)
+            deadline = time.monotonic() + STOP_WAIT_SECONDS
+            for future in futures:
+                with contextlib.suppress(Exception):
+                    future.result(timeout=max(0.1, deadline - time.monotonic()))
             client.cancel(list(futures))
             rows = {spec.name: summary_row(out_dir, spec) for spec in specs}
             write_summary(out_dir, list(rows.values()))

@@ -147,7 +147,22 @@ class _StopWhenSet:
         if now < self.next_check:
             return True
         self.next_check = now + STOP_CHECK_SECONDS
-        return not self.event.is_set()
+        try:
+            return not self.event.is_set()
+        except Exception:  # the scheduler is gone (the sweep with it): stop with a checkpoint
+            return False
+
+
+def dask_setup(worker) -> None:
+    """Worker preload of a sweep's LocalCluster: Ctrl+C is the sweep's to handle, not the workers'.
+
+    A terminal sends SIGINT to the whole process group, the spawned workers
+    included; ignored there, the sweep's own process asks every task to stop at
+    a checkpoint instead of the workers dying mid-task.
+    """
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _file_sha256(path: str) -> str:
