@@ -1,0 +1,385 @@
+"""Tests of `selfcause sweep` on a real Dask distributed cluster on loopback (no mocks).
+
+Every run of a sweep must be, file for file, the `selfcause evolve` run with the same flags,
+also after a worker is SIGKILLed mid-run or the sweep is stopped with Ctrl+C and resumed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import os
+import shutil
+import signal
+import socket
+import statistics
+import subprocess
+import time
+from pathlib import Path
+
+import _sweep_probes
+import pandas as pd
+import psutil
+import pytest
+
+from selfcause.cli_sweep import RunsBar
+from selfcause.evolve import EvolveConfig, evolve
+from selfcause.genome import Population, load_population, save_population
+from selfcause.sweep import (
+    SUMMARY_COLUMNS,
+    SWEEP_FORMAT,
+    Grid,
+    SweepError,
+    check_grid,
+    open_client,
+    parse_seeds,
+)
+
+pytestmark = pytest.mark.slow
+
+RUN_FILES = ("population.json", "history.csv", "best.json", "checkpoint.json")
+KINDS, LAM, T, G, SEEDS = ("none", "sigmoid"), "0.5", "4", 500, (1, 2)
+NAMES = [f"{kind}-lam0.5-T4-s{seed}" for seed in SEEDS for kind in KINDS]
+TIMEOUT = 240
+
+
+@pytest.fixture(scope="module")
+def start(tmp_path_factory):
+    """A 10-member start population (the ancestor's first ten), so each run takes a second or two."""
+    ancestor = load_population(os.path.join(os.path.dirname(__file__), "..", "data", "populations",
+                                            "ancestor.json"))
+    path = tmp_path_factory.mktemp("start") / "ancestor10.json"
+    save_population(path, Population(ancestor.genomes[:10], {"name": "ancestor10"}))
+    return str(path)
+
+
+def evolve_command(kind, seed, out, start=None, duration=T, generations=G, lam=LAM):
+    command = ["selfcause", "evolve", "--interference", kind, "--lam", lam, "--duration", duration,
+               "--generations", str(generations), "--seed", str(seed), "--out", str(out)]
+    return command + (["--from", start] if start else [])
+
+
+@pytest.fixture(scope="module")
+def references(start, tmp_path_factory):
+    """The four runs of the test grid made by `selfcause evolve` itself, two at a time.
+
+    One Numba thread each, so two at once do not oversubscribe two cores (a run's files do not
+    depend on its thread count: the sweep's single-threaded runs are compared with these)."""
+    root = tmp_path_factory.mktemp("evolve")
+    commands = [evolve_command(kind, seed, root / f"{kind}-lam0.5-T4-s{seed}", start)
+                for seed in SEEDS for kind in KINDS]
+    for pair in (commands[:2], commands[2:]):
+        processes = [subprocess.Popen(c, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                      env={**os.environ, "NUMBA_NUM_THREADS": "1"}) for c in pair]
+        for p in processes:
+            _, stderr = p.communicate(timeout=TIMEOUT)
+            assert p.returncode == 0, stderr
+    return root
+
+
+def sweep_command(out, start, *extra, kinds="none,sigmoid", seeds="1,2"):
+    return ["selfcause", "sweep", "--interference", kinds, "--lam", LAM, "--duration", T,
+            "--generations", str(G), "--seeds", seeds, "--from", start, "--out", str(out), *extra]
+
+
+def listing(folder):
+    return sorted(os.listdir(folder))
+
+
+def assert_same_runs(sweep_dir, references, names=NAMES):
+    for name in names:
+        ours, theirs = os.path.join(sweep_dir, "runs", name), os.path.join(references, name)
+        assert listing(ours) == listing(theirs) == sorted(RUN_FILES), name
+        for file in RUN_FILES:
+            with open(os.path.join(ours, file), "rb") as a, open(os.path.join(theirs, file), "rb") as b:
+                assert a.read() == b.read(), f"{name}/{file} differs from selfcause evolve's"
+
+
+def history_rows(sweep_dir, name) -> int:
+    try:
+        with open(os.path.join(sweep_dir, "runs", name, "history.csv")) as fh:
+            return sum(1 for _ in fh) - 1
+    except OSError:
+        return 0
+
+
+def wait_until(predicate, what, timeout=TIMEOUT, process=None):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        if process is not None and process.poll() is not None:
+            raise AssertionError(f"the sweep ended ({process.returncode}) before {what}")
+        time.sleep(0.02)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+# --- the sweep is a set of evolve runs ---------------------------------------------------
+
+
+def test_a_sweep_of_two_kinds_and_two_seeds_equals_four_evolve_runs_file_for_file(
+        tmp_path, start, references):
+    out = tmp_path / "sweep"
+    done = subprocess.run(sweep_command(out, start, "--workers", "2"), capture_output=True, text=True,
+                          timeout=TIMEOUT)
+    assert done.returncode == 0, done.stderr
+    assert "4 of 4 runs done, 0 failed" in done.stdout
+    assert_same_runs(out, references)
+    assert sorted(os.listdir(out)) == ["runs", "status", "summary.csv", "summary.parquet", "sweep.json"]
+
+    record = json.loads((out / "sweep.json").read_text())
+    assert record["format"] == SWEEP_FORMAT and record["version"]
+    assert record["grid"] == {"kinds": ["none", "sigmoid"], "lams": [0.5], "duration": 4.0, "generations": G,
+                              "seeds": [1, 2], "mutation": 0.04, "from": start,
+                              "from_sha256": record["grid"]["from_sha256"]}
+    assert len(record["grid"]["from_sha256"]) == 64
+
+    csv, parquet = pd.read_csv(out / "summary.csv"), pd.read_parquet(out / "summary.parquet")
+    assert list(csv.columns) == list(parquet.columns) == list(SUMMARY_COLUMNS)
+    assert list(csv["run"]) == NAMES
+    for frame in (csv, parquet):
+        assert (frame["status"] == "done").all() and (frame["generations_done"] == G).all()
+        assert (frame["seconds"] > 0).all()
+    for name, best, median in zip(csv["run"], csv["best_fitness"], csv["median_fitness"], strict=True):
+        fitness = json.loads((references / name / "population.json").read_text())["fitness"]
+        assert best == fitness[0] and median == statistics.median(fitness)
+    for name in NAMES:
+        status = json.loads((out / "status" / f"{name}.json").read_text())
+        assert status["status"] == "done" and status["seconds"] > 0 and status["generation"] == G
+
+
+def test_a_random_start_without_from_equals_evolve_from_random(tmp_path):
+    out, ref = tmp_path / "sweep", tmp_path / "ref"
+    done = subprocess.run(["selfcause", "sweep", "--interference", "none", "--lam", "0", "--duration", "1",
+                           "--generations", "20", "--seeds", "3..3", "--out", str(out), "--workers", "1"],
+                          capture_output=True, text=True, timeout=TIMEOUT)
+    assert done.returncode == 0, done.stderr
+    made = subprocess.run(evolve_command("none", 3, ref / "none-lam0-T1-s3", duration="1", generations=20,
+                                         lam="0"), capture_output=True, text=True, timeout=TIMEOUT)
+    assert made.returncode == 0, made.stderr
+    assert_same_runs(out, ref, ["none-lam0-T1-s3"])
+    assert json.loads((out / "sweep.json").read_text())["grid"]["from"] is None
+
+
+# --- faults -------------------------------------------------------------------------------
+
+
+def test_a_worker_sigkilled_mid_run_is_rescheduled_and_the_sweep_ends_identical(tmp_path, start, references):
+    out = tmp_path / "sweep"
+    with open_client(workers=2) as client:
+        sweep = subprocess.Popen(sweep_command(out, start, "--scheduler", client.scheduler.address),
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            def running_with_checkpoints():
+                for worker, keys in client.processing().items():
+                    for key in keys:
+                        name = next((n for n in NAMES if f"-{n}-" in str(key)), None)
+                        if name and 100 <= history_rows(out, name) < G - 100:
+                            return worker, name
+                return None
+
+            worker, name = wait_until(running_with_checkpoints, "a run with checkpoints", process=sweep)
+            pid = client.run(os.getpid, workers=[worker])[worker]
+            os.kill(pid, signal.SIGKILL)
+            if psutil.pid_exists(pid):
+                psutil.Process(pid).wait(timeout=30)  # dead: it can write nothing more
+            killed_at = history_rows(out, name)
+            assert not (out / "runs" / name / "best.json").exists(), "the run had ended before the kill"
+            assert killed_at < G
+            stdout, stderr = sweep.communicate(timeout=TIMEOUT)
+        finally:
+            if sweep.poll() is None:
+                sweep.kill()
+    assert sweep.returncode == 0, stderr
+    assert "4 of 4 runs done" in stdout
+    assert_same_runs(out, references)
+    assert (pd.read_csv(out / "summary.csv")["status"] == "done").all()
+
+
+def test_ctrl_c_stops_every_run_at_a_checkpoint_and_resume_finishes_them_identically(
+        tmp_path, start, references):
+    out = tmp_path / "sweep"
+    # a new session, so the test can send SIGINT to the whole process group as a terminal's Ctrl+C does
+    sweep = subprocess.Popen(sweep_command(out, start, "--workers", "2"), stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        wait_until(lambda: any(100 <= history_rows(out, n) < G - 100 for n in NAMES), "a run under way",
+                   process=sweep)
+        os.killpg(sweep.pid, signal.SIGINT)
+        stdout, stderr = sweep.communicate(timeout=TIMEOUT)
+    finally:
+        if sweep.poll() is None:
+            os.killpg(sweep.pid, signal.SIGKILL)
+    assert sweep.returncode == 130, stderr
+    assert stderr.strip().splitlines()[-1].startswith("selfcause sweep: interrupted:")
+    assert "Traceback" not in stderr
+    summary = pd.read_csv(out / "summary.csv")
+    unfinished = summary[summary["status"] != "done"]
+    assert len(unfinished) >= 1 and set(unfinished["status"]) <= {"stopped", "pending"}
+    for name in summary.loc[summary["status"] == "stopped", "run"]:
+        status = json.loads((out / "status" / f"{name}.json").read_text())
+        assert status["status"] == "stopped" and status["generation"] == history_rows(out, name)
+        assert not [f for f in os.listdir(out / "runs" / name) if f.endswith(".tmp")]
+
+    resumed = subprocess.run(sweep_command(out, start, "--workers", "2", "--resume"), capture_output=True,
+                             text=True, timeout=TIMEOUT)
+    assert resumed.returncode == 0, resumed.stderr
+    assert f"({len(unfinished)} to run)" in resumed.stdout
+    assert_same_runs(out, references)
+
+
+def test_an_adopted_folder_resumes_and_a_damaged_run_is_recorded_failed(tmp_path, start, references):
+    """The census driver's layout: sweep.json written by hand, runs in every state, its status files."""
+    out = tmp_path / "census"
+    finished, partial, damaged, absent = NAMES
+    shutil.copytree(references / finished, out / "runs" / finished)
+    (out / "status").mkdir()
+    (out / "status" / f"{finished}.json").write_text('{"status": "done", "seconds": 12.5}')
+    evolve(EvolveConfig("sigmoid", 0.5, 4.0, G, 1, start=start), out / "runs" / partial,
+           hook=lambda stats, state: stats.generation < 150)
+    shutil.copytree(references / damaged, out / "runs" / damaged)
+    checkpoint = out / "runs" / damaged / "checkpoint.json"
+    checkpoint.write_bytes(checkpoint.read_bytes()[:1000])  # as a crash while copying leaves it
+    (out / "runs" / damaged / "best.json").unlink()
+    (out / "runs" / damaged / "population.json").unlink()
+    grid = {"kinds": ["sigmoid", "none"], "lams": [0.5], "duration": 4, "generations": G, "seeds": [2, 1],
+            "mutation": 0.04, "from": start,
+            "from_sha256": hashlib.sha256(Path(start).read_bytes()).hexdigest()}
+    (out / "sweep.json").write_text(json.dumps({"format": SWEEP_FORMAT, "version": "0.1.0", "grid": grid}))
+
+    done = subprocess.run(sweep_command(out, start, "--workers", "2", "--resume"), capture_output=True,
+                          text=True, timeout=TIMEOUT)
+    assert done.returncode == 1, done.stderr
+    assert done.stderr.strip().splitlines() == [
+        f"selfcause sweep: 1 runs failed; their errors are in {out / 'summary.csv'}"]
+    assert "(3 to run)" in done.stdout
+    assert_same_runs(out, references, [finished, partial, absent])
+    summary = pd.read_csv(out / "summary.csv").set_index("run")
+    assert summary.loc[finished, "seconds"] == 12.5 and summary.loc[finished, "status"] == "done"
+    assert summary.loc[damaged, "status"] == "failed"
+    assert "checkpoint" in summary.loc[damaged, "error"]
+    status = json.loads((out / "status" / f"{damaged}.json").read_text())
+    assert status["status"] == "failed" and "checkpoint" in status["error"]
+    assert list(summary.loc[[partial, absent], "status"]) == ["done", "done"]
+
+
+# --- worker processes --------------------------------------------------------------------
+
+
+def test_local_workers_are_spawned_after_numba_ran_even_if_dask_is_told_to_fork():
+    import dask
+    import numba.np.ufunc.parallel as numba_parallel
+
+    from selfcause import evaluate, load_population
+
+    evaluate(load_population(_sweep_probes.ANCESTOR), "clock", duration=1.0)
+    assert numba_parallel._is_initialized  # this process has run Numba's OpenMP threads
+    with dask.config.set({"distributed.worker.multiprocessing-method": "fork"}):
+        with open_client(workers=2, threads_per_worker=2) as client:
+            facts = client.run(_sweep_probes.worker_facts)
+            assert len(facts) == 2
+            for fact in facts.values():  # a forked worker would hold this process's modules
+                assert fact == {"numba_imported": False, "kernels_imported": False, "spawned_child": True,
+                                "env": "2"}
+            # NUMBA_NUM_THREADS took effect; a task asking for fewer threads gets fewer
+            first = sorted(facts)[0]
+            on_first = dict(pure=False, workers=[first])
+            assert client.submit(_sweep_probes.task_threads, 2, **on_first).result() == (2, 2, 50)
+            assert client.submit(_sweep_probes.task_threads, 1, **on_first).result() == (2, 1, 50)
+
+
+# --- bad input: exit 2, one line, nothing written ---------------------------------------------
+
+
+def _closed_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.parametrize("change, words", [
+    ({"--interference": "none,cubic"}, "unknown kind 'cubic'"),
+    ({"--lam": "1.5"}, "must be in [0, 1]"),
+    ({"--lam": "-0.1"}, "must be in [0, 1]"),
+    ({"--lam": "0.5,x"}, "--lam"),
+    ({"--seeds": "5..4"}, "seed list is empty"),
+    ({"--seeds": ","}, "seed list is empty"),
+    ({"--seeds": "1..x"}, "--seeds"),
+    ({"--duration": "soon"}, "--duration"),
+    ({"--duration": "0"}, "--duration"),
+    ({"--from": "missing.json"}, "no such file"),
+    ({"--scheduler": "tcp://127.0.0.1:{port}"}, "cannot reach"),
+    ({"--resume": None}, "no sweep.json"),
+])
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, start, change, words):
+    flags = {"--interference": "none,sigmoid", "--lam": LAM, "--duration": T, "--generations": "10",
+             "--seeds": "1,2", "--from": start, "--out": str(tmp_path / "sweep")}
+    flags.update({k: (v.format(port=_closed_port()) if v else v) for k, v in change.items()})
+    argv = ["selfcause", "sweep"]
+    argv += [part for k, v in flags.items() for part in ((k,) if v is None else (k, v))]
+    started = time.monotonic()
+    result = subprocess.run(argv, capture_output=True, text=True, timeout=60, cwd=tmp_path)
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("selfcause sweep: error: ") and words in lines[0], lines
+    assert result.stdout == ""
+    assert not (tmp_path / "sweep").exists()
+    assert time.monotonic() - started < 30  # an unreachable scheduler fails fast
+
+
+def test_a_folder_holding_another_sweeps_grid_is_refused_untouched(tmp_path, start):
+    out = tmp_path / "sweep"
+    out.mkdir()
+    other = {"format": SWEEP_FORMAT, "version": "0.1.0",
+             "grid": {"kinds": ["squared"], "lams": [0.5], "duration": "paper", "generations": 10,
+                      "seeds": [1], "mutation": 0.04, "from": None, "from_sha256": None}}
+    (out / "sweep.json").write_text(json.dumps(other))
+    before = {p: p.read_bytes() for p in out.rglob("*")}
+    for extra in ((), ("--resume",)):
+        result = subprocess.run(sweep_command(out, start, *extra), capture_output=True, text=True, timeout=60)
+        assert result.returncode == 2
+        lines = result.stderr.strip().splitlines()
+        assert len(lines) == 1, lines
+        assert ("holds another sweep's grid" if extra else "holds a sweep already") in lines[0]
+    assert {p: p.read_bytes() for p in out.rglob("*")} == before
+
+
+# --- the grid and the bar ---------------------------------------------------------------------
+
+
+def test_seed_specs_and_the_papers_durations():
+    assert parse_seeds("3..6") == (3, 4, 5, 6) and parse_seeds("9,2,5") == (9, 2, 5)
+    assert parse_seeds("5..4") == ()
+    with pytest.raises(SweepError, match="--seeds"):
+        parse_seeds("a..b")
+    grid = check_grid(Grid(("sinusoidal", "none", "squared", "sigmoid"), (0.5, 0.25), "paper", 10, (2, 1)))
+    assert grid.kinds == ("none", "sigmoid", "squared", "sinusoidal") and grid.lams == (0.25, 0.5)
+    names = [spec.name for spec in grid.runs()]
+    assert names[:4] == ["none-lam0.25-T10-s1", "none-lam0.5-T10-s1", "sigmoid-lam0.25-T10-s1",
+                         "sigmoid-lam0.5-T10-s1"]
+    assert "squared-lam0.5-T20-s2" in names and "sinusoidal-lam0.25-T20-s1" in names and len(names) == 16
+    with pytest.raises(SweepError, match="same run name"):
+        check_grid(Grid(("none",), (0.5, 0.5000000001), 10.0, 10, (1,)))
+
+
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_the_progress_bar_counts_runs_and_shows_the_dashboard():
+    stream = _Terminal()
+    bar = RunsBar(stream)
+    bar.start({"total": 8, "todo": 6, "dashboard": "http://127.0.0.1:8787/status", "scheduler": "x"})
+    rows = [{"status": "done"}] * 3 + [{"status": "failed"}] + [{"status": "pending"}] * 4
+    bar.run_ended(rows[0], rows)
+    bar.close()
+    text = stream.getvalue()
+    assert "2/8 runs" in text and "3/8 runs, 1 failed" in text
+    assert "dashboard http://127.0.0.1:8787/status" in text and text.endswith("\n")
+    quiet = io.StringIO()
+    RunsBar(quiet).start({"total": 1, "todo": 1, "dashboard": None, "scheduler": "x"})
+    assert quiet.getvalue() == ""
+
