@@ -337,8 +337,12 @@ def open_client(scheduler: str | None = None, workers: int | None = None,
             yield client
 
 
-def dashboard_link(client) -> str | None:
-    """The scheduler's dashboard address, if it serves one."""
+def dashboard_link(client, local: bool) -> str | None:
+    """The scheduler's dashboard address, if it serves one (its pages need bokeh: the [cluster] extra)."""
+    import importlib.util
+
+    if local and importlib.util.find_spec("bokeh") is None:
+        return None
     try:
         if "dashboard" not in client.scheduler_info().get("services", {}):
             return None
@@ -409,8 +413,8 @@ def sweep(grid: Grid, out_dir: str | os.PathLike, *, scheduler: str | None = Non
         write_summary(out_dir, list(rows.values()))
         todo = [spec for spec in specs if rows[spec.name]["status"] != "done"]
         if on_start is not None:
-            on_start({"total": len(specs), "todo": len(todo), "dashboard": dashboard_link(client),
-                      "scheduler": client.scheduler.address})
+            on_start({"total": len(specs), "todo": len(todo), "scheduler": client.scheduler.address,
+                      "dashboard": dashboard_link(client, local=scheduler is None)})
         token = uuid.uuid4().hex[:8]
         stop = Event(f"selfcause-sweep-stop-{token}", client=client)
         futures = {client.submit(run_one, spec, out_dir, threads_per_worker, stop.name,
