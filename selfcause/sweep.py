@@ -428,7 +428,8 @@ def sweep(grid: Grid, out_dir: str | os.PathLike, *, scheduler: str | None = Non
             except Exception as exc:  # the task never returned: KilledWorker, a lost scheduler...
                 from .sweep_run import one_line
 
-                write_status(out_dir, spec.name, "failed", math.nan, one_line(exc))
+                spent = (read_status(out_dir, spec.name) or {}).get("seconds")
+                write_status(out_dir, spec.name, "failed", spent, one_line(exc))
             rows[spec.name] = summary_row(out_dir, spec)
             write_summary(out_dir, list(rows.values()))
             if on_run is not None:

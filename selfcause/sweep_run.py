@@ -102,7 +102,7 @@ def read_status(sweep_dir: str, name: str) -> dict | None:
     return {"status": status, "seconds": seconds, "error": error}
 
 
-def write_status(sweep_dir: str, name: str, status: str, seconds: float, error: str | None = None,
+def write_status(sweep_dir: str, name: str, status: str, seconds: float | None, error: str | None = None,
                  generation: int | None = None) -> None:
     os.makedirs(os.path.join(sweep_dir, STATUS), exist_ok=True)
     record = {"status": status, "seconds": seconds, "generation": generation}
