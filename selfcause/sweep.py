@@ -11,6 +11,17 @@ Every run is ``selfcause evolve`` with the same flags into ``DIR/runs/<name>/``
 folder also holds ``sweep.json`` (the grid, :func:`Grid.to_json`),
 ``status/<name>.json`` per run and ``summary.parquet`` / ``summary.csv``.
 
+``sweep.json`` (written when a sweep starts, read by ``--resume``)::
+
+    {"format": "selfcause.sweep/1", "version": "<selfcause version>",
+     "grid": {"kinds": ["none", "sigmoid"], "lams": [0.5], "duration": "paper" | T,
+              "generations": G, "seeds": [1, 2, ...], "mutation": 0.04,
+              "from": "/abs/path/start.json" | null, "from_sha256": "<sha256 of its bytes>" | null}}
+
+Two grids are the same sweep when kinds, lams and seeds hold the same values (in any order),
+duration, generations and mutation are equal, and the start files have the same file name
+and sha256 (the folder may differ: a moved file is the same start).
+
 Worker processes of the LocalCluster this starts are spawned, never forked:
 Dask's ``distributed.worker.multiprocessing-method`` is forced to ``spawn``
 while the cluster lives, because a process that has run Numba's OpenMP kernels
@@ -454,4 +465,4 @@ def sweep(grid: Grid, out_dir: str | os.PathLike, *, scheduler: str | None = Non
 
 
 __all__ = ["Grid", "SweepError", "SweepInterrupted", "SweepResult", "check_grid", "parse_seeds",
-           "sweep", "open_client", "PAPER_DURATION", "SWEEP_FORMAT", "SUMMARY_COLUMNS"]
+           "sweep", "open_client", "write_sweep_file", "PAPER_DURATION", "SWEEP_FORMAT", "SUMMARY_COLUMNS"]
