@@ -7,6 +7,8 @@ data/populations/ancestor.json). Sequential: eight `selfcause evolve` commands o
 another, each on all cores (Numba's default thread count). Sweep: one `selfcause sweep`
 command, a LocalCluster of one single-threaded worker per core. Wall times are of the whole
 commands, start-up included, as a user waits for them; both write the same files (checked).
+CPU s/run (user + system of all the processes, workers included) tells overhead apart from
+a machine shared with other work, where wall times mislead.
 The target is a sweep no slower than 0.9x the sequential runs.
 """
 
@@ -15,6 +17,7 @@ from __future__ import annotations
 import argparse
 import filecmp
 import os
+import resource
 import subprocess
 import tempfile
 import time
@@ -23,6 +26,12 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ANCESTOR = os.path.join(ROOT, "data", "populations", "ancestor.json")
 KINDS, LAM, DURATION, SEEDS = ("none", "sigmoid"), "0.5", "10", (1, 2, 3, 4)
 FILES = ("population.json", "history.csv", "best.json", "checkpoint.json")
+
+
+def cpu_seconds() -> float:
+    """CPU time of every finished descendant (a sweep's reaped workers included)."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def run(command: list[str]) -> float:
@@ -59,8 +68,11 @@ def main() -> None:
         # warm Numba's cache first, so neither side pays for compiling
         run(["selfcause", "evolve", "--interference", "none", "--lam", "0", "--duration", "0.1",
              "--generations", "1", "--seed", "0", "--out", os.path.join(tmp, "warm")])
+        cpu0 = cpu_seconds()
         t_seq = sequential(seq_dir, args.generations)
+        cpu1 = cpu_seconds()
         t_sweep = sweep(sweep_dir, args.generations, args.workers)
+        cpu_seq, cpu_sweep = cpu1 - cpu0, cpu_seconds() - cpu1
         for name in os.listdir(seq_dir):
             match, mismatch, errors = filecmp.cmpfiles(os.path.join(seq_dir, name),
                                                        os.path.join(sweep_dir, "runs", name), FILES,
@@ -70,9 +82,10 @@ def main() -> None:
     rate_seq, rate_sweep = runs / t_seq * 60, runs / t_sweep * 60
     print(f"{runs} runs, T = {DURATION}, {args.generations} generations, from ancestor.json, "
           f"{os.cpu_count()} cores")
-    print(f"{'mode':<44} {'wall s':>8} {'runs/min':>9}")
-    print(f"{'selfcause evolve x8, one after another':<44} {t_seq:>8.1f} {rate_seq:>9.2f}")
-    print(f"{'selfcause sweep (LocalCluster)':<44} {t_sweep:>8.1f} {rate_sweep:>9.2f}")
+    print(f"{'mode':<44} {'wall s':>8} {'runs/min':>9} {'CPU s/run':>10}")
+    for mode, wall, rate, cpu in (("selfcause evolve x8, one after another", t_seq, rate_seq, cpu_seq),
+                                  ("selfcause sweep (LocalCluster)", t_sweep, rate_sweep, cpu_sweep)):
+        print(f"{mode:<44} {wall:>8.1f} {rate:>9.2f} {cpu / runs:>10.2f}")
     print(f"sweep / sequential throughput: {rate_sweep / rate_seq:.2f}x (target >= 0.9x)")
 
 
