@@ -29,7 +29,8 @@ def _python_blocks() -> list[str]:
 
 
 def test_the_library_snippet_runs_and_its_comments_hold(tmp_path, monkeypatch):
-    (snippet,) = _python_blocks()
+    # the library section's snippet (the SLURM example needs a cluster and is not run here)
+    (snippet,) = [block for block in _python_blocks() if "dask_jobqueue" not in block]
     monkeypatch.chdir(tmp_path)  # it must not depend on the working directory
     namespace: dict = {}
     exec(compile(snippet, "README.md", "exec"), namespace)  # noqa: S102 - the project's own README
