@@ -105,8 +105,12 @@ def _study_table(part, key: str, heading: str) -> list[str]:
 def findings(frame) -> str:
     """The census's findings as Markdown: label counts, the paper's claims, the two side studies."""
     main = main_rows(frame)
-    out = ["Label counts in the main census (4000 generations from the shipped ancestor, default "
-           f"mutation {MUTATION:g}; ancestors: 5000 generations from random):", ""]
+    descendants = main[main["condition"] != "ancestor"]
+    gens = ", ".join(f"{g}" for g in sorted(set(descendants["generations"]))) or "none"
+    anc_gens = ", ".join(f"{g}" for g in sorted(set(main[main["condition"] == "ancestor"]["generations"])))
+    out = [f"Label counts in the main census: runs from the shipped ancestor with the default mutation "
+           f"{MUTATION:g} ({gens} generations)" + (f", and ancestors from random ({anc_gens} generations)"
+                                                  if anc_gens else "") + ":", ""]
     out += _label_table(main)
     out += ["", "The paper's claims, in the main census:", ""]
     out += _claims(main)

@@ -53,6 +53,13 @@ def add_commands(sub, commands: dict) -> None:
         help="also write, per condition and label, the fittest run earning it as a solution "
         "file into DIR (replacing DIR's old exhibits)",
     )
+    p.add_argument(
+        "--findings",
+        metavar="FILE.md",
+        help="also write what the census found as Markdown: label counts per condition, the "
+        "paper's four claims reproduced in k of N runs (or the closest run), and the "
+        "mutation-size and ancestor studies when the table has them",
+    )
     commands["census"] = cmd_census
 
 
@@ -66,9 +73,11 @@ def cmd_census(args) -> None:
     if not out.endswith((".csv", ".parquet")):
         raise UsageError(f"--out: expected a .csv or .parquet file, got {out!r}")
     out_dir = os.path.dirname(os.path.abspath(out))
-    for flag, path in (("--out", out), ("--genomes", args.genomes)):
+    for flag, path in (("--out", out), ("--genomes", args.genomes), ("--findings", args.findings)):
         if path is not None and not os.path.isdir(os.path.dirname(os.path.abspath(path))):
             raise UsageError(f"{flag}: folder {os.path.dirname(os.path.abspath(path))} does not exist")
+    if args.findings is not None and not args.findings.endswith(".md"):
+        raise UsageError(f"--findings: expected a .md file, got {args.findings!r}")
     if args.genomes is not None and not args.genomes.endswith(".json"):
         raise UsageError(f"--genomes: expected a .json file, got {args.genomes!r}")
     ancestors = args.ancestor or [str(shipped_data_dir() / "ancestor.json")]
@@ -91,3 +100,9 @@ def cmd_census(args) -> None:
     if args.exhibits is not None:
         written = write_exhibits(read_census(out), out_dir, args.exhibits)
         print(f"wrote {len(written)} exhibits into {args.exhibits}", file=sys.stderr)
+    if args.findings is not None:
+        from .census_report import findings
+        from .genome import _write_atomic
+
+        _write_atomic(args.findings, findings(read_census(out)).encode("utf-8"))
+        print(f"wrote {args.findings}", file=sys.stderr)

@@ -207,7 +207,10 @@ def run_cli(*args):
 
 def test_census_command_classifies_each_run_in_its_own_condition(small_sweep, tmp_path):
     out, genomes, shown = tmp_path / "census.csv", tmp_path / "genomes.json", tmp_path / "exhibits"
-    result = run_cli(small_sweep, "--out", out, "--genomes", genomes, "--exhibits", shown)
+    report = tmp_path / "findings.md"
+    result = run_cli(
+        small_sweep, "--out", out, "--genomes", genomes, "--exhibits", shown, "--findings", report
+    )
     assert result.returncode == 0, result.stderr
     assert "3 runs" in result.stderr and "skipped 1 unfinished" in result.stderr
     with open(out, newline="") as fh:
@@ -233,6 +236,12 @@ def test_census_command_classifies_each_run_in_its_own_condition(small_sweep, tm
         assert row["labels"] == ";".join(labels_for(m, bias))
     # the exhibits are library solutions, in their own condition
     frame = read_census(out)
+    text = report.read_text()
+    assert (
+        "| sigmoid | 1 |" in text
+        and "| squared | 1 |" in text
+        and "the ancestor reaches all 12 lights" in text
+    )
     assert sorted(p.stem for p in shown.glob("*.json")) == sorted(
         f"{e['condition']}-{e['label']}" for e in exhibits(frame)
     )
