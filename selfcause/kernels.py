@@ -21,7 +21,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .params import MOTOR_LEFT, MOTOR_RIGHT, N_NEURONS, SIGMOID, SINUSOIDAL, SQUARED
+from .params import CUSTOM, MOTOR_LEFT, MOTOR_RIGHT, N_NEURONS, SIGMOID, SINUSOIDAL, SQUARED
 from .vmath import vexp, vsincos
 
 LANES = 64
@@ -59,9 +59,28 @@ def sensor_reading(x, y, alpha, theta, light_x, light_y, params):
     return max(0.0, (bx * cx + by * cy) / dist) / (1.0 + dist * dist) * params.intensity
 
 
+@njit(cache=True, inline="always")
+def table_psi(table, m):
+    """A tabulated ψ(m): linear interpolation in table[j] = ψ(−1 + 2j/M), j = 0..M (M = len − 1).
+
+    The grid is chosen by selfcause.psi so that this is within 1e-6 of the expression.
+    """
+    last = table.shape[0] - 1
+    u = (m + 1.0) * (0.5 * last)
+    j = min(max(int(u), 0), last - 1)
+    f = u - j
+    return table[j] + f * (table[j + 1] - table[j])
+
+
+NO_TABLE = np.zeros(2)
+"""The ψ table passed when the interference is a built-in kind (never read then)."""
+
+
 @njit(cache=True)
-def interference(kind, m, phase, params):
-    """ψ(m) of the ipsilateral motor m (phase c is used by the sinusoidal kind)."""
+def interference(kind, m, phase, params, table):
+    """ψ(m) of the ipsilateral motor m (phase c is used by the sinusoidal kind, table by custom)."""
+    if kind == CUSTOM:
+        return table_psi(table, m)
     if kind == SIGMOID:
         return 1.0 / (1.0 + math.exp(-params.sigmoid_k * (abs(m) - params.sigmoid_p)))
     if kind == SQUARED:
@@ -71,9 +90,39 @@ def interference(kind, m, phase, params):
     return 0.0
 
 
-@njit(cache=True, parallel=True)
 def record_trials(tau, bias, weights, light_xy, kind, lam, n_steps, record_every,
-                  env_gain, psi_gain, probe, params):
+                  env_gain, psi_gain, probe, params, *, replay=None, clamp=None, clamp_step=0,
+                  psi_table=None):
+    """Simulate one genome on each light (in parallel over lights) and record every variable.
+
+    See _record_kernel for the arrays. The keywords extend the model beyond the paper:
+    replay (n_lights, 2, K + 1) with NaN where a side is not replayed: ψ at step k is
+    taken from replay[light, side, k] instead of ψ(m) (the reafference test);
+    clamp (n_lights, N) with NaN for a free neuron: from step clamp_step on,
+    neuron i's output σ(y_i + β_i) is clamp[light, i] (a neuron lesion);
+    psi_table: the tabulated ψ of the custom kind (see table_psi).
+    """
+    n_lights = light_xy.shape[0]
+    replay_sides = np.zeros(2)
+    if replay is None:
+        replay = np.zeros((1, 2, 1))
+    elif replay.shape != (n_lights, 2, n_steps + 1):
+        raise ValueError("replay: expected (n_lights, 2, K + 1) values")
+    else:
+        replay_sides = np.array([float(not np.isnan(replay[:, s]).all()) for s in range(2)])
+    if clamp is None:
+        clamp = np.full((1, N_NEURONS), np.nan)
+        clamp_step = n_steps + 1
+    elif clamp.shape[0] != n_lights:
+        raise ValueError("clamp: one row per light")
+    table = NO_TABLE if psi_table is None else np.ascontiguousarray(psi_table, dtype=np.float64)
+    return _record_kernel(tau, bias, weights, light_xy, kind, lam, n_steps, record_every, env_gain, psi_gain,
+                          probe, params, replay, replay_sides, clamp, int(clamp_step), table)
+
+
+@njit(cache=True, parallel=True)
+def _record_kernel(tau, bias, weights, light_xy, kind, lam, n_steps, record_every,
+                   env_gain, psi_gain, probe, params, replay, replay_sides, clamp, clamp_step, table):
     """Simulate one genome on each light (in parallel over lights) and record every variable.
 
     tau, bias (N,), weights (N, N) with weights[i, j] from j to i; light_xy
@@ -96,14 +145,14 @@ def record_trials(tau, bias, weights, light_xy, kind, lam, n_steps, record_every
     for light in prange(n_lights):
         weighted = _record_one(tau, bias, weights, light_xy[light, 0], light_xy[light, 1], kind, lam,
                                n_steps, record_every, env_gain, psi_gain, probe, params, rec[light],
-                               final[light])
+                               final[light], replay, replay_sides, light, clamp, clamp_step, table)
         fitness[light] = weighted / sum_t
     return rec, fitness, final
 
 
 @njit(cache=True)
 def _record_one(tau, bias, weights, lx, ly, kind, lam, n_steps, record_every, env_gain, psi_gain, probe,
-                params, rec, final):
+                params, rec, final, replay, replay_sides, light, clamp, clamp_step, table):
     """One light of record_trials: fills rec (n_samples, columns) and final; returns Σ d_k² t_k."""
     theta = params.sensor_angle
     out = np.empty(N_NEURONS)
@@ -118,8 +167,13 @@ def _record_one(tau, bias, weights, lx, ly, kind, lam, n_steps, record_every, en
         m_r = motor_output(state[MOTOR_RIGHT], params.weight_max)
         s_l = env_gain[0] * sensor_reading(x, y, alpha, theta, lx, ly, params)
         s_r = env_gain[1] * sensor_reading(x, y, alpha, -theta, lx, ly, params)
-        psi_l = psi_gain[0] * interference(kind, m_l, phase_l, params)
-        psi_r = psi_gain[1] * interference(kind, m_r, phase_r, params)
+        psi_l = psi_gain[0] * interference(kind, m_l, phase_l, params, table)
+        psi_r = psi_gain[1] * interference(kind, m_r, phase_r, params, table)
+        # A replayed side takes ψ from the recording (1·ψ and 0·ψ are exact, as above).
+        if replay_sides[0] != 0.0:
+            psi_l = psi_gain[0] * replay[light, 0, k]
+        if replay_sides[1] != 0.0:
+            psi_r = psi_gain[1] * replay[light, 1, k]
         in_l = lam * psi_l + (1.0 - lam) * (s_l + probe[0, k])
         in_r = lam * psi_r + (1.0 - lam) * (s_r + probe[1, k])
         weighted += ((x - lx) ** 2 + (y - ly) ** 2) * t
@@ -136,6 +190,10 @@ def _record_one(tau, bias, weights, lx, ly, kind, lam, n_steps, record_every, en
         # τ_i ẏ_i = −y_i + Σ_j ω_ij σ(y_j + β_j) + I_i
         for j in range(N_NEURONS):
             out[j] = 1.0 / (1.0 + math.exp(-(state[j] + bias[j])))
+        if k >= clamp_step:  # a clamped neuron sends a constant output from then on
+            for j in range(N_NEURONS):
+                if not math.isnan(clamp[light, j]):
+                    out[j] = clamp[light, j]
         for i in range(N_NEURONS):
             acc = 0.0
             for j in range(N_NEURONS):
@@ -157,9 +215,11 @@ def _record_one(tau, bias, weights, lx, ly, kind, lam, n_steps, record_every, en
 
 
 def score_trials(tau, bias, weights, genome_of_trial, light_xy, kind, lam, n_steps,
-                 env_gain, psi_gain, params, lanes=LANES):
+                 env_gain, psi_gain, params, lanes=LANES, psi_table=None):
     """Fitness of many trials: trial n runs genome genome_of_trial[n] on light_xy[n].
 
+    lam: one λ for every trial, or (n_trials,) one per trial (a λ sweep in one batch).
+    psi_table: the tabulated ψ of the custom kind (see table_psi).
     tau, bias (P, N) and weights (P, N, N) hold the population. Returns
     fitness (n_trials,), F = Σ d_k² t_k / Σ t_k. Same model as record_trials.
     lanes: trials per SIMD block (see block_lanes for small batches). A plain
@@ -167,8 +227,23 @@ def score_trials(tau, bias, weights, genome_of_trial, light_xy, kind, lam, n_ste
     trace_trials share, so Numba compiles (and caches) it once.
     """
     no_trace = np.zeros((1, 1, N_TRACE_COLUMNS))
-    return _run_blocks(tau, bias, weights, genome_of_trial, light_xy, kind, lam, n_steps, env_gain,
-                       psi_gain, params, no_trace, 0, lanes)
+    lam_of_trial = _lam_of_trial(lam, genome_of_trial)
+    return _run_blocks(tau, bias, weights, genome_of_trial, light_xy, kind, lam_of_trial,
+                       n_steps, env_gain, psi_gain, params, no_trace, 0, lanes, _table(psi_table))
+
+
+def _lam_of_trial(lam, genome_of_trial):
+    """λ per trial, as the kernel takes it (the gains per lane are then bit for bit the scalar's)."""
+    lam = np.asarray(lam, dtype=np.float64)
+    if lam.ndim == 0:
+        return np.full(genome_of_trial.shape[0], float(lam))
+    if lam.shape != genome_of_trial.shape:
+        raise ValueError("lam: one value, or one per trial")
+    return np.ascontiguousarray(lam)
+
+
+def _table(psi_table):
+    return NO_TABLE if psi_table is None else np.ascontiguousarray(psi_table, dtype=np.float64)
 
 
 def trace_samples(n_steps, record_every):
@@ -177,7 +252,7 @@ def trace_samples(n_steps, record_every):
 
 
 def trace_trials(tau, bias, weights, genome_of_trial, light_xy, kind, lam, n_steps, record_every,
-                 env_gain, psi_gain, params, lanes=LANES):
+                 env_gain, psi_gain, params, lanes=LANES, psi_table=None):
     """score_trials that also keeps x, y, α, m_L, m_R every record_every samples.
 
     Returns (fitness (n_trials,), trace (n_trials, n_samples, 5)) with the
@@ -186,14 +261,15 @@ def trace_trials(tau, bias, weights, genome_of_trial, light_xy, kind, lam, n_ste
     where only the path and the motors are plotted.
     """
     trace = np.zeros((genome_of_trial.shape[0], trace_samples(n_steps, record_every), N_TRACE_COLUMNS))
-    fitness = _run_blocks(tau, bias, weights, genome_of_trial, light_xy, kind, lam, n_steps, env_gain,
-                          psi_gain, params, trace, record_every, lanes)
+    fitness = _run_blocks(tau, bias, weights, genome_of_trial, light_xy, kind,
+                          _lam_of_trial(lam, genome_of_trial), n_steps, env_gain, psi_gain, params, trace,
+                          record_every, lanes, _table(psi_table))
     return fitness, trace
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def _run_blocks(tau, bias, weights, genome_of_trial, light_xy, kind, lam, n_steps, env_gain, psi_gain,
-                params, trace, record_every, lanes):
+                params, trace, record_every, lanes, table):
     n_trials = genome_of_trial.shape[0]
     n_blocks = (n_trials + lanes - 1) // lanes
     fitness = np.empty(n_trials)
@@ -202,7 +278,7 @@ def _run_blocks(tau, bias, weights, genome_of_trial, light_xy, kind, lam, n_step
         sum_t += k * params.dt
     for block in prange(n_blocks):
         weighted = _score_block(block * lanes, lanes, tau, bias, weights, genome_of_trial, light_xy,
-                                kind, lam, n_steps, env_gain, psi_gain, params, trace, record_every)
+                                kind, lam, n_steps, env_gain, psi_gain, params, trace, record_every, table)
         for lane in range(lanes):
             trial = block * lanes + lane
             if trial < n_trials:
@@ -221,7 +297,7 @@ def block_lanes(n_trials: int, n_threads: int) -> int:
 
 @njit(cache=True, error_model="numpy")
 def _score_block(first, lanes, tau, bias, weights, genome_of_trial, light_xy, kind, lam, n_steps,
-                 env_gain, psi_gain, params, trace, record_every):
+                 env_gain, psi_gain, params, trace, record_every, table):
     """Σ_k d_k² t_k for the LANES trials starting at `first` (the last trial pads a short block).
 
     With record_every > 0, also writes TRACE_COLUMNS of every record_every-th sample into trace.
@@ -234,11 +310,21 @@ def _score_block(first, lanes, tau, bias, weights, genome_of_trial, light_xy, ki
     dt_over_tau = np.empty((n, lanes))
     lx = np.empty(lanes)
     ly = np.empty(lanes)
+    # Input gains per lane (λ may differ per trial), each computed as the scalar one was.
+    gain_env_l = np.empty(lanes)
+    gain_env_r = np.empty(lanes)
+    gain_psi_l = np.empty(lanes)
+    gain_psi_r = np.empty(lanes)
     for lane in range(lanes):
         trial = min(first + lane, last)
         g = genome_of_trial[trial]
         lx[lane] = light_xy[trial, 0]
         ly[lane] = light_xy[trial, 1]
+        lam_t = lam[trial]
+        gain_env_l[lane] = env_gain[0] * (1.0 - lam_t) * params.input_weight
+        gain_env_r[lane] = env_gain[1] * (1.0 - lam_t) * params.input_weight
+        gain_psi_l[lane] = psi_gain[0] * lam_t * params.input_weight
+        gain_psi_r[lane] = psi_gain[1] * lam_t * params.input_weight
         for i in range(n):
             neg_bias[i, lane] = -bias[g, i]
             dt_over_tau[i, lane] = params.dt / tau[g, i]
@@ -264,10 +350,6 @@ def _score_block(first, lanes, tau, bias, weights, genome_of_trial, light_xy, ki
     neg_inv_sqrt_wmax = -1.0 / math.sqrt(params.weight_max)
     cos_th = math.cos(params.sensor_angle)
     sin_th = math.sin(params.sensor_angle)
-    gain_env_l = env_gain[0] * (1.0 - lam) * params.input_weight
-    gain_env_r = env_gain[1] * (1.0 - lam) * params.input_weight
-    gain_psi_l = psi_gain[0] * lam * params.input_weight
-    gain_psi_r = psi_gain[1] * lam * params.input_weight
     sig_k = params.sigmoid_k
     sig_p = params.sigmoid_p
     sine_base = params.sine_base
@@ -299,6 +381,10 @@ def _score_block(first, lanes, tau, bias, weights, genome_of_trial, light_xy, ki
             for lane in range(lanes):
                 psi_l[lane] = m_l[lane] * m_l[lane]
                 psi_r[lane] = m_r[lane] * m_r[lane]
+        elif kind == CUSTOM:
+            for lane in range(lanes):
+                psi_l[lane] = table_psi(table, m_l[lane])
+                psi_r[lane] = table_psi(table, m_r[lane])
         elif kind == SINUSOIDAL:
             for lane in range(lanes):
                 psi_l[lane] = (vsincos(phase_l[lane])[0] + 1.0) / 2.0
@@ -323,8 +409,8 @@ def _score_block(first, lanes, tau, bias, weights, genome_of_trial, light_xy, ki
             s_r = max(0.0, (bxr * cx + byr * cy) / dist) / (1.0 + dist * dist) * intensity
             s_r = intensity if dist == 0.0 else s_r
             # Input neurons have no incoming weights: τ ẏ = −y + ω_I s'.
-            i_l = gain_psi_l * psi_l[lane] + gain_env_l * s_l
-            i_r = gain_psi_r * psi_r[lane] + gain_env_r * s_r
+            i_l = gain_psi_l[lane] * psi_l[lane] + gain_env_l[lane] * s_l
+            i_r = gain_psi_r[lane] * psi_r[lane] + gain_env_r[lane] * s_r
             state[0, lane] += dt_over_tau[0, lane] * (i_l - state[0, lane])
             state[1, lane] += dt_over_tau[1, lane] * (i_r - state[1, lane])
             speed = m_l[lane] + m_r[lane]

@@ -22,6 +22,8 @@ INPUT_NEURONS = (INPUT_LEFT, INPUT_RIGHT)
 INTERFERENCE_KINDS = ("none", "sigmoid", "squared", "sinusoidal")
 """Names accepted everywhere; their position is the code the kernels see."""
 NONE, SIGMOID, SQUARED, SINUSOIDAL = range(4)
+CUSTOM = 4
+"""The code of a user's ψ(m), tabulated by selfcause.psi (not in INTERFERENCE_KINDS: needs an expression)."""
 
 # --- genome bounds -------------------------------------------------------------
 DT = 0.01

@@ -236,7 +236,8 @@ def test_record_kernel_equals_its_python_function():
     args = (genome.tau, genome.bias, genome.weights, np.array([[1.0, 2.0]]), 3, 0.5, 40, 1,
             np.ones(2), np.array([1.0, 0.0]), np.zeros((2, 41)), DEFAULT_PARAMS)
     jitted = kernels.record_trials(*args)
-    plain = kernels.record_trials.py_func(*args)
+    no_extras = (np.zeros((1, 2, 1)), np.zeros(2), np.full((1, 10), np.nan), 41, kernels.NO_TABLE)
+    plain = kernels._record_kernel.py_func(*args, *no_extras)
     for a, b in zip(jitted, plain, strict=True):
         np.testing.assert_allclose(a, b, rtol=1e-13, atol=1e-15)
 

@@ -126,7 +126,7 @@ from selfcause.ga import random_state, step
 from selfcause.genome import Genome, Population
 import numpy as np
 sim.warm_up()
-before = (len(kernels.record_trials.signatures), len(kernels._run_blocks.signatures))
+before = (len(kernels._record_kernel.signatures), len(kernels._run_blocks.signatures))
 w = np.zeros((10, 10)); w[8, 3] = 1.0
 g = Genome.from_arrays(np.full(10, 0.5), np.zeros(10), w)
 sim.simulate(g, "clock", interference="squared", lam=0.5, duration=0.5)
@@ -135,7 +135,7 @@ sim.simulate(g, [(1.0, -2.0)], interference="sigmoid", lam=0.5, duration=0.5, re
 sim.trace(g, "clock", interference="sinusoidal", lam=0.5, duration=0.5)
 sim.evaluate(Population((g, g)), "clock", duration=0.5)
 step(random_state(1, 10), sim.Condition(duration=0.5))
-after = (len(kernels.record_trials.signatures), len(kernels._run_blocks.signatures))
+after = (len(kernels._record_kernel.signatures), len(kernels._run_blocks.signatures))
 print(before == after, before, after)
 """
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
