@@ -298,3 +298,58 @@ def runs_frame(runs: dict):
         frame.insert(0, "run", name)
         frames.append(frame)
     return pd.concat(frames, ignore_index=True)
+
+
+# --- beyond the paper: replayed interference and neuron lesions ---------------------------------
+
+REPLAY_DELAYS = (0.1, 0.5, 1.0)
+"""Delays δ (time units) of the delayed replays in :func:`replay_table`."""
+YOKED_OFFSET = 6
+"""Yoked replays in :func:`replay_table` take the recording of the opposite clock light (h + 6)."""
+
+
+def replay_conditions(condition: Condition, delays=REPLAY_DELAYS, offset: int = YOKED_OFFSET) -> dict:
+    """{name: condition} for the reafference test, both sides replayed: intact, own, yoked, delayed δ."""
+    from .sim import Replay
+
+    def both(mode, **kw):
+        return condition.with_(replays=(Replay("left", mode, **kw), Replay("right", mode, **kw)))
+
+    out = {"intact": condition, "own": both("own"), f"yoked +{offset}": both("yoked", offset=offset)}
+    for delay in delays:
+        out[f"delayed {delay:g}"] = both("delayed", delay=delay)
+    return out
+
+
+def run_summary(run: Trajectories, threshold: float = REACH_THRESHOLD) -> dict:
+    """Lights reached (distance at T below threshold), of how many, and the mean fitness."""
+    reached = run.final_distance < threshold
+    return {"reached": int(reached.sum()), "lights": int(reached.size), "fitness": float(run.fitness.mean())}
+
+
+def replay_table(genome, condition: Condition, lights="clock", delays=REPLAY_DELAYS,
+                 offset: int = YOKED_OFFSET, threshold: float = REACH_THRESHOLD) -> list[dict]:
+    """One row per replay (intact, own, yoked, delayed δ): lights reached and mean fitness.
+
+    A controller that needs its interference to be its own should fail the yoked and
+    delayed replays; one that avoids or ignores interference should not care.
+    """
+    return [{"replay": name, **run_summary(simulate(genome, lights, cond, record_every=100), threshold)}
+            for name, cond in replay_conditions(condition, delays, offset).items()]
+
+
+def neuron_lesion_table(genome, condition: Condition, value="mean", onset: float = 0.0, lights="clock",
+                        threshold: float = REACH_THRESHOLD) -> list[dict]:
+    """Lights reached and mean fitness intact and with each single neuron's output clamped.
+
+    value: 'mean' (its mean over the intact run of each light) or a number in [0, 1];
+    clamped from time onset on, on top of the condition's own lesions.
+    """
+    rows = [{"neuron": "intact", **run_summary(simulate(genome, lights, condition, record_every=100),
+                                              threshold)}]
+    spelled = value if value == "mean" else f"{float(value):g}"
+    for i in range(10):
+        text = f"neuron:{i}={spelled}" + (f"@{onset:g}" if onset else "")
+        cond = condition.with_(lesions=frozenset(condition.lesions) | {text})
+        rows.append({"neuron": i, **run_summary(simulate(genome, lights, cond, record_every=100), threshold)})
+    return rows

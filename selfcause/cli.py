@@ -78,9 +78,15 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--index", type=int, default=0, metavar="I",
                      help="which member of a population file (default 0, the first)")
     _add_condition_flags(sim)
-    sim.add_argument("--lesion", action="append", default=[], choices=LESION_CHOICES, metavar="LESION",
+    sim.add_argument("--lesion", action="append", default=[], metavar="LESION",
                      help="switch off one side's interference or environment: "
-                          + ", ".join(LESION_CHOICES) + " (repeatable)")
+                          + ", ".join(LESION_CHOICES) + "; or clamp neuron I's output sigma(y + beta): "
+                          "neuron:I=mean (its mean over the intact run), neuron:I=VALUE (0..1), "
+                          "optionally @T to clamp from time T on (repeatable, any combination)")
+    sim.add_argument("--replay", action="append", default=[], metavar="SIDE,own|yoked:LIGHT|delayed:DT",
+                     help="take that sensor's psi(t) from a recording of the run without replays: own "
+                          "(the same light's), yoked:LIGHT (light LIGHT's; yoked:+K the light K places "
+                          "further on), delayed:DT (its own, DT time units late); once per side")
     sim.add_argument("--probe", action="append", default=[], metavar="SIDE,KIND,ONSET,DURATION,AMPLITUDE",
                      help="add a probe stimulus to a sensor, e.g. right,spike-and-plateau,8,0.5,1; "
                           "KIND is spike, plateau, spike-and-plateau or square (repeatable)")
@@ -133,14 +139,14 @@ def _atomic_write(path: str, write) -> None:
 
 def cmd_simulate(args) -> None:
     from .genome import load_genome
-    from .sim import Condition, Probe, simulate
+    from .sim import Condition, Probe, Replay, simulate
 
     ext = os.path.splitext(args.out)[1].lower()
     if ext not in (".csv", ".parquet"):
         raise UsageError(f"--out: expected a .csv or .parquet file, got {args.out!r}")
     condition = Condition(interference=args.interference, lam=args.lam, duration=args.duration,
                           lesions=frozenset(args.lesion), probes=tuple(Probe.parse(p) for p in args.probe),
-                          light_on=not args.no_light)
+                          light_on=not args.no_light, replays=tuple(Replay.parse(r) for r in args.replay))
     lights = _lights(args)
     genome = load_genome(args.genome, args.index)
     frame = simulate(genome, lights, condition).to_frame()

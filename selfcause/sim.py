@@ -18,7 +18,7 @@ import numpy as np
 from . import kernels
 from .genome import Genome, Population
 from .lights import clock_lights
-from .params import DEFAULT_PARAMS, INTERFERENCE_KINDS, ModelParams, interference_code, n_updates
+from .params import DEFAULT_PARAMS, INTERFERENCE_KINDS, N_NEURONS, ModelParams, interference_code, n_updates
 
 MAX_DURATION = 10_000.0
 """Longest trial accepted (10^6 Euler steps), so a typo cannot hang a server."""
@@ -28,6 +28,108 @@ LESIONS = ("interference-left", "interference-right", "environment-left", "envir
 
 PROBE_KINDS = ("spike", "plateau", "spike-and-plateau", "square")
 SIDES = ("left", "right")
+REPLAY_MODES = ("own", "yoked", "delayed")
+NEURON_LESION = "neuron:"
+"""Prefix of a neuron lesion, 'neuron:I=mean' or 'neuron:I=VALUE', optionally '@T' (from time T on)."""
+
+
+@dataclass(frozen=True)
+class NeuronLesion:
+    """Neuron `neuron`'s output σ(y + β) held at `value` (a number in [0, 1], or 'mean': its mean
+    over the intact run of the same light) from time `onset` on."""
+
+    neuron: int
+    value: object
+    onset: float = 0.0
+
+    @classmethod
+    def parse(cls, text: str) -> NeuronLesion:
+        body = text[len(NEURON_LESION):] if text.startswith(NEURON_LESION) else text
+        where, _, onset = body.partition("@")
+        index, eq, value = where.partition("=")
+        if not eq:
+            raise ValueError(f"lesion: expected neuron:I=mean or neuron:I=VALUE[@T], got {text!r}")
+        try:
+            neuron = int(index)
+        except ValueError:
+            raise ValueError(f"lesion {text!r}: neuron number must be 0..9, got {index!r}") from None
+        if not 0 <= neuron < N_NEURONS:
+            raise ValueError(f"lesion {text!r}: neuron number must be 0..9, got {neuron}")
+        if value.strip() != "mean":
+            value = _finite(f"lesion {text!r}: value", value)
+            if not 0.0 <= value <= 1.0:
+                raise ValueError(f"lesion {text!r}: an output σ(y + β) lies in [0, 1], got {value:g}")
+        else:
+            value = "mean"
+        start = _finite(f"lesion {text!r}: onset", onset) if onset else 0.0
+        if start < 0:
+            raise ValueError(f"lesion {text!r}: onset must be >= 0, got {start:g}")
+        return cls(neuron, value, start)
+
+    def text(self) -> str:
+        value = self.value if self.value == "mean" else f"{self.value:g}"
+        return f"{NEURON_LESION}{self.neuron}={value}" + (f"@{self.onset:g}" if self.onset else "")
+
+
+@dataclass(frozen=True)
+class Replay:
+    """One sensor's ψ replayed from a recording instead of computed from its motor.
+
+    own: the same light's recording (reproduces the intact run exactly); yoked: the
+    recording of light `light`'s trial (same stimulation, not caused by this robot's
+    movement), or with `offset` k > 0 ('yoked:+k'), each light takes the recording of the
+    light k places further on (cyclically: on the clock, +6 is the opposite light);
+    delayed: the own recording shifted by `delay` (ψ'(t) = ψ(max(0, t − δ))).
+    The recording is the run in the same condition without replays and neuron lesions.
+    """
+
+    side: str
+    mode: str
+    light: int = 0
+    delay: float = 0.0
+    offset: int = 0
+
+    def __post_init__(self):
+        if self.side not in SIDES:
+            raise ValueError(f"replay side: expected left or right, got {self.side!r}")
+        if self.mode not in REPLAY_MODES:
+            raise ValueError(f"replay: expected own, yoked:LIGHT or delayed:DT, got {self.mode!r}")
+        delay = _finite("replay delay", self.delay)
+        if self.mode == "delayed" and not delay > 0:
+            raise ValueError(f"replay delay: must be > 0, got {delay:g}")
+        object.__setattr__(self, "delay", delay)
+        object.__setattr__(self, "light", int(self.light))
+        object.__setattr__(self, "offset", int(self.offset))
+        if self.mode == "yoked" and (self.light < 1) == (self.offset < 1):
+            raise ValueError("replay yoked: give a light number >= 1 (yoked:3) or an offset >= 1 (yoked:+6)")
+
+    @classmethod
+    def parse(cls, text: str) -> Replay:
+        """From 'SIDE,own', 'SIDE,yoked:LIGHT' or 'SIDE,delayed:DT', e.g. 'left,delayed:0.5'."""
+        side, comma, how = (part.strip() for part in text.partition(","))
+        if not comma:
+            raise ValueError(f"replay: expected SIDE,own|yoked:LIGHT|delayed:DT, got {text!r}")
+        mode, _, arg = how.partition(":")
+        if mode == "own":
+            return cls(side, mode)
+        if mode == "yoked":
+            try:
+                if arg.startswith("+"):
+                    return cls(side, mode, offset=int(arg[1:]))
+                return cls(side, mode, light=int(arg))
+            except ValueError:
+                raise ValueError(f"replay {text!r}: yoked needs a light number or an offset, "
+                                 "e.g. yoked:3 or yoked:+6") from None
+        if mode == "delayed":
+            return cls(side, mode, delay=_finite(f"replay {text!r}: delay", arg))
+        return cls(side, mode)  # raises the one-line message
+
+    def text(self) -> str:
+        if self.mode == "yoked":
+            return f"{self.side},yoked:" + (f"+{self.offset}" if self.offset else f"{self.light}")
+        if self.mode == "delayed":
+            return f"{self.side},delayed:{self.delay:g}"
+        return f"{self.side},own"
 
 
 def _finite(name: str, value) -> float:
@@ -103,6 +205,8 @@ class Condition:
     probes: tuple = ()
     light_on: bool = True
     params: ModelParams = DEFAULT_PARAMS
+    replays: tuple = ()
+    """Replay objects, at most one per side (simulate only)."""
 
     def __post_init__(self):
         if self.interference not in INTERFERENCE_KINDS:
@@ -116,9 +220,21 @@ class Condition:
         if n_updates(duration, self.params.dt) < 1:
             raise ValueError(f"duration: {duration:g} is shorter than one step ({self.params.dt:g})")
         lesions = frozenset(self.lesions)
-        unknown = sorted(lesions - set(LESIONS))
+        neurons = [NeuronLesion.parse(x) for x in lesions if x.startswith(NEURON_LESION)]
+        unknown = sorted(x for x in lesions - set(LESIONS) if not x.startswith(NEURON_LESION))
         if unknown:
-            raise ValueError(f"lesion: unknown {unknown[0]!r}; choose from {', '.join(LESIONS)}")
+            raise ValueError(f"lesion: unknown {unknown[0]!r}; choose from {', '.join(LESIONS)} "
+                             "or neuron:I=mean|VALUE")
+        if len({n.neuron for n in neurons}) < len(neurons):
+            raise ValueError("lesion: one neuron lesion per neuron")
+        if len({n.onset for n in neurons}) > 1:
+            raise ValueError("lesion: all neuron lesions of one run start at the same time")
+        replays = tuple(self.replays)
+        if not all(isinstance(r, Replay) for r in replays):
+            raise ValueError("replays: expected Replay objects")
+        if len({r.side for r in replays}) < len(replays):
+            raise ValueError("replay: one replay per side")
+        object.__setattr__(self, "replays", replays)
         probes = tuple(self.probes)
         if not all(isinstance(p, Probe) for p in probes):
             raise ValueError("probes: expected Probe objects")
@@ -149,6 +265,21 @@ class Condition:
     def psi_gain(self) -> np.ndarray:
         return np.array([float("interference-left" not in self.lesions),
                          float("interference-right" not in self.lesions)])
+
+    def neuron_lesions(self) -> tuple[NeuronLesion, ...]:
+        """The neuron lesions among the lesions, by neuron number."""
+        found = [NeuronLesion.parse(x) for x in self.lesions if x.startswith(NEURON_LESION)]
+        return tuple(sorted(found, key=lambda n: n.neuron))
+
+    @property
+    def needs_recording(self) -> bool:
+        """Replays and neuron lesions need the run without them first (record kernel only)."""
+        return bool(self.replays) or any(x.startswith(NEURON_LESION) for x in self.lesions)
+
+    def without_extensions(self) -> Condition:
+        """The same condition without replays and neuron lesions: the run they are read from."""
+        return self.with_(replays=(), lesions=frozenset(x for x in self.lesions
+                                                         if not x.startswith(NEURON_LESION)))
 
     def probe_array(self) -> np.ndarray:
         """(2, K + 1): the summed probe stimulus on each side at t_k = kΔt."""
@@ -242,10 +373,54 @@ def simulate(genome: Genome, lights="clock", condition: Condition | None = None,
     xy, labels = as_lights(lights)
     if int(record_every) < 1:
         raise ValueError(f"record_every: must be >= 1, got {record_every}")
+    extras = _replay_and_clamps(genome, xy, labels, cond) if cond.needs_recording else {}
     rec, fitness, final = kernels.record_trials(
         genome.tau, genome.bias, genome.weights, xy, cond.kind_code, cond.lam, cond.n_steps,
-        int(record_every), cond.env_gain(), cond.psi_gain(), cond.probe_array(), cond.params)
+        int(record_every), cond.env_gain(), cond.psi_gain(), cond.probe_array(), cond.params, **extras)
     return Trajectories(cond, xy, labels, rec, fitness, final)
+
+
+def neuron_outputs(genome: Genome, run: Trajectories) -> np.ndarray:
+    """(n_lights, n_samples, N) outputs σ(y_i + β_i) of a recorded run (from its neuron states)."""
+    states = np.stack([run.column(f"n{i}") for i in range(N_NEURONS)], axis=2)
+    return 1.0 / (1.0 + np.exp(-(states + genome.bias)))
+
+
+def _replay_and_clamps(genome: Genome, xy, labels, cond: Condition) -> dict:
+    """The record kernel's replay and clamp arrays, read from the run without them."""
+    source = simulate(genome, xy, cond.without_extensions())
+    extras = {}
+    if cond.replays:
+        replay = np.full((xy.shape[0], 2, cond.n_steps + 1), np.nan)
+        for r in cond.replays:
+            side = SIDES.index(r.side)
+            psi = source.column(f"psi_{r.side}")
+            if r.mode == "own":
+                replay[:, side] = psi
+            elif r.mode == "yoked" and r.offset:
+                replay[:, side] = psi[(np.arange(xy.shape[0]) + r.offset) % xy.shape[0]]
+            elif r.mode == "yoked":
+                if r.light not in labels:
+                    raise ValueError(f"replay yoked: no light {r.light} here (lights "
+                                     f"{int(labels[0])}..{int(labels[-1])})")
+                replay[:, side] = psi[list(labels).index(r.light)]
+            else:
+                shift = int(round(r.delay / cond.params.dt))
+                if shift < 1:
+                    raise ValueError(f"replay delay: {r.delay:g} is shorter than one step")
+                shift = min(shift, psi.shape[1])
+                replay[:, side, :shift] = psi[:, :1]
+                replay[:, side, shift:] = psi[:, :psi.shape[1] - shift]
+        extras["replay"] = replay
+    neurons = cond.neuron_lesions()
+    if neurons:
+        clamp = np.full((xy.shape[0], N_NEURONS), np.nan)
+        outputs = neuron_outputs(genome, source) if any(n.value == "mean" for n in neurons) else None
+        for n in neurons:
+            clamp[:, n.neuron] = outputs[:, :, n.neuron].mean(axis=1) if n.value == "mean" else n.value
+        extras["clamp"] = clamp
+        extras["clamp_step"] = int(round(neurons[0].onset / cond.params.dt))
+    return extras
 
 
 def trace(genome: Genome, lights="clock", condition: Condition | None = None, *, record_every: int = 10,
@@ -259,6 +434,8 @@ def trace(genome: Genome, lights="clock", condition: Condition | None = None, *,
     cond = _condition(condition, overrides)
     if cond.probes:
         raise ValueError("probes: trace() runs without probes; use simulate() for probe experiments")
+    if cond.needs_recording:
+        raise ValueError("replays and neuron lesions: trace() runs without them; use simulate()")
     every = int(record_every)
     if every < 1:
         raise ValueError(f"record_every: must be >= 1, got {record_every}")
@@ -300,6 +477,8 @@ def fitness_table(population, lights="clock", condition: Condition | None = None
     cond = _condition(condition, overrides)
     if cond.probes:
         raise ValueError("probes: scoring runs without probes; use simulate() for probe experiments")
+    if cond.needs_recording:
+        raise ValueError("replays and neuron lesions: scoring runs without them; use simulate()")
     tau, bias, weights = _population_arrays(population)
     xy, _ = as_lights(lights)
     n_pop, n_lights = tau.shape[0], xy.shape[0]
@@ -342,6 +521,7 @@ def parse_lights(texts: Iterable[str]) -> list[tuple[float, float]]:
 
 
 __all__: Sequence[str] = (
-    "Condition", "Probe", "Trajectories", "simulate", "trace", "evaluate", "fitness_table", "warm_up",
+    "Condition", "Probe", "Replay", "NeuronLesion", "neuron_outputs",
+    "Trajectories", "simulate", "trace", "evaluate", "fitness_table", "warm_up",
     "as_lights", "parse_lights", "LESIONS", "PROBE_KINDS", "MAX_DURATION",
 )

@@ -14,7 +14,8 @@ its code): its whole value is that it is independent.
 Public functions
 ----------------
 reference_trajectory(tau, bias, weights, light, interference, lam, duration,
-                     lesions=(), probes=(), light_on=True, dt=0.01)
+                     lesions=(), probes=(), light_on=True, dt=0.01,
+                     replay=None, clamps=None, clamp_from=0.0, psi=None)
 reference_fitness(tau, bias, weights, light, interference, lam, duration,
                   dt=0.01)
 clock_lights()
@@ -176,7 +177,8 @@ def _check_genome(tau, bias, weights):
 # The trajectory
 # ---------------------------------------------------------------------------
 def reference_trajectory(tau, bias, weights, light, interference, lam, duration,
-                         lesions=(), probes=(), light_on=True, dt=DT):
+                         lesions=(), probes=(), light_on=True, dt=DT,
+                         replay=None, clamps=None, clamp_from=0.0, psi=None):
     """Simulate one trial; return a dict of columns (lists of length K+1).
 
     tau, bias: 10 floats each; weights[i][j] = weight from neuron j to neuron i;
@@ -185,10 +187,20 @@ def reference_trajectory(tau, bias, weights, light, interference, lam, duration,
     K+1 samples at t_k = k*dt.  Values in sample k are computed from the state
     at t_k, before the update.  The weight matrix is used exactly as given
     (rows 0 and 1 are not forced to zero here).
+
+    Beyond the paper (project decisions):
+    replay = {"left": [ψ_0, ..., ψ_K], ...}: that side's ψ at step k is replay[side][k]
+    instead of ψ(m) (an interference lesion still zeroes it);
+    clamps = {i: value}: neuron i's output σ(y_i + β_i) is value at every t_k ≥ clamp_from;
+    psi: a Python function of m, the interference when interference == "custom".
+    The outputs σ(y_i + β_i) that the neurons send (after clamps) are returned as
+    columns "o0".."o9" (K values: the last sample has no update).
     """
     tau, bias, weights = _check_genome(tau, bias, weights)
-    if interference not in INTERFERENCE_KINDS:
+    if interference not in INTERFERENCE_KINDS and not (interference == "custom" and psi is not None):
         raise ValueError(f"unknown interference kind: {interference!r}")
+    replay = dict(replay or {})
+    clamps = dict(clamps or {})
     lesions = set(lesions)
     for lesion in lesions:
         if lesion not in LESIONS:
@@ -208,6 +220,8 @@ def reference_trajectory(tau, bias, weights, light, interference, lam, duration,
     phase_right = INITIAL_PHASE                            # c_R(0) = 0
 
     out = {name: [] for name in COLUMNS}
+    for i in range(N_NEURONS):
+        out["o%d" % i] = []
 
     for k in range(n_updates + 1):
         t = k * dt                                         # t_k = kΔt (not accumulated)
@@ -238,10 +252,18 @@ def reference_trajectory(tau, bias, weights, light, interference, lam, duration,
         # 3. Interference, from the ipsilateral motor (and phase c at t_k)
         if "interference-left" in lesions:
             psi_left = 0.0                                 # ψ_L = 0 (lesion)
+        elif "left" in replay:
+            psi_left = replay["left"][k]                   # ψ_L = recorded ψ_L(t_k) (replay)
+        elif interference == "custom":
+            psi_left = psi(m_left)                         # ψ_L = the user's ψ(m_L)
         else:
             psi_left = interference_value(interference, m_left, phase_left)
         if "interference-right" in lesions:
             psi_right = 0.0                                # ψ_R = 0 (lesion)
+        elif "right" in replay:
+            psi_right = replay["right"][k]                 # ψ_R = recorded ψ_R(t_k) (replay)
+        elif interference == "custom":
+            psi_right = psi(m_right)                       # ψ_R = the user's ψ(m_R)
         else:
             psi_right = interference_value(interference, m_right, phase_right)
 
@@ -275,6 +297,11 @@ def reference_trajectory(tau, bias, weights, light, interference, lam, duration,
 
         # 5. Neuron derivatives: τ_i ẏ_i = −y_i + Σ_j ω[i][j] σ(y_j + β_j) + I_i
         firing = [logistic(neurons[j] + bias[j]) for j in range(N_NEURONS)]  # σ(y_j + β_j)
+        if t >= clamp_from - dt / 2:                      # a clamped neuron sends a constant
+            for i, value in clamps.items():
+                firing[i] = value                          # σ_i = clamp value
+        for i in range(N_NEURONS):
+            out["o%d" % i].append(firing[i])
         dneurons = []
         for i in range(N_NEURONS):
             total = 0.0
