@@ -152,9 +152,10 @@ def test_cli_simulate_with_replay_and_neuron_lesions(tmp_path, genome_file):
     out = tmp_path / "replay.csv"
     args = ["simulate", "--genome", str(genome_file), "--light", "1,2", "--interference", "squared",
             "--lam", "0.5", "--duration", "2", "--out"]
-    assert main([*args, str(tmp_path / "intact.csv")]) == 0
+    assert main([*args, str(tmp_path / "intact.csv"), "--lesion", "interference-left"]) == 0
     assert main([*args, str(out), "--replay", "left,own", "--replay", "right,delayed:0.3",
                  "--lesion", "neuron:4=mean", "--lesion", "interference-left"]) == 0
     frame, intact = pd.read_csv(out), pd.read_csv(tmp_path / "intact.csv")
     assert (frame["psi_left"] == 0).all()
-    np.testing.assert_allclose(frame["psi_right"][30:], intact["psi_right"][:-30], rtol=0, atol=0)
+    # the recording is the run without replays and neuron lesions: here, with interference-left
+    np.testing.assert_array_equal(frame["psi_right"].to_numpy()[30:], intact["psi_right"].to_numpy()[:-30])
