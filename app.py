@@ -34,7 +34,8 @@ if str(ROOT) not in sys.path:  # so `python /path/to/app.py` finds the selfcause
     sys.path.insert(0, str(ROOT))
 
 NAV = (("Model", "/"), ("Explore", "/explore"), ("Rainclouds", "/rainclouds"), ("Lesions", "/lesions"),
-       ("Probes", "/probes"), ("Paper figures", "/paper"), ("Evolve", "/evolve"), ("Library", "/library"))
+       ("Probes", "/probes"), ("Paper figures", "/paper"), ("Beyond", "/beyond"), ("Evolve", "/evolve"),
+       ("Library", "/library"))
 TITLE = "selfcause: coping with self-caused stimuli"
 
 

@@ -1,0 +1,207 @@
+"""State of the Beyond page (replayed interference; neuron lesions): URL in, checked, computed, URL out.
+
+Pure Python, like pages/_analysis_state.py: a frozen ``BeyondState`` (what the
+controls hold; ``to_query()`` spells it as a URL), ``beyond_from_query(query)``
+that refuses bad URL values one message each, and ``build_*`` functions that
+check control values (one-line ValueError) and run the simulations through the
+library's bounded run cache.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+from selfcause.analysis import REACH_THRESHOLD, neuron_lesion_table, replay_table, run_summary
+from selfcause.library import Library, Solution, cached_simulate, default_library
+from selfcause.sim import SIDES, Condition, Replay, Trajectories
+
+from ._analysis_common import (
+    DEFAULT_LAM,
+    OWN,
+    check_interference,
+    condition_for,
+    get_solution,
+    num_text,
+    number,
+    pick_solution,
+    query_take,
+)
+from ._common import query_string
+
+VIEWS = ("replay", "neurons")
+"""The page's views: the reafference test, and a table of single-neuron lesions."""
+MODES = ("own", "yoked", "delayed")
+BY_MAX_T = 200.0
+"""Longest run on the Beyond page (the record kernel runs every replay and clamp)."""
+SAMPLES = 5000
+"""Samples kept per light for the arenas."""
+CLAMPS = ("mean", "0")
+"""What a neuron is clamped to in the table: its mean output over the intact run, or 0."""
+
+
+@dataclass(frozen=True)
+class BeyondState:
+    view: str = "replay"
+    solution: str | None = None
+    mode: str = "yoked"
+    sides: tuple = SIDES
+    yoked: str = "+6"
+    delay: float = 0.5
+    duration: float = 20.0
+    interference: str = OWN
+    lam: float = DEFAULT_LAM
+    clamp: str = "mean"
+
+    def to_query(self) -> str:
+        params = {"view": self.view, "solution": self.solution, "interference": self.interference,
+                  "duration": num_text(self.duration)}
+        if self.interference != OWN:
+            params["lam"] = num_text(self.lam)
+        if self.view == "replay":
+            params.update({"mode": self.mode, "sides": ",".join(self.sides)})
+            if self.mode == "yoked":
+                params["yoked"] = self.yoked
+            if self.mode == "delayed":
+                params["delay"] = num_text(self.delay)
+        else:
+            params["clamp"] = self.clamp
+        return query_string(params)
+
+    def replays(self) -> tuple:
+        """The Replay objects of the chosen replay, one per chosen side."""
+        how = {"own": "own", "yoked": f"yoked:{self.yoked}", "delayed": f"delayed:{self.delay:g}"}[self.mode]
+        return tuple(Replay.parse(f"{side},{how}") for side in self.sides)
+
+
+def replay_words(state: BeyondState) -> str:
+    """'yoked +6, both sides', 'delayed 0.5, left', 'own, right'."""
+    how = {"own": "own", "yoked": f"yoked {state.yoked}", "delayed": f"delayed {state.delay:g}"}[state.mode]
+    return f"{how}, {'both sides' if len(state.sides) == 2 else state.sides[0]}"
+
+
+def check_view(value) -> str:
+    if value not in VIEWS:
+        raise ValueError(f"view: expected {' or '.join(VIEWS)}, got {str(value)[:40]!r}")
+    return str(value)
+
+
+def check_mode(value) -> str:
+    if value not in MODES:
+        raise ValueError(f"mode: expected own, yoked or delayed, got {str(value)[:40]!r}")
+    return str(value)
+
+
+def check_sides(value) -> tuple:
+    items = [s.strip() for s in (value.split(",") if isinstance(value, str) else list(value or ()))]
+    items = [s for s in items if s]
+    bad = [s for s in items if s not in SIDES]
+    if bad:
+        raise ValueError(f"sides: expected left and/or right, got {bad[0][:40]!r}")
+    if not items:
+        raise ValueError("sides: replay at least one side")
+    return tuple(s for s in SIDES if s in items)
+
+
+def check_yoked(value) -> str:
+    """'+K' (each light takes the recording of the light K further on, 1..11) or a clock light 1..12."""
+    text = str(value).strip()
+    try:
+        number_ = int(text.lstrip("+"))
+    except ValueError:
+        raise ValueError(f"yoked: expected +K (1..11) or a light 1..12, got {text[:40]!r}") from None
+    if text.startswith("+"):
+        if not 1 <= number_ <= 11:
+            raise ValueError(f"yoked: an offset +K must be 1..11, got {text[:40]!r}")
+        return f"+{number_}"
+    if not 1 <= number_ <= 12:
+        raise ValueError(f"yoked: a light number must be 1..12, got {text[:40]!r}")
+    return str(number_)
+
+
+def check_delay(value) -> float:
+    return number("delay", value, 0.0, 10.0, lo_open=True)
+
+
+def check_duration(value) -> float:
+    return number("duration", value, 1.0, BY_MAX_T)
+
+
+def check_clamp(value) -> str:
+    if str(value) not in CLAMPS:
+        raise ValueError(f"clamp: expected mean or 0, got {str(value)[:40]!r}")
+    return str(value)
+
+
+def _lam(raw) -> float:
+    return Condition(lam=number("lam", raw, 0.0, 1.0)).lam
+
+
+def beyond_from_query(query: dict, library: Library | None = None) -> tuple[BeyondState, list[str]]:
+    library = library or default_library()
+    problems: list[str] = []
+    base = BeyondState(solution=pick_solution(library, "squared"))
+    checks = {"view": check_view, "solution": lambda raw: library.get(raw).id, "mode": check_mode,
+              "sides": check_sides, "yoked": check_yoked, "delay": check_delay, "duration": check_duration,
+              "interference": check_interference, "lam": _lam, "clamp": check_clamp}
+    values = {key: query_take(query, problems, key, check, getattr(base, key))
+              for key, check in checks.items()}
+    return replace(base, **values), problems
+
+
+@dataclass(frozen=True)
+class ReplayView:
+    state: BeyondState
+    solution: Solution
+    intact: Trajectories
+    replayed: Trajectories
+    rows: list
+
+    @property
+    def condition(self) -> Condition:
+        return self.intact.condition
+
+
+def _state(view, solution, mode, sides, yoked, delay, duration, interference, lam, clamp) -> BeyondState:
+    interference = check_interference(interference)
+    weight = float(lam) if interference != OWN and lam not in (None, "") else DEFAULT_LAM
+    return BeyondState(check_view(view), solution, check_mode(mode), check_sides(sides), check_yoked(yoked),
+                       check_delay(delay), check_duration(duration), interference, weight, check_clamp(clamp))
+
+
+def every(condition: Condition) -> int:
+    return max(1, math.ceil(condition.n_steps / SAMPLES))
+
+
+def build_replay(solution, mode, sides, yoked, delay, duration, interference, lam, clamp="mean",
+                 library: Library | None = None) -> ReplayView:
+    """The solution on the 12 clock lights, intact and with the chosen replay, and the table of replays."""
+    library = library or default_library()
+    chosen = get_solution(library, solution)
+    state = _state("replay", chosen.id, mode, sides, yoked, delay, duration, interference, lam, clamp)
+    intact = condition_for(chosen, state.interference, lam, state.duration)
+    replayed = intact.with_(replays=state.replays())
+    genome, thin = library.genome(chosen), every(intact)
+    rows = replay_table(genome, intact)
+    run = cached_simulate(genome, "clock", replayed, thin)
+    chosen_row = {"replay": f"Replayed: {replay_words(state)}", **run_summary(run)}
+    return ReplayView(state, chosen, cached_simulate(genome, "clock", intact, thin), run, rows + [chosen_row])
+
+
+@dataclass(frozen=True)
+class NeuronView:
+    state: BeyondState
+    solution: Solution
+    condition: Condition
+    rows: list
+
+
+def build_neurons(solution, duration, interference, lam, clamp, library: Library | None = None) -> NeuronView:
+    """Lights reached and fitness with each single neuron's output clamped (mean or 0)."""
+    library = library or default_library()
+    chosen = get_solution(library, solution)
+    state = _state("neurons", chosen.id, "yoked", SIDES, "+6", 0.5, duration, interference, lam, clamp)
+    cond = condition_for(chosen, state.interference, lam, state.duration)
+    value = "mean" if state.clamp == "mean" else 0.0
+    return NeuronView(state, chosen, cond, neuron_lesion_table(library.genome(chosen), cond, value,
+                                                               threshold=REACH_THRESHOLD))

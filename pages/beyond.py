@@ -1,0 +1,178 @@
+"""Beyond the paper: replayed interference (the reafference test) and single-neuron lesions.
+
+URL query parameters (all optional; the page writes them back as you change the
+controls; a bad value shows a message and falls back to its default):
+
+============  ==============================================================  ==========
+parameter     meaning                                                         default
+============  ==============================================================  ==========
+view          ``replay`` (intact against replayed) or ``neurons`` (a table)  replay
+solution      a library id                                                    squared
+interference  ``own`` (the solution's evolution condition) or a function      own
+lam           λ of that function (ignored with ``own``)                       0.5
+duration      trial duration T, 1 ≤ T ≤ 200                                   20
+mode          replay: ``own``, ``yoked`` or ``delayed``                       yoked
+sides         replayed sides: ``left,right``, ``left`` or ``right``           left,right
+yoked         ``+K`` (the light K further on, 1..11) or a light 1..12         +6
+delay         the delay δ of a delayed replay (time units, 0 < δ ≤ 10)        0.5
+clamp         neurons view: clamp each neuron to its ``mean`` output or ``0``  mean
+============  ==============================================================  ==========
+
+Example: ``/beyond?view=replay&solution=squared&mode=delayed&delay=1``.
+"""
+
+from __future__ import annotations
+
+import dash
+from dash import Input, Output, callback, clientside_callback, dcc, html, no_update
+
+from selfcause import figures
+from selfcause.library import default_library
+
+from . import _beyond_state as st
+from ._analysis_common import (
+    STYLES,
+    condition_controls,
+    condition_words,
+    graph,
+    label,
+    solution_options,
+    table,
+)
+from ._common import REPLACE_QUERY_JS, message, problem_text, query_string, safe_layout
+
+dash.register_page(__name__, path="/beyond", name="Beyond", title="selfcause: beyond the paper", order=7)
+
+CONTROLS = ("by-view", "by-solution", "by-interference", "by-lam", "by-duration", "by-mode", "by-sides",
+            "by-yoked", "by-delay", "by-clamp")
+YOKED_OPTIONS = ([{"label": "the opposite light (+6)", "value": "+6"},
+                  {"label": "the next light (+1)", "value": "+1"}]
+                 + [{"label": f"light {h}'s recording", "value": str(h)} for h in range(1, 13)])
+
+
+@safe_layout
+def layout(**query):
+    library = default_library()
+    state, problems = st.beyond_from_query(query, library)
+    return html.Div(className="analysis", children=[
+        dcc.Store(id="by-query"),
+        html.Div(id="by-query-sink", hidden=True),
+        html.Div(id="by-url-message", children=message(problems, "warning")),
+        html.Div(className="analysis-grid", style=STYLES["grid"], children=[
+            html.Aside(className="controls", children=[
+                label("View", dcc.RadioItems(
+                    id="by-view", value=state.view, className="radio",
+                    options=[{"label": " Replayed interference", "value": "replay"},
+                             {"label": " Neuron lesions (table)", "value": "neurons"}])),
+                label("Solution", dcc.Dropdown(id="by-solution", options=solution_options(library),
+                                               value=state.solution, clearable=False)),
+                *condition_controls("by", state.interference, state.lam),
+                label("Duration T (time units)", dcc.Input(
+                    id="by-duration", type="number", value=state.duration, min=1, max=st.BY_MAX_T, step="any",
+                    debounce=True, className="number-input")),
+                html.Div(id="by-replay-controls", hidden=state.view != "replay", children=[
+                    label("Replay ψ(t) from a recording", dcc.RadioItems(
+                        id="by-mode", value=state.mode, className="radio",
+                        options=[{"label": " own (the same light's: a check)", "value": "own"},
+                                 {"label": " yoked (another light's)", "value": "yoked"},
+                                 {"label": " delayed (its own, δ late)", "value": "delayed"}])),
+                    label("Sides", dcc.Checklist(
+                        id="by-sides", value=list(state.sides), className="checklist",
+                        options=[{"label": " left", "value": "left"},
+                                 {"label": " right", "value": "right"}])),
+                    label("Yoked to", dcc.Dropdown(id="by-yoked", options=YOKED_OPTIONS, value=state.yoked,
+                                                   clearable=False, searchable=False)),
+                    label("Delay δ", dcc.Input(id="by-delay", type="number", value=state.delay, step="any",
+                                               debounce=True, className="number-input")),
+                ]),
+                html.Div(id="by-neuron-controls", hidden=state.view != "neurons", children=[
+                    label("Clamp each neuron's output σ(y + β) to", dcc.RadioItems(
+                        id="by-clamp", value=state.clamp, className="radio",
+                        options=[{"label": " its mean over the intact run", "value": "mean"},
+                                 {"label": " 0", "value": "0"}])),
+                ]),
+            ]),
+            html.Section(className="analysis-main", children=[
+                html.Div(id="by-message"),
+                html.Div(id="by-condition", className="summary"),
+                html.Div(id="by-arenas", className="pair", style=STYLES["pair"], children=[
+                    html.Div(children=[html.H3(id="by-intact-title", children="Intact"),
+                                       graph("by-intact", 440, displayModeBar=False)]),
+                    html.Div(children=[html.H3(id="by-replayed-title", children="Replayed"),
+                                       graph("by-replayed", 440, displayModeBar=False)]),
+                ]),
+                html.Div(id="by-table", className="table-scroll", style=STYLES["scroll"]),
+                html.Div(id="by-explain", className="key"),
+            ]),
+        ]),
+    ])
+
+
+REPLAY_TEXT = ("Replays feed each sensor ψ(t) from a recording of the same solution's run instead of from "
+               "its own motor: s' = λψ_recorded(t) + (1 − λ)s. Own replays the same light's recording and "
+               "must reproduce the intact run exactly. Yoked gives every light the recording of the light "
+               "six places on (the opposite clock light): the same kind of stimulation, no longer caused "
+               "by this robot's movement. Delayed gives its own recording δ time units late. A controller "
+               "that needs its interference to be its own fails yoked and delayed replays; one that avoids"
+               " or ignores it does not care.")
+NEURON_TEXT = ("Each row clamps one neuron's output σ(y + β), the signal it sends to the others, to a "
+               "constant for the whole run (neurons 0 and 1 are the inputs, 8 and 9 the motors: a motor's "
+               "own command o(y) still follows its state). Lights whose neuron clamp keeps them reached do"
+               " not need that neuron's variation; a drop shows which interneurons carry the light "
+               "seeking.")
+
+
+def _rows_table(rows, first):
+    return table([first, "lights reached", "mean fitness (lower is better)"],
+                 [[str(r[first]), f"{r['reached']} of {r['lights']}", float(r["fitness"])] for r in rows],
+                 class_name="table", id="by-counts")
+
+
+@callback(
+    Output("by-intact", "figure"),
+    Output("by-replayed", "figure"),
+    Output("by-intact-title", "children"),
+    Output("by-replayed-title", "children"),
+    Output("by-table", "children"),
+    Output("by-explain", "children"),
+    Output("by-condition", "children"),
+    Output("by-message", "children"),
+    Output("by-query", "data"),
+    Output("by-lam", "disabled"),
+    Output("by-arenas", "style"),
+    Output("by-replay-controls", "hidden"),
+    Output("by-neuron-controls", "hidden"),
+    *(Input(c, "value") for c in CONTROLS),
+)
+def update(view, solution, interference, lam, duration, mode, sides, yoked, delay, clamp):
+    """Controls -> checked state -> runs (cached) -> two arenas and a counts table, or the neuron table."""
+    disabled = interference == st.OWN
+    # the pair's grid style would override a hidden attribute, so the style hides it
+    arenas_style = STYLES["pair"] if view == "replay" else {**STYLES["pair"], "display": "none"}
+    hidden = (arenas_style, view != "replay", view != "neurons")
+    try:
+        if view == "neurons":
+            v = st.build_neurons(solution, duration, interference, lam, clamp)
+            rows = [{**r, "neuron": "intact" if r["neuron"] == "intact" else f"{r['neuron']} clamped"}
+                    for r in v.rows]
+            note = (f"{v.solution.id} in {condition_words(v.condition)}, T = {v.state.duration:g}, each "
+                    f"neuron clamped to {'its mean output' if v.state.clamp == 'mean' else '0'}.")
+            return (*(no_update,) * 4, _rows_table(rows, "neuron"), NEURON_TEXT, note, None,
+                    v.state.to_query(), disabled, *hidden)
+        v = st.build_replay(solution, mode, sides, yoked, delay, duration, interference, lam, clamp)
+        star = v.solution.evolution_duration
+        arenas = [figures.arena_figure(run, star_time=star, t=v.state.duration)
+                  for run in (v.intact, v.replayed)]
+        chosen = v.rows[-1]
+        titles = [f"Intact: {v.rows[0]['reached']} of {v.rows[0]['lights']} lights reached",
+                  f"{chosen['replay']}: {chosen['reached']} of {chosen['lights']} reached"]
+        note = (f"{v.solution.id} in {condition_words(v.condition)}, T = {v.state.duration:g}. A light is "
+                f"reached if the distance at T is below 0.5. The table: both sides replayed.")
+        return (*arenas, *titles, _rows_table(v.rows, "replay"), REPLAY_TEXT, note, None, v.state.to_query(),
+                disabled, *hidden)
+    except Exception as exc:
+        raw = query_string({"view": view, "solution": solution, "mode": mode, "duration": duration})
+        return (no_update,) * 7 + (message(problem_text(exc)), raw, disabled, *hidden)
+
+
+clientside_callback(REPLACE_QUERY_JS, Output("by-query-sink", "children"), Input("by-query", "data"))

@@ -1,0 +1,59 @@
+"""The Beyond page (replayed interference, neuron lesions) in headless Chromium, on the shipped solutions."""
+
+from __future__ import annotations
+
+import pytest
+from selenium.webdriver.common.by import By
+
+from .test_analysis_pages import click, text, traces
+from .test_app import console_errors, open_page, query, set_number, wait_for
+
+pytestmark = pytest.mark.browser
+
+
+def counts(br):
+    """{replay or neuron: 'n of 12'} from the counts table."""
+    rows = br.driver.find_elements(By.CSS_SELECTOR, "#by-counts tbody tr")
+    cells = [[c.text for c in r.find_elements(By.CSS_SELECTOR, "td")] for r in rows]
+    return {c[0]: c[1] for c in cells if len(c) >= 2}
+
+
+def test_replay_view_shows_intact_and_yoked_runs_and_a_counts_table(sbr):
+    open_page(sbr, "/beyond?solution=squared")
+    wait_for(lambda: traces(sbr, "by-intact") and traces(sbr, "by-replayed"), timeout=20, what="both arenas")
+    wait_for(lambda: "yoked +6" in counts(sbr), timeout=20, what="the counts table")
+    table = counts(sbr)
+    assert table["intact"] == "12 of 12" and table["own"] == "12 of 12"
+    assert table["yoked +6"] == "0 of 12"  # the squared solution needs its interference to be its own
+    assert "0 of 12" in text(sbr, "#by-replayed-title")
+    assert query(sbr)["mode"] == "yoked" and query(sbr)["yoked"] == "+6"
+    assert console_errors(sbr) == []
+
+
+def test_replay_controls_change_the_run_and_the_url(sbr):
+    open_page(sbr, "/beyond?solution=squared&mode=own")
+    wait_for(lambda: "12 of 12" in text(sbr, "#by-replayed-title"), timeout=20, what="the own replay")
+    click(sbr, "#by-mode input[value='delayed']")
+    set_number(sbr, "#by-delay", 1)
+    wait_for(lambda: query(sbr).get("delay") == "1", timeout=20, what="the delay in the URL")
+    wait_for(lambda: "delayed 1" in text(sbr, "#by-replayed-title"), timeout=20, what="the delayed title")
+    assert query(sbr)["mode"] == "delayed"
+    sbr.driver.get(sbr.driver.current_url)  # the URL reproduces the view
+    wait_for(lambda: "delayed 1" in text(sbr, "#by-replayed-title"), timeout=20, what="the same view")
+
+
+def test_neuron_view_lists_every_single_neuron_lesion(sbr):
+    open_page(sbr, "/beyond?view=neurons&solution=squared&clamp=0")
+    wait_for(lambda: len(counts(sbr)) == 11, timeout=30, what="11 rows")
+    table = counts(sbr)
+    assert table["intact"] == "12 of 12" and table["6 clamped"] == "12 of 12"
+    assert table["4 clamped"] == "0 of 12"
+    assert not sbr.driver.find_element(By.ID, "by-arenas").is_displayed()
+    assert query(sbr)["clamp"] == "0"
+
+
+def test_bad_url_values_show_a_message_and_fall_back(sbr):
+    open_page(sbr, "/beyond?mode=echo&delay=-1&yoked=+40")
+    message = sbr.wait_for_element_by_css_selector("#by-url-message .message").text
+    assert "mode" in message and "delay" in message and "yoked" in message
+    wait_for(lambda: traces(sbr, "by-replayed"), timeout=20, what="the default view")
