@@ -39,7 +39,7 @@ from ._analysis_common import (
     pick_solution,
     query_take,
 )
-from ._common import query_string
+from ._common import first, query_string
 
 # --- Rainclouds --------------------------------------------------------------------------------
 
@@ -177,6 +177,10 @@ class LesionState:
     threshold: float = REACH_THRESHOLD
     interference: str = OWN
     lam: float = DEFAULT_LAM
+    neuron: int | None = None
+    """A neuron whose output is clamped (a neuron lesion, beyond the paper), or None."""
+    clamp: str = "mean"
+    clamp_from: float = 0.0
 
     def to_query(self) -> str:
         params = {"solution": self.solution, "lesions": lesion_text(self.lesions),
@@ -184,7 +188,17 @@ class LesionState:
                   "interference": self.interference}
         if self.interference != OWN:
             params["lam"] = num_text(self.lam)
+        if self.neuron is not None:
+            params.update({"neuron": str(self.neuron), "clamp": self.clamp,
+                           "clamp_from": num_text(self.clamp_from)})
         return query_string(params)
+
+    def neuron_lesion(self) -> frozenset:
+        """{'neuron:I=mean@T'} for the chosen neuron, or nothing."""
+        if self.neuron is None:
+            return frozenset()
+        onset = f"@{self.clamp_from:g}" if self.clamp_from else ""
+        return frozenset({f"neuron:{self.neuron}={self.clamp}{onset}"})
 
 
 def check_lesion_duration(value) -> float:
@@ -195,11 +209,34 @@ def check_threshold(value) -> float:
     return number("threshold", value, 0.0, LE_MAX_THRESHOLD, lo_open=True)
 
 
-def check_some_lesions(value) -> frozenset:
+def check_some_lesions(value, neuron=None) -> frozenset:
     lesions = parse_lesions(value)
-    if not lesions:
-        raise ValueError("lesions: pick at least one lesion to compare with the intact run")
+    if not lesions and neuron is None:
+        raise ValueError("lesions: pick at least one lesion (or a neuron) to compare with the intact run")
     return lesions
+
+
+def check_neuron(value) -> int | None:
+    """A neuron number 0..9, or None for 'no neuron lesion' ('' or 'none')."""
+    if value is None or str(value) in ("", "none"):
+        return None
+    try:
+        neuron = int(str(value))
+    except ValueError:
+        raise ValueError(f"neuron: expected a neuron 0..9 or none, got {str(value)[:40]!r}") from None
+    if not 0 <= neuron <= 9:
+        raise ValueError(f"neuron: expected a neuron 0..9 or none, got {neuron}")
+    return neuron
+
+
+def check_clamp(value) -> str:
+    if str(value) not in ("mean", "0"):
+        raise ValueError(f"clamp: expected mean or 0, got {str(value)[:40]!r}")
+    return str(value)
+
+
+def check_clamp_from(value) -> float:
+    return number("clamp_from", value, 0.0, LE_MAX_T)
 
 
 def lesions_from_query(query: dict, library: Library | None = None) -> tuple[LesionState, list[str]]:
@@ -208,7 +245,11 @@ def lesions_from_query(query: dict, library: Library | None = None) -> tuple[Les
     base = LesionState(solution=pick_solution(library, "squared"))
     values = {
         "solution": query_take(query, problems, "solution", lambda raw: library.get(raw).id, base.solution),
-        "lesions": query_take(query, problems, "lesions", check_some_lesions, base.lesions),
+        "lesions": query_take(query, problems, "lesions",
+                              lambda raw: check_some_lesions(raw, first(query, "neuron")), base.lesions),
+        "neuron": query_take(query, problems, "neuron", check_neuron, base.neuron),
+        "clamp": query_take(query, problems, "clamp", check_clamp, base.clamp),
+        "clamp_from": query_take(query, problems, "clamp_from", check_clamp_from, base.clamp_from),
         "duration": query_take(query, problems, "duration", check_lesion_duration, base.duration),
         "threshold": query_take(query, problems, "threshold", check_threshold, base.threshold),
         "interference": query_take(query, problems, "interference", check_interference, base.interference),
@@ -235,22 +276,30 @@ def trace_every(condition: Condition) -> int:
     return max(1, math.ceil(condition.n_steps / TRACE_SAMPLES))
 
 
-def build_lesions(solution, lesions, duration, threshold, interference, lam,
-                  library: Library | None = None) -> LesionView:
-    """The solution on the 12 clock lights intact and lesioned (fast trace kernel, decimated)."""
+def build_lesions(solution, lesions, duration, threshold, interference, lam, neuron=None, clamp="mean",
+                  clamp_from=0.0, library: Library | None = None) -> LesionView:
+    """The solution on the 12 clock lights intact and lesioned (fast trace kernel, decimated).
+
+    With a neuron lesion, both runs use the record kernel (the trace kernel does not clamp).
+    """
     library = library or default_library()
     chosen = get_solution(library, solution)
-    lesions = check_some_lesions(lesions)
+    neuron = check_neuron(neuron)
+    clamp = check_clamp(clamp)
+    clamp_from = check_clamp_from(clamp_from)
+    lesions = check_some_lesions(lesions, neuron)
     duration = check_lesion_duration(duration)
     threshold = check_threshold(threshold)
     interference = check_interference(interference)
     intact = condition_for(chosen, interference, lam, duration)
-    lesioned = intact.with_(lesions=lesions)
-    genome, every = library.genome(chosen), trace_every(intact)
-    comparison = LesionComparison(cached_trace(genome, "clock", intact, every),
-                                  cached_trace(genome, "clock", lesioned, every), threshold)
     weight = lam if interference != OWN else DEFAULT_LAM
-    state = LesionState(chosen.id, lesions, duration, threshold, interference, float(weight))
+    state = LesionState(chosen.id, lesions, duration, threshold, interference, float(weight), neuron, clamp,
+                        clamp_from)
+    lesioned = intact.with_(lesions=lesions | state.neuron_lesion())
+    genome, every = library.genome(chosen), trace_every(intact)
+    run = cached_trace if neuron is None else cached_simulate
+    comparison = LesionComparison(run(genome, "clock", intact, every), run(genome, "clock", lesioned, every),
+                                  threshold)
     return LesionView(state, chosen, comparison, orbit_types(comparison.intact),
                       orbit_types(comparison.lesioned))
 

@@ -13,6 +13,10 @@ duration      trial duration T, 10 ≤ T ≤ 1000 (runs use the trace kernel)  5
 threshold     a light is reached if the distance at T is below this        0.5
 interference  ``own`` (the solution's evolution condition) or a function   own
 lam           λ of that function (ignored with ``own``)                    0.5
+neuron        a neuron 0..9 whose output σ(y + β) is clamped (beyond the   none
+              paper; runs use the record kernel then)
+clamp         its clamp: ``mean`` (its mean over the intact run) or ``0``  mean
+clamp_from    the time the clamp starts                                    0
 ============  ===========================================================  ==================
 
 Example: ``/lesions?solution=squared&lesions=interference-left&duration=200&threshold=0.5``.
@@ -50,7 +54,11 @@ from ._common import REPLACE_QUERY_JS, message, problem_text, query_string, safe
 
 dash.register_page(__name__, path="/lesions", name="Lesions", title="selfcause: Lesions", order=4)
 
-CONTROLS = ("le-solution", "le-lesions", "le-duration", "le-threshold", "le-interference", "le-lam")
+CONTROLS = ("le-solution", "le-lesions", "le-duration", "le-threshold", "le-interference", "le-lam",
+            "le-neuron", "le-clamp", "le-clamp-from")
+NEURON_ROLES = {0: "left input", 1: "right input", 8: "left motor", 9: "right motor"}
+NEURON_OPTIONS = [{"label": "none", "value": "none"}] + [
+    {"label": f"{i} ({NEURON_ROLES.get(i, 'interneuron')})", "value": str(i)} for i in range(10)]
 DURATION_MARKS = {10: "10", 200: "200", 500: "500", 1000: "1000"}
 
 
@@ -70,6 +78,16 @@ def layout(**query):
                     id="le-lesions", className="checklist", value=[x for x in LESIONS if x in state.lesions],
                     options=[{"label": f" {LESION_NAMES[x]}", "value": x} for x in LESIONS]),
                     hint="no X interference: ψ = 0 on that sensor; blind: s = 0 there"),
+                label("Clamp a neuron's output σ(y + β)", dcc.Dropdown(
+                    id="le-neuron", options=NEURON_OPTIONS, clearable=False, searchable=False,
+                    value="none" if state.neuron is None else str(state.neuron)),
+                    dcc.RadioItems(id="le-clamp", value=state.clamp, className="radio", inline=True,
+                                   options=[{"label": " to its mean ", "value": "mean"},
+                                            {"label": " to 0", "value": "0"}]),
+                    html.Div(["from t = ", dcc.Input(
+                        id="le-clamp-from", type="number", value=state.clamp_from, min=0, step="any",
+                        debounce=True, className="number-input")]),
+                    hint="its mean over the intact run of each light; combines with the lesions above"),
                 label("Duration T (time units)", dcc.Slider(
                     id="le-duration", min=st.LE_MIN_SLIDER, max=st.LE_MAX_T, step=1, value=state.duration,
                     marks=DURATION_MARKS, updatemode="mouseup"),
@@ -96,6 +114,16 @@ def layout(**query):
             ]),
         ]),
     ])
+
+
+def _words(state) -> str:
+    """The lesions in words, a clamped neuron included."""
+    parts = [] if not state.lesions else [lesion_words(state.lesions)]
+    if state.neuron is not None:
+        to = "its mean" if state.clamp == "mean" else "0"
+        parts.append(f"neuron {state.neuron} clamped to {to}"
+                     + (f" from t = {state.clamp_from:g}" if state.clamp_from else ""))
+    return " + ".join(parts) or "intact"
 
 
 def _title(run_name, reached, n):
@@ -147,20 +175,22 @@ def _key(view):
     Output("le-lam", "disabled"),
     *(Input(c, "value") for c in CONTROLS),
 )
-def update(solution, lesions, duration, threshold, interference, lam):
+def update(solution, lesions, duration, threshold, interference, lam, neuron="none", clamp="mean",
+           clamp_from=0.0):
     """Controls -> checked state -> (cached) intact and lesioned runs -> two arenas and a table."""
     disabled = interference == OWN
     try:
-        view = st.build_lesions(solution, lesions, duration, threshold, interference, lam)
+        view = st.build_lesions(solution, lesions, duration, threshold, interference, lam, neuron, clamp,
+                                clamp_from)
         c, s = view.comparison, view.state
         star = view.solution.evolution_duration
         arenas = [figures.arena_figure(run, star_time=star, t=s.duration) for run in (c.intact, c.lesioned)]
         n = len(c.intact.labels)
         titles = [_title("Intact", c.reached_intact, n),
-                  _title(lesion_words(s.lesions).capitalize(), c.reached_lesioned, n)]
+                  _title(_words(s).capitalize(), c.reached_lesioned, n)]
         own = " (its evolution condition)" if s.interference == OWN else " (chosen)"
         note = (f"{s.solution} in {condition_words(c.intact.condition)}{own}, T = {s.duration:g}; lesioned: "
-                f"{lesion_words(s.lesions)}. A light is reached if the distance at T is below "
+                f"{_words(s)}. A light is reached if the distance at T is below "
                 f"{c.threshold:g}.")
         return (*arenas, *titles, _table(view), _key(view), note, None, s.to_query(), disabled)
     except Exception as exc:
@@ -180,13 +210,18 @@ clientside_callback(REPLACE_QUERY_JS, Output("le-query-sink", "children"), Input
     *(State(c, "value") for c in CONTROLS),
     prevent_initial_call=True,
 )
-def download(_csv, _parquet, solution, lesions, duration, threshold, interference, lam):
+def download(_csv, _parquet, solution, lesions, duration, threshold, interference, lam, neuron="none",
+             clamp="mean", clamp_from=0.0):
     """Both runs (a column ``run``: intact or lesioned): light, t, x, y, α, m_L, m_R, decimated as shown."""
     try:
-        view = st.build_lesions(solution, lesions, duration, threshold, interference, lam)
+        view = st.build_lesions(solution, lesions, duration, threshold, interference, lam, neuron, clamp,
+                                clamp_from)
         frame = runs_frame({"intact": view.comparison.intact, "lesioned": view.comparison.lesioned})
         s = view.state
-        name = f"selfcause-lesions-{s.solution}-{'+'.join(sorted(s.lesions))}-T{s.duration:g}"
+        lesioned = "+".join(sorted(s.lesions | s.neuron_lesion()))
+        for char in ":=@":
+            lesioned = lesioned.replace(char, "-")
+        name = f"selfcause-lesions-{s.solution}-{lesioned}-T{s.duration:g}"
         return send_frame(frame, name, dash.ctx.triggered_id == "le-download-parquet"), no_update
     except Exception as exc:
         return no_update, message(problem_text(exc))

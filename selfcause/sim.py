@@ -386,15 +386,34 @@ def neuron_outputs(genome: Genome, run: Trajectories) -> np.ndarray:
     return 1.0 / (1.0 + np.exp(-(states + genome.bias)))
 
 
+SOURCE_CHUNK_BYTES = 64 * 2**20
+"""The run replays and mean clamps are read from is recorded a few lights at a time, within this."""
+
+
+def _read_source(genome: Genome, xy, cond: Condition) -> tuple[np.ndarray, np.ndarray]:
+    """(ψ (2, n_lights, K + 1), mean output σ(y_i + β_i) over every sample (n_lights, N)) of a run."""
+    n_lights, n_samples = xy.shape[0], cond.n_steps + 1
+    per_light = n_samples * kernels.N_RECORD_COLUMNS * 8
+    chunk = max(1, SOURCE_CHUNK_BYTES // per_light)
+    psi = np.empty((2, n_lights, n_samples))
+    mean_output = np.empty((n_lights, N_NEURONS))
+    for start in range(0, n_lights, chunk):
+        part = slice(start, min(n_lights, start + chunk))
+        run = simulate(genome, xy[part], cond)
+        psi[0, part], psi[1, part] = run.column("psi_left"), run.column("psi_right")
+        mean_output[part] = neuron_outputs(genome, run).mean(axis=1)
+    return psi, mean_output
+
+
 def _replay_and_clamps(genome: Genome, xy, labels, cond: Condition) -> dict:
     """The record kernel's replay and clamp arrays, read from the run without them."""
-    source = simulate(genome, xy, cond.without_extensions())
+    psi_of, mean_output = _read_source(genome, xy, cond.without_extensions())
     extras = {}
     if cond.replays:
         replay = np.full((xy.shape[0], 2, cond.n_steps + 1), np.nan)
         for r in cond.replays:
             side = SIDES.index(r.side)
-            psi = source.column(f"psi_{r.side}")
+            psi = psi_of[side]
             if r.mode == "own":
                 replay[:, side] = psi
             elif r.mode == "yoked" and r.offset:
@@ -415,9 +434,8 @@ def _replay_and_clamps(genome: Genome, xy, labels, cond: Condition) -> dict:
     neurons = cond.neuron_lesions()
     if neurons:
         clamp = np.full((xy.shape[0], N_NEURONS), np.nan)
-        outputs = neuron_outputs(genome, source) if any(n.value == "mean" for n in neurons) else None
         for n in neurons:
-            clamp[:, n.neuron] = outputs[:, :, n.neuron].mean(axis=1) if n.value == "mean" else n.value
+            clamp[:, n.neuron] = mean_output[:, n.neuron] if n.value == "mean" else n.value
         extras["clamp"] = clamp
         extras["clamp_step"] = int(round(neurons[0].onset / cond.params.dt))
     return extras

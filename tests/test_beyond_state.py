@@ -43,3 +43,24 @@ def test_build_replay_reproduces_intact_with_own_and_counts_every_replay(library
 def test_build_neurons_has_a_row_per_neuron(library):
     view = st.build_neurons("squared", 20, "own", 0.5, "0", library=library)
     assert [r["neuron"] for r in view.rows] == ["intact", *range(10)]
+
+
+def test_lesions_page_clamps_a_neuron_alone_or_with_other_lesions():
+    from pages import _analysis_state as las
+    from pages import lesions as page
+
+    view = las.build_lesions("squared", [], 20, 0.5, "own", 0.5, "4", "0", 0)
+    assert view.lesioned_condition.lesions == frozenset({"neuron:4=0"})
+    assert int(view.comparison.reached_lesioned.sum()) == 0  # neuron 4 carries the squared solution
+    both = las.build_lesions("squared", ["interference-left"], 20, 0.5, "own", 0.5, "6", "mean", 5)
+    assert both.lesioned_condition.lesions == frozenset({"interference-left", "neuron:6=mean@5"})
+    assert "neuron=6" in both.state.to_query() and "clamp_from=5" in both.state.to_query()
+    state, problems = las.lesions_from_query({"lesions": "intact", "neuron": "6", "clamp": "mean",
+                                              "clamp_from": "5"})
+    assert problems == [] and state.neuron == 6 and state.clamp_from == 5
+    _, problems = las.lesions_from_query({"neuron": "12", "clamp": "half"})
+    assert len(problems) == 2
+    out = page.update("squared", [], 20, 0.5, "own", 0.5, "4", "0", 0)
+    assert out[3] == "Neuron 4 clamped to 0: 0 of 12 lights reached" and out[7] is None
+    out = page.update("squared", [], 20, 0.5, "own", 0.5, "none", "mean", 0)
+    assert "pick at least one lesion (or a neuron)" in str(out[7])

@@ -57,3 +57,18 @@ def test_bad_url_values_show_a_message_and_fall_back(sbr):
     message = sbr.wait_for_element_by_css_selector("#by-url-message .message").text
     assert "mode" in message and "delay" in message and "yoked" in message
     wait_for(lambda: traces(sbr, "by-replayed"), timeout=20, what="the default view")
+
+
+def test_the_lesions_page_neuron_picker_clamps_a_neuron(sbr):
+    from .test_app import choose
+
+    open_page(sbr, "/lesions?solution=squared&lesions=intact&neuron=6&clamp=0&duration=20")
+    wait_for(lambda: "Neuron 6 clamped to 0: 12 of 12" in text(sbr, "#le-lesioned-title"), timeout=20,
+             what="neuron 6 clamped")
+    choose(sbr, "le-neuron", "4 (interneuron)")
+    wait_for(lambda: "Neuron 4 clamped to 0: 0 of 12" in text(sbr, "#le-lesioned-title"), timeout=20,
+             what="neuron 4 clamped")
+    assert query(sbr)["neuron"] == "4" and query(sbr)["clamp"] == "0"
+    intact, lesioned = traces(sbr, "le-intact"), traces(sbr, "le-lesioned")
+    assert intact["light 12"]["x"][-1] != lesioned["light 12"]["x"][-1]
+    assert console_errors(sbr) == []
