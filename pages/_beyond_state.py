@@ -12,13 +12,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from selfcause.analysis import REACH_THRESHOLD, neuron_lesion_table, replay_table, run_summary
+from selfcause.analysis import REACH_THRESHOLD, neuron_lesion_table, replay_table, robustness, run_summary
 from selfcause.library import Library, Solution, cached_simulate, default_library
 from selfcause.sim import SIDES, Condition, Replay, Trajectories
 
 from ._analysis_common import (
     DEFAULT_LAM,
     OWN,
+    PAPER_SOLUTIONS,
     check_interference,
     condition_for,
     get_solution,
@@ -29,8 +30,8 @@ from ._analysis_common import (
 )
 from ._common import query_string
 
-VIEWS = ("replay", "neurons")
-"""The page's views: the reafference test, and a table of single-neuron lesions."""
+VIEWS = ("replay", "neurons", "robustness")
+"""The page's views: the reafference test, a table of single-neuron lesions, λ robustness curves."""
 MODES = ("own", "yoked", "delayed")
 BY_MAX_T = 200.0
 """Longest run on the Beyond page (the record kernel runs every replay and clamp)."""
@@ -52,6 +53,8 @@ class BeyondState:
     interference: str = OWN
     lam: float = DEFAULT_LAM
     clamp: str = "mean"
+    solutions: tuple = ()
+    """The robustness view's solutions (one curve each)."""
 
     def to_query(self) -> str:
         params = {"view": self.view, "solution": self.solution, "interference": self.interference,
@@ -64,8 +67,11 @@ class BeyondState:
                 params["yoked"] = self.yoked
             if self.mode == "delayed":
                 params["delay"] = num_text(self.delay)
-        else:
+        elif self.view == "neurons":
             params["clamp"] = self.clamp
+        else:
+            params["solutions"] = ",".join(self.solutions)
+            params.pop("lam", None)  # λ is what the view sweeps
         return query_string(params)
 
     def replays(self) -> tuple:
@@ -133,6 +139,21 @@ def check_clamp(value) -> str:
     return str(value)
 
 
+def check_solutions(library: Library, value) -> tuple:
+    items = [s.strip() for s in (value.split(",") if isinstance(value, str) else list(value or ()))]
+    items = [s for s in items if s]
+    if not items:
+        raise ValueError("solutions: pick at least one solution")
+    if len(items) > 12:
+        raise ValueError(f"solutions: at most 12 curves, got {len(items)}")
+    return tuple(dict.fromkeys(library.get(s).id for s in items))
+
+
+def default_solutions(library: Library) -> tuple:
+    ids = {s.id for s in library.solutions()}
+    return tuple(s for s in PAPER_SOLUTIONS if s in ids) or tuple(sorted(ids))[:1]
+
+
 def _lam(raw) -> float:
     return Condition(lam=number("lam", raw, 0.0, 1.0)).lam
 
@@ -140,10 +161,11 @@ def _lam(raw) -> float:
 def beyond_from_query(query: dict, library: Library | None = None) -> tuple[BeyondState, list[str]]:
     library = library or default_library()
     problems: list[str] = []
-    base = BeyondState(solution=pick_solution(library, "squared"))
+    base = BeyondState(solution=pick_solution(library, "squared"), solutions=default_solutions(library))
     checks = {"view": check_view, "solution": lambda raw: library.get(raw).id, "mode": check_mode,
               "sides": check_sides, "yoked": check_yoked, "delay": check_delay, "duration": check_duration,
-              "interference": check_interference, "lam": _lam, "clamp": check_clamp}
+              "interference": check_interference, "lam": _lam, "clamp": check_clamp,
+              "solutions": lambda raw: check_solutions(library, raw)}
     values = {key: query_take(query, problems, key, check, getattr(base, key))
               for key, check in checks.items()}
     return replace(base, **values), problems
@@ -205,3 +227,30 @@ def build_neurons(solution, duration, interference, lam, clamp, library: Library
     value = "mean" if state.clamp == "mean" else 0.0
     return NeuronView(state, chosen, cond, neuron_lesion_table(library.genome(chosen), cond, value,
                                                                threshold=REACH_THRESHOLD))
+
+
+@dataclass(frozen=True)
+class RobustnessView:
+    state: BeyondState
+    curves: dict
+    """{solution: (lams, fitness, reached)}"""
+    conditions: dict
+    """{solution: the Condition it ran in (λ replaced by each of the λ values)}"""
+
+
+def build_robustness(solutions, duration, interference, lam=DEFAULT_LAM,
+                     library: Library | None = None) -> RobustnessView:
+    """Fitness and lights reached of each solution for λ = 0, 0.05, ..., 1 (one kernel batch each)."""
+    library = library or default_library()
+    chosen = check_solutions(library, solutions)
+    state = replace(_state("robustness", chosen[0], "yoked", SIDES, "+6", 0.5, duration, interference, lam,
+                           "mean"), solutions=chosen)
+    curves, conditions = {}, {}
+    for solution_id in chosen:
+        solution = library.get(solution_id)
+        cond = condition_for(solution, state.interference, lam if lam not in (None, "") else DEFAULT_LAM,
+                             state.duration)
+        result = robustness(library.genome(solution), cond)
+        curves[solution_id] = (result.lams, result.fitness[0], result.reached[0])
+        conditions[solution_id] = cond
+    return RobustnessView(state, curves, conditions)

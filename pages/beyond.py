@@ -6,7 +6,8 @@ controls; a bad value shows a message and falls back to its default):
 ============  ==============================================================  ==========
 parameter     meaning                                                         default
 ============  ==============================================================  ==========
-view          ``replay`` (intact against replayed) or ``neurons`` (a table)  replay
+view          ``replay`` (intact against replayed), ``neurons`` (a table)    replay
+              or ``robustness`` (curves of fitness and lights against λ)
 solution      a library id                                                    squared
 interference  ``own`` (the solution's evolution condition) or a function      own
 lam           λ of that function (ignored with ``own``)                       0.5
@@ -16,6 +17,7 @@ sides         replayed sides: ``left,right``, ``left`` or ``right``           le
 yoked         ``+K`` (the light K further on, 1..11) or a light 1..12         +6
 delay         the delay δ of a delayed replay (time units, 0 < δ ≤ 10)        0.5
 clamp         neurons view: clamp each neuron to its ``mean`` output or ``0``  mean
+solutions     robustness view: comma-separated library ids, one curve each  the paper's five
 ============  ==============================================================  ==========
 
 Example: ``/beyond?view=replay&solution=squared&mode=delayed&delay=1``.
@@ -27,6 +29,7 @@ import dash
 from dash import Input, Output, callback, clientside_callback, dcc, html, no_update
 
 from selfcause import figures
+from selfcause.figures_analysis import robustness_figure
 from selfcause.library import default_library
 
 from . import _beyond_state as st
@@ -44,7 +47,7 @@ from ._common import REPLACE_QUERY_JS, message, problem_text, query_string, safe
 dash.register_page(__name__, path="/beyond", name="Beyond", title="selfcause: beyond the paper", order=7)
 
 CONTROLS = ("by-view", "by-solution", "by-interference", "by-lam", "by-duration", "by-mode", "by-sides",
-            "by-yoked", "by-delay", "by-clamp")
+            "by-yoked", "by-delay", "by-clamp", "by-solutions")
 YOKED_OPTIONS = ([{"label": "the opposite light (+6)", "value": "+6"},
                   {"label": "the next light (+1)", "value": "+1"}]
                  + [{"label": f"light {h}'s recording", "value": str(h)} for h in range(1, 13)])
@@ -63,9 +66,15 @@ def layout(**query):
                 label("View", dcc.RadioItems(
                     id="by-view", value=state.view, className="radio",
                     options=[{"label": " Replayed interference", "value": "replay"},
-                             {"label": " Neuron lesions (table)", "value": "neurons"}])),
+                             {"label": " Neuron lesions (table)", "value": "neurons"},
+                             {"label": " λ robustness (curves)", "value": "robustness"}])),
                 label("Solution", dcc.Dropdown(id="by-solution", options=solution_options(library),
-                                               value=state.solution, clearable=False)),
+                                               value=state.solution, clearable=False),
+                      id="by-solution-control", hidden=state.view == "robustness"),
+                label("Solutions (one curve each)", dcc.Dropdown(
+                    id="by-solutions", options=solution_options(library), value=list(state.solutions),
+                    multi=True, clearable=False), id="by-solutions-control",
+                    hidden=state.view != "robustness"),
                 *condition_controls("by", state.interference, state.lam),
                 label("Duration T (time units)", dcc.Input(
                     id="by-duration", type="number", value=state.duration, min=1, max=st.BY_MAX_T, step="any",
@@ -101,6 +110,8 @@ def layout(**query):
                     html.Div(children=[html.H3(id="by-replayed-title", children="Replayed"),
                                        graph("by-replayed", 440, displayModeBar=False)]),
                 ]),
+                html.Div(id="by-robustness", hidden=state.view != "robustness",
+                         children=graph("by-robustness-graph", 460, displayModeBar=False)),
                 html.Div(id="by-table", className="table-scroll", style=STYLES["scroll"]),
                 html.Div(id="by-explain", className="key"),
             ]),
@@ -120,6 +131,23 @@ NEURON_TEXT = ("Each row clamps one neuron's output σ(y + β), the signal it se
                "own command o(y) still follows its state). Lights whose neuron clamp keeps them reached do"
                " not need that neuron's variation; a drop shows which interneurons carry the light "
                "seeking.")
+
+
+ROBUSTNESS_TEXT = ("Each curve is one solution run on the 12 clock lights at λ = 0, 0.05, ..., 1 (all 21 "
+                   "in one batch of the scoring kernel). A solution tuned to its own λ has a narrow valley"
+                   " there; one that copes by avoiding or ignoring its interference keeps its lights over "
+                   "a wide range of λ.")
+
+
+def _at_most(lams, reached) -> str:
+    """The λ values where the most lights are reached, as ranges: '0.45-0.5', '0-0.35, 0.5'."""
+    best = [i for i, n in enumerate(reached) if n == max(reached)]
+    parts, start = [], best[0]
+    for a, b in zip(best, best[1:] + [None], strict=True):
+        if b != a + 1:
+            parts.append(f"{lams[start]:g}" if start == a else f"{lams[start]:g}-{lams[a]:g}")
+            start = b
+    return ", ".join(parts)
 
 
 def _rows_table(rows, first):
@@ -142,15 +170,32 @@ def _rows_table(rows, first):
     Output("by-arenas", "style"),
     Output("by-replay-controls", "hidden"),
     Output("by-neuron-controls", "hidden"),
+    Output("by-robustness", "hidden"),
+    Output("by-robustness-graph", "figure"),
+    Output("by-solution-control", "hidden"),
+    Output("by-solutions-control", "hidden"),
     *(Input(c, "value") for c in CONTROLS),
 )
-def update(view, solution, interference, lam, duration, mode, sides, yoked, delay, clamp):
+def update(view, solution, interference, lam, duration, mode, sides, yoked, delay, clamp, solutions=()):
     """Controls -> checked state -> runs (cached) -> two arenas and a counts table, or the neuron table."""
     disabled = interference == st.OWN
     # the pair's grid style would override a hidden attribute, so the style hides it
     arenas_style = STYLES["pair"] if view == "replay" else {**STYLES["pair"], "display": "none"}
-    hidden = (arenas_style, view != "replay", view != "neurons")
+    hidden = (arenas_style, view != "replay", view != "neurons", view != "robustness")
+    pickers = (view == "robustness", view != "robustness")
     try:
+        if view == "robustness":
+            v = st.build_robustness(solutions, duration, interference, lam)
+            kinds = sorted({c.interference for c in v.conditions.values()})
+            where = "its own interference function" if v.state.interference == st.OWN else "one function"
+            note = (f"{', '.join(v.curves)}: each in {where} ({', '.join(kinds)}), T = {v.state.duration:g}, "
+                    "λ = 0, 0.05, ..., 1 on the 12 clock lights.")
+            rows = [[name, f"{lams[int(fit.argmin())]:g}", float(fit.min()), int(reached.max()),
+                     _at_most(lams, reached)] for name, (lams, fit, reached) in v.curves.items()]
+            tab = table(["solution", "best λ", "its fitness", "most lights reached", "at λ"], rows,
+                        id="by-counts")
+            return (*(no_update,) * 4, tab, ROBUSTNESS_TEXT, note, None, v.state.to_query(), True, *hidden,
+                    robustness_figure(v.curves), *pickers)
         if view == "neurons":
             v = st.build_neurons(solution, duration, interference, lam, clamp)
             rows = [{**r, "neuron": "intact" if r["neuron"] == "intact" else f"{r['neuron']} clamped"}
@@ -158,7 +203,7 @@ def update(view, solution, interference, lam, duration, mode, sides, yoked, dela
             note = (f"{v.solution.id} in {condition_words(v.condition)}, T = {v.state.duration:g}, each "
                     f"neuron clamped to {'its mean output' if v.state.clamp == 'mean' else '0'}.")
             return (*(no_update,) * 4, _rows_table(rows, "neuron"), NEURON_TEXT, note, None,
-                    v.state.to_query(), disabled, *hidden)
+                    v.state.to_query(), disabled, *hidden, no_update, *pickers)
         v = st.build_replay(solution, mode, sides, yoked, delay, duration, interference, lam, clamp)
         star = v.solution.evolution_duration
         arenas = [figures.arena_figure(run, star_time=star, t=v.state.duration)
@@ -169,10 +214,11 @@ def update(view, solution, interference, lam, duration, mode, sides, yoked, dela
         note = (f"{v.solution.id} in {condition_words(v.condition)}, T = {v.state.duration:g}. A light is "
                 f"reached if the distance at T is below 0.5. The table: both sides replayed.")
         return (*arenas, *titles, _rows_table(v.rows, "replay"), REPLAY_TEXT, note, None, v.state.to_query(),
-                disabled, *hidden)
+                disabled, *hidden, no_update, *pickers)
     except Exception as exc:
         raw = query_string({"view": view, "solution": solution, "mode": mode, "duration": duration})
-        return (no_update,) * 7 + (message(problem_text(exc)), raw, disabled, *hidden)
+        return ((no_update,) * 7 + (message(problem_text(exc)), raw, disabled, *hidden, no_update)
+                + pickers)
 
 
 clientside_callback(REPLACE_QUERY_JS, Output("by-query-sink", "children"), Input("by-query", "data"))

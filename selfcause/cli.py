@@ -109,10 +109,11 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("serve", help="open the explorer and its GA worker (the same as python app.py)",
                    add_help=False)
 
-    from . import cli_evolve, cli_jobs
+    from . import cli_beyond, cli_evolve, cli_jobs
 
     cli_evolve.add_commands(sub, COMMANDS)
     cli_jobs.add_commands(sub, COMMANDS)
+    cli_beyond.add_commands(sub, COMMANDS)
     return parser
 
 

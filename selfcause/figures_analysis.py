@@ -167,3 +167,22 @@ def fitness_figure(rows: list[dict], generations: int | None = None) -> object:
                              ticktext=[f"{v:g}" for v in _LOG_TICKS]),
               "legend": {"orientation": "h", "y": 1.08, "font": {"size": 15}}}
     return _figure(traces, layout)
+
+
+def robustness_figure(curves: dict, n_lights: int = 12) -> object:
+    """curves: {solution: (lams, fitness, reached)}: fitness (log axis) and lights reached against λ."""
+    fig = make_subplots(rows=1, cols=2, horizontal_spacing=0.1,
+                        subplot_titles=("mean fitness (lower is better)", "lights reached"))
+    for i, (name, (lams, fitness, reached)) in enumerate(curves.items()):
+        colour = solution_colour(name, i)
+        x = [float(v) for v in lams]
+        fig.add_scatter(x=x, y=[float(v) for v in fitness], mode="lines+markers", name=name, legendgroup=name,
+                        line={"color": colour, "width": 2}, row=1, col=1)
+        fig.add_scatter(x=x, y=[int(v) for v in reached], mode="lines+markers", name=name, legendgroup=name,
+                        showlegend=False, line={"color": colour, "width": 2}, row=1, col=2)
+    fig.update_xaxes(**_axis("λ"), range=[-0.02, 1.02])
+    fig.update_yaxes(**_axis("F"), type="log", row=1, col=1)
+    fig.update_yaxes(**_axis("of " + str(n_lights)), range=[-0.5, n_lights + 0.5], dtick=2, row=1, col=2)
+    fig.update_layout(margin={"l": 60, "r": 20, "t": 40, "b": 50}, plot_bgcolor="white", font=FONT,
+                      legend={"orientation": "h", "y": -0.2})
+    return fig

@@ -266,6 +266,10 @@ class Condition:
         return np.array([float("interference-left" not in self.lesions),
                          float("interference-right" not in self.lesions)])
 
+    def psi_table(self) -> np.ndarray | None:
+        """The tabulated ψ the kernels interpolate for a custom interference; None for a built-in one."""
+        return None
+
     def neuron_lesions(self) -> tuple[NeuronLesion, ...]:
         """The neuron lesions among the lesions, by neuron number."""
         found = [NeuronLesion.parse(x) for x in self.lesions if x.startswith(NEURON_LESION)]

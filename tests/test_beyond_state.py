@@ -46,6 +46,9 @@ def test_build_neurons_has_a_row_per_neuron(library):
 
 
 def test_lesions_page_clamps_a_neuron_alone_or_with_other_lesions():
+    from test_pages import _app  # the one app of this process, before any page module
+
+    _app()
     from pages import _analysis_state as las
     from pages import lesions as page
 
@@ -64,3 +67,15 @@ def test_lesions_page_clamps_a_neuron_alone_or_with_other_lesions():
     assert out[3] == "Neuron 4 clamped to 0: 0 of 12 lights reached" and out[7] is None
     out = page.update("squared", [], 20, 0.5, "own", 0.5, "none", "mean", 0)
     assert "pick at least one lesion (or a neuron)" in str(out[7])
+
+
+def test_build_robustness_runs_each_solution_in_its_own_condition(library):
+    view = st.build_robustness(["squared", "ancestor"], 10, "own", 0.5, library=library)
+    assert list(view.curves) == ["squared", "ancestor"]
+    assert view.conditions["squared"].interference == "squared"
+    assert view.conditions["ancestor"].interference == "none"
+    lams, fitness, reached = view.curves["squared"]
+    assert len(lams) == len(fitness) == len(reached) == 21
+    assert "solutions=squared,ancestor" in view.state.to_query() and "lam=" not in view.state.to_query()
+    with pytest.raises(ValueError, match="solutions"):
+        st.build_robustness([], 10, "own", 0.5, library=library)

@@ -72,3 +72,22 @@ def test_the_lesions_page_neuron_picker_clamps_a_neuron(sbr):
     intact, lesioned = traces(sbr, "le-intact"), traces(sbr, "le-lesioned")
     assert intact["light 12"]["x"][-1] != lesioned["light 12"]["x"][-1]
     assert console_errors(sbr) == []
+
+
+def test_robustness_view_draws_one_curve_per_solution_and_keeps_them_in_the_url(sbr):
+    from .test_app import choose
+
+    open_page(sbr, "/beyond?view=robustness&solutions=squared,sigmoid&duration=20")
+    wait_for(lambda: traces(sbr, "by-robustness-graph"), timeout=20, what="the robustness curves")
+    curves = traces(sbr, "by-robustness-graph")
+    assert set(curves) == {"squared", "sigmoid"}
+    wait_for(lambda: len(counts(sbr)) == 2, what="the table")
+    cells = [[c.text for c in r.find_elements(By.CSS_SELECTOR, "td")]
+             for r in sbr.driver.find_elements(By.CSS_SELECTOR, "#by-counts tbody tr")]
+    squared = next(row for row in cells if row[0] == "squared")
+    assert squared[1] == "0.5" and squared[3] == "12" and squared[4] == "0.45-0.5"
+    choose(sbr, "by-solutions", "ancestor")
+    wait_for(lambda: traces(sbr, "by-robustness-graph") and len(traces(sbr, "by-robustness-graph")) == 3,
+             timeout=20, what="a third curve")
+    assert query(sbr)["solutions"] == "squared,sigmoid,ancestor" and "lam" not in query(sbr)
+    assert console_errors(sbr) == []

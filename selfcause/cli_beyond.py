@@ -1,0 +1,78 @@
+"""The `selfcause robustness` command (registered by cli.build_parser).
+
+    selfcause robustness --genome FILE [--genome FILE ...] --interference KIND|own
+                         [--duration T] [--out FILE.csv|FILE.json]
+
+Fitness and lights reached of each genome (the first member of a population file) on the 12
+clock lights for λ = 0, 0.05, ..., 1, in one batch of the scoring kernel.
+"""
+
+from __future__ import annotations
+
+import os
+
+from .params import INTERFERENCE_KINDS
+
+DEFAULT_DURATION = 20.0
+"""T when neither --duration nor the genome file's condition gives one."""
+
+
+def add_commands(sub, commands: dict) -> None:
+    rb = sub.add_parser(
+        "robustness", help="fitness and lights reached of genomes for lambda = 0, 0.05, ..., 1",
+        description="Run each genome on the 12 clock lights for lambda = 0, 0.05, ..., 1 in an interference "
+                    "function and write one row per genome and lambda: solution, lam, fitness (mean over "
+                    "the lights, lower is better), reached (distance at T below 0.5), lights.")
+    rb.add_argument("--genome", required=True, action="append", metavar="FILE",
+                    help="a genome or population file (its first member); repeatable, one curve each")
+    rb.add_argument("--interference", required=True, metavar="KIND",
+                    help="own (the condition recorded in each file) or one of "
+                         + ", ".join(INTERFERENCE_KINDS))
+    rb.add_argument("--duration", type=float, metavar="T",
+                    help=f"trial duration (default: each file's own, else {DEFAULT_DURATION:g})")
+    rb.add_argument("--out", required=True, metavar="FILE.csv|FILE.json", help="output table; the extension "
+                    "picks the format")
+    commands["robustness"] = cmd_robustness
+
+
+def _own_condition(path: str) -> dict:
+    from .genome import load_population
+
+    return dict(load_population(path).meta.get("condition") or {})
+
+
+def cmd_robustness(args) -> None:
+    import json
+
+    from .analysis import robustness
+    from .cli import UsageError, _atomic_write
+    from .genome import load_genome
+    from .sim import Condition
+
+    ext = os.path.splitext(args.out)[1].lower()
+    if ext not in (".csv", ".json"):
+        raise UsageError(f"--out: expected a .csv or .json file, got {args.out!r}")
+    if args.interference != "own" and args.interference not in INTERFERENCE_KINDS:
+        raise UsageError(f"--interference: expected own or one of {', '.join(INTERFERENCE_KINDS)}, "
+                         f"got {args.interference!r}")
+    rows = []
+    for path in args.genome:
+        own = _own_condition(path)
+        kind = own.get("interference", "none") if args.interference == "own" else args.interference
+        duration = args.duration if args.duration is not None else float(own.get("duration",
+                                                                                 DEFAULT_DURATION))
+        condition = Condition(kind, 0.0, duration)
+        result = robustness(load_genome(path), condition)
+        for row in result.rows([os.path.splitext(os.path.basename(path))[0]]):
+            rows.append({**row, "interference": kind, "duration": duration})
+
+    def write(tmp):
+        if ext == ".json":
+            with open(tmp, "w") as fh:
+                json.dump({"rows": rows}, fh, indent=1)
+        else:
+            import pandas as pd
+
+            pd.DataFrame(rows).to_csv(tmp, index=False, float_format="%.17g")
+
+    _atomic_write(args.out, write)
