@@ -18,7 +18,20 @@ import numpy as np
 from . import kernels
 from .genome import Genome, Population
 from .lights import clock_lights
-from .params import DEFAULT_PARAMS, INTERFERENCE_KINDS, N_NEURONS, ModelParams, interference_code, n_updates
+from .params import (
+    CUSTOM,
+    DEFAULT_PARAMS,
+    INTERFERENCE_KINDS,
+    N_NEURONS,
+    ModelParams,
+    interference_code,
+    n_updates,
+)
+from .psi import check as check_psi
+from .psi import tabulate as tabulate_psi
+
+CUSTOM_KIND = "custom"
+"""The interference name of a user's ψ(m), given by its expression (Condition.psi)."""
 
 MAX_DURATION = 10_000.0
 """Longest trial accepted (10^6 Euler steps), so a typo cannot hang a server."""
@@ -207,9 +220,15 @@ class Condition:
     params: ModelParams = DEFAULT_PARAMS
     replays: tuple = ()
     """Replay objects, at most one per side (simulate only)."""
+    psi: str = ""
+    """The expression of ψ(m) when interference is 'custom' (selfcause.psi), else empty."""
 
     def __post_init__(self):
-        if self.interference not in INTERFERENCE_KINDS:
+        if self.interference == CUSTOM_KIND:
+            object.__setattr__(self, "psi", check_psi(self.psi))
+        elif self.psi:
+            raise ValueError(f"psi: an expression needs interference 'custom', not {self.interference!r}")
+        elif self.interference not in INTERFERENCE_KINDS:
             interference_code(self.interference)  # raises the one-line message
         lam = _finite("lam", self.lam)
         if not 0.0 <= lam <= 1.0:
@@ -255,7 +274,7 @@ class Condition:
 
     @property
     def kind_code(self) -> int:
-        return interference_code(self.interference)
+        return CUSTOM if self.interference == CUSTOM_KIND else interference_code(self.interference)
 
     def env_gain(self) -> np.ndarray:
         on = self.light_on
@@ -268,7 +287,14 @@ class Condition:
 
     def psi_table(self) -> np.ndarray | None:
         """The tabulated ψ the kernels interpolate for a custom interference; None for a built-in one."""
-        return None
+        return tabulate_psi(self.psi) if self.interference == CUSTOM_KIND else None
+
+    def record(self) -> dict:
+        """interference, lam, duration (and psi for a custom ψ): how files record a condition."""
+        out = {"interference": self.interference, "lam": self.lam, "duration": self.duration}
+        if self.psi:
+            out["psi"] = self.psi
+        return out
 
     def neuron_lesions(self) -> tuple[NeuronLesion, ...]:
         """The neuron lesions among the lesions, by neuron number."""
@@ -380,7 +406,8 @@ def simulate(genome: Genome, lights="clock", condition: Condition | None = None,
     extras = _replay_and_clamps(genome, xy, labels, cond) if cond.needs_recording else {}
     rec, fitness, final = kernels.record_trials(
         genome.tau, genome.bias, genome.weights, xy, cond.kind_code, cond.lam, cond.n_steps,
-        int(record_every), cond.env_gain(), cond.psi_gain(), cond.probe_array(), cond.params, **extras)
+        int(record_every), cond.env_gain(), cond.psi_gain(), cond.probe_array(), cond.params,
+        psi_table=cond.psi_table(), **extras)
     return Trajectories(cond, xy, labels, rec, fitness, final)
 
 
@@ -466,7 +493,7 @@ def trace(genome: Genome, lights="clock", condition: Condition | None = None, *,
     fitness, data = kernels.trace_trials(genome.tau[None], genome.bias[None], genome.weights[None],
                                          np.zeros(n, dtype=np.int64), np.ascontiguousarray(xy),
                                          cond.kind_code, cond.lam, cond.n_steps, every, cond.env_gain(),
-                                         cond.psi_gain(), cond.params, _lanes(n))
+                                         cond.psi_gain(), cond.params, _lanes(n), psi_table=cond.psi_table())
     steps = np.minimum(np.arange(data.shape[1]) * every, cond.n_steps)
     t = np.broadcast_to((steps * cond.params.dt)[None, :, None], (n, data.shape[1], 1))
     return Trajectories(cond, xy, labels, np.concatenate([t, data], axis=2), fitness,
@@ -508,7 +535,7 @@ def fitness_table(population, lights="clock", condition: Condition | None = None
     trial_lights = np.ascontiguousarray(np.tile(xy, (n_pop, 1)))
     fitness = kernels.score_trials(tau, bias, weights, genome_of_trial, trial_lights, cond.kind_code,
                                    cond.lam, cond.n_steps, cond.env_gain(), cond.psi_gain(), cond.params,
-                                   _lanes(genome_of_trial.size))
+                                   _lanes(genome_of_trial.size), psi_table=cond.psi_table())
     return fitness.reshape(n_pop, n_lights)
 
 

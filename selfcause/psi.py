@@ -1,0 +1,211 @@
+"""A user's interference function ψ(m): parsed, never evaluated as Python, and tabulated for the kernels.
+
+The expression is read with Python's ``ast`` and walked by a strict whitelist:
+numbers, the motor value ``m``, + − × ÷ and ``**`` (with a constant exponent of at
+most MAX_EXPONENT), unary minus and the functions abs exp log sqrt tanh sin cos min
+max clip(x, lo, hi). Anything else (names, attributes, calls of other things,
+subscripts, lambdas, comprehensions, strings, ...) is refused with one line that
+quotes the offending part. The tree is evaluated by :func:`evaluate`, our own walker
+over numpy arrays. Its values must be finite and within [0, 1] for m in [−1, 1].
+
+The kernels stay compiled once: ψ is tabulated on a uniform grid over [−1, 1] and
+interpolated linearly (kernels.table_psi). The grid is refined (doubling) until the
+interpolation is within TOLERANCE of the direct evaluation at three points inside
+every grid interval; a function too steep for MAX_INTERVALS is refused.
+"""
+
+from __future__ import annotations
+
+import ast
+import functools
+
+import numpy as np
+
+TOLERANCE = 1e-6
+"""Largest allowed |interpolated ψ − ψ| (checked at 3 points inside every grid interval)."""
+MIN_INTERVALS = 2 ** 10
+MAX_INTERVALS = 2 ** 21
+"""Finest grid tried (2^21 + 1 values, 16 MB)."""
+MAX_EXPONENT = 64
+"""Largest |exponent| of ** (a constant): no huge powers."""
+MAX_LENGTH = 400
+"""Longest expression accepted (characters)."""
+MAX_NODES = 200
+FUNCTIONS = {"abs": (1, np.abs), "exp": (1, np.exp), "log": (1, np.log), "sqrt": (1, np.sqrt),
+             "tanh": (1, np.tanh), "sin": (1, np.sin), "cos": (1, np.cos), "min": (2, None),
+             "max": (2, None), "clip": (3, None)}
+"""name: (number of arguments (min and max: at least 2), numpy function)."""
+ALLOWED = "numbers, m, + - * / **, abs exp log sqrt tanh sin cos min max clip"
+_BINARY = {ast.Add: np.add, ast.Sub: np.subtract, ast.Mult: np.multiply, ast.Div: np.divide, ast.Pow: None}
+
+
+class PsiError(ValueError):
+    """A refused expression: one line that names the offending part."""
+
+
+def _part(text: str, node: ast.AST) -> str:
+    segment = ast.get_source_segment(text, node) or type(node).__name__
+    return segment if len(segment) <= 40 else segment[:37] + "..."
+
+
+def _refuse(text: str, node: ast.AST, why: str) -> PsiError:
+    return PsiError(f"psi: {why} in {_part(text, node)!r} (allowed: {ALLOWED})")
+
+
+def _constant_value(node: ast.AST) -> float | None:
+    """The value of a number or a negated number, else None."""
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
+        inner = _constant_value(node.operand)
+        return None if inner is None else (-inner if isinstance(node.op, ast.USub) else inner)
+    if isinstance(node, ast.Constant) and type(node.value) in (int, float):
+        return float(node.value)
+    return None
+
+
+def _check(text: str, node: ast.AST, count: list) -> None:
+    count[0] += 1
+    if count[0] > MAX_NODES:
+        raise PsiError(f"psi: the expression is too long (more than {MAX_NODES} parts)")
+    if isinstance(node, ast.Constant):
+        if type(node.value) not in (int, float):
+            raise _refuse(text, node, "only numbers are allowed as constants")
+        return
+    if isinstance(node, ast.Name):
+        if node.id != "m":
+            raise _refuse(text, node, f"unknown name {node.id!r}; the only variable is m")
+        return
+    if isinstance(node, ast.UnaryOp):
+        if not isinstance(node.op, (ast.USub, ast.UAdd)):
+            raise _refuse(text, node, "only unary minus is allowed")
+        _check(text, node.operand, count)
+        return
+    if isinstance(node, ast.BinOp):
+        if type(node.op) not in _BINARY:
+            raise _refuse(text, node, "only + - * / ** are allowed")
+        if isinstance(node.op, ast.Pow):
+            exponent = _constant_value(node.right)
+            if exponent is None:
+                raise _refuse(text, node, "the exponent of ** must be a number")
+            if abs(exponent) > MAX_EXPONENT:
+                raise _refuse(text, node, f"exponents beyond ±{MAX_EXPONENT} are refused (huge powers)")
+        _check(text, node.left, count)
+        _check(text, node.right, count)
+        return
+    if isinstance(node, ast.Call):
+        if not isinstance(node.func, ast.Name) or node.func.id not in FUNCTIONS:
+            raise _refuse(text, node, "only calls of abs exp log sqrt tanh sin cos min max clip are allowed")
+        if node.keywords or any(isinstance(a, ast.Starred) for a in node.args):
+            raise _refuse(text, node, "functions take plain arguments (no keywords, no *)")
+        arity = FUNCTIONS[node.func.id][0]
+        name = node.func.id
+        if (name in ("min", "max") and len(node.args) < 2) or (name not in ("min", "max")
+                                                                and len(node.args) != arity):
+            want = ("at least 2 arguments" if name in ("min", "max")
+                    else f"{arity} argument" + "s" * (arity > 1))
+            raise _refuse(text, node, f"{name} takes {want}")
+        for arg in node.args:
+            _check(text, arg, count)
+        return
+    what = {ast.Attribute: "attribute access is not allowed", ast.Subscript: "subscripts are not allowed",
+            ast.Lambda: "lambdas are not allowed", ast.ListComp: "comprehensions are not allowed",
+            ast.GeneratorExp: "comprehensions are not allowed", ast.SetComp: "comprehensions are not allowed",
+            ast.DictComp: "comprehensions are not allowed", ast.Compare: "comparisons are not allowed",
+            ast.BoolOp: "and/or are not allowed", ast.IfExp: "if/else is not allowed"}
+    raise _refuse(text, node, what.get(type(node), f"{type(node).__name__} is not allowed"))
+
+
+@functools.lru_cache(maxsize=64)
+def parse(text: str) -> ast.Expression:
+    """The checked syntax tree of an expression (PsiError if it is not allowed)."""
+    if not isinstance(text, str) or not text.strip():
+        raise PsiError("psi: enter an expression of m, e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))")
+    if len(text) > MAX_LENGTH:
+        raise PsiError(f"psi: the expression is longer than {MAX_LENGTH} characters")
+    source = text.strip()
+    try:
+        tree = ast.parse(source, mode="eval")
+    except SyntaxError as exc:
+        raise PsiError(f"psi: not a valid expression ({exc.msg} at character {exc.offset or 0})") from None
+    except (RecursionError, MemoryError, ValueError):
+        raise PsiError("psi: the expression is nested too deeply") from None
+    _check(source, tree.body, [0])
+    return tree
+
+
+def _eval(node: ast.AST, m: np.ndarray) -> np.ndarray:
+    if isinstance(node, ast.Constant):
+        return np.full_like(m, float(node.value))
+    if isinstance(node, ast.Name):  # only m passes the check
+        return m
+    if isinstance(node, ast.UnaryOp):
+        value = _eval(node.operand, m)
+        return -value if isinstance(node.op, ast.USub) else value
+    if isinstance(node, ast.BinOp):
+        left = _eval(node.left, m)
+        if isinstance(node.op, ast.Pow):
+            return np.power(left, _constant_value(node.right))
+        return _BINARY[type(node.op)](left, _eval(node.right, m))
+    name = node.func.id
+    args = [_eval(a, m) for a in node.args]
+    if name == "min":
+        return functools.reduce(np.minimum, args)
+    if name == "max":
+        return functools.reduce(np.maximum, args)
+    if name == "clip":
+        return np.minimum(np.maximum(args[0], args[1]), args[2])
+    return FUNCTIONS[name][1](args[0])
+
+
+def evaluate(text: str, m) -> np.ndarray:
+    """ψ(m) of a checked expression at the values m (float64), by our own tree walker."""
+    tree = parse(text)
+    m = np.asarray(m, dtype=np.float64)
+    with np.errstate(all="ignore"):
+        return np.broadcast_to(_eval(tree.body, m), m.shape).astype(np.float64)
+
+
+def interpolate(table: np.ndarray, m) -> np.ndarray:
+    """The kernels' linear interpolation (kernels.table_psi), in numpy, operation for operation."""
+    m = np.asarray(m, dtype=np.float64)
+    last = table.shape[0] - 1
+    u = (m + 1.0) * (0.5 * last)
+    j = np.minimum(np.maximum(u.astype(np.int64), 0), last - 1)
+    f = u - j
+    return table[j] + f * (table[j + 1] - table[j])
+
+
+def _check_range(text: str, values: np.ndarray, m: np.ndarray) -> None:
+    bad = ~np.isfinite(values)
+    if bad.any():
+        raise PsiError(f"psi: {text.strip()[:40]!r} is not finite at m = {m[bad][0]:.6g} (it must be finite "
+                       "for every m in [-1, 1])")
+    out = (values < 0.0) | (values > 1.0)
+    if out.any():
+        raise PsiError(f"psi: {text.strip()[:40]!r} is {values[out][0]:.6g} at m = {m[out][0]:.6g}; it must "
+                       "stay within [0, 1] for every m in [-1, 1]")
+
+
+@functools.lru_cache(maxsize=16)
+def tabulate(text: str) -> np.ndarray:
+    """ψ on the coarsest uniform grid over [−1, 1] whose interpolation is within TOLERANCE (cached: do
+    not write to it)."""
+    intervals = MIN_INTERVALS
+    while True:
+        grid = np.linspace(-1.0, 1.0, intervals + 1)
+        table = evaluate(text, grid)
+        _check_range(text, table, grid)
+        inside = (grid[:-1, None] + (grid[1] - grid[0]) * np.array([0.25, 0.5, 0.75])).ravel()
+        direct = evaluate(text, inside)
+        _check_range(text, direct, inside)
+        if np.max(np.abs(interpolate(table, inside) - direct)) < TOLERANCE:
+            return table  # writable: Numba compiles read-only arrays as another signature
+        if intervals >= MAX_INTERVALS:
+            raise PsiError(f"psi: {text.strip()[:40]!r} changes too fast to tabulate within {TOLERANCE:g} "
+                           f"on {MAX_INTERVALS} intervals; make it smoother")
+        intervals *= 2
+
+
+def check(text: str) -> str:
+    """The expression, stripped, if it is allowed and tabulates (PsiError otherwise)."""
+    tabulate(text.strip() if isinstance(text, str) else text)
+    return text.strip()

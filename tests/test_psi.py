@@ -1,0 +1,139 @@
+"""A user's ψ(m) (issue 14, part 4): parsed by a whitelist, never evaluated as Python, tabulated."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import random_genome
+from reference import reference_trajectory
+
+from selfcause import kernels
+from selfcause.psi import TOLERANCE, PsiError, evaluate, interpolate, parse, tabulate
+from selfcause.sim import Condition, fitness_table, simulate, trace
+
+GOOD = ["0.5*(1 + tanh(20*(abs(m) - 0.3)))", "abs(m)**2", "1/(1 + exp(-50*(abs(m) - 0.5)))",
+        "(sin(8*m) + 1)/2", "clip(abs(m), 0.2, 0.8)", "max(0, min(1, 2*abs(m) - 0.5))**2",
+        "sqrt(2 + m)*0.5 - 0.3 + cos(m)*0.25", "log(2 + m)/log(3)", "-(-m)**2 + 1", "0.3"]
+
+
+@pytest.mark.parametrize("text", GOOD)
+def test_the_tabulated_psi_is_within_1e6_of_the_direct_evaluation(text):
+    table = tabulate(text)
+    rng = np.random.default_rng(7)
+    m = np.concatenate([rng.uniform(-1, 1, 200_000), np.linspace(-1, 1, 100_001)])
+    assert np.max(np.abs(interpolate(table, m) - evaluate(text, m))) < TOLERANCE
+
+
+def test_the_walker_computes_what_the_expression_says():
+    m = np.linspace(-1, 1, 11)
+    np.testing.assert_allclose(evaluate("0.5*(1 + tanh(20*(abs(m) - 0.3)))", m),
+                               0.5 * (1 + np.tanh(20 * (np.abs(m) - 0.3))), rtol=0, atol=0)
+    np.testing.assert_allclose(evaluate("clip(m, -0.5, 0.25) + max(m, 0, -1)**3 - min(m, 1)/2", m),
+                               np.clip(m, -0.5, 0.25) + np.maximum(m, 0) ** 3 - np.minimum(m, 1) / 2)
+
+
+@pytest.mark.parametrize("text, words", [
+    ("__import__('os').system('true')", ["__import__"]),
+    ("m.real", ["attribute", "m.real"]),
+    ("(lambda: 1)()", ["lambda"]),
+    ("[m for m in (1, 2)]", ["comprehensions"]),
+    ("sum(m for m in (1,))", ["sum"]),
+    ("m[0]", ["subscripts", "m[0]"]),
+    ("m**1000", ["huge powers"]),
+    ("9**9**9", ["exponent"]),
+    ("2**m", ["exponent"]),
+    ("x + m", ["unknown name 'x'"]),
+    ("open('f')", ["open"]),
+    ("'m'", ["numbers"]),
+    ("m if m else 0", ["if/else"]),
+    ("m > 0", ["comparisons"]),
+    ("exp(m, 2)", ["exp takes 1 argument"]),
+    ("tanh(x=m)", ["keywords"]),
+    ("m +", ["not a valid expression"]),
+    ("", ["enter an expression"]),
+    ("m", ["within [0, 1]", "-1"]),
+    ("sqrt(abs(m))", ["too fast"]),
+    ("log(m)", ["not finite"]),
+    ("1/m", ["not finite"]),
+    ("clip(20*m, 0, 1)", ["too fast"]),
+    ("(" * 300 + "m" + ")" * 300, ["psi"]),
+    ("m" + "+m" * 250, ["longer than"]),
+    ("m*0" + "+m*0" * 60, ["too long"]),
+])
+def test_bad_expressions_are_refused_with_one_line_naming_the_part(text, words):
+    with pytest.raises(PsiError) as err:
+        tabulate(text)
+    message = str(err.value)
+    assert "\n" not in message and message.startswith("psi:")
+    for word in words:
+        assert word in message, message
+
+
+def test_nothing_is_evaluated_as_python(monkeypatch):
+    """eval and exec are never called, and compile only to a syntax tree (what ast.parse does)."""
+    import ast
+    import builtins
+
+    calls = []
+    real_compile = builtins.compile
+
+    def tree_only(source, filename, mode, flags=0, *args, **kwargs):
+        calls.append(flags)
+        if not flags & ast.PyCF_ONLY_AST:
+            raise AssertionError("compiled to code")
+        return real_compile(source, filename, mode, flags, *args, **kwargs)
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("eval/exec called")
+
+    monkeypatch.setattr(builtins, "eval", refuse)
+    monkeypatch.setattr(builtins, "exec", refuse)
+    monkeypatch.setattr(builtins, "compile", tree_only)
+    parse.cache_clear()
+    tabulate.cache_clear()
+    table = tabulate("0.25*(1 + tanh(9*(abs(m) - 0.4)))")
+    monkeypatch.undo()
+    assert table.size > 1 and calls and all(f & ast.PyCF_ONLY_AST for f in calls)
+
+
+def test_custom_abs_m_squared_reproduces_the_built_in_squared_run():
+    genome = random_genome(51)
+    built_in = simulate(genome, "clock", Condition("squared", 0.5, 2.0))
+    custom = simulate(genome, "clock", Condition("custom", 0.5, 2.0, psi="abs(m)**2"))
+    # ψ of the custom run is m² of its own motor within the interpolation tolerance, every sample
+    for side in ("left", "right"):
+        assert np.max(np.abs(custom.column(f"psi_{side}") - custom.column(f"motor_{side}") ** 2)) < TOLERANCE
+    for name in ("x", "y", "alpha", "motor_left", "motor_right", "psi_left", "psi_right"):
+        np.testing.assert_allclose(custom.column(name), built_in.column(name), rtol=0, atol=1e-5,
+                                   err_msg=name)
+    long_a = fitness_table(genome, "clock", Condition("squared", 0.5, 20.0))
+    long_b = fitness_table(genome, "clock", Condition("custom", 0.5, 20.0, psi="abs(m)**2"))
+    np.testing.assert_allclose(long_b, long_a, rtol=1e-4)
+
+
+def test_the_kernels_interpolate_exactly_as_the_reference_given_the_table():
+    text = "0.5*(1 + tanh(20*(abs(m) - 0.3)))"
+    table = tabulate(text)
+    genome = random_genome(52)
+    run = simulate(genome, [(1.0, 2.5)], Condition("custom", 0.5, 5.0, psi=text))
+    ref = reference_trajectory(genome.tau.tolist(), genome.bias.tolist(), genome.weights.tolist(), (1.0, 2.5),
+                               "custom", 0.5, 5.0, psi=lambda m: float(interpolate(table, m)))
+    for name in kernels.RECORD_COLUMNS:
+        np.testing.assert_allclose(run.column(name)[0], ref[name], rtol=0, atol=1e-7, err_msg=name)
+    # the fast paths (batched scoring, trace) agree with the record kernel
+    fast = trace(genome, [(1.0, 2.5)], Condition("custom", 0.5, 5.0, psi=text), record_every=1)
+    np.testing.assert_allclose(fast.column("x"), run.column("x"), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(fitness_table(genome, [(1.0, 2.5)], run.condition)[0], run.fitness, rtol=1e-9)
+
+
+def test_a_condition_records_its_expression():
+    cond = Condition("custom", 0.5, 20.0, psi="  abs(m)**2 ")
+    assert cond.psi == "abs(m)**2" and cond.record() == {"interference": "custom", "lam": 0.5,
+                                                          "duration": 20.0, "psi": "abs(m)**2"}
+    assert Condition("squared", 0.5, 20.0).record() == {"interference": "squared", "lam": 0.5,
+                                                         "duration": 20.0}
+    assert cond != Condition("custom", 0.5, 20.0, psi="abs(m)**3")
+    with pytest.raises(ValueError, match="needs interference 'custom'"):
+        Condition("squared", psi="abs(m)")
+    with pytest.raises(ValueError, match="enter an expression"):
+        Condition("custom")
