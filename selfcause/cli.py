@@ -54,8 +54,13 @@ def _add_condition_flags(p: argparse.ArgumentParser) -> None:
 
 def add_condition_args(p: argparse.ArgumentParser, duration_help: str) -> None:
     """--interference, --lam and --duration, as every command that runs the model spells them."""
-    p.add_argument("--interference", required=True, choices=INTERFERENCE_KINDS, metavar="KIND",
-                   help="interference function psi(m): " + ", ".join(INTERFERENCE_KINDS))
+    p.add_argument("--interference", required=True, choices=INTERFERENCE_KINDS + ("custom",), metavar="KIND",
+                   help="interference function psi(m): " + ", ".join(INTERFERENCE_KINDS)
+                        + ", or custom with --psi")
+    p.add_argument("--psi", default="", metavar="EXPR",
+                   help="with --interference custom: psi as an expression of the motor value m, e.g. "
+                        "'0.5*(1 + tanh(20*(abs(m) - 0.3)))' (numbers, m, + - * / **, abs exp log sqrt "
+                        "tanh sin cos min max clip; values within [0, 1] for m in [-1, 1])")
     p.add_argument("--lam", required=True, type=float, metavar="L",
                    help="lambda in [0, 1]: weight of interference in the sensor input")
     p.add_argument("--duration", required=True, type=float, metavar="T", help=duration_help)
@@ -145,7 +150,7 @@ def cmd_simulate(args) -> None:
     ext = os.path.splitext(args.out)[1].lower()
     if ext not in (".csv", ".parquet"):
         raise UsageError(f"--out: expected a .csv or .parquet file, got {args.out!r}")
-    condition = Condition(interference=args.interference, lam=args.lam, duration=args.duration,
+    condition = Condition(interference=args.interference, lam=args.lam, duration=args.duration, psi=args.psi,
                           lesions=frozenset(args.lesion), probes=tuple(Probe.parse(p) for p in args.probe),
                           light_on=not args.no_light, replays=tuple(Replay.parse(r) for r in args.replay))
     lights = _lights(args)
@@ -163,12 +168,11 @@ def cmd_evaluate(args) -> None:
     from .genome import load_population
     from .sim import Condition, evaluate
 
-    condition = Condition(interference=args.interference, lam=args.lam, duration=args.duration)
+    condition = Condition(interference=args.interference, lam=args.lam, duration=args.duration, psi=args.psi)
     lights = _lights(args)
     population = load_population(args.population)
     fitness = evaluate(population, lights, condition)
-    report = {"fitness": [float(f) for f in fitness], "interference": args.interference,
-              "lam": args.lam, "duration": args.duration,
+    report = {"fitness": [float(f) for f in fitness], **condition.record(),
               "lights": "clock" if args.clock else [list(xy) for xy in lights],
               "population": os.path.abspath(args.population)}
 

@@ -98,7 +98,8 @@ def cmd_evolve(args) -> None:
         raise UsageError(f"--from: {args.start}: no such file")
     config = EvolveConfig(interference=args.interference, lam=args.lam, duration=args.duration,
                           generations=args.generations, seed=args.seed,
-                          population_size=args.population_size, mutation=args.mutation, start=args.start)
+                          population_size=args.population_size, mutation=args.mutation, start=args.start,
+                          psi=args.psi)
     bar = ProgressBar(args.generations)
     try:
         result = evolve(config, args.out, resume=args.resume, hook=bar,

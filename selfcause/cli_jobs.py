@@ -73,7 +73,7 @@ def cmd_jobs(args) -> None:
 
                     size = len(load_population(args.start))
             spec = JobSpec(args.interference, args.lam, args.duration, args.generations, args.seed,
-                           size, args.mutation, args.start or "random")
+                           size, args.mutation, args.start or "random", args.psi)
             print(store.submit(spec))
         elif args.jobs_command == "list":
             rows = [describe(r) for r in store.list()]

@@ -123,10 +123,12 @@ class EvolveConfig:
     mutation: float = MUTATION
     start: str | os.PathLike | None = None
     name: str | None = None
+    psi: str = ""
+    """The expression of ψ(m) when interference is 'custom' (recorded as "psi" in every file)."""
 
     def condition(self) -> Condition:
         """The checked Condition the population is scored in."""
-        return Condition(self.interference, self.lam, self.duration)
+        return Condition(self.interference, self.lam, self.duration, psi=self.psi)
 
     @property
     def run_name(self) -> str:
@@ -178,7 +180,14 @@ def _prepare(config: EvolveConfig) -> tuple[dict, Population | None]:
         "generations": generations, "seed": seed, "population_size": size, "mutation": mutation,
         "from": source, "from_sha256": digest, "name": config.run_name,
     }
+    if condition.psi:  # only for a custom ψ, so the records of built-in runs are unchanged
+        record["psi"] = condition.psi
     return record, start
+
+
+def _record_condition(record: dict) -> Condition:
+    """The Condition a run's record describes (a custom ψ by its expression)."""
+    return Condition(record["interference"], record["lam"], record["duration"], psi=record.get("psi", ""))
 
 
 def _initial_state(record: dict, start: Population | None) -> GAState:
@@ -236,7 +245,8 @@ def read_checkpoint(out_dir: str | os.PathLike) -> tuple[dict, GAState, list[Gen
 
 _FLAG_OF = {"interference": "--interference", "lam": "--lam", "duration": "--duration",
             "generations": "--generations", "seed": "--seed", "population_size": "--population-size",
-            "mutation": "--mutation", "from": "--from", "from_sha256": "--from (contents)", "name": "name"}
+            "mutation": "--mutation", "from": "--from", "from_sha256": "--from (contents)", "name": "name",
+            "psi": "--psi"}
 
 
 def _check_same(out_dir: str, saved: dict, record: dict) -> None:
@@ -267,8 +277,7 @@ def _history_csv(history: list[GenerationStats]) -> bytes:
 
 def _provenance(record: dict) -> dict:
     return {
-        "condition": {"interference": record["interference"], "lam": record["lam"],
-                      "duration": record["duration"]},
+        "condition": _record_condition(record).record(),
         "seed": record["seed"],
         "generations": record["generations"],
         "mutation": record["mutation"],
@@ -279,7 +288,7 @@ def _provenance(record: dict) -> dict:
 
 def _finish(out_dir: str, record: dict, state: GAState) -> tuple[Population, Genome]:
     """Sort the final population by clock fitness and write population.json and best.json."""
-    condition = Condition(record["interference"], record["lam"], record["duration"])
+    condition = _record_condition(record)
     fitness = evaluate(state.arrays(), "clock", condition)
     order = np.argsort(fitness, kind="stable")
     name = record["name"]
@@ -350,7 +359,7 @@ def evolve(config: EvolveConfig, out_dir: str | os.PathLike, *, resume: bool = F
             raise RunFolderError(f"{out_dir}: cannot create the folder ({exc.strerror or exc})") from None
         state, history = _initial_state(record, start), []
         _write_checkpoint(out_dir, record, state, history)
-    condition = Condition(record["interference"], record["lam"], record["duration"])
+    condition = _record_condition(record)
     generations, mutation = record["generations"], record["mutation"]
 
     def result(completed, population=None, best=None):
@@ -395,7 +404,7 @@ def run_job_evolution(spec: Any, out_dir: str | os.PathLike, *, resume: bool = F
         interference=spec.interference, lam=spec.lam, duration=spec.duration,
         generations=spec.generations, seed=spec.seed, population_size=spec.population_size,
         mutation=MUTATION if spec.mutation is None else spec.mutation,
-        start=None if spec.start in (None, "random") else spec.start)
+        start=None if spec.start in (None, "random") else spec.start, psi=getattr(spec, "psi", ""))
     return evolve(config, out_dir, resume=resume, hook=hook, checkpoint_every=checkpoint_every)
 
 

@@ -63,16 +63,18 @@ class JobSpec:
     mutation: float | None = None
     start: str = "random"
     """'random', or the path of a population file (copied into the job at submission)."""
+    psi: str = ""
+    """The expression of ψ(m) when interference is 'custom'."""
 
     def check(self) -> JobSpec:
         from .params import INTERFERENCE_KINDS
         from .sim import Condition
 
-        if self.interference not in INTERFERENCE_KINDS:
+        if self.interference not in INTERFERENCE_KINDS + ("custom",):
             raise JobError(f"interference: unknown kind {self.interference!r}; choose one of "
-                           + ", ".join(INTERFERENCE_KINDS))
+                           + ", ".join(INTERFERENCE_KINDS) + " or custom")
         try:
-            Condition(self.interference, self.lam, self.duration)
+            Condition(self.interference, self.lam, self.duration, psi=self.psi)
         except ValueError as exc:
             raise JobError(str(exc)) from None
         for name, value, low, high in (("generations", self.generations, 1, MAX_GENERATIONS),
@@ -151,6 +153,8 @@ class JobStore:
             shutil.rmtree(run_dir)
         run_dir.mkdir(parents=True)
         stored = asdict(spec)
+        if not spec.psi:  # job records of built-in conditions stay as they were
+            del stored["psi"]
         if spec.start != "random":
             shutil.copyfile(spec.start, run_dir / "start.json")
             stored["start"] = str(run_dir / "start.json")
@@ -378,12 +382,15 @@ class Worker:
                       "duration": spec.duration, "generations": spec.generations, "seed": spec.seed,
                       "population_size": spec.population_size,
                       "start": os.path.basename(spec.start) if spec.start != "random" else "random"}
+        condition = {"interference": spec.interference, "lam": spec.lam, "duration": spec.duration}
+        if spec.psi:
+            provenance["psi"] = condition["psi"] = spec.psi
         fitness = population.meta.get("fitness") or [None]
         library = Library(home=self.store.root.parent)
         solution_id = library.add_solution(
             best, source="evolved", provenance=provenance,
             name=f"{job_id} {spec.interference} λ={spec.lam:g}",
-            condition={"interference": spec.interference, "lam": spec.lam, "duration": spec.duration},
+            condition=condition,
             fitness=fitness[0])
         return {"solution_id": solution_id, "clock_fitness": fitness[0],
                 "population": str(out_dir / "population.json")}

@@ -137,3 +137,68 @@ def test_a_condition_records_its_expression():
         Condition("squared", psi="abs(m)")
     with pytest.raises(ValueError, match="enter an expression"):
         Condition("custom")
+
+
+def test_cli_simulate_and_evaluate_take_a_custom_psi(tmp_path, genome_file, capsys):
+    import json
+
+    import pandas as pd
+
+    from selfcause.cli import main
+
+    psi = "0.5*(1 + tanh(20*(abs(m) - 0.3)))"
+    out = tmp_path / "custom.csv"
+    assert main(["simulate", "--genome", str(genome_file), "--light", "1,2", "--interference", "custom",
+                 "--psi", psi, "--lam", "0.5", "--duration", "1", "--out", str(out)]) == 0
+    frame = pd.read_csv(out)
+    direct = evaluate(psi, frame["motor_left"].to_numpy())
+    np.testing.assert_allclose(frame["psi_left"], direct, rtol=0, atol=TOLERANCE)
+    report = tmp_path / "fitness.json"
+    assert main(["evaluate", "--population", str(genome_file), "--clock", "--interference", "custom", "--psi",
+                 psi, "--lam", "0.5", "--duration", "1", "--out", str(report)]) == 0
+    assert json.loads(report.read_text())["psi"] == psi
+    capsys.readouterr()
+    for bad, words in (("__import__('os')", "__import__"), ("m.real", "attribute"),
+                       ("", "enter an expression")):
+        assert main(["simulate", "--genome", str(genome_file), "--clock", "--interference", "custom", "--psi",
+                     bad, "--lam", "0.5", "--duration", "1", "--out", str(tmp_path / "bad.csv")]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and words in err[0]
+    assert not (tmp_path / "bad.csv").exists()
+
+
+def test_an_evolution_with_a_custom_psi_records_it_in_every_file(tmp_path):
+    import json
+
+    from selfcause.evolve import EvolveConfig, evolve, read_checkpoint
+    from selfcause.genome import load_genome, load_population
+
+    psi = "abs(m)**2"
+    config = EvolveConfig("custom", 0.5, 1.0, 3, 5, 4, psi=psi)
+    evolve(config, tmp_path / "run")
+    population = load_population(tmp_path / "run" / "population.json")
+    assert population.meta["condition"] == {"interference": "custom", "lam": 0.5, "duration": 1.0, "psi": psi}
+    best = load_genome(tmp_path / "run" / "best.json")
+    assert best.meta["provenance"]["condition"]["psi"] == psi
+    assert read_checkpoint(tmp_path / "run")[0]["psi"] == psi
+    again = json.loads((tmp_path / "run" / "population.json").read_text())
+    # the population is scored in the custom condition, not another
+    fitness = fitness_table(population, "clock", Condition("custom", 0.5, 1.0, psi=psi)).mean(axis=1)
+    np.testing.assert_allclose(again["fitness"], fitness, rtol=1e-12)
+    with pytest.raises(ValueError, match="--psi"):
+        evolve(EvolveConfig("custom", 0.5, 1.0, 3, 5, 4, psi="abs(m)**3"), tmp_path / "run", resume=True)
+
+
+def test_a_job_records_its_custom_psi(tmp_path):
+    from selfcause.jobs import JobError, JobSpec, JobStore
+
+    store = JobStore(tmp_path)
+    try:
+        job = store.submit(JobSpec("custom", 0.5, 1.0, 2, 1, 4, psi="abs(m)**2"))
+        assert store.get(job)["spec"]["psi"] == "abs(m)**2"
+        plain = store.submit(JobSpec("squared", 0.5, 1.0, 2, 1, 4))
+        assert "psi" not in store.get(plain)["spec"]
+        with pytest.raises(JobError, match="psi"):
+            store.submit(JobSpec("custom", 0.5, 1.0, 2, 1, 4, psi="m.real"))
+    finally:
+        store.close()
