@@ -11,6 +11,7 @@ from dataclasses import dataclass, replace
 
 from selfcause.library import Library, Solution, cached_simulate, default_library
 from selfcause.params import INTERFERENCE_KINDS
+from selfcause.psi import check as check_psi
 from selfcause.sim import Condition, Trajectories
 
 from ._common import first, query_string
@@ -35,6 +36,8 @@ class ExploreState:
     light: tuple[float, float] = (1.5, 1.5)
     focus: int = 12
     t: float = 10.0
+    psi: str = ""
+    """The expression of ψ(m) when interference is 'custom'."""
 
     def to_query(self) -> str:
         """The URL query string of this state (``?solution=...&...``)."""
@@ -46,6 +49,8 @@ class ExploreState:
             params["lights"] = "clock"
         params["focus"] = self.focus
         params["t"] = _num(self.t)
+        if self.interference == "custom":
+            params["psi"] = self.psi
         return query_string(params)
 
 
@@ -118,8 +123,12 @@ def from_query(query: dict, library: Library | None = None) -> tuple[ExploreStat
         return {"solution": raw}
 
     def interference(raw):
-        Condition(interference=raw)
+        if raw != "custom":  # custom is checked with its psi below
+            Condition(interference=raw)
         return {"interference": raw}
+
+    def psi(raw):
+        return {"psi": check_psi(raw)}
 
     def lam(raw):
         return {"lam": Condition(lam=_number("lam", raw)).lam}
@@ -146,8 +155,11 @@ def from_query(query: dict, library: Library | None = None) -> tuple[ExploreStat
 
     for key, parse in (("solution", solution), ("interference", interference), ("lam", lam),
                        ("duration", duration), ("lights", lights), ("light", light), ("focus", focus),
-                       ("t", time)):
+                       ("t", time), ("psi", psi)):
         take(key, parse)
+    if state.interference == "custom" and not state.psi:
+        problems.append("URL interference=custom: needs a valid psi=EXPR; using none.")
+        state = replace(state, interference="none")
     labels = range(1, 13) if state.mode == "clock" else range(1, 2)
     if state.focus not in labels:
         if first(query, "focus") is not None:
@@ -177,7 +189,7 @@ class View:
 
 
 def build_view(solution, interference, lam, duration, mode, x, y, focus, t=0.0,
-               library: Library | None = None) -> View:
+               library: Library | None = None, psi: str = "") -> View:
     """Check the controls' values, then run (or fetch from the cache) the simulation.
 
     Raises ValueError / LookupError with a one-line message naming the bad value.
@@ -188,7 +200,8 @@ def build_view(solution, interference, lam, duration, mode, x, y, focus, t=0.0,
     chosen = library.get(solution)
     if lam is None:
         raise ValueError("lam: enter a number between 0 and 1")
-    condition = Condition(interference=interference, lam=lam, duration=check_duration(duration))
+    condition = Condition(interference=interference, lam=lam, duration=check_duration(duration),
+                          psi=(psi or "") if interference == "custom" else "")
     if mode not in LIGHT_MODES:
         raise ValueError(f"lights: expected one of {', '.join(LIGHT_MODES)}, got {mode!r}")
     light = check_light(x, y) if mode == "one" else (1.5, 1.5)
@@ -200,7 +213,7 @@ def build_view(solution, interference, lam, duration, mode, x, y, focus, t=0.0,
     state = ExploreState(solution=chosen.id, interference=condition.interference, lam=condition.lam,
                          duration=condition.duration, mode=mode,
                          light=light if mode == "one" else (_safe(x, 1.5), _safe(y, 1.5)),
-                         focus=focus, t=min(max(t, 0.0), condition.duration))
+                         focus=focus, t=min(max(t, 0.0), condition.duration), psi=condition.psi)
     return View(state, chosen, condition, run, labels.index(focus), library)
 
 
@@ -212,7 +225,7 @@ def _safe(value, default: float) -> float:
     return number if math.isfinite(number) else default
 
 
-def raw_query(solution, interference, lam, duration, mode, x, y, focus, t) -> str:
+def raw_query(solution, interference, lam, duration, mode, x, y, focus, t, psi="") -> str:
     """The URL query of the controls' values as they are (even if some are not valid)."""
     params = {"solution": solution, "interference": interference, "lam": _num(lam),
               "duration": _num(duration)}
@@ -222,6 +235,8 @@ def raw_query(solution, interference, lam, duration, mode, x, y, focus, t) -> st
         params["lights"] = "clock"
     params["focus"] = focus
     params["t"] = _num(t)
+    if interference == "custom":
+        params["psi"] = psi
     return query_string(params)
 
 

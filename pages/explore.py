@@ -84,7 +84,11 @@ def layout(**query):
                 _label("Interference ψ(m)", dcc.Dropdown(
                     id="ex-interference", clearable=False, searchable=False, value=state.interference,
                     options=[{"label": figures.INTERFERENCE_NAMES[k], "value": k}
-                             for k in INTERFERENCE_KINDS])),
+                             for k in (*INTERFERENCE_KINDS, "custom")])),
+                _label("Your ψ(m) (for custom)", dcc.Input(
+                    id="ex-psi", type="text", value=state.psi, debounce=True, className="text-input",
+                    placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))",
+                    style={"width": "100%", "boxSizing": "border-box"})),
                 _label("λ (weight of interference)", dcc.Slider(
                     id="ex-lam", min=0, max=1, step=0.01, value=state.lam,
                     marks={0: "0", 0.5: "0.5", 1: "1"}, updatemode="mouseup")),
@@ -200,12 +204,13 @@ def place_light(click):
     Output("ex-orbits", "children"),
     *(Input(c, "value") for c in CONTROLS),
     State("ex-time", "value"),
+    Input("ex-psi", "value"),
 )
-def update_view(solution, interference, lam, duration, mode, x, y, focus, t):
+def update_view(solution, interference, lam, duration, mode, x, y, focus, t, psi=""):
     """Controls -> checked view -> (cached) run -> figures."""
-    query = st.raw_query(solution, interference, lam, duration, mode, x, y, focus, t)
+    query = st.raw_query(solution, interference, lam, duration, mode, x, y, focus, t, psi)
     try:
-        view = st.build_view(solution, interference, lam, duration, mode, x, y, focus, t)
+        view = st.build_view(solution, interference, lam, duration, mode, x, y, focus, t, psi=psi)
         s, run = view.state, view.run
         arena = figures.arena_figure(run, star_time=view.solution.evolution_duration, t=s.t,
                                      focus=view.focus_index, clickable=True)
@@ -242,7 +247,7 @@ def _view_data(view, n_traces):
     s = view.state
     return {"solution": s.solution, "interference": s.interference, "lam": s.lam, "duration": s.duration,
             "mode": s.mode, "x": s.light[0], "y": s.light[1], "focus": s.focus,
-            "n_traces": n_traces}
+            "n_traces": n_traces, "psi": s.psi}
 
 
 def _time_marks(view):
@@ -283,7 +288,7 @@ def move_cursor(t, view_data):
     try:
         d = view_data
         view = st.build_view(d["solution"], d["interference"], d["lam"], d["duration"], d["mode"], d["x"],
-                             d["y"], d["focus"], t)
+                             d["y"], d["focus"], t, psi=d.get("psi", ""))
         pose = figures.robot_pose(view.run, view.state.t)
     except Exception as exc:
         problem_text(exc)  # logged; the view stays as it was
@@ -336,12 +341,13 @@ clientside_callback(
     Input("ex-download-csv", "n_clicks"),
     Input("ex-download-parquet", "n_clicks"),
     *(State(c, "value") for c in CONTROLS),
+    State("ex-psi", "value"),
     prevent_initial_call=True,
 )
-def download(_csv, _parquet, solution, interference, lam, duration, mode, x, y, focus):
+def download(_csv, _parquet, solution, interference, lam, duration, mode, x, y, focus, psi=""):
     """The data behind the plots, every sample of every light, as CSV or Parquet."""
     try:
-        view = st.build_view(solution, interference, lam, duration, mode, x, y, focus)
+        view = st.build_view(solution, interference, lam, duration, mode, x, y, focus, psi=psi)
         frame = view.run.to_frame()
         s = view.state
         name = f"selfcause-{s.solution}-{s.interference}-lam{s.lam:g}-T{s.duration:g}"

@@ -91,10 +91,16 @@ def _number(query, key, default):
 def layout(**query):
     lam, bad_lam = _number(query, "lam", 0.5)
     s, bad_s = _number(query, "s", 0.0)
+    custom, bad_psi = first(query, "psi") or "", None
+    try:
+        figure = figures.interference_figure(lam, s, custom=custom)
+    except ValueError as exc:
+        custom, bad_psi = "", f"URL psi: {exc}; not plotted."
+        figure = figures.interference_figure(lam, s)
     return html.Div(className="model", children=[
         dcc.Store(id="mo-query"),
         html.Div(id="mo-query-sink", hidden=True),
-        message([m for m in (bad_lam, bad_s) if m], "warning"),
+        message([m for m in (bad_lam, bad_s, bad_psi) if m], "warning"),
         html.Div(className="model-grid", children=[
             html.Div(className="model-text", children=[
                 dcc.Markdown(_fmt(INTRO), mathjax=True),
@@ -121,8 +127,17 @@ def layout(**query):
                                    marks={0: "0", 0.5: "0.5", 1: "1"}),
                     ]),
                 ]),
+                html.Div(className="control", children=[
+                    html.Label("Your own ψ(m) (plotted in green; use it as interference 'custom' anywhere)",
+                               className="control-label"),
+                    dcc.Input(id="mo-custom", type="text", value=custom, debounce=True,
+                              className="text-input", placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))",
+                              style={"width": "100%", "boxSizing": "border-box"}),
+                    html.Div("numbers, m, + - * / **, abs exp log sqrt tanh sin cos min max clip; values "
+                             "within [0, 1] for m in [-1, 1]", className="hint"),
+                ]),
                 html.Div(id="mo-message"),
-                dcc.Graph(id="mo-psi", className="psi-graph", figure=figures.interference_figure(lam, s),
+                dcc.Graph(id="mo-psi", className="psi-graph", figure=figure,
                           config={"displaylogo": False, "displayModeBar": False}),
                 html.Div(className="caption", children=(
                     "Left: the mixed input s′ = λψ(m) + (1 − λ)s (solid) and ψ(m) (dotted) against the motor "
@@ -140,14 +155,17 @@ def layout(**query):
     Output("mo-query", "data"),
     Input("mo-lam", "value"),
     Input("mo-s", "value"),
+    Input("mo-custom", "value"),
     prevent_initial_call=True,
 )
-def update_psi(lam, s):
-    """λ and s -> the interference plot."""
+def update_psi(lam, s, custom=""):
+    """λ, s and the user's ψ -> the interference plot."""
     try:
         if lam is None or s is None or not (0 <= lam <= 1 and 0 <= s <= 1):
             raise ValueError(f"λ and s must be numbers between 0 and 1, got λ = {lam}, s = {s}")
-        return figures.interference_figure(lam, s), None, query_string({"lam": f"{lam:g}", "s": f"{s:g}"})
+        custom = (custom or "").strip()
+        return (figures.interference_figure(lam, s, custom=custom), None,
+                query_string({"lam": f"{lam:g}", "s": f"{s:g}", "psi": custom or None}))
     except Exception as exc:
         return no_update, message(problem_text(exc)), no_update
 

@@ -339,7 +339,8 @@ def _sinusoidal_history(t: np.ndarray, m: np.ndarray, params: ModelParams) -> np
     return (np.sin(c) + 1.0) / 2.0
 
 
-def interference_figure(lam: float = 0.5, s: float = 0.0, params: ModelParams = DEFAULT_PARAMS) -> go.Figure:
+def interference_figure(lam: float = 0.5, s: float = 0.0, params: ModelParams = DEFAULT_PARAMS,
+                        custom: str = "") -> go.Figure:
     """ψ and the mixed input s′ = λψ + (1 − λ)s for each interference function (the paper's Figure 4).
 
     Left: none, sigmoid and squared, functions of the motor activity m. Right:
@@ -347,10 +348,16 @@ def interference_figure(lam: float = 0.5, s: float = 0.0, params: ModelParams = 
     m(t) (orange), as in the paper's Figure 4C.
     """
     m = np.linspace(-1.0, 1.0, 401)
-    colours = {"none": "#7f7f7f", "sigmoid": "#1f77b4", "squared": "#d62728", "sinusoidal": "#1f77b4"}
+    colours = {"none": "#7f7f7f", "sigmoid": "#1f77b4", "squared": "#d62728", "sinusoidal": "#1f77b4",
+               "yours": "#2ca02c"}
     traces: list[dict] = []
-    for kind in ("none", "sigmoid", "squared"):
-        psi = interference_curves(kind, m, params)
+    for kind in ("none", "sigmoid", "squared") + (("yours",) if custom else ()):
+        if kind == "yours":  # a user's ψ (custom: its expression), as the kernels interpolate it
+            from .psi import interpolate, tabulate
+
+            psi = interpolate(tabulate(custom), m)
+        else:
+            psi = interference_curves(kind, m, params)
         traces.append({"type": "scatter", "mode": "lines", "x": m, "y": lam * psi + (1 - lam) * s,
                        "name": kind, "legendgroup": kind,
                        "line": {"color": colours[kind], "width": 3}, "xaxis": "x", "yaxis": "y"})
@@ -470,5 +477,6 @@ INTERFERENCE_NAMES = {
     "sigmoid": "sigmoid (avoidable)",
     "squared": "squared (unavoidable)",
     "sinusoidal": "sinusoidal (time-dep.)",
+    "custom": "custom: your ψ(m) below",
 }
 """Labels for the interference functions, in :data:`selfcause.params.INTERFERENCE_KINDS` order."""
