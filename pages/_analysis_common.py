@@ -138,10 +138,15 @@ def own_condition(solution: Solution) -> tuple[str, float]:
     return c["interference"], float(c["lam"])
 
 
+def own_psi(solution: Solution) -> str:
+    """The ψ expression of a solution evolved with a custom interference, else ''."""
+    return str((solution.condition or {}).get("psi") or "")
+
+
 def check_interference(value) -> str:
-    """``own`` or one of the interference functions."""
-    if value == OWN:
-        return OWN
+    """``own``, one of the interference functions, or ``custom`` (its ψ is checked with the condition)."""
+    if value in (OWN, "custom"):
+        return str(value)
     Condition(interference=value)  # raises the one-line message
     return str(value)
 
@@ -150,10 +155,13 @@ def condition_for(solution: Solution, interference: str, lam, duration: float, *
     """The checked condition a solution runs in: its own (interference == 'own') or the one chosen."""
     if interference == OWN:
         kind, weight = own_condition(solution)
+        extra["psi"] = own_psi(solution)  # its own condition, a custom ψ included
     else:
         if lam is None or lam == "":
             raise ValueError("lam: enter a number between 0 and 1")
         kind, weight = check_interference(interference), lam
+        if kind != "custom":
+            extra.pop("psi", None)
     return Condition(interference=kind, lam=weight, duration=duration, **extra)
 
 
@@ -161,13 +169,22 @@ def condition_words(condition: Condition) -> str:
     return f"{condition.interference}, λ = {condition.lam:g}"
 
 
-def condition_controls(prefix: str, interference: str, lam: float) -> list:
-    """The "run in" dropdown (own, or a chosen function) and its λ slider, ids {prefix}-interference, -lam."""
+def condition_controls(prefix: str, interference: str, lam: float, psi: str | None = None) -> list:
+    """The "run in" dropdown (own, or a chosen function) and its λ slider, ids {prefix}-interference, -lam.
+
+    With psi (a string), also a custom ψ(m): a "custom" choice and a text box {prefix}-psi.
+    """
+    kinds = INTERFERENCE_KINDS + (("custom",) if psi is not None else ())
+    custom = [] if psi is None else [label("Your ψ(m) (for custom)", dcc.Input(
+        id=f"{prefix}-psi", type="text", value=psi, debounce=True, className="text-input",
+        placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))",
+        style={"width": "100%", "boxSizing": "border-box"}))]
     return [
         label("Run each solution in", dcc.Dropdown(
             id=f"{prefix}-interference", clearable=False, searchable=False, value=interference,
             options=[{"label": "its own evolution condition", "value": OWN}]
-                    + [{"label": figures.INTERFERENCE_NAMES[k], "value": k} for k in INTERFERENCE_KINDS])),
+                    + [{"label": figures.INTERFERENCE_NAMES[k], "value": k} for k in kinds])),
+        *custom,
         label("λ (when a function is chosen)", dcc.Slider(
             id=f"{prefix}-lam", min=0, max=1, step=0.01, value=lam, marks={0: "0", 0.5: "0.5", 1: "1"},
             updatemode="mouseup", disabled=interference == OWN)),

@@ -21,6 +21,7 @@ from selfcause.analysis import (
     probe_response,
 )
 from selfcause.library import Library, Solution, cached_simulate, default_library
+from selfcause.psi import check as check_psi
 from selfcause.sim import Condition, Probe, Trajectories
 
 from ._analysis_common import (
@@ -181,6 +182,8 @@ class LesionState:
     """A neuron whose output is clamped (a neuron lesion, beyond the paper), or None."""
     clamp: str = "mean"
     clamp_from: float = 0.0
+    psi: str = ""
+    """The expression of ψ(m) when interference is 'custom'."""
 
     def to_query(self) -> str:
         params = {"solution": self.solution, "lesions": lesion_text(self.lesions),
@@ -191,6 +194,8 @@ class LesionState:
         if self.neuron is not None:
             params.update({"neuron": str(self.neuron), "clamp": self.clamp,
                            "clamp_from": num_text(self.clamp_from)})
+        if self.interference == "custom":
+            params["psi"] = self.psi
         return query_string(params)
 
     def neuron_lesion(self) -> frozenset:
@@ -250,6 +255,7 @@ def lesions_from_query(query: dict, library: Library | None = None) -> tuple[Les
         "neuron": query_take(query, problems, "neuron", check_neuron, base.neuron),
         "clamp": query_take(query, problems, "clamp", check_clamp, base.clamp),
         "clamp_from": query_take(query, problems, "clamp_from", check_clamp_from, base.clamp_from),
+        "psi": query_take(query, problems, "psi", check_psi, base.psi),
         "duration": query_take(query, problems, "duration", check_lesion_duration, base.duration),
         "threshold": query_take(query, problems, "threshold", check_threshold, base.threshold),
         "interference": query_take(query, problems, "interference", check_interference, base.interference),
@@ -277,7 +283,7 @@ def trace_every(condition: Condition) -> int:
 
 
 def build_lesions(solution, lesions, duration, threshold, interference, lam, neuron=None, clamp="mean",
-                  clamp_from=0.0, library: Library | None = None) -> LesionView:
+                  clamp_from=0.0, library: Library | None = None, psi: str = "") -> LesionView:
     """The solution on the 12 clock lights intact and lesioned (fast trace kernel, decimated).
 
     With a neuron lesion, both runs use the record kernel (the trace kernel does not clamp).
@@ -291,10 +297,10 @@ def build_lesions(solution, lesions, duration, threshold, interference, lam, neu
     duration = check_lesion_duration(duration)
     threshold = check_threshold(threshold)
     interference = check_interference(interference)
-    intact = condition_for(chosen, interference, lam, duration)
+    intact = condition_for(chosen, interference, lam, duration, psi=psi or "")
     weight = lam if interference != OWN else DEFAULT_LAM
     state = LesionState(chosen.id, lesions, duration, threshold, interference, float(weight), neuron, clamp,
-                        clamp_from)
+                        clamp_from, intact.psi if interference == "custom" else "")
     lesioned = intact.with_(lesions=lesions | state.neuron_lesion())
     genome, every = library.genome(chosen), trace_every(intact)
     run = cached_trace if neuron is None else cached_simulate

@@ -69,7 +69,8 @@ def explore_href(record) -> str | None:
     spec = record["spec"]
     duration = min(max(spec["duration"], 50.0), 200.0)  # long enough to see the orbit; Explore's limit
     return "/explore" + query_string({"solution": solution, "interference": spec["interference"],
-                                      "lam": f"{spec['lam']:g}", "duration": f"{duration:g}"})
+                                      "lam": f"{spec['lam']:g}", "duration": f"{duration:g}",
+                                      "psi": spec.get("psi") or None})
 
 
 def jobs_table(records, selected=None) -> html.Table:
@@ -110,7 +111,12 @@ def layout(**query):
             html.Div(className="controls", children=[
                 html.H2("New GA run"),
                 _field("interference ψ", dcc.Dropdown(id="evo-interference", value="sigmoid",
-                                                      options=list(INTERFERENCE_KINDS), clearable=False)),
+                                                      options=[*INTERFERENCE_KINDS, "custom"],
+                                                      clearable=False)),
+                _field("your ψ(m) (for custom)", dcc.Input(
+                    id="evo-psi", type="text", value="", className="text-input", debounce=True,
+                    placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))",
+                    style={"width": "100%", "boxSizing": "border-box"})),
                 _field("λ (0..1)", _number("evo-lam", 0.5, min=0, max=1, step="any")),
                 _field("trial duration T", _number("evo-duration", 10, min=0.01, step="any")),
                 _field("generations", _number("evo-generations", 200, min=1, step=1)),
@@ -149,7 +155,7 @@ def _int(value, name):
     return int(value)
 
 
-def spec_from_form(interference, lam, duration, generations, seed, start, size) -> JobSpec:
+def spec_from_form(interference, lam, duration, generations, seed, start, size, psi="") -> JobSpec:
     """The form's values as a checked JobSpec (ValueError with a one-line message if not)."""
     if lam is None or duration is None:
         raise ValueError("lam and duration: give a number for each")
@@ -160,7 +166,8 @@ def spec_from_form(interference, lam, duration, generations, seed, start, size) 
 
         path, population_size = solution.path, len(load_population(solution.path))
     return JobSpec(interference, float(lam), float(duration), _int(generations, "generations"),
-                   _int(seed, "seed"), population_size, None, path)
+                   _int(seed, "seed"), population_size, None, path,
+                   (psi or "").strip() if interference == "custom" else "")
 
 
 @callback(
@@ -169,13 +176,14 @@ def spec_from_form(interference, lam, duration, generations, seed, start, size) 
     Input("evo-submit", "n_clicks"),
     State("evo-interference", "value"), State("evo-lam", "value"), State("evo-duration", "value"),
     State("evo-generations", "value"), State("evo-seed", "value"), State("evo-start", "value"),
-    State("evo-size", "value"),
+    State("evo-size", "value"), State("evo-psi", "value"),
     prevent_initial_call=True,
 )
-def submit(_n, interference, lam, duration, generations, seed, start, size):
+def submit(_n, interference, lam, duration, generations, seed, start, size, psi=""):
     """Check the form and queue the run; a bad value is refused with a message, nothing queued."""
     try:
-        job_id = store().submit(spec_from_form(interference, lam, duration, generations, seed, start, size))
+        job_id = store().submit(spec_from_form(interference, lam, duration, generations, seed, start, size,
+                                               psi))
     except Exception as exc:
         return message(f"Not queued: {problem_text(exc)}"), no_update
     return message(f"Queued {job_id}.", "info"), job_id

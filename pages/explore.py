@@ -170,6 +170,19 @@ def use_solution_condition(solution):
 
 
 @callback(
+    Output("ex-psi", "value"),
+    Input("ex-solution", "value"),
+    prevent_initial_call=True,
+)
+def use_solution_psi(solution):
+    """A solution evolved with a custom ψ brings its expression along."""
+    try:
+        return (default_library().get(solution).condition or {}).get("psi") or no_update
+    except Exception:  # an unknown id: the main callback reports it
+        return no_update
+
+
+@callback(
     Output("ex-light-x", "value"),
     Output("ex-light-y", "value"),
     Output("ex-lights", "value"),

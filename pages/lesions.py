@@ -95,7 +95,7 @@ def layout(**query):
                 label("Reached: distance at T below", dcc.Input(
                     id="le-threshold", type="number", value=state.threshold, step="any", debounce=True,
                     className="number-input")),
-                *condition_controls("le", state.interference, state.lam),
+                *condition_controls("le", state.interference, state.lam, psi=state.psi),
                 downloads("le"),
             ]),
             html.Section(className="analysis-main", children=[
@@ -174,14 +174,15 @@ def _key(view):
     Output("le-query", "data"),
     Output("le-lam", "disabled"),
     *(Input(c, "value") for c in CONTROLS),
+    Input("le-psi", "value"),
 )
 def update(solution, lesions, duration, threshold, interference, lam, neuron="none", clamp="mean",
-           clamp_from=0.0):
+           clamp_from=0.0, psi=""):
     """Controls -> checked state -> (cached) intact and lesioned runs -> two arenas and a table."""
     disabled = interference == OWN
     try:
         view = st.build_lesions(solution, lesions, duration, threshold, interference, lam, neuron, clamp,
-                                clamp_from)
+                                clamp_from, psi=psi)
         c, s = view.comparison, view.state
         star = view.solution.evolution_duration
         arenas = [figures.arena_figure(run, star_time=star, t=s.duration) for run in (c.intact, c.lesioned)]
@@ -208,14 +209,15 @@ clientside_callback(REPLACE_QUERY_JS, Output("le-query-sink", "children"), Input
     Input("le-download-csv", "n_clicks"),
     Input("le-download-parquet", "n_clicks"),
     *(State(c, "value") for c in CONTROLS),
+    State("le-psi", "value"),
     prevent_initial_call=True,
 )
 def download(_csv, _parquet, solution, lesions, duration, threshold, interference, lam, neuron="none",
-             clamp="mean", clamp_from=0.0):
+             clamp="mean", clamp_from=0.0, psi=""):
     """Both runs (a column ``run``: intact or lesioned): light, t, x, y, α, m_L, m_R, decimated as shown."""
     try:
         view = st.build_lesions(solution, lesions, duration, threshold, interference, lam, neuron, clamp,
-                                clamp_from)
+                                clamp_from, psi=psi)
         frame = runs_frame({"intact": view.comparison.intact, "lesioned": view.comparison.lesioned})
         s = view.state
         lesioned = "+".join(sorted(s.lesions | s.neuron_lesion()))
