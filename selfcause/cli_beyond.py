@@ -28,6 +28,9 @@ def add_commands(sub, commands: dict) -> None:
     rb.add_argument("--interference", required=True, metavar="KIND",
                     help="own (the condition recorded in each file) or one of "
                          + ", ".join(INTERFERENCE_KINDS))
+    rb.add_argument("--psi", default="", metavar="EXPR",
+                    help="with --interference custom: psi as an expression of m "
+                         "(see selfcause simulate --help)")
     rb.add_argument("--duration", type=float, metavar="T",
                     help=f"trial duration (default: each file's own, else {DEFAULT_DURATION:g})")
     rb.add_argument("--out", required=True, metavar="FILE.csv|FILE.json", help="output table; the extension "
@@ -52,19 +55,20 @@ def cmd_robustness(args) -> None:
     ext = os.path.splitext(args.out)[1].lower()
     if ext not in (".csv", ".json"):
         raise UsageError(f"--out: expected a .csv or .json file, got {args.out!r}")
-    if args.interference != "own" and args.interference not in INTERFERENCE_KINDS:
-        raise UsageError(f"--interference: expected own or one of {', '.join(INTERFERENCE_KINDS)}, "
+    if args.interference != "own" and args.interference not in INTERFERENCE_KINDS + ("custom",):
+        raise UsageError(f"--interference: expected own, custom or one of {', '.join(INTERFERENCE_KINDS)}, "
                          f"got {args.interference!r}")
     rows = []
     for path in args.genome:
         own = _own_condition(path)
         kind = own.get("interference", "none") if args.interference == "own" else args.interference
+        psi = own.get("psi", "") if args.interference == "own" else (args.psi if kind == "custom" else "")
         duration = args.duration if args.duration is not None else float(own.get("duration",
                                                                                  DEFAULT_DURATION))
-        condition = Condition(kind, 0.0, duration)
+        condition = Condition(kind, 0.0, duration, psi=psi)
         result = robustness(load_genome(path), condition)
         for row in result.rows([os.path.splitext(os.path.basename(path))[0]]):
-            rows.append({**row, "interference": kind, "duration": duration})
+            rows.append({**row, "interference": kind, "duration": duration, **({"psi": psi} if psi else {})})
 
     def write(tmp):
         if ext == ".json":

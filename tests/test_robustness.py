@@ -77,3 +77,13 @@ def test_bad_robustness_input_is_one_line_and_status_2(tmp_path, capsys, args, w
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and all(w in err[0] for w in words)
     assert not (tmp_path / "rb.csv").exists()
+
+
+def test_robustness_in_a_custom_psi_matches_the_built_in_squared(tmp_path):
+    out = tmp_path / "custom.json"
+    assert main(["robustness", "--genome", "data/populations/squared.json", "--interference", "custom",
+                 "--psi", "abs(m)**2", "--duration", "5", "--out", str(out)]) == 0
+    rows = json.loads(out.read_text())["rows"]
+    assert {r["psi"] for r in rows} == {"abs(m)**2"}
+    built_in = robustness(load_genome("data/populations/squared.json"), Condition("squared", 0.0, 5.0))
+    np.testing.assert_allclose([r["fitness"] for r in rows], built_in.fitness[0], rtol=1e-4)
