@@ -14,6 +14,7 @@ from dataclasses import dataclass, replace
 
 from selfcause.analysis import REACH_THRESHOLD, neuron_lesion_table, replay_table, robustness, run_summary
 from selfcause.library import Library, Solution, cached_simulate, default_library
+from selfcause.psi import check as check_psi
 from selfcause.sim import SIDES, Condition, Replay, Trajectories
 
 from ._analysis_common import (
@@ -55,12 +56,16 @@ class BeyondState:
     clamp: str = "mean"
     solutions: tuple = ()
     """The robustness view's solutions (one curve each)."""
+    psi: str = ""
+    """The expression of ψ(m) when interference is 'custom'."""
 
     def to_query(self) -> str:
         params = {"view": self.view, "solution": self.solution, "interference": self.interference,
                   "duration": num_text(self.duration)}
         if self.interference != OWN:
             params["lam"] = num_text(self.lam)
+        if self.interference == "custom":
+            params["psi"] = self.psi
         if self.view == "replay":
             params.update({"mode": self.mode, "sides": ",".join(self.sides)})
             if self.mode == "yoked":
@@ -165,7 +170,7 @@ def beyond_from_query(query: dict, library: Library | None = None) -> tuple[Beyo
     checks = {"view": check_view, "solution": lambda raw: library.get(raw).id, "mode": check_mode,
               "sides": check_sides, "yoked": check_yoked, "delay": check_delay, "duration": check_duration,
               "interference": check_interference, "lam": _lam, "clamp": check_clamp,
-              "solutions": lambda raw: check_solutions(library, raw)}
+              "solutions": lambda raw: check_solutions(library, raw), "psi": check_psi}
     values = {key: query_take(query, problems, key, check, getattr(base, key))
               for key, check in checks.items()}
     return replace(base, **values), problems
@@ -184,11 +189,14 @@ class ReplayView:
         return self.intact.condition
 
 
-def _state(view, solution, mode, sides, yoked, delay, duration, interference, lam, clamp) -> BeyondState:
+def _state(view, solution, mode, sides, yoked, delay, duration, interference, lam, clamp,
+           psi="") -> BeyondState:
     interference = check_interference(interference)
     weight = float(lam) if interference != OWN and lam not in (None, "") else DEFAULT_LAM
+    psi = check_psi(psi) if interference == "custom" else ""
     return BeyondState(check_view(view), solution, check_mode(mode), check_sides(sides), check_yoked(yoked),
-                       check_delay(delay), check_duration(duration), interference, weight, check_clamp(clamp))
+                       check_delay(delay), check_duration(duration), interference, weight, check_clamp(clamp),
+                       psi=psi)
 
 
 def every(condition: Condition) -> int:
@@ -196,12 +204,12 @@ def every(condition: Condition) -> int:
 
 
 def build_replay(solution, mode, sides, yoked, delay, duration, interference, lam, clamp="mean",
-                 library: Library | None = None) -> ReplayView:
+                 library: Library | None = None, psi: str = "") -> ReplayView:
     """The solution on the 12 clock lights, intact and with the chosen replay, and the table of replays."""
     library = library or default_library()
     chosen = get_solution(library, solution)
-    state = _state("replay", chosen.id, mode, sides, yoked, delay, duration, interference, lam, clamp)
-    intact = condition_for(chosen, state.interference, lam, state.duration)
+    state = _state("replay", chosen.id, mode, sides, yoked, delay, duration, interference, lam, clamp, psi)
+    intact = condition_for(chosen, state.interference, lam, state.duration, psi=state.psi)
     replayed = intact.with_(replays=state.replays())
     genome, thin = library.genome(chosen), every(intact)
     rows = replay_table(genome, intact)
@@ -218,12 +226,13 @@ class NeuronView:
     rows: list
 
 
-def build_neurons(solution, duration, interference, lam, clamp, library: Library | None = None) -> NeuronView:
+def build_neurons(solution, duration, interference, lam, clamp, library: Library | None = None,
+                  psi: str = "") -> NeuronView:
     """Lights reached and fitness with each single neuron's output clamped (mean or 0)."""
     library = library or default_library()
     chosen = get_solution(library, solution)
-    state = _state("neurons", chosen.id, "yoked", SIDES, "+6", 0.5, duration, interference, lam, clamp)
-    cond = condition_for(chosen, state.interference, lam, state.duration)
+    state = _state("neurons", chosen.id, "yoked", SIDES, "+6", 0.5, duration, interference, lam, clamp, psi)
+    cond = condition_for(chosen, state.interference, lam, state.duration, psi=state.psi)
     value = "mean" if state.clamp == "mean" else 0.0
     return NeuronView(state, chosen, cond, neuron_lesion_table(library.genome(chosen), cond, value,
                                                                threshold=REACH_THRESHOLD))
@@ -239,17 +248,17 @@ class RobustnessView:
 
 
 def build_robustness(solutions, duration, interference, lam=DEFAULT_LAM,
-                     library: Library | None = None) -> RobustnessView:
+                     library: Library | None = None, psi: str = "") -> RobustnessView:
     """Fitness and lights reached of each solution for λ = 0, 0.05, ..., 1 (one kernel batch each)."""
     library = library or default_library()
     chosen = check_solutions(library, solutions)
     state = replace(_state("robustness", chosen[0], "yoked", SIDES, "+6", 0.5, duration, interference, lam,
-                           "mean"), solutions=chosen)
+                           "mean", psi), solutions=chosen)
     curves, conditions = {}, {}
     for solution_id in chosen:
         solution = library.get(solution_id)
         cond = condition_for(solution, state.interference, lam if lam not in (None, "") else DEFAULT_LAM,
-                             state.duration)
+                             state.duration, psi=state.psi)
         result = robustness(library.genome(solution), cond)
         curves[solution_id] = (result.lams, result.fitness[0], result.reached[0])
         conditions[solution_id] = cond

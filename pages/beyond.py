@@ -75,7 +75,7 @@ def layout(**query):
                     id="by-solutions", options=solution_options(library), value=list(state.solutions),
                     multi=True, clearable=False), id="by-solutions-control",
                     hidden=state.view != "robustness"),
-                *condition_controls("by", state.interference, state.lam),
+                *condition_controls("by", state.interference, state.lam, psi=state.psi),
                 label("Duration T (time units)", dcc.Input(
                     id="by-duration", type="number", value=state.duration, min=1, max=st.BY_MAX_T, step="any",
                     debounce=True, className="number-input")),
@@ -175,8 +175,10 @@ def _rows_table(rows, first):
     Output("by-solution-control", "hidden"),
     Output("by-solutions-control", "hidden"),
     *(Input(c, "value") for c in CONTROLS),
+    Input("by-psi", "value"),
 )
-def update(view, solution, interference, lam, duration, mode, sides, yoked, delay, clamp, solutions=()):
+def update(view, solution, interference, lam, duration, mode, sides, yoked, delay, clamp, solutions=(),
+           psi=""):
     """Controls -> checked state -> runs (cached) -> two arenas and a counts table, or the neuron table."""
     disabled = interference == st.OWN
     # the pair's grid style would override a hidden attribute, so the style hides it
@@ -185,7 +187,7 @@ def update(view, solution, interference, lam, duration, mode, sides, yoked, dela
     pickers = (view == "robustness", view != "robustness")
     try:
         if view == "robustness":
-            v = st.build_robustness(solutions, duration, interference, lam)
+            v = st.build_robustness(solutions, duration, interference, lam, psi=psi)
             kinds = sorted({c.interference for c in v.conditions.values()})
             where = "its own interference function" if v.state.interference == st.OWN else "one function"
             note = (f"{', '.join(v.curves)}: each in {where} ({', '.join(kinds)}), T = {v.state.duration:g}, "
@@ -197,14 +199,14 @@ def update(view, solution, interference, lam, duration, mode, sides, yoked, dela
             return (*(no_update,) * 4, tab, ROBUSTNESS_TEXT, note, None, v.state.to_query(), True, *hidden,
                     robustness_figure(v.curves), *pickers)
         if view == "neurons":
-            v = st.build_neurons(solution, duration, interference, lam, clamp)
+            v = st.build_neurons(solution, duration, interference, lam, clamp, psi=psi)
             rows = [{**r, "neuron": "intact" if r["neuron"] == "intact" else f"{r['neuron']} clamped"}
                     for r in v.rows]
             note = (f"{v.solution.id} in {condition_words(v.condition)}, T = {v.state.duration:g}, each "
                     f"neuron clamped to {'its mean output' if v.state.clamp == 'mean' else '0'}.")
             return (*(no_update,) * 4, _rows_table(rows, "neuron"), NEURON_TEXT, note, None,
                     v.state.to_query(), disabled, *hidden, no_update, *pickers)
-        v = st.build_replay(solution, mode, sides, yoked, delay, duration, interference, lam, clamp)
+        v = st.build_replay(solution, mode, sides, yoked, delay, duration, interference, lam, clamp, psi=psi)
         star = v.solution.evolution_duration
         arenas = [figures.arena_figure(run, star_time=star, t=v.state.duration)
                   for run in (v.intact, v.replayed)]

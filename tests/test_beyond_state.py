@@ -79,3 +79,19 @@ def test_build_robustness_runs_each_solution_in_its_own_condition(library):
     assert "solutions=squared,ancestor" in view.state.to_query() and "lam=" not in view.state.to_query()
     with pytest.raises(ValueError, match="solutions"):
         st.build_robustness([], 10, "own", 0.5, library=library)
+
+
+def test_the_beyond_views_run_in_a_custom_psi(library):
+    psi = "0.5*(1 + tanh(20*(abs(m) - 0.3)))"
+    view = st.build_replay("squared", "own", ["left", "right"], "+6", 0.5, 10, "custom", 0.5, library=library,
+                           psi=psi)
+    assert view.condition.psi == psi and "psi=" in view.state.to_query()
+    assert view.replayed.final.tolist() == view.intact.final.tolist()  # own replay, custom ψ
+    rb = st.build_robustness(["squared"], 10, "custom", 0.5, library=library, psi=psi)
+    assert rb.conditions["squared"].psi == psi
+    state, problems = st.beyond_from_query({"interference": "custom", "psi": psi}, library)
+    assert problems == [] and state.psi == psi
+    _, problems = st.beyond_from_query({"psi": "m.real"}, library)
+    assert len(problems) == 1 and "attribute" in problems[0]
+    with pytest.raises(ValueError, match="psi"):
+        st.build_replay("squared", "own", ["left"], "+6", 0.5, 10, "custom", 0.5, library=library, psi="x")
