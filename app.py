@@ -43,7 +43,7 @@ _DASH_NAME = "selfcause" if INSTALLED else __name__
 
 NAV = (("Model", "/"), ("Explore", "/explore"), ("Rainclouds", "/rainclouds"), ("Lesions", "/lesions"),
        ("Probes", "/probes"), ("Paper figures", "/paper"), ("Strategies", "/strategies"),
-       ("Evolve", "/evolve"), ("Library", "/library"))
+       ("Beyond", "/beyond"), ("Evolve", "/evolve"), ("Library", "/library"))
 TITLE = "selfcause: coping with self-caused stimuli"
 
 

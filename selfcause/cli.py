@@ -54,8 +54,13 @@ def _add_condition_flags(p: argparse.ArgumentParser) -> None:
 
 def add_condition_args(p: argparse.ArgumentParser, duration_help: str) -> None:
     """--interference, --lam and --duration, as every command that runs the model spells them."""
-    p.add_argument("--interference", required=True, choices=INTERFERENCE_KINDS, metavar="KIND",
-                   help="interference function psi(m): " + ", ".join(INTERFERENCE_KINDS))
+    p.add_argument("--interference", required=True, choices=INTERFERENCE_KINDS + ("custom",), metavar="KIND",
+                   help="interference function psi(m): " + ", ".join(INTERFERENCE_KINDS)
+                        + ", or custom with --psi")
+    p.add_argument("--psi", default="", metavar="EXPR",
+                   help="with --interference custom: psi as an expression of the motor value m, e.g. "
+                        "'0.5*(1 + tanh(20*(abs(m) - 0.3)))' (numbers, m, + - * / **, abs exp log sqrt "
+                        "tanh sin cos min max clip; values within [0, 1] for m in [-1, 1])")
     p.add_argument("--lam", required=True, type=float, metavar="L",
                    help="lambda in [0, 1]: weight of interference in the sensor input")
     p.add_argument("--duration", required=True, type=float, metavar="T", help=duration_help)
@@ -78,9 +83,15 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--index", type=int, default=0, metavar="I",
                      help="which member of a population file (default 0, the first)")
     _add_condition_flags(sim)
-    sim.add_argument("--lesion", action="append", default=[], choices=LESION_CHOICES, metavar="LESION",
+    sim.add_argument("--lesion", action="append", default=[], metavar="LESION",
                      help="switch off one side's interference or environment: "
-                          + ", ".join(LESION_CHOICES) + " (repeatable)")
+                          + ", ".join(LESION_CHOICES) + "; or clamp neuron I's output sigma(y + beta): "
+                          "neuron:I=mean (its mean over the intact run), neuron:I=VALUE (0..1), "
+                          "optionally @T to clamp from time T on (repeatable, any combination)")
+    sim.add_argument("--replay", action="append", default=[], metavar="SIDE,own|yoked:LIGHT|delayed:DT",
+                     help="take that sensor's psi(t) from a recording of the run without replays: own "
+                          "(the same light's), yoked:LIGHT (light LIGHT's; yoked:+K the light K places "
+                          "further on), delayed:DT (its own, DT time units late); once per side")
     sim.add_argument("--probe", action="append", default=[], metavar="SIDE,KIND,ONSET,DURATION,AMPLITUDE",
                      help="add a probe stimulus to a sensor, e.g. right,spike-and-plateau,8,0.5,1; "
                           "KIND is spike, plateau, spike-and-plateau or square (repeatable)")
@@ -103,12 +114,13 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("serve", help="open the explorer and its GA worker (the same as python app.py)",
                    add_help=False)
 
-    from . import cli_census, cli_evolve, cli_jobs, cli_sweep
+    from . import cli_beyond, cli_census, cli_evolve, cli_jobs, cli_sweep
 
     cli_evolve.add_commands(sub, COMMANDS)
     cli_jobs.add_commands(sub, COMMANDS)
     cli_sweep.add_commands(sub, COMMANDS)
     cli_census.add_commands(sub, COMMANDS)
+    cli_beyond.add_commands(sub, COMMANDS)
     return parser
 
 
@@ -135,14 +147,14 @@ def _atomic_write(path: str, write) -> None:
 
 def cmd_simulate(args) -> None:
     from .genome import load_genome
-    from .sim import Condition, Probe, simulate
+    from .sim import Condition, Probe, Replay, simulate
 
     ext = os.path.splitext(args.out)[1].lower()
     if ext not in (".csv", ".parquet"):
         raise UsageError(f"--out: expected a .csv or .parquet file, got {args.out!r}")
-    condition = Condition(interference=args.interference, lam=args.lam, duration=args.duration,
+    condition = Condition(interference=args.interference, lam=args.lam, duration=args.duration, psi=args.psi,
                           lesions=frozenset(args.lesion), probes=tuple(Probe.parse(p) for p in args.probe),
-                          light_on=not args.no_light)
+                          light_on=not args.no_light, replays=tuple(Replay.parse(r) for r in args.replay))
     lights = _lights(args)
     genome = load_genome(args.genome, args.index)
     run = simulate(genome, lights, condition)
@@ -163,12 +175,11 @@ def cmd_evaluate(args) -> None:
     from .genome import load_population
     from .sim import Condition, evaluate
 
-    condition = Condition(interference=args.interference, lam=args.lam, duration=args.duration)
+    condition = Condition(interference=args.interference, lam=args.lam, duration=args.duration, psi=args.psi)
     lights = _lights(args)
     population = load_population(args.population)
     fitness = evaluate(population, lights, condition)
-    report = {"fitness": [float(f) for f in fitness], "interference": args.interference,
-              "lam": args.lam, "duration": args.duration,
+    report = {"fitness": [float(f) for f in fitness], **condition.record(),
               "lights": "clock" if args.clock else [list(xy) for xy in lights],
               "population": os.path.abspath(args.population)}
 

@@ -1,0 +1,97 @@
+"""The Beyond page's state: URL in, checked, back to the same URL; runs through the library cache."""
+
+from __future__ import annotations
+
+import pytest
+
+from pages import _beyond_state as st
+from selfcause.library import Library
+
+
+@pytest.fixture
+def library(tmp_path):
+    return Library("data/populations", tmp_path / "home")
+
+
+def test_a_url_round_trips(library):
+    query = {"view": "replay", "solution": "sigmoid", "mode": "delayed", "sides": "left", "delay": "0.25",
+             "duration": "30", "interference": "squared", "lam": "0.3"}
+    state, problems = st.beyond_from_query(query, library)
+    assert problems == []
+    again, _ = st.beyond_from_query(dict(p.split("=") for p in state.to_query()[1:].split("&")), library)
+    assert again == state and state.replays()[0].text() == "left,delayed:0.25"
+
+
+@pytest.mark.parametrize("key, value", [("view", "x"), ("mode", "echo"), ("sides", "up"), ("yoked", "+12"),
+                                        ("yoked", "13"), ("delay", "0"), ("duration", "500"), ("clamp", "1"),
+                                        ("lam", "2"), ("solution", "nobody")])
+def test_bad_url_values_fall_back_with_one_message_each(library, key, value):
+    state, problems = st.beyond_from_query({key: value}, library)
+    assert len(problems) == 1 and key in problems[0]
+    assert getattr(state, key) == getattr(st.BeyondState(solution=state.solution), key)
+
+
+def test_build_replay_reproduces_intact_with_own_and_counts_every_replay(library):
+    view = st.build_replay("squared", "own", ["left", "right"], "+6", 0.5, 20, "own", 0.5, library=library)
+    assert view.replayed.final.tolist() == view.intact.final.tolist()
+    assert [r["replay"] for r in view.rows] == ["intact", "own", "yoked +6", "delayed 0.1", "delayed 0.5",
+                                               "delayed 1", "Replayed: own, both sides"]
+    with pytest.raises(ValueError, match="sides"):
+        st.build_replay("squared", "own", [], "+6", 0.5, 20, "own", 0.5, library=library)
+
+
+def test_build_neurons_has_a_row_per_neuron(library):
+    view = st.build_neurons("squared", 20, "own", 0.5, "0", library=library)
+    assert [r["neuron"] for r in view.rows] == ["intact", *range(10)]
+
+
+def test_lesions_page_clamps_a_neuron_alone_or_with_other_lesions():
+    from test_pages import _app  # the one app of this process, before any page module
+
+    _app()
+    from pages import _analysis_state as las
+    from pages import lesions as page
+
+    view = las.build_lesions("squared", [], 20, 0.5, "own", 0.5, "4", "0", 0)
+    assert view.lesioned_condition.lesions == frozenset({"neuron:4=0"})
+    assert int(view.comparison.reached_lesioned.sum()) == 0  # neuron 4 carries the squared solution
+    both = las.build_lesions("squared", ["interference-left"], 20, 0.5, "own", 0.5, "6", "mean", 5)
+    assert both.lesioned_condition.lesions == frozenset({"interference-left", "neuron:6=mean@5"})
+    assert "neuron=6" in both.state.to_query() and "clamp_from=5" in both.state.to_query()
+    state, problems = las.lesions_from_query({"lesions": "intact", "neuron": "6", "clamp": "mean",
+                                              "clamp_from": "5"})
+    assert problems == [] and state.neuron == 6 and state.clamp_from == 5
+    _, problems = las.lesions_from_query({"neuron": "12", "clamp": "half"})
+    assert len(problems) == 2
+    out = page.update("squared", [], 20, 0.5, "own", 0.5, "4", "0", 0)
+    assert out[3] == "Neuron 4 clamped to 0: 0 of 12 lights reached" and out[7] is None
+    out = page.update("squared", [], 20, 0.5, "own", 0.5, "none", "mean", 0)
+    assert "pick at least one lesion (or a neuron)" in str(out[7])
+
+
+def test_build_robustness_runs_each_solution_in_its_own_condition(library):
+    view = st.build_robustness(["squared", "ancestor"], 10, "own", 0.5, library=library)
+    assert list(view.curves) == ["squared", "ancestor"]
+    assert view.conditions["squared"].interference == "squared"
+    assert view.conditions["ancestor"].interference == "none"
+    lams, fitness, reached = view.curves["squared"]
+    assert len(lams) == len(fitness) == len(reached) == 21
+    assert "solutions=squared,ancestor" in view.state.to_query() and "lam=" not in view.state.to_query()
+    with pytest.raises(ValueError, match="solutions"):
+        st.build_robustness([], 10, "own", 0.5, library=library)
+
+
+def test_the_beyond_views_run_in_a_custom_psi(library):
+    psi = "0.5*(1 + tanh(20*(abs(m) - 0.3)))"
+    view = st.build_replay("squared", "own", ["left", "right"], "+6", 0.5, 10, "custom", 0.5, library=library,
+                           psi=psi)
+    assert view.condition.psi == psi and "psi=" in view.state.to_query()
+    assert view.replayed.final.tolist() == view.intact.final.tolist()  # own replay, custom ψ
+    rb = st.build_robustness(["squared"], 10, "custom", 0.5, library=library, psi=psi)
+    assert rb.conditions["squared"].psi == psi
+    state, problems = st.beyond_from_query({"interference": "custom", "psi": psi}, library)
+    assert problems == [] and state.psi == psi
+    _, problems = st.beyond_from_query({"psi": "m.real"}, library)
+    assert len(problems) == 1 and "attribute" in problems[0]
+    with pytest.raises(ValueError, match="psi"):
+        st.build_replay("squared", "own", ["left"], "+6", 0.5, 10, "custom", 0.5, library=library, psi="x")
