@@ -20,9 +20,11 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import shutil
 import signal
 import socket
+import sqlite3
 import threading
 import time
 from dataclasses import asdict, dataclass
@@ -38,6 +40,9 @@ STALE_AFTER = 120.0
 """A worker on another host that has not written for this long is presumed dead (same host: pid check)."""
 MAX_GENERATIONS = 1_000_000
 MAX_POPULATION = 1000
+CURVE_POINTS = 2000
+"""The most progress rows the thinned curve (what the Evolve page draws) keeps, whatever the run's length."""
+_JOB_FOLDER = re.compile(r"^job-(\d+)$")
 
 
 class JobError(ValueError):
@@ -113,11 +118,16 @@ class JobStore:
     def __init__(self, home: str | os.PathLike | None = None):
         import diskcache
 
+        from .queue_disk import JSONOnlyDisk
+
         self.root = Path(home) if home is not None else default_home()
         self.root = self.root / "jobs"
         self.runs = self.root / "runs"
         self.runs.mkdir(parents=True, exist_ok=True)
-        self.cache = diskcache.Cache(str(self.root / "queue"), timeout=60)
+        try:
+            self.cache = diskcache.Cache(str(self.root / "queue"), timeout=60, disk=JSONOnlyDisk)
+        except sqlite3.DatabaseError as exc:
+            raise damaged_store(self.root / "queue", exc) from None
 
     def close(self) -> None:
         self.cache.close()
@@ -128,38 +138,58 @@ class JobStore:
         return self.runs / job_id
 
     def get(self, job_id: str) -> dict:
-        record = self.cache.get(("job", job_id))
+        if not isinstance(job_id, str):
+            raise JobError(f"job: no job {job_id!r}")
+        record = self.cache.get(f"job:{job_id}")
         if record is None:
             raise JobError(f"job: no job {job_id!r}")
         return record
 
     def _put(self, record: dict) -> None:
-        self.cache.set(("job", record["id"]), record)
+        self.cache.set(f"job:{record['id']}", record)
 
     def list(self) -> list[dict]:
-        records = [self.cache.get(key) for key in list(self.cache.iterkeys())
-                   if isinstance(key, tuple) and key[0] == "job"]
+        records = [self.cache.get(key) for key in list(self.cache.iterkeys()) if key.startswith("job:")]
         return sorted((r for r in records if r is not None), key=lambda r: r["number"])
 
+    def _highest_run_folder(self) -> int:
+        numbers = [int(m.group(1)) for m in map(_JOB_FOLDER.match, os.listdir(self.runs)) if m]
+        return max(numbers, default=0)
+
     def submit(self, spec: JobSpec) -> str:
-        """Check the spec, copy its start population into the job, and queue it."""
+        """Check the spec, copy its start population into the job, and queue it.
+
+        A job's number is above the store's counter and above every job folder on disk, and its
+        folder is created exclusively: a lost or emptied store never hands out the id of a run
+        that exists, and a submit never deletes anything.
+        """
         spec.check()
-        number = self.cache.incr("next-job-number")
-        job_id = f"job-{number:04d}"
-        run_dir = self.run_dir(job_id)
-        if run_dir.exists():
-            shutil.rmtree(run_dir)
-        run_dir.mkdir(parents=True)
-        stored = asdict(spec)
-        if spec.start != "random":
-            shutil.copyfile(spec.start, run_dir / "start.json")
-            stored["start"] = str(run_dir / "start.json")
-            stored["start_name"] = os.path.basename(spec.start)
-        record = {"id": job_id, "number": number, "state": "queued", "spec": stored,
-                  "submitted": time.time(), "started": None, "finished": None, "error": None,
-                  "worker": None, "heartbeat": None, "cancel": False, "generation": 0,
-                  "best": None, "result": None, "resumed": 0, "claims": 0}
-        self._put(record)
+        with self.cache.transact():
+            number = max(int(self.cache.get("counter", 0)), self._highest_run_folder()) + 1
+            while True:
+                job_id = f"job-{number:04d}"
+                run_dir = self.run_dir(job_id)
+                try:
+                    run_dir.mkdir(parents=True)
+                    break
+                except FileExistsError:
+                    number += 1
+            self.cache.set("counter", number)
+            stored = asdict(spec)
+            if spec.start != "random":
+                try:
+                    shutil.copyfile(spec.start, run_dir / "start.json")
+                except OSError:
+                    shutil.rmtree(run_dir, ignore_errors=True)  # the empty folder made just now
+                    raise
+                stored["start"] = str(run_dir / "start.json")
+                stored["start_name"] = os.path.basename(spec.start)
+            record = {"id": job_id, "number": number, "state": "queued", "spec": stored,
+                      "submitted": time.time(), "started": None, "finished": None, "error": None,
+                      "worker": None, "heartbeat": None, "cancel": False, "generation": 0,
+                      "best": None, "result": None, "resumed": 0, "claims": 0, "chunks": 0,
+                      "uid": os.urandom(6).hex()}
+            self._put(record)
         return job_id
 
     def cancel(self, job_id: str) -> dict:
@@ -174,8 +204,16 @@ class JobStore:
         return record
 
     def progress(self, job_id: str) -> list[dict]:
-        """Per-generation rows: generation, best, median, mean, diversity."""
-        return list(self.cache.get(("progress", job_id), []))
+        """Per-generation rows: generation, best, median, mean, diversity (every one, in order)."""
+        chunks = self.get(job_id).get("chunks", 0)
+        rows: list[dict] = []
+        for k in range(chunks):
+            rows.extend(self.cache.get(f"progress:{job_id}:{k}", []))
+        return rows
+
+    def curve(self, job_id: str) -> list[dict]:
+        """At most :data:`CURVE_POINTS` + 1 progress rows, evenly thinned, always ending with the latest."""
+        return list(self.cache.get(f"curve:{job_id}", []))
 
     # --- what workers do ---------------------------------------------------------------------
 
@@ -211,24 +249,36 @@ class JobStore:
             record.update(state="queued", worker=None, resumed=record["resumed"] + 1)
         self._put(record)
 
-    def heartbeat(self, job_id: str, worker: dict, rows: list[dict]) -> bool:
-        """Append progress rows and refresh the heartbeat; False if the job should stop."""
+    def heartbeat(self, job_id: str, worker: dict, rows: list[dict], curve: list[dict] | None = None) -> bool:
+        """Append progress rows (one new chunk: the cost is the batch's, not the run's) and the thinned
+        curve, and refresh the heartbeat; False if the job should stop."""
         with self.cache.transact():
             record = self.get(job_id)
             if record["state"] != "running" or record["worker"] != worker:
                 return False  # requeued or taken over meanwhile: this worker must let go
             if rows:
-                progress = self.progress(job_id)
-                progress.extend(rows)
-                self.cache.set(("progress", job_id), progress)
-                record.update(generation=rows[-1]["generation"], best=rows[-1]["best"])
+                chunk = record.get("chunks", 0)
+                self.cache.set(f"progress:{job_id}:{chunk}", rows)
+                record.update(chunks=chunk + 1, generation=rows[-1]["generation"], best=rows[-1]["best"])
+            if curve is not None:
+                self.cache.set(f"curve:{job_id}", curve)
             record["heartbeat"] = time.time()
             self._put(record)
             return not record["cancel"]
 
-    def set_progress(self, job_id: str, rows: list[dict]) -> None:
+    def set_progress(self, job_id: str, rows: list[dict], curve: list[dict] | None = None) -> None:
         """Replace a job's progress (a resumed run restarts it from its checkpoint's history)."""
-        self.cache.set(("progress", job_id), list(rows))
+        size = 10_000
+        with self.cache.transact():
+            record = self.get(job_id)
+            for k in range(record.get("chunks", 0)):
+                self.cache.delete(f"progress:{job_id}:{k}")
+            chunks = [rows[i:i + size] for i in range(0, len(rows), size)]
+            for k, chunk in enumerate(chunks):
+                self.cache.set(f"progress:{job_id}:{k}", chunk)
+            self.cache.set(f"curve:{job_id}", curve if curve is not None else Curve(rows).rows())
+            record["chunks"] = len(chunks)
+            self._put(record)
 
     def finish(self, job_id: str, worker: dict, state: str, error: str | None = None,
                result: dict | None = None) -> None:
@@ -275,7 +325,53 @@ def _worker_alive(worker: dict | None, heartbeat: float | None, now: float) -> b
         return False
     except PermissionError:
         pass
+    if _is_zombie(pid):
+        return False  # dead, only not yet reaped by its parent
     return worker.get("started") is None or _process_start(pid) == worker["started"]
+
+
+def _is_zombie(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] in ("Z", "X")
+    except (OSError, IndexError):
+        return False
+
+
+def damaged_store(where: Path, exc: BaseException) -> JobError:
+    """The one line a damaged queue database gives (the run folders beside it are untouched)."""
+    return JobError(f"{where}: the job queue database is damaged ({' '.join(str(exc).split())}); "
+                    f"move that folder aside to start an empty queue (run folders are kept)")
+
+
+class Curve:
+    """A progress curve thinned to at most :data:`CURVE_POINTS` rows, in O(1) per row on average.
+
+    It keeps every row whose generation is 1 modulo the stride; when that exceeds the limit the
+    stride doubles and every other kept row goes. The latest row is always shown too.
+    """
+
+    def __init__(self, rows=(), limit: int = CURVE_POINTS):
+        self.limit, self.stride, self.kept, self.last = limit, 1, [], None
+        for row in rows:
+            self.add(row)
+
+    def add(self, row: dict) -> None:
+        self.last = row
+        if (row["generation"] - 1) % self.stride == 0:
+            self.kept.append(row)
+            if len(self.kept) > self.limit:
+                self.stride *= 2
+                self.kept = [r for r in self.kept if (r["generation"] - 1) % self.stride == 0]
+
+    def rows(self) -> list[dict]:
+        if self.last is not None and (not self.kept or self.kept[-1] is not self.last):
+            return [*self.kept, self.last]
+        return list(self.kept)
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
 
 
 def _row(stats) -> dict:
@@ -320,6 +416,15 @@ class Worker:
         return ran
 
     def run_job(self, record: dict) -> None:
+        """Run one claimed job. Whatever goes wrong with it (a damaged checkpoint, a bad spec, a
+        full disk) ends it as failed with a one-line reason; the worker goes on with the queue."""
+        job_id = record["id"]
+        try:
+            self._run_claimed(record)
+        except Exception as exc:
+            self.store.finish(job_id, self.identity, "failed", error=_one_line(exc))
+
+    def _run_claimed(self, record: dict) -> None:
         from . import evolve as evolution
 
         job_id = record["id"]
@@ -328,47 +433,50 @@ class Worker:
         out_dir = run_dir / "ga"
         resume = evolution.has_checkpoint(out_dir)
         if resume:  # the checkpoint's history is what the store's progress must say
-            self.store.set_progress(job_id, [_row(s) for s in evolution.read_checkpoint(out_dir)[2]])
+            rows = [_row(s) for s in evolution.read_checkpoint(out_dir)[2]]
         else:
             if out_dir.exists():
-                shutil.rmtree(out_dir)
-            self.store.set_progress(job_id, [])
+                shutil.rmtree(out_dir)  # this job's own output from before its first checkpoint
+            rows = []
+        curve = Curve(rows)
+        self.store.set_progress(job_id, rows, curve.rows())
         pending: list[dict] = []
         last_flush = [time.monotonic()]
 
         def flush() -> bool:
-            keep_going = self.store.heartbeat(job_id, self.identity, pending)
+            keep_going = self.store.heartbeat(job_id, self.identity, pending, curve.rows())
             pending.clear()
             last_flush[0] = time.monotonic()
             return keep_going
 
         def hook(stats, _state):
             """Batch progress into the store; False stops the run at a fresh checkpoint."""
-            pending.append(_row(stats))
+            row = _row(stats)
+            pending.append(row)
+            curve.add(row)
             stop = self.stopping.is_set() or self._parent_gone()
             if stop or time.monotonic() - last_flush[0] >= HEARTBEAT_EVERY:
                 return flush() and not stop
             return True
 
-        try:
-            outcome = evolution.run_job_evolution(spec, out_dir, resume=resume, hook=hook)
-            finished = flush() and outcome.completed
-        except Exception as exc:  # a failed job records why; the worker goes on
-            self.store.finish(job_id, self.identity, "failed",
-                              error=" ".join(str(exc).split()) or type(exc).__name__)
-            return
-        if not finished:
+        outcome = evolution.run_job_evolution(spec, out_dir, resume=resume, hook=hook)
+        if not (flush() and outcome.completed):
             self.store.release(job_id, self.identity)  # cancelled, or back to the queue to resume
             return
         try:
-            result = self._publish(job_id, spec, out_dir)
+            result = self._publish(record, spec, out_dir)
         except Exception as exc:
-            self.store.finish(job_id, self.identity, "failed", error=f"publishing the result: {exc}")
-            return
+            raise JobError(f"publishing the result: {_one_line(exc)}") from None
         self.store.finish(job_id, self.identity, "done", result=result)
 
-    def _publish(self, job_id: str, spec: JobSpec, out_dir: Path) -> dict:
-        """Put the run's best genome into the solution library."""
+    def _publish(self, record: dict, spec: JobSpec, out_dir: Path) -> dict:
+        """Put the run's best genome into the solution library, once.
+
+        The solution's id is fixed by the job (its id and the random uid drawn at submission), so a
+        worker that dies after publishing and before finishing, and the worker that resumes the job,
+        publish the same entry: the second publish finds it and adds nothing.
+        """
+        job_id = record["id"]
         from .genome import load_genome, load_population
         from .library import Library
 
@@ -380,8 +488,9 @@ class Worker:
                       "start": os.path.basename(spec.start) if spec.start != "random" else "random"}
         fitness = population.meta.get("fitness") or [None]
         library = Library(home=self.store.root.parent)
+        uid = record.get("uid") or f"{int(record['submitted'] * 1e6):x}"
         solution_id = library.add_solution(
-            best, source="evolved", provenance=provenance,
+            best, source="evolved", provenance=provenance, solution_id=f"evolved-{job_id}-{uid}",
             name=f"{job_id} {spec.interference} λ={spec.lam:g}",
             condition={"interference": spec.interference, "lam": spec.lam, "duration": spec.duration},
             fitness=fitness[0])

@@ -384,8 +384,11 @@ class Library:
 
     def add_solution(self, genome: Genome, source: str = "evolved", provenance: Any = None, *,
                      name: str | None = None, condition: dict | None = None,
-                     fitness: float | None = None) -> str:
+                     fitness: float | None = None, solution_id: str | None = None) -> str:
         """Store a genome in the user store; returns its new id.
+
+        With ``solution_id`` the entry gets that id, and if the store holds it already nothing is
+        added (so a publish that is repeated after a crash adds one entry, not two).
 
         ``provenance`` is a line of text or a dict (``{"job": ..., "seed": ...}``);
         ``condition`` the evolution condition ``{interference, lam, duration}``.
@@ -398,8 +401,15 @@ class Library:
         added = _now()
         fitness = _finite_or_none(fitness if fitness is not None else genome.meta.get("fitness"))
         condition = _checked_condition(condition if condition is not None else genome.meta.get("condition"))
+        if solution_id is not None and not _ID_PATTERN.match(solution_id):
+            raise ValueError(f"solution id: {solution_id!r} is not a valid id")
         with self._store_lock():
-            sid = f"{source}-{secrets.token_hex(4)}"
+            if solution_id is not None and (self.store_dir / f"{solution_id}.json").is_file():
+                records = self._read_index()  # published before; a crash may have left it out of the index
+                if records is None or solution_id not in {r.get("id") for r in records}:
+                    self._rebuild_locked()
+                return solution_id
+            sid = solution_id or f"{source}-{secrets.token_hex(4)}"
             while (self.store_dir / f"{sid}.json").exists():  # pragma: no cover - 2^-32
                 sid = f"{source}-{secrets.token_hex(4)}"
             label = " ".join(str(name or genome.name or sid).split())[:80] or sid
