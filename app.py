@@ -24,6 +24,8 @@ import os
 import signal
 import subprocess
 import sys
+import threading
+import time
 from pathlib import Path
 
 import dash
@@ -97,17 +99,51 @@ WORKER_THREADS = os.cpu_count() or 1
 fastest with all cores; a second worker would halve each job's speed, not add throughput."""
 
 
-def start_worker() -> subprocess.Popen:
-    """One `selfcause worker` in a fresh process (not a fork: the parent already runs OpenMP threads).
+class WorkerSupervisor:
+    """The app's one `selfcause worker`: started in a fresh process, reaped and replaced when it dies.
 
-    It serves the same queue as `selfcause jobs` ($SELFCAUSE_HOME/jobs) and exits if this app
-    process dies; stopping the app stops it, leaving its job queued to resume from its checkpoint.
+    A thread waits on the process, so a worker that dies (SIGKILL, a crash) is reaped at once (no
+    zombie that looks alive to the queue) and a new one is started; the new worker requeues the dead
+    one's job and continues it from its checkpoint. A worker that keeps dying right after its start
+    is restarted after a growing pause (up to a minute), not in a tight loop.
     """
-    env = dict(os.environ, NUMBA_NUM_THREADS=str(WORKER_THREADS))
-    worker = subprocess.Popen([sys.executable, "-m", "selfcause.cli", "worker", "--threads",
-                               str(WORKER_THREADS), "--parent-pid", str(os.getpid())], env=env, cwd=ROOT)
 
-    def stop():
+    QUICK_DEATH = 10.0
+    MAX_PAUSE = 60.0
+
+    def __init__(self):
+        self.stopping = threading.Event()
+        self.process = self._spawn()
+        self.restarts = 0
+        self.thread = threading.Thread(target=self._watch, name="worker-supervisor", daemon=True)
+        self.thread.start()
+
+    @staticmethod
+    def _spawn() -> subprocess.Popen:
+        env = dict(os.environ, NUMBA_NUM_THREADS=str(WORKER_THREADS))
+        return subprocess.Popen([sys.executable, "-m", "selfcause.cli", "worker", "--threads",
+                                 str(WORKER_THREADS), "--parent-pid", str(os.getpid())], env=env, cwd=ROOT)
+
+    def _watch(self) -> None:
+        failures = 0
+        while True:
+            started = time.monotonic()
+            status = self.process.wait()  # reaps it
+            if self.stopping.is_set():
+                return
+            failures = failures + 1 if time.monotonic() - started < self.QUICK_DEATH else 0
+            pause = min(self.MAX_PAUSE, 2.0 ** failures - 1)
+            print(f"selfcause: the GA worker (pid {self.process.pid}) exited with status {status}; "
+                  f"starting a new one" + (f" in {pause:.0f} s" if pause else ""),
+                  file=sys.stderr, flush=True)
+            if self.stopping.wait(pause):
+                return
+            self.process = self._spawn()
+            self.restarts += 1
+
+    def stop(self) -> None:
+        self.stopping.set()
+        worker = self.process
         if worker.poll() is None:
             worker.terminate()
             try:
@@ -115,9 +151,18 @@ def start_worker() -> subprocess.Popen:
             except subprocess.TimeoutExpired:
                 worker.kill()
 
-    atexit.register(stop)
+
+def start_worker() -> WorkerSupervisor:
+    """One `selfcause worker` in a fresh process (not a fork: the parent already runs OpenMP threads).
+
+    It serves the same queue as `selfcause jobs` ($SELFCAUSE_HOME/jobs) and exits if this app
+    process dies; stopping the app stops it, leaving its job queued to resume from its checkpoint.
+    If it dies while the app runs, the app starts another (see :class:`WorkerSupervisor`).
+    """
+    supervisor = WorkerSupervisor()
+    atexit.register(supervisor.stop)
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))  # run atexit on a plain kill too
-    return worker
+    return supervisor
 
 
 def main(argv: list[str] | None = None, prog: str | None = None) -> int:
