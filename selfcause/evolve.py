@@ -8,15 +8,19 @@
 
 A run folder holds (see :func:`evolve`):
 
-* ``checkpoint.json`` (``selfcause.checkpoint/1``): the run's settings, the GA
+* ``checkpoint.json`` (``selfcause.checkpoint/2``): the run's settings and the GA
   state (population arrays as JSON floats, which read back exactly, the
-  generator's ``bit_generator.state`` and the generation count) and the
-  history so far. Written atomically at the start, every
+  generator's ``bit_generator.state`` and the generation count), so its size
+  does not grow with the run. Written atomically at the start, every
   ``checkpoint_every`` generations (default :data:`CHECKPOINT_EVERY`), when a
   hook stops the run and at the end. A run continued from it gives, bit for
-  bit, the files of a run never stopped.
-* ``history.csv``: one row per generation (:data:`selfcause.ga.HISTORY_FIELDS`),
-  rewritten with every checkpoint, so it also shows a run in progress.
+  bit, the files of a run never stopped. ``selfcause.checkpoint/1`` files
+  (the whole history inside) still resume.
+* ``history.csv``: one row per generation (:data:`selfcause.ga.HISTORY_FIELDS`).
+  Each checkpoint first appends (and syncs) the rows since the last one, then
+  names their count, so the cost of a generation does not grow with the run and
+  the file also shows a run in progress. A resume reads the checkpoint's rows
+  from it and cuts off any written after that checkpoint.
 * ``population.json`` (``selfcause.population/1``) and ``best.json``, written
   when the run completes: the final population sorted best-first by the mean
   fitness on the 12 clock lights in the run's own condition and duration, and
@@ -81,7 +85,10 @@ __all__ = [
     "reproduce",
 ]
 
-CHECKPOINT_FORMAT = "selfcause.checkpoint/1"
+CHECKPOINT_FORMAT = "selfcause.checkpoint/2"
+"""The checkpoint written now: settings and GA state; the history lives in history.csv."""
+OLD_CHECKPOINT_FORMAT = "selfcause.checkpoint/1"
+"""The checkpoint of earlier versions (the whole history inside), still read for a resume."""
 CHECKPOINT_EVERY = 50
 """Default generations between checkpoints (about a quarter of a second of work at T = 10)."""
 DEFAULT_POPULATION_SIZE = 50
@@ -199,20 +206,56 @@ def _dumps(value: Any) -> bytes:
     return (json.dumps(value, allow_nan=False, separators=(",", ":")) + "\n").encode("utf-8")
 
 
-def _history_rows(history: list[GenerationStats]) -> list[list]:
-    return [list(s) for s in history]
-
-
-def _write_checkpoint(out_dir: str, record: dict, state: GAState, history: list[GenerationStats]) -> None:
+def _write_checkpoint(out_dir: str, record: dict, state: GAState, history: list[GenerationStats],
+                      written: int) -> int:
+    """Append history[written:] to history.csv (synced), then atomically write the checkpoint that
+    counts those rows; returns the rows now in the file. A crash in between leaves rows the
+    checkpoint does not count, which a resume cuts off."""
+    rows = history[written:]
+    if rows:
+        with open(os.path.join(out_dir, HISTORY_FILE), "ab") as fh:
+            fh.write(_history_lines(rows))
+            fh.flush()
+            os.fsync(fh.fileno())
     checkpoint = {"format": CHECKPOINT_FORMAT, "config": record, "state": state.to_json_dict(),
-                  "history": _history_rows(history)}
+                  "history_rows": len(history)}
     _write_atomic(os.path.join(out_dir, CHECKPOINT_FILE), _dumps(checkpoint))
-    _write_atomic(os.path.join(out_dir, HISTORY_FILE), _history_csv(history))
+    return len(history)
+
+
+def _read_history(out_dir: str, rows: int) -> list[GenerationStats]:
+    """The first ``rows`` rows of history.csv (what a checkpoint counts); rows after them are ignored."""
+    path = os.path.join(out_dir, HISTORY_FILE)
+    try:
+        with open(path, "rb") as fh:
+            lines = fh.read().split(b"\n")
+    except OSError as exc:
+        raise RunFolderError(f"{path}: cannot read the run's history ({exc.strerror or exc})") from None
+    header = ",".join(HISTORY_FIELDS).encode()
+    if lines[0] != header:
+        raise RunFolderError(f"{path}: not a selfcause history (its first line is not {header.decode()})")
+    complete = len(lines) - 2  # the header, and what follows the last newline
+    if complete < rows:
+        raise RunFolderError(f"{path}: damaged history ({max(complete, 0)} generations for a checkpoint "
+                             f"at generation {rows})")
+    history = []
+    try:
+        for number, line in enumerate(lines[1:rows + 1], start=1):
+            cells = line.decode("ascii").split(",")
+            stats = GenerationStats(int(cells[0]), *map(float, cells[1:]))
+            if stats.generation != number or len(cells) != len(HISTORY_FIELDS):
+                raise ValueError(f"row {number} is {line.decode('ascii', 'replace')!r}")
+            history.append(stats)
+    except (ValueError, TypeError) as exc:
+        raise RunFolderError(f"{path}: damaged history ({exc})") from None
+    return history
 
 
 def read_checkpoint(out_dir: str | os.PathLike) -> tuple[dict, GAState, list[GenerationStats]]:
-    """(the run's record of settings, its GA state, its history so far) from ``out_dir``'s checkpoint."""
-    path = os.path.join(os.fsdecode(out_dir), CHECKPOINT_FILE)
+    """(the run's record of settings, its GA state, its history so far) from ``out_dir``'s checkpoint
+    (and, for a ``selfcause.checkpoint/2`` file, the history.csv rows it counts)."""
+    out_dir = os.fsdecode(out_dir)
+    path = os.path.join(out_dir, CHECKPOINT_FILE)
     try:
         with open(path, "rb") as fh:
             data = json.loads(fh.read())
@@ -220,14 +263,21 @@ def read_checkpoint(out_dir: str | os.PathLike) -> tuple[dict, GAState, list[Gen
         raise RunFolderError(f"{out_dir}: no {CHECKPOINT_FILE} to resume from") from None
     except (OSError, ValueError) as exc:
         raise RunFolderError(f"{path}: cannot read the checkpoint ({exc})") from None
-    if not isinstance(data, dict) or data.get("format") != CHECKPOINT_FORMAT:
+    if not isinstance(data, dict) or data.get("format") not in (CHECKPOINT_FORMAT, OLD_CHECKPOINT_FORMAT):
         raise RunFolderError(f"{path}: not a {CHECKPOINT_FORMAT} file")
     try:
         record = dict(data["config"])
         state = GAState.from_json_dict(data["state"])
-        history = [GenerationStats(int(r[0]), *map(float, r[1:])) for r in data["history"]]
+        if data["format"] == OLD_CHECKPOINT_FORMAT:
+            history = [GenerationStats(int(r[0]), *map(float, r[1:])) for r in data["history"]]
+        else:
+            rows = data["history_rows"]
+            if isinstance(rows, bool) or not isinstance(rows, int) or rows != state.generation:
+                raise ValueError(f"history_rows {rows!r} for generation {state.generation}")
     except (KeyError, TypeError, ValueError) as exc:
         raise RunFolderError(f"{path}: damaged checkpoint ({exc})") from None
+    if data["format"] == CHECKPOINT_FORMAT:
+        history = _read_history(out_dir, rows)
     if len(history) != state.generation:
         raise RunFolderError(f"{path}: damaged checkpoint (history of {len(history)} generations "
                              f"for generation {state.generation})")
@@ -257,9 +307,19 @@ def _show(value: Any) -> str:
 
 
 def _history_csv(history: list[GenerationStats]) -> bytes:
+    return _history_header() + _history_lines(history)
+
+
+def _history_header() -> bytes:
+    buffer = io.StringIO()
+    csv.writer(buffer, lineterminator="\n").writerow(HISTORY_FIELDS)
+    return buffer.getvalue().encode("utf-8")
+
+
+def _history_lines(history: list[GenerationStats]) -> bytes:
+    """history.csv's rows for these generations (exactly the bytes the whole-file writer gave)."""
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(HISTORY_FIELDS)
     for s in history:
         writer.writerow([s.generation] + [repr(float(v)) for v in s[1:]])
     return buffer.getvalue().encode("utf-8")
@@ -338,6 +398,9 @@ def evolve(config: EvolveConfig, out_dir: str | os.PathLike, *, resume: bool = F
     if resume:
         saved, state, history = read_checkpoint(out_dir)
         _check_same(out_dir, saved, record)
+        # history.csv is exactly the checkpoint's rows again: an old-format run's history moves out of
+        # its checkpoint, and rows a crash left after the last checkpoint go.
+        _write_atomic(os.path.join(out_dir, HISTORY_FILE), _history_csv(history))
     else:
         if run_exists(out_dir):
             raise RunFolderError(f"{out_dir}: holds a run already; continue it with --resume "
@@ -349,9 +412,11 @@ def evolve(config: EvolveConfig, out_dir: str | os.PathLike, *, resume: bool = F
         except OSError as exc:
             raise RunFolderError(f"{out_dir}: cannot create the folder ({exc.strerror or exc})") from None
         state, history = _initial_state(record, start), []
-        _write_checkpoint(out_dir, record, state, history)
+        _write_atomic(os.path.join(out_dir, HISTORY_FILE), _history_header())
+        _write_checkpoint(out_dir, record, state, history, 0)
     condition = Condition(record["interference"], record["lam"], record["duration"])
     generations, mutation = record["generations"], record["mutation"]
+    written = len(history)  # rows in history.csv
 
     def result(completed, population=None, best=None):
         return EvolveResult(out_dir, completed, state.generation, tuple(history), population, best,
@@ -367,7 +432,7 @@ def evolve(config: EvolveConfig, out_dir: str | os.PathLike, *, resume: bool = F
             except StopEvolution:
                 stop = True
         if stop or state.generation % every == 0 or state.generation == generations:
-            _write_checkpoint(out_dir, record, state, history)
+            written = _write_checkpoint(out_dir, record, state, history, written)
         if stop and state.generation < generations:
             return result(False)
     population, best = _finish(out_dir, record, state)
