@@ -10,6 +10,8 @@ there. URL query parameter: ``job`` (a job id) selects the job shown.
 from __future__ import annotations
 
 import datetime
+import hashlib
+import json
 import threading
 
 import dash
@@ -104,6 +106,7 @@ def layout(**query):
     return html.Div(className="evolve", children=[
         dcc.Store(id="evo-query"),
         dcc.Store(id="evo-selected", data=wanted),
+        dcc.Store(id="evo-shown"),
         html.Div(id="evo-query-sink", hidden=True),
         dcc.Interval(id="evo-poll", interval=POLL_MS),
         html.Div(className="evolve-grid", children=[
@@ -191,23 +194,35 @@ def submit(_n, interference, lam, duration, generations, seed, start, size):
     Output("evo-explore", "style"),
     Output("evo-job-message", "children"),
     Output("evo-query", "data"),
+    Output("evo-shown", "data"),
     Input("evo-poll", "n_intervals"),
     Input("evo-selected", "data"),
+    State("evo-shown", "data"),
 )
-def refresh(_tick, selected):
-    """Every second: the queue table, and the selected job's curve, state and result link."""
+def refresh(_tick, selected, shown=None):
+    """Every second: the queue table, and the selected job's curve, state and result link.
+
+    The curve is the store's thinned one (at most a few thousand points, whatever the run's
+    length), and when nothing shown has changed since the last tick nothing is sent at all.
+    """
     try:
         records = store().list()
         ids = [r["id"] for r in records]
+        unknown = selected if selected and selected not in ids else None
         if selected not in ids:
-            selected = ids[-1] if ids else None
+            selected = None if unknown else (ids[-1] if ids else None)
+        seen = _signature(records, selected, unknown)
+        if seen == shown:
+            return (no_update,) * 10
         table = jobs_table(records, selected)
         if selected is None:
-            return table, fitness_figure([]), "Fitness", None, True, "/explore", {"display": "none"}, None, ""
+            note = message(f"No job {unknown!r} in the queue; pick one from the table.") if unknown else None
+            query = query_string({"job": unknown}) if unknown else ""
+            return (table, fitness_figure([]), "Fitness", None, True, "/explore", {"display": "none"}, note,
+                    query, seen)
         record = store().get(selected)
         spec = record["spec"]
-        rows = store().progress(selected)
-        figure = fitness_figure(rows, spec["generations"])
+        figure = fitness_figure(store().curve(selected), spec["generations"])
         details = (f"{record['state']}: generation {record['generation']} of {spec['generations']}; "
                    f"{spec['interference']}, λ = {spec['lam']:g}, T = {spec['duration']:g}, "
                    f"seed {spec['seed']}, population {spec['population_size']} from "
@@ -219,10 +234,16 @@ def refresh(_tick, selected):
         link = link or "/explore"
         can_cancel = record["state"] in ("queued", "running") and not record["cancel"]
         return (table, figure, f"Fitness of {selected}", details, not can_cancel, link, style, error,
-                query_string({"job": selected}))
+                query_string({"job": selected}), seen)
     except Exception as exc:
-        return (no_update, no_update, no_update, no_update, no_update, no_update, no_update,
-                message(problem_text(exc)), no_update)
+        return ((no_update,) * 7 + (message(problem_text(exc)),) + (no_update,) * 2)
+
+
+def _signature(records, selected, unknown) -> str:
+    """A digest of everything the page shows (heartbeats aside), to send nothing when it has not changed."""
+    visible = [{k: v for k, v in r.items() if k not in ("heartbeat", "worker")} for r in records]
+    text = json.dumps([visible, selected, unknown], sort_keys=True, default=str)
+    return hashlib.sha1(text.encode()).hexdigest()
 
 
 @callback(

@@ -76,7 +76,8 @@ def test_bad_submissions_get_a_message_and_nothing_is_queued(home, changes, word
 def test_refresh_shows_the_queue_and_the_selected_jobs_curve(home):
     evolve.submit(1, *FORM.values())
     evolve.submit(1, *dict(FORM, seed=4).values())
-    table, figure, title, details, cancel_disabled, href, style, error, query = evolve.refresh(0, "job-0001")
+    table, figure, title, details, cancel_disabled, href, style, error, query, _shown = evolve.refresh(
+        0, "job-0001")
     assert "job-0001" in str(table) and "job-0002" in str(table)
     assert title == "Fitness of job-0001" and "queued" in details and query == "?job=job-0001"
     assert cancel_disabled is False and style == {"display": "none"} and error is None
@@ -87,7 +88,7 @@ def test_cancel_button_cancels_the_shown_job(home):
     evolve.submit(1, *FORM.values())
     note = evolve.cancel(1, "job-0001", "?job=job-0001")
     assert "cancelled" in _text(note)
-    *_, cancel_disabled, _href, _style, _error, _query = evolve.refresh(0, "job-0001")
+    *_, cancel_disabled, _href, _style, _error, _query, _shown = evolve.refresh(0, "job-0001")
     assert cancel_disabled is True
 
 
@@ -97,3 +98,28 @@ def test_a_done_job_links_to_explore_in_its_own_condition():
     expected = "/explore?solution=evolved-1234&interference=sigmoid&lam=0.5&duration=50"
     assert evolve.explore_href(record) == expected
     assert evolve.explore_href({"spec": {}, "result": None}) is None
+
+
+def test_a_long_runs_curve_is_sent_thinned_and_not_at_all_when_nothing_changed(home):
+    from selfcause.jobs import CURVE_POINTS
+
+    evolve.submit(1, *dict(FORM, generations=200_000).values())
+    queue = JobStore(home)
+    rows = [{"generation": g, "best": 1.0 + 1 / g, "median": 2.0, "mean": 2.0, "diversity": 0.1}
+            for g in range(1, 200_001)]
+    queue.set_progress("job-0001", rows)
+    queue.close()
+    outputs = evolve.refresh(0, "job-0001", None)
+    figure, shown = outputs[1], outputs[-1]
+    best = figure.data[0]
+    assert 100 < len(best.x) <= CURVE_POINTS + 1 and best.x[-1] == 200_000
+    again = evolve.refresh(1, "job-0001", shown)
+    assert again[0] is evolve.no_update and again[1] is evolve.no_update  # nothing changed: nothing sent
+    assert evolve.refresh(2, "job-0001", None)[1] is not evolve.no_update  # a new page draws it
+
+
+def test_an_unknown_job_in_the_url_gets_a_message_not_another_job(home):
+    evolve.submit(1, *FORM.values())
+    outputs = evolve.refresh(0, "job-0404", None)
+    assert "No job 'job-0404'" in _text(outputs[7])
+    assert outputs[2] == "Fitness" and outputs[8] == "?job=job-0404"

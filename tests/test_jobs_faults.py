@@ -186,3 +186,33 @@ def test_a_crash_between_publishing_and_finishing_leaves_one_library_entry(home,
     run = home / "jobs" / "runs" / job_id / "ga"
     for name in ("population.json", "history.csv", "best.json"):
         assert (run / name).read_bytes() == (reference / name).read_bytes(), name
+
+
+# --- 6: a heartbeat writes its batch, not the run's whole progress ------------------------------
+
+def test_a_heartbeat_writes_only_its_own_rows_and_a_bounded_curve(home):
+    from selfcause.jobs import CURVE_POINTS, Curve, worker_identity
+
+    store = JobStore(home)
+    job_id = store.submit(JobSpec(generations=500_000, seed=1, **SMALL))
+    me = worker_identity()
+    assert store.claim(me)["id"] == job_id
+    rows = [{"generation": g, "best": 1.0, "median": 2.0, "mean": 2.0, "diversity": 0.1}
+            for g in range(1, 300_001)]
+    curve = Curve(rows)
+    store.set_progress(job_id, rows, curve.rows())
+    db = sqlite3.connect(queue_db(home))
+    before = dict(db.execute("SELECT key, store_time FROM Cache").fetchall())
+    batch = [dict(rows[0], generation=300_000 + k) for k in range(1, 6)]
+    for row in batch:
+        curve.add(row)
+    assert store.heartbeat(job_id, me, batch, curve.rows())
+    after = dict(db.execute("SELECT key, store_time FROM Cache").fetchall())
+    db.close()
+    rewritten = {k for k in after if after[k] != before.get(k)}
+    new_chunk = f"progress:{job_id}:{len(rows) // 10_000}"
+    assert rewritten == {f"job:{job_id}", f"curve:{job_id}", new_chunk}
+    assert store.cache.get(new_chunk) == batch
+    assert len(store.curve(job_id)) <= CURVE_POINTS + 1 and store.curve(job_id)[-1] == batch[-1]
+    assert [r["generation"] for r in store.progress(job_id)] == list(range(1, 300_006))
+    store.close()
