@@ -75,7 +75,70 @@ def create_app(warm_up: bool = True) -> Dash:
         _navbar(),
         html.Main(dash.page_container, className="page"),
     ])
+    limit_requests(app)
     return app
+
+
+def _request_limit() -> int:
+    from selfcause.library import MAX_UPLOAD_BYTES
+
+    return (MAX_UPLOAD_BYTES * 4) // 3 + 1_000_000  # the largest upload, base64-encoded, and its callback
+
+
+def limit_requests(app: Dash) -> None:
+    """Refuse a request body above :func:`_request_limit` before reading it.
+
+    Flask's MAX_CONTENT_LENGTH makes an oversize body a 413 instead of gigabytes in memory. A
+    callback's 413 would show nothing in the page, so an oversize callback request (an upload too
+    big) is answered with a message in that callback's ``*-message`` output, found in the first
+    bytes of the body (Dash sends the output ids first); the rest is read and discarded, never kept.
+    """
+    import json
+    import re
+
+    import flask
+    import plotly.utils
+
+    limit = _request_limit()
+    app.server.config["MAX_CONTENT_LENGTH"] = limit
+
+    @app.server.before_request
+    def refuse_oversize():
+        request = flask.request
+        size = request.content_length
+        if size is None or size <= limit:
+            return None
+        stream = request.environ["wsgi.input"]  # not request.stream, which raises at once for this size
+        head = stream.read(4096).decode("utf-8", "replace")
+        _discard(stream, min(size, DRAIN_LIMIT) - 4096)
+        found = re.search(r'"output"\s*:\s*"([^"]*)"', head)
+        targets = re.findall(r"([A-Za-z0-9_-]+-message)\.children", found.group(1)) if found else []
+        if not request.path.endswith("_dash-update-component") or not targets:
+            return flask.Response(f"request too large ({size:,} bytes; the limit is {limit:,})\n", status=413,
+                                  mimetype="text/plain")
+        from pages._common import message
+        from selfcause.library import MAX_UPLOAD_BYTES
+
+        note = message(f"Not stored: file too large (about {size * 3 // 4:,} bytes; "
+                       f"the limit is {MAX_UPLOAD_BYTES:,})")
+        body = {"multi": True, "response": {targets[0]: {"children": note}}}
+        response = flask.Response(json.dumps(body, cls=plotly.utils.PlotlyJSONEncoder),
+                                  mimetype="application/json")
+        response.headers["Connection"] = "close"
+        return response
+
+
+DRAIN_LIMIT = 1 << 30
+"""An oversize body is read and thrown away (1 MB at a time, never held) up to this many bytes, so
+the browser, still sending, gets the answer instead of a broken connection."""
+
+
+def _discard(stream, count: int) -> None:
+    while count > 0:
+        chunk = stream.read(min(count, 1 << 20))
+        if not chunk:
+            return
+        count -= len(chunk)
 
 
 def build_parser(prog: str | None = None) -> argparse.ArgumentParser:

@@ -20,7 +20,7 @@ from selfcause.figures_analysis import probe_figure, raincloud_figure
 from . import _analysis_state as ast
 from . import _explore_state as est
 from ._analysis_common import lesion_words
-from ._common import query_string
+from ._common import heavy, query_string
 
 PAGE_PATHS = {"explore": "/explore", "rainclouds": "/rainclouds", "lesions": "/lesions", "probes": "/probes",
               "model": "/"}
@@ -181,6 +181,7 @@ BY_NUMBER = {f.number: f for f in FIGURES}
 ARENA_HEIGHT = 440
 
 
+@heavy
 def build_part(number: int, part: str):
     """(plotly figure, a one-line live note) of part ``part`` of paper figure ``number``."""
     fig = BY_NUMBER[number]

@@ -39,7 +39,7 @@ from ._analysis_common import (
     pick_solution,
     query_take,
 )
-from ._common import query_string
+from ._common import heavy, query_string
 
 # --- Rainclouds --------------------------------------------------------------------------------
 
@@ -138,6 +138,7 @@ class RaincloudView:
         return self.state.t0, self.state.t1
 
 
+@heavy
 def build_rainclouds(solutions, t0, t1, psi, interference, lam,
                      library: Library | None = None) -> RaincloudView:
     """Every chosen solution on the 12 clock lights up to t1, its motors pooled over t0 ≤ t ≤ t1."""
@@ -235,6 +236,7 @@ def trace_every(condition: Condition) -> int:
     return max(1, math.ceil(condition.n_steps / TRACE_SAMPLES))
 
 
+@heavy
 def build_lesions(solution, lesions, duration, threshold, interference, lam,
                   library: Library | None = None) -> LesionView:
     """The solution on the 12 clock lights intact and lesioned (fast trace kernel, decimated)."""
@@ -365,6 +367,7 @@ class ProbeView:
     """{run label: probe_response(...) of the shown light}."""
 
 
+@heavy
 def build_probes(solution, light, side, kind, onset, probe_duration, amplitude, a, b, duration,
                  interference, lam, library: Library | None = None) -> ProbeView:
     """Conditions A and B with the probe (unless no-probe), on one clock light or with the light removed."""

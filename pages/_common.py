@@ -5,6 +5,8 @@ from __future__ import annotations
 import base64
 import functools
 import logging
+import os
+import threading
 from urllib.parse import urlencode
 
 from dash import html
@@ -13,8 +15,45 @@ from selfcause.genome import GenomeFileError
 
 log = logging.getLogger("selfcause.app")
 
-USER_ERRORS = (ValueError, LookupError, GenomeFileError, OSError)
+
+
+class ServerBusy(Exception):
+    """Every slot for heavy work is taken: the user is asked to try again (nothing is queued)."""
+
+
+USER_ERRORS = (ValueError, LookupError, GenomeFileError, OSError, ServerBusy)
 """Exceptions whose message is written for the user (one line naming the problem)."""
+
+HEAVY_SLOTS = int(os.environ.get("SELFCAUSE_HEAVY_SLOTS") or 0) or max(2, os.cpu_count() or 1)
+"""Heavy computations (simulating solutions for a view) in flight at once, in this app process.
+A slot holds one view's runs (a few hundred MB at most: 8 solutions × 12 lights at T = 200), so
+this bounds the app's memory however many requests arrive; the rest are told the server is busy."""
+HEAVY_WAIT = 2.0
+"""Seconds a request waits for a free slot before it is turned away (a short wait, not a queue)."""
+_HEAVY = threading.BoundedSemaphore(HEAVY_SLOTS)
+_HEAVY_HELD = threading.local()
+
+
+def heavy(build):
+    """Run ``build`` (a page's view builder) in one of :data:`HEAVY_SLOTS` slots, or raise ServerBusy.
+
+    Re-entrant: a builder called from inside another one uses its caller's slot.
+    """
+
+    @functools.wraps(build)
+    def wrapper(*args, **kwargs):
+        if getattr(_HEAVY_HELD, "depth", 0):
+            return build(*args, **kwargs)
+        if not _HEAVY.acquire(timeout=HEAVY_WAIT):
+            raise ServerBusy("The server is busy computing other views; try again in a moment.")
+        _HEAVY_HELD.depth = 1
+        try:
+            return build(*args, **kwargs)
+        finally:
+            _HEAVY_HELD.depth = 0
+            _HEAVY.release()
+
+    return wrapper
 
 
 def problem_text(exc: BaseException) -> str:
@@ -72,10 +111,21 @@ function(search) {
 """
 
 
-def decode_upload(contents) -> bytes:
-    """The bytes of a dcc.Upload ``contents`` data URL (``data:...;base64,...``)."""
+def decode_upload(contents, filename: str | None = None) -> bytes:
+    """The bytes of a dcc.Upload ``contents`` data URL (``data:...;base64,...``).
+
+    The file's name must end in .json and its size (known from the base64 text's length) be at
+    most the library's upload limit: both are checked before anything is decoded.
+    """
+    from selfcause.library import MAX_UPLOAD_BYTES
+
+    if filename is not None and not str(filename).lower().endswith(".json"):
+        raise ValueError(f"upload: {filename} is not a .json file; upload a genome or population file")
     if not isinstance(contents, str) or "," not in contents:
         raise ValueError("upload: no file content received")
+    size = (len(contents) - contents.index(",") - 1) * 3 // 4
+    if size > MAX_UPLOAD_BYTES:
+        raise ValueError(f"upload: file too large (about {size:,} bytes; the limit is {MAX_UPLOAD_BYTES:,})")
     try:
         return base64.b64decode(contents.split(",", 1)[1], validate=False)
     except ValueError:

@@ -13,7 +13,7 @@ from selfcause.library import Library, Solution, cached_simulate, default_librar
 from selfcause.params import INTERFERENCE_KINDS
 from selfcause.sim import Condition, Trajectories
 
-from ._common import first, query_string
+from ._common import first, heavy, query_string
 
 APP_MAX_DURATION = 200.0
 """Longest trial the Explore page runs (20 000 steps; the paper analyses T = 50)."""
@@ -176,6 +176,7 @@ class View:
         return self.library.genome(self.solution)
 
 
+@heavy
 def build_view(solution, interference, lam, duration, mode, x, y, focus, t=0.0,
                library: Library | None = None) -> View:
     """Check the controls' values, then run (or fetch from the cache) the simulation.

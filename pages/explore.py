@@ -76,8 +76,8 @@ def layout(**query):
                 _label("Solution", dcc.Dropdown(
                     id="ex-solution", options=_solution_options(library), value=state.solution,
                     clearable=False, searchable=True), html.Div(id="ex-solution-info", className="hint")),
-                dcc.Upload(id="ex-upload", className="upload upload-small", max_size=20_000_000,
-                           accept=".json,application/json",
+                # max_size -1: the server checks size and name, and says what is wrong
+                dcc.Upload(id="ex-upload", className="upload upload-small", max_size=-1,
                            children=html.Div(["or load a genome / population file (", html.U("choose"),
                                               ")"])),
                 html.Div(id="ex-upload-message"),
@@ -364,7 +364,7 @@ def upload(contents, filename):
     """A genome or population file, validated, stored in the library, and selected."""
     try:
         library = default_library()
-        new_id = library.add_upload(decode_upload(contents), filename or "<upload>")
+        new_id = library.add_upload(decode_upload(contents, filename), filename or "<upload>")
         return _solution_options(library), new_id, message(f"Stored {filename} as {new_id}.", "info")
     except Exception as exc:
         return no_update, no_update, message(problem_text(exc))

@@ -75,8 +75,8 @@ def layout(**query):
         html.Div(id="lib-problems", children=_problems(library)),
         html.Div(id="lib-table", className="table-box", children=solutions_table(library)),
         html.Div(className="upload-row", children=[
-            dcc.Upload(id="lib-upload", className="upload", max_size=20_000_000,
-                       accept=".json,application/json",
+            # max_size -1: the server checks size and name, and says what is wrong
+            dcc.Upload(id="lib-upload", className="upload", max_size=-1,
                        children=html.Div(["Drop a genome or population file (.json) here, or ",
                                           html.U("choose one")])),
             html.Div(id="lib-upload-message"),
@@ -156,7 +156,7 @@ def upload(contents, filename):
     """Validate an uploaded file; store it and show it, or say what is wrong (and store nothing)."""
     try:
         library = default_library()
-        new_id = library.add_upload(decode_upload(contents), filename or "<upload>")
+        new_id = library.add_upload(decode_upload(contents, filename), filename or "<upload>")
         options = _options(library.solutions())
         return (solutions_table(library), options, new_id,
                 message(f"Stored {filename} as {new_id}.", "info"))

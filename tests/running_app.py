@@ -53,3 +53,59 @@ def running_app(home: Path, *args: str, data: Path | None = None, startup: float
             proc.kill()
             proc.wait()
         log.close()
+
+
+def rss_tree(pid: int) -> int:
+    """Resident bytes of a process and all its descendants (from /proc)."""
+    total, stack, seen = 0, [pid], set()
+    while stack:
+        current = stack.pop()
+        if current in seen:
+            continue
+        seen.add(current)
+        try:
+            with open(f"/proc/{current}/status") as fh:
+                for line in fh:
+                    if line.startswith("VmRSS:"):
+                        total += int(line.split()[1]) * 1024
+            for task in os.listdir(f"/proc/{current}/task"):
+                with open(f"/proc/{current}/task/{task}/children") as fh:
+                    stack.extend(int(c) for c in fh.read().split())
+        except (OSError, ValueError):
+            continue
+    return total
+
+
+def callback_output(url: str, component_property: str) -> str:
+    """The ``output`` string Dash knows the callback writing ``component_property`` by."""
+    import json
+
+    with urllib.request.urlopen(url + "/_dash-dependencies", timeout=30) as response:
+        for dependency in json.loads(response.read()):
+            if component_property in dependency["output"].strip(".").split("..."):
+                return dependency["output"]
+    raise AssertionError(f"no callback writes {component_property}")
+
+
+def dash_post(url: str, output: str, inputs: dict, state: dict | None = None, timeout: float = 600):
+    """Call one Dash callback as the browser does; returns (HTTP status, parsed JSON or text)."""
+    import json
+    import urllib.error
+
+    def spec(key):
+        component, prop = key.rsplit(".", 1)
+        return {"id": component, "property": prop}
+
+    outputs = [spec(o) for o in output.strip(".").split("...")]
+    body = {"output": output, "outputs": outputs if output.startswith("..") else outputs[0],
+            "inputs": [dict(spec(k), value=v) for k, v in inputs.items()],
+            "state": [dict(spec(k), value=v) for k, v in (state or {}).items()],
+            "changedPropIds": [next(iter(inputs))]}
+    request = urllib.request.Request(url + "/_dash-update-component", data=json.dumps(body).encode(),
+                                     headers={"Content-Type": "application/json"})
+    try:
+        with urllib.request.urlopen(request, timeout=timeout) as response:
+            text = response.read().decode()
+            return response.status, (json.loads(text) if text else None)
+    except urllib.error.HTTPError as exc:
+        return exc.code, exc.read().decode(errors="replace")
