@@ -141,15 +141,31 @@ def _discard(stream, count: int) -> None:
         count -= len(chunk)
 
 
+class _OneLineParser(argparse.ArgumentParser):
+    def error(self, message):  # one line and exit status 2, not argparse's usage block
+        print(f"{self.prog}: error: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def _port(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if not 1 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"must be from 1 to 65535, got {value}")
+    return value
+
+
 def build_parser(prog: str | None = None) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _OneLineParser(
         prog=prog or ("app.py" if os.path.basename(sys.argv[0]) == "app.py" else "selfcause serve"),
         description="Serve the selfcause explorer in the browser (Model, Explore, Rainclouds, Lesions, "
                     "Probes, Paper figures, Evolve, Library), with one background GA worker.")
     parser.add_argument("--host", default="127.0.0.1",
                         help="address to listen on (default 127.0.0.1: this computer only; "
                              "0.0.0.0 opens it to the network)")
-    parser.add_argument("--port", type=int, default=8050, help="port (default 8050)")
+    parser.add_argument("--port", type=_port, default=8050, help="port (default 8050)")
     parser.add_argument("--debug", action="store_true",
                         help="Dash debug mode: reload on code changes, error pop-ups in the page")
     parser.add_argument("--no-worker", action="store_true",

@@ -8,6 +8,7 @@ Heavy imports (numba, pandas) happen inside the commands, so `--help` is quick.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import sys
 import tempfile
@@ -117,18 +118,86 @@ def _lights(args):
 
 
 def _atomic_write(path: str, write) -> None:
-    """Write through a temporary file in the same folder, so a failure leaves nothing behind."""
+    """Write through a temporary file in the same folder, so a failure leaves nothing behind.
+
+    The file gets the usual permissions (0666 less the umask, or an existing file's mode; mkstemp
+    alone would leave it 0600), and a failure to write is reported against ``path``, not the
+    temporary file.
+    """
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise UsageError(f"--out: folder {folder} does not exist")
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".selfcause-", suffix=os.path.splitext(path)[1])
+    try:
+        mode = os.stat(path).st_mode & 0o7777
+    except OSError:
+        umask = os.umask(0)
+        os.umask(umask)
+        mode = 0o666 & ~umask
+    try:
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=".selfcause-", suffix=os.path.splitext(path)[1])
+    except OSError as exc:
+        raise OSError(exc.errno, exc.strerror, path) from None
     os.close(fd)
     try:
         write(tmp)
+        os.chmod(tmp, mode)
         os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
+    except BaseException as exc:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        if isinstance(exc, OSError):
+            raise OSError(exc.errno, exc.strerror or str(exc), path) from None
         raise
+
+
+MAX_LIGHT_DISTANCE = 1e6
+"""Lights farther from the origin than this are refused: the distances squared in the fitness would
+overflow to inf for lights around 1e154, and nothing in the model is meaningful that far away."""
+_BYTES_PER_VALUE = 8 * 3
+"""A simulate's table costs about three float64 copies per value: the run, the frame, the writer's."""
+
+
+def _check_lights_distance(lights) -> None:
+    if lights == "clock":
+        return
+    for x, y in lights:
+        if max(abs(x), abs(y)) > MAX_LIGHT_DISTANCE:
+            raise UsageError(f"--light: {x:g},{y:g} is too far away; coordinates must be within "
+                             f"±{MAX_LIGHT_DISTANCE:g}")
+
+
+def _memory_available() -> int | None:
+    """Bytes this process can still allocate: the system's available memory, or the address-space
+    limit (ulimit -v) less what is mapped already, whichever is smaller (None if unknown)."""
+    import resource
+
+    found = []
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    found.append(int(line.split()[1]) * 1024)
+        soft, _hard = resource.getrlimit(resource.RLIMIT_AS)
+        if soft != resource.RLIM_INFINITY:
+            with open("/proc/self/status") as fh:
+                for line in fh:
+                    if line.startswith("VmSize:"):
+                        found.append(soft - int(line.split()[1]) * 1024)
+    except (OSError, ValueError):
+        pass
+    return min(found) if found else None
+
+
+def _check_simulate_memory(n_lights: int, duration: float, columns: int = 27) -> None:
+    from .params import DT
+
+    samples = int(round(duration / DT)) + 1
+    need = n_lights * samples * columns * _BYTES_PER_VALUE
+    available = _memory_available()
+    if available is not None and need > available:
+        raise UsageError(f"--duration {duration:g} on {n_lights} light(s) needs about {need / 2**30:.1f} GB "
+                         f"of memory, more than the {max(available, 0) / 2**30:.1f} GB available; "
+                         f"ask for a shorter --duration or fewer lights")
 
 
 def cmd_simulate(args) -> None:
@@ -142,6 +211,8 @@ def cmd_simulate(args) -> None:
                           lesions=frozenset(args.lesion), probes=tuple(Probe.parse(p) for p in args.probe),
                           light_on=not args.no_light)
     lights = _lights(args)
+    _check_lights_distance(lights)
+    _check_simulate_memory(12 if lights == "clock" else len(lights), condition.duration)
     genome = load_genome(args.genome, args.index)
     frame = simulate(genome, lights, condition).to_frame()
     if ext == ".csv":
@@ -152,14 +223,18 @@ def cmd_simulate(args) -> None:
 
 def cmd_evaluate(args) -> None:
     import json
+    import math
 
     from .genome import load_population
     from .sim import Condition, evaluate
 
     condition = Condition(interference=args.interference, lam=args.lam, duration=args.duration)
     lights = _lights(args)
+    _check_lights_distance(lights)
     population = load_population(args.population)
     fitness = evaluate(population, lights, condition)
+    if not all(math.isfinite(float(f)) for f in fitness):
+        raise UsageError("the fitness is not finite for these lights (too far away); nothing written")
     report = {"fitness": [float(f) for f in fitness], "interference": args.interference,
               "lam": args.lam, "duration": args.duration,
               "lights": "clock" if args.clock else [list(xy) for xy in lights],
@@ -167,7 +242,7 @@ def cmd_evaluate(args) -> None:
 
     def write(tmp):
         with open(tmp, "w") as fh:
-            json.dump(report, fh, indent=1)
+            json.dump(report, fh, indent=1, allow_nan=False)
 
     _atomic_write(args.out, write)
 
@@ -214,6 +289,10 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except (ValueError, OSError) as exc:  # GenomeFileError is a ValueError
         print(f"{command}: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
+    except MemoryError:
+        print(f"{command}: error: out of memory; ask for less (a shorter --duration, fewer lights "
+              f"or a smaller population)", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"{command}: interrupted", file=sys.stderr)

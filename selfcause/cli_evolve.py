@@ -29,7 +29,11 @@ def _int_at_least(minimum: int):
 
 
 def _population_size(text: str) -> int:
+    from .jobs import MAX_POPULATION
+
     value = _int_at_least(2)(text)
+    if value > MAX_POPULATION:
+        raise argparse.ArgumentTypeError(f"must be at most {MAX_POPULATION}, got {value}")
     if value % 2:
         raise argparse.ArgumentTypeError(f"must be even (members are paired in tournaments), got {value}")
     return value
