@@ -21,6 +21,7 @@ from selfcause.analysis import (
     probe_response,
 )
 from selfcause.library import Library, Solution, cached_simulate, default_library
+from selfcause.params import DT
 from selfcause.sim import Condition, Probe, Trajectories
 
 from ._analysis_common import (
@@ -87,7 +88,7 @@ def check_solutions(library: Library, value) -> tuple:
 
 def check_window(t0, t1) -> tuple[float, float]:
     start = number("window start t0", t0, 0.0, RC_MAX_T)
-    end = number("window end t1", t1, 0.0, RC_MAX_T, lo_open=True)
+    end = _at_least_one_step("window end t1", number("window end t1", t1, 0.0, RC_MAX_T, lo_open=True))
     if not start < end:
         raise ValueError(f"window: the start {start:g} must be before the end {end:g}")
     return start, end
@@ -110,7 +111,8 @@ def rainclouds_from_query(query: dict, library: Library | None = None) -> tuple[
     solutions = query_take(query, problems, "solutions", lambda raw: check_solutions(library, raw),
                            base.solutions)
     t0 = query_take(query, problems, "t0", lambda raw: number("t0", raw, 0.0, RC_MAX_T), base.t0)
-    t1 = query_take(query, problems, "t1", lambda raw: number("t1", raw, 0.0, RC_MAX_T, lo_open=True),
+    t1 = query_take(query, problems, "t1",
+                    lambda raw: _at_least_one_step("t1", number("t1", raw, 0.0, RC_MAX_T, lo_open=True)),
                     base.t1)
     if not t0 < t1:
         problems.append(f"URL t0={t0:g}, t1={t1:g}: the window must start before it ends; using 20..50.")
@@ -308,8 +310,14 @@ def check_light(value) -> int | None:
     return int(h)
 
 
+def _at_least_one_step(name: str, value: float) -> float:
+    if value < DT:
+        raise ValueError(f"{name}: {value:g} is shorter than one step ({DT:g})")
+    return value
+
+
 def check_probe_duration(value) -> float:
-    return number("duration", value, 0.0, PR_MAX_T, lo_open=True)
+    return _at_least_one_step("duration", number("duration", value, 0.0, PR_MAX_T, lo_open=True))
 
 
 @dataclass(frozen=True)

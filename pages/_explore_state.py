@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass, replace
 
 from selfcause.library import Library, Solution, cached_simulate, default_library
-from selfcause.params import INTERFERENCE_KINDS
+from selfcause.params import DT, INTERFERENCE_KINDS
 from selfcause.sim import Condition, Trajectories
 
 from ._common import first, heavy, query_string
@@ -75,6 +75,8 @@ def check_duration(value) -> float:
     duration = _number("duration", value)
     if not 0 < duration <= APP_MAX_DURATION:
         raise ValueError(f"duration: must be > 0 and <= {APP_MAX_DURATION:g}, got {duration:g}")
+    if duration < DT:
+        raise ValueError(f"duration: {duration:g} is shorter than one step ({DT:g})")
     return duration
 
 

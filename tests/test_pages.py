@@ -316,3 +316,18 @@ def test_a_layout_that_fails_shows_a_message(monkeypatch):
     monkeypatch.setattr(state, "from_query", broken)
     page = explore.layout(lam="0.5")
     assert "could not be shown" in text_of(page) and "Permission denied" in text_of(page)
+
+
+@pytest.mark.parametrize("page, query, words", [
+    ("explore", {"duration": "1e-9"}, "duration"),
+    ("probes", {"duration": "1e-9"}, "duration"),
+    ("rainclouds", {"t0": "0", "t1": "1e-9"}, "t1"),
+])
+def test_a_duration_shorter_than_one_step_is_refused_by_the_url_check(page, query, words):
+    """It used to pass the URL check and fail later, in the simulation."""
+    from pages import _analysis_state as ast
+
+    parse = {"explore": state.from_query, "probes": ast.probes_from_query,
+             "rainclouds": ast.rainclouds_from_query}[page]
+    _, problems = parse(query)
+    assert problems and any(words in p and "0.01" in p for p in problems), problems

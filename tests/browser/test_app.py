@@ -205,3 +205,20 @@ def test_a_good_upload_is_listed_and_can_be_explored(br, app_dirs, upload_genome
     wait_for(lambda: query(br).get("solution") == new_id, what="Explore with the upload")
     wait_for(lambda: len(trajectories(br)) == 12, what="its 12 trajectories")
     assert console_errors(br) == []
+
+
+@pytest.mark.parametrize("name, size, words", [
+    ("genome.txt", 200, "genome.txt is not a .json file"),  # the browser used to drop it silently
+    ("huge.json", 6_000_000, "file too large"),  # over the 5 MB limit, under the request cap
+    ("enormous.json", 30_000_000, "file too large"),  # over the request cap: refused unread
+])
+def test_an_upload_refused_for_its_name_or_size_says_so(br, tmp_path, app_dirs, name, size, words):
+    path = tmp_path / name
+    path.write_bytes(b" " * size)
+    open_page(br, "/library")
+    br.wait_for_element_by_css_selector("#lib-table")
+    br.driver.find_element(By.CSS_SELECTOR, "#lib-upload input[type=file]").send_keys(str(path))
+    message = br.wait_for_element_by_css_selector("#lib-upload-message .message-error", timeout=60)
+    assert "Not stored" in message.text and words in message.text
+    store = app_dirs["home"] / "library"
+    assert not store.exists() or not list(store.glob("uploaded-*.json"))
