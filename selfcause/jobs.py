@@ -118,16 +118,24 @@ class JobStore:
     def __init__(self, home: str | os.PathLike | None = None):
         import diskcache
 
-        from .queue_disk import JSONOnlyDisk
+        from .queue_disk import JSONOnlyDisk, holds_pickles, migrate_pickled_store
 
         self.root = Path(home) if home is not None else default_home()
         self.root = self.root / "jobs"
         self.runs = self.root / "runs"
         self.runs.mkdir(parents=True, exist_ok=True)
+        queue = self.root / "queue"
+
+        def open_cache(directory):
+            return diskcache.Cache(str(directory), timeout=60, disk=JSONOnlyDisk)
+
         try:
-            self.cache = diskcache.Cache(str(self.root / "queue"), timeout=60, disk=JSONOnlyDisk)
+            if holds_pickles(queue):  # a queue an earlier selfcause wrote: rewrite it as JSON, once
+                with _exclusive(self.root / "queue.migrate.lock"):
+                    migrate_pickled_store(queue, open_cache)
+            self.cache = open_cache(queue)
         except sqlite3.DatabaseError as exc:
-            raise damaged_store(self.root / "queue", exc) from None
+            raise damaged_store(queue, exc) from None
 
     def close(self) -> None:
         self.cache.close()
@@ -336,6 +344,26 @@ def _is_zombie(pid: int) -> bool:
             return fh.read().rsplit(")", 1)[1].split()[0] in ("Z", "X")
     except (OSError, IndexError):
         return False
+
+
+class _exclusive:
+    """An exclusive advisory lock on ``path`` (POSIX flock) for the duration of a with block."""
+
+    def __init__(self, path: Path):
+        self.path = path
+
+    def __enter__(self):
+        import fcntl
+
+        self.handle = open(self.path, "a+")  # noqa: SIM115 - closed in __exit__
+        fcntl.flock(self.handle, fcntl.LOCK_EX)
+        return self
+
+    def __exit__(self, *_exc):
+        import fcntl
+
+        fcntl.flock(self.handle, fcntl.LOCK_UN)
+        self.handle.close()
 
 
 def damaged_store(where: Path, exc: BaseException) -> JobError:

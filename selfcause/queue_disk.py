@@ -10,10 +10,17 @@ refused with :class:`StoreValueError` and never decoded.
 
 from __future__ import annotations
 
+import io
 import json
+import os
+import pickle
+import shutil
+import sqlite3
+import time
+from pathlib import Path
 
 import diskcache
-from diskcache.core import MODE_RAW, MODE_TEXT, UNKNOWN
+from diskcache.core import MODE_PICKLE, MODE_RAW, MODE_TEXT, UNKNOWN
 
 
 class StoreValueError(ValueError):
@@ -49,3 +56,89 @@ class JSONOnlyDisk(diskcache.Disk):
             return json.loads(text)
         except ValueError as exc:
             raise StoreValueError(f"the job store holds a value that is not JSON ({exc})") from None
+
+
+# --- stores written by earlier versions (diskcache's pickling Disk) ------------------------------
+
+class _PlainDataUnpickler(pickle.Unpickler):
+    """Unpickles plain data only (dict, list, tuple, str, numbers, None): any class or function in
+    the pickle, the only way a pickle runs code, is refused."""
+
+    def find_class(self, module, name):
+        raise pickle.UnpicklingError(f"refusing {module}.{name}: the job store holds plain data only")
+
+
+def _plain(data: bytes):
+    return _PlainDataUnpickler(io.BytesIO(data)).load()
+
+
+def holds_pickles(directory: Path) -> bool:
+    """True if the store in ``directory`` has a row an earlier selfcause pickled."""
+    db = directory / "cache.db"
+    if not db.is_file() or db.stat().st_size == 0:
+        return False
+    connection = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+    try:
+        return connection.execute("SELECT 1 FROM Cache WHERE raw = 0 OR mode = ? LIMIT 1",
+                                  (MODE_PICKLE,)).fetchone() is not None
+    except sqlite3.DatabaseError:
+        return False  # not a diskcache store at all: opening it says so
+    finally:
+        connection.close()
+
+
+def _old_rows(directory: Path):
+    connection = sqlite3.connect(f"file:{directory / 'cache.db'}?mode=ro", uri=True)
+    try:
+        rows = connection.execute("SELECT key, raw, mode, filename, value FROM Cache").fetchall()
+    finally:
+        connection.close()
+    for key, raw, mode, filename, value in rows:
+        key = key if raw else _plain(bytes(key))
+        if filename:
+            value = (directory / filename).read_bytes()
+            if mode == MODE_TEXT:
+                value = value.decode("utf-8")
+        if mode == MODE_PICKLE:
+            value = _plain(bytes(value))
+        yield key, value
+
+
+def migrate_pickled_store(directory: Path, cache_factory) -> Path | None:
+    """Rewrite an earlier version's pickled queue as JSON, decoding plain data only.
+
+    Job records ``("job", id)`` become ``job:id``, progress ``("progress", id)`` one chunk, the
+    counter ``next-job-number`` ``counter``. The old store is kept beside the new one, renamed
+    ``queue.pickled-<time>``; returns that path (None if there was nothing to do). A pickle holding
+    anything but plain data raises :class:`StoreValueError` and changes nothing.
+    """
+    if not holds_pickles(directory):
+        return None
+    try:
+        rows = list(_old_rows(directory))
+    except (pickle.UnpicklingError, EOFError, ValueError, TypeError, OSError) as exc:
+        raise StoreValueError(f"{directory}: the job store holds a pickle that is not plain data ({exc}); "
+                              f"refusing to decode it") from None
+    from .jobs import Curve
+
+    progress = {key[1]: list(value) for key, value in rows
+                if isinstance(key, tuple) and len(key) == 2 and key[0] == "progress"}
+    staging = directory.with_name(directory.name + ".migrating")
+    shutil.rmtree(staging, ignore_errors=True)
+    new = cache_factory(staging)
+    try:
+        for key, value in rows:
+            if isinstance(key, tuple) and len(key) == 2 and key[0] == "job" and isinstance(value, dict):
+                job_id = key[1]
+                new.set(f"job:{job_id}", dict(value, chunks=1 if job_id in progress else 0))
+                if job_id in progress:
+                    new.set(f"progress:{job_id}:0", progress[job_id])
+                    new.set(f"curve:{job_id}", Curve(progress[job_id]).rows())
+            elif key == "next-job-number":
+                new.set("counter", int(value))
+    finally:
+        new.close()
+    backup = directory.with_name(f"{directory.name}.pickled-{time.strftime('%Y%m%d-%H%M%S')}")
+    os.replace(directory, backup)
+    os.replace(staging, directory)
+    return backup

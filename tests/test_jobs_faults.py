@@ -146,8 +146,8 @@ def test_a_pickle_planted_in_the_store_is_refused_not_run(home, tmp_path):
                              capture_output=True, text=True, timeout=60)
     assert not marker.exists()
     assert listing.returncode == 2 and len(listing.stderr.strip().splitlines()) == 1, listing.stderr
-    assert "not JSON" in listing.stderr
-    with pytest.raises(ValueError, match="not JSON"):
+    assert "refusing to decode it" in listing.stderr
+    with pytest.raises(ValueError, match="refusing to decode it"):
         JobStore(home).list()
     assert not marker.exists()
 
@@ -216,3 +216,57 @@ def test_a_heartbeat_writes_only_its_own_rows_and_a_bounded_curve(home):
     assert len(store.curve(job_id)) <= CURVE_POINTS + 1 and store.curve(job_id)[-1] == batch[-1]
     assert [r["generation"] for r in store.progress(job_id)] == list(range(1, 300_006))
     store.close()
+
+
+# --- 4: a queue an earlier selfcause pickled is rewritten as JSON, decoding plain data only -------
+
+def _old_store(home):
+    """A queue as selfcause wrote it before (diskcache's default, pickling Disk, tuple keys)."""
+    import diskcache
+
+    store = diskcache.Cache(str(home / "jobs" / "queue"))
+    number = store.incr("next-job-number")
+    record = {"id": "job-0001", "number": number, "state": "done", "spec": {
+        "interference": "none", "lam": 0.0, "duration": 1.0, "generations": 3, "seed": 1,
+        "population_size": 4, "mutation": None, "start": "random"}, "submitted": 1.0, "started": 2.0,
+        "finished": 3.0, "error": None, "worker": None, "heartbeat": 2.5, "cancel": False, "generation": 3,
+        "best": 1.5, "result": None, "resumed": 0, "claims": 1}
+    store.set(("job", "job-0001"), record)
+    rows = [{"generation": g, "best": 1.5, "median": 2.0, "mean": 2.0, "diversity": 0.1} for g in (1, 2, 3)]
+    store.set(("progress", "job-0001"), rows)
+    store.close()
+    (home / "jobs" / "runs" / "job-0001").mkdir(parents=True)
+    return record, rows
+
+
+def test_a_queue_written_by_the_pickling_version_is_rewritten_as_json(home):
+    record, rows = _old_store(home)
+    store = JobStore(home)
+    assert store.get("job-0001")["state"] == "done" and store.progress("job-0001") == rows
+    assert [r["id"] for r in store.list()] == ["job-0001"]
+    assert store.submit(JobSpec(generations=5, seed=1, **SMALL)) == "job-0002"
+    store.close()
+    for key, raw, mode, value in _rows(home):
+        assert raw == 1 and mode != 4 and not value.startswith(b"\x80"), key
+    assert list((home / "jobs").glob("queue.pickled-*"))  # the old store is kept aside
+
+
+def test_an_old_queue_holding_more_than_plain_data_is_refused_and_left_alone(home, tmp_path):
+    import diskcache
+
+    _old_store(home)
+    marker = tmp_path / "pwned"
+
+    class Payload:
+        def __reduce__(self):
+            return (os.system, (f"touch {marker}",))
+
+    old = diskcache.Cache(str(home / "jobs" / "queue"))
+    old.set(("job", "job-0002"), Payload())
+    old.close()
+    result = subprocess.run([sys.executable, "-m", "selfcause.cli", "jobs", "list", "--home", str(home)],
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2 and len(result.stderr.strip().splitlines()) == 1, result.stderr
+    assert "not plain data" in result.stderr
+    assert not marker.exists()
+    assert not list((home / "jobs").glob("queue.pickled-*"))
