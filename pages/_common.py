@@ -28,10 +28,15 @@ HEAVY_SLOTS = int(os.environ.get("SELFCAUSE_HEAVY_SLOTS") or 0) or max(2, os.cpu
 """Heavy computations (simulating solutions for a view) in flight at once, in this app process.
 A slot holds one view's runs (a few hundred MB at most: 8 solutions × 12 lights at T = 200), so
 this bounds the app's memory however many requests arrive; the rest are told the server is busy."""
-HEAVY_WAIT = 2.0
-"""Seconds a request waits for a free slot before it is turned away (a short wait, not a queue)."""
+HEAVY_WAITING = int(os.environ.get("SELFCAUSE_HEAVY_WAITING") or 16)
+"""Requests that may wait for a slot at once (one page, such as Paper figures, asks for 14 views
+together); any more are turned away at once, so the line never grows past this."""
+HEAVY_WAIT = 60.0
+"""Seconds a waiting request waits for a slot before it is turned away."""
 _HEAVY = threading.BoundedSemaphore(HEAVY_SLOTS)
 _HEAVY_HELD = threading.local()
+_WAITING = [0]
+_WAITING_LOCK = threading.Lock()
 
 
 def heavy(build):
@@ -44,8 +49,20 @@ def heavy(build):
     def wrapper(*args, **kwargs):
         if getattr(_HEAVY_HELD, "depth", 0):
             return build(*args, **kwargs)
-        if not _HEAVY.acquire(timeout=HEAVY_WAIT):
-            raise ServerBusy("The server is busy computing other views; try again in a moment.")
+        if not _HEAVY.acquire(blocking=False):
+            with _WAITING_LOCK:
+                full = _WAITING[0] >= HEAVY_WAITING
+                if not full:
+                    _WAITING[0] += 1
+            if full:
+                raise ServerBusy("The server is busy computing other views; try again in a moment.")
+            try:
+                got = _HEAVY.acquire(timeout=HEAVY_WAIT)
+            finally:
+                with _WAITING_LOCK:
+                    _WAITING[0] -= 1
+            if not got:
+                raise ServerBusy("The server is busy computing other views; try again in a moment.")
         _HEAVY_HELD.depth = 1
         try:
             return build(*args, **kwargs)

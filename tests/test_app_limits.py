@@ -29,6 +29,7 @@ def text_of(reply) -> str:
 
 def test_concurrent_heavy_requests_are_bounded_and_the_rest_told_to_try_again(tmp_path, monkeypatch):
     monkeypatch.setenv("SELFCAUSE_HEAVY_SLOTS", "1")
+    monkeypatch.setenv("SELFCAUSE_HEAVY_WAITING", "2")
     with running_app(tmp_path / "home", "--no-worker") as (url, app):
         output = callback_output(url, "rc-graph.figure")
         peak, pages, done = [0], [], threading.Event()
@@ -44,7 +45,7 @@ def test_concurrent_heavy_requests_are_bounded_and_the_rest_told_to_try_again(tm
         watcher.start()
         try:
             with ThreadPoolExecutor(12) as pool:
-                replies = list(pool.map(lambda k: dash_post(url, output, rainclouds_inputs(k, 100.0)),
+                replies = list(pool.map(lambda k: dash_post(url, output, rainclouds_inputs(k, 50.0)),
                                         range(12)))
         finally:
             done.set()
