@@ -215,10 +215,11 @@ def test_a_good_upload_is_listed_and_can_be_explored(br, app_dirs, upload_genome
 def test_an_upload_refused_for_its_name_or_size_says_so(br, tmp_path, app_dirs, name, size, words):
     path = tmp_path / name
     path.write_bytes(b" " * size)
+    store = app_dirs["home"] / "library"
+    before = sorted(store.glob("uploaded-*.json"))
     open_page(br, "/library")
     br.wait_for_element_by_css_selector("#lib-table")
     br.driver.find_element(By.CSS_SELECTOR, "#lib-upload input[type=file]").send_keys(str(path))
     message = br.wait_for_element_by_css_selector("#lib-upload-message .message-error", timeout=60)
     assert "Not stored" in message.text and words in message.text
-    store = app_dirs["home"] / "library"
-    assert not store.exists() or not list(store.glob("uploaded-*.json"))
+    assert sorted(store.glob("uploaded-*.json")) == before  # nothing stored
