@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import base64
+import contextlib
 import functools
 import logging
 import os
@@ -39,36 +40,48 @@ _WAITING = [0]
 _WAITING_LOCK = threading.Lock()
 
 
-def heavy(build):
-    """Run ``build`` (a page's view builder) in one of :data:`HEAVY_SLOTS` slots, or raise ServerBusy.
+@contextlib.contextmanager
+def heavy_slot():
+    """Hold one of :data:`HEAVY_SLOTS` slots for the with block, or raise ServerBusy.
 
-    Re-entrant: a builder called from inside another one uses its caller's slot.
+    Re-entrant: inside a block that holds a slot, another one uses the same slot.
     """
+    if getattr(_HEAVY_HELD, "depth", 0):
+        _HEAVY_HELD.depth += 1
+        try:
+            yield
+        finally:
+            _HEAVY_HELD.depth -= 1
+        return
+    if not _HEAVY.acquire(blocking=False):
+        with _WAITING_LOCK:
+            full = _WAITING[0] >= HEAVY_WAITING
+            if not full:
+                _WAITING[0] += 1
+        if full:
+            raise ServerBusy("The server is busy computing other views; try again in a moment.")
+        try:
+            got = _HEAVY.acquire(timeout=HEAVY_WAIT)
+        finally:
+            with _WAITING_LOCK:
+                _WAITING[0] -= 1
+        if not got:
+            raise ServerBusy("The server is busy computing other views; try again in a moment.")
+    _HEAVY_HELD.depth = 1
+    try:
+        yield
+    finally:
+        _HEAVY_HELD.depth = 0
+        _HEAVY.release()
+
+
+def heavy(build):
+    """Run ``build`` (a page's view builder) inside :func:`heavy_slot`."""
 
     @functools.wraps(build)
     def wrapper(*args, **kwargs):
-        if getattr(_HEAVY_HELD, "depth", 0):
+        with heavy_slot():
             return build(*args, **kwargs)
-        if not _HEAVY.acquire(blocking=False):
-            with _WAITING_LOCK:
-                full = _WAITING[0] >= HEAVY_WAITING
-                if not full:
-                    _WAITING[0] += 1
-            if full:
-                raise ServerBusy("The server is busy computing other views; try again in a moment.")
-            try:
-                got = _HEAVY.acquire(timeout=HEAVY_WAIT)
-            finally:
-                with _WAITING_LOCK:
-                    _WAITING[0] -= 1
-            if not got:
-                raise ServerBusy("The server is busy computing other views; try again in a moment.")
-        _HEAVY_HELD.depth = 1
-        try:
-            return build(*args, **kwargs)
-        finally:
-            _HEAVY_HELD.depth = 0
-            _HEAVY.release()
 
     return wrapper
 

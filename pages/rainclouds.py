@@ -40,7 +40,7 @@ from ._analysis_common import (
     solution_options,
     table,
 )
-from ._common import REPLACE_QUERY_JS, message, problem_text, query_string, safe_layout
+from ._common import REPLACE_QUERY_JS, heavy_slot, message, problem_text, query_string, safe_layout
 
 dash.register_page(__name__, path="/rainclouds", name="Rainclouds", title="selfcause: Rainclouds", order=3)
 
@@ -119,9 +119,10 @@ def update(solutions, t0, t1, psi, interference, lam):
     """Controls -> checked state -> (cached) runs -> raincloud figure and table."""
     disabled = interference == OWN
     try:
-        view = st.build_rainclouds(solutions, t0, t1, psi, interference, lam)
-        fig = raincloud_figure(view.samples, squared=view.state.psi, window=view.window)
-        return fig, _stats_table(view), _conditions_note(view), None, view.state.to_query(), disabled
+        with heavy_slot():  # the figure of eight solutions' samples is heavy too: build it in the slot
+            view = st.build_rainclouds(solutions, t0, t1, psi, interference, lam)
+            fig = raincloud_figure(view.samples, squared=view.state.psi, window=view.window)
+            return fig, _stats_table(view), _conditions_note(view), None, view.state.to_query(), disabled
     except Exception as exc:
         raw = query_string({"solutions": ",".join(solutions or []), "t0": t0, "t1": t1, "psi": psi,
                             "interference": interference})
