@@ -25,6 +25,8 @@ import os
 import signal
 import subprocess
 import sys
+import threading
+import time
 from pathlib import Path
 
 import dash
@@ -82,18 +84,97 @@ def create_app(warm_up: bool = True) -> Dash:
         _navbar(),
         html.Main(dash.page_container, className="page"),
     ])
+    limit_requests(app)
     return app
 
 
+def _request_limit() -> int:
+    from selfcause.library import MAX_UPLOAD_BYTES
+
+    return (MAX_UPLOAD_BYTES * 4) // 3 + 1_000_000  # the largest upload, base64-encoded, and its callback
+
+
+def limit_requests(app: Dash) -> None:
+    """Refuse a request body above :func:`_request_limit` before reading it.
+
+    Flask's MAX_CONTENT_LENGTH makes an oversize body a 413 instead of gigabytes in memory. A
+    callback's 413 would show nothing in the page, so an oversize callback request (an upload too
+    big) is answered with a message in that callback's ``*-message`` output, found in the first
+    bytes of the body (Dash sends the output ids first); the rest is read and discarded, never kept.
+    """
+    import json
+    import re
+
+    import flask
+    import plotly.utils
+
+    limit = _request_limit()
+    app.server.config["MAX_CONTENT_LENGTH"] = limit
+
+    @app.server.before_request
+    def refuse_oversize():
+        request = flask.request
+        size = request.content_length
+        if size is None or size <= limit:
+            return None
+        stream = request.environ["wsgi.input"]  # not request.stream, which raises at once for this size
+        head = stream.read(4096).decode("utf-8", "replace")
+        _discard(stream, min(size, DRAIN_LIMIT) - 4096)
+        found = re.search(r'"output"\s*:\s*"([^"]*)"', head)
+        targets = re.findall(r"([A-Za-z0-9_-]+-message)\.children", found.group(1)) if found else []
+        if not request.path.endswith("_dash-update-component") or not targets:
+            return flask.Response(f"request too large ({size:,} bytes; the limit is {limit:,})\n", status=413,
+                                  mimetype="text/plain")
+        from pages._common import message
+        from selfcause.library import MAX_UPLOAD_BYTES
+
+        note = message(f"Not stored: file too large (about {size * 3 // 4:,} bytes; "
+                       f"the limit is {MAX_UPLOAD_BYTES:,})")
+        body = {"multi": True, "response": {targets[0]: {"children": note}}}
+        response = flask.Response(json.dumps(body, cls=plotly.utils.PlotlyJSONEncoder),
+                                  mimetype="application/json")
+        response.headers["Connection"] = "close"
+        return response
+
+
+DRAIN_LIMIT = 1 << 30
+"""An oversize body is read and thrown away (1 MB at a time, never held) up to this many bytes, so
+the browser, still sending, gets the answer instead of a broken connection."""
+
+
+def _discard(stream, count: int) -> None:
+    while count > 0:
+        chunk = stream.read(min(count, 1 << 20))
+        if not chunk:
+            return
+        count -= len(chunk)
+
+
+class _OneLineParser(argparse.ArgumentParser):
+    def error(self, message):  # one line and exit status 2, not argparse's usage block
+        print(f"{self.prog}: error: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def _port(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if not 1 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"must be from 1 to 65535, got {value}")
+    return value
+
+
 def build_parser(prog: str | None = None) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _OneLineParser(
         prog=prog or ("app.py" if os.path.basename(sys.argv[0]) == "app.py" else "selfcause serve"),
         description="Serve the selfcause explorer in the browser (Model, Explore, Rainclouds, Lesions, "
                     "Probes, Paper figures, Evolve, Library), with one background GA worker.")
     parser.add_argument("--host", default=None,
                         help="address to listen on (default $HOST, else 127.0.0.1: this computer only; "
                              "0.0.0.0 opens it to the network)")
-    parser.add_argument("--port", type=int, default=None, help="port (default $PORT, else 8050)")
+    parser.add_argument("--port", type=_port, default=None, help="port (default $PORT, else 8050)")
     parser.add_argument("--debug", action="store_true",
                         help="Dash debug mode: reload on code changes, error pop-ups in the page")
     parser.add_argument("--no-worker", action="store_true",
@@ -118,19 +199,53 @@ WORKER_THREADS = os.cpu_count() or 1
 fastest with all cores; a second worker would halve each job's speed, not add throughput."""
 
 
-def start_worker() -> subprocess.Popen:
-    """One `selfcause worker` in a fresh process (not a fork: the parent already runs OpenMP threads).
+class WorkerSupervisor:
+    """The app's one `selfcause worker`: started in a fresh process, reaped and replaced when it dies.
 
-    It serves the same queue as `selfcause jobs` ($SELFCAUSE_HOME/jobs) and exits if this app
-    process dies; stopping the app stops it, leaving its job queued to resume from its checkpoint.
+    A thread waits on the process, so a worker that dies (SIGKILL, a crash) is reaped at once (no
+    zombie that looks alive to the queue) and a new one is started; the new worker requeues the dead
+    one's job and continues it from its checkpoint. A worker that keeps dying right after its start
+    is restarted after a growing pause (up to a minute), not in a tight loop.
     """
-    env = dict(os.environ, NUMBA_NUM_THREADS=str(WORKER_THREADS))
-    # From a checkout, run in its root so `-m selfcause.cli` finds this selfcause even if not installed.
-    worker = subprocess.Popen([sys.executable, "-m", "selfcause.cli", "worker", "--threads",
-                               str(WORKER_THREADS), "--parent-pid", str(os.getpid())], env=env,
-                              cwd=None if INSTALLED else ROOT)
 
-    def stop():
+    QUICK_DEATH = 10.0
+    MAX_PAUSE = 60.0
+
+    def __init__(self):
+        self.stopping = threading.Event()
+        self.process = self._spawn()
+        self.restarts = 0
+        self.thread = threading.Thread(target=self._watch, name="worker-supervisor", daemon=True)
+        self.thread.start()
+
+    @staticmethod
+    def _spawn() -> subprocess.Popen:
+        env = dict(os.environ, NUMBA_NUM_THREADS=str(WORKER_THREADS))
+        return subprocess.Popen([sys.executable, "-m", "selfcause.cli", "worker", "--threads",
+                                 str(WORKER_THREADS), "--parent-pid", str(os.getpid())], env=env,
+                                # from a checkout, its root, so `-m selfcause.cli` finds this selfcause
+                                cwd=None if INSTALLED else ROOT)
+
+    def _watch(self) -> None:
+        failures = 0
+        while True:
+            started = time.monotonic()
+            status = self.process.wait()  # reaps it
+            if self.stopping.is_set():
+                return
+            failures = failures + 1 if time.monotonic() - started < self.QUICK_DEATH else 0
+            pause = min(self.MAX_PAUSE, 2.0 ** failures - 1)
+            print(f"selfcause: the GA worker (pid {self.process.pid}) exited with status {status}; "
+                  f"starting a new one" + (f" in {pause:.0f} s" if pause else ""),
+                  file=sys.stderr, flush=True)
+            if self.stopping.wait(pause):
+                return
+            self.process = self._spawn()
+            self.restarts += 1
+
+    def stop(self) -> None:
+        self.stopping.set()
+        worker = self.process
         if worker.poll() is None:
             worker.terminate()
             try:
@@ -138,9 +253,18 @@ def start_worker() -> subprocess.Popen:
             except subprocess.TimeoutExpired:
                 worker.kill()
 
-    atexit.register(stop)
+
+def start_worker() -> WorkerSupervisor:
+    """One `selfcause worker` in a fresh process (not a fork: the parent already runs OpenMP threads).
+
+    It serves the same queue as `selfcause jobs` ($SELFCAUSE_HOME/jobs) and exits if this app
+    process dies; stopping the app stops it, leaving its job queued to resume from its checkpoint.
+    If it dies while the app runs, the app starts another (see :class:`WorkerSupervisor`).
+    """
+    supervisor = WorkerSupervisor()
+    atexit.register(supervisor.stop)
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))  # run atexit on a plain kill too
-    return worker
+    return supervisor
 
 
 def main(argv: list[str] | None = None, prog: str | None = None) -> int:

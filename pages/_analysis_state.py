@@ -21,6 +21,7 @@ from selfcause.analysis import (
     probe_response,
 )
 from selfcause.library import Library, Solution, cached_simulate, default_library
+from selfcause.params import DT
 from selfcause.psi import check as check_psi
 from selfcause.sim import Condition, Probe, Trajectories
 
@@ -40,7 +41,7 @@ from ._analysis_common import (
     pick_solution,
     query_take,
 )
-from ._common import first, query_string
+from ._common import first, heavy, query_string
 
 # --- Rainclouds --------------------------------------------------------------------------------
 
@@ -88,7 +89,7 @@ def check_solutions(library: Library, value) -> tuple:
 
 def check_window(t0, t1) -> tuple[float, float]:
     start = number("window start t0", t0, 0.0, RC_MAX_T)
-    end = number("window end t1", t1, 0.0, RC_MAX_T, lo_open=True)
+    end = _at_least_one_step("window end t1", number("window end t1", t1, 0.0, RC_MAX_T, lo_open=True))
     if not start < end:
         raise ValueError(f"window: the start {start:g} must be before the end {end:g}")
     return start, end
@@ -111,7 +112,8 @@ def rainclouds_from_query(query: dict, library: Library | None = None) -> tuple[
     solutions = query_take(query, problems, "solutions", lambda raw: check_solutions(library, raw),
                            base.solutions)
     t0 = query_take(query, problems, "t0", lambda raw: number("t0", raw, 0.0, RC_MAX_T), base.t0)
-    t1 = query_take(query, problems, "t1", lambda raw: number("t1", raw, 0.0, RC_MAX_T, lo_open=True),
+    t1 = query_take(query, problems, "t1",
+                    lambda raw: _at_least_one_step("t1", number("t1", raw, 0.0, RC_MAX_T, lo_open=True)),
                     base.t1)
     if not t0 < t1:
         problems.append(f"URL t0={t0:g}, t1={t1:g}: the window must start before it ends; using 20..50.")
@@ -139,6 +141,7 @@ class RaincloudView:
         return self.state.t0, self.state.t1
 
 
+@heavy
 def build_rainclouds(solutions, t0, t1, psi, interference, lam,
                      library: Library | None = None) -> RaincloudView:
     """Every chosen solution on the 12 clock lights up to t1, its motors pooled over t0 ≤ t ≤ t1."""
@@ -282,6 +285,7 @@ def trace_every(condition: Condition) -> int:
     return max(1, math.ceil(condition.n_steps / TRACE_SAMPLES))
 
 
+@heavy
 def build_lesions(solution, lesions, duration, threshold, interference, lam, neuron=None, clamp="mean",
                   clamp_from=0.0, library: Library | None = None, psi: str = "") -> LesionView:
     """The solution on the 12 clock lights intact and lesioned (fast trace kernel, decimated).
@@ -361,8 +365,14 @@ def check_light(value) -> int | None:
     return int(h)
 
 
+def _at_least_one_step(name: str, value: float) -> float:
+    if value < DT:
+        raise ValueError(f"{name}: {value:g} is shorter than one step ({DT:g})")
+    return value
+
+
 def check_probe_duration(value) -> float:
-    return number("duration", value, 0.0, PR_MAX_T, lo_open=True)
+    return _at_least_one_step("duration", number("duration", value, 0.0, PR_MAX_T, lo_open=True))
 
 
 @dataclass(frozen=True)
@@ -420,6 +430,7 @@ class ProbeView:
     """{run label: probe_response(...) of the shown light}."""
 
 
+@heavy
 def build_probes(solution, light, side, kind, onset, probe_duration, amplitude, a, b, duration,
                  interference, lam, library: Library | None = None) -> ProbeView:
     """Conditions A and B with the probe (unless no-probe), on one clock light or with the light removed."""

@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import base64
+import contextlib
 import functools
 import logging
+import os
+import threading
 from urllib.parse import urlencode
 
 from dash import html
@@ -13,8 +16,74 @@ from selfcause.genome import GenomeFileError
 
 log = logging.getLogger("selfcause.app")
 
-USER_ERRORS = (ValueError, LookupError, GenomeFileError, OSError)
+
+
+class ServerBusy(Exception):
+    """Every slot for heavy work is taken: the user is asked to try again (nothing is queued)."""
+
+
+USER_ERRORS = (ValueError, LookupError, GenomeFileError, OSError, ServerBusy)
 """Exceptions whose message is written for the user (one line naming the problem)."""
+
+HEAVY_SLOTS = int(os.environ.get("SELFCAUSE_HEAVY_SLOTS") or 0) or max(2, os.cpu_count() or 1)
+"""Heavy computations (simulating solutions for a view) in flight at once, in this app process.
+A slot holds one view's runs (a few hundred MB at most: 8 solutions × 12 lights at T = 200), so
+this bounds the app's memory however many requests arrive; the rest are told the server is busy."""
+HEAVY_WAITING = int(os.environ.get("SELFCAUSE_HEAVY_WAITING") or 16)
+"""Requests that may wait for a slot at once (one page, such as Paper figures, asks for 14 views
+together); any more are turned away at once, so the line never grows past this."""
+HEAVY_WAIT = 60.0
+"""Seconds a waiting request waits for a slot before it is turned away."""
+_HEAVY = threading.BoundedSemaphore(HEAVY_SLOTS)
+_HEAVY_HELD = threading.local()
+_WAITING = [0]
+_WAITING_LOCK = threading.Lock()
+
+
+@contextlib.contextmanager
+def heavy_slot():
+    """Hold one of :data:`HEAVY_SLOTS` slots for the with block, or raise ServerBusy.
+
+    Re-entrant: inside a block that holds a slot, another one uses the same slot.
+    """
+    if getattr(_HEAVY_HELD, "depth", 0):
+        _HEAVY_HELD.depth += 1
+        try:
+            yield
+        finally:
+            _HEAVY_HELD.depth -= 1
+        return
+    if not _HEAVY.acquire(blocking=False):
+        with _WAITING_LOCK:
+            full = _WAITING[0] >= HEAVY_WAITING
+            if not full:
+                _WAITING[0] += 1
+        if full:
+            raise ServerBusy("The server is busy computing other views; try again in a moment.")
+        try:
+            got = _HEAVY.acquire(timeout=HEAVY_WAIT)
+        finally:
+            with _WAITING_LOCK:
+                _WAITING[0] -= 1
+        if not got:
+            raise ServerBusy("The server is busy computing other views; try again in a moment.")
+    _HEAVY_HELD.depth = 1
+    try:
+        yield
+    finally:
+        _HEAVY_HELD.depth = 0
+        _HEAVY.release()
+
+
+def heavy(build):
+    """Run ``build`` (a page's view builder) inside :func:`heavy_slot`."""
+
+    @functools.wraps(build)
+    def wrapper(*args, **kwargs):
+        with heavy_slot():
+            return build(*args, **kwargs)
+
+    return wrapper
 
 
 def problem_text(exc: BaseException) -> str:
@@ -72,10 +141,21 @@ function(search) {
 """
 
 
-def decode_upload(contents) -> bytes:
-    """The bytes of a dcc.Upload ``contents`` data URL (``data:...;base64,...``)."""
+def decode_upload(contents, filename: str | None = None) -> bytes:
+    """The bytes of a dcc.Upload ``contents`` data URL (``data:...;base64,...``).
+
+    The file's name must end in .json and its size (known from the base64 text's length) be at
+    most the library's upload limit: both are checked before anything is decoded.
+    """
+    from selfcause.library import MAX_UPLOAD_BYTES
+
+    if filename is not None and not str(filename).lower().endswith(".json"):
+        raise ValueError(f"upload: {filename} is not a .json file; upload a genome or population file")
     if not isinstance(contents, str) or "," not in contents:
         raise ValueError("upload: no file content received")
+    size = (len(contents) - contents.index(",") - 1) * 3 // 4
+    if size > MAX_UPLOAD_BYTES:
+        raise ValueError(f"upload: file too large (about {size:,} bytes; the limit is {MAX_UPLOAD_BYTES:,})")
     try:
         return base64.b64decode(contents.split(",", 1)[1], validate=False)
     except ValueError:

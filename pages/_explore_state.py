@@ -10,11 +10,11 @@ import math
 from dataclasses import dataclass, replace
 
 from selfcause.library import Library, Solution, cached_simulate, default_library
-from selfcause.params import INTERFERENCE_KINDS
+from selfcause.params import DT, INTERFERENCE_KINDS
 from selfcause.psi import check as check_psi
 from selfcause.sim import Condition, Trajectories
 
-from ._common import first, query_string
+from ._common import first, heavy, query_string
 
 APP_MAX_DURATION = 200.0
 """Longest trial the Explore page runs (20 000 steps; the paper analyses T = 50)."""
@@ -80,6 +80,8 @@ def check_duration(value) -> float:
     duration = _number("duration", value)
     if not 0 < duration <= APP_MAX_DURATION:
         raise ValueError(f"duration: must be > 0 and <= {APP_MAX_DURATION:g}, got {duration:g}")
+    if duration < DT:
+        raise ValueError(f"duration: {duration:g} is shorter than one step ({DT:g})")
     return duration
 
 
@@ -188,6 +190,7 @@ class View:
         return self.library.genome(self.solution)
 
 
+@heavy
 def build_view(solution, interference, lam, duration, mode, x, y, focus, t=0.0,
                library: Library | None = None, psi: str = "") -> View:
     """Check the controls' values, then run (or fetch from the cache) the simulation.

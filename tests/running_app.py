@@ -1,0 +1,111 @@
+"""``python app.py`` as a user starts it, in a subprocess on a free loopback port (for the fault tests)."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@contextlib.contextmanager
+def running_app(home: Path, *args: str, data: Path | None = None, startup: float = 120.0):
+    """Yield (base URL, the app's Popen) once the app answers its home page; stop it afterwards."""
+    home.mkdir(parents=True, exist_ok=True)
+    port = free_port()
+    env = dict(os.environ, SELFCAUSE_HOME=str(home), PYTHONUNBUFFERED="1")
+    if data is not None:
+        env["SELFCAUSE_DATA"] = str(data)
+    log = open(home / "server.log", "w")  # noqa: SIM115 - closed below
+    proc = subprocess.Popen([sys.executable, str(ROOT / "app.py"), "--port", str(port), *args], cwd=ROOT,
+                            env=env, stdout=log, stderr=subprocess.STDOUT)
+    url = f"http://127.0.0.1:{port}"
+    deadline = time.monotonic() + startup
+    try:
+        while True:  # the event waited for: the server answers
+            try:
+                with urllib.request.urlopen(url + "/", timeout=5) as response:
+                    if response.status == 200:
+                        break
+            except OSError:
+                pass
+            if proc.poll() is not None or time.monotonic() > deadline:
+                raise AssertionError("the app did not start:\n" + (home / "server.log").read_text()[-3000:])
+            time.sleep(0.1)
+        yield url, proc
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+        log.close()
+
+
+def rss_tree(pid: int) -> int:
+    """Resident bytes of a process and all its descendants (from /proc)."""
+    total, stack, seen = 0, [pid], set()
+    while stack:
+        current = stack.pop()
+        if current in seen:
+            continue
+        seen.add(current)
+        try:
+            with open(f"/proc/{current}/status") as fh:
+                for line in fh:
+                    if line.startswith("VmRSS:"):
+                        total += int(line.split()[1]) * 1024
+            for task in os.listdir(f"/proc/{current}/task"):
+                with open(f"/proc/{current}/task/{task}/children") as fh:
+                    stack.extend(int(c) for c in fh.read().split())
+        except (OSError, ValueError):
+            continue
+    return total
+
+
+def callback_output(url: str, component_property: str) -> str:
+    """The ``output`` string Dash knows the callback writing ``component_property`` by."""
+    import json
+
+    with urllib.request.urlopen(url + "/_dash-dependencies", timeout=30) as response:
+        for dependency in json.loads(response.read()):
+            if component_property in dependency["output"].strip(".").split("..."):
+                return dependency["output"]
+    raise AssertionError(f"no callback writes {component_property}")
+
+
+def dash_post(url: str, output: str, inputs: dict, state: dict | None = None, timeout: float = 600):
+    """Call one Dash callback as the browser does; returns (HTTP status, parsed JSON or text)."""
+    import json
+    import urllib.error
+
+    def spec(key):
+        component, prop = key.rsplit(".", 1)
+        return {"id": component, "property": prop}
+
+    outputs = [spec(o) for o in output.strip(".").split("...")]
+    body = {"output": output, "outputs": outputs if output.startswith("..") else outputs[0],
+            "inputs": [dict(spec(k), value=v) for k, v in inputs.items()],
+            "state": [dict(spec(k), value=v) for k, v in (state or {}).items()],
+            "changedPropIds": [next(iter(inputs))]}
+    request = urllib.request.Request(url + "/_dash-update-component", data=json.dumps(body).encode(),
+                                     headers={"Content-Type": "application/json"})
+    try:
+        with urllib.request.urlopen(request, timeout=timeout) as response:
+            text = response.read().decode()
+            return response.status, (json.loads(text) if text else None)
+    except urllib.error.HTTPError as exc:
+        return exc.code, exc.read().decode(errors="replace")
