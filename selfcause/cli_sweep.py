@@ -28,7 +28,10 @@ def add_commands(sub, commands: dict) -> None:
                     "DIR/summary.parquet hold one row per run; Ctrl+C stops with every checkpoint "
                     "kept, and --resume continues. Exit status 1 if a run failed.")
     sw.add_argument("--interference", required=True, metavar="KIND[,KIND...]",
-                    help="interference functions: none, sigmoid, squared, sinusoidal")
+                    help="interference functions: none, sigmoid, squared, sinusoidal, or custom with --psi")
+    sw.add_argument("--psi", default="", metavar="EXPR",
+                    help="with the kind custom: psi as an expression of the motor value m, e.g. "
+                         "'0.5*(1 + tanh(20*(abs(m) - 0.3)))' (as selfcause evolve --psi)")
     sw.add_argument("--lam", required=True, metavar="L[,L...]", help="lambda values in [0, 1]")
     sw.add_argument("--duration", required=True, metavar="T|paper",
                     help="trial duration of every run, or 'paper': 10 for none and sigmoid, "
@@ -134,7 +137,8 @@ def cmd_sweep(args) -> None:
     try:
         grid = Grid(kinds=parse_list(args.interference), lams=_lams(args.lam),
                     duration=_duration(args.duration), generations=args.generations,
-                    seeds=parse_seeds(args.seeds), mutation=args.mutation, start=args.start)
+                    seeds=parse_seeds(args.seeds), mutation=args.mutation, start=args.start,
+                    psi=args.psi)
         result = sweep(grid, args.out, scheduler=args.scheduler, workers=args.workers,
                        threads_per_worker=args.threads_per_worker, resume=args.resume,
                        on_start=started, on_run=bar.run_ended)

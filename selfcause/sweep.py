@@ -48,6 +48,8 @@ SWEEP_FORMAT = "selfcause.sweep/1"
 SWEEP_FILE = "sweep.json"
 SUMMARY_COLUMNS = ("run", "interference", "lam", "duration", "seed", "generations", "generations_done",
                    "best_fitness", "median_fitness", "status", "seconds", "error")
+CUSTOM_KIND = "custom"
+"""A user's ψ(m), given by --psi (not a built-in kind, so it has no paper duration)."""
 PAPER_DURATION = {"none": 10.0, "sigmoid": 10.0, "squared": 20.0, "sinusoidal": 20.0}
 """``--duration paper``: the paper's trial duration for each interference kind."""
 STOP_WAIT_SECONDS = 30.0
@@ -77,6 +79,8 @@ class Grid:
     """None: the GA's default (:data:`selfcause.ga.MUTATION`)."""
     start: str | os.PathLike | None = None
     """A start population file, or None for random starts."""
+    psi: str = ""
+    """The expression of ψ(m) for the kind ``custom`` (selfcause.psi); empty without it."""
 
     def duration_of(self, kind: str) -> float:
         return PAPER_DURATION[kind] if self.duration == "paper" else float(self.duration)
@@ -84,16 +88,19 @@ class Grid:
     def to_json(self) -> dict:
         """The ``grid`` of sweep.json (call on a :func:`check_grid` result)."""
         start = None if self.start is None else os.fsdecode(self.start)
-        return {"kinds": list(self.kinds), "lams": list(self.lams), "duration": self.duration,
+        grid = {"kinds": list(self.kinds), "lams": list(self.lams), "duration": self.duration,
                 "generations": self.generations, "seeds": list(self.seeds), "mutation": self.mutation,
                 "from": start, "from_sha256": None if start is None else file_sha256(start)}
+        if self.psi:  # only with a custom ψ, so the sweep.json of built-in grids is unchanged
+            grid["psi"] = self.psi
+        return grid
 
     def runs(self) -> list[RunSpec]:
         """One RunSpec per grid point, seed-major (every condition's first seed comes first)."""
         start = None if self.start is None else os.fsdecode(self.start)
         digest = None if start is None else file_sha256(start)
         return [RunSpec(kind, lam, self.duration_of(kind), self.generations, seed, self.mutation,
-                        start, digest)
+                        start, digest, self.psi if kind == CUSTOM_KIND else "")
                 for seed in self.seeds for kind in self.kinds for lam in self.lams]
 
 
@@ -129,10 +136,11 @@ def check_grid(grid: Grid) -> Grid:
     if not kinds:
         raise SweepError("--interference: give at least one kind")
     for kind in kinds:
-        if kind not in INTERFERENCE_KINDS:
+        if kind not in INTERFERENCE_KINDS + (CUSTOM_KIND,):
             raise SweepError(f"--interference: unknown kind {kind!r}; "
-                             f"choose from {', '.join(INTERFERENCE_KINDS)}")
-    kinds = tuple(k for k in INTERFERENCE_KINDS if k in kinds)
+                             f"choose from {', '.join(INTERFERENCE_KINDS)} or custom (with --psi)")
+    kinds = tuple(k for k in INTERFERENCE_KINDS + (CUSTOM_KIND,) if k in kinds)
+    psi = _check_psi(grid, kinds)
     lams = []
     for lam in grid.lams:
         value = float(lam)
@@ -159,11 +167,11 @@ def check_grid(grid: Grid) -> Grid:
         raise SweepError(f"--mutation: {exc}") from None
     checked = Grid(kinds, tuple(sorted(set(lams))), grid.duration if grid.duration == "paper"
                    else float(grid.duration), grid.generations, tuple(int(s) for s in seeds), mutation,
-                   None if grid.start is None else os.path.abspath(os.fsdecode(grid.start)))
+                   None if grid.start is None else os.path.abspath(os.fsdecode(grid.start)), psi)
     for kind in kinds:
         for lam in checked.lams:
             try:
-                Condition(kind, lam, checked.duration_of(kind))
+                Condition(kind, lam, checked.duration_of(kind), psi=psi if kind == CUSTOM_KIND else "")
             except ValueError as exc:
                 raise SweepError(f"--duration: {exc}") from None
     _check_start(checked)
@@ -171,6 +179,25 @@ def check_grid(grid: Grid) -> Grid:
     if len(set(names)) != len(names):
         raise SweepError("--lam: two values give the same run name (they agree to 6 significant digits)")
     return checked
+
+
+def _check_psi(grid: Grid, kinds: tuple[str, ...]) -> str:
+    """--psi goes with the kind custom and only with it; the expression is checked as evolve checks it."""
+    from .psi import PsiError, check
+
+    text = (grid.psi or "").strip()
+    if CUSTOM_KIND not in kinds:
+        if text:
+            raise SweepError("--psi: give it with --interference custom")
+        return ""
+    if not text:
+        raise SweepError("--interference custom: give the function with --psi EXPR")
+    if grid.duration == "paper":
+        raise SweepError("--duration paper: the paper has no duration for a custom psi; give a number")
+    try:
+        return check(text)
+    except PsiError as exc:
+        raise SweepError(str(exc)) from None
 
 
 def _check_start(grid: Grid) -> None:
@@ -202,7 +229,7 @@ def _same_grid(saved: dict, grid: dict) -> bool:
         g["from"] = None if g.get("from") is None else os.path.basename(g["from"])
         return g
 
-    keys = ("kinds", "lams", "duration", "generations", "seeds", "mutation", "from", "from_sha256")
+    keys = ("kinds", "lams", "duration", "generations", "seeds", "mutation", "from", "from_sha256", "psi")
     a, b = canonical(saved), canonical(grid)
     return all(a.get(k) == b.get(k) for k in keys)
 

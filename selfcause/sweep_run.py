@@ -45,6 +45,8 @@ class RunSpec:
     """Absolute path of the start population, or None for a random start."""
     start_sha256: str | None = None
     """sha256 of the start file's bytes when the sweep was checked: a task refuses a changed file."""
+    psi: str = ""
+    """The expression of a custom ψ(m) (interference ``custom``), else empty."""
 
     @property
     def name(self) -> str:
@@ -54,7 +56,7 @@ class RunSpec:
         from .evolve import EvolveConfig
 
         return EvolveConfig(self.interference, self.lam, self.duration, self.generations, self.seed,
-                            mutation=self.mutation, start=self.start)
+                            mutation=self.mutation, start=self.start, psi=self.psi)
 
 
 def run_name(interference: str, lam: float, duration: float, seed: int) -> str:

@@ -163,6 +163,22 @@ def test_a_random_start_without_from_equals_evolve_from_random(tmp_path):
     assert json.loads((out / "sweep.json").read_text())["grid"]["from"] is None
 
 
+def test_a_custom_psi_sweep_equals_evolve_with_that_psi(tmp_path, start):
+    out, ref, psi = tmp_path / "sweep", tmp_path / "ref", "0.5*(1 + tanh(20*(abs(m) - 0.3)))"
+    done = subprocess.run(["selfcause", "sweep", "--interference", "custom", "--psi", psi, "--lam", LAM,
+                           "--duration", T, "--generations", "20", "--seeds", "4", "--from", start,
+                           "--out", str(out), "--workers", "1"],
+                          capture_output=True, text=True, timeout=TIMEOUT)
+    assert done.returncode == 0, done.stderr
+    name = f"custom-lam{float(LAM):g}-T{float(T):g}-s4"
+    command = evolve_command("custom", 4, ref / name, start=start, generations=20) + ["--psi", psi]
+    made = subprocess.run(command, capture_output=True, text=True, timeout=TIMEOUT)
+    assert made.returncode == 0, made.stderr
+    assert_same_runs(out, ref, [name])
+    assert json.loads((out / "sweep.json").read_text())["grid"]["psi"] == psi
+    assert json.loads((out / "runs" / name / "best.json").read_text())["provenance"]["psi"] == psi
+
+
 # --- faults -------------------------------------------------------------------------------
 
 
@@ -312,6 +328,10 @@ def _closed_port() -> int:
     ({"--from": "missing.json"}, "no such file"),
     ({"--scheduler": "tcp://127.0.0.1:{port}"}, "cannot reach"),
     ({"--resume": None}, "no sweep.json"),
+    ({"--interference": "none,custom"}, "give the function with --psi"),
+    ({"--psi": "abs(m)"}, "--psi: give it with --interference custom"),
+    ({"--interference": "custom", "--psi": "__import__('os')"}, "psi:"),
+    ({"--interference": "custom", "--psi": "m.real"}, "psi:"),
 ])
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, start, change, words):
     flags = {"--interference": "none,sigmoid", "--lam": LAM, "--duration": T, "--generations": "10",
