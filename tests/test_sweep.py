@@ -176,7 +176,8 @@ def test_a_custom_psi_sweep_equals_evolve_with_that_psi(tmp_path, start):
     assert made.returncode == 0, made.stderr
     assert_same_runs(out, ref, [name])
     assert json.loads((out / "sweep.json").read_text())["grid"]["psi"] == psi
-    assert json.loads((out / "runs" / name / "best.json").read_text())["provenance"]["psi"] == psi
+    best = json.loads((out / "runs" / name / "best.json").read_text())
+    assert best["provenance"]["condition"]["psi"] == psi
 
 
 # --- faults -------------------------------------------------------------------------------
