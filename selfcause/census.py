@@ -154,7 +154,7 @@ def find_runs(paths: Iterable[str | os.PathLike]) -> tuple[list[Path], list[Path
     """(finished run folders, unfinished ones) named by ``paths``.
 
     A path is a run folder (it holds a checkpoint or best.json) or a sweep
-    folder (its ``runs/*`` are taken, sorted by name). A path that is neither
+    folder (``runs/`` or ``sweep.json``; its ``runs/*`` are taken, sorted by name). A path that is neither
     is a :class:`CensusError`; so is a run folder named directly that has no
     best.json yet.
     """
@@ -165,8 +165,8 @@ def find_runs(paths: Iterable[str | os.PathLike]) -> tuple[list[Path], list[Path
             if not (path / "best.json").is_file():
                 raise CensusError(f"{path}: the run has not finished (no best.json)")
             finished.append(path)
-        elif (path / "runs").is_dir():
-            folders = (p for p in (path / "runs").iterdir() if p.is_dir())
+        elif (path / "runs").is_dir() or (path / "sweep.json").is_file():  # a sweep (maybe not started)
+            folders = (p for p in (path / "runs").iterdir() if p.is_dir()) if (path / "runs").is_dir() else ()
             for run in sorted(folders, key=lambda p: natural_key(p.name)):
                 (finished if (run / "best.json").is_file() else unfinished).append(run)
         elif path.exists():

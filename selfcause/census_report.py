@@ -90,7 +90,7 @@ def _claims(frame) -> list[str]:
 
 def _study_table(part, key: str, heading: str) -> list[str]:
     lines = [f"| {heading} | runs | avoids-left or -right | needs-interference-left or -right | "
-             "median |m| < 0.5 share (more avoiding motor) | median F |", "|---|---|---|---|---|---|"]
+             "median \\|m\\| < 0.5 share (more avoiding motor) | median F |", "|---|---|---|---|---|---|"]
     for value in sorted(set(part[key]), key=str):
         rows = part[part[key] == value]
         avoid = sum(_has(t, ("avoids-left", "avoids-right")) for t in rows["labels"])
