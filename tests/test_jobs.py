@@ -101,7 +101,7 @@ def test_progress_is_visible_while_the_job_runs(home):
         wait_for(lambda: state_of(home, job_id)["state"] == "cancelled")
     finally:
         worker.terminate()
-        worker.wait(timeout=30)
+        worker.wait(timeout=120)  # SQLite may make it wait out a busy lock first on a loaded machine
         store.close()
 
 
@@ -123,7 +123,7 @@ def test_cancel_stops_a_running_job_at_a_checkpoint_and_the_worker_goes_on(home)
         wait_for(lambda: state_of(home, after)["state"] == "done")
     finally:
         worker.terminate()
-        worker.wait(timeout=30)
+        worker.wait(timeout=120)  # SQLite may make it wait out a busy lock first on a loaded machine
         store.close()
 
 
