@@ -28,6 +28,7 @@ from selfcause.census_exhibits import census_tables
 from selfcause.figures_census import SIDES, label_counts_figure, threshold_scatter
 from selfcause.library import default_library
 
+from ._analysis_common import label
 from ._common import REPLACE_QUERY_JS, message, problem_text, safe_layout
 from ._strategies_state import ANY, TABLE_COLUMNS, explore_href, from_query, from_values, selected, table_rows
 
@@ -81,57 +82,26 @@ def layout(**query):
             html.Div(
                 className="strategies-controls",
                 children=[
-                    html.Div(
-                        className="control",
-                        children=[
-                            html.Label("Census", className="control-label", htmlFor="st-census"),
-                            dcc.Dropdown(
-                                id="st-census",
-                                options=[{"label": k, "value": k} for k in tables],
-                                value=state.census,
-                                clearable=False,
-                            ),
-                        ],
+                    label(
+                        "Census",
+                        dcc.Dropdown(id="st-census", options=[{"label": k, "value": k} for k in tables],
+                                     value=state.census, clearable=False),
                     ),
-                    html.Div(
-                        className="control",
-                        children=[
-                            html.Label("Conditions", className="control-label"),
-                            dcc.Checklist(
-                                id="st-conditions",
-                                options=_condition_options(frame),
-                                inline=True,
-                                value=list(state.conditions) or _conditions(frame),
-                            ),
-                        ],
+                    label(
+                        "Conditions",
+                        dcc.Checklist(id="st-conditions", options=_condition_options(frame), inline=True,
+                                      value=list(state.conditions) or _conditions(frame)),
                     ),
-                    html.Div(
-                        className="control",
-                        children=[
-                            html.Label("Label", className="control-label", htmlFor="st-label"),
-                            dcc.Dropdown(
-                                id="st-label",
-                                options=[{"label": "any run", "value": ANY}]
-                                + [{"label": lab, "value": lab} for lab in LABELS],
-                                value=state.label,
-                                clearable=False,
-                            ),
-                        ],
+                    label(
+                        "Label",
+                        dcc.Dropdown(id="st-label", options=[{"label": "any run", "value": ANY}]
+                                     + [{"label": lab, "value": lab} for lab in LABELS],
+                                     value=state.label, clearable=False),
                     ),
-                    html.Div(
-                        className="control",
-                        children=[
-                            html.Label("Scatter: below-threshold share of", className="control-label"),
-                            dcc.RadioItems(
-                                id="st-side",
-                                value=state.side,
-                                inline=True,
-                                className="radio",
-                                options=[
-                                    {"label": f" {words}", "value": key} for key, words in SIDES.items()
-                                ],
-                            ),
-                        ],
+                    label(
+                        "Scatter: below-threshold share of",
+                        dcc.RadioItems(id="st-side", value=state.side, inline=True, className="radio",
+                                       options=[{"label": f" {w}", "value": k} for k, w in SIDES.items()]),
                     ),
                 ],
             ),
