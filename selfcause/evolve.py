@@ -35,14 +35,12 @@ import csv
 import hashlib
 import io
 import json
-import math
 import os
 import shutil
-import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, TextIO
+from typing import Any
 
 import numpy as np
 
@@ -68,7 +66,6 @@ __all__ = [
     "EvolveConfig",
     "EvolveResult",
     "RunFolderError",
-    "ProgressBar",
     "evolve",
     "read_checkpoint",
     "run_exists",
@@ -486,57 +483,6 @@ def run_job_evolution(spec: Any, out_dir: str | os.PathLike, *, resume: bool = F
     return evolve(config, out_dir, resume=resume, hook=hook, checkpoint_every=checkpoint_every)
 
 
-class ProgressBar:
-    """A hook that draws a one-line progress bar on a terminal (stderr by default).
-
-    Draws nothing when the stream is not a terminal (unless force=True), and
-    at most ``rate`` times a second. start is the generation the run starts
-    from (None: the generation before the first one the bar sees). Call
-    :meth:`close` at the end.
-    """
-
-    def __init__(self, total: int, start: int | None = None, stream: TextIO | None = None, width: int = 24,
-                 label: str = "", force: bool = False, rate: float = 10.0):
-        self.stream = sys.stderr if stream is None else stream
-        isatty = getattr(self.stream, "isatty", None)
-        self.enabled = force or bool(isatty and isatty())
-        self.total, self.start, self.width, self.label = total, start, width, label
-        self.interval = 1.0 / rate
-        self.t0 = time.perf_counter()
-        self.last = -math.inf
-        self.drawn = False
-
-    def __call__(self, stats: GenerationStats, state: GAState | None = None) -> None:
-        if not self.enabled:
-            return
-        now = time.perf_counter()
-        if self.start is None:  # a resumed run: rates count from where it resumed
-            self.start, self.t0 = stats.generation - 1, now
-        if now - self.last < self.interval and stats.generation < self.total:
-            return
-        self.last = now
-        done = stats.generation
-        fraction = min(1.0, done / self.total) if self.total else 1.0
-        filled = int(round(fraction * self.width))
-        bar = "#" * filled + "-" * (self.width - filled)
-        elapsed = now - self.t0
-        rate = (done - self.start) / elapsed if elapsed > 0 else 0.0
-        left = (self.total - done) / rate if rate > 0 else math.inf
-        eta = f"{left:.0f}s left" if math.isfinite(left) else "--"
-        label = f"{self.label} " if self.label else ""
-        line = (f"\r{label}[{bar}] {done}/{self.total} best {stats.best:.3f} median {stats.median:.3f} "
-                f"div {stats.diversity:.3f} | {rate:.0f} gen/s, {eta}")
-        self.stream.write(line + "\x1b[K")
-        self.stream.flush()
-        self.drawn = True
-
-    def close(self) -> None:
-        if self.drawn:
-            self.stream.write("\n")
-            self.stream.flush()
-            self.drawn = False
-
-
 # --- checking a solution ---------------------------------------------------------------
 
 
@@ -605,6 +551,10 @@ class ReproduceResult:
     """step name -> wall seconds, and "total"."""
 
 
+ProgressFactory = Callable[[int, str], Any]
+"""``progress(generations, label)`` -> a generation hook with ``close()``, e.g. the CLI's ProgressBar."""
+
+
 def default_reproduce_dir() -> str | None:
     """The project's data/populations folder, when the package runs from a source checkout."""
     from .paths import source_checkout
@@ -614,7 +564,7 @@ def default_reproduce_dir() -> str | None:
     return folder if folder is not None and os.path.isdir(folder) else None
 
 
-def _run_step(config: EvolveConfig, work: str, label: str, progress: bool) -> EvolveResult:
+def _run_step(config: EvolveConfig, work: str, label: str, progress: ProgressFactory | None) -> EvolveResult:
     """Evolve in ``work``, continuing a checkpoint of the same run, or starting afresh."""
     resume = False
     if run_exists(work):
@@ -626,7 +576,7 @@ def _run_step(config: EvolveConfig, work: str, label: str, progress: bool) -> Ev
             resume = False
         if not resume:
             shutil.rmtree(work)
-    bar = ProgressBar(config.generations, label=label) if progress else None
+    bar = progress(config.generations, label) if progress else None
     try:
         return evolve(config, work, resume=resume, hook=bar)
     finally:
@@ -641,7 +591,7 @@ def _ship(population: Population, path: str, extra: dict) -> None:
 
 
 def reproduce(out_dir: str | os.PathLike, *, quick: bool = False, log: Callable[[str], None] | None = None,
-              progress: bool = False) -> ReproduceResult:
+              progress: ProgressFactory | None = None) -> ReproduceResult:
     """Regenerate the shipped populations into ``out_dir``, from the fixed seeds of this module.
 
     1. the ancestor: ψ none, λ 0, T 10, from random, seed :data:`ANCESTOR_SEED`,
@@ -656,7 +606,9 @@ def reproduce(out_dir: str | os.PathLike, *, quick: bool = False, log: Callable[
     Every generation's statistics go to ``history/{name}.csv``. quick uses
     :data:`QUICK_GENERATIONS` instead. The runs' checkpoints live in
     ``out_dir/.work`` while the protocol runs, so an interrupted reproduce
-    continues where it stopped; the folder is removed at the end.
+    continues where it stopped; the folder is removed at the end. progress, if given, makes each
+    run's generation hook: ``progress(generations, label)``, closed with ``.close()`` after the run
+    (``selfcause reproduce`` passes the CLI's progress bar on a terminal).
     """
     log = log or (lambda text: None)
     out_dir = os.fsdecode(out_dir)

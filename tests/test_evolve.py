@@ -15,9 +15,9 @@ import pytest
 
 from selfcause import cli, sim
 from selfcause import evolve as evolve_module
+from selfcause.cli.progress import ProgressBar
 from selfcause.evolve import (
     EvolveConfig,
-    ProgressBar,
     RunFolderError,
     evolve,
     read_checkpoint,

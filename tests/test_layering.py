@@ -23,7 +23,7 @@ def _imports(path: pathlib.Path) -> set[str]:
 
 
 def test_the_library_never_imports_dash():
-    for path in (ROOT / "selfcause").glob("*.py"):
+    for path in (ROOT / "selfcause").rglob("*.py"):
         assert not any(n == "dash" or n.startswith("dash.") for n in _imports(path)), path.name
 
 
@@ -40,3 +40,41 @@ def test_importing_selfcause_and_its_help_stay_light():
             "print(','.join(m for m in ('numba', 'pandas', 'dash') if m in sys.modules))")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == ""
+
+
+def _cli_imports(path: pathlib.Path) -> set[str]:
+    """The modules of selfcause/cli that ``path`` (a module of it) imports, the package as __init__."""
+    inside = set()
+    for name in _imports(path):
+        if name.startswith("selfcause.cli"):
+            name = "." + name[len("selfcause.cli"):]
+        if name.startswith(".") and not name.startswith(".."):
+            inside.add(name[1:].split(".")[0] or "__init__")
+    return inside
+
+
+def test_the_cli_package_has_no_import_circle():
+    """Commands import the shared modules (common, progress), never each other or the package; the
+    package imports the commands. So no circle, whatever the order of imports."""
+    cli = ROOT / "selfcause" / "cli"
+    modules = {path.stem: path for path in cli.glob("*.py")}
+    assert {"__init__", "common", "progress"} <= set(modules)
+    assert not list((ROOT / "selfcause").glob("cli_*.py")), "subcommands live in selfcause/cli/"
+    graph = {name: (_cli_imports(path) & set(modules)) - {name} for name, path in modules.items()}
+    shared = {"common", "progress"}
+    for name, found in graph.items():
+        if name == "__main__":
+            continue
+        if name in shared:
+            assert not found - shared, (name, found)
+        elif name != "__init__":
+            assert found <= shared, (name, found - shared)
+
+    def visit(name, path):
+        assert name not in path, " -> ".join([*path, name])
+        for nxt in graph[name]:
+            visit(nxt, [*path, name])
+
+    for name in graph:
+        if name != "__main__":
+            visit(name, [])

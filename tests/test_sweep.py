@@ -23,7 +23,7 @@ import pandas as pd
 import psutil
 import pytest
 
-from selfcause.cli_sweep import RunsBar
+from selfcause.cli.progress import RunsBar
 from selfcause.evolve import EvolveConfig, evolve
 from selfcause.genome import Population, load_population, save_population
 from selfcause.sweep import (

@@ -7,7 +7,7 @@ import os
 import sys
 import time
 
-from .cli import add_condition_args
+from .common import add_condition_args, default_population_size, help_later
 
 
 def _home_flag(p: argparse.ArgumentParser) -> None:
@@ -16,7 +16,8 @@ def _home_flag(p: argparse.ArgumentParser) -> None:
                         "the per-user data folder; see the README's Data folders); the queue is DIR/jobs")
 
 
-def add_commands(sub, commands: dict) -> None:
+def register(sub) -> None:
+    """Add the jobs (submit, list, show, cancel) and worker subparsers to ``sub``."""
     jobs = sub.add_parser("jobs", help="submit, list, show and cancel background GA runs",
                           description="The background GA queue shared by the app, this command and "
                                       "every `selfcause worker`.")
@@ -28,8 +29,8 @@ def add_commands(sub, commands: dict) -> None:
     add_condition_args(submit, "trial duration in time units")
     submit.add_argument("--generations", required=True, type=int, metavar="G", help="generations to run")
     submit.add_argument("--seed", required=True, type=int, metavar="S", help="the run's seed")
-    submit.add_argument("--population-size", type=int, default=None, metavar="P",
-                        help="population size (default 50, or the size of --from)")
+    help_later(submit.add_argument("--population-size", type=int, default=None, metavar="P"),
+               lambda: f"population size (default {default_population_size()}, or the size of --from)")
     submit.add_argument("--from", dest="start", metavar="POPULATION.json", default=None,
                         help="start from this population (copied into the job) instead of random")
     submit.add_argument("--mutation", type=float, default=None, metavar="SD",
@@ -59,21 +60,21 @@ def add_commands(sub, commands: dict) -> None:
     worker.add_argument("--parent-pid", type=int, default=None, help=argparse.SUPPRESS)
     _home_flag(worker)
 
-    commands["jobs"] = cmd_jobs
-    commands["worker"] = cmd_worker
+    jobs.set_defaults(handler=cmd_jobs)
+    worker.set_defaults(handler=cmd_worker)
 
 
 def cmd_jobs(args) -> None:
-    from .jobs import JobSpec, JobStore, describe, dumps
+    from ..jobs import JobSpec, JobStore, describe, dumps
 
     store = JobStore(args.home)
     try:
         if args.jobs_command == "submit":
             size = args.population_size
             if size is None:
-                size = 50
+                size = default_population_size()
                 if args.start:
-                    from .genome import load_population
+                    from ..genome import load_population
 
                     size = len(load_population(args.start))
             spec = JobSpec(args.interference, args.lam, args.duration, args.generations, args.seed,
@@ -162,7 +163,7 @@ def readable(record: dict, progress: list, run_dir) -> str:
 
 
 def cmd_worker(args) -> None:
-    from .jobs import serve
+    from ..jobs import serve
 
     if args.threads is not None and args.threads < 1:
         raise ValueError(f"--threads: must be >= 1, got {args.threads}")

@@ -1,4 +1,4 @@
-"""The `selfcause evolve` and `selfcause reproduce` commands (registered by cli.build_parser).
+"""The `selfcause evolve` and `selfcause reproduce` commands.
 
     selfcause evolve --interference KIND --lam L --duration T --generations G --seed S
                      [--population-size P] [--from POPULATION.json] [--mutation SD]
@@ -8,49 +8,24 @@
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 
-from .cli import add_condition_args
-from .ga import MUTATION
+from ..ga import MUTATION
+from .common import (
+    UsageError,
+    add_condition_args,
+    default_population_size,
+    fraction,
+    help_later,
+    int_at_least,
+    population_size,
+)
+from .progress import ProgressBar
 
 
-def _int_at_least(minimum: int):
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-        if value < minimum:
-            raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {value}")
-        return value
-    return parse
-
-
-def _population_size(text: str) -> int:
-    from .jobs import MAX_POPULATION
-
-    value = _int_at_least(2)(text)
-    if value > MAX_POPULATION:
-        raise argparse.ArgumentTypeError(f"must be at most {MAX_POPULATION}, got {value}")
-    if value % 2:
-        raise argparse.ArgumentTypeError(f"must be even (members are paired in tournaments), got {value}")
-    return value
-
-
-def _fraction(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not 0.0 < value <= 1.0:
-        raise argparse.ArgumentTypeError(f"must be > 0 and <= 1, got {text}")
-    return value
-
-
-def add_commands(sub, commands: dict) -> None:
-    """Add the evolve and reproduce subparsers to ``sub`` and their handlers to ``commands``."""
+def register(sub) -> None:
+    """Add the evolve and reproduce subparsers to ``sub``."""
     ev = sub.add_parser(
         "evolve", help="evolve a population with the microbial GA",
         description="Evolve a population with the paper's microbial GA (four square lights a "
@@ -60,18 +35,19 @@ def add_commands(sub, commands: dict) -> None:
                     "DIR/history.csv, and a checkpoint that --resume continues exactly.")
     add_condition_args(ev, "trial duration in time units (the paper uses 10, or 20 for squared and "
                            "sinusoidal)")
-    ev.add_argument("--generations", required=True, type=_int_at_least(1), metavar="G",
+    ev.add_argument("--generations", required=True, type=int_at_least(1), metavar="G",
                     help="generations to run (every member is in one tournament a generation)")
-    ev.add_argument("--seed", required=True, type=_int_at_least(0), metavar="S",
+    ev.add_argument("--seed", required=True, type=int_at_least(0), metavar="S",
                     help="random seed (a non-negative integer); the same seed gives the same files")
-    ev.add_argument("--population-size", type=_population_size, metavar="P",
-                    help="members, an even number (default 50, or the size of the --from population)")
+    help_later(ev.add_argument("--population-size", type=population_size, metavar="P"),
+               lambda: f"members, an even number (default {default_population_size()}, or the size of the "
+                       "--from population)")
     ev.add_argument("--from", dest="start", metavar="POPULATION.json",
                     help="start from this population file instead of a random population")
-    ev.add_argument("--mutation", type=_fraction, default=MUTATION, metavar="SD",
+    ev.add_argument("--mutation", type=fraction, default=MUTATION, metavar="SD",
                     help="mutation noise: standard deviation as a fraction of each gene's range "
                          f"(default {MUTATION:g})")
-    ev.add_argument("--checkpoint-every", type=_int_at_least(1), default=50, metavar="N",
+    ev.add_argument("--checkpoint-every", type=int_at_least(1), default=50, metavar="N",
                     help="write DIR/checkpoint.json every N generations (default 50)")
     ev.add_argument("--out", required=True, metavar="DIR",
                     help="output folder (created if needed; must not hold another run)")
@@ -92,13 +68,12 @@ def add_commands(sub, commands: dict) -> None:
     rep.add_argument("--out", metavar="DIR",
                      help="output folder (default: the project's data/populations; required with --quick)")
 
-    commands["evolve"] = cmd_evolve
-    commands["reproduce"] = cmd_reproduce
+    ev.set_defaults(handler=cmd_evolve)
+    rep.set_defaults(handler=cmd_reproduce)
 
 
 def cmd_evolve(args) -> None:
-    from .cli import UsageError
-    from .evolve import EvolveConfig, ProgressBar, evolve
+    from ..evolve import EvolveConfig, evolve
 
     if args.start is not None and not os.path.isfile(args.start):
         raise UsageError(f"--from: {args.start}: no such file")
@@ -119,8 +94,7 @@ def cmd_evolve(args) -> None:
 
 
 def cmd_reproduce(args) -> None:
-    from .cli import UsageError
-    from .evolve import default_reproduce_dir, reproduce
+    from ..evolve import default_reproduce_dir, reproduce
 
     out = args.out
     if out is None:
@@ -133,7 +107,7 @@ def cmd_reproduce(args) -> None:
         raise UsageError(f"--out: {out} is not a folder")
     kind = "quick" if args.quick else "full"
     print(f"reproduce ({kind}) into {out}", flush=True)
-    result = reproduce(out, quick=args.quick, log=lambda line: print(line, flush=True),
-                       progress=sys.stderr.isatty())
+    bars = (lambda total, label: ProgressBar(total, label=label)) if sys.stderr.isatty() else None
+    result = reproduce(out, quick=args.quick, log=lambda line: print(line, flush=True), progress=bars)
     print(f"wrote {len(result.files)} population files and their histories; "
           f"total wall time {result.seconds['total']:.1f} s")

@@ -1,4 +1,4 @@
-"""The `selfcause robustness` command (registered by cli.build_parser).
+"""The `selfcause robustness` command (the Beyond page's robustness curves, on the command line).
 
     selfcause robustness --genome FILE [--genome FILE ...] --interference KIND|own
                          [--duration T] [--out FILE.csv|FILE.json]
@@ -11,13 +11,15 @@ from __future__ import annotations
 
 import os
 
-from .params import INTERFERENCE_KINDS
+from ..params import INTERFERENCE_KINDS
+from .common import UsageError, atomic_write
 
 DEFAULT_DURATION = 20.0
 """T when neither --duration nor the genome file's condition gives one."""
 
 
-def add_commands(sub, commands: dict) -> None:
+def register(sub) -> None:
+    """Add the robustness subparser to ``sub``."""
     rb = sub.add_parser(
         "robustness", help="fitness and lights reached of genomes for lambda = 0, 0.05, ..., 1",
         description="Run each genome on the 12 clock lights for lambda = 0, 0.05, ..., 1 in an interference "
@@ -35,11 +37,11 @@ def add_commands(sub, commands: dict) -> None:
                     help=f"trial duration (default: each file's own, else {DEFAULT_DURATION:g})")
     rb.add_argument("--out", required=True, metavar="FILE.csv|FILE.json", help="output table; the extension "
                     "picks the format")
-    commands["robustness"] = cmd_robustness
+    rb.set_defaults(handler=cmd_robustness)
 
 
 def _own_condition(path: str) -> dict:
-    from .genome import load_population
+    from ..genome import load_population
 
     return dict(load_population(path).meta.get("condition") or {})
 
@@ -47,10 +49,9 @@ def _own_condition(path: str) -> dict:
 def cmd_robustness(args) -> None:
     import json
 
-    from .analysis import robustness
-    from .cli import UsageError, _atomic_write
-    from .genome import load_genome
-    from .sim import Condition
+    from ..analysis import robustness
+    from ..genome import load_genome
+    from ..sim import Condition
 
     ext = os.path.splitext(args.out)[1].lower()
     if ext not in (".csv", ".json"):
@@ -79,4 +80,4 @@ def cmd_robustness(args) -> None:
 
             pd.DataFrame(rows).to_csv(tmp, index=False, float_format="%.17g")
 
-    _atomic_write(args.out, write)
+    atomic_write(args.out, write)

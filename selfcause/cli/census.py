@@ -1,4 +1,4 @@
-"""The `selfcause census` command (registered by cli.build_parser).
+"""The `selfcause census` command.
 
 selfcause census RUNS... --out FILE.csv|FILE.parquet [--ancestor POPULATION.json ...]
                  [--genomes POPULATION.json] [--exhibits DIR]
@@ -9,9 +9,11 @@ from __future__ import annotations
 import os
 import sys
 
+from .common import UsageError
 
-def add_commands(sub, commands: dict) -> None:
-    """Add the census subparser to ``sub`` and its handler to ``commands``."""
+
+def register(sub) -> None:
+    """Add the census subparser to ``sub``."""
     p = sub.add_parser(
         "census",
         help="label the strategy of each run's best genome (avoids, needs its interference, ...)",
@@ -60,14 +62,13 @@ def add_commands(sub, commands: dict) -> None:
         "paper's four claims reproduced in k of N runs (or the closest run), and the "
         "mutation-size and ancestor studies when the table has them",
     )
-    commands["census"] = cmd_census
+    p.set_defaults(handler=cmd_census)
 
 
 def cmd_census(args) -> None:
-    from .census import census_rows, find_runs, read_census, write_census, write_genomes
-    from .census_exhibits import write_exhibits
-    from .cli import UsageError
-    from .paths import shipped_data_dir
+    from ..census import census_rows, find_runs, read_census, write_census, write_genomes
+    from ..census_exhibits import write_exhibits
+    from ..paths import shipped_data_dir
 
     out = args.out
     if not out.endswith((".csv", ".parquet")):
@@ -101,8 +102,8 @@ def cmd_census(args) -> None:
         written = write_exhibits(read_census(out), out_dir, args.exhibits)
         print(f"wrote {len(written)} exhibits into {args.exhibits}", file=sys.stderr)
     if args.findings is not None:
-        from .census_report import findings
-        from .genome import _write_atomic
+        from ..census_report import findings
+        from ..genome import _write_atomic
 
         _write_atomic(args.findings, findings(read_census(out)).encode("utf-8"))
         print(f"wrote {args.findings}", file=sys.stderr)

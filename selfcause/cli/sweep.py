@@ -1,4 +1,4 @@
-"""The `selfcause sweep` command (registered by cli.build_parser).
+"""The `selfcause sweep` command.
 
     selfcause sweep --interference KIND[,KIND...] --lam L[,L...] --duration T|paper
                     --generations G --seeds A..B|A,B,C [--from POPULATION.json] --out DIR
@@ -8,18 +8,16 @@
 
 from __future__ import annotations
 
-import math
 import os
 import sys
-import time
-from typing import TextIO
 
-from .cli_evolve import _fraction, _int_at_least
-from .ga import MUTATION
+from ..ga import MUTATION
+from .common import UsageError, fraction, int_at_least
+from .progress import RunsBar
 
 
-def add_commands(sub, commands: dict) -> None:
-    """Add the sweep subparser to ``sub`` and its handler to ``commands``."""
+def register(sub) -> None:
+    """Add the sweep subparser to ``sub``."""
     sw = sub.add_parser(
         "sweep", help="many GA runs (interference x lambda x seed) on Dask, locally or on a cluster",
         description="Run every combination of --interference, --lam and --seeds as one `selfcause "
@@ -36,25 +34,25 @@ def add_commands(sub, commands: dict) -> None:
     sw.add_argument("--duration", required=True, metavar="T|paper",
                     help="trial duration of every run, or 'paper': 10 for none and sigmoid, "
                          "20 for squared and sinusoidal")
-    sw.add_argument("--generations", required=True, type=_int_at_least(1), metavar="G",
+    sw.add_argument("--generations", required=True, type=int_at_least(1), metavar="G",
                     help="generations of every run")
     sw.add_argument("--seeds", required=True, metavar="A..B|A,B,C",
                     help="seeds: an inclusive range A..B or a list A,B,C")
     sw.add_argument("--from", dest="start", metavar="POPULATION.json",
                     help="start every run from this population (default: a random start)")
-    sw.add_argument("--mutation", type=_fraction, default=MUTATION, metavar="SD",
+    sw.add_argument("--mutation", type=fraction, default=MUTATION, metavar="SD",
                     help=f"mutation noise as a fraction of each gene's range (default {MUTATION:g})")
     sw.add_argument("--out", required=True, metavar="DIR",
                     help="the sweep's folder (on a filesystem every worker shares)")
     sw.add_argument("--scheduler", metavar="ADDRESS",
                     help="a running Dask scheduler, e.g. tcp://HOST:8786 (default: start a LocalCluster)")
-    sw.add_argument("--workers", type=_int_at_least(1), metavar="N",
+    sw.add_argument("--workers", type=int_at_least(1), metavar="N",
                     help="LocalCluster worker processes (default: cores / threads per worker)")
-    sw.add_argument("--threads-per-worker", type=_int_at_least(1), default=1, metavar="K",
+    sw.add_argument("--threads-per-worker", type=int_at_least(1), default=1, metavar="K",
                     help="Numba threads of each run (each worker runs one run at a time; default 1)")
     sw.add_argument("--resume", action="store_true",
                     help="continue the sweep in DIR: unfinished runs from their checkpoints")
-    commands["sweep"] = cmd_sweep
+    sw.set_defaults(handler=cmd_sweep)
 
 
 def _duration(text: str):
@@ -68,7 +66,7 @@ def _duration(text: str):
 
 
 def _lams(text: str) -> tuple:
-    from .sweep import SweepError, parse_list
+    from ..sweep import SweepError, parse_list
 
     try:
         return tuple(float(part) for part in parse_list(text))
@@ -76,54 +74,8 @@ def _lams(text: str) -> tuple:
         raise SweepError(f"--lam: expected numbers separated by commas, got {text!r}") from None
 
 
-class RunsBar:
-    """A one-line progress bar of runs done / total on a terminal, in the style of evolve's ProgressBar."""
-
-    def __init__(self, stream: TextIO | None = None, width: int = 24):
-        self.stream = sys.stderr if stream is None else stream
-        isatty = getattr(self.stream, "isatty", None)
-        self.enabled = bool(isatty and isatty())
-        self.width, self.dashboard, self.total, self.done0 = width, None, 0, 0
-        self.t0 = time.perf_counter()
-        self.drawn = False
-
-    def start(self, info: dict) -> None:
-        self.total, self.dashboard = info["total"], info["dashboard"]
-        self.done0 = info["total"] - info["todo"]
-        self.t0 = time.perf_counter()
-        self.draw(self.done0, 0)
-
-    def run_ended(self, row: dict, rows: list[dict]) -> None:
-        self.draw(sum(r["status"] == "done" for r in rows), sum(r["status"] == "failed" for r in rows))
-
-    def draw(self, done: int, failed: int) -> None:
-        if not self.enabled:
-            return
-        ended = done + failed
-        fraction = ended / self.total if self.total else 1.0
-        filled = int(round(fraction * self.width))
-        bar = "#" * filled + "-" * (self.width - filled)
-        elapsed = time.perf_counter() - self.t0
-        rate = (ended - self.done0) / elapsed * 60 if elapsed > 0 else 0.0
-        left = (self.total - ended) / rate * 60 if rate > 0 else math.inf
-        eta = f"{left:.0f}s left" if math.isfinite(left) else "--"
-        failures = f", {failed} failed" if failed else ""
-        where = f" | dashboard {self.dashboard}" if self.dashboard else ""
-        self.stream.write(f"\r[{bar}] {done}/{self.total} runs{failures} | {rate:.1f} runs/min, {eta}{where}"
-                          "\x1b[K")
-        self.stream.flush()
-        self.drawn = True
-
-    def close(self) -> None:
-        if self.drawn:
-            self.stream.write("\n")
-            self.stream.flush()
-            self.drawn = False
-
-
 def cmd_sweep(args) -> None:
-    from .cli import UsageError
-    from .sweep import Grid, SweepError, SweepInterrupted, parse_list, parse_seeds, sweep
+    from ..sweep import Grid, SweepError, SweepInterrupted, parse_list, parse_seeds, sweep
 
     bar = RunsBar()
 
