@@ -1,4 +1,4 @@
-"""The solution library: every genome the app knows, and a cache of their runs.
+"""The solution library: every genome the app knows (the cache of their runs is :mod:`selfcause.run_cache`).
 
 Two kinds of solution live here:
 
@@ -20,7 +20,9 @@ Two kinds of solution live here:
     ['ancestor', 'control', ...]
     >>> new_id = add_solution(genome, source="evolved", provenance={"job": "j-17"})
 
-Nothing here imports dash: the app's pages call these functions.
+Nothing here imports dash: the app's pages call these functions. The run cache's functions
+(:func:`cached_simulate`, :func:`cached_trace`, :func:`clear_run_cache`, :func:`genome_digest`) are
+importable from here too.
 """
 
 from __future__ import annotations
@@ -28,21 +30,17 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import datetime as _dt
-import hashlib
 import json
 import math
 import os
 import re
 import secrets
-import tempfile
 import threading
-from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from .atomic import write_text_atomic
 from .genome import (
     Genome,
     GenomeFileError,
@@ -52,7 +50,8 @@ from .genome import (
     parse_population_text,
     save_genome,
 )
-from .paths import home_dir, shipped_data_dir
+from .paths import app_dir, home_dir, shipped_data_dir, source_checkout
+from .run_cache import cached_simulate, cached_trace, clear_run_cache, genome_digest
 
 try:  # POSIX advisory locks: the app and a job worker may add solutions at once.
     import fcntl
@@ -90,8 +89,10 @@ _ID_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,79}$")
 
 
 def repo_root() -> Path:
-    """The folder holding ``selfcause/`` (the repository root in a checkout)."""
-    return Path(__file__).resolve().parent.parent
+    """The folder holding ``selfcause/``: the repository root in a checkout
+    (:func:`selfcause.paths.source_checkout`), else the installed wheel's site folder."""
+    checkout = source_checkout()
+    return checkout if checkout is not None else app_dir().parent.parent  # <site>/selfcause/web
 
 
 def _default_data_dir() -> Path:
@@ -195,22 +196,6 @@ class Solution:
             "fitness": self.fitness, "provenance": self.provenance,
             "file": os.path.basename(self.path), "added": self.added,
         }
-
-
-def _write_text_atomic(path: Path, text: str) -> None:
-    """Replace ``path`` by ``text`` all at once (temporary file in the same folder, then rename)."""
-    fd, tmp = tempfile.mkstemp(prefix="." + path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
 
 
 class Library:
@@ -343,7 +328,7 @@ class Library:
 
     def _write_index(self, records: list[dict]) -> None:
         text = json.dumps({"format": INDEX_FORMAT, "solutions": records}, indent=1, allow_nan=False)
-        _write_text_atomic(self.store_dir / "index.json", text + "\n")
+        write_text_atomic(self.store_dir / "index.json", text + "\n")
 
     def rebuild_index(self) -> list[dict]:
         """Rebuild ``index.json`` from the genome files of the store (their ``meta["library"]``)."""
@@ -529,65 +514,3 @@ def default_library() -> Library:
 def add_solution(genome: Genome, source: str = "evolved", provenance: Any = None, **kwargs) -> str:
     """Store a genome in the default library's user store (see :meth:`Library.add_solution`)."""
     return default_library().add_solution(genome, source, provenance, **kwargs)
-
-
-# --- a small cache of simulation runs -----------------------------------------------
-
-_RUNS: OrderedDict = OrderedDict()
-_RUNS_LOCK = threading.Lock()
-RUN_CACHE_BYTES = 400_000_000
-"""Upper bound on the memory the cached runs hold (the least recently used are dropped)."""
-RUN_CACHE_ENTRIES = 24
-
-
-def genome_digest(genome: Genome) -> str:
-    """A short hash of a genome's numbers (its name and metadata do not count)."""
-    h = hashlib.sha1()
-    for array in (genome.tau, genome.bias, genome.weights):
-        h.update(np.ascontiguousarray(array, dtype=np.float64).tobytes())
-    return h.hexdigest()[:16]
-
-
-def _lights_key(lights) -> Any:
-    if isinstance(lights, str):
-        return lights
-    return tuple((float(x), float(y)) for x, y in np.asarray(lights, dtype=float).reshape(-1, 2))
-
-
-def cached_simulate(genome: Genome, lights, condition, record_every: int = 1):
-    """``sim.simulate(genome, lights, condition, record_every=...)``, remembered.
-
-    Keyed by the genome's numbers, the lights and the (hashable, checked)
-    condition; bounded by :data:`RUN_CACHE_BYTES` and :data:`RUN_CACHE_ENTRIES`.
-    """
-    return _cached_run("simulate", genome, lights, condition, record_every)
-
-
-def cached_trace(genome: Genome, lights, condition, record_every: int = 10):
-    """``sim.trace(...)`` (the fast, thin run for long durations), remembered like cached_simulate."""
-    return _cached_run("trace", genome, lights, condition, record_every)
-
-
-def _cached_run(kind: str, genome: Genome, lights, condition, record_every: int):
-    from . import sim
-
-    key = (kind, genome_digest(genome), _lights_key(lights), condition, int(record_every))
-    with _RUNS_LOCK:
-        if key in _RUNS:
-            _RUNS.move_to_end(key)
-            return _RUNS[key]
-    run = getattr(sim, kind)(genome, lights, condition, record_every=record_every)
-    with _RUNS_LOCK:
-        _RUNS[key] = run
-        _RUNS.move_to_end(key)
-        total = sum(r.data.nbytes for r in _RUNS.values())
-        while len(_RUNS) > 1 and (len(_RUNS) > RUN_CACHE_ENTRIES or total > RUN_CACHE_BYTES):
-            _, old = _RUNS.popitem(last=False)
-            total -= old.data.nbytes
-    return run
-
-
-def clear_run_cache() -> None:
-    """Forget every cached run."""
-    with _RUNS_LOCK:
-        _RUNS.clear()

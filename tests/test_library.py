@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from selfcause import library as library_module
+from selfcause import run_cache
 from selfcause.genome import (
     Genome,
     GenomeFileError,
@@ -208,12 +209,12 @@ def test_cached_simulate_remembers_runs(lib):
 
 
 def test_the_run_cache_is_bounded(monkeypatch, lib):
-    monkeypatch.setattr(library_module, "RUN_CACHE_ENTRIES", 2)
+    monkeypatch.setattr(run_cache, "RUN_CACHE_ENTRIES", 2)
     library_module.clear_run_cache()
     genome = lib.genome("ancestor")
     for lam in (0.1, 0.2, 0.3):
         cached_simulate(genome, [(1.0, 1.0)], Condition("none", lam, 0.5))
-    assert len(library_module._RUNS) == 2
+    assert len(run_cache._RUNS) == 2
 
 
 def test_library_and_figures_never_import_dash():
