@@ -7,7 +7,7 @@ import os
 import sys
 import time
 
-from .common import add_condition_args, default_population_size, help_later
+from .common import Parser, add_condition_args, default_population_size, help_later
 
 
 def _home_flag(p: argparse.ArgumentParser) -> None:
@@ -22,7 +22,7 @@ def register(sub) -> None:
                           description="The background GA queue shared by the app, this command and "
                                       "every `selfcause worker`.")
     jobs_sub = jobs.add_subparsers(dest="jobs_command", metavar="ACTION", required=True,
-                                   parser_class=sub._parser_class)
+                                   parser_class=Parser)
 
     submit = jobs_sub.add_parser("submit", help="queue a GA run; prints its job id",
                                  description="Queue a GA run (checked before it is queued).")
