@@ -14,7 +14,7 @@ IEEE arithmetic exactly as written: never compile callers with fastmath's
 from __future__ import annotations
 
 import struct
-from decimal import Decimal, getcontext
+from decimal import Context, Decimal, localcontext
 from math import factorial
 
 from llvmlite import ir
@@ -51,18 +51,19 @@ def _split(value: Decimal, zero_low_bits: int) -> tuple[float, float]:
     return hi, float(value - Decimal(hi))
 
 
-getcontext().prec = 60
-_PI = Decimal("3.14159265358979323846264338327950288419716939937510582097494459")
-_LN2 = Decimal(2).ln()
-
 SHIFTER = 6755399441055744.0  # 1.5·2^52: adding it rounds |x| < 2^51 to an integer
 SHIFTER_BITS = 0x4338000000000000  # its bits; bits(x + SHIFTER) − SHIFTER_BITS == round(x)
-LOG2E = float(1 / _LN2)
-LN2_HI, LN2_LO = _split(_LN2, 32)
-TWO_OVER_PI = float(2 / _PI)
-_PIO2 = _PI / 2
-PIO2_1, _rest = _split(_PIO2, 30)
-PIO2_2, PIO2_3 = _split(_PIO2 - Decimal(PIO2_1), 30)
+
+# The constants in 60-digit arithmetic, in a context of their own (the process's stays as it was).
+with localcontext(Context(prec=60)):
+    _PI = Decimal("3.14159265358979323846264338327950288419716939937510582097494459")
+    _LN2 = Decimal(2).ln()
+    LOG2E = float(1 / _LN2)
+    LN2_HI, LN2_LO = _split(_LN2, 32)
+    TWO_OVER_PI = float(2 / _PI)
+    _PIO2 = _PI / 2
+    PIO2_1, _rest = _split(_PIO2, 30)
+    PIO2_2, PIO2_3 = _split(_PIO2 - Decimal(PIO2_1), 30)
 EXP_ARG_MAX = 708.0  # exp(±708) stays finite and normal
 
 # Taylor coefficients 1/k!: on |r| ≤ ln2/2 the degree-13 remainder is < 1e-17.

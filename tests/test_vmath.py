@@ -46,3 +46,20 @@ def test_sincos_is_within_two_ulp_of_libm_for_large_angles():
     s, c = _sincos_all(x)
     assert np.abs(s - np.sin(x)).max() <= 2 * np.finfo(float).eps
     assert np.abs(c - np.cos(x)).max() <= 2 * np.finfo(float).eps
+
+
+def test_importing_vmath_leaves_the_decimal_context_alone():
+    """vmath computes its constants in a context of its own: the process's precision is unchanged."""
+    import subprocess
+    import sys
+
+    code = ("import decimal; before = decimal.getcontext().prec; import selfcause.vmath as v; "
+            "after = decimal.getcontext().prec; "
+            "print(before, after, repr((v.LOG2E, v.LN2_HI, v.LN2_LO, v.TWO_OVER_PI, "
+            "v.PIO2_1, v.PIO2_2, v.PIO2_3)))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    before, after, constants = out.split(" ", 2)
+    assert before == after == "28"
+    assert constants.strip() == repr((1.4426950408889634, 0.6931467056274414, 4.7493250390316726e-07,
+                                      0.6366197723675814, 1.570796251296997, 7.549789415861596e-08,
+                                      5.390302858158119e-15))
