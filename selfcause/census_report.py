@@ -32,11 +32,45 @@ def _has(labels: str, wanted) -> bool:
     return bool(set(str(labels).split(";")) & set(wanted))
 
 
+def _descendants(frame):
+    return frame[frame["condition"] != "ancestor"]
+
+
+def _most_common(values, preferred, same=lambda a, b: a == b):
+    """`preferred` if it is among the values, else the most common value (the first in order on a tie)."""
+    values = list(values)
+    if any(same(v, preferred) for v in values):
+        return preferred
+    counts = {}
+    for v in values:
+        counts[v] = counts.get(v, 0) + 1
+    return max(sorted(counts, key=str), key=lambda v: counts[v]) if counts else preferred
+
+
+def main_group(frame) -> tuple[str, float]:
+    """(ancestor, mutation) of the main census: the shipped ancestor and the default mutation where the
+    table has runs of them, else its most common ancestor and, among that one's runs, mutation."""
+    runs = _descendants(frame)
+    ancestor = _most_common(runs["ancestor"].astype(str), MAIN_ANCESTOR)
+    mutations = runs[runs["ancestor"].astype(str) == ancestor]["mutation"].astype(float)
+    return ancestor, float(_most_common(mutations, MUTATION, lambda a, b: bool(np.isclose(a, b))))
+
+
 def main_rows(frame):
-    """The main census: default mutation, descendants of the shipped ancestor (and the ancestors)."""
-    default = np.isclose(frame["mutation"].astype(float), MUTATION)
-    keep = default & ((frame["ancestor"] == MAIN_ANCESTOR) | (frame["condition"] == "ancestor"))
+    """The main census: the main group's descendants (main_group) and the ancestors with its mutation."""
+    ancestor, mutation = main_group(frame)
+    same_mutation = np.isclose(frame["mutation"].astype(float), mutation)
+    keep = same_mutation & ((frame["ancestor"].astype(str) == ancestor) | (frame["condition"] == "ancestor"))
     return frame[keep]
+
+
+def _ancestor_words(ancestor: str) -> str:
+    return "the shipped ancestor" if ancestor == MAIN_ANCESTOR else f"the ancestor {ancestor}"
+
+
+def _mutation_words(mutation: float) -> str:
+    words = f"mutation {mutation:g}"
+    return f"the default {words}" if np.isclose(mutation, MUTATION) else words
 
 
 def _label_table(frame) -> list[str]:
@@ -102,25 +136,42 @@ def _study_table(part, key: str, heading: str) -> list[str]:
     return lines
 
 
+def _generations(part) -> str:
+    return ", ".join(f"{g}" for g in sorted(set(part["generations"])))
+
+
 def findings(frame) -> str:
-    """The census's findings as Markdown: label counts, the paper's claims, the two side studies."""
+    """The census's findings as Markdown: label counts, the paper's claims, the side studies.
+
+    Every heading comes from the table's own groups: the main census is main_group's (the shipped
+    ancestor and default mutation when present), the side studies are the conditions run with more
+    than one mutation size from that ancestor, or from more than one ancestor with that mutation.
+    """
+    ancestor, mutation = main_group(frame)
     main = main_rows(frame)
-    descendants = main[main["condition"] != "ancestor"]
-    gens = ", ".join(f"{g}" for g in sorted(set(descendants["generations"]))) or "none"
-    anc_gens = ", ".join(f"{g}" for g in sorted(set(main[main["condition"] == "ancestor"]["generations"])))
-    out = [f"Label counts in the main census: runs from the shipped ancestor with the default mutation "
-           f"{MUTATION:g} ({gens} generations)" + (f", and ancestors from random ({anc_gens} generations)"
-                                                  if anc_gens else "") + ":", ""]
+    groups = []
+    descendants = _descendants(main)
+    if not descendants.empty:
+        groups.append(f"runs from {_ancestor_words(ancestor)} with {_mutation_words(mutation)} "
+                      f"({_generations(descendants)} generations)")
+    ancestors = main[main["condition"] == "ancestor"]
+    if not ancestors.empty:
+        groups.append(f"ancestors from random ({_generations(ancestors)} generations)")
+    out = ["Label counts in the main census: " + (", and ".join(groups) or "no runs") + ":", ""]
     out += _label_table(main)
     out += ["", "The paper's claims, in the main census:", ""]
     out += _claims(main)
-    sigmoid = frame[frame["condition"] == "sigmoid"]
-    by_mutation = sigmoid[sigmoid["ancestor"] == MAIN_ANCESTOR]
-    if len(set(by_mutation["mutation"])) > 1:
-        out += ["", "Sigmoid by mutation size (from the shipped ancestor):", ""]
-        out += _study_table(by_mutation, "mutation", "mutation")
-    by_ancestor = sigmoid[np.isclose(sigmoid["mutation"].astype(float), MUTATION)]
-    if len(set(by_ancestor["ancestor"])) > 1:
-        out += ["", f"Sigmoid by ancestor (mutation {MUTATION:g}):", ""]
-        out += _study_table(by_ancestor, "ancestor", "ancestor")
+    runs = _descendants(frame)
+    for condition in sorted(set(runs["condition"]), key=condition_order):
+        part = runs[runs["condition"] == condition]
+        by_mutation = part[part["ancestor"].astype(str) == ancestor]
+        if len(set(by_mutation["mutation"])) > 1:
+            out += ["", f"{condition.capitalize()} by mutation size (from {_ancestor_words(ancestor)}):", ""]
+            out += _study_table(by_mutation, "mutation", "mutation")
+    for condition in sorted(set(runs["condition"]), key=condition_order):
+        part = runs[runs["condition"] == condition]
+        by_ancestor = part[np.isclose(part["mutation"].astype(float), mutation)]
+        if len(set(by_ancestor["ancestor"])) > 1:
+            out += ["", f"{condition.capitalize()} by ancestor (mutation {mutation:g}):", ""]
+            out += _study_table(by_ancestor, "ancestor", "ancestor")
     return "\n".join(out) + "\n"

@@ -321,3 +321,33 @@ def test_census_runs_and_exhibits_open_through_the_library(small_sweep, tmp_path
             lib.get(bad)
     listed = [s for s in lib.solutions() if s.path.startswith(str(data / "census"))]
     assert listed and all("(seed" in s.name for s in listed)
+
+
+def test_findings_of_a_census_from_another_ancestor_describe_its_own_groups():
+    """A sweep from another ancestor and mutation: the main census is its runs, not an empty table."""
+    from selfcause.census_report import findings, main_group
+
+    shipped = read_census(ROOT / "data" / "census" / "census.csv")
+    runs = shipped[(shipped["ancestor"] == "ancestor") & np.isclose(shipped["mutation"], 0.04)]
+    frame = runs.groupby("condition").head(2).copy()
+    frame["ancestor"] = "my-start"
+    frame["mutation"] = 0.1
+    frame.loc[frame["condition"] == "control", "generations"] = 300
+    assert main_group(frame) == ("my-start", 0.1)
+    text = findings(frame)
+    assert "none generations" not in text
+    assert text.startswith("Label counts in the main census: runs from the ancestor my-start with "
+                           "mutation 0.1 (300, 4000 generations):")
+    assert "ancestors from random" not in text
+    table = [line for line in text.splitlines() if line.startswith("| ") and "runs" not in line]
+    assert [line.split(" | ")[0][2:] for line in table] == ["control", "sigmoid", "squared", "sinusoidal"]
+    assert all(line.split(" | ")[1] == "2" for line in table)
+    assert "- **the ancestor reaches all 12 lights**: no ancestor runs in this census." in text
+    assert "of 2 runs" in text or "(0 of 2)" in text
+    assert "by mutation size" not in text and "by ancestor" not in text
+
+    studies = frame.copy()
+    studies.loc[studies.index[studies["condition"] == "squared"][:1], "mutation"] = 0.2
+    text = findings(studies)
+    assert "Squared by mutation size (from the ancestor my-start):" in text
+    assert "Sigmoid by mutation size" not in text
