@@ -275,9 +275,7 @@ def census_rows(
         where = genome_file(i, run) if genome_file else (str(run / "best.json"), 0)
         row = {
             "condition": condition_name(s["interference"], s["lam"]),
-            "interference": s["interference"],
-            "lam": float(s["lam"]),
-            "duration": float(s["duration"]),
+            **row_condition(s),
             "generations": int(s["generations"]),
             "mutation": float(s["mutation"]),
             "seed": int(s["seed"]),
@@ -365,11 +363,7 @@ def write_genomes(genomes: list[Genome], rows: list[dict], path: str | os.PathLi
             meta={
                 "provenance": {
                     "run": row["run"],
-                    "condition": {
-                        "interference": row["interference"],
-                        "lam": row["lam"],
-                        "duration": row["duration"],
-                    },
+                    "condition": row_condition(row),
                     "seed": row["seed"],
                     "mutation": row["mutation"],
                     "ancestor": row["ancestor"],
@@ -395,8 +389,7 @@ def label_counts(frame) -> list[dict]:
     the paper's order.
     """
     out = []
-    for condition in sorted(set(frame["condition"]), key=condition_order):
-        part = frame[frame["condition"] == condition]
+    for condition, part in by_condition(frame):
         earned = part["labels"].map(lambda text: set(filter(None, str(text).split(";"))))
         for label in LABELS:
             out.append(
@@ -408,6 +401,17 @@ def label_counts(frame) -> list[dict]:
                 }
             )
     return out
+
+def row_condition(row) -> dict:
+    """{interference, lam, duration} of a census row (or a run's settings): how files record a condition."""
+    return {"interference": row["interference"], "lam": float(row["lam"]), "duration": float(row["duration"])}
+
+
+def by_condition(frame):
+    """(condition, its rows) for every condition in the table, in the paper's order."""
+    for condition in sorted(set(frame["condition"]), key=condition_order):
+        yield condition, frame[frame["condition"] == condition]
+
 
 def condition_order(name: str) -> tuple:
     """Sort key: the paper's order (ancestor, control, sigmoid, squared, sinusoidal), then by name."""

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .census import LABELS, condition_order, natural_key, read_census
+from .census import LABELS, by_condition, natural_key, read_census, row_condition
 from .genome import Genome, Population, load_genome, save_population
 
 # --- exhibits --------------------------------------------------------------------------------
@@ -29,8 +29,7 @@ def exhibits(frame) -> list[dict]:
     condition earning it), ``total`` (rows of that condition) and ``row`` (the row).
     """
     out = []
-    for condition in sorted(set(frame["condition"]), key=condition_order):
-        part = frame[frame["condition"] == condition]
+    for condition, part in by_condition(frame):
         for label in LABELS:
             has = part[part["labels"].map(lambda text, lab=label: lab in text.split(";"))]
             if len(has):
@@ -80,11 +79,7 @@ def write_exhibits(frame, census_dir: str | os.PathLike, out_dir: str | os.PathL
             "name": name,
             "experiment": f"census exhibit: {ex['label']}, earned by {ex['count']} of "
             f"{ex['total']} {row['condition']} runs",
-            "condition": {
-                "interference": row["interference"],
-                "lam": float(row["lam"]),
-                "duration": float(row["duration"]),
-            },
+            "condition": row_condition(row),
             "seed": int(row["seed"]),
             "generations": int(row["generations"]),
             "mutation": float(row["mutation"]),
@@ -160,9 +155,7 @@ def census_solution(solution_id: str, library):
         id=solution_id,
         name=f"{r['run']} ({key} census)",
         source="census",
-        condition=_checked_condition(
-            {"interference": r["interference"], "lam": float(r["lam"]), "duration": float(r["duration"])}
-        ),
+        condition=_checked_condition(row_condition(r)),
         fitness=float(r["fitness"]),
         path=str(path),
         index=int(r["genome_index"]),

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .census import LABELS, condition_order
+from .census import LABELS, by_condition
 from .ga import MUTATION
 
 MAIN_ANCESTOR = "ancestor"
@@ -75,8 +75,7 @@ def _mutation_words(mutation: float) -> str:
 
 def _label_table(frame) -> list[str]:
     lines = ["| condition | runs | " + " | ".join(LABELS) + " |", "|---|---|" + "---|" * len(LABELS)]
-    for condition in sorted(set(frame["condition"]), key=condition_order):
-        part = frame[frame["condition"] == condition]
+    for condition, part in by_condition(frame):
         cells = [str(sum(_has(t, (label,)) for t in part["labels"])) for label in LABELS]
         lines.append(f"| {condition} | {len(part)} | " + " | ".join(cells) + " |")
     return lines
@@ -162,14 +161,12 @@ def findings(frame) -> str:
     out += ["", "The paper's claims, in the main census:", ""]
     out += _claims(main)
     runs = _descendants(frame)
-    for condition in sorted(set(runs["condition"]), key=condition_order):
-        part = runs[runs["condition"] == condition]
+    for condition, part in by_condition(runs):
         by_mutation = part[part["ancestor"].astype(str) == ancestor]
         if len(set(by_mutation["mutation"])) > 1:
             out += ["", f"{condition.capitalize()} by mutation size (from {_ancestor_words(ancestor)}):", ""]
             out += _study_table(by_mutation, "mutation", "mutation")
-    for condition in sorted(set(runs["condition"]), key=condition_order):
-        part = runs[runs["condition"] == condition]
+    for condition, part in by_condition(runs):
         by_ancestor = part[np.isclose(part["mutation"].astype(float), mutation)]
         if len(set(by_ancestor["ancestor"])) > 1:
             out += ["", f"{condition.capitalize()} by ancestor (mutation {mutation:g}):", ""]
