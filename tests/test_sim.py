@@ -140,3 +140,29 @@ print(before == after, before, after)
 """
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.startswith("True"), result.stdout
+
+
+def test_finite_is_the_one_checked_number_parser():
+    """selfcause.checked.finite: sim's messages by default, the pages' (40 characters shown) with clip."""
+    from selfcause.checked import finite
+    from selfcause.sim import finite as from_sim
+
+    assert from_sim is finite
+    assert finite("lam", "0.25") == 0.25
+    with pytest.raises(ValueError, match=r"^lam: expected a number, got 'x'$"):
+        finite("lam", "x")
+    with pytest.raises(ValueError, match=r"^lam: expected a finite number, got nan$"):
+        finite("lam", float("nan"))
+    with pytest.raises(ValueError, match=r"^lam: expected a number, got None$"):
+        finite("lam", None)
+    with pytest.raises(ValueError, match=r"^T: expected a number, got 'aaaaa'$"):
+        finite("T", "a" * 50, clip=5)
+    with pytest.raises(ValueError, match=r"^T: expected a finite number, got 'inf'$"):
+        finite("T", float("inf"), clip=40)
+    assert finite("T", "5", 0, 10, lo_open=True) == 5.0
+    with pytest.raises(ValueError, match=r"^T: must be > 0 and <= 10, got 0$"):
+        finite("T", 0, 0, 10, lo_open=True)
+    with pytest.raises(ValueError, match=r"^T: must be >= 1 and <= 10, got 11$"):
+        finite("T", 11, 1, 10)
+    with pytest.raises(ValueError, match=r"^T: must be >= 1, got 0.5$"):
+        finite("T", 0.5, 1)
