@@ -6,7 +6,7 @@
 
 A run folder (``selfcause evolve`` or a sweep's ``runs/*``) is classified by
 its best genome (``best.json``) in its own condition (ψ, λ and the evolution T
-from the run's settings), with :func:`selfcause.analysis.strategy_measures`,
+from the run's settings), with :func:`selfcause.strategies.strategy_measures`,
 and labelled by these rules (README.md, "What evolution finds"):
 
 * ``avoids-left`` / ``avoids-right``: |m| < 0.5 in at least 99 % of that
@@ -31,8 +31,8 @@ import re
 from collections.abc import Iterable
 from pathlib import Path
 
-from .analysis import ORBIT_CLASSES, strategy_measures
 from .genome import Genome, Population, load_genome, load_population, save_population
+from .strategies import ORBIT_CLASSES, strategy_measures
 
 __all__ = [
     "AVOID_SHARE",
