@@ -14,7 +14,7 @@ import numpy as np
 from plotly.subplots import make_subplots
 
 from .analysis import box_stats, density
-from .figures import FONT, _axis, _f32, _figure, decimation
+from .figures_style import FONT, _axis, _f32, _figure, decimation
 
 SOLUTION_COLOURS = {"ancestor": "#444444", "control": "#1f77b4", "sigmoid": "#d62728",
                     "squared": "#2ca02c", "sinusoidal": "#9467bd"}

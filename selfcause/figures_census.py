@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from .census import AVOID_SHARE, LABELS, label_counts
-from .figures import FONT, _axis, _figure
 from .figures_analysis import solution_colour
+from .figures_style import FONT, _axis, _figure
 
 SIDES = {"left": "left motor", "right": "right motor", "larger": "the more avoiding motor"}
 """Which below-threshold share the scatter plots: one side, or the larger of the two."""

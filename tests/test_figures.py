@@ -8,7 +8,7 @@ import numpy as np
 import plotly.graph_objects as go
 import pytest
 
-from selfcause import figures
+from selfcause import figures, figures_style
 from selfcause.genome import Genome
 from selfcause.params import DEFAULT_PARAMS, INPUT_NEURONS
 from selfcause.sim import Condition, simulate
@@ -196,7 +196,7 @@ def test_light_colours_are_distinct_and_wrap():
 
 def test_every_figure_passes_plotly_validation(monkeypatch, run, genome):
     """Built fast without validation in the app; here every property is checked against plotly's schema."""
-    monkeypatch.setattr(figures, "_VALIDATE", True)
+    monkeypatch.setattr(figures_style, "_VALIDATE", True)
     built = [
         figures.arena_figure(run, clickable=True, focus=3, t=2.0),
         figures.timeseries_figure(run, 2, genome=genome),
