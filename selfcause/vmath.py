@@ -72,6 +72,23 @@ E2, E3, E4, E5, E6, E7, E8, E9, E10, E11, E12, E13 = _E[2:]
 # sin r = r + r·z·(S3 + z·(S5 + ...)), cos r = 1 − z/2 + z²·(C4 + ...), z = r², |r| ≤ π/4.
 S3, S5, S7, S9, S11, S13, S15, S17 = [(-1) ** (k // 2) / factorial(k) for k in range(3, 18, 2)]
 C4, C6, C8, C10, C12, C14, C16 = [(-1) ** (k // 2) / factorial(k) for k in range(4, 17, 2)]
+# The same, highest degree first, as horner() takes them.
+EXP_POLY = (E13, E12, E11, E10, E9, E8, E7, E6, E5, E4, E3, E2, 1.0, 1.0)
+SIN_POLY = (S17, S15, S13, S11, S9, S7, S5, S3)
+COS_POLY = (C16, C14, C12, C10, C8, C6, C4)
+
+
+@njit(cache=True, inline="always")
+def horner(x, coefficients):
+    """Σ c_k x^(n−k) by Horner's rule, coefficients highest degree first (p = p·x + c, in that order).
+
+    The tuple is a compile-time constant, so the loop unrolls into the same straight-line code
+    as writing each step out.
+    """
+    p = coefficients[0]
+    for k in range(1, len(coefficients)):
+        p = p * x + coefficients[k]
+    return p
 
 
 @njit(cache=True, inline="always")
@@ -83,21 +100,7 @@ def vexp(x):
     k = f64_bits(t) - SHIFTER_BITS
     r = x - n * LN2_HI
     r = r - n * LN2_LO
-    p = E13
-    p = p * r + E12
-    p = p * r + E11
-    p = p * r + E10
-    p = p * r + E9
-    p = p * r + E8
-    p = p * r + E7
-    p = p * r + E6
-    p = p * r + E5
-    p = p * r + E4
-    p = p * r + E3
-    p = p * r + E2
-    p = p * r + 1.0
-    p = p * r + 1.0
-    return p * bits_f64((k + 1023) << 52)
+    return horner(r, EXP_POLY) * bits_f64((k + 1023) << 52)
 
 
 @njit(cache=True, inline="always")
@@ -110,23 +113,8 @@ def vsincos(x):
     r = r - n * PIO2_2
     r = r - n * PIO2_3
     z = r * r
-    ps = S17
-    ps = ps * z + S15
-    ps = ps * z + S13
-    ps = ps * z + S11
-    ps = ps * z + S9
-    ps = ps * z + S7
-    ps = ps * z + S5
-    ps = ps * z + S3
-    sin_r = r + r * z * ps
-    pc = C16
-    pc = pc * z + C14
-    pc = pc * z + C12
-    pc = pc * z + C10
-    pc = pc * z + C8
-    pc = pc * z + C6
-    pc = pc * z + C4
-    cos_r = 1.0 - 0.5 * z + z * z * pc
+    sin_r = r + r * z * horner(z, SIN_POLY)
+    cos_r = 1.0 - 0.5 * z + z * z * horner(z, COS_POLY)
     # Quadrant q: sin x = (s, c, −s, −c)[q & 3], cos x = (c, −s, −c, s)[q & 3].
     swap = (q & 1) != 0
     s = cos_r if swap else sin_r
