@@ -90,6 +90,17 @@ def block_lanes(n_trials: int, n_threads: int) -> int:
     return max(4, min(LANES, -(-lanes // 4) * 4))
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _facing_reading(light_x, light_y, x, y, bx, by, radius, intensity):
+    """s of the sensor facing (bx, by) on the robot at (x, y): sensor_reading's formula, the facing
+    given rather than computed, and branch-free (the division by a zero distance is discarded)."""
+    cx = light_x - (x + radius * bx)
+    cy = light_y - (y + radius * by)
+    dist = math.sqrt(cx * cx + cy * cy)
+    s = max(0.0, (bx * cx + by * cy) / dist) / (1.0 + dist * dist) * intensity
+    return intensity if dist == 0.0 else s
+
+
 @njit(cache=True, error_model="numpy")
 def _score_block(first, lanes, tau, bias, weights, genome_of_trial, light_xy, kind, lam, n_steps,
                  env_gain, psi_gain, params, trace, record_every, table):
@@ -105,21 +116,19 @@ def _score_block(first, lanes, tau, bias, weights, genome_of_trial, light_xy, ki
     dt_over_tau = np.empty((n, lanes))
     lx = np.empty(lanes)
     ly = np.empty(lanes)
-    # Input gains per lane (λ may differ per trial), each computed as the scalar one was.
-    gain_env_l = np.empty(lanes)
-    gain_env_r = np.empty(lanes)
-    gain_psi_l = np.empty(lanes)
-    gain_psi_r = np.empty(lanes)
+    # Per side (row 0 left, 1 right, as env_gain and psi_gain): the input gains of each lane (λ may
+    # differ per trial), each computed as the scalar one was; then motor outputs, ψ and ψ's phase.
+    gain_env = np.empty((2, lanes))
+    gain_psi = np.empty((2, lanes))
     for lane in range(lanes):
         trial = min(first + lane, last)
         g = genome_of_trial[trial]
         lx[lane] = light_xy[trial, 0]
         ly[lane] = light_xy[trial, 1]
         lam_t = lam[trial]
-        gain_env_l[lane] = env_gain[0] * (1.0 - lam_t) * params.input_weight
-        gain_env_r[lane] = env_gain[1] * (1.0 - lam_t) * params.input_weight
-        gain_psi_l[lane] = psi_gain[0] * lam_t * params.input_weight
-        gain_psi_r[lane] = psi_gain[1] * lam_t * params.input_weight
+        for side in range(2):
+            gain_env[side, lane] = env_gain[side] * (1.0 - lam_t) * params.input_weight
+            gain_psi[side, lane] = psi_gain[side] * lam_t * params.input_weight
         for i in range(n):
             neg_bias[i, lane] = -bias[g, i]
             dt_over_tau[i, lane] = params.dt / tau[g, i]
@@ -131,12 +140,9 @@ def _score_block(first, lanes, tau, bias, weights, genome_of_trial, light_xy, ki
     x = np.zeros(lanes)
     y = np.zeros(lanes)
     alpha = np.full(lanes, math.pi / 2)
-    phase_l = np.zeros(lanes)
-    phase_r = np.zeros(lanes)
-    m_l = np.empty(lanes)
-    m_r = np.empty(lanes)
-    psi_l = np.zeros(lanes)
-    psi_r = np.zeros(lanes)
+    m = np.empty((2, lanes))
+    psi = np.zeros((2, lanes))
+    phase = np.zeros((2, lanes))
     weighted = np.zeros(lanes)
 
     dt = params.dt
@@ -156,13 +162,13 @@ def _score_block(first, lanes, tau, bias, weights, genome_of_trial, light_xy, ki
             d2 = (x[lane] - lx[lane]) ** 2 + (y[lane] - ly[lane]) ** 2
             weighted[lane] += d2 * t
         for lane in range(lanes):
-            m_l[lane] = 2.0 / (1.0 + vexp(state[MOTOR_LEFT, lane] * neg_inv_sqrt_wmax)) - 1.0
-            m_r[lane] = 2.0 / (1.0 + vexp(state[MOTOR_RIGHT, lane] * neg_inv_sqrt_wmax)) - 1.0
+            m[0, lane] = 2.0 / (1.0 + vexp(state[MOTOR_LEFT, lane] * neg_inv_sqrt_wmax)) - 1.0
+            m[1, lane] = 2.0 / (1.0 + vexp(state[MOTOR_RIGHT, lane] * neg_inv_sqrt_wmax)) - 1.0
         if record_every > 0 and (k % record_every == 0 or k == n_steps):
             sample = (k + record_every - 1) // record_every
             for lane in range(min(lanes, last + 1 - first)):
                 row = trace[first + lane, sample]
-                row[0], row[1], row[2], row[3], row[4] = x[lane], y[lane], alpha[lane], m_l[lane], m_r[lane]
+                row[0], row[1], row[2], row[3], row[4] = x[lane], y[lane], alpha[lane], m[0, lane], m[1, lane]
         if k == n_steps:
             break
         for j in range(n):
@@ -170,22 +176,22 @@ def _score_block(first, lanes, tau, bias, weights, genome_of_trial, light_xy, ki
                 out[j, lane] = 1.0 / (1.0 + vexp(neg_bias[j, lane] - state[j, lane]))
         if kind == SIGMOID:
             for lane in range(lanes):
-                psi_l[lane] = 1.0 / (1.0 + vexp(-sig_k * (abs(m_l[lane]) - sig_p)))
-                psi_r[lane] = 1.0 / (1.0 + vexp(-sig_k * (abs(m_r[lane]) - sig_p)))
+                psi[0, lane] = 1.0 / (1.0 + vexp(-sig_k * (abs(m[0, lane]) - sig_p)))
+                psi[1, lane] = 1.0 / (1.0 + vexp(-sig_k * (abs(m[1, lane]) - sig_p)))
         elif kind == SQUARED:
             for lane in range(lanes):
-                psi_l[lane] = m_l[lane] * m_l[lane]
-                psi_r[lane] = m_r[lane] * m_r[lane]
+                psi[0, lane] = m[0, lane] * m[0, lane]
+                psi[1, lane] = m[1, lane] * m[1, lane]
         elif kind == CUSTOM:
             for lane in range(lanes):
-                psi_l[lane] = table_psi(table, m_l[lane])
-                psi_r[lane] = table_psi(table, m_r[lane])
+                psi[0, lane] = table_psi(table, m[0, lane])
+                psi[1, lane] = table_psi(table, m[1, lane])
         elif kind == SINUSOIDAL:
             for lane in range(lanes):
-                psi_l[lane] = (vsincos(phase_l[lane])[0] + 1.0) / 2.0
-                psi_r[lane] = (vsincos(phase_r[lane])[0] + 1.0) / 2.0
-                phase_l[lane] += dt * (sine_base + abs(m_l[lane])) * sine_rate
-                phase_r[lane] += dt * (sine_base + abs(m_r[lane])) * sine_rate
+                psi[0, lane] = (vsincos(phase[0, lane])[0] + 1.0) / 2.0
+                psi[1, lane] = (vsincos(phase[1, lane])[0] + 1.0) / 2.0
+                phase[0, lane] += dt * (sine_base + abs(m[0, lane])) * sine_rate
+                phase[1, lane] += dt * (sine_base + abs(m[1, lane])) * sine_rate
         for lane in range(lanes):
             sin_a, cos_a = vsincos(alpha[lane])
             # Sensor facings b = (cos(α ± θ), sin(α ± θ)), by rotating (cos α, sin α).
@@ -193,25 +199,17 @@ def _score_block(first, lanes, tau, bias, weights, genome_of_trial, light_xy, ki
             byl = sin_a * cos_th + cos_a * sin_th
             bxr = cos_a * cos_th + sin_a * sin_th
             byr = sin_a * cos_th - cos_a * sin_th
-            cx = lx[lane] - (x[lane] + radius * bxl)
-            cy = ly[lane] - (y[lane] + radius * byl)
-            dist = math.sqrt(cx * cx + cy * cy)
-            s_l = max(0.0, (bxl * cx + byl * cy) / dist) / (1.0 + dist * dist) * intensity
-            s_l = intensity if dist == 0.0 else s_l
-            cx = lx[lane] - (x[lane] + radius * bxr)
-            cy = ly[lane] - (y[lane] + radius * byr)
-            dist = math.sqrt(cx * cx + cy * cy)
-            s_r = max(0.0, (bxr * cx + byr * cy) / dist) / (1.0 + dist * dist) * intensity
-            s_r = intensity if dist == 0.0 else s_r
+            s_l = _facing_reading(lx[lane], ly[lane], x[lane], y[lane], bxl, byl, radius, intensity)
+            s_r = _facing_reading(lx[lane], ly[lane], x[lane], y[lane], bxr, byr, radius, intensity)
             # Input neurons have no incoming weights: τ ẏ = −y + ω_I s'.
-            i_l = gain_psi_l[lane] * psi_l[lane] + gain_env_l[lane] * s_l
-            i_r = gain_psi_r[lane] * psi_r[lane] + gain_env_r[lane] * s_r
+            i_l = gain_psi[0, lane] * psi[0, lane] + gain_env[0, lane] * s_l
+            i_r = gain_psi[1, lane] * psi[1, lane] + gain_env[1, lane] * s_r
             state[0, lane] += dt_over_tau[0, lane] * (i_l - state[0, lane])
             state[1, lane] += dt_over_tau[1, lane] * (i_r - state[1, lane])
-            speed = m_l[lane] + m_r[lane]
+            speed = m[0, lane] + m[1, lane]
             x[lane] += dt * speed * cos_a
             y[lane] += dt * speed * sin_a
-            alpha[lane] += dt * (m_r[lane] - m_l[lane]) * radius
+            alpha[lane] += dt * (m[1, lane] - m[0, lane]) * radius
         for i in range(2, n):
             for lane in range(lanes):
                 acc[lane] = 0.0
