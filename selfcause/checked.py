@@ -1,4 +1,5 @@
-"""Checked numbers: the one parser of a number a user typed, for the model's modules and the pages.
+"""Checked numbers: the one parser of a number a user typed, for the model's modules and the pages,
+and the one reader of a number in a file's metadata (real_or_none).
 
     >>> finite("lam", "0.5", 0, 1)
     0.5
@@ -10,6 +11,9 @@
 from __future__ import annotations
 
 import math
+from typing import Any
+
+import numpy as np
 
 
 def finite(name: str, value, lo: float | None = None, hi: float | None = None, *, lo_open: bool = False,
@@ -36,3 +40,13 @@ def finite(name: str, value, lo: float | None = None, hi: float | None = None, *
 
 def _shown(value, clip: int | None) -> str:
     return repr(value) if clip is None else repr(str(value)[:clip])
+
+
+def real_or_none(value: Any) -> float | None:
+    """value as a float if it is a real number (int, float or their numpy kinds, not a bool), else None.
+
+    For metadata read from a file, where a string or a bool is not a number.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        return None
+    return float(value)

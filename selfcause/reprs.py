@@ -12,6 +12,8 @@ from typing import Any
 
 import numpy as np
 
+from .checked import real_or_none as _number
+
 HTML_ROWS = 12
 """The most rows an HTML table shows (a population lists its best members)."""
 
@@ -27,12 +29,6 @@ def _condition_text(condition: Any) -> str:
         return f"{condition['interference']} λ={float(condition['lam']):g} T={float(condition['duration']):g}"
     except (KeyError, TypeError, ValueError):
         return ""
-
-
-def _number(value: Any) -> float | None:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        return None
-    return float(value)
 
 
 def genome_line(genome) -> str:

@@ -60,3 +60,14 @@ def test_raincloud_takes_runs_by_label():
         figures.raincloud({"short": simulate(random_genome(1), "clock", duration=5)})
     with pytest.raises(ValueError, match="at least one"):
         figures.raincloud({})
+
+
+def test_metadata_numbers_are_read_by_the_one_reader():
+    """reprs reads a metadata number with selfcause.checked.real_or_none: a string or a bool is none."""
+    import numpy as np
+
+    from selfcause.checked import real_or_none
+
+    assert real_or_none(3) == 3.0 and isinstance(real_or_none(3), float)
+    assert real_or_none(np.float32(0.5)) == 0.5 and real_or_none(np.int64(7)) == 7.0
+    assert real_or_none(True) is None and real_or_none("1.5") is None and real_or_none(None) is None
