@@ -28,6 +28,8 @@ ORBIT_MEANINGS = {
     0: "not near the light, standing still, or none of the above",
 }
 """One line per orbit class, for keys and captions."""
+ORBIT_CLASSES = (1, 2, 3)
+"""The orbit classes that count as orbits (0, "no orbit", does not)."""
 
 
 def classify_orbit(speed: np.ndarray, distance: np.ndarray) -> int:

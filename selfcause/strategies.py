@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .orbits import ORBIT_CLASSES as ORBIT_CLASSES
 from .orbits import orbit_types
 from .params import DEFAULT_PARAMS
 from .sim import Condition, Trajectories, simulate
@@ -20,8 +21,6 @@ STRATEGY_WINDOW = RAINCLOUD_WINDOW
 """Window of the motor and ψ measures: 20 ≤ t ≤ 50, as the paper's rainclouds."""
 THRESHOLD = DEFAULT_PARAMS.sigmoid_p
 """|m| = 0.5: the sigmoid interference's threshold p, below which ψ is close to 0."""
-ORBIT_CLASSES = (1, 2, 3)
-"""The orbit classes that count as orbits (0, "no orbit", does not)."""
 
 
 @dataclass(frozen=True)

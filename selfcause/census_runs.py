@@ -1,0 +1,165 @@
+"""Run folders into census rows: find the finished runs, read each one's settings and ancestor, and
+measure its best genome in its own condition (the labels' rules and the table are census.py's)."""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Iterable
+from pathlib import Path
+
+from .census import ORBIT_COLUMNS, CensusError, condition_name, labels_for, natural_key, row_condition
+from .genome import Genome, load_genome, load_population
+from .sim import Condition
+from .strategies import strategy_measures
+
+
+def find_runs(paths: Iterable[str | os.PathLike]) -> tuple[list[Path], list[Path]]:
+    """(finished run folders, unfinished ones) named by ``paths``.
+
+    A path is a run folder (it holds a checkpoint or best.json) or a sweep
+    folder (``runs/`` or ``sweep.json``; its ``runs/*`` are taken, sorted by name). A path that is neither
+    is a :class:`CensusError`; so is a run folder named directly that has no
+    best.json yet.
+    """
+    finished, unfinished = [], []
+    for raw in paths:
+        path = Path(raw)
+        if _is_run(path):
+            if not (path / "best.json").is_file():
+                raise CensusError(f"{path}: the run has not finished (no best.json)")
+            finished.append(path)
+        elif (path / "runs").is_dir() or (path / "sweep.json").is_file():  # a sweep (maybe not started)
+            folders = (p for p in (path / "runs").iterdir() if p.is_dir()) if (path / "runs").is_dir() else ()
+            for run in sorted(folders, key=lambda p: natural_key(p.name)):
+                (finished if (run / "best.json").is_file() else unfinished).append(run)
+        elif path.exists():
+            raise CensusError(
+                f"{path}: neither a run folder (best.json, checkpoint.json) nor a sweep folder (runs/)"
+            )
+        else:
+            raise CensusError(f"{path}: no such folder")
+    return finished, unfinished
+
+
+def run_label(run: Path) -> str:
+    """A run's name in the table: ``SWEEP/RUN`` for a sweep's ``runs/RUN``, else the folder's name."""
+    if run.parent.name == "runs" and run.parent.parent.name:
+        return f"{run.parent.parent.name}/{run.name}"
+    return run.name
+
+
+def _is_run(path: Path) -> bool:
+    return (path / "best.json").is_file() or (path / "checkpoint.json").is_file()
+
+
+def _run_settings(run: Path, best: Genome) -> dict:
+    """The run's settings: the checkpoint's record (with the start's digest), else best.json's provenance."""
+    try:
+        with open(run / "checkpoint.json", "rb") as fh:
+            record = json.loads(fh.read())["config"]
+        return dict(record)
+    except (OSError, ValueError, KeyError, TypeError):
+        pass
+    prov = best.meta.get("provenance") or {}
+    cond = prov.get("condition") or {}
+    try:
+        return {
+            "interference": cond["interference"],
+            "lam": cond["lam"],
+            "duration": cond["duration"],
+            "generations": prov["generations"],
+            "seed": prov["seed"],
+            "mutation": prov["mutation"],
+            "from": prov.get("from"),
+            "from_sha256": None,
+        }
+    except KeyError as exc:
+        raise CensusError(
+            f"{run}: best.json does not record the run's {exc.args[0]}, and there is "
+            f"no readable checkpoint.json"
+        ) from None
+
+
+class _Ancestors:
+    """Ancestor populations, looked up by the digest of their arrays (what a run's checkpoint records)."""
+
+    def __init__(self, paths: Iterable[str | os.PathLike]):
+        from .evolve import population_digest
+
+        self.by_digest: dict[str, tuple[str, tuple[float, float]]] = {}
+        self.by_file: dict[str, tuple[str, tuple[float, float]]] = {}
+        for path in paths:
+            try:
+                population = load_population(path)
+            except (OSError, ValueError) as exc:
+                raise CensusError(f"--ancestor: {exc}") from None
+            name = str(population.meta.get("name") or Path(path).stem)
+            entry = (name, (float(population[0].bias[0]), float(population[0].bias[1])))
+            self.by_digest[population_digest(*population.arrays())] = entry
+            self.by_file.setdefault(os.path.basename(os.fsdecode(path)), entry)
+
+    def lookup(self, run: Path, settings: dict) -> tuple[str, tuple[float, float] | None]:
+        if settings.get("from") in (None, "random"):
+            return "random", None
+        digest = settings.get("from_sha256")
+        if digest in self.by_digest:
+            return self.by_digest[digest]
+        if digest is None and settings.get("from") in self.by_file:
+            return self.by_file[settings["from"]]
+        raise CensusError(
+            f"{run}: started from {settings.get('from')}, which matches no --ancestor "
+            f"file (give the population it started from)"
+        )
+
+
+def census_rows(
+    runs: Iterable[str | os.PathLike], ancestors: Iterable[str | os.PathLike], *, genome_file=None
+) -> tuple[list[dict], list[Genome]]:
+    """(one census row per run folder, the runs' best genomes in the same order).
+
+    ``genome_file(i, run)`` gives each row's (genome_file, genome_index);
+    by default the run's best.json, member 0.
+    """
+    lookup = _Ancestors(ancestors)
+    found = []  # every run's genome, settings and ancestor, checked before any simulation
+    for run in map(Path, runs):
+        try:
+            best = load_genome(run / "best.json")
+        except (OSError, ValueError) as exc:
+            raise CensusError(f"{run}: {exc}") from None
+        s = _run_settings(run, best)
+        found.append((run, best, s, *lookup.lookup(run, s)))
+    rows, genomes = [], []
+    for i, (run, best, s, ancestor, ancestor_bias) in enumerate(found):
+        condition = Condition(s["interference"], float(s["lam"]), float(s["duration"]))
+        m = strategy_measures(best, condition)
+        where = genome_file(i, run) if genome_file else (str(run / "best.json"), 0)
+        row = {
+            "condition": condition_name(s["interference"], s["lam"]),
+            **row_condition(s),
+            "generations": int(s["generations"]),
+            "mutation": float(s["mutation"]),
+            "seed": int(s["seed"]),
+            "ancestor": ancestor,
+            "genome_file": where[0],
+            "genome_index": int(where[1]),
+            "fitness": m.fitness,
+            "reached": m.reached,
+            "reached_without_left": m.reached_without_left,
+            "reached_without_right": m.reached_without_right,
+            "below_threshold_left": m.below_threshold_left,
+            "below_threshold_right": m.below_threshold_right,
+            "psi_left": m.psi_left,
+            "psi_right": m.psi_right,
+            "bias_0": m.bias_0,
+            "bias_1": m.bias_1,
+            "labels": ";".join(labels_for(m, ancestor_bias)),
+            **dict(zip(ORBIT_COLUMNS, m.orbits, strict=True)),
+            "run": run_label(run),
+            "ancestor_bias_0": None if ancestor_bias is None else ancestor_bias[0],
+            "ancestor_bias_1": None if ancestor_bias is None else ancestor_bias[1],
+        }
+        rows.append(row)
+        genomes.append(best)
+    return rows, genomes
