@@ -223,6 +223,16 @@ def reference_trajectory(tau, bias, weights, light, interference, lam, duration,
     for i in range(N_NEURONS):
         out["o%d" % i] = []
 
+    def side_interference(side, k, m, phase):
+        """ψ of one side at step k, from its motor m (and phase c at t_k)."""
+        if "interference-" + side in lesions:
+            return 0.0                                     # ψ = 0 (lesion)
+        if side in replay:
+            return replay[side][k]                         # ψ = recorded ψ(t_k) (replay)
+        if interference == "custom":
+            return psi(m)                                  # ψ = the user's ψ(m)
+        return interference_value(interference, m, phase)
+
     for k in range(n_updates + 1):
         t = k * dt                                         # t_k = kΔt (not accumulated)
 
@@ -250,22 +260,8 @@ def reference_trajectory(tau, bias, weights, light, interference, lam, duration,
                 p_right += probe_value(kind, onset, pdur, amp, t)
 
         # 3. Interference, from the ipsilateral motor (and phase c at t_k)
-        if "interference-left" in lesions:
-            psi_left = 0.0                                 # ψ_L = 0 (lesion)
-        elif "left" in replay:
-            psi_left = replay["left"][k]                   # ψ_L = recorded ψ_L(t_k) (replay)
-        elif interference == "custom":
-            psi_left = psi(m_left)                         # ψ_L = the user's ψ(m_L)
-        else:
-            psi_left = interference_value(interference, m_left, phase_left)
-        if "interference-right" in lesions:
-            psi_right = 0.0                                # ψ_R = 0 (lesion)
-        elif "right" in replay:
-            psi_right = replay["right"][k]                 # ψ_R = recorded ψ_R(t_k) (replay)
-        elif interference == "custom":
-            psi_right = psi(m_right)                       # ψ_R = the user's ψ(m_R)
-        else:
-            psi_right = interference_value(interference, m_right, phase_right)
+        psi_left = side_interference("left", k, m_left, phase_left)
+        psi_right = side_interference("right", k, m_right, phase_right)
 
         # 4. Mixed input
         in_left = lam * psi_left + (1.0 - lam) * (s_left + p_left)      # s'_L = λψ_L + (1−λ)(s_L + p_L)

@@ -10,14 +10,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from selfcause.analysis import (
-    StrategyMeasures,
-    below_threshold_share,
-    lights_reached,
-    mean_psi,
-    orbit_counts,
-    strategy_measures,
-)
 from selfcause.census import (
     CENSUS_COLUMNS,
     census_rows,
@@ -31,6 +23,14 @@ from selfcause.genome import Genome, load_genome, load_population
 from selfcause.kernels import RECORD_COLUMNS
 from selfcause.library import Library
 from selfcause.sim import Condition, Trajectories
+from selfcause.strategies import (
+    StrategyMeasures,
+    below_threshold_share,
+    lights_reached,
+    mean_psi,
+    orbit_counts,
+    strategy_measures,
+)
 
 ROOT = Path(__file__).resolve().parent.parent
 ANCESTOR = ROOT / "data" / "populations" / "ancestor.json"
