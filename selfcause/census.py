@@ -95,6 +95,7 @@ CENSUS_COLUMNS = (
     "interference",
     "lam",
     "duration",
+    "psi",
     "generations",
     "mutation",
     "seed",
@@ -119,17 +120,21 @@ CENSUS_COLUMNS = (
 )
 """The census table's columns, in order. ``run`` is the run folder's name (``SWEEP/RUN`` in a
 sweep); ``ancestor_bias_0``/``_1`` are the ancestor's β₀, β₁ (empty for a run from random), so
-the raised-input-biases rule can be checked from the table alone."""
+the raised-input-biases rule can be checked from the table alone. ``psi`` is the expression of a
+custom ψ(m) (empty for a built-in interference function)."""
 
 
 class CensusError(ValueError):
     """A run folder or ancestor file the census cannot use (one line, naming it)."""
 
 
-def condition_name(interference: str, lam: float) -> str:
-    """The experiment a condition belongs to: ancestor (none, λ 0), control (none, λ > 0), or ψ's kind."""
+def condition_name(interference: str, lam: float, psi: str = "") -> str:
+    """The experiment a condition belongs to: ancestor (none, λ 0), control (none, λ > 0), ψ's kind,
+    or ``custom: EXPR`` for a custom ψ (so runs of different expressions are counted apart)."""
     if interference == "none":
         return "ancestor" if float(lam) == 0.0 else "control"
+    if psi:
+        return f"custom: {psi}"
     return interference
 
 
@@ -165,19 +170,19 @@ def write_census(rows: list[dict], out: str | os.PathLike) -> None:
     """Write the rows as CSV (``.csv``) or Parquet (``.parquet``), atomically, columns in census order."""
     import pandas as pd
 
-    from .genome import _write_atomic
+    from .atomic import write_bytes_atomic
 
     out = os.fsdecode(out)
     frame = pd.DataFrame(rows, columns=list(CENSUS_COLUMNS))
     frame["labels"] = frame["labels"].fillna("")
     if out.endswith(".csv"):
-        _write_atomic(out, frame.to_csv(index=False, float_format=None).encode("utf-8"))
+        write_bytes_atomic(out, frame.to_csv(index=False, float_format=None).encode("utf-8"))
     elif out.endswith(".parquet"):
         import io
 
         buffer = io.BytesIO()
         frame.to_parquet(buffer, index=False)
-        _write_atomic(out, buffer.getvalue())
+        write_bytes_atomic(out, buffer.getvalue())
     else:
         raise CensusError(f"{out}: the output must end in .csv or .parquet")
 
@@ -200,6 +205,9 @@ def read_census(path: str | os.PathLike):
         )
     except (OSError, ValueError) as exc:
         raise CensusError(f"{path}: cannot read the census table ({exc})") from None
+    if "psi" not in frame.columns and "duration" in frame.columns:  # a table written before custom ψ
+        frame.insert(list(frame.columns).index("duration") + 1, "psi", "")
+    frame["psi"] = frame["psi"].fillna("").astype(str) if "psi" in frame.columns else ""
     missing = [c for c in CENSUS_COLUMNS if c not in frame.columns]
     if missing:
         raise CensusError(f"{path}: not a census table (no column {missing[0]!r})")
@@ -258,8 +266,13 @@ def label_counts(frame) -> list[dict]:
     return out
 
 def row_condition(row) -> dict:
-    """{interference, lam, duration} of a census row (or a run's settings): how files record a condition."""
-    return {"interference": row["interference"], "lam": float(row["lam"]), "duration": float(row["duration"])}
+    """{interference, lam, duration} (and psi for a custom ψ) of a census row (or a run's settings): how
+    files record a condition."""
+    out = {"interference": row["interference"], "lam": float(row["lam"]), "duration": float(row["duration"])}
+    psi = row.get("psi") if hasattr(row, "get") else None
+    if isinstance(psi, str) and psi:
+        out["psi"] = psi
+    return out
 
 
 def by_condition(frame):

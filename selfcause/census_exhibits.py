@@ -10,6 +10,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import os
 import re
 from pathlib import Path
@@ -60,6 +61,14 @@ def exhibit_name(row: dict, label: str) -> str:
     return f"{row['condition']} {label} ({', '.join(bits)})"
 
 
+def _file_safe(row) -> str:
+    """The condition as a file name: a custom ψ's expression (any characters, even ``/``) by its digest."""
+    psi = row.get("psi") if hasattr(row, "get") else None
+    if isinstance(psi, str) and psi:
+        return "custom-" + hashlib.sha256(psi.encode("utf-8")).hexdigest()[:10]
+    return str(row["condition"])
+
+
 def write_exhibits(frame, census_dir: str | os.PathLike, out_dir: str | os.PathLike) -> list[Path]:
     """Write one single-member population file per exhibit into ``out_dir`` (its old files replaced).
 
@@ -74,7 +83,7 @@ def write_exhibits(frame, census_dir: str | os.PathLike, out_dir: str | os.PathL
         row = ex["row"]
         genome = load_genome(Path(census_dir) / row["genome_file"], int(row["genome_index"]))
         name = exhibit_name(row, ex["label"])
-        stem = f"{row['condition']}-{ex['label']}"
+        stem = f"{_file_safe(row)}-{ex['label']}"
         meta = {
             "name": name,
             "experiment": f"census exhibit: {ex['label']}, earned by {ex['count']} of "

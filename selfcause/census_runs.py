@@ -68,6 +68,7 @@ def _run_settings(run: Path, best: Genome) -> dict:
             "interference": cond["interference"],
             "lam": cond["lam"],
             "duration": cond["duration"],
+            "psi": cond.get("psi", ""),
             "generations": prov["generations"],
             "seed": prov["seed"],
             "mutation": prov["mutation"],
@@ -132,12 +133,14 @@ def census_rows(
         found.append((run, best, s, *lookup.lookup(run, s)))
     rows, genomes = [], []
     for i, (run, best, s, ancestor, ancestor_bias) in enumerate(found):
-        condition = Condition(s["interference"], float(s["lam"]), float(s["duration"]))
+        psi = s.get("psi") or ""
+        condition = Condition(s["interference"], float(s["lam"]), float(s["duration"]), psi=psi)
         m = strategy_measures(best, condition)
         where = genome_file(i, run) if genome_file else (str(run / "best.json"), 0)
         row = {
-            "condition": condition_name(s["interference"], s["lam"]),
+            "condition": condition_name(s["interference"], s["lam"], condition.psi),
             **row_condition(s),
+            "psi": condition.psi,
             "generations": int(s["generations"]),
             "mutation": float(s["mutation"]),
             "seed": int(s["seed"]),

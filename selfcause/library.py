@@ -127,7 +127,8 @@ def _finite_or_none(value: Any) -> float | None:
 
 
 def _checked_condition(value: Any) -> dict | None:
-    """``{"interference", "lam", "duration"}`` when ``value`` describes a valid condition, else None."""
+    """``{"interference", "lam", "duration"}`` (and ``"psi"`` for a custom ψ) when ``value`` describes a
+    valid condition, else None."""
     if not isinstance(value, dict):
         return None
     from .sim import Condition  # imported here: numba loads on first use only
@@ -137,10 +138,11 @@ def _checked_condition(value: Any) -> dict | None:
             interference=value.get("interference", "none"),
             lam=value.get("lam", 0.0),
             duration=value.get("duration", DEFAULT_EVOLUTION_DURATION),
+            psi=value.get("psi") or "",
         )
     except (TypeError, ValueError):
         return None
-    return {"interference": cond.interference, "lam": cond.lam, "duration": cond.duration}
+    return cond.record()  # a custom ψ keeps its expression
 
 
 def _provenance_text(value: Any) -> str:

@@ -17,7 +17,7 @@ from selfcause.census import (
     labels_for,
     read_census,
 )
-from selfcause.census_exhibits import exhibits
+from selfcause.census_exhibits import exhibits, write_exhibits
 from selfcause.evolve import EvolveConfig, evolve
 from selfcause.genome import Genome, load_genome, load_population
 from selfcause.kernels import RECORD_COLUMNS
@@ -351,3 +351,43 @@ def test_findings_of_a_census_from_another_ancestor_describe_its_own_groups():
     text = findings(studies)
     assert "Squared by mutation size (from the ancestor my-start):" in text
     assert "Sigmoid by mutation size" not in text
+
+
+PSI = "0.5*(1 + tanh(20*(abs(m) - 0.3)))"
+
+
+def test_a_custom_psi_run_is_censused_in_its_own_condition(tmp_path):
+    """A run under a typed ψ(m): its row records the expression, its measures use it, its exhibit
+    file has a safe name and the exhibit opens in the same custom condition."""
+    runs = tmp_path / "custom-sweep"
+    config = EvolveConfig("custom", 0.5, 1.0, 3, seed=4, start=ANCESTOR, psi=PSI)
+    evolve(config, runs / "runs" / "custom-s4")
+    out, shown = tmp_path / "census.csv", tmp_path / "exhibits"
+    result = run_cli(runs, "--out", out, "--exhibits", shown, "--findings", tmp_path / "f.md")
+    assert result.returncode == 0, result.stderr
+    frame = read_census(out)
+    (row,) = frame.to_dict("records")
+    assert row["interference"] == "custom" and row["psi"] == PSI
+    assert row["condition"] == f"custom: {PSI}"
+    best = load_genome(runs / "runs" / "custom-s4" / "best.json")
+    m = strategy_measures(best, Condition("custom", 0.5, 1.0, psi=PSI))
+    assert row["fitness"] == m.fitness and row["psi_left"] == m.psi_left
+    built_in = strategy_measures(best, Condition("sigmoid", 0.5, 1.0))
+    assert row["psi_left"] != built_in.psi_left  # the expression, not a built-in ψ, was used
+    # its exhibit (a label set by hand here: three generations earn none) has a file-safe name
+    frame.loc[0, "labels"] = "two-orbit-types"
+    files = write_exhibits(frame, tmp_path, shown)
+    assert [p.parent for p in files] == [shown] and files[0].name.startswith("custom-")
+    exhibit = load_population(files[0])
+    assert exhibit.meta["condition"] == {"interference": "custom", "lam": 0.5, "duration": 1.0, "psi": PSI}
+
+
+def test_a_table_written_before_custom_psi_reads_with_an_empty_psi(tmp_path):
+    shipped = (ROOT / "data" / "census" / "census.csv").read_text().splitlines()
+    header = shipped[0].split(",")
+    i = header.index("psi")
+    old = ["," .join(line.split(",")[:i] + line.split(",")[i + 1:]) for line in shipped[:4]]
+    path = tmp_path / "old.csv"
+    path.write_text("\n".join(old) + "\n")
+    frame = read_census(path)
+    assert list(frame.columns) == list(CENSUS_COLUMNS) and set(frame["psi"]) == {""}

@@ -102,8 +102,8 @@ def cmd_census(args) -> None:
         written = write_exhibits(read_census(out), out_dir, args.exhibits)
         print(f"wrote {len(written)} exhibits into {args.exhibits}", file=sys.stderr)
     if args.findings is not None:
+        from ..atomic import write_text_atomic
         from ..census_report import findings
-        from ..genome import _write_atomic
 
-        _write_atomic(args.findings, findings(read_census(out)).encode("utf-8"))
+        write_text_atomic(args.findings, findings(read_census(out)))
         print(f"wrote {args.findings}", file=sys.stderr)
