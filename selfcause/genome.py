@@ -1,4 +1,4 @@
-"""Genomes and populations, and their JSON files.
+"""Genomes and populations: the types, checked on construction (their files: selfcause.genome_files).
 
 A genome is a CTRNN's time constants τ (N values), biases β (N values) and
 weight matrix ω (N×N), where ``weights[i][j]`` is the weight of the connection
@@ -13,18 +13,14 @@ Files (see README.md, "The model: files")::
     {"format": "selfcause.population/1", <metadata keys>, "genomes": [genome, ...]}
 
 Every bad input raises :class:`GenomeFileError` with a one-line message that
-names the file (when known) and the field.
+names the file (when known) and the field. Reading and writing the files (parse, validate, load,
+save) is :mod:`selfcause.genome_files`; its public functions are named here too.
 """
 
 from __future__ import annotations
 
-import json
 import math
 import numbers
-import operator
-import os
-import stat
-import tempfile
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
@@ -39,12 +35,12 @@ __all__ = [
     "Genome",
     "GenomeFileError",
     "Population",
-    "load_genome",
-    "load_population",
-    "parse_genome_text",
-    "parse_population_text",
-    "save_genome",
-    "save_population",
+    "load_genome",  # noqa: F822 - from selfcause.genome_files, on first use (see __getattr__)
+    "load_population",  # noqa: F822 - from selfcause.genome_files, on first use (see __getattr__)
+    "parse_genome_text",  # noqa: F822 - from selfcause.genome_files, on first use (see __getattr__)
+    "parse_population_text",  # noqa: F822 - from selfcause.genome_files, on first use (see __getattr__)
+    "save_genome",  # noqa: F822 - from selfcause.genome_files, on first use (see __getattr__)
+    "save_population",  # noqa: F822 - from selfcause.genome_files, on first use (see __getattr__)
 ]
 
 GENOME_FORMAT = "selfcause.genome/1"
@@ -137,22 +133,6 @@ def _bounds_text(bounds: tuple[float, float]) -> str:
     return f"[{bounds[0]!r}, {bounds[1]!r}]"
 
 
-def _check_finite_json(value: Any, where: str) -> None:
-    """Reject NaN and ±Infinity anywhere inside a parsed JSON value.
-
-    Python's json module accepts these non-standard literals; other readers do
-    not, so a file holding them is not one this project writes or accepts.
-    Iterative, because the nesting depth is the uploader's choice.
-    """
-    stack = [(value, where)]
-    while stack:
-        item, path = stack.pop()
-        if isinstance(item, float) and not math.isfinite(item):
-            raise GenomeFileError(f"not a finite number ({item!r})", path)
-        if isinstance(item, dict):
-            stack.extend((v, _join(path, str(k))) for k, v in reversed(item.items()))
-        elif isinstance(item, list):
-            stack.extend((v, _join(path, f"[{i}]")) for i, v in reversed(list(enumerate(item))))
 
 
 def _check_meta(meta: Any, reserved: frozenset[str], where: str) -> dict:
@@ -224,65 +204,6 @@ def _check_genome_values(tau: np.ndarray, bias: np.ndarray, weights: np.ndarray,
             )
     _check_array_values(weights, name, WEIGHT_BOUNDS)
 
-
-def _json_numbers(value: Any, where: str, bounds: tuple[float, float]) -> list[float]:
-    """Floats from a JSON list of N numbers, naming the element that is not one."""
-    if not isinstance(value, (list, tuple)):
-        raise GenomeFileError(f"expected a list of {N_NEURONS} numbers, got {_describe(value)}", where)
-    if len(value) != N_NEURONS:
-        raise GenomeFileError(f"expected a list of {N_NEURONS} numbers, got {len(value)} values", where)
-    out = []
-    for i, item in enumerate(value):
-        if not _is_number(item):
-            raise GenomeFileError(f"expected a number, got {_describe(item)}", f"{where}[{i}]")
-        try:
-            out.append(float(item))
-        except OverflowError:
-            # An integer too large for a float is certainly out of bounds.
-            raise GenomeFileError(
-                f"{_clip(repr(item))} is outside {_bounds_text(bounds)}",
-                f"{where}[{i}]",
-            ) from None
-    return out
-
-
-def _json_matrix(value: Any, where: str) -> list[list[float]]:
-    """Floats from a JSON N×N list of lists, naming what is wrong with its shape."""
-    expected = f"{N_NEURONS}x{N_NEURONS}"
-    if not isinstance(value, (list, tuple)):
-        raise GenomeFileError(f"expected a {expected} list of lists, got {_describe(value)}", where)
-    if not value:
-        raise GenomeFileError(f"expected shape {expected}, got an empty list", where)
-    for i, row in enumerate(value):
-        if not isinstance(row, (list, tuple)):
-            raise GenomeFileError(
-                f"expected a list of {N_NEURONS} numbers, got {_describe(row)}",
-                f"{where}[{i}]",
-            )
-    lengths = [len(row) for row in value]
-    if len(set(lengths)) > 1:
-        odd = next(i for i, n in enumerate(lengths) if n != lengths[0])
-        raise GenomeFileError(
-            f"expected shape {expected}, got ragged rows "
-            f"(row 0 has {lengths[0]} values, row {odd} has {lengths[odd]})",
-            where,
-        )
-    if len(value) != N_NEURONS or lengths[0] != N_NEURONS:
-        raise GenomeFileError(f"expected shape {expected}, got {len(value)}x{lengths[0]}", where)
-    return [_json_numbers(row, f"{where}[{i}]", WEIGHT_BOUNDS) for i, row in enumerate(value)]
-
-
-def _require(d: dict, key: str, where: str) -> Any:
-    if key not in d:
-        raise GenomeFileError(f"missing field {key!r}", where)
-    return d[key]
-
-
-def _check_format_tag(d: dict, expected: str, where: str) -> None:
-    """An optional ``format`` key, which must be ``expected`` when present."""
-    if "format" in d and d["format"] != expected:
-        shown = _clip(repr(d["format"])) if isinstance(d["format"], str) else _describe(d["format"])
-        raise GenomeFileError(f"expected {expected!r}, got {shown}", _join(where, "format"))
 
 
 # --- genome -----------------------------------------------------------------------
@@ -397,7 +318,6 @@ class Genome:
         d["weights"] = self.weights.tolist()
         d.update(self.meta)
         return d
-
     @classmethod
     def from_json_dict(cls, d: Any, where: str = "") -> Genome:
         """A validated genome from a parsed JSON object.
@@ -406,15 +326,10 @@ class Genome:
         ``selfcause.genome/1`` when present. ``where`` prefixes the field names
         in error messages (e.g. ``genomes[3]``).
         """
-        if not isinstance(d, dict):
-            raise GenomeFileError(f"expected a JSON object, got {_describe(d)}", where)
-        _check_format_tag(d, GENOME_FORMAT, where)
-        tau = _json_numbers(_require(d, "tau", where), _join(where, "tau"), TAU_BOUNDS)
-        bias = _json_numbers(_require(d, "bias", where), _join(where, "bias"), BIAS_BOUNDS)
-        weights = _json_matrix(_require(d, "weights", where), _join(where, "weights"))
-        meta = {k: v for k, v in d.items() if k not in _GENOME_KEYS}
-        _check_finite_json(meta, where)
-        return cls._make(tau, bias, weights, d.get("name"), meta, True, where)
+        from .genome_files import genome_fields
+
+        tau, bias, weights, name, meta = genome_fields(d, where)
+        return cls._make(tau, bias, weights, name, meta, True, where)
 
 
 def _unpickle_genome(tau, bias, weights, name, meta) -> Genome:
@@ -591,7 +506,6 @@ class Population:
         d.update(self.meta)
         d["genomes"] = [g.to_json_dict() for g in self.genomes]
         return d
-
     @classmethod
     def from_json_dict(cls, d: Any, where: str = "") -> Population:
         """A validated population from a parsed JSON object.
@@ -599,275 +513,23 @@ class Population:
         ``format`` may be absent but must be ``selfcause.population/1`` when
         present; members are read with :meth:`Genome.from_json_dict`.
         """
-        if not isinstance(d, dict):
-            raise GenomeFileError(f"expected a JSON object, got {_describe(d)}", where)
-        _check_format_tag(d, POPULATION_FORMAT, where)
-        members = _require(d, "genomes", where)
-        name = _join(where, "genomes")
-        if not isinstance(members, list):
-            raise GenomeFileError(f"expected a list of genomes, got {_describe(members)}", name)
-        if not members:
-            raise GenomeFileError("a population needs at least one genome, got an empty list", name)
-        genomes = [Genome.from_json_dict(g, f"{name}[{i}]") for i, g in enumerate(members)]
-        meta = {k: v for k, v in d.items() if k not in _POPULATION_KEYS}
-        _check_finite_json(meta, where)
+        from .genome_files import population_fields
+
+        genomes, meta = population_fields(d, where)
         return cls._make(genomes, meta, where)
 
 
-# --- reading ----------------------------------------------------------------------
+# --- the files (selfcause.genome_files), named here too ----------------------------------
+
+_FILE_FUNCTIONS = frozenset({"load_genome", "load_population", "parse_genome_text", "parse_population_text",
+                             "save_genome", "save_population", "_write_atomic"})
+"""Read from selfcause.genome_files on first use (it imports this module). ``_write_atomic`` is
+named here only for selfcause.census and selfcause.cli_census, which import it from here."""
 
 
-def _decode(text: Any) -> str:
-    if isinstance(text, (bytes, bytearray, memoryview)):
-        try:
-            # utf-8-sig: a byte-order mark, which some editors write, is not an error.
-            return bytes(text).decode("utf-8-sig")
-        except UnicodeDecodeError as exc:
-            byte = exc.object[exc.start]
-            raise GenomeFileError(f"not valid UTF-8 text (byte 0x{byte:02x} at offset {exc.start})") from None
-    if isinstance(text, str):
-        return text.removeprefix("\ufeff")
-    raise GenomeFileError(f"expected text or bytes, got {_describe(text)}")
+def __getattr__(name: str) -> Any:
+    if name in _FILE_FUNCTIONS:
+        from . import genome_files
 
-
-def _parse_json(text: Any) -> Any:
-    text = _decode(text)
-    if not text.strip():
-        raise GenomeFileError("not valid JSON (empty)")
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as exc:
-        hint = " (truncated?)" if exc.pos >= len(text.rstrip()) else ""
-        raise GenomeFileError(
-            f"not valid JSON{hint}: {exc.msg} at line {exc.lineno} column {exc.colno}"
-        ) from None
-    except RecursionError:
-        raise GenomeFileError("not valid JSON: nested too deeply") from None
-    except ValueError as exc:  # e.g. an integer literal longer than Python's digit limit
-        raise GenomeFileError(f"not valid JSON: {exc}") from None
-
-
-def _parse_any(text: Any) -> Genome | Population:
-    """The genome or population a JSON text holds, by its ``format`` tag."""
-    data = _parse_json(text)
-    if not isinstance(data, dict):
-        raise GenomeFileError(f"expected a JSON object, got {_describe(data)}")
-    expected = f"{GENOME_FORMAT!r} or {POPULATION_FORMAT!r}"
-    if "format" not in data:
-        raise GenomeFileError(f"missing field 'format' (expected {expected})")
-    tag = data["format"]
-    if tag == GENOME_FORMAT:
-        return Genome.from_json_dict(data)
-    if tag == POPULATION_FORMAT:
-        return Population.from_json_dict(data)
-    shown = _clip(repr(tag)) if isinstance(tag, str) else _describe(tag)
-    raise GenomeFileError(f"expected {expected}, got {shown}", "format")
-
-
-def _pick(population: Population, index: Any) -> Genome:
-    if isinstance(index, (bool, np.bool_)):
-        raise GenomeFileError(f"expected an integer, got {_describe(index)}", "index")
-    try:
-        index = operator.index(index)
-    except TypeError:
-        raise GenomeFileError(f"expected an integer, got {_describe(index)}", "index") from None
-    size = len(population)
-    if not -size <= index < size:
-        raise GenomeFileError(
-            f"{index} is out of range for a population of {size} "
-            f"genome{'s' if size != 1 else ''} (0..{size - 1})",
-            "index",
-        )
-    return population[index]
-
-
-def parse_genome_text(text: str | bytes, source: str = "<upload>", index: int = 0) -> Genome:
-    """The genome in a JSON text (str, or bytes as UTF-8).
-
-    A genome file gives its genome; a population file gives member ``index``.
-    ``source`` names the text in error messages.
-    """
-    try:
-        found = _parse_any(text)
-        if isinstance(found, Genome):
-            found = Population._make((found,), None, "")
-        return _pick(found, index)
-    except GenomeFileError as exc:
-        exc._set_source(source)
-        raise
-
-
-def parse_population_text(text: str | bytes, source: str = "<upload>") -> Population:
-    """The population in a JSON text (str, or bytes as UTF-8).
-
-    A genome file gives a population of one. ``source`` names the text in
-    error messages.
-    """
-    try:
-        found = _parse_any(text)
-        if isinstance(found, Genome):
-            found = Population._make((found,), None, "")
-        return found
-    except GenomeFileError as exc:
-        exc._set_source(source)
-        raise
-
-
-def _read(path: str | os.PathLike) -> bytes:
-    source = os.fsdecode(path)
-    try:
-        with open(path, "rb") as f:
-            return f.read()
-    except FileNotFoundError:
-        raise GenomeFileError("file not found", source=source) from None
-    except IsADirectoryError:
-        raise GenomeFileError("is a directory, not a file", source=source) from None
-    except PermissionError:
-        raise GenomeFileError("permission denied", source=source) from None
-    except OSError as exc:
-        raise GenomeFileError(f"cannot read: {exc.strerror or exc}", source=source) from None
-
-
-def load_genome(path: str | os.PathLike, index: int = 0) -> Genome:
-    """The genome in a genome file, or member ``index`` of a population file."""
-    return parse_genome_text(_read(path), os.fsdecode(path), index)
-
-
-def load_population(path: str | os.PathLike) -> Population:
-    """The population in a population file, or a population of one from a genome file."""
-    return parse_population_text(_read(path), os.fsdecode(path))
-
-
-# --- writing ----------------------------------------------------------------------
-
-
-def _json_default(value: Any) -> Any:
-    # numpy scalars and arrays in metadata (a seed, a fitness) are common and
-    # have an obvious JSON form.
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    raise TypeError(f"{type(value).__name__} is not JSON-serialisable")
-
-
-def _dumps_strict(value: Any) -> str:
-    return json.dumps(value, allow_nan=False, default=_json_default)
-
-
-def _first_unserialisable(value: Any, where: str, depth: int = 0) -> str:
-    """The field path of the innermost part of ``value`` that does not serialise."""
-    # The depth cap stops a self-referencing structure from recursing forever.
-    if depth < 32:
-        items = ()
-        if isinstance(value, dict):
-            items = ((_join(where, str(k)), v) for k, v in value.items())
-        elif isinstance(value, (list, tuple)):
-            items = ((_join(where, f"[{i}]"), v) for i, v in enumerate(value))
-        for path, item in items:
-            try:
-                _dumps_strict(item)
-            except (TypeError, ValueError, RecursionError):
-                return _first_unserialisable(item, path, depth + 1)
-    return where
-
-
-def _pretty(value: Any, level: int = 0) -> str:
-    """JSON with one line per key, and flat lists (e.g. a weight row) on one line."""
-    if isinstance(value, dict) and value:
-        pad = " " * (level + 1)
-        items = [f"{pad}{json.dumps(k)}: {_pretty(v, level + 1)}" for k, v in value.items()]
-        return "{\n" + ",\n".join(items) + "\n" + " " * level + "}"
-    if isinstance(value, list) and any(isinstance(v, (dict, list)) for v in value):
-        pad = " " * (level + 1)
-        items = [pad + _pretty(v, level + 1) for v in value]
-        return "[\n" + ",\n".join(items) + "\n" + " " * level + "]"
-    return json.dumps(value)
-
-
-def _serialise(d: dict, source: str) -> bytes:
-    try:
-        plain = json.loads(_dumps_strict(d))
-    except (TypeError, ValueError, RecursionError) as exc:
-        where = _first_unserialisable(d, "")
-        raise GenomeFileError(f"cannot be written as JSON: {exc}", where, source) from None
-    try:
-        text = _pretty(plain)
-    except RecursionError:
-        text = json.dumps(plain)
-    return (text + "\n").encode("utf-8")
-
-
-def _write_atomic(path: str | os.PathLike, data: bytes) -> None:
-    """Replace ``path`` by ``data`` all at once: the file is the old one or the new one, never a part."""
-    source = os.fsdecode(path)
-    target = os.path.abspath(source)
-    directory = os.path.dirname(target)
-    try:
-        # mkstemp makes the file 0600; keep an existing file's mode, or make
-        # the new one readable by others (e.g. a web server's user).
-        mode = stat.S_IMODE(os.stat(target).st_mode)
-    except OSError:
-        mode = 0o644
-    try:
-        fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(target) + ".", suffix=".tmp", dir=directory)
-    except FileNotFoundError:
-        raise GenomeFileError(
-            f"cannot write: directory {directory!r} does not exist", source=source
-        ) from None
-    except OSError as exc:
-        raise GenomeFileError(f"cannot write: {exc.strerror or exc}", source=source) from None
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, mode)
-        os.replace(tmp, target)
-    except BaseException as exc:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        if isinstance(exc, OSError):
-            raise GenomeFileError(f"cannot write: {exc.strerror or exc}", source=source) from exc
-        raise
-    # Make the rename itself durable; not possible on every platform.
-    try:
-        dir_fd = os.open(directory, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(dir_fd)
-    except OSError:
-        pass
-    finally:
-        os.close(dir_fd)
-
-
-def save_genome(path: str | os.PathLike, genome: Genome) -> None:
-    """Write ``genome`` to ``path`` as a genome file, atomically.
-
-    The text is checked by the same parser that loads it, so a file this
-    writes is one :func:`load_genome` accepts.
-    """
-    source = os.fsdecode(path)
-    if not isinstance(genome, Genome):
-        raise GenomeFileError(f"expected a Genome, got {_describe(genome)}", source=source)
-    data = _serialise(genome.to_json_dict(), source)
-    parse_genome_text(data, source)
-    _write_atomic(path, data)
-
-
-def save_population(path: str | os.PathLike, population: Population) -> None:
-    """Write ``population`` to ``path`` as a population file, atomically.
-
-    The text is checked by the same parser that loads it, so a file this
-    writes is one :func:`load_population` accepts.
-    """
-    source = os.fsdecode(path)
-    if not isinstance(population, Population):
-        raise GenomeFileError(f"expected a Population, got {_describe(population)}", source=source)
-    data = _serialise(population.to_json_dict(), source)
-    parse_population_text(data, source)
-    _write_atomic(path, data)
+        return getattr(genome_files, "write_atomic" if name == "_write_atomic" else name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -11,7 +11,6 @@ import sys
 import numpy as np
 import pytest
 
-from selfcause import genome as genome_module
 from selfcause.genome import (
     GENOME_FORMAT,
     POPULATION_FORMAT,
@@ -720,7 +719,7 @@ def test_failure_while_writing_leaves_no_temporary_file(tmp_path, monkeypatch, s
     def fail(*args, **kwargs):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(genome_module.os, step, fail)
+    monkeypatch.setattr(os, step, fail)
     with pytest.raises(GenomeFileError) as info:
         save_population(path, parse_population_text(json.dumps(population_dict(2))))
     monkeypatch.undo()
@@ -735,7 +734,7 @@ def test_interrupted_write_leaves_no_temporary_file(tmp_path, monkeypatch):
     def interrupt(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(genome_module.os, "replace", interrupt)
+    monkeypatch.setattr(os, "replace", interrupt)
     with pytest.raises(KeyboardInterrupt):
         save_genome(path, Genome.from_json_dict(genome_dict(2)))
     monkeypatch.undo()
