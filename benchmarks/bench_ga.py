@@ -18,13 +18,13 @@ import argparse
 import tempfile
 import time
 
-from selfcause.evolve import EvolveConfig, evolve
+from selfcause.evolve import EvolveConfig, condition_score, evolve
 from selfcause.ga import random_state, step
 from selfcause.sim import Condition, warm_up
 
 
 def bench_step(duration: float, generations: int) -> float:
-    condition = Condition("squared", 0.5, duration)
+    condition = condition_score(Condition("squared", 0.5, duration))
     state = random_state(1, 50)
     step(state, condition)
     start = time.perf_counter()

@@ -1,16 +1,24 @@
 """The microbial genetic algorithm of Garner & Egbert (2022): an explicit state and one `step`.
 
+    >>> from selfcause.evolve import condition_score
     >>> from selfcause.ga import random_state, step
     >>> from selfcause.sim import Condition
     >>> state = random_state(seed=1, size=50)
-    >>> stats = step(state, Condition("none", 0.0, 10.0))   # one generation, in place
+    >>> score = condition_score(Condition("none", 0.0, 10.0))   # score(arrays, lights) -> (P,) fitness
+    >>> stats = step(state, score)                              # one generation, in place
     >>> stats.best, stats.median, stats.mean, stats.diversity
+
+The GA does not simulate: ``step`` takes its scoring function, ``score((tau, bias, weights),
+lights) -> fitness``, one number per member (lower is better), as evosax's ``tell`` takes the
+fitness its caller computed. :func:`selfcause.evolve.condition_score` is the paper's: a member's
+mean fitness F over the lights, in a condition (interference, λ, T).
 
 One generation (README.md, "The model: the GA"):
 
 1. draw φ ~ U[0, 2π) and score every member on ``square_lights(φ)``, the four
-   lights at radius 3 and angles φ, φ + π/2, φ + π, φ + 3π/2: a member's
-   fitness is its mean F over the four (lower is better);
+   lights at radius 3 and angles φ, φ + π/2, φ + π, φ + 3π/2 (with
+   :func:`selfcause.evolve.condition_score`, a member's fitness is its mean F
+   over the four; lower is better);
 2. shuffle the members and pair them into P/2 tournaments, (order[0],
    order[1]), (order[2], order[3]), ...; the lower fitness wins, a tie goes to
    the first of the pair;
@@ -65,23 +73,24 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from .genome import Population
 from .lights import square_lights
 from .params import BIAS_BOUNDS, INPUT_NEURONS, N_NEURONS, TAU_BOUNDS, WEIGHT_BOUNDS
-
-if TYPE_CHECKING:  # sim loads numba; importing it lazily keeps `selfcause --help` quick
-    from .sim import Condition
+from .runspec import DEFAULT_POPULATION_SIZE, MUTATION, check_count, check_mutation, check_population_size
 
 __all__ = [
     "MUTATION",
+    "check_mutation",
+    "check_population_size",
     "N_GENES",
     "GAState",
     "GenerationStats",
     "GenerationHook",
+    "Score",
     "StopEvolution",
     "gene_bounds",
     "genes",
@@ -91,10 +100,12 @@ __all__ = [
     "state_from_population",
     "step",
     "run",
+    "stop_requested",
 ]
 
-MUTATION = 0.04
-"""Default mutation: σ of the Gaussian noise on a gene, as a fraction of the gene's range."""
+# MUTATION (the default σ of the noise on a gene, as a fraction of its range: the table above),
+# check_mutation and check_population_size are selfcause.runspec's (the one check of a run's
+# settings), named here too, where the GA documents them.
 
 _N_EVOLVED_ROWS = N_NEURONS - len(INPUT_NEURONS)
 N_GENES = 2 * N_NEURONS + _N_EVOLVED_ROWS * N_NEURONS
@@ -159,6 +170,9 @@ class StopEvolution(Exception):
 
 GenerationHook = Callable[[GenerationStats, "GAState"], Any]
 """hook(stats, state), called after every generation; returning False stops the run."""
+
+Score = Callable[[tuple[np.ndarray, np.ndarray, np.ndarray], np.ndarray], np.ndarray]
+"""score((tau (P, N), bias (P, N), weights (P, N, N)), lights (L, 2)) -> (P,) fitness, lower is better."""
 
 
 @dataclass
@@ -226,28 +240,11 @@ class GAState:
             raise ValueError(f"not a GA state ({type(exc).__name__}: {exc})") from None
 
 
-def check_population_size(size: int) -> int:
-    """``size`` if it is an even number ≥ 2 (every member in exactly one tournament)."""
-    if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 2 or size % 2:
-        raise ValueError(f"population size: must be an even number >= 2 (members are paired), got {size}")
-    return int(size)
-
-
-def check_mutation(mutation: float) -> float:
-    """``mutation`` as a float if it is finite and in (0, 1]."""
-    value = float(mutation)
-    if not math.isfinite(value) or not 0.0 < value <= 1.0:
-        raise ValueError(f"mutation: must be > 0 and <= 1 (a fraction of each gene's range), got {mutation}")
-    return value
-
-
 def _generator(seed: int) -> np.random.Generator:
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
-    return np.random.Generator(np.random.PCG64(int(seed)))
+    return np.random.Generator(np.random.PCG64(check_count("seed", seed, 0)))
 
 
-def random_state(seed: int, size: int = 50) -> GAState:
+def random_state(seed: int, size: int = DEFAULT_POPULATION_SIZE) -> GAState:
     """A random start: τ and ω uniform in their bounds, centre-crossing β_i = −½ Σ_j ω[i][j] (clipped)."""
     size = check_population_size(size)
     rng = _generator(seed)
@@ -265,18 +262,18 @@ def state_from_population(population: Population, seed: int) -> GAState:
     return GAState(tau, bias, weights, _generator(seed))
 
 
-def step(state: GAState, condition: Condition, mutation: float = MUTATION) -> GenerationStats:
+def step(state: GAState, score: Score, mutation: float = MUTATION) -> GenerationStats:
     """Run one generation on ``state`` (replacing its arrays and advancing its generator).
 
-    condition gives the interference, λ and the trial duration T of the scoring.
-    Returns the generation's statistics.
+    ``score(arrays, lights)`` gives every member's fitness on the generation's four lights (see
+    :data:`Score`). Returns the generation's statistics.
     """
-    from .sim import fitness_table
-
     rng = state.rng
     size = state.size
     phi = float(rng.uniform(0.0, 2.0 * math.pi))
-    fitness = fitness_table(state.arrays(), square_lights(phi), condition).mean(axis=1)
+    fitness = np.asarray(score(state.arrays(), square_lights(phi)), dtype=float)
+    if fitness.shape != (size,):
+        raise ValueError(f"score: expected one fitness per member, shape ({size},), got {fitness.shape}")
     order = rng.permutation(size)
     noise = rng.standard_normal((size // 2, N_GENES))
 
@@ -295,7 +292,7 @@ def step(state: GAState, condition: Condition, mutation: float = MUTATION) -> Ge
     return stats
 
 
-def run(state: GAState, condition: Condition, generations: int, mutation: float = MUTATION,
+def run(state: GAState, score: Score, generations: int, mutation: float = MUTATION,
         hook: GenerationHook | None = None) -> list[GenerationStats]:
     """Step ``state`` until it has completed ``generations`` generations in all.
 
@@ -305,12 +302,19 @@ def run(state: GAState, condition: Condition, generations: int, mutation: float 
     """
     history = []
     while state.generation < generations:
-        stats = step(state, condition, mutation)
+        stats = step(state, score, mutation)
         history.append(stats)
-        if hook is not None:
-            try:
-                if hook(stats, state) is False:
-                    break
-            except StopEvolution:
-                break
+        if stop_requested(hook, stats, state):
+            break
     return history
+
+
+def stop_requested(hook: GenerationHook | None, stats: GenerationStats, state: GAState) -> bool:
+    """Whether ``hook`` (None: no hook) asks to stop after this generation: it returned False or
+    raised :class:`StopEvolution`."""
+    if hook is None:
+        return False
+    try:
+        return hook(stats, state) is False
+    except StopEvolution:
+        return True

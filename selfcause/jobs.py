@@ -1,4 +1,4 @@
-"""Background GA runs: a job queue on a diskcache store, and the worker that runs it.
+"""Background GA runs: a job queue on a diskcache store (the worker: selfcause.jobs_worker).
 
 The store lives in ``$SELFCAUSE_HOME/jobs`` (default ``var/jobs`` in the
 repository, git-ignored): ``queue/`` is the diskcache (SQLite) database of job
@@ -12,34 +12,35 @@ next worker resumes it from its last GA checkpoint; the GA's resume is exact,
 so it ends as if it had never been interrupted.
 
 Claiming a job is one SQLite transaction (``Cache.transact``), so several
-workers can share the queue and a job runs once.
+workers can share the queue and a job runs once. The worker
+(:class:`selfcause.jobs_worker.Worker`, :func:`selfcause.jobs_worker.serve`) is importable from
+here too.
 """
 
 from __future__ import annotations
 
 import json
-import math
 import os
 import re
 import shutil
-import signal
 import socket
 import sqlite3
-import threading
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from .paths import home_dir as default_home
+from .runspec import DEFAULT_POPULATION_SIZE, MAX_GENERATIONS, MAX_POPULATION, RunSpec, RunSpecError
+
 STATES = ("queued", "running", "done", "failed", "cancelled")
 FINISHED = ("done", "failed", "cancelled")
 
-HEARTBEAT_EVERY = 0.5
-"""Seconds between a running job's progress flushes (progress is batched, not per generation)."""
 STALE_AFTER = 120.0
 """A worker on another host that has not written for this long is presumed dead (same host: pid check)."""
-MAX_GENERATIONS = 1_000_000
-MAX_POPULATION = 1000
+# MAX_GENERATIONS and MAX_POPULATION, the queue's limits, are selfcause.runspec's (selfcause.cli_evolve
+# imports MAX_POPULATION from here); default_home is selfcause.paths.home_dir (pages/evolve.py
+# imports it from here).
 CURVE_POINTS = 2000
 """The most progress rows the thinned curve (what the Evolve page draws) keeps, whatever the run's length."""
 _JOB_FOLDER = re.compile(r"^job-(\d+)$")
@@ -49,65 +50,44 @@ class JobError(ValueError):
     """A refused submission or an unknown job: one line, naming the field."""
 
 
-def default_home() -> Path:
-    """``$SELFCAUSE_HOME``, else ``var/`` in a checkout, else the per-user data folder (selfcause.paths)."""
-    from .paths import home_dir
-
-    return home_dir()
+_REQUIRED = ("interference", "lam", "duration", "generations", "seed")
+_JOB_LABELS = {"start": "start population", "condition": ""}
+"""How a job's message names a RunSpecError's field (the field's own name when not listed)."""
 
 
 @dataclass(frozen=True)
-class JobSpec:
-    """One GA run: what `selfcause evolve` takes, checked before it is queued."""
+class JobSpec(RunSpec):
+    """One GA run as the queue keeps it (what `selfcause evolve` takes), checked before it is queued.
 
-    interference: str
-    lam: float
-    duration: float
-    generations: int
-    seed: int
-    population_size: int = 50
+    A :class:`selfcause.runspec.RunSpec` whose population size is given (default
+    :data:`DEFAULT_POPULATION_SIZE`; a start population must hold that many), whose mutation None
+    means the GA's default, and whose start is 'random' or the path of a population file (copied
+    into the job at submission). Its record in the store is ``dataclasses.asdict`` of it.
+    """
+
+    population_size: int = DEFAULT_POPULATION_SIZE
     mutation: float | None = None
     start: str = "random"
     """'random', or the path of a population file (copied into the job at submission)."""
-    psi: str = ""
-    """The expression of ψ(m) when interference is 'custom'."""
+
+    def start_file(self) -> str | None:
+        return None if self.start == "random" else self.start
 
     def check(self) -> JobSpec:
-        from .params import INTERFERENCE_KINDS
-        from .sim import Condition
-
-        if self.interference not in INTERFERENCE_KINDS + ("custom",):
-            raise JobError(f"interference: unknown kind {self.interference!r}; choose one of "
-                           + ", ".join(INTERFERENCE_KINDS) + " or custom")
+        """This spec, if :meth:`RunSpec.checked` passes it within the queue's limits; else a
+        JobError whose message starts with the field's name (as the job's record names it)."""
         try:
-            Condition(self.interference, self.lam, self.duration, psi=self.psi)
-        except ValueError as exc:
-            raise JobError(str(exc)) from None
-        for name, value, low, high in (("generations", self.generations, 1, MAX_GENERATIONS),
-                                       ("population_size", self.population_size, 2, MAX_POPULATION)):
-            if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
-                raise JobError(f"{name}: must be a whole number from {low} to {high}, got {value!r}")
-        if self.population_size % 2:
-            raise JobError(f"population_size: must be even, got {self.population_size}")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise JobError(f"seed: must be a whole number >= 0, got {self.seed!r}")
-        if self.mutation is not None and not (isinstance(self.mutation, (int, float))
-                                              and math.isfinite(self.mutation) and 0 < self.mutation <= 1):
-            raise JobError(f"mutation: must be a number in (0, 1], got {self.mutation!r}")
-        if self.start != "random":
-            from .genome import GenomeFileError, load_population
-
-            try:
-                population = load_population(self.start)
-            except GenomeFileError as exc:
-                raise JobError(f"start population: {exc}") from None
-            if len(population) != self.population_size:
-                raise JobError(f"start population: {self.start} holds {len(population)} genomes, "
-                               f"but population_size is {self.population_size}")
+            self.checked(max_generations=MAX_GENERATIONS, max_population=MAX_POPULATION)
+        except RunSpecError as exc:
+            label = _JOB_LABELS.get(exc.field, exc.field)
+            raise JobError(f"{label}: {exc.detail}" if label else exc.detail) from None
         return self
 
     @classmethod
     def from_dict(cls, d: dict) -> JobSpec:
+        missing = [name for name in _REQUIRED if name not in d]
+        if missing:
+            raise JobError(f"job: missing field {missing[0]!r}")
         known = {k: d[k] for k in cls.__dataclass_fields__ if k in d}
         try:
             return cls(**known)
@@ -403,154 +383,6 @@ class Curve:
         return list(self.kept)
 
 
-def _one_line(exc: BaseException) -> str:
-    return " ".join(str(exc).split()) or type(exc).__name__
-
-
-def _row(stats) -> dict:
-    """One progress row from the GA's per-generation statistics."""
-    return {"generation": int(stats.generation), "best": float(stats.best), "median": float(stats.median),
-            "mean": float(stats.mean), "diversity": float(stats.diversity)}
-
-
-# --- the worker ------------------------------------------------------------------------------
-
-class Worker:
-    """Runs queued jobs one at a time until told to stop."""
-
-    def __init__(self, store: JobStore, poll: float = 0.5, parent_pid: int | None = None):
-        self.store = store
-        self.poll = poll
-        self.parent_pid = parent_pid
-        self.stopping = threading.Event()
-        self.identity = worker_identity()
-
-    def stop(self, *_args) -> None:
-        self.stopping.set()
-
-    def _parent_gone(self) -> bool:
-        return self.parent_pid is not None and os.getppid() != self.parent_pid
-
-    def run(self, once: bool = False) -> int:
-        """Serve the queue; with once=True, run what is queued now and return. Returns jobs run."""
-        ran = 0
-        while not self.stopping.is_set():
-            if self._parent_gone():
-                break
-            self.store.requeue_stale()
-            record = self.store.claim(self.identity)
-            if record is None:
-                if once:
-                    break
-                self.stopping.wait(self.poll)
-                continue
-            self.run_job(record)
-            ran += 1
-        return ran
-
-    def run_job(self, record: dict) -> None:
-        """Run one claimed job. Whatever goes wrong with it (a damaged checkpoint, a bad spec, a
-        full disk) ends it as failed with a one-line reason; the worker goes on with the queue."""
-        job_id = record["id"]
-        try:
-            self._run_claimed(record)
-        except Exception as exc:
-            self.store.finish(job_id, self.identity, "failed", error=_one_line(exc))
-
-    def _run_claimed(self, record: dict) -> None:
-        from . import evolve as evolution
-
-        job_id = record["id"]
-        spec = JobSpec.from_dict(record["spec"])
-        run_dir = self.store.run_dir(job_id)
-        out_dir = run_dir / "ga"
-        resume = evolution.has_checkpoint(out_dir)
-        if resume:  # the checkpoint's history is what the store's progress must say
-            rows = [_row(s) for s in evolution.read_checkpoint(out_dir)[2]]
-        else:
-            if out_dir.exists():
-                shutil.rmtree(out_dir)  # this job's own output from before its first checkpoint
-            rows = []
-        curve = Curve(rows)
-        self.store.set_progress(job_id, rows, curve.rows())
-        pending: list[dict] = []
-        last_flush = [time.monotonic()]
-
-        def flush() -> bool:
-            keep_going = self.store.heartbeat(job_id, self.identity, pending, curve.rows())
-            pending.clear()
-            last_flush[0] = time.monotonic()
-            return keep_going
-
-        def hook(stats, _state):
-            """Batch progress into the store; False stops the run at a fresh checkpoint."""
-            row = _row(stats)
-            pending.append(row)
-            curve.add(row)
-            stop = self.stopping.is_set() or self._parent_gone()
-            if stop or time.monotonic() - last_flush[0] >= HEARTBEAT_EVERY:
-                return flush() and not stop
-            return True
-
-        outcome = evolution.run_job_evolution(spec, out_dir, resume=resume, hook=hook)
-        if not (flush() and outcome.completed):
-            self.store.release(job_id, self.identity)  # cancelled, or back to the queue to resume
-            return
-        try:
-            result = self._publish(record, spec, out_dir)
-        except Exception as exc:
-            raise JobError(f"publishing the result: {_one_line(exc)}") from None
-        self.store.finish(job_id, self.identity, "done", result=result)
-
-    def _publish(self, record: dict, spec: JobSpec, out_dir: Path) -> dict:
-        """Put the run's best genome into the solution library, once.
-
-        The solution's id is fixed by the job (its id and the random uid drawn at submission), so a
-        worker that dies after publishing and before finishing, and the worker that resumes the job,
-        publish the same entry: the second publish finds it and adds nothing.
-        """
-        job_id = record["id"]
-        from .genome import load_genome, load_population
-        from .library import Library
-
-        population = load_population(out_dir / "population.json")
-        best = load_genome(out_dir / "best.json")
-        provenance = {"job": job_id, "interference": spec.interference, "lam": spec.lam,
-                      "duration": spec.duration, "generations": spec.generations, "seed": spec.seed,
-                      "population_size": spec.population_size,
-                      "start": os.path.basename(spec.start) if spec.start != "random" else "random"}
-        condition = {"interference": spec.interference, "lam": spec.lam, "duration": spec.duration}
-        if spec.psi:
-            provenance["psi"] = condition["psi"] = spec.psi
-        fitness = population.meta.get("fitness") or [None]
-        library = Library(home=self.store.root.parent)
-        uid = record.get("uid") or f"{int(record['submitted'] * 1e6):x}"
-        solution_id = library.add_solution(
-            best, source="evolved", provenance=provenance, solution_id=f"evolved-{job_id}-{uid}",
-            name=f"{job_id} {spec.interference} λ={spec.lam:g}",
-            condition=condition,
-            fitness=fitness[0])
-        return {"solution_id": solution_id, "clock_fitness": fitness[0],
-                "population": str(out_dir / "population.json")}
-
-
-def serve(home=None, threads: int | None = None, once: bool = False, parent_pid: int | None = None,
-          poll: float = 0.5) -> int:
-    """Run a worker in this process until SIGTERM/SIGINT (or, with once, until the queue is empty)."""
-    if threads is not None:
-        import numba
-
-        numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
-    store = JobStore(home)
-    worker = Worker(store, poll=poll, parent_pid=parent_pid)
-    previous = {sig: signal.signal(sig, worker.stop) for sig in (signal.SIGTERM, signal.SIGINT)}
-    try:
-        return worker.run(once=once)
-    finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
-        store.close()
-
 
 def describe(record: dict) -> dict[str, Any]:
     """A flat, printable summary of a job record."""
@@ -564,3 +396,14 @@ def describe(record: dict) -> dict[str, Any]:
 
 def dumps(record: dict) -> str:
     return json.dumps(record, indent=1, default=str)
+
+
+_WORKER_NAMES = frozenset({"Worker", "serve", "HEARTBEAT_EVERY", "run_job_evolution"})
+
+
+def __getattr__(name: str) -> Any:
+    if name in _WORKER_NAMES:  # selfcause.jobs_worker imports this module, so it is read on first use
+        from . import jobs_worker
+
+        return getattr(jobs_worker, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -41,8 +41,10 @@ import uuid
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
+from .atomic import replace_atomically, write_bytes_atomic
 from .params import INTERFERENCE_KINDS
-from .sweep_run import RUNS, STATUS, RunSpec, read_status, run_dir, run_one, write_atomic, write_status
+from .runspec import MUTATION, RunSpecError, check_mutation
+from .sweep_run import RUNS, STATUS, SweepRun, read_status, run_dir, run_one, write_status
 
 SWEEP_FORMAT = "selfcause.sweep/1"
 SWEEP_FILE = "sweep.json"
@@ -95,12 +97,12 @@ class Grid:
             grid["psi"] = self.psi
         return grid
 
-    def runs(self) -> list[RunSpec]:
-        """One RunSpec per grid point, seed-major (every condition's first seed comes first)."""
+    def runs(self) -> list[SweepRun]:
+        """One SweepRun per grid point, seed-major (every condition's first seed comes first)."""
         start = None if self.start is None else os.fsdecode(self.start)
         digest = None if start is None else file_sha256(start)
-        return [RunSpec(kind, lam, self.duration_of(kind), self.generations, seed, self.mutation,
-                        start, digest, self.psi if kind == CUSTOM_KIND else "")
+        return [SweepRun(kind, lam, self.duration_of(kind), self.generations, seed, mutation=self.mutation,
+                         start=start, psi=self.psi if kind == CUSTOM_KIND else "", start_sha256=digest)
                 for seed in self.seeds for kind in self.kinds for lam in self.lams]
 
 
@@ -127,11 +129,22 @@ def parse_list(text: str) -> tuple[str, ...]:
     return tuple(part.strip() for part in text.split(",") if part.strip())
 
 
-def check_grid(grid: Grid) -> Grid:
-    """The grid with its values checked and put in a canonical order; SweepError names a bad one."""
-    from .ga import MUTATION, check_mutation
-    from .sim import Condition
+_FLAG_OF = {"interference": "--interference", "condition": "--duration", "generations": "--generations",
+            "seed": "--seeds", "mutation": "--mutation", "start": "--from", "population_size": "--from"}
+"""The flag that sets a RunSpecError's field (kinds and λ are checked as lists first, so a
+Condition's own message can only be about the duration)."""
 
+
+def _flag_error(exc: RunSpecError) -> SweepError:
+    return SweepError(f"{_FLAG_OF.get(exc.field, exc.field)}: {' '.join(exc.detail.split())}")
+
+
+def check_grid(grid: Grid) -> Grid:
+    """The grid with its values checked and put in a canonical order; SweepError names a bad one.
+
+    The lists (kinds, λ values, seeds) are checked here; every run of the grid is then checked as
+    ``selfcause evolve`` checks it (:meth:`selfcause.runspec.RunSpec.checked`), the start file read once.
+    """
     kinds = tuple(dict.fromkeys(grid.kinds))
     if not kinds:
         raise SweepError("--interference: give at least one kind")
@@ -159,23 +172,24 @@ def check_grid(grid: Grid) -> Grid:
             float(grid.duration)
         except (TypeError, ValueError):
             raise SweepError(f"--duration: expected a number or 'paper', got {grid.duration!r}") from None
-    if isinstance(grid.generations, bool) or not isinstance(grid.generations, int) or grid.generations < 1:
-        raise SweepError(f"--generations: expected an integer >= 1, got {grid.generations!r}")
     try:
         mutation = check_mutation(MUTATION if grid.mutation is None else grid.mutation)
-    except ValueError as exc:
-        raise SweepError(f"--mutation: {exc}") from None
+    except RunSpecError as exc:
+        raise _flag_error(exc) from None
+    start = None if grid.start is None else os.path.abspath(os.fsdecode(grid.start))
+    if start is not None and not os.path.isfile(start):
+        raise SweepError(f"--from: {start}: no such file")
     checked = Grid(kinds, tuple(sorted(set(lams))), grid.duration if grid.duration == "paper"
                    else float(grid.duration), grid.generations, tuple(int(s) for s in seeds), mutation,
-                   None if grid.start is None else os.path.abspath(os.fsdecode(grid.start)), psi)
-    for kind in kinds:
-        for lam in checked.lams:
-            try:
-                Condition(kind, lam, checked.duration_of(kind), psi=psi if kind == CUSTOM_KIND else "")
-            except ValueError as exc:
-                raise SweepError(f"--duration: {exc}") from None
-    _check_start(checked)
-    names = [spec.name for spec in checked.runs()]
+                   start, psi)
+    runs = checked.runs()
+    population = None  # the start file's, read by the first run's check
+    for run in runs:
+        try:
+            population = run.checked(population=population).population
+        except RunSpecError as exc:
+            raise _flag_error(exc) from None
+    names = [run.name for run in runs]
     if len(set(names)) != len(names):
         raise SweepError("--lam: two values give the same run name (they agree to 6 significant digits)")
     return checked
@@ -198,20 +212,6 @@ def _check_psi(grid: Grid, kinds: tuple[str, ...]) -> str:
         return check(text)
     except PsiError as exc:
         raise SweepError(str(exc)) from None
-
-
-def _check_start(grid: Grid) -> None:
-    """The start file loads and pairs up, as evolve will need it (checked once, here, not in every task)."""
-    if grid.start is None:
-        return
-    if not os.path.isfile(grid.start):
-        raise SweepError(f"--from: {grid.start}: no such file")
-    from .evolve import _prepare
-
-    try:
-        _prepare(grid.runs()[0].config())
-    except ValueError as exc:
-        raise SweepError(f"--from: {' '.join(str(exc).split())}") from None
 
 
 # --- the folder -----------------------------------------------------------------------
@@ -244,13 +244,10 @@ def check_folder(out_dir: str, grid: Grid, resume: bool) -> None:
             raise SweepError(f"--out: {out_dir} holds a sweep already; continue it with --resume "
                              f"or choose another --out")
         return
-    try:
-        with open(path, "rb") as fh:
-            saved = json.loads(fh.read())
-    except FileNotFoundError:
-        raise SweepError(f"--resume: {out_dir} has no {SWEEP_FILE} to resume") from None
-    except (OSError, ValueError) as exc:
-        raise SweepError(f"--resume: {path}: cannot read it ({exc})") from None
+    from .run_folder import read_json
+
+    saved = read_json(path, lambda: SweepError(f"--resume: {out_dir} has no {SWEEP_FILE} to resume"),
+                      lambda exc: SweepError(f"--resume: {path}: cannot read it ({exc})"))
     if not isinstance(saved, dict) or saved.get("format") != SWEEP_FORMAT \
             or not isinstance(saved.get("grid"), dict):
         raise SweepError(f"--resume: {path}: not a {SWEEP_FORMAT} file")
@@ -273,15 +270,16 @@ def write_sweep_file(out_dir: str, grid: Grid) -> None:
     from . import __version__
 
     record = {"format": SWEEP_FORMAT, "version": __version__, "grid": grid.to_json()}
-    write_atomic(os.path.join(out_dir, SWEEP_FILE), (json.dumps(record, indent=1) + "\n").encode("utf-8"))
+    write_bytes_atomic(os.path.join(out_dir, SWEEP_FILE),
+                       (json.dumps(record, indent=1) + "\n").encode("utf-8"))
 
 
 # --- the summary ------------------------------------------------------------------------
 
 
-def summary_row(out_dir: str, spec: RunSpec) -> dict:
+def summary_row(out_dir: str, spec: SweepRun) -> dict:
     """The summary's row for one run, read from its folder and status file."""
-    from .evolve import BEST_FILE, HISTORY_FILE, POPULATION_FILE
+    from .run_folder import BEST_FILE, HISTORY_FILE, POPULATION_FILE
 
     folder = run_dir(out_dir, spec.name)
     row = {"run": spec.name, "interference": spec.interference, "lam": spec.lam,
@@ -324,18 +322,10 @@ def write_summary(out_dir: str, rows: list[dict]) -> None:
     import pandas as pd
 
     frame = pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS))
-    for ext in ("parquet", "csv"):
-        path = os.path.join(out_dir, f"summary.{ext}")
-        tmp = os.path.join(out_dir, f".summary.{uuid.uuid4().hex}.{ext}.tmp")
-        try:
-            if ext == "csv":
-                frame.to_csv(tmp, index=False, float_format="%.17g")
-            else:
-                frame.to_parquet(tmp, index=False)
-            os.replace(tmp, path)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
+    replace_atomically(os.path.join(out_dir, "summary.parquet"),
+                       lambda tmp: frame.to_parquet(tmp, index=False))
+    replace_atomically(os.path.join(out_dir, "summary.csv"),
+                       lambda tmp: frame.to_csv(tmp, index=False, float_format="%.17g"))
 
 
 # --- the cluster --------------------------------------------------------------------------

@@ -21,9 +21,11 @@ import glob
 import json
 import os
 import sys
-import tempfile
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+
+from .atomic import write_bytes_atomic
+from .runspec import RunSpec
 
 RUNS = "runs"
 STATUS = "status"
@@ -32,21 +34,12 @@ STOP_CHECK_SECONDS = 0.5
 
 
 @dataclass(frozen=True)
-class RunSpec:
-    """One point of a sweep's grid: the arguments of one ``selfcause evolve``."""
+class SweepRun(RunSpec):
+    """One point of a sweep's grid: the arguments of one ``selfcause evolve`` (population_size None:
+    a start file's size, or the default)."""
 
-    interference: str
-    lam: float
-    duration: float
-    generations: int
-    seed: int
-    mutation: float
-    start: str | None
-    """Absolute path of the start population, or None for a random start."""
     start_sha256: str | None = None
     """sha256 of the start file's bytes when the sweep was checked: a task refuses a changed file."""
-    psi: str = ""
-    """The expression of a custom ψ(m) (interference ``custom``), else empty."""
 
     @property
     def name(self) -> str:
@@ -55,8 +48,7 @@ class RunSpec:
     def config(self):
         from .evolve import EvolveConfig
 
-        return EvolveConfig(self.interference, self.lam, self.duration, self.generations, self.seed,
-                            mutation=self.mutation, start=self.start, psi=self.psi)
+        return EvolveConfig(**{f.name: getattr(self, f.name) for f in fields(RunSpec)})
 
 
 def run_name(interference: str, lam: float, duration: float, seed: int) -> str:
@@ -70,21 +62,6 @@ def run_dir(sweep_dir: str, name: str) -> str:
 
 def status_path(sweep_dir: str, name: str) -> str:
     return os.path.join(sweep_dir, STATUS, name + ".json")
-
-
-def write_atomic(path: str, data: bytes) -> None:
-    """Replace ``path`` by ``data`` at once (a temporary file in the same folder, then a rename)."""
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def read_status(sweep_dir: str, name: str) -> dict | None:
@@ -110,7 +87,7 @@ def write_status(sweep_dir: str, name: str, status: str, seconds: float | None, 
     record = {"status": status, "seconds": seconds, "generation": generation}
     if error is not None:
         record["error"] = error
-    write_atomic(status_path(sweep_dir, name), (json.dumps(record) + "\n").encode("utf-8"))
+    write_bytes_atomic(status_path(sweep_dir, name), (json.dumps(record) + "\n").encode("utf-8"))
 
 
 def one_line(exc: BaseException) -> str:
@@ -180,7 +157,7 @@ def _remove_stale_temporaries(folder: str) -> None:
         os.unlink(path)
 
 
-def run_one(spec: RunSpec, sweep_dir: str, threads: int = 1, stop_event: str | None = None) -> dict:
+def run_one(spec: SweepRun, sweep_dir: str, threads: int = 1, stop_event: str | None = None) -> dict:
     """Run (or continue from its checkpoint) one run of a sweep; the Dask task.
 
     A run whose best.json exists is finished: returned as done without work.
@@ -190,7 +167,8 @@ def run_one(spec: RunSpec, sweep_dir: str, threads: int = 1, stop_event: str | N
     run's own error: the error is written to the status file and returned.
     """
     use_numba_threads(threads)
-    from .evolve import BEST_FILE, evolve, has_checkpoint
+    from .evolve import evolve
+    from .run_folder import BEST_FILE, has_checkpoint
 
     name, folder = spec.name, run_dir(sweep_dir, spec.name)
     if os.path.isfile(os.path.join(folder, BEST_FILE)):

@@ -15,6 +15,7 @@ import pytest
 
 from selfcause import cli, sim
 from selfcause import evolve as evolve_module
+from selfcause import experiment as experiment_module
 from selfcause.evolve import (
     EvolveConfig,
     ProgressBar,
@@ -288,7 +289,7 @@ def test_progress_bar_draws_on_a_terminal_only(tmp_path):
 
 
 def test_reproduce_pipeline_ships_ancestor_replicates_and_solutions(tmp_path, monkeypatch):
-    monkeypatch.setattr(evolve_module, "QUICK_GENERATIONS", (3, 2))
+    monkeypatch.setattr(experiment_module, "QUICK_GENERATIONS", (3, 2))
     lines = []
     result = reproduce(tmp_path / "out", quick=True, log=lines.append)
     out = tmp_path / "out"

@@ -17,7 +17,7 @@ import pytest
 from test_evolve import OUTPUTS, read, same_outputs
 
 from selfcause import evolve as evolve_module
-from selfcause.evolve import EvolveConfig, RunFolderError, evolve, read_checkpoint
+from selfcause.evolve import EvolveConfig, RunFolderError, condition_score, evolve, read_checkpoint
 from selfcause.ga import HISTORY_FIELDS, StopEvolution, step
 
 CONFIG = EvolveConfig(interference="squared", lam=0.5, duration=2.0, generations=160, seed=11,
@@ -43,8 +43,8 @@ def write_old_checkpoint(folder, generations: int) -> None:
     GA state and the whole history in checkpoint.json, and history.csv rewritten from it."""
     record, start = evolve_module._prepare(CONFIG)
     state = evolve_module._initial_state(record, start)
-    condition = CONFIG.condition()
-    history = [step(state, condition, record["mutation"]) for _ in range(generations)]
+    score = condition_score(CONFIG.condition())
+    history = [step(state, score, record["mutation"]) for _ in range(generations)]
     checkpoint = {"format": "selfcause.checkpoint/1", "config": record, "state": state.to_json_dict(),
                   "history": [list(s) for s in history]}
     folder.mkdir(parents=True)
@@ -97,18 +97,18 @@ def test_a_job_worker_resumes_an_old_format_checkpoint(tmp_path):
 
 CRASH_BEFORE_CHECKPOINT = textwrap.dedent("""
     import os, sys
-    from selfcause import evolve as evolve_module
+    from selfcause import run_folder
     from selfcause.evolve import EvolveConfig, evolve
     config = EvolveConfig(interference="squared", lam=0.5, duration=2.0, generations=160, seed=11,
                           population_size=10)
-    real_write = evolve_module._write_atomic
+    real_write = run_folder._write_atomic
     def write(path, data):
         if os.path.basename(path) == "checkpoint.json" and b'"generation":100,' in data:
             with open(os.path.join(sys.argv[1], "history.csv"), "ab") as fh:
                 fh.write(b"101,0.5,0.")  # and the next append was cut short, too
             os._exit(9)  # history appended up to 100, the checkpoint still says 50
         real_write(path, data)
-    evolve_module._write_atomic = write
+    run_folder._write_atomic = write
     evolve(config, sys.argv[1], checkpoint_every=50)
 """)
 

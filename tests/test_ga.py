@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from selfcause import ga, sim
+from selfcause.evolve import condition_score
 from selfcause.ga import (
     MUTATION,
     N_GENES,
@@ -28,7 +29,8 @@ from selfcause.genome import Population
 from selfcause.lights import square_lights
 from selfcause.params import BIAS_BOUNDS, TAU_BOUNDS, WEIGHT_BOUNDS
 
-FAST = sim.Condition("none", 0.0, 2.0)
+FAST_CONDITION = sim.Condition("none", 0.0, 2.0)
+FAST = condition_score(FAST_CONDITION)
 
 
 def in_bounds(state: GAState) -> bool:
@@ -135,7 +137,7 @@ def expected_generation(state: GAState, condition, mutation):
 
 def test_step_follows_the_documented_tournaments_mutation_and_draw_order():
     state = random_state(7, 12)
-    phi, fitness, new, rng = expected_generation(state, FAST, MUTATION)
+    phi, fitness, new, rng = expected_generation(state, FAST_CONDITION, MUTATION)
     stats = step(state, FAST)
     np.testing.assert_array_equal(genes(*state.arrays()), new)
     assert state.rng.bit_generator.state == rng.bit_generator.state
@@ -158,14 +160,13 @@ def test_every_member_is_in_exactly_one_tournament_winners_survive_unchanged():
     assert np.all(np.any(after[~unchanged] != before[~unchanged], axis=1))
 
 
-def test_ties_go_to_the_first_of_the_pair(monkeypatch):
+def test_ties_go_to_the_first_of_the_pair():
     state = random_state(9, 10)
     rng = copy.deepcopy(state.rng)
     rng.uniform(0.0, 2 * math.pi)
     order = rng.permutation(10)
     before = genes(*state.arrays())
-    monkeypatch.setattr(sim, "fitness_table", lambda arrays, lights, condition: np.ones((10, 4)))
-    step(state, FAST)
+    step(state, lambda arrays, lights: np.ones(10))  # every tournament a tie
     after = genes(*state.arrays())
     np.testing.assert_array_equal(after[order[0::2]], before[order[0::2]])
     assert np.all(np.any(after[order[1::2]] != before[order[1::2]], axis=1))
@@ -257,5 +258,5 @@ def test_500_generations_from_random_reach_clock_fitness_2_at_the_default_mutati
     # data/populations); this checks one of them (about 3 s).
     condition = sim.Condition("none", 0.0, 10.0)
     state = random_state(1, 50)
-    run(state, condition, 500)
+    run(state, condition_score(condition), 500)
     assert sim.evaluate(state.arrays(), "clock", condition).min() <= 2.0

@@ -72,8 +72,9 @@ def test_population_scores_and_traces_are_bit_for_bit_what_main_computed(name):
 @pytest.mark.parametrize("kind", sorted(GA))
 def test_four_ga_generations_are_bit_for_bit_what_main_computed(kind):
     from selfcause import ga
+    from selfcause.evolve import condition_score
 
     state = ga.state_from_population(load_population(POP + "squared.json"), 11)
-    history = ga.run(state, Condition(kind, 0.5, GA_T[kind]), 4)
+    history = ga.run(state, condition_score(Condition(kind, 0.5, GA_T[kind])), 4)
     assert digest(state.tau, state.bias, state.weights, [h.best for h in history],
                   [h.mean for h in history]) == GA[kind]

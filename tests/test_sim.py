@@ -122,6 +122,7 @@ def test_warm_up_compiles_everything_a_user_click_needs():
 
     code = """
 from selfcause import sim, kernels
+from selfcause.evolve import condition_score
 from selfcause.ga import random_state, step
 from selfcause.genome import Genome, Population
 import numpy as np
@@ -134,7 +135,7 @@ sim.simulate(g, [(1.0, -2.0)], interference="sigmoid", lam=0.5, duration=0.5, re
              probes=(sim.Probe("left", "spike", 0.1, 0.1, 1.0),), light_on=False)
 sim.trace(g, "clock", interference="sinusoidal", lam=0.5, duration=0.5)
 sim.evaluate(Population((g, g)), "clock", duration=0.5)
-step(random_state(1, 10), sim.Condition(duration=0.5))
+step(random_state(1, 10), condition_score(sim.Condition(duration=0.5)))
 after = (len(kernels._record_kernel.signatures), len(kernels._run_blocks.signatures))
 print(before == after, before, after)
 """
