@@ -53,6 +53,15 @@ def state_of(home, job_id):
         store.close()
 
 
+def submit(home, *specs: JobSpec) -> list[str]:
+    """Queue ``specs`` in the store at ``home`` and close it again, as `selfcause jobs submit` does."""
+    store = JobStore(home)
+    try:
+        return [store.submit(spec) for spec in specs]
+    finally:
+        store.close()
+
+
 def progress_of(home, job_id):
     store = JobStore(home)
     try:
@@ -75,9 +84,7 @@ def home(tmp_path):
 
 
 def test_submit_run_progress_and_result_lands_in_the_library(home):
-    store = JobStore(home)
-    job_id = store.submit(JobSpec(generations=400, seed=1, **SMALL))
-    store.close()
+    [job_id] = submit(home, JobSpec(generations=400, seed=1, **SMALL))
     assert start_worker(home, "--once").wait(timeout=120) == 0, worker_logs(home)
     record = state_of(home, job_id)
     assert record["state"] == "done"
@@ -129,9 +136,7 @@ def test_cancel_stops_a_running_job_at_a_checkpoint_and_the_worker_goes_on(home)
 
 def test_a_sigkilled_worker_is_restarted_and_the_job_ends_as_if_never_stopped(home, tmp_path):
     spec = JobSpec(generations=1500, seed=3, **SMALL)
-    store = JobStore(home)
-    job_id = store.submit(spec)
-    store.close()
+    [job_id] = submit(home, spec)
     worker = start_worker(home)
     wait_for(lambda: len(progress_of(home, job_id)) > 120)
     worker.send_signal(signal.SIGKILL)
@@ -150,9 +155,7 @@ def test_a_sigkilled_worker_is_restarted_and_the_job_ends_as_if_never_stopped(ho
 
 def test_a_stopped_worker_leaves_its_job_queued_and_resumable(home, tmp_path):
     spec = JobSpec(generations=1500, seed=4, **SMALL)
-    store = JobStore(home)
-    job_id = store.submit(spec)
-    store.close()
+    [job_id] = submit(home, spec)
     worker = start_worker(home)
     wait_for(lambda: len(progress_of(home, job_id)) > 100)
     worker.terminate()  # what stopping the app does
@@ -165,9 +168,7 @@ def test_a_stopped_worker_leaves_its_job_queued_and_resumable(home, tmp_path):
 
 
 def test_two_workers_never_run_the_same_job_and_every_job_finishes(home):
-    store = JobStore(home)
-    ids = [store.submit(JobSpec(generations=60, seed=10 + k, **SMALL)) for k in range(6)]
-    store.close()
+    ids = submit(home, *(JobSpec(generations=60, seed=10 + k, **SMALL) for k in range(6)))
     workers = [start_worker(home, "--once") for _ in range(2)]
     for worker in workers:
         assert worker.wait(timeout=180) == 0

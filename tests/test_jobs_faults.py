@@ -16,7 +16,7 @@ import sys
 import textwrap
 
 import pytest
-from test_jobs import SMALL, progress_of, start_worker, state_of, uninterrupted, worker_logs
+from test_jobs import SMALL, progress_of, start_worker, state_of, submit, uninterrupted, worker_logs
 
 from selfcause.jobs import JobSpec, JobStore
 from selfcause.library import Library
@@ -42,9 +42,7 @@ def queue_db(home):
 
 @pytest.mark.parametrize("mend", ["delete the store", "empty cache.db"])
 def test_a_lost_queue_store_never_reuses_a_job_id_or_deletes_a_run(home, mend):
-    store = JobStore(home)
-    first = store.submit(JobSpec(generations=20, seed=1, **SMALL))
-    store.close()
+    [first] = submit(home, JobSpec(generations=20, seed=1, **SMALL))
     run_queue(home)
     run = home / "jobs" / "runs" / first / "ga"
     before = {name: (run / name).read_bytes() for name in ("population.json", "history.csv", "best.json")}
@@ -56,9 +54,7 @@ def test_a_lost_queue_store_never_reuses_a_job_id_or_deletes_a_run(home, mend):
         queue_db(home).write_bytes(b"")  # what a user does to a "malformed database"
         for extra in queue_db(home).parent.glob("cache.db-*"):
             extra.unlink()
-    store = JobStore(home)
-    second = store.submit(JobSpec(generations=20, seed=2, **SMALL))
-    store.close()
+    [second] = submit(home, JobSpec(generations=20, seed=2, **SMALL))
     assert second != first
     assert {name: (run / name).read_bytes() for name in before} == before
 
@@ -66,9 +62,7 @@ def test_a_lost_queue_store_never_reuses_a_job_id_or_deletes_a_run(home, mend):
 def test_a_run_folder_left_on_disk_is_never_taken_by_a_new_job(home):
     (home / "jobs" / "runs" / "job-0001").mkdir(parents=True)
     (home / "jobs" / "runs" / "job-0001" / "notes.txt").write_text("mine")
-    store = JobStore(home)
-    job_id = store.submit(JobSpec(generations=5, seed=1, **SMALL))
-    store.close()
+    [job_id] = submit(home, JobSpec(generations=5, seed=1, **SMALL))
     assert job_id == "job-0002"
     assert (home / "jobs" / "runs" / "job-0001" / "notes.txt").read_text() == "mine"
 
@@ -76,10 +70,7 @@ def test_a_run_folder_left_on_disk_is_never_taken_by_a_new_job(home):
 # --- 3: a damaged checkpoint fails its job, and the queue goes on -------------------------------
 
 def test_a_damaged_checkpoint_fails_its_job_with_one_line_and_the_queue_goes_on(home):
-    store = JobStore(home)
-    damaged = store.submit(JobSpec(generations=30, seed=1, **SMALL))
-    behind = store.submit(JobSpec(generations=30, seed=2, **SMALL))
-    store.close()
+    damaged, behind = submit(home, *(JobSpec(generations=30, seed=seed, **SMALL) for seed in (1, 2)))
     ga = home / "jobs" / "runs" / damaged / "ga"
     ga.mkdir(parents=True)
     (ga / "checkpoint.json").write_text('{"format": "selfcause.checkpoint/1", "state": ')
@@ -170,9 +161,7 @@ CRASH_AFTER_PUBLISH = textwrap.dedent("""
 
 def test_a_crash_between_publishing_and_finishing_leaves_one_library_entry(home, tmp_path):
     spec = JobSpec(generations=30, seed=5, **SMALL)
-    store = JobStore(home)
-    job_id = store.submit(spec)
-    store.close()
+    [job_id] = submit(home, spec)
     crashed = subprocess.run([sys.executable, "-c", CRASH_AFTER_PUBLISH, str(home)], timeout=120)
     assert crashed.returncode == 9
     assert state_of(home, job_id)["state"] == "running"
