@@ -45,29 +45,26 @@ def wait_for(predicate, timeout=60.0, every=0.05):
     raise AssertionError("timed out waiting")
 
 
-def state_of(home, job_id):
+def in_store(home, use):
+    """``use(store)`` with the store at ``home`` opened for it and closed after, as each command does."""
     store = JobStore(home)
     try:
-        return store.get(job_id)
+        return use(store)
     finally:
         store.close()
+
+
+def state_of(home, job_id):
+    return in_store(home, lambda store: store.get(job_id))
 
 
 def submit(home, *specs: JobSpec) -> list[str]:
-    """Queue ``specs`` in the store at ``home`` and close it again, as `selfcause jobs submit` does."""
-    store = JobStore(home)
-    try:
-        return [store.submit(spec) for spec in specs]
-    finally:
-        store.close()
+    """Queue ``specs`` in the store at ``home``, as `selfcause jobs submit` does."""
+    return in_store(home, lambda store: [store.submit(spec) for spec in specs])
 
 
 def progress_of(home, job_id):
-    store = JobStore(home)
-    try:
-        return store.progress(job_id)
-    finally:
-        store.close()
+    return in_store(home, lambda store: store.progress(job_id))
 
 
 def uninterrupted(tmp_path, spec: JobSpec):
