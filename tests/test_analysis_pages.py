@@ -6,7 +6,6 @@ the shipped solutions in data/populations (the pages exist to show those).
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 from urllib.parse import parse_qsl, urlparse
 
@@ -15,8 +14,6 @@ import pytest
 from dash import no_update
 
 ROOT = Path(__file__).resolve().parent.parent
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
 
 from test_pages import _app, find, text_of  # noqa: E402  (the one app of this process)
 

@@ -6,9 +6,11 @@ import json
 import subprocess
 import sys
 import threading
+from functools import partial
 
 import numpy as np
 import pytest
+from conftest import random_genome as shared_random_genome
 
 from selfcause import library as library_module
 from selfcause.genome import (
@@ -20,16 +22,9 @@ from selfcause.genome import (
     save_population,
 )
 from selfcause.library import Library, add_solution, cached_simulate, default_library, genome_digest
-from selfcause.params import INPUT_NEURONS
 from selfcause.sim import Condition
 
-
-def random_genome(seed: int, name: str | None = None) -> Genome:
-    rng = np.random.default_rng(seed)
-    weights = rng.uniform(-5, 5, (10, 10))
-    weights[list(INPUT_NEURONS)] = 0.0
-    bias = np.clip(-0.5 * weights.sum(axis=1), -5, 5)
-    return Genome.from_arrays(rng.uniform(0.2, 3, 10), bias, weights, name=name)
+random_genome = partial(shared_random_genome, name=None, centred=True)  # unnamed: names would show
 
 
 def write_population(path, interference="none", lam=0.0, duration=10.0, size=3, seed=0, fitness=True):

@@ -10,18 +10,17 @@ import base64
 import json
 import re
 import sys
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import random_genome as shared_random_genome
 from dash import Patch, no_update
 
 ROOT = Path(__file__).resolve().parent.parent
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
 
-from selfcause.genome import Genome, Population, save_population  # noqa: E402
-from selfcause.params import INPUT_NEURONS  # noqa: E402
+from selfcause.genome import Population, save_population  # noqa: E402
 
 
 def _app():
@@ -39,11 +38,7 @@ explore, library_page, model, state = _app()
 CLOCK = ["ancestor", "none", 0.0, 20.0, "clock", 1.5, 1.5, 12]
 
 
-def random_genome(seed: int) -> Genome:
-    rng = np.random.default_rng(seed)
-    weights = rng.uniform(-5, 5, (10, 10))
-    weights[list(INPUT_NEURONS)] = 0.0
-    return Genome.from_arrays(rng.uniform(0.2, 3, 10), np.clip(-0.5 * weights.sum(1), -5, 5), weights)
+random_genome = partial(shared_random_genome, name=None, centred=True)  # the served solutions
 
 
 @pytest.fixture(autouse=True)
