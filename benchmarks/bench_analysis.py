@@ -28,12 +28,9 @@ import argparse
 import statistics
 import sys
 import time
-from pathlib import Path
 
+import checkout  # noqa: F401 - puts this checkout first on sys.path, for `import pages`
 import plotly.io.json as pio_json
-
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
 
 BUDGET_MS = 300.0
 FIVE = ["ancestor", "control", "sigmoid", "squared", "sinusoidal"]

@@ -23,14 +23,12 @@ from pathlib import Path
 
 import numpy as np
 import plotly.io as pio
+from checkout import ROOT  # first, before selfcause: this checkout's code
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-
-from selfcause import figures  # noqa: E402
-from selfcause.genome import Genome, load_genome  # noqa: E402
-from selfcause.params import INPUT_NEURONS  # noqa: E402
-from selfcause.sim import Condition, simulate, warm_up  # noqa: E402
+from selfcause import figures
+from selfcause.genome import Genome, load_genome
+from selfcause.params import INPUT_NEURONS
+from selfcause.sim import Condition, simulate, warm_up
 
 BUDGET_MS = 100.0
 

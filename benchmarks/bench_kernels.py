@@ -26,14 +26,12 @@ import time
 
 import numba
 import numpy as np
+from baseline_kernel import baseline_score_trials  # beside this script (sys.path[0])
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from baseline_kernel import baseline_score_trials  # noqa: E402
-
-from selfcause import kernels  # noqa: E402
-from selfcause.genome import Genome, Population, save_population  # noqa: E402
-from selfcause.lights import clock_lights  # noqa: E402
-from selfcause.params import BIAS_BOUNDS, DEFAULT_PARAMS, TAU_BOUNDS, WEIGHT_BOUNDS, n_updates  # noqa: E402
+from selfcause import kernels
+from selfcause.genome import Genome, Population, save_population
+from selfcause.lights import clock_lights
+from selfcause.params import BIAS_BOUNDS, DEFAULT_PARAMS, TAU_BOUNDS, WEIGHT_BOUNDS, n_updates
 
 
 def random_population(size: int, seed: int = 2022) -> Population:

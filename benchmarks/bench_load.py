@@ -14,103 +14,36 @@ percentiles of each kind, and the latency of the pages fetched during the burst.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import os
-import socket
 import statistics
-import subprocess
-import sys
 import tempfile
 import threading
 import time
-import urllib.error
 import urllib.request
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+from running_app import callback_output, dash_post, rss_tree, running_app
+
 SOLUTIONS = ["ancestor", "control", "sigmoid", "squared", "sinusoidal", "control-r1", "sigmoid-r1",
              "squared-r1"]
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def rss_tree(pid: int) -> int:
-    total, stack, seen = 0, [pid], set()
-    while stack:
-        current = stack.pop()
-        if current in seen:
-            continue
-        seen.add(current)
-        try:
-            with open(f"/proc/{current}/status") as fh:
-                total += next(int(line.split()[1]) * 1024 for line in fh if line.startswith("VmRSS:"))
-            for task in os.listdir(f"/proc/{current}/task"):
-                with open(f"/proc/{current}/task/{task}/children") as fh:
-                    stack.extend(int(c) for c in fh.read().split())
-        except (OSError, ValueError, StopIteration):
-            continue
-    return total
-
-
-@contextlib.contextmanager
-def app_running(home: Path):
-    port = free_port()
-    env = dict(os.environ, SELFCAUSE_HOME=str(home), PYTHONUNBUFFERED="1")
-    log = open(home / "server.log", "w")  # noqa: SIM115 - closed below
-    proc = subprocess.Popen([sys.executable, str(ROOT / "app.py"), "--port", str(port), "--no-worker"],
-                            cwd=ROOT, env=env, stdout=log, stderr=subprocess.STDOUT)
-    url = f"http://127.0.0.1:{port}"
-    try:
-        deadline = time.monotonic() + 180
-        while True:
-            try:
-                with urllib.request.urlopen(url + "/", timeout=5):
-                    break
-            except OSError:
-                if proc.poll() is not None or time.monotonic() > deadline:
-                    raise SystemExit("the app did not start:\n"
-                                     + (home / "server.log").read_text()[-2000:]) from None
-                time.sleep(0.2)
-        yield url, proc
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-        log.close()
-
-
-def rainclouds_output(url: str) -> str:
-    with urllib.request.urlopen(url + "/_dash-dependencies", timeout=30) as response:
-        for dependency in json.loads(response.read()):
-            if "rc-graph.figure" in dependency["output"].strip(".").split("..."):
-                return dependency["output"]
-    raise SystemExit("no Rainclouds callback found")
-
-
 def post(url: str, output: str, k: int, duration: float, timeout: float):
-    outputs = [dict(zip(("id", "property"), o.rsplit(".", 1), strict=True))
-               for o in output.strip(".").split("...")]
-    values = {"rc-solutions": SOLUTIONS, "rc-t0": 0, "rc-t1": duration, "rc-psi": False,
-              "rc-interference": "squared", "rc-lam": round(0.2 + 0.01 * k, 2)}
-    body = {"output": output, "outputs": outputs, "changedPropIds": ["rc-t1.value"],
-            "inputs": [{"id": c, "property": "value", "value": v} for c, v in values.items()]}
-    request = urllib.request.Request(url + "/_dash-update-component", data=json.dumps(body).encode(),
-                                     headers={"Content-Type": "application/json"})
+    inputs = {"rc-solutions.value": SOLUTIONS, "rc-t0.value": 0, "rc-t1.value": duration,
+              "rc-psi.value": False, "rc-interference.value": "squared",
+              "rc-lam.value": round(0.2 + 0.01 * k, 2)}  # its own λ: never served from the run cache
     started = time.perf_counter()
     try:
-        with urllib.request.urlopen(request, timeout=timeout) as response:
-            text = response.read().decode()
+        status, reply = dash_post(url, output, inputs, timeout=timeout)
+    except OSError as exc:
+        return f"error {type(exc).__name__}", time.perf_counter() - started
+    text = json.dumps(reply)
+    if status != 200:
+        kind = "error HTTPError"
+    else:
         kind = "drawn" if '"rc-graph"' in text else ("busy" if "server is busy" in text else "other")
-    except (OSError, urllib.error.HTTPError) as exc:
-        kind = f"error {type(exc).__name__}"
     return kind, time.perf_counter() - started
 
 
@@ -129,8 +62,9 @@ def main() -> None:
     args = parser.parse_args()
     if not 1 <= args.requests <= 200:
         parser.error("--requests: 1 to 200")
-    with tempfile.TemporaryDirectory() as folder, app_running(Path(folder)) as (url, app):
-        output = rainclouds_output(url)
+    with (tempfile.TemporaryDirectory() as folder,
+          running_app(Path(folder), "--no-worker", startup=180) as (url, app)):
+        output = callback_output(url, "rc-graph.figure")
         idle = rss_tree(app.pid)
         peak, pages, done = [idle], [], threading.Event()
 

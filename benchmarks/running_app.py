@@ -1,4 +1,9 @@
-"""``python app.py`` as a user starts it, in a subprocess on a free loopback port (for the fault tests)."""
+"""The app as a user starts it (``python app.py``), in a subprocess on a free loopback port.
+
+The one way the tests (fault, load and browser tests) and the benchmarks start the app and talk
+to it: pytest finds this module through its ``pythonpath`` setting, a benchmark run as a script
+(``python benchmarks/bench_x.py``) beside it.
+"""
 
 from __future__ import annotations
 
@@ -9,9 +14,10 @@ import subprocess
 import sys
 import time
 import urllib.request
+from collections.abc import Sequence
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+from checkout import ROOT
 
 
 def free_port() -> int:
@@ -20,39 +26,51 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def _answers(url: str) -> bool:
+    try:
+        with urllib.request.urlopen(url, timeout=5) as response:
+            return response.status == 200
+    except OSError:
+        return False
+
+
+@contextlib.contextmanager
+def serving(command: Sequence[str | Path], log: Path, *, cwd: Path, env: dict[str, str], page: str = "/",
+            startup: float = 120.0):
+    """Run ``command --port <a free port>`` (its output in ``log``) and wait until it answers ``page``;
+    yield (base URL, its Popen); stop it afterwards (SIGTERM, then SIGKILL after 30 s)."""
+    port = free_port()
+    url = f"http://127.0.0.1:{port}"
+    with open(log, "w") as out:
+        proc = subprocess.Popen([*map(str, command), "--port", str(port)], cwd=cwd, env=env, stdout=out,
+                                stderr=subprocess.STDOUT)
+        try:
+            deadline = time.monotonic() + startup
+            while not _answers(url + page):  # the event waited for: the server answers
+                if proc.poll() is not None or time.monotonic() > deadline:
+                    raise AssertionError("the app did not start:\n" + log.read_text()[-3000:])
+                time.sleep(0.1)
+            yield url, proc
+        finally:
+            proc.terminate()
+            try:
+                proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+
+
 @contextlib.contextmanager
 def running_app(home: Path, *args: str, data: Path | None = None, startup: float = 120.0):
-    """Yield (base URL, the app's Popen) once the app answers its home page; stop it afterwards."""
+    """``python app.py *args`` with this user store (and shipped folder, when given), its log in
+    home/server.log; yield (base URL, the app's Popen) once it answers its home page; stop it afterwards."""
     home.mkdir(parents=True, exist_ok=True)
-    port = free_port()
     env = dict(os.environ, SELFCAUSE_HOME=str(home), PYTHONUNBUFFERED="1")
     if data is not None:
         env["SELFCAUSE_DATA"] = str(data)
-    log = open(home / "server.log", "w")  # noqa: SIM115 - closed below
-    proc = subprocess.Popen([sys.executable, str(ROOT / "app.py"), "--port", str(port), *args], cwd=ROOT,
-                            env=env, stdout=log, stderr=subprocess.STDOUT)
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + startup
-    try:
-        while True:  # the event waited for: the server answers
-            try:
-                with urllib.request.urlopen(url + "/", timeout=5) as response:
-                    if response.status == 200:
-                        break
-            except OSError:
-                pass
-            if proc.poll() is not None or time.monotonic() > deadline:
-                raise AssertionError("the app did not start:\n" + (home / "server.log").read_text()[-3000:])
-            time.sleep(0.1)
+    with serving([sys.executable, ROOT / "app.py", *args], home / "server.log", cwd=ROOT, env=env,
+                 startup=startup) as (url, proc):
         yield url, proc
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-        log.close()
 
 
 def rss_tree(pid: int) -> int:

@@ -11,20 +11,18 @@ be imported there before the wheel is installed.
 
 from __future__ import annotations
 
-import contextlib
 import os
 import shutil
 import subprocess
 import sys
 import sysconfig
-import time
 import urllib.request
 from pathlib import Path
 
 import pytest
+from running_app import ROOT, serving
 
-from .conftest import ROOT, _free_port
-from .test_app import trajectories, wait_for
+from .helpers import trajectories, wait_for
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
@@ -110,39 +108,10 @@ def test_simulate_runs_on_the_shipped_ancestor(installed):
     assert "12 lights" in run.stderr and str(out) in run.stderr
 
 
-@contextlib.contextmanager
-def _serving(installed):
-    port = _free_port()
-    log = open(installed["work"] / "serve.log", "w")  # noqa: SIM115 - closed below
-    proc = subprocess.Popen([str(installed["selfcause"]), "serve", "--port", str(port)],
-                            cwd=installed["outside"], env=installed["env"], stdout=log,
-                            stderr=subprocess.STDOUT)
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 180  # a fresh install compiles Numba's kernels once
-    try:
-        while True:
-            try:
-                with urllib.request.urlopen(url + "/explore", timeout=2) as response:
-                    if response.status == 200:
-                        break
-            except OSError:
-                pass
-            if proc.poll() is not None or time.monotonic() > deadline:
-                pytest.fail("the installed app did not start:\n"
-                            + (installed["work"] / "serve.log").read_text()[-3000:])
-            time.sleep(0.3)
-        yield url
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-        log.close()
-
-
 def test_serve_shows_the_explore_page_with_the_ancestors_12_trajectories(installed, browser):
-    with _serving(installed) as url:
+    serve = [installed["selfcause"], "serve"]  # a fresh install compiles Numba's kernels once: 180 s
+    with serving(serve, installed["work"] / "serve.log", cwd=installed["outside"], env=installed["env"],
+                 page="/explore", startup=180) as (url, _app):
         with urllib.request.urlopen(url + "/explore", timeout=10) as response:
             page = response.read().decode()
         assert '<meta property="og:title" content="selfcause: Explore">' in page  # the Explore page's own
