@@ -11,32 +11,14 @@ from __future__ import annotations
 import pytest
 from selenium.webdriver.common.by import By
 
-from .test_app import console_errors, open_page, query, set_number, wait_for
+from .helpers import TRACES_JS, click, console_errors, open_page, query, set_number, text, traces, wait_for
 
 pytestmark = pytest.mark.browser
-
-TRACES_JS = """
-const gd = document.querySelector(arguments[0] + ' .js-plotly-plot');
-if (!gd || !gd._fullData || !gd._fullData.length) { return null; }
-const list = (v) => (v && v.length !== undefined) ? Array.from(v).slice(0, 3000).map(Number) : [];
-return {
-    traces: gd._fullData.map(t => ({name: t.name, type: t.type, x: list(t.x), y: list(t.y),
-                                     median: list(t.median)})),
-    ytitle: gd._fullLayout.yaxis && gd._fullLayout.yaxis.title ? gd._fullLayout.yaxis.title.text : null,
-};
-"""
-
 
 DRAWN_JS = """
 return Array.from(document.querySelectorAll('.paper-graph .js-plotly-plot'))
     .filter(gd => gd._fullData && gd._fullData.length > 0).length;
 """
-
-
-def traces(br, graph_id):
-    """The graph's traces by name (None until it has data)."""
-    data = br.driver.execute_script(TRACES_JS, f"#{graph_id}")
-    return None if not data else {t["name"]: t for t in data["traces"]}
 
 
 def ytitle(br, graph_id):
@@ -48,16 +30,6 @@ def medians(br):
     """The median of every box, left panel then right (names repeat across the panels)."""
     data = br.driver.execute_script(TRACES_JS, "#rc-graph")
     return data and [t["median"][0] for t in data["traces"] if t["type"] == "box"]
-
-
-def text(br, selector):
-    found = br.driver.find_elements(By.CSS_SELECTOR, selector)
-    return found[0].text if found else ""
-
-
-def click(br, selector):
-    element = br.wait_for_element_by_css_selector(selector)
-    br.driver.execute_script("arguments[0].scrollIntoView({block: 'center'}); arguments[0].click();", element)
 
 
 def checked(br, checklist_id, value):

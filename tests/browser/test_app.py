@@ -3,76 +3,25 @@
 from __future__ import annotations
 
 import json
-from urllib.parse import parse_qs, urlparse
 
 import pytest
-from dash.testing.wait import until
 from selenium.webdriver.common.action_chains import ActionChains
 from selenium.webdriver.common.by import By
-from selenium.webdriver.common.keys import Keys
+
+from .helpers import (
+    choose,
+    console_errors,
+    open_explore,
+    open_page,
+    plot,
+    query,
+    set_number,
+    trace,
+    trajectories,
+    wait_for,
+)
 
 pytestmark = pytest.mark.browser
-
-PLOT_JS = """
-const gd = document.querySelector(arguments[0] + ' .js-plotly-plot');
-if (!gd || !gd._fullData) { return null; }
-const list = (v) => (v && v.length !== undefined) ? Array.from(v).slice(0, 400).map(Number) : [];
-return {
-    traces: gd._fullData.map(t => ({name: t.name, type: t.type, mode: t.mode || null,
-                                     n: (t.x && t.x.length) || 0, x: list(t.x), y: list(t.y)})),
-    shapes: (gd.layout.shapes || []).map(s => ({x0: s.x0})),
-};
-"""
-
-
-def plot(br, graph_id):
-    return br.driver.execute_script(PLOT_JS, f"#{graph_id}")
-
-
-def trace(br, graph_id, name):
-    data = plot(br, graph_id)
-    if not data:
-        return None
-    return next((t for t in data["traces"] if t["name"] == name), None)
-
-
-def trajectories(br):
-    data = plot(br, "ex-arena")
-    if not data:
-        return []
-    return [t for t in data["traces"] if t["mode"] == "lines" and t["name"].startswith("light ")]
-
-
-def console_errors(br):
-    return [e for e in br.get_logs() if e.get("level") == "SEVERE"]
-
-
-def wait_for(condition, timeout=10, what="condition"):
-    return until(condition, timeout=timeout, msg=f"timed out waiting for {what}")
-
-
-def open_page(br, path):
-    br.driver.get(br.base + path)
-    br.wait_for_element_by_css_selector("#_pages_content", timeout=15)
-
-
-def set_number(br, selector, value):
-    box = br.wait_for_element_by_css_selector(selector)
-    box.send_keys(Keys.CONTROL, "a")
-    box.send_keys(Keys.DELETE)
-    box.send_keys(str(value), Keys.ENTER, Keys.TAB)  # Dash 4 sliders commit a typed value on blur
-
-
-def choose(br, dropdown_id, label):
-    br.wait_for_element_by_css_selector(f"#{dropdown_id}").click()
-    option = wait_for(lambda: next((o for o in br.driver.find_elements(By.CSS_SELECTOR, "[role=option]")
-                                    if label in o.text), None), what=f"option {label!r}")
-    option.click()
-
-
-def query(br):
-    return {k: v[-1] for k, v in parse_qs(urlparse(br.driver.current_url).query).items()}
-
 
 def test_every_page_loads_without_console_errors(br):
     open_page(br, "/")
@@ -101,8 +50,7 @@ def test_explore_opens_on_the_ancestors_12_clock_trajectories(br):
 
 
 def test_changing_lambda_or_interference_changes_the_trajectories(br):
-    open_page(br, "/explore?interference=squared&lam=0&duration=20")
-    wait_for(lambda: len(trajectories(br)) == 12, what="12 trajectories")
+    open_explore(br, "/explore?interference=squared&lam=0&duration=20")
     before = trace(br, "ex-arena", "light 12")["x"]
     set_number(br, "#ex-lam input[type=number]", 0.5)
     wait_for(lambda: trace(br, "ex-arena", "light 12")["x"] != before, what="new trajectories after λ")
@@ -116,8 +64,7 @@ def test_changing_lambda_or_interference_changes_the_trajectories(br):
 
 
 def test_clicking_the_arena_moves_the_light(br):
-    open_page(br, "/explore?duration=10")
-    wait_for(lambda: len(trajectories(br)) == 12, what="12 trajectories")
+    open_explore(br, "/explore?duration=10")
     x0, x1 = br.driver.execute_script(
         "return document.querySelector('#ex-arena .js-plotly-plot')._fullLayout.xaxis.range")
     drag = br.wait_for_element_by_css_selector("#ex-arena .nsewdrag")  # the plot area
@@ -164,8 +111,7 @@ def test_bad_values_show_messages_and_never_break_the_page(br):
 
 
 def test_the_time_slider_moves_the_robot_and_the_cursor(br):
-    open_page(br, "/explore?duration=20&t=0")
-    wait_for(lambda: len(trajectories(br)) == 12, what="12 trajectories")
+    open_explore(br, "/explore?duration=20&t=0")
     start = trace(br, "ex-arena", "robot at t")["y"]
     set_number(br, "#ex-time input[type=number]", 15)
     wait_for(lambda: plot(br, "ex-timeseries")["shapes"][0]["x0"] == 15, what="the cursor at t = 15")

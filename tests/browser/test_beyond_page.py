@@ -5,8 +5,7 @@ from __future__ import annotations
 import pytest
 from selenium.webdriver.common.by import By
 
-from .test_analysis_pages import click, text, traces
-from .test_app import console_errors, open_page, query, set_number, wait_for
+from .helpers import choose, click, console_errors, open_page, query, set_number, text, traces, wait_for
 
 pytestmark = pytest.mark.browser
 
@@ -60,8 +59,6 @@ def test_bad_url_values_show_a_message_and_fall_back(sbr):
 
 
 def test_the_lesions_page_neuron_picker_clamps_a_neuron(sbr):
-    from .test_app import choose
-
     open_page(sbr, "/lesions?solution=squared&lesions=intact&neuron=6&clamp=0&duration=20")
     wait_for(lambda: "Neuron 6 clamped to 0: 12 of 12" in text(sbr, "#le-lesioned-title"), timeout=20,
              what="neuron 6 clamped")
@@ -75,8 +72,6 @@ def test_the_lesions_page_neuron_picker_clamps_a_neuron(sbr):
 
 
 def test_robustness_view_draws_one_curve_per_solution_and_keeps_them_in_the_url(sbr):
-    from .test_app import choose
-
     open_page(sbr, "/beyond?view=robustness&solutions=squared,sigmoid&duration=20")
     wait_for(lambda: traces(sbr, "by-robustness-graph"), timeout=20, what="the robustness curves")
     curves = traces(sbr, "by-robustness-graph")

@@ -5,8 +5,7 @@ from __future__ import annotations
 import pytest
 from selenium.webdriver.common.keys import Keys
 
-from .test_analysis_pages import text, traces
-from .test_app import choose, console_errors, open_page, plot, query, trajectories, wait_for
+from .helpers import choose, console_errors, open_page, plot, query, text, traces, trajectories, wait_for
 
 pytestmark = pytest.mark.browser
 

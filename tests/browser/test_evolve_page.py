@@ -6,7 +6,7 @@ import time
 
 import pytest
 
-from browser.test_app import console_errors, open_page, plot, set_number, trajectories, wait_for
+from .helpers import console_errors, open_page, plot, set_number, trajectories, wait_for
 
 pytestmark = pytest.mark.browser
 

@@ -8,7 +8,7 @@ from selenium.webdriver.common.by import By
 from selfcause.census import read_census
 from selfcause.paths import shipped_census_dir as default_census_dir
 
-from .test_app import console_errors, open_page, query, wait_for
+from .helpers import console_errors, open_page, query, wait_for
 
 pytestmark = pytest.mark.browser
 

@@ -1,0 +1,109 @@
+"""What the browser tests do to a page and read from it: open, type, choose, click, wait, read the plots.
+
+``br`` is the session's dash.testing Browser with ``br.base`` the app's URL (the ``br`` and ``sbr``
+fixtures in conftest.py).
+"""
+
+from __future__ import annotations
+
+from urllib.parse import parse_qs, urlparse
+
+from dash.testing.wait import until
+from selenium.webdriver.common.by import By
+from selenium.webdriver.common.keys import Keys
+
+PLOT_JS = """
+const gd = document.querySelector(arguments[0] + ' .js-plotly-plot');
+if (!gd || !gd._fullData) { return null; }
+const list = (v) => (v && v.length !== undefined) ? Array.from(v).slice(0, 400).map(Number) : [];
+return {
+    traces: gd._fullData.map(t => ({name: t.name, type: t.type, mode: t.mode || null,
+                                     n: (t.x && t.x.length) || 0, x: list(t.x), y: list(t.y)})),
+    shapes: (gd.layout.shapes || []).map(s => ({x0: s.x0})),
+};
+"""
+
+TRACES_JS = """
+const gd = document.querySelector(arguments[0] + ' .js-plotly-plot');
+if (!gd || !gd._fullData || !gd._fullData.length) { return null; }
+const list = (v) => (v && v.length !== undefined) ? Array.from(v).slice(0, 3000).map(Number) : [];
+return {
+    traces: gd._fullData.map(t => ({name: t.name, type: t.type, x: list(t.x), y: list(t.y),
+                                     median: list(t.median)})),
+    ytitle: gd._fullLayout.yaxis && gd._fullLayout.yaxis.title ? gd._fullLayout.yaxis.title.text : null,
+};
+"""
+
+
+def plot(br, graph_id):
+    """The graph's traces (their first 400 points) and shapes, or None before it is drawn."""
+    return br.driver.execute_script(PLOT_JS, f"#{graph_id}")
+
+
+def trace(br, graph_id, name):
+    data = plot(br, graph_id)
+    if not data:
+        return None
+    return next((t for t in data["traces"] if t["name"] == name), None)
+
+
+def trajectories(br):
+    """The Explore arena's trajectory lines ('light 1', 'light 2', ...)."""
+    data = plot(br, "ex-arena")
+    if not data:
+        return []
+    return [t for t in data["traces"] if t["mode"] == "lines" and t["name"].startswith("light ")]
+
+
+def traces(br, graph_id):
+    """The graph's traces by name, their first 3000 points (None until it has data)."""
+    data = br.driver.execute_script(TRACES_JS, f"#{graph_id}")
+    return None if not data else {t["name"]: t for t in data["traces"]}
+
+
+def console_errors(br):
+    return [e for e in br.get_logs() if e.get("level") == "SEVERE"]
+
+
+def wait_for(condition, timeout=10, what="condition"):
+    return until(condition, timeout=timeout, msg=f"timed out waiting for {what}")
+
+
+def open_page(br, path):
+    br.driver.get(br.base + path)
+    br.wait_for_element_by_css_selector("#_pages_content", timeout=15)
+
+
+def open_explore(br, path):
+    """Open Explore at this URL (path and query) and wait for its 12 trajectories."""
+    open_page(br, path)
+    wait_for(lambda: len(trajectories(br)) == 12, what="12 trajectories")
+
+
+def set_number(br, selector, value):
+    box = br.wait_for_element_by_css_selector(selector)
+    box.send_keys(Keys.CONTROL, "a")
+    box.send_keys(Keys.DELETE)
+    box.send_keys(str(value), Keys.ENTER, Keys.TAB)  # Dash 4 sliders commit a typed value on blur
+
+
+def choose(br, dropdown_id, label):
+    br.wait_for_element_by_css_selector(f"#{dropdown_id}").click()
+    option = wait_for(lambda: next((o for o in br.driver.find_elements(By.CSS_SELECTOR, "[role=option]")
+                                    if label in o.text), None), what=f"option {label!r}")
+    option.click()
+
+
+def click(br, selector):
+    element = br.wait_for_element_by_css_selector(selector)
+    br.driver.execute_script("arguments[0].scrollIntoView({block: 'center'}); arguments[0].click();", element)
+
+
+def text(br, selector):
+    found = br.driver.find_elements(By.CSS_SELECTOR, selector)
+    return found[0].text if found else ""
+
+
+def query(br):
+    """The current URL's query parameters (the last value of each)."""
+    return {k: v[-1] for k, v in parse_qs(urlparse(br.driver.current_url).query).items()}
