@@ -406,12 +406,8 @@ def test_format_tag_not_a_string():
 def test_member_with_wrong_format_tag():
     d = population_dict(2)
     d["genomes"][1]["format"] = POPULATION_FORMAT
-    rejects(
-        d,
-        "pop.json: genomes[1].format: expected 'selfcause.genome/1'",
-        source="pop.json",
-        population=True,
-    )
+    rejects(d, "pop.json: genomes[1].format: expected 'selfcause.genome/1'",
+            source="pop.json", population=True)
 
 
 def test_missing_format():
@@ -443,12 +439,7 @@ def test_missing_field(key):
 def test_missing_field_in_member():
     d = population_dict(2)
     del d["genomes"][0]["tau"]
-    rejects(
-        d,
-        "pop.json: genomes[0]: missing field 'tau'",
-        source="pop.json",
-        population=True,
-    )
+    rejects(d, "pop.json: genomes[0]: missing field 'tau'", source="pop.json", population=True)
 
 
 def test_missing_genomes():

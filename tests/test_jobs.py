@@ -69,6 +69,16 @@ def uninterrupted(tmp_path, spec: JobSpec):
     return out
 
 
+def running_job(home, spec: JobSpec, past: int):
+    """(job id, worker): ``spec`` queued and a worker started on it, once it is ``past`` generations in."""
+    store = JobStore(home)
+    job_id = store.submit(spec)
+    store.close()
+    worker = start_worker(home)
+    wait_for(lambda: len(progress_of(home, job_id)) > past)
+    return job_id, worker
+
+
 @pytest.fixture
 def home(tmp_path):
     return tmp_path / "home"
@@ -129,11 +139,7 @@ def test_cancel_stops_a_running_job_at_a_checkpoint_and_the_worker_goes_on(home)
 
 def test_a_sigkilled_worker_is_restarted_and_the_job_ends_as_if_never_stopped(home, tmp_path):
     spec = JobSpec(generations=1500, seed=3, **SMALL)
-    store = JobStore(home)
-    job_id = store.submit(spec)
-    store.close()
-    worker = start_worker(home)
-    wait_for(lambda: len(progress_of(home, job_id)) > 120)
+    job_id, worker = running_job(home, spec, past=120)
     worker.send_signal(signal.SIGKILL)
     worker.wait(timeout=30)
     assert state_of(home, job_id)["state"] == "running"  # nobody knows yet
@@ -150,11 +156,7 @@ def test_a_sigkilled_worker_is_restarted_and_the_job_ends_as_if_never_stopped(ho
 
 def test_a_stopped_worker_leaves_its_job_queued_and_resumable(home, tmp_path):
     spec = JobSpec(generations=1500, seed=4, **SMALL)
-    store = JobStore(home)
-    job_id = store.submit(spec)
-    store.close()
-    worker = start_worker(home)
-    wait_for(lambda: len(progress_of(home, job_id)) > 100)
+    job_id, worker = running_job(home, spec, past=100)
     worker.terminate()  # what stopping the app does
     assert worker.wait(timeout=30) == 0
     assert state_of(home, job_id)["state"] == "queued"
