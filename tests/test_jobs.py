@@ -9,6 +9,7 @@ import signal
 import subprocess
 import sys
 import time
+from contextlib import closing
 
 import pytest
 
@@ -46,19 +47,13 @@ def wait_for(predicate, timeout=60.0, every=0.05):
 
 
 def state_of(home, job_id):
-    store = JobStore(home)
-    try:
+    with closing(JobStore(home)) as store:
         return store.get(job_id)
-    finally:
-        store.close()
 
 
 def progress_of(home, job_id):
-    store = JobStore(home)
-    try:
+    with closing(JobStore(home)) as store:
         return store.progress(job_id)
-    finally:
-        store.close()
 
 
 def uninterrupted(tmp_path, spec: JobSpec):
