@@ -139,7 +139,8 @@ def test_paper_links_open_their_views_with_the_values_in_the_controls(sbr):
 
     _open_paper_link(sbr, 13)
     wait_for(lambda: query(sbr).get("solution") == "sinusoidal", timeout=15, what="Figure 13's probe view")
-    assert sbr.find_element("#pr-side input[value=left]").is_selected()
+    # the link's own URL matches at once: wait for the page's controls before reading them
+    assert sbr.wait_for_element_by_css_selector("#pr-side input[value=left]").is_selected()
     assert "spike" in sbr.find_element("#pr-kind").text
     assert sbr.find_element("#pr-onset").get_attribute("value") == "28"
 
@@ -150,7 +151,7 @@ def test_paper_links_open_their_views_with_the_values_in_the_controls(sbr):
 
     _open_paper_link(sbr, 3)
     wait_for(lambda: query(sbr).get("focus") == "6", timeout=15, what="Figure 3's Explore view")
-    assert "ancestor" in sbr.find_element("#ex-solution").text
+    assert "ancestor" in sbr.wait_for_element_by_css_selector("#ex-solution").text
     assert "light 6" in sbr.find_element("#ex-focus").text
     assert sbr.find_element("#ex-duration").get_attribute("value") == "30"
     wait_for(lambda: "B" in text(sbr, "#ex-orbits"), what="the orbit types on Explore")
