@@ -43,10 +43,13 @@ if not INSTALLED and str(ROOT) not in sys.path:  # `python /path/to/app.py` find
 # the package is `selfcause` and finds the pages at web/pages under it).
 _DASH_NAME = "selfcause" if INSTALLED else __name__
 
-NAV = (("Model", "/"), ("Explore", "/explore"), ("Rainclouds", "/rainclouds"), ("Lesions", "/lesions"),
-       ("Probes", "/probes"), ("Paper figures", "/paper"), ("Strategies", "/strategies"),
-       ("Beyond", "/beyond"), ("Evolve", "/evolve"), ("Library", "/library"))
 TITLE = "selfcause: coping with self-caused stimuli"
+
+
+def nav_links() -> list[tuple[str, str]]:
+    """(label, path) of every registered page, in its ``order``: each page names itself in register_page."""
+    pages = sorted(dash.page_registry.values(), key=lambda page: page["order"])
+    return [(page["name"], page["path"]) for page in pages]
 
 
 def _navbar() -> html.Nav:
@@ -56,7 +59,7 @@ def _navbar() -> html.Nav:
                   className="tagline"),
         html.Div(className="nav-links", children=[
             dcc.Link(label, href=href, className="nav-link", id=f"nav-{href.strip('/') or 'model'}")
-            for label, href in NAV
+            for label, href in nav_links()
         ]),
     ])
 

@@ -24,7 +24,7 @@ from selfcause.params import INTERFERENCE_KINDS
 
 from ._common import REPLACE_QUERY_JS, first, message, problem_text, query_string, safe_layout
 
-dash.register_page(__name__, path="/evolve", name="Evolve", title="selfcause: Evolve", order=6)
+dash.register_page(__name__, path="/evolve", name="Evolve", title="selfcause: Evolve", order=8)
 
 POLL_MS = 1000
 _STORES: dict[str, JobStore] = {}

@@ -52,7 +52,7 @@ from ._analysis_common import (
 )
 from ._common import REPLACE_QUERY_JS, message, problem_text, query_string, safe_layout
 
-dash.register_page(__name__, path="/lesions", name="Lesions", title="selfcause: Lesions", order=4)
+dash.register_page(__name__, path="/lesions", name="Lesions", title="selfcause: Lesions", order=3)
 
 CONTROLS = ("le-solution", "le-lesions", "le-duration", "le-threshold", "le-interference", "le-lam",
             "le-neuron", "le-clamp", "le-clamp-from")

@@ -18,7 +18,7 @@ from selfcause.library import default_library
 
 from ._common import REPLACE_QUERY_JS, decode_upload, first, message, problem_text, query_string, safe_layout
 
-dash.register_page(__name__, path="/library", name="Library", title="selfcause: Library", order=2)
+dash.register_page(__name__, path="/library", name="Library", title="selfcause: Library", order=9)
 
 
 def _explore_href(solution) -> str:

@@ -7,14 +7,19 @@ stimulation used in the plot of the mixed input, 0..1, default 0).
 from __future__ import annotations
 
 import dash
-from dash import Input, Output, callback, dcc, html, no_update
+from dash import Input, callback, dcc, html, no_update
 
 from selfcause import figures
 from selfcause.params import DEFAULT_PARAMS as P
 
-from ._common import REPLACE_QUERY_JS, first, message, problem_text, query_string, safe_layout
+from ._common import message, problem_text, safe_layout
+from ._protocol import Field, Ids, PageState, UrlSync, num_text, outputs
 
 dash.register_page(__name__, path="/", name="Model", title="selfcause: the model", order=0)
+
+# --- ids: every element id of the page, used by the layout and the callbacks ------------------------
+ID = Ids("mo", "explore", "robot", "lam", "s", "custom", "message", "psi")
+URL = UrlSync("mo")
 
 INTRO = r"""
 ## The robot and its self-caused stimuli
@@ -74,43 +79,62 @@ def _fmt(text: str) -> str:
                        b=P.sine_base, rf=P.sine_rate, wmax=P.weight_max, dt=P.dt)
 
 
-def _number(query, key, default):
-    raw = first(query, key)
-    if raw is None:
-        return default, None
+# --- state: what the controls hold, from and to the URL --------------------------------------------
+
+def _unit(value) -> float:
+    """A number in [0, 1] (λ and s)."""
     try:
-        value = float(raw)
-    except ValueError:
-        value = float("nan")
-    if not 0.0 <= value <= 1.0:
-        return default, f"URL {key}={str(raw)[:30]}: must be a number between 0 and 1; using {default:g}."
-    return value, None
+        x = float(value)
+    except (TypeError, ValueError):
+        x = float("nan")
+    if not 0.0 <= x <= 1.0:
+        raise ValueError("must be a number between 0 and 1")
+    return x
+
+
+class ModelState(PageState):
+    """λ and s of the interference plot, and the user's own ψ(m) (text; checked when plotted)."""
+
+    FIELDS = (Field("lam", 0.5, _unit, num_text, refused="using 0.5"),
+              Field("s", 0.0, _unit, num_text, refused="using 0"),
+              Field("psi", "", str, lambda text: text or None))
+
+    @classmethod
+    def from_controls(cls, lam, s, psi=""):
+        if lam is None or s is None or not (0 <= lam <= 1 and 0 <= s <= 1):
+            raise ValueError(f"λ and s must be numbers between 0 and 1, got λ = {lam}, s = {s}")
+        return cls(lam=lam, s=s, psi=(psi or "").strip())
+
+
+# --- compute and render ---------------------------------------------------------------------------
+
+def compute(state: ModelState):
+    """The interference figure (ValueError naming the problem if the user's ψ is not valid)."""
+    return figures.interference_figure(state.lam, state.s, custom=state.psi)
 
 
 @safe_layout
 def layout(**query):
-    lam, bad_lam = _number(query, "lam", 0.5)
-    s, bad_s = _number(query, "s", 0.0)
-    custom, bad_psi = first(query, "psi") or "", None
+    state, problems = ModelState.from_query(query)
     try:
-        figure = figures.interference_figure(lam, s, custom=custom)
+        figure = compute(state)
     except ValueError as exc:
-        custom, bad_psi = "", f"URL psi: {exc}; not plotted."
-        figure = figures.interference_figure(lam, s)
+        problems.append(f"URL psi: {exc}; not plotted.")
+        state = state.replace(psi="")
+        figure = compute(state)
     return html.Div(className="model", children=[
-        dcc.Store(id="mo-query"),
-        html.Div(id="mo-query-sink", hidden=True),
-        message([m for m in (bad_lam, bad_s, bad_psi) if m], "warning"),
+        *URL.components(),
+        message(problems, "warning"),
         html.Div(className="model-grid", children=[
             html.Div(className="model-text", children=[
                 dcc.Markdown(_fmt(INTRO), mathjax=True),
-                dcc.Link("Explore the ancestor's 12 trajectories ›", href="/explore", id="mo-explore",
+                dcc.Link("Explore the ancestor's 12 trajectories ›", href="/explore", id=ID.explore,
                          className="button cta"),
                 dcc.Markdown(_fmt(SENSORS), mathjax=True),
                 dcc.Markdown(_fmt(CTRNN), mathjax=True),
             ]),
             html.Div(className="model-figures", children=[
-                dcc.Graph(id="mo-robot", figure=figures.robot_figure(), className="robot-graph",
+                dcc.Graph(id=ID.robot, figure=figures.robot_figure(), className="robot-graph",
                           config={"displayModeBar": False, "staticPlot": True}),
                 html.Div("The robot at the start, facing +y: wheels at ±π/2, light sensors (yellow) at ±π/3.",
                          className="caption"),
@@ -118,26 +142,25 @@ def layout(**query):
                 html.Div(className="psi-controls", children=[
                     html.Div(className="control", children=[
                         html.Label("λ, weight of interference", className="control-label"),
-                        dcc.Slider(id="mo-lam", min=0, max=1, step=0.01, value=lam,
+                        dcc.Slider(id=ID.lam, min=0, max=1, step=0.01, value=state.lam,
                                    marks={0: "0", 0.5: "0.5", 1: "1"}),
                     ]),
                     html.Div(className="control", children=[
                         html.Label("s, environmental stimulation", className="control-label"),
-                        dcc.Slider(id="mo-s", min=0, max=1, step=0.01, value=s,
+                        dcc.Slider(id=ID.s, min=0, max=1, step=0.01, value=state.s,
                                    marks={0: "0", 0.5: "0.5", 1: "1"}),
                     ]),
                 ]),
                 html.Div(className="control", children=[
                     html.Label("Your own ψ(m) (plotted in green; use it as interference 'custom' anywhere)",
                                className="control-label"),
-                    dcc.Input(id="mo-custom", type="text", value=custom, debounce=True,
-                              className="text-input", placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))",
-                              style={"width": "100%", "boxSizing": "border-box"}),
+                    dcc.Input(id=ID.custom, type="text", value=state.psi, debounce=True,
+                              className="text-input", placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))"),
                     html.Div("numbers, m, + - * / **, abs exp log sqrt tanh sin cos min max clip; values "
                              "within [0, 1] for m in [-1, 1]", className="hint"),
                 ]),
-                html.Div(id="mo-message"),
-                dcc.Graph(id="mo-psi", className="psi-graph", figure=figure,
+                html.Div(id=ID.message),
+                dcc.Graph(id=ID.psi, className="psi-graph", figure=figure,
                           config={"displaylogo": False, "displayModeBar": False}),
                 html.Div(className="caption", children=(
                     "Left: the mixed input s′ = λψ(m) + (1 − λ)s (solid) and ψ(m) (dotted) against the motor "
@@ -149,25 +172,17 @@ def layout(**query):
     ])
 
 
+# --- the callback: controls -> state -> compute -> outputs by name ------------------------------------
+
 @callback(
-    Output("mo-psi", "figure"),
-    Output("mo-message", "children"),
-    Output("mo-query", "data"),
-    Input("mo-lam", "value"),
-    Input("mo-s", "value"),
-    Input("mo-custom", "value"),
+    output=outputs(figure=(ID.psi, "figure"), message=(ID.message, "children"), query=URL.output()),
+    inputs=[Input(ID.lam, "value"), Input(ID.s, "value"), Input(ID.custom, "value")],
     prevent_initial_call=True,
 )
 def update_psi(lam, s, custom=""):
     """λ, s and the user's ψ -> the interference plot."""
     try:
-        if lam is None or s is None or not (0 <= lam <= 1 and 0 <= s <= 1):
-            raise ValueError(f"λ and s must be numbers between 0 and 1, got λ = {lam}, s = {s}")
-        custom = (custom or "").strip()
-        return (figures.interference_figure(lam, s, custom=custom), None,
-                query_string({"lam": f"{lam:g}", "s": f"{s:g}", "psi": custom or None}))
+        state = ModelState.from_controls(lam, s, custom)
+        return {"figure": compute(state), "message": None, "query": state.to_query()}
     except Exception as exc:
-        return no_update, message(problem_text(exc)), no_update
-
-
-dash.clientside_callback(REPLACE_QUERY_JS, Output("mo-query-sink", "children"), Input("mo-query", "data"))
+        return {"figure": no_update, "message": message(problem_text(exc)), "query": no_update}

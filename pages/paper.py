@@ -18,7 +18,7 @@ from ._analysis_common import LOADING_OVERLAY, empty_figure, send_frame
 from ._common import first, message, problem_text, safe_layout
 
 dash.register_page(__name__, path="/paper", name="Paper figures", title="selfcause: the paper's figures",
-                   order=6)
+                   order=5)
 
 INTRO = ("Garner & Egbert (2022) show 13 figures, all of them from the model: Figure 4 plots the "
          "interference functions from their equations; the other twelve show evolved solutions. Each is "

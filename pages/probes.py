@@ -47,7 +47,7 @@ from ._analysis_common import (
 )
 from ._common import REPLACE_QUERY_JS, message, problem_text, query_string, safe_layout
 
-dash.register_page(__name__, path="/probes", name="Probes", title="selfcause: Probes", order=5)
+dash.register_page(__name__, path="/probes", name="Probes", title="selfcause: Probes", order=4)
 
 CONTROLS = ("pr-solution", "pr-light", "pr-side", "pr-kind", "pr-onset", "pr-probe-duration", "pr-amplitude",
             "pr-a", "pr-b", "pr-duration", "pr-interference", "pr-lam")

@@ -42,7 +42,7 @@ from ._analysis_common import (
 )
 from ._common import REPLACE_QUERY_JS, heavy_slot, message, problem_text, query_string, safe_layout
 
-dash.register_page(__name__, path="/rainclouds", name="Rainclouds", title="selfcause: Rainclouds", order=3)
+dash.register_page(__name__, path="/rainclouds", name="Rainclouds", title="selfcause: Rainclouds", order=2)
 
 CONTROLS = ("rc-solutions", "rc-t0", "rc-t1", "rc-psi", "rc-interference", "rc-lam")
 MOTOR_NAMES = {"motor_left": "left m_L", "motor_right": "right m_R"}

@@ -34,7 +34,7 @@ from ._strategies_state import ANY, TABLE_COLUMNS, explore_href, from_query, fro
 
 GRAPH_CONFIG = {"displaylogo": False}
 
-dash.register_page(__name__, path="/strategies", name="Strategies", title="selfcause: Strategies", order=7)
+dash.register_page(__name__, path="/strategies", name="Strategies", title="selfcause: Strategies", order=6)
 
 def _conditions(frame) -> list[str]:
     return sorted(set(frame["condition"]), key=condition_order)

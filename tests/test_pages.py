@@ -291,11 +291,13 @@ def test_model_page_has_equations_and_a_live_psi_plot():
     assert len(markdown) == 3 and all(m.mathjax for m in markdown)
     assert find(page, "mo-explore").href == "/explore"
     assert any("\\tau_i" in m.children for m in markdown)
-    fig, msg, query = model.update_psi(0.3, 0.1)
+    out = model.update_psi(0.3, 0.1)
+    fig, msg, query = out["figure"], out["message"], out["query"]
     assert msg is None and query == "?lam=0.3&s=0.1"
     squared = next(t for t in fig.data if t.name == "squared")
     assert np.allclose(squared.y, 0.3 * np.asarray(squared.x) ** 2 + 0.7 * 0.1)
-    fig, msg, _ = model.update_psi(None, 0.1)
+    out = model.update_psi(None, 0.1)
+    fig, msg = out["figure"], out["message"]
     assert fig is no_update and "between 0 and 1" in text_of(msg)
     assert "must be a number between 0 and 1" in text_of(model.layout(lam="2"))
 
