@@ -8,8 +8,6 @@ the download of a DataFrame. Callbacks call these; tests call them directly.
 
 from __future__ import annotations
 
-import math
-
 from dash import dcc, html
 
 from selfcause import figures
@@ -19,6 +17,7 @@ from selfcause.params import INTERFERENCE_KINDS
 from selfcause.sim import LESIONS, Condition
 
 from ._common import first
+from ._protocol import num_text, number, send_frame  # noqa: F401 (re-exported: the pages' one number parsers)
 
 OWN = "own"
 """The condition-control value meaning 'each solution in its own evolution condition'."""
@@ -40,33 +39,6 @@ assert set(LESION_NAMES) == set(LESIONS)
 
 
 # --- checked numbers --------------------------------------------------------------------------
-
-def number(name: str, value, lo: float | None = None, hi: float | None = None, *,
-           lo_open: bool = False) -> float:
-    """A finite float within [lo, hi] (or (lo, hi] with lo_open), else a one-line ValueError."""
-    if value is None or value == "":
-        raise ValueError(f"{name}: enter a number")
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a number, got {str(value)[:40]!r}") from None
-    if not math.isfinite(x):
-        raise ValueError(f"{name}: expected a finite number, got {str(value)[:40]!r}")
-    too_low = lo is not None and (x <= lo if lo_open else x < lo)
-    if too_low or (hi is not None and x > hi):
-        low = f"> {lo:g}" if lo_open else f">= {lo:g}"
-        raise ValueError(f"{name}: must be {low} and <= {hi:g}, got {x:g}")
-    return x
-
-
-def num_text(value) -> str | None:
-    """A number as short URL text (``0.5``, ``50``), or None."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        return None
-    return f"{x:.6g}" if math.isfinite(x) else None
-
 
 def parse_lesions(value) -> frozenset:
     """Lesion ids from a list or from URL text ``interference-left,environment-right`` (``intact``: none)."""
@@ -238,13 +210,6 @@ def downloads(prefix: str):
         html.Button("Parquet", id=f"{prefix}-download-parquet", className="button"),
         dcc.Download(id=f"{prefix}-download"),
     ])
-
-
-def send_frame(frame, name: str, parquet: bool):
-    """dcc.send_data_frame of a DataFrame as ``name.csv`` or ``name.parquet``."""
-    if parquet:
-        return dcc.send_data_frame(frame.to_parquet, name + ".parquet", index=False)
-    return dcc.send_data_frame(frame.to_csv, name + ".csv", index=False, float_format="%.10g")
 
 
 def empty_figure() -> dict:

@@ -15,6 +15,7 @@ from selfcause.psi import check as check_psi
 from selfcause.sim import Condition, Trajectories
 
 from ._common import first, heavy, query_string
+from ._protocol import finite, num_text, safe_float
 
 APP_MAX_DURATION = 200.0
 """Longest trial the Explore page runs (20 000 steps; the paper analyses T = 50)."""
@@ -41,43 +42,24 @@ class ExploreState:
 
     def to_query(self) -> str:
         """The URL query string of this state (``?solution=...&...``)."""
-        params = {"solution": self.solution, "interference": self.interference, "lam": _num(self.lam),
-                  "duration": _num(self.duration)}
+        params = {"solution": self.solution, "interference": self.interference, "lam": num_text(self.lam),
+                  "duration": num_text(self.duration)}
         if self.mode == "one":
-            params["light"] = f"{_num(self.light[0])},{_num(self.light[1])}"
+            params["light"] = f"{num_text(self.light[0])},{num_text(self.light[1])}"
         else:
             params["lights"] = "clock"
         params["focus"] = self.focus
-        params["t"] = _num(self.t)
+        params["t"] = num_text(self.t)
         if self.interference == "custom":
             params["psi"] = self.psi
         return query_string(params)
-
-
-def _num(value) -> str | None:
-    """A number as short text (``0.5``, ``50``), or None if it is not a number."""
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        return None
-    return f"{number:.6g}" if math.isfinite(number) else None
-
-
-def _number(name: str, text) -> float:
-    try:
-        value = float(text)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a number, got {str(text)[:40]!r}") from None
-    if not math.isfinite(value):
-        raise ValueError(f"{name}: expected a finite number, got {str(text)[:40]!r}")
-    return value
 
 
 def check_duration(value) -> float:
     """T in (0, APP_MAX_DURATION]: the page's own limit (the library allows longer runs)."""
     if value is None or value == "":
         raise ValueError(f"duration: enter a number between 0 and {APP_MAX_DURATION:g}")
-    duration = _number("duration", value)
+    duration = finite("duration", value)
     if not 0 < duration <= APP_MAX_DURATION:
         raise ValueError(f"duration: must be > 0 and <= {APP_MAX_DURATION:g}, got {duration:g}")
     if duration < DT:
@@ -89,7 +71,7 @@ def check_light(x, y) -> tuple[float, float]:
     """A light position (x, y), each finite and within ±ARENA_LIMIT."""
     if x is None or y is None or x == "" or y == "":
         raise ValueError("light: enter both x and y (or click the arena)")
-    point = (_number("light x", x), _number("light y", y))
+    point = (finite("light x", x), finite("light y", y))
     for name, v in zip(("light x", "light y"), point, strict=True):
         if abs(v) > ARENA_LIMIT:
             raise ValueError(f"{name}: must be between -{ARENA_LIMIT:g} and {ARENA_LIMIT:g}, got {v:g}")
@@ -133,7 +115,7 @@ def from_query(query: dict, library: Library | None = None) -> tuple[ExploreStat
         return {"psi": check_psi(raw)}
 
     def lam(raw):
-        return {"lam": Condition(lam=_number("lam", raw)).lam}
+        return {"lam": Condition(lam=finite("lam", raw)).lam}
 
     def duration(raw):
         return {"duration": check_duration(raw)}
@@ -150,10 +132,10 @@ def from_query(query: dict, library: Library | None = None) -> tuple[ExploreStat
         return {"mode": "one", "light": check_light(*parts)}
 
     def focus(raw):
-        return {"focus": int(_number("focus", raw))}
+        return {"focus": int(finite("focus", raw))}
 
     def time(raw):
-        return {"t": _number("t", raw)}
+        return {"t": finite("t", raw)}
 
     for key, parse in (("solution", solution), ("interference", interference), ("lam", lam),
                        ("duration", duration), ("lights", lights), ("light", light), ("focus", focus),
@@ -215,29 +197,21 @@ def build_view(solution, interference, lam, duration, mode, x, y, focus, t=0.0,
     t = float(t) if t is not None and math.isfinite(float(t)) else 0.0
     state = ExploreState(solution=chosen.id, interference=condition.interference, lam=condition.lam,
                          duration=condition.duration, mode=mode,
-                         light=light if mode == "one" else (_safe(x, 1.5), _safe(y, 1.5)),
+                         light=light if mode == "one" else (safe_float(x, 1.5), safe_float(y, 1.5)),
                          focus=focus, t=min(max(t, 0.0), condition.duration), psi=condition.psi)
     return View(state, chosen, condition, run, labels.index(focus), library)
 
 
-def _safe(value, default: float) -> float:
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        return default
-    return number if math.isfinite(number) else default
-
-
 def raw_query(solution, interference, lam, duration, mode, x, y, focus, t, psi="") -> str:
     """The URL query of the controls' values as they are (even if some are not valid)."""
-    params = {"solution": solution, "interference": interference, "lam": _num(lam),
-              "duration": _num(duration)}
+    params = {"solution": solution, "interference": interference, "lam": num_text(lam),
+              "duration": num_text(duration)}
     if mode == "one":
-        params["light"] = f"{_num(x) or ''},{_num(y) or ''}"
+        params["light"] = f"{num_text(x) or ''},{num_text(y) or ''}"
     else:
         params["lights"] = "clock"
     params["focus"] = focus
-    params["t"] = _num(t)
+    params["t"] = num_text(t)
     if interference == "custom":
         params["psi"] = psi
     return query_string(params)

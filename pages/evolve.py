@@ -22,10 +22,12 @@ from selfcause.jobs import JobSpec, JobStore, default_home
 from selfcause.library import default_library
 from selfcause.params import INTERFERENCE_KINDS
 
-from ._common import REPLACE_QUERY_JS, first, message, problem_text, query_string, safe_layout
+from ._common import first, message, problem_text, query_string, safe_layout
+from ._protocol import UrlSync, outputs, unchanged, whole
 
 dash.register_page(__name__, path="/evolve", name="Evolve", title="selfcause: Evolve", order=8)
 
+URL = UrlSync("evo")
 POLL_MS = 1000
 _STORES: dict[str, JobStore] = {}
 _STORES_LOCK = threading.Lock()
@@ -105,10 +107,9 @@ def jobs_table(records, selected=None) -> html.Table:
 def layout(**query):
     wanted = first(query, "job")
     return html.Div(className="evolve", children=[
-        dcc.Store(id="evo-query"),
+        *URL.components(),
         dcc.Store(id="evo-selected", data=wanted),
         dcc.Store(id="evo-shown"),
-        html.Div(id="evo-query-sink", hidden=True),
         dcc.Interval(id="evo-poll", interval=POLL_MS),
         html.Div(className="evolve-grid", children=[
             html.Div(className="controls", children=[
@@ -118,8 +119,7 @@ def layout(**query):
                                                       clearable=False)),
                 _field("your ψ(m) (for custom)", dcc.Input(
                     id="evo-psi", type="text", value="", className="text-input", debounce=True,
-                    placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))",
-                    style={"width": "100%", "boxSizing": "border-box"})),
+                    placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))")),
                 _field("λ (0..1)", _number("evo-lam", 0.5, min=0, max=1, step="any")),
                 _field("trial duration T", _number("evo-duration", 10, min=0.01, step="any")),
                 _field("generations", _number("evo-generations", 200, min=1, step=1)),
@@ -150,26 +150,18 @@ def layout(**query):
     ])
 
 
-def _int(value, name):
-    if value is None or isinstance(value, bool):
-        raise ValueError(f"{name}: give a whole number")
-    if float(value) != int(value):
-        raise ValueError(f"{name}: must be a whole number, got {value}")
-    return int(value)
-
-
 def spec_from_form(interference, lam, duration, generations, seed, start, size, psi="") -> JobSpec:
     """The form's values as a checked JobSpec (ValueError with a one-line message if not)."""
     if lam is None or duration is None:
         raise ValueError("lam and duration: give a number for each")
-    path, population_size = "random", _int(size, "population size")
+    path, population_size = "random", whole("population size", size)
     if start != "random":
         solution = default_library().get(start)
         from selfcause.genome import load_population
 
         path, population_size = solution.path, len(load_population(solution.path))
-    return JobSpec(interference, float(lam), float(duration), _int(generations, "generations"),
-                   _int(seed, "seed"), population_size, None, path,
+    return JobSpec(interference, float(lam), float(duration), whole("generations", generations),
+                   whole("seed", seed), population_size, None, path,
                    (psi or "").strip() if interference == "custom" else "")
 
 
@@ -192,20 +184,17 @@ def submit(_n, interference, lam, duration, generations, seed, start, size, psi=
     return message(f"Queued {job_id}.", "info"), job_id
 
 
+REFRESHED = outputs(table=("evo-table", "children"), curve=("evo-curve", "figure"),
+                    title=("evo-job-title", "children"), details=("evo-job-details", "children"),
+                    cancel_disabled=("evo-cancel", "disabled"), explore_href=("evo-explore", "href"),
+                    explore_style=("evo-explore", "style"), message=("evo-job-message", "children"),
+                    query=URL.output(), shown=("evo-shown", "data"))
+
+
 @callback(
-    Output("evo-table", "children"),
-    Output("evo-curve", "figure"),
-    Output("evo-job-title", "children"),
-    Output("evo-job-details", "children"),
-    Output("evo-cancel", "disabled"),
-    Output("evo-explore", "href"),
-    Output("evo-explore", "style"),
-    Output("evo-job-message", "children"),
-    Output("evo-query", "data"),
-    Output("evo-shown", "data"),
-    Input("evo-poll", "n_intervals"),
-    Input("evo-selected", "data"),
-    State("evo-shown", "data"),
+    output=REFRESHED,
+    inputs=[Input("evo-poll", "n_intervals"), Input("evo-selected", "data")],
+    state=[State("evo-shown", "data")],
 )
 def refresh(_tick, selected, shown=None):
     """Every second: the queue table, and the selected job's curve, state and result link.
@@ -221,13 +210,14 @@ def refresh(_tick, selected, shown=None):
             selected = None if unknown else (ids[-1] if ids else None)
         seen = _signature(records, selected, unknown)
         if seen == shown:
-            return (no_update,) * 10
+            return unchanged(REFRESHED)
         table = jobs_table(records, selected)
         if selected is None:
             note = message(f"No job {unknown!r} in the queue; pick one from the table.") if unknown else None
             query = query_string({"job": unknown}) if unknown else ""
-            return (table, fitness_figure([]), "Fitness", None, True, "/explore", {"display": "none"}, note,
-                    query, seen)
+            return {"table": table, "curve": fitness_figure([]), "title": "Fitness", "details": None,
+                    "cancel_disabled": True, "explore_href": "/explore", "explore_style": {"display": "none"},
+                    "message": note, "query": query, "shown": seen}
         record = store().get(selected)
         spec = record["spec"]
         figure = fitness_figure(store().curve(selected), spec["generations"])
@@ -241,10 +231,11 @@ def refresh(_tick, selected, shown=None):
         style = {} if link else {"display": "none"}
         link = link or "/explore"
         can_cancel = record["state"] in ("queued", "running") and not record["cancel"]
-        return (table, figure, f"Fitness of {selected}", details, not can_cancel, link, style, error,
-                query_string({"job": selected}), seen)
+        return {"table": table, "curve": figure, "title": f"Fitness of {selected}", "details": details,
+                "cancel_disabled": not can_cancel, "explore_href": link, "explore_style": style,
+                "message": error, "query": query_string({"job": selected}), "shown": seen}
     except Exception as exc:
-        return ((no_update,) * 7 + (message(problem_text(exc)),) + (no_update,) * 2)
+        return unchanged(REFRESHED, message=message(problem_text(exc)))
 
 
 def _signature(records, selected, unknown) -> str:
@@ -258,7 +249,7 @@ def _signature(records, selected, unknown) -> str:
     Output("evo-job-message", "children", allow_duplicate=True),
     Input("evo-cancel", "n_clicks"),
     State("evo-selected", "data"),
-    State("evo-query", "data"),
+    State(URL.store, "data"),
     prevent_initial_call=True,
 )
 def cancel(_n, selected, query):
@@ -273,5 +264,3 @@ def cancel(_n, selected, query):
     except Exception as exc:
         return message(problem_text(exc))
 
-
-dash.clientside_callback(REPLACE_QUERY_JS, Output("evo-query-sink", "children"), Input("evo-query", "data"))

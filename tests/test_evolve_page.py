@@ -76,8 +76,10 @@ def test_bad_submissions_get_a_message_and_nothing_is_queued(home, changes, word
 def test_refresh_shows_the_queue_and_the_selected_jobs_curve(home):
     evolve.submit(1, *FORM.values())
     evolve.submit(1, *dict(FORM, seed=4).values())
-    table, figure, title, details, cancel_disabled, href, style, error, query, _shown = evolve.refresh(
-        0, "job-0001")
+    out = evolve.refresh(0, "job-0001")
+    table, figure, title, details = out["table"], out["curve"], out["title"], out["details"]
+    cancel_disabled, style = out["cancel_disabled"], out["explore_style"]
+    error, query = out["message"], out["query"]
     assert "job-0001" in str(table) and "job-0002" in str(table)
     assert title == "Fitness of job-0001" and "queued" in details and query == "?job=job-0001"
     assert cancel_disabled is False and style == {"display": "none"} and error is None
@@ -88,7 +90,7 @@ def test_cancel_button_cancels_the_shown_job(home):
     evolve.submit(1, *FORM.values())
     note = evolve.cancel(1, "job-0001", "?job=job-0001")
     assert "cancelled" in _text(note)
-    *_, cancel_disabled, _href, _style, _error, _query, _shown = evolve.refresh(0, "job-0001")
+    cancel_disabled = evolve.refresh(0, "job-0001")["cancel_disabled"]
     assert cancel_disabled is True
 
 
@@ -110,16 +112,17 @@ def test_a_long_runs_curve_is_sent_thinned_and_not_at_all_when_nothing_changed(h
     queue.set_progress("job-0001", rows)
     queue.close()
     outputs = evolve.refresh(0, "job-0001", None)
-    figure, shown = outputs[1], outputs[-1]
+    figure, shown = outputs["curve"], outputs["shown"]
     best = figure.data[0]
     assert 100 < len(best.x) <= CURVE_POINTS + 1 and best.x[-1] == 200_000
     again = evolve.refresh(1, "job-0001", shown)
-    assert again[0] is evolve.no_update and again[1] is evolve.no_update  # nothing changed: nothing sent
-    assert evolve.refresh(2, "job-0001", None)[1] is not evolve.no_update  # a new page draws it
+    # nothing changed: nothing sent
+    assert again["table"] is evolve.no_update and again["curve"] is evolve.no_update
+    assert evolve.refresh(2, "job-0001", None)["curve"] is not evolve.no_update  # a new page draws it
 
 
 def test_an_unknown_job_in_the_url_gets_a_message_not_another_job(home):
     evolve.submit(1, *FORM.values())
     outputs = evolve.refresh(0, "job-0404", None)
-    assert "No job 'job-0404'" in _text(outputs[7])
-    assert outputs[2] == "Fitness" and outputs[8] == "?job=job-0404"
+    assert "No job 'job-0404'" in _text(outputs["message"])
+    assert outputs["title"] == "Fitness" and outputs["query"] == "?job=job-0404"
