@@ -34,13 +34,15 @@ from selfcause.library import default_library
 from selfcause.params import INTERFERENCE_KINDS
 
 from . import _explore_state as st
-from ._analysis_common import STYLES, orbit_chips, orbit_key, orbit_rule_box
-from ._common import REPLACE_QUERY_JS, decode_upload, message, problem_text, safe_layout
+from ._analysis_common import label, orbit_chips, orbit_key, orbit_rule_box
+from ._common import message, problem_text, safe_layout
+from ._protocol import UrlSync, frame_download, outputs, unchanged, upload_callback
 
 dash.register_page(__name__, path="/explore", name="Explore", title="selfcause: Explore", order=1)
 
 LOADING_OVERLAY = {"visibility": "visible", "opacity": 0.6}
 """While a recompute runs (longer than 300 ms), the old figure stays visible, dimmed, under a spinner."""
+URL = UrlSync("ex")
 CONTROLS = ("ex-solution", "ex-interference", "ex-lam", "ex-duration", "ex-lights", "ex-light-x",
             "ex-light-y", "ex-focus")
 
@@ -62,25 +64,17 @@ def _focus_options(mode):
     return [{"label": f"light {h}", "value": h} for h in labels]
 
 
-def _label(text, *children, hint=None):
-    return html.Div(className="control", children=[
-        html.Label(text, className="control-label"), *children,
-        html.Div(hint, className="hint") if hint else None,
-    ])
-
-
 @safe_layout
 def layout(**query):
     library = default_library()
     state, problems = st.from_query(query)
     return html.Div(className="explore", children=[
         dcc.Store(id="ex-view"),
-        dcc.Store(id="ex-query"),
-        html.Div(id="ex-query-sink", hidden=True),
+        *URL.components(),
         html.Div(id="ex-url-message", children=message(problems, "warning")),
         html.Div(className="explore-grid", children=[
             html.Aside(className="controls", children=[
-                _label("Solution", dcc.Dropdown(
+                label("Solution", dcc.Dropdown(
                     id="ex-solution", options=_solution_options(library, state.solution),
                     value=state.solution,
                     clearable=False, searchable=True), html.Div(id="ex-solution-info", className="hint")),
@@ -89,22 +83,21 @@ def layout(**query):
                            children=html.Div(["or load a genome / population file (", html.U("choose"),
                                               ")"])),
                 html.Div(id="ex-upload-message"),
-                _label("Interference ψ(m)", dcc.Dropdown(
+                label("Interference ψ(m)", dcc.Dropdown(
                     id="ex-interference", clearable=False, searchable=False, value=state.interference,
                     options=[{"label": figures.INTERFERENCE_NAMES[k], "value": k}
                              for k in (*INTERFERENCE_KINDS, "custom")])),
-                _label("Your ψ(m) (for custom)", dcc.Input(
+                label("Your ψ(m) (for custom)", dcc.Input(
                     id="ex-psi", type="text", value=state.psi, debounce=True, className="text-input",
-                    placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))",
-                    style={"width": "100%", "boxSizing": "border-box"})),
-                _label("λ (weight of interference)", dcc.Slider(
+                    placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))")),
+                label("λ (weight of interference)", dcc.Slider(
                     id="ex-lam", min=0, max=1, step=0.01, value=state.lam,
                     marks={0: "0", 0.5: "0.5", 1: "1"}, updatemode="mouseup")),
-                _label("Duration T (time units)", dcc.Input(
+                label("Duration T (time units)", dcc.Input(
                     id="ex-duration", type="number", value=state.duration, step="any", debounce=True,
                     className="number-input"),
                     hint=f"0 < T ≤ {st.APP_MAX_DURATION:g}; evolution used T = 10 or 20"),
-                _label("Lights", dcc.RadioItems(
+                label("Lights", dcc.RadioItems(
                     id="ex-lights", value=state.mode, className="radio",
                     options=[{"label": " the 12 clock lights", "value": "clock"},
                              {"label": " one light at (x, y)", "value": "one"}])),
@@ -117,7 +110,7 @@ def layout(**query):
                               debounce=True, className="number-input"),
                 ]),
                 html.Div("Tip: click the arena to put one light there.", className="hint"),
-                _label("Time series of", dcc.Dropdown(
+                label("Time series of", dcc.Dropdown(
                     id="ex-focus", options=_focus_options(state.mode), value=state.focus, clearable=False,
                     searchable=False)),
                 html.Div(className="downloads", children=[
@@ -144,7 +137,7 @@ def layout(**query):
                 html.Div(id="ex-key", className="key"),
                 html.Div(id="ex-summary", className="summary"),
                 html.Div(id="ex-orbits"),
-                html.Details(className="rule", style=STYLES["rule"], children=[
+                html.Details(className="rule", children=[
                     html.Summary("Orbit types: what T1, T2, B mean"), orbit_key(),
                     orbit_rule_box(open_=True)]),
             ]),
@@ -207,25 +200,18 @@ def place_light(click):
     return round(x, 2), round(y, 2), "one"
 
 
+VIEW = outputs(arena=("ex-arena", "figure"), series=("ex-timeseries", "figure"),
+               message=("ex-message", "children"), focus_options=("ex-focus", "options"),
+               focus=("ex-focus", "value"), time_max=("ex-time", "max"), time_marks=("ex-time", "marks"),
+               time=("ex-time", "value"), view=("ex-view", "data"), query=URL.output(),
+               series_title=("ex-series-title", "children"), summary=("ex-summary", "children"),
+               solution_info=("ex-solution-info", "children"), key=("ex-key", "children"),
+               orbits=("ex-orbits", "children"))
+
+
 @callback(
-    Output("ex-arena", "figure"),
-    Output("ex-timeseries", "figure"),
-    Output("ex-message", "children"),
-    Output("ex-focus", "options"),
-    Output("ex-focus", "value"),
-    Output("ex-time", "max"),
-    Output("ex-time", "marks"),
-    Output("ex-time", "value"),
-    Output("ex-view", "data"),
-    Output("ex-query", "data"),
-    Output("ex-series-title", "children"),
-    Output("ex-summary", "children"),
-    Output("ex-solution-info", "children"),
-    Output("ex-key", "children"),
-    Output("ex-orbits", "children"),
-    *(Input(c, "value") for c in CONTROLS),
-    State("ex-time", "value"),
-    Input("ex-psi", "value"),
+    output=VIEW,
+    inputs=[*(Input(c, "value") for c in CONTROLS), State("ex-time", "value"), Input("ex-psi", "value")],
 )
 def update_view(solution, interference, lam, duration, mode, x, y, focus, t, psi=""):
     """Controls -> checked view -> (cached) run -> figures."""
@@ -237,11 +223,13 @@ def update_view(solution, interference, lam, duration, mode, x, y, focus, t, psi
                                      focus=view.focus_index, clickable=True)
         series = figures.timeseries_figure(run, view.focus_index, genome=view.genome, t=s.t)
     except Exception as exc:
-        return (no_update, no_update, message(problem_text(exc)), no_update, no_update, no_update,
-                no_update, no_update, None, query, no_update, no_update, no_update, no_update, no_update)
-    return (arena, series, None, _focus_options(s.mode), s.focus, s.duration, _time_marks(view),
-            s.t, _view_data(view, len(arena.data)), s.to_query(), _series_title(view), _summary(view),
-            _solution_info(view.solution), _key(view), _orbits(view))
+        return unchanged(VIEW, message=message(problem_text(exc)), view=None, query=query)
+    return {"arena": arena, "series": series, "message": None, "focus_options": _focus_options(s.mode),
+            "focus": s.focus, "time_max": s.duration, "time_marks": _time_marks(view), "time": s.t,
+            "view": _view_data(view, len(arena.data)), "query": s.to_query(),
+            "series_title": _series_title(view), "summary": _summary(view),
+            "solution_info": _solution_info(view.solution), "key": _key(view),
+            "orbits": _orbits(view)}
 
 
 def _orbits(view):
@@ -297,7 +285,7 @@ def _summary(view):
 @callback(
     Output("ex-arena", "figure", allow_duplicate=True),
     Output("ex-timeseries", "figure", allow_duplicate=True),
-    Output("ex-query", "data", allow_duplicate=True),
+    Output(URL.store, "data", allow_duplicate=True),
     Input("ex-time", "value"),
     State("ex-view", "data"),
     prevent_initial_call=True,
@@ -322,8 +310,6 @@ def move_cursor(t, view_data):
     series["layout"]["shapes"][0]["x1"] = pose["t"]
     return arena, series, view.state.to_query()
 
-
-clientside_callback(REPLACE_QUERY_JS, Output("ex-query-sink", "children"), Input("ex-query", "data"))
 
 clientside_callback(
     """
@@ -356,43 +342,20 @@ clientside_callback(
 )
 
 
-@callback(
-    Output("ex-download", "data"),
-    Output("ex-message", "children", allow_duplicate=True),
-    Input("ex-download-csv", "n_clicks"),
-    Input("ex-download-parquet", "n_clicks"),
-    *(State(c, "value") for c in CONTROLS),
-    State("ex-psi", "value"),
-    prevent_initial_call=True,
-)
-def download(_csv, _parquet, solution, interference, lam, duration, mode, x, y, focus, psi=""):
+def _frame(solution, interference, lam, duration, mode, x, y, focus, psi=""):
     """The data behind the plots, every sample of every light, as CSV or Parquet."""
-    try:
-        view = st.build_view(solution, interference, lam, duration, mode, x, y, focus, psi=psi)
-        frame = view.run.to_frame()
-        s = view.state
-        name = f"selfcause-{s.solution}-{s.interference}-lam{s.lam:g}-T{s.duration:g}"
-        if dash.ctx.triggered_id == "ex-download-parquet":
-            return dcc.send_data_frame(frame.to_parquet, name + ".parquet", index=False), no_update
-        return dcc.send_data_frame(frame.to_csv, name + ".csv", index=False, float_format="%.10g"), no_update
-    except Exception as exc:
-        return no_update, message(problem_text(exc))
+    view = st.build_view(solution, interference, lam, duration, mode, x, y, focus, psi=psi)
+    s = view.state
+    return view.run.to_frame(), f"selfcause-{s.solution}-{s.interference}-lam{s.lam:g}-T{s.duration:g}"
 
 
-@callback(
-    Output("ex-solution", "options"),
-    Output("ex-solution", "value"),
-    Output("ex-upload-message", "children"),
-    Input("ex-upload", "contents"),
-    State("ex-upload", "filename"),
-    prevent_initial_call=True,
-)
-def upload(contents, filename):
+download = frame_download("ex", [*(State(c, "value") for c in CONTROLS), State("ex-psi", "value")], _frame)
+
+
+def _stored(library, new_id, _filename):
     """A genome or population file, validated, stored in the library, and selected."""
-    try:
-        library = default_library()
-        new_id = library.add_upload(decode_upload(contents, filename), filename or "<upload>")
-        return _solution_options(library), new_id, message(f"Stored {filename} as {new_id}.", "info")
-    except Exception as exc:
-        return no_update, no_update, message(problem_text(exc))
+    return _solution_options(library), new_id
 
+
+upload = upload_callback("ex-upload", [Output("ex-solution", "options"), Output("ex-solution", "value")],
+                         "ex-upload-message", _stored)

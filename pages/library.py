@@ -16,9 +16,12 @@ from dash import Input, Output, State, callback, dcc, html, no_update
 from selfcause import figures
 from selfcause.library import default_library
 
-from ._common import REPLACE_QUERY_JS, decode_upload, first, message, problem_text, query_string, safe_layout
+from ._common import first, message, problem_text, query_string, safe_layout
+from ._protocol import UrlSync, download_callback, outputs, upload_callback
 
 dash.register_page(__name__, path="/library", name="Library", title="selfcause: Library", order=9)
+
+URL = UrlSync("lib")
 
 
 def _explore_href(solution) -> str:
@@ -68,8 +71,7 @@ def layout(**query):
         wanted = None
     chosen = wanted or ("ancestor" if "ancestor" in ids else (ids[0] if ids else None))
     return html.Div(className="library", children=[
-        dcc.Store(id="lib-query"),
-        html.Div(id="lib-query-sink", hidden=True),
+        *URL.components(),
         note,
         html.H2("Solutions"),
         html.Div(id="lib-problems", children=_problems(library)),
@@ -99,14 +101,12 @@ def layout(**query):
     ])
 
 
-@callback(
-    Output("lib-genome", "figure"),
-    Output("lib-details", "children"),
-    Output("lib-explore-link", "href"),
-    Output("lib-message", "children"),
-    Output("lib-query", "data"),
-    Input("lib-solution", "value"),
-)
+SHOWN = outputs(figure=("lib-genome", "figure"), details=("lib-details", "children"),
+                explore_href=("lib-explore-link", "href"), message=("lib-message", "children"),
+                query=URL.output())
+
+
+@callback(output=SHOWN, inputs=[Input("lib-solution", "value")])
 def show_genome(solution_id):
     """A solution -> its weights heatmap, τ and β, and its details."""
     try:
@@ -121,47 +121,29 @@ def show_genome(solution_id):
             html.Dd("unknown" if solution.fitness is None else f"{solution.fitness:.4f}"),
             html.Dt("provenance"), html.Dd(solution.provenance or "—"),
         ])
-        return (figures.genome_figure(genome), details, _explore_href(solution), None,
-                query_string({"solution": solution.id}))
+        return {"figure": figures.genome_figure(genome), "details": details,
+                "explore_href": _explore_href(solution), "message": None,
+                "query": query_string({"solution": solution.id})}
     except Exception as exc:
-        return no_update, None, no_update, message(problem_text(exc)), no_update
+        return {"figure": no_update, "details": None, "explore_href": no_update,
+                "message": message(problem_text(exc)), "query": no_update}
 
 
-@callback(
-    Output("lib-download", "data"),
-    Output("lib-message", "children", allow_duplicate=True),
-    Input("lib-download-button", "n_clicks"),
-    State("lib-solution", "value"),
-    prevent_initial_call=True,
-)
-def download_genome(_n, solution_id):
+def _genome_file(_n, solution_id):
     """The chosen genome as a genome file (selfcause.genome/1 JSON)."""
-    try:
-        text = default_library().genome_json(solution_id)
-        return dcc.send_string(text, f"{solution_id}.json", type="application/json"), no_update
-    except Exception as exc:
-        return no_update, message(problem_text(exc))
+    text = default_library().genome_json(solution_id)
+    return dcc.send_string(text, f"{solution_id}.json", type="application/json")
 
 
-@callback(
-    Output("lib-table", "children"),
-    Output("lib-solution", "options"),
-    Output("lib-solution", "value"),
-    Output("lib-upload-message", "children"),
-    Input("lib-upload", "contents"),
-    State("lib-upload", "filename"),
-    prevent_initial_call=True,
-)
-def upload(contents, filename):
-    """Validate an uploaded file; store it and show it, or say what is wrong (and store nothing)."""
-    try:
-        library = default_library()
-        new_id = library.add_upload(decode_upload(contents, filename), filename or "<upload>")
-        options = _options(library.solutions())
-        return (solutions_table(library), options, new_id,
-                message(f"Stored {filename} as {new_id}.", "info"))
-    except Exception as exc:
-        return no_update, no_update, no_update, message(f"Not stored: {problem_text(exc)}")
+download_genome = download_callback("lib-download", "lib-message", [Input("lib-download-button", "n_clicks")],
+                                    [State("lib-solution", "value")], _genome_file)
 
 
-dash.clientside_callback(REPLACE_QUERY_JS, Output("lib-query-sink", "children"), Input("lib-query", "data"))
+def _stored(library, new_id, _filename):
+    """An upload stored: the table and the picker show it, and it is picked."""
+    return solutions_table(library), _options(library.solutions()), new_id
+
+
+upload = upload_callback("lib-upload", [Output("lib-table", "children"), Output("lib-solution", "options"),
+                                        Output("lib-solution", "value")], "lib-upload-message", _stored,
+                         refused="Not stored: ")

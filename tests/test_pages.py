@@ -140,20 +140,20 @@ def test_state_round_trips_through_the_url():
 
 def test_update_view_draws_12_trajectories_and_their_time_series():
     out = explore.update_view(*CLOCK, 10.0)
-    arena, series, msg = out[0], out[1], out[2]
+    arena, series, msg = out["arena"], out["series"], out["message"]
     assert msg is None
     assert sum(1 for t in arena.data if t.type == "scatter" and t.mode == "lines") == 12
     assert series.layout.xaxis.title.text == "time (model units)"
-    assert [o["value"] for o in out[3]] == list(range(1, 13)) and out[4] == 12
-    assert out[5] == 20.0  # the time slider's max
-    assert out[9].startswith("?solution=ancestor&interference=none&lam=0&duration=20&lights=clock")
-    assert "Light 12 at (0, 3)" in text_of(out[10])
-    assert out[8]["n_traces"] == len(arena.data)
+    assert [o["value"] for o in out["focus_options"]] == list(range(1, 13)) and out["focus"] == 12
+    assert out["time_max"] == 20.0  # the time slider's max
+    assert out["query"].startswith("?solution=ancestor&interference=none&lam=0&duration=20&lights=clock")
+    assert "Light 12 at (0, 3)" in text_of(out["series_title"])
+    assert out["view"]["n_traces"] == len(arena.data)
 
 
 def test_changing_lambda_or_the_function_changes_the_trajectories():
     def first_line(*values):
-        arena = explore.update_view(*values, 0.0)[0]
+        arena = explore.update_view(*values, 0.0)["arena"]
         return np.asarray(next(t for t in arena.data if t.name == "light 1").x)
 
     base = first_line(*CLOCK)
@@ -177,9 +177,9 @@ def test_changing_lambda_or_the_function_changes_the_trajectories():
 ])
 def test_bad_values_are_refused_with_a_visible_message(values, fragment):
     out = explore.update_view(*values, 0.0)
-    assert out[0] is no_update and out[1] is no_update
-    assert fragment in text_of(out[2])
-    assert "message-error" in out[2].className
+    assert out["arena"] is no_update and out["series"] is no_update
+    assert fragment in text_of(out["message"])
+    assert "message-error" in out["message"].className
 
 
 def test_an_unexpected_error_is_a_message_not_an_exception(monkeypatch):
@@ -188,16 +188,16 @@ def test_an_unexpected_error_is_a_message_not_an_exception(monkeypatch):
 
     monkeypatch.setattr(explore.figures, "arena_figure", boom)
     out = explore.update_view(*CLOCK, 0.0)
-    assert "Internal error (RuntimeError: kaput)" in text_of(out[2])
+    assert "Internal error (RuntimeError: kaput)" in text_of(out["message"])
 
 
 def test_one_light_and_the_arena_click():
     x, y, mode = explore.place_light({"points": [{"x": 1.234, "y": -2.0, "curveNumber": 0}]})
     assert (x, y, mode) == (1.23, -2.0, "one")
     out = explore.update_view("ancestor", "none", 0.0, 20.0, mode, x, y, 12, 0.0)
-    lights = next(t for t in out[0].data if t.name == "light")
+    lights = next(t for t in out["arena"].data if t.name == "light")
     assert list(lights.x) == [1.23] and list(lights.y) == [-2.0]
-    assert out[4] == 1  # focus falls back to the only light
+    assert out["focus"] == 1  # focus falls back to the only light
     assert explore.place_light({"points": [{"x": float("nan"), "y": 0}]}) == (no_update,) * 3
     assert explore.place_light(None) == (no_update,) * 3
 
@@ -209,7 +209,7 @@ def test_picking_a_solution_sets_its_evolution_condition():
 
 def test_the_time_slider_patches_robot_and_cursor():
     out = explore.update_view(*CLOCK, 0.0)
-    arena, series, query = explore.move_cursor(7.5, out[8])
+    arena, series, query = explore.move_cursor(7.5, out["view"])
     assert isinstance(arena, Patch) and isinstance(series, Patch)
     assert "t=7.5" in query
     assert explore.move_cursor(3.0, None) == (no_update,) * 3
@@ -251,14 +251,16 @@ def test_library_lists_every_solution_with_links():
 
 
 def test_show_genome_and_download():
-    fig, details, href, msg, query = library_page.show_genome("squared")
+    out = library_page.show_genome("squared")
+    fig, details, msg = out["figure"], out["details"], out["message"]
+    href, query = out["explore_href"], out["query"]
     assert fig.data[0].type == "heatmap" and msg is None
     assert href == "/explore?solution=squared&interference=squared&lam=0.5" and query == "?solution=squared"
     assert "squared, λ = 0.5, T = 20" in text_of(details)
     data, _ = library_page.download_genome(1, "squared")
     assert data["filename"] == "squared.json"
     assert json.loads(data["content"])["format"] == "selfcause.genome/1"
-    _, _, _, msg, _ = library_page.show_genome("nope")
+    msg = library_page.show_genome("nope")["message"]
     assert "no solution called 'nope'" in text_of(msg)
 
 
