@@ -25,7 +25,7 @@ Example: ``/lesions?solution=squared&lesions=interference-left&duration=200&thre
 from __future__ import annotations
 
 import dash
-from dash import Input, Output, State, callback, clientside_callback, dcc, html, no_update
+from dash import Input, State, callback, dcc, html
 
 from selfcause import figures
 from selfcause.analysis import orbit_summary, runs_frame
@@ -47,13 +47,14 @@ from ._analysis_common import (
     orbit_cell,
     orbit_key,
     orbit_rule_box,
-    send_frame,
     solution_options,
 )
-from ._common import REPLACE_QUERY_JS, message, problem_text, query_string, safe_layout
+from ._common import message, problem_text, query_string, safe_layout
+from ._protocol import UrlSync, frame_download, outputs, unchanged
 
 dash.register_page(__name__, path="/lesions", name="Lesions", title="selfcause: Lesions", order=3)
 
+URL = UrlSync("le")
 CONTROLS = ("le-solution", "le-lesions", "le-duration", "le-threshold", "le-interference", "le-lam",
             "le-neuron", "le-clamp", "le-clamp-from")
 NEURON_ROLES = {0: "left input", 1: "right input", 8: "left motor", 9: "right motor"}
@@ -67,8 +68,7 @@ def layout(**query):
     library = default_library()
     state, problems = st.lesions_from_query(query, library)
     return html.Div(className="analysis", children=[
-        dcc.Store(id="le-query"),
-        html.Div(id="le-query-sink", hidden=True),
+        *URL.components(),
         html.Div(id="le-url-message", children=message(problems, "warning")),
         html.Div(className="analysis-grid", style=STYLES["grid"], children=[
             html.Aside(className="controls", children=[
@@ -162,20 +162,15 @@ def _key(view):
             if star <= view.state.duration else "● light; large ▲ the robot at T."]
 
 
-@callback(
-    Output("le-intact", "figure"),
-    Output("le-lesioned", "figure"),
-    Output("le-intact-title", "children"),
-    Output("le-lesioned-title", "children"),
-    Output("le-table", "children"),
-    Output("le-key", "children"),
-    Output("le-condition", "children"),
-    Output("le-message", "children"),
-    Output("le-query", "data"),
-    Output("le-lam", "disabled"),
-    *(Input(c, "value") for c in CONTROLS),
-    Input("le-psi", "value"),
-)
+SHOWN = outputs(intact=("le-intact", "figure"), lesioned=("le-lesioned", "figure"),
+                intact_title=("le-intact-title", "children"),
+                lesioned_title=("le-lesioned-title", "children"),
+                table=("le-table", "children"), key=("le-key", "children"),
+                condition=("le-condition", "children"), message=("le-message", "children"),
+                query=URL.output(), lam_disabled=("le-lam", "disabled"))
+
+
+@callback(output=SHOWN, inputs=[*(Input(c, "value") for c in CONTROLS), Input("le-psi", "value")])
 def update(solution, lesions, duration, threshold, interference, lam, neuron="none", clamp="mean",
            clamp_from=0.0, psi=""):
     """Controls -> checked state -> (cached) intact and lesioned runs -> two arenas and a table."""
@@ -193,37 +188,26 @@ def update(solution, lesions, duration, threshold, interference, lam, neuron="no
         note = (f"{s.solution} in {condition_words(c.intact.condition)}{own}, T = {s.duration:g}; lesioned: "
                 f"{_words(s)}. A light is reached if the distance at T is below "
                 f"{c.threshold:g}.")
-        return (*arenas, *titles, _table(view), _key(view), note, None, s.to_query(), disabled)
+        return {"intact": arenas[0], "lesioned": arenas[1], "intact_title": titles[0],
+                "lesioned_title": titles[1], "table": _table(view), "key": _key(view), "condition": note,
+                "message": None, "query": s.to_query(), "lam_disabled": disabled}
     except Exception as exc:
         raw = query_string({"solution": solution, "lesions": ",".join(lesions or []) or "intact",
                             "duration": duration, "threshold": threshold, "interference": interference})
-        return (no_update,) * 7 + (message(problem_text(exc)), raw, disabled)
+        return unchanged(SHOWN, message=message(problem_text(exc)), query=raw, lam_disabled=disabled)
 
 
-clientside_callback(REPLACE_QUERY_JS, Output("le-query-sink", "children"), Input("le-query", "data"))
-
-
-@callback(
-    Output("le-download", "data"),
-    Output("le-message", "children", allow_duplicate=True),
-    Input("le-download-csv", "n_clicks"),
-    Input("le-download-parquet", "n_clicks"),
-    *(State(c, "value") for c in CONTROLS),
-    State("le-psi", "value"),
-    prevent_initial_call=True,
-)
-def download(_csv, _parquet, solution, lesions, duration, threshold, interference, lam, neuron="none",
-             clamp="mean", clamp_from=0.0, psi=""):
+def _frame(solution, lesions, duration, threshold, interference, lam, neuron="none", clamp="mean",
+           clamp_from=0.0, psi=""):
     """Both runs (a column ``run``: intact or lesioned): light, t, x, y, α, m_L, m_R, decimated as shown."""
-    try:
-        view = st.build_lesions(solution, lesions, duration, threshold, interference, lam, neuron, clamp,
-                                clamp_from, psi=psi)
-        frame = runs_frame({"intact": view.comparison.intact, "lesioned": view.comparison.lesioned})
-        s = view.state
-        lesioned = "+".join(sorted(s.lesions | s.neuron_lesion()))
-        for char in ":=@":
-            lesioned = lesioned.replace(char, "-")
-        name = f"selfcause-lesions-{s.solution}-{lesioned}-T{s.duration:g}"
-        return send_frame(frame, name, dash.ctx.triggered_id == "le-download-parquet"), no_update
-    except Exception as exc:
-        return no_update, message(problem_text(exc))
+    view = st.build_lesions(solution, lesions, duration, threshold, interference, lam, neuron, clamp,
+                            clamp_from, psi=psi)
+    frame = runs_frame({"intact": view.comparison.intact, "lesioned": view.comparison.lesioned})
+    s = view.state
+    lesioned = "+".join(sorted(s.lesions | s.neuron_lesion()))
+    for char in ":=@":
+        lesioned = lesioned.replace(char, "-")
+    return frame, f"selfcause-lesions-{s.solution}-{lesioned}-T{s.duration:g}"
+
+
+download = frame_download("le", [*(State(c, "value") for c in CONTROLS), State("le-psi", "value")], _frame)

@@ -21,7 +21,7 @@ Example: ``/rainclouds?solutions=ancestor,sigmoid&t0=20&t1=50&psi=1&interference
 from __future__ import annotations
 
 import dash
-from dash import Input, Output, State, callback, clientside_callback, dcc, html, no_update
+from dash import Input, State, callback, dcc, html
 
 from selfcause.analysis import motor_frame, raincloud_rows
 from selfcause.figures_analysis import raincloud_figure
@@ -30,20 +30,20 @@ from selfcause.library import default_library
 from . import _analysis_state as st
 from ._analysis_common import (
     OWN,
-    STYLES,
     condition_controls,
     condition_words,
     downloads,
     graph,
     label,
-    send_frame,
     solution_options,
     table,
 )
-from ._common import REPLACE_QUERY_JS, heavy_slot, message, problem_text, query_string, safe_layout
+from ._common import heavy_slot, message, problem_text, query_string, safe_layout
+from ._protocol import UrlSync, frame_download, outputs, unchanged
 
 dash.register_page(__name__, path="/rainclouds", name="Rainclouds", title="selfcause: Rainclouds", order=2)
 
+URL = UrlSync("rc")
 CONTROLS = ("rc-solutions", "rc-t0", "rc-t1", "rc-psi", "rc-interference", "rc-lam")
 MOTOR_NAMES = {"motor_left": "left m_L", "motor_right": "right m_R"}
 
@@ -53,10 +53,9 @@ def layout(**query):
     library = default_library()
     state, problems = st.rainclouds_from_query(query, library)
     return html.Div(className="analysis", children=[
-        dcc.Store(id="rc-query"),
-        html.Div(id="rc-query-sink", hidden=True),
+        *URL.components(),
         html.Div(id="rc-url-message", children=message(problems, "warning")),
-        html.Div(className="analysis-grid", style=STYLES["grid"], children=[
+        html.Div(className="analysis-grid", children=[
             html.Aside(className="controls", children=[
                 label("Solutions", dcc.Dropdown(id="rc-solutions", options=solution_options(library),
                                                 value=list(state.solutions), multi=True, clearable=False)),
@@ -106,15 +105,12 @@ def _stats_table(view):
                  id="rc-stats")
 
 
-@callback(
-    Output("rc-graph", "figure"),
-    Output("rc-table", "children"),
-    Output("rc-conditions", "children"),
-    Output("rc-message", "children"),
-    Output("rc-query", "data"),
-    Output("rc-lam", "disabled"),
-    *(Input(c, "value") for c in CONTROLS),
-)
+SHOWN = outputs(figure=("rc-graph", "figure"), table=("rc-table", "children"),
+                conditions=("rc-conditions", "children"), message=("rc-message", "children"),
+                query=URL.output(), lam_disabled=("rc-lam", "disabled"))
+
+
+@callback(output=SHOWN, inputs=[Input(c, "value") for c in CONTROLS])
 def update(solutions, t0, t1, psi, interference, lam):
     """Controls -> checked state -> (cached) runs -> raincloud figure and table."""
     disabled = interference == OWN
@@ -122,31 +118,20 @@ def update(solutions, t0, t1, psi, interference, lam):
         with heavy_slot():  # the figure of eight solutions' samples is heavy too: build it in the slot
             view = st.build_rainclouds(solutions, t0, t1, psi, interference, lam)
             fig = raincloud_figure(view.samples, squared=view.state.psi, window=view.window)
-            return fig, _stats_table(view), _conditions_note(view), None, view.state.to_query(), disabled
+            return {"figure": fig, "table": _stats_table(view), "conditions": _conditions_note(view),
+                    "message": None, "query": view.state.to_query(), "lam_disabled": disabled}
     except Exception as exc:
         raw = query_string({"solutions": ",".join(solutions or []), "t0": t0, "t1": t1, "psi": psi,
                             "interference": interference})
-        return no_update, no_update, no_update, message(problem_text(exc)), raw, disabled
+        return unchanged(SHOWN, message=message(problem_text(exc)), query=raw, lam_disabled=disabled)
 
 
-clientside_callback(REPLACE_QUERY_JS, Output("rc-query-sink", "children"), Input("rc-query", "data"))
-
-
-@callback(
-    Output("rc-download", "data"),
-    Output("rc-message", "children", allow_duplicate=True),
-    Input("rc-download-csv", "n_clicks"),
-    Input("rc-download-parquet", "n_clicks"),
-    *(State(c, "value") for c in CONTROLS),
-    prevent_initial_call=True,
-)
-def download(_csv, _parquet, solutions, t0, t1, psi, interference, lam):
+def _frame(solutions, t0, t1, psi, interference, lam):
     """The samples behind the clouds: solution, light, t, m_L, m_R (and ψ with psi on)."""
-    try:
-        view = st.build_rainclouds(solutions, t0, t1, psi, interference, lam)
-        frame = motor_frame(view.runs, view.window, squared=view.state.psi)
-        s = view.state
-        name = f"selfcause-rainclouds-{'psi' if s.psi else 'motor'}-t{s.t0:g}-{s.t1:g}"
-        return send_frame(frame, name, dash.ctx.triggered_id == "rc-download-parquet"), no_update
-    except Exception as exc:
-        return no_update, message(problem_text(exc))
+    view = st.build_rainclouds(solutions, t0, t1, psi, interference, lam)
+    s = view.state
+    return (motor_frame(view.runs, view.window, squared=s.psi),
+            f"selfcause-rainclouds-{'psi' if s.psi else 'motor'}-t{s.t0:g}-{s.t1:g}")
+
+
+download = frame_download("rc", [State(c, "value") for c in CONTROLS], _frame)

@@ -100,7 +100,9 @@ def _boxes(fig):
 
 
 def test_raincloud_boxes_are_numpys_quartiles_of_each_solution_in_its_own_condition():
-    fig, table, note, msg, query, lam_disabled = rainclouds.update(FIVE, 20, 50, 0, "own", 0.5)
+    out = rainclouds.update(FIVE, 20, 50, 0, "own", 0.5)
+    fig, table, note, msg = out["figure"], out["table"], out["conditions"], out["message"]
+    query, lam_disabled = out["query"], out["lam_disabled"]
     assert msg is None and lam_disabled
     assert query == ("?solutions=ancestor,control,sigmoid,squared,sinusoidal&t0=20&t1=50&psi=0"
                      "&interference=own")
@@ -123,8 +125,8 @@ def test_raincloud_boxes_are_numpys_quartiles_of_each_solution_in_its_own_condit
 
 
 def test_the_psi_switch_squares_the_same_motor_activity():
-    plain = rainclouds.update(["squared"], 20, 50, 0, "own", 0.5)[0]
-    squared = rainclouds.update(["squared"], 20, 50, 1, "own", 0.5)[0]
+    plain = rainclouds.update(["squared"], 20, 50, 0, "own", 0.5)["figure"]
+    squared = rainclouds.update(["squared"], 20, 50, 1, "own", 0.5)["figure"]
     assert squared.layout.yaxis.title.text == "interference ψ = m²"
     cloud = next(t for t in plain.data if t.name == "squared samples")
     cloud2 = next(t for t in squared.data if t.name == "squared samples")
@@ -132,11 +134,11 @@ def test_the_psi_switch_squares_the_same_motor_activity():
 
 
 def test_one_chosen_condition_for_all_changes_the_clouds():
-    own = _boxes(rainclouds.update(["ancestor"], 20, 50, 0, "own", 0.5)[0])[0]
+    own = _boxes(rainclouds.update(["ancestor"], 20, 50, 0, "own", 0.5)["figure"])[0]
     out = rainclouds.update(["ancestor"], 20, 50, 0, "squared", 0.5)
-    assert "All solutions run in squared, λ = 0.5" in out[2] and out[5] is False
-    assert out[4].endswith("interference=squared&lam=0.5")
-    assert _boxes(out[0])[0].median[0] != own.median[0]
+    assert "All solutions run in squared, λ = 0.5" in out["conditions"] and out["lam_disabled"] is False
+    assert out["query"].endswith("interference=squared&lam=0.5")
+    assert _boxes(out["figure"])[0].median[0] != own.median[0]
 
 
 @pytest.mark.parametrize("values, fragment", [
@@ -149,7 +151,8 @@ def test_one_chosen_condition_for_all_changes_the_clouds():
 ])
 def test_bad_raincloud_values_are_messages(values, fragment):
     out = rainclouds.update(*values)
-    assert out[0] is no_update and fragment in text_of(out[3]) and "message-error" in out[3].className
+    assert out["figure"] is no_update and fragment in text_of(out["message"])
+    assert "message-error" in out["message"].className
 
 
 def test_raincloud_download_has_every_sample_of_the_window(monkeypatch):
@@ -200,7 +203,9 @@ def _lines(fig):
 def test_removing_the_squared_solutions_left_interference_loses_half_the_lights():
     """data/populations/README.md: intact 12 of 12 within 0.5 at t = 20, without left interference 6 of 12."""
     out = lesions.update("squared", ["interference-left"], 20, 0.5, "own", 0.5)
-    intact, lesioned, title_a, title_b, table, key, note, msg, query, _ = out
+    intact, lesioned, title_a, title_b, table, key, note, msg, query = (out[name] for name in (
+        "intact", "lesioned", "intact_title", "lesioned_title", "table", "key", "condition", "message",
+        "query"))
     assert msg is None and title_a == "Intact: 12 of 12 lights reached"
     assert title_b == "No left interference: 6 of 12 lights reached"
     assert len(_lines(intact)) == 12 and len(_lines(lesioned)) == 12
@@ -214,9 +219,9 @@ def test_removing_the_squared_solutions_left_interference_loses_half_the_lights(
 
 def test_a_lesion_of_interference_changes_nothing_when_lambda_is_zero():
     out = lesions.update("squared", ["interference-left", "interference-right"], 30, 0.5, "squared", 0.0)
-    for a, b in zip(_lines(out[0]), _lines(out[1]), strict=True):
+    for a, b in zip(_lines(out["intact"]), _lines(out["lesioned"]), strict=True):
         np.testing.assert_array_equal(np.asarray(a.x), np.asarray(b.x))
-    assert out[2].split(":")[1] == out[3].split(":")[1]
+    assert out["intact_title"].split(":")[1] == out["lesioned_title"].split(":")[1]
 
 
 def test_long_lesion_runs_use_the_thin_trace_and_classify_orbits():
@@ -227,7 +232,7 @@ def test_long_lesion_runs_use_the_thin_trace_and_classify_orbits():
     np.testing.assert_array_equal(view.intact_types, orbit_types(run))
     assert set(view.intact_types) == {1}  # the shipped sigmoid solution orbits in Type 1 on every light
     out = lesions.update("sigmoid", ["interference-left"], 1000, 0.5, "own", 0.5)
-    assert "Type 1 on lights 1-12" in text_of(out[5]) and out[7] is None
+    assert "Type 1 on lights 1-12" in text_of(out["key"]) and out["message"] is None
 
 
 @pytest.mark.parametrize("values, fragment", [
@@ -239,7 +244,7 @@ def test_long_lesion_runs_use_the_thin_trace_and_classify_orbits():
 ])
 def test_bad_lesion_values_are_messages(values, fragment):
     out = lesions.update(*values)
-    assert out[0] is no_update and fragment in text_of(out[7])
+    assert out["intact"] is no_update and fragment in text_of(out["message"])
 
 
 def test_lesion_download_has_both_runs(monkeypatch):
