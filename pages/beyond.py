@@ -26,7 +26,7 @@ Example: ``/beyond?view=replay&solution=squared&mode=delayed&delay=1``.
 from __future__ import annotations
 
 import dash
-from dash import Input, Output, callback, clientside_callback, dcc, html, no_update
+from dash import Input, callback, dcc, html
 
 from selfcause import figures
 from selfcause.figures_analysis import robustness_figure
@@ -42,10 +42,12 @@ from ._analysis_common import (
     solution_options,
     table,
 )
-from ._common import REPLACE_QUERY_JS, message, problem_text, query_string, safe_layout
+from ._common import message, problem_text, query_string, safe_layout
+from ._protocol import UrlSync, outputs, unchanged
 
 dash.register_page(__name__, path="/beyond", name="Beyond", title="selfcause: beyond the paper", order=7)
 
+URL = UrlSync("by")
 CONTROLS = ("by-view", "by-solution", "by-interference", "by-lam", "by-duration", "by-mode", "by-sides",
             "by-yoked", "by-delay", "by-clamp", "by-solutions")
 YOKED_OPTIONS = ([{"label": "the opposite light (+6)", "value": "+6"},
@@ -58,8 +60,7 @@ def layout(**query):
     library = default_library()
     state, problems = st.beyond_from_query(query, library)
     return html.Div(className="analysis", children=[
-        dcc.Store(id="by-query"),
-        html.Div(id="by-query-sink", hidden=True),
+        *URL.components(),
         html.Div(id="by-url-message", children=message(problems, "warning")),
         html.Div(className="analysis-grid", style=STYLES["grid"], children=[
             html.Aside(className="controls", children=[
@@ -104,7 +105,7 @@ def layout(**query):
             html.Section(className="analysis-main", children=[
                 html.Div(id="by-message"),
                 html.Div(id="by-condition", className="summary"),
-                html.Div(id="by-arenas", className="pair", style=STYLES["pair"], children=[
+                html.Div(id="by-arenas", className="pair", children=[
                     html.Div(children=[html.H3(id="by-intact-title", children="Intact"),
                                        graph("by-intact", 440, displayModeBar=False)]),
                     html.Div(children=[html.H3(id="by-replayed-title", children="Replayed"),
@@ -156,35 +157,28 @@ def _rows_table(rows, first):
                  class_name="table", id="by-counts")
 
 
-@callback(
-    Output("by-intact", "figure"),
-    Output("by-replayed", "figure"),
-    Output("by-intact-title", "children"),
-    Output("by-replayed-title", "children"),
-    Output("by-table", "children"),
-    Output("by-explain", "children"),
-    Output("by-condition", "children"),
-    Output("by-message", "children"),
-    Output("by-query", "data"),
-    Output("by-lam", "disabled"),
-    Output("by-arenas", "style"),
-    Output("by-replay-controls", "hidden"),
-    Output("by-neuron-controls", "hidden"),
-    Output("by-robustness", "hidden"),
-    Output("by-robustness-graph", "figure"),
-    Output("by-solution-control", "hidden"),
-    Output("by-solutions-control", "hidden"),
-    *(Input(c, "value") for c in CONTROLS),
-    Input("by-psi", "value"),
-)
+SHOWN = outputs(
+    intact=("by-intact", "figure"), replayed=("by-replayed", "figure"),
+    intact_title=("by-intact-title", "children"), replayed_title=("by-replayed-title", "children"),
+    table=("by-table", "children"), explain=("by-explain", "children"),
+    condition=("by-condition", "children"), message=("by-message", "children"),
+    query=URL.output(), lam_disabled=("by-lam", "disabled"),
+    arenas_style=("by-arenas", "style"), replay_hidden=("by-replay-controls", "hidden"),
+    neuron_hidden=("by-neuron-controls", "hidden"), robustness_hidden=("by-robustness", "hidden"),
+    robustness=("by-robustness-graph", "figure"), solution_hidden=("by-solution-control", "hidden"),
+    solutions_hidden=("by-solutions-control", "hidden"))
+
+
+@callback(output=SHOWN, inputs=[*(Input(c, "value") for c in CONTROLS), Input("by-psi", "value")])
 def update(view, solution, interference, lam, duration, mode, sides, yoked, delay, clamp, solutions=(),
            psi=""):
     """Controls -> checked state -> runs (cached) -> two arenas and a counts table, or the neuron table."""
     disabled = interference == st.OWN
-    # the pair's grid style would override a hidden attribute, so the style hides it
-    arenas_style = STYLES["pair"] if view == "replay" else {**STYLES["pair"], "display": "none"}
-    hidden = (arenas_style, view != "replay", view != "neurons", view != "robustness")
-    pickers = (view == "robustness", view != "robustness")
+    # the pair's grid (a class) would override a hidden attribute, so a style hides it
+    shown = {"arenas_style": {} if view == "replay" else {"display": "none"},
+             "replay_hidden": view != "replay", "neuron_hidden": view != "neurons",
+             "robustness_hidden": view != "robustness", "solution_hidden": view == "robustness",
+             "solutions_hidden": view != "robustness"}
     try:
         if view == "robustness":
             v = st.build_robustness(solutions, duration, interference, lam, psi=psi)
@@ -196,31 +190,30 @@ def update(view, solution, interference, lam, duration, mode, sides, yoked, dela
                      _at_most(lams, reached)] for name, (lams, fit, reached) in v.curves.items()]
             tab = table(["solution", "best λ", "its fitness", "most lights reached", "at λ"], rows,
                         id="by-counts")
-            return (*(no_update,) * 4, tab, ROBUSTNESS_TEXT, note, None, v.state.to_query(), True, *hidden,
-                    robustness_figure(v.curves), *pickers)
+            return unchanged(SHOWN, **shown, table=tab, explain=ROBUSTNESS_TEXT, condition=note, message=None,
+                             query=v.state.to_query(), lam_disabled=True,
+                             robustness=robustness_figure(v.curves))
         if view == "neurons":
             v = st.build_neurons(solution, duration, interference, lam, clamp, psi=psi)
             rows = [{**r, "neuron": "intact" if r["neuron"] == "intact" else f"{r['neuron']} clamped"}
                     for r in v.rows]
             note = (f"{v.solution.id} in {condition_words(v.condition)}, T = {v.state.duration:g}, each "
                     f"neuron clamped to {'its mean output' if v.state.clamp == 'mean' else '0'}.")
-            return (*(no_update,) * 4, _rows_table(rows, "neuron"), NEURON_TEXT, note, None,
-                    v.state.to_query(), disabled, *hidden, no_update, *pickers)
+            return unchanged(SHOWN, **shown, table=_rows_table(rows, "neuron"), explain=NEURON_TEXT,
+                             condition=note, message=None, query=v.state.to_query(), lam_disabled=disabled)
         v = st.build_replay(solution, mode, sides, yoked, delay, duration, interference, lam, clamp, psi=psi)
         star = v.solution.evolution_duration
-        arenas = [figures.arena_figure(run, star_time=star, t=v.state.duration)
-                  for run in (v.intact, v.replayed)]
+        intact, replayed = (figures.arena_figure(run, star_time=star, t=v.state.duration)
+                            for run in (v.intact, v.replayed))
         chosen = v.rows[-1]
-        titles = [f"Intact: {v.rows[0]['reached']} of {v.rows[0]['lights']} lights reached",
-                  f"{chosen['replay']}: {chosen['reached']} of {chosen['lights']} reached"]
         note = (f"{v.solution.id} in {condition_words(v.condition)}, T = {v.state.duration:g}. A light is "
                 f"reached if the distance at T is below 0.5. The table: both sides replayed.")
-        return (*arenas, *titles, _rows_table(v.rows, "replay"), REPLAY_TEXT, note, None, v.state.to_query(),
-                disabled, *hidden, no_update, *pickers)
+        return unchanged(
+            SHOWN, **shown, intact=intact, replayed=replayed,
+            intact_title=f"Intact: {v.rows[0]['reached']} of {v.rows[0]['lights']} lights reached",
+            replayed_title=f"{chosen['replay']}: {chosen['reached']} of {chosen['lights']} reached",
+            table=_rows_table(v.rows, "replay"), explain=REPLAY_TEXT, condition=note, message=None,
+            query=v.state.to_query(), lam_disabled=disabled)
     except Exception as exc:
         raw = query_string({"view": view, "solution": solution, "mode": mode, "duration": duration})
-        return ((no_update,) * 7 + (message(problem_text(exc)), raw, disabled, *hidden, no_update)
-                + pickers)
-
-
-clientside_callback(REPLACE_QUERY_JS, Output("by-query-sink", "children"), Input("by-query", "data"))
+        return unchanged(SHOWN, **shown, message=message(problem_text(exc)), query=raw, lam_disabled=disabled)

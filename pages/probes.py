@@ -24,7 +24,7 @@ Example: ``/probes?solution=squared&light=off&probe=right,spike-and-plateau,8,0.
 from __future__ import annotations
 
 import dash
-from dash import Input, Output, State, callback, clientside_callback, dcc, html, no_update
+from dash import Input, State, callback, dcc, html
 
 from selfcause.analysis import runs_frame
 from selfcause.figures_analysis import probe_figure
@@ -41,14 +41,15 @@ from ._analysis_common import (
     downloads,
     graph,
     label,
-    send_frame,
     solution_options,
     table,
 )
-from ._common import REPLACE_QUERY_JS, message, problem_text, query_string, safe_layout
+from ._common import message, problem_text, query_string, safe_layout
+from ._protocol import UrlSync, frame_download, outputs, unchanged
 
 dash.register_page(__name__, path="/probes", name="Probes", title="selfcause: Probes", order=4)
 
+URL = UrlSync("pr")
 CONTROLS = ("pr-solution", "pr-light", "pr-side", "pr-kind", "pr-onset", "pr-probe-duration", "pr-amplitude",
             "pr-a", "pr-b", "pr-duration", "pr-interference", "pr-lam")
 CONDITION_OPTIONS = ([{"label": f" {LESION_NAMES[x]}", "value": x} for x in LESIONS]
@@ -70,8 +71,7 @@ def layout(**query):
     state, problems = st.probes_from_query(query, library)
     p = state.probe
     return html.Div(className="analysis", children=[
-        dcc.Store(id="pr-query"),
-        html.Div(id="pr-query-sink", hidden=True),
+        *URL.components(),
         html.Div(id="pr-url-message", children=message(problems, "warning")),
         html.Div(className="analysis-grid", style=STYLES["grid"], children=[
             html.Aside(className="controls", children=[
@@ -136,16 +136,12 @@ def _note(view):
             f"(d = {s.probe.duration:g}, A = {s.probe.amplitude:g}).")
 
 
-@callback(
-    Output("pr-graph", "figure"),
-    Output("pr-table", "children"),
-    Output("pr-table-title", "children"),
-    Output("pr-condition", "children"),
-    Output("pr-message", "children"),
-    Output("pr-query", "data"),
-    Output("pr-lam", "disabled"),
-    *(Input(c, "value") for c in CONTROLS),
-)
+SHOWN = outputs(figure=("pr-graph", "figure"), table=("pr-table", "children"),
+                table_title=("pr-table-title", "children"), condition=("pr-condition", "children"),
+                message=("pr-message", "children"), query=URL.output(), lam_disabled=("pr-lam", "disabled"))
+
+
+@callback(output=SHOWN, inputs=[Input(c, "value") for c in CONTROLS])
 def update(solution, light, side, kind, onset, probe_duration, amplitude, a, b, duration, interference, lam):
     """Controls -> checked state -> (cached) runs of conditions A and B -> overlaid time series."""
     disabled = interference == OWN
@@ -156,35 +152,24 @@ def update(solution, light, side, kind, onset, probe_duration, amplitude, a, b, 
         fig = probe_figure(view.runs, view.genome, light=view.light_index)
         title = (f"Response to the probe, {s.probe.onset:g} ≤ t ≤ {s.probe.onset + st.RESPONSE_SPAN:g}"
                  " (m: motor activity; time in model units)")
-        return fig, _response_table(view), title, _note(view), None, s.to_query(), disabled
+        return {"figure": fig, "table": _response_table(view), "table_title": title, "condition": _note(view),
+                "message": None, "query": s.to_query(), "lam_disabled": disabled}
     except Exception as exc:
         raw = query_string({"solution": solution, "light": light,
                             "probe": ",".join(str(v) for v in (side, kind, onset, probe_duration, amplitude)),
                             "a": ",".join(a or []) or "intact", "b": ",".join(b or []) or "intact",
                             "duration": duration, "interference": interference})
-        return no_update, no_update, no_update, no_update, message(problem_text(exc)), raw, disabled
+        return unchanged(SHOWN, message=message(problem_text(exc)), query=raw, lam_disabled=disabled)
 
 
-clientside_callback(REPLACE_QUERY_JS, Output("pr-query-sink", "children"), Input("pr-query", "data"))
-
-
-@callback(
-    Output("pr-download", "data"),
-    Output("pr-message", "children", allow_duplicate=True),
-    Input("pr-download-csv", "n_clicks"),
-    Input("pr-download-parquet", "n_clicks"),
-    *(State(c, "value") for c in CONTROLS),
-    prevent_initial_call=True,
-)
-def download(_csv, _parquet, *values):
+def _frame(*values):
     """Every recorded variable of the shown light under both conditions (a column ``run``: A or B)."""
-    try:
-        view = st.build_probes(*values)
-        frame = runs_frame(view.runs)
-        label_shown = int(next(iter(view.runs.values())).labels[view.light_index])
-        frame = frame[frame["light"] == label_shown].reset_index(drop=True)
-        s = view.state
-        name = f"selfcause-probes-{s.solution}-{s.probe.side}-{s.probe.kind}-T{s.duration:g}"
-        return send_frame(frame, name, dash.ctx.triggered_id == "pr-download-parquet"), no_update
-    except Exception as exc:
-        return no_update, message(problem_text(exc))
+    view = st.build_probes(*values)
+    frame = runs_frame(view.runs)
+    label_shown = int(next(iter(view.runs.values())).labels[view.light_index])
+    frame = frame[frame["light"] == label_shown].reset_index(drop=True)
+    s = view.state
+    return frame, f"selfcause-probes-{s.solution}-{s.probe.side}-{s.probe.kind}-T{s.duration:g}"
+
+
+download = frame_download("pr", [State(c, "value") for c in CONTROLS], _frame)

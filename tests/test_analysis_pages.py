@@ -295,7 +295,9 @@ def _trace(fig, name):
 
 
 def test_removing_left_interference_weakens_the_response_to_a_right_probe():
-    fig, table, title, note, msg, query, _ = probes.update(*FIG11)
+    out = probes.update(*FIG11)
+    fig, table, title, note = out["figure"], out["table"], out["table_title"], out["condition"]
+    msg, query = out["message"], out["query"]
     assert msg is None and "the light removed" in note and "8 ≤ t ≤ 13" in title
     assert query == ("?solution=squared&light=off&probe=right,spike-and-plateau,8,0.5,1&a=intact"
                      "&b=interference-left&duration=20&interference=own")
@@ -315,7 +317,7 @@ def test_removing_left_interference_weakens_the_response_to_a_right_probe():
 def test_a_lesion_changes_no_probe_response_when_lambda_is_zero():
     values = list(FIG11)
     values[-2:] = ["squared", 0.0]
-    fig = probes.update(*values)[0]
+    fig = probes.update(*values)["figure"]
     np.testing.assert_array_equal(_trace(fig, "A: intact: motor right"),
                                   _trace(fig, "B: no left interference: motor right"))
 
@@ -323,7 +325,8 @@ def test_a_lesion_changes_no_probe_response_when_lambda_is_zero():
 def test_the_baseline_without_a_probe_and_the_light_on():
     values = list(FIG11)
     values[1], values[7], values[8] = "3", ["no-probe"], []
-    fig, *_, msg, query, _ = probes.update(*values)
+    out = probes.update(*values)
+    fig, msg, query = out["figure"], out["message"], out["query"]
     assert msg is None and "light=3" in query and "a=no-probe" in query and "b=intact" in query
     assert np.all(_trace(fig, "A: intact, no probe: probe right") == 0)
     assert _trace(fig, "B: intact: env right").max() > 0.1  # the light is seen
@@ -345,7 +348,7 @@ def test_bad_probe_values_are_messages(change, fragment):
     for index, value in change.items():
         values[index] = value
     out = probes.update(*values)
-    assert out[0] is no_update and fragment in text_of(out[4])
+    assert out["figure"] is no_update and fragment in text_of(out["message"])
 
 
 def test_probe_download_has_the_shown_light_under_both_conditions(monkeypatch):

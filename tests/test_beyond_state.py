@@ -64,9 +64,9 @@ def test_lesions_page_clamps_a_neuron_alone_or_with_other_lesions():
     _, problems = las.lesions_from_query({"neuron": "12", "clamp": "half"})
     assert len(problems) == 2
     out = page.update("squared", [], 20, 0.5, "own", 0.5, "4", "0", 0)
-    assert out[3] == "Neuron 4 clamped to 0: 0 of 12 lights reached" and out[7] is None
+    assert out["lesioned_title"] == "Neuron 4 clamped to 0: 0 of 12 lights reached" and out["message"] is None
     out = page.update("squared", [], 20, 0.5, "own", 0.5, "none", "mean", 0)
-    assert "pick at least one lesion (or a neuron)" in str(out[7])
+    assert "pick at least one lesion (or a neuron)" in str(out["message"])
 
 
 def test_build_robustness_runs_each_solution_in_its_own_condition(library):
