@@ -149,8 +149,7 @@ def condition_controls(prefix: str, interference: str, lam: float, psi: str | No
     kinds = INTERFERENCE_KINDS + (("custom",) if psi is not None else ())
     custom = [] if psi is None else [label("Your ψ(m) (for custom)", dcc.Input(
         id=f"{prefix}-psi", type="text", value=psi, debounce=True, className="text-input",
-        placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))",
-        style={"width": "100%", "boxSizing": "border-box"}))]
+        placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))"))]
     return [
         label("Run each solution in", dcc.Dropdown(
             id=f"{prefix}-interference", clearable=False, searchable=False, value=interference,
@@ -170,29 +169,7 @@ clear_trace_cache = clear_run_cache
 
 
 # --- layout pieces ----------------------------------------------------------------------------
-# Inline styles: assets/style.css belongs to the shell; these pages only add a few layout rules.
-
-STYLES = {
-    "grid": {"display": "grid", "gridTemplateColumns": "280px minmax(0, 1fr)", "gap": "0.9rem",
-             "alignItems": "start"},
-    "pair": {"display": "grid", "gridTemplateColumns": "minmax(0, 1fr) minmax(0, 1fr)", "gap": "0.8rem"},
-    "scroll": {"overflowX": "auto", "margin": "0.4rem 0"},
-    "fieldset": {"border": "1px solid #bbb", "borderRadius": "4px", "padding": "0.3rem 0.5rem 0.5rem",
-                 "margin": "0 0 0.55rem"},
-    "legend": {"fontWeight": "bold", "fontSize": "0.95rem"},
-    "numbers": {"display": "grid", "gridTemplateColumns": "1fr 1fr 1fr", "gap": "0.3rem",
-                "marginTop": "0.3rem"},
-    "number": {"width": "100%", "boxSizing": "border-box"},
-    "rule": {"fontSize": "0.95rem", "margin": "0.4rem 0"},
-}
-ORBIT_STYLE = {
-    1: {"background": "#dbe9f8", "color": "#0b3d75"},
-    2: {"background": "#dcf2dc", "color": "#185c18"},
-    3: {"background": "#fde7cf", "color": "#7a3d00"},
-    0: {"background": "#eeeeee", "color": "#444444"},
-}
-_CHIP = {"display": "inline-block", "minWidth": "1.9rem", "textAlign": "center", "borderRadius": "3px",
-         "fontWeight": "bold", "padding": "0 0.2rem"}
+# Styles are classes in assets/style.css (analysis-grid, pair, table-scroll, rule, orbit, ...).
 
 def label(text, *children, hint=None, **kwargs):
     """A control with its label (and a hint under it), as on Explore."""
@@ -249,34 +226,30 @@ ORBIT_SHORT = {1: "T1", 2: "T2", 3: "B", 0: "–"}
 
 def orbit_cell(code: int):
     code = int(code)
-    return html.Span(ORBIT_SHORT[code], className=f"orbit orbit-{code}", style={**_CHIP, **ORBIT_STYLE[code]},
+    return html.Span(ORBIT_SHORT[code], className=f"orbit orbit-{code}",
                      title=f"{ORBIT_LABELS[code]}: {ORBIT_MEANINGS[code]}")
 
 
 def orbit_chips(labels, types, title: str):
     """Each light's number and orbit class as a wrapping row of chips, after a bold title."""
     chips = [html.Span([html.Span("●", style={"color": figures.light_colour(h)}), f" {int(h)} ",
-                        orbit_cell(t)], className="orbit-chip", style={"whiteSpace": "nowrap"})
+                        orbit_cell(t)], className="orbit-chip")
              for h, t in zip(labels, types, strict=True)]
-    return html.Div(style={"display": "flex", "flexWrap": "wrap", "gap": "0.15rem 0.75rem",
-                           "alignItems": "center", "margin": "0.3rem 0"},
-                    children=[html.Span(title, className="control-label", style={"display": "inline"}),
-                              *chips])
+    return html.Div(className="orbit-chips", children=[html.Span(title, className="control-label"), *chips])
 
 
 def orbit_key():
     """One line saying what T1, T2, B and – mean."""
     parts = []
     for code in (1, 2, 3, 0):
-        parts += [html.Span(ORBIT_SHORT[code], className=f"orbit orbit-{code}",
-                            style={**_CHIP, **ORBIT_STYLE[code]}),
+        parts += [html.Span(ORBIT_SHORT[code], className=f"orbit orbit-{code}"),
                   f" {ORBIT_LABELS[code]}: {ORBIT_MEANINGS[code]}", html.Br() if code != 0 else None]
     return html.Div(parts, className="key orbit-key")
 
 
 def orbit_rule_box(open_: bool = False):
     """The orbit classification rule in words (from selfcause.analysis, one source)."""
-    return html.Details(className="rule", open=open_, style=STYLES["rule"], children=[
+    return html.Details(className="rule", open=open_, children=[
         html.Summary("How orbit types are decided"),
         html.Ul([html.Li(line) for line in orbit_rule()]),
     ])

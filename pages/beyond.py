@@ -34,7 +34,6 @@ from selfcause.library import default_library
 
 from . import _beyond_state as st
 from ._analysis_common import (
-    STYLES,
     condition_controls,
     condition_words,
     graph,
@@ -62,7 +61,7 @@ def layout(**query):
     return html.Div(className="analysis", children=[
         *URL.components(),
         html.Div(id="by-url-message", children=message(problems, "warning")),
-        html.Div(className="analysis-grid", style=STYLES["grid"], children=[
+        html.Div(className="analysis-grid", children=[
             html.Aside(className="controls", children=[
                 label("View", dcc.RadioItems(
                     id="by-view", value=state.view, className="radio",
@@ -113,7 +112,7 @@ def layout(**query):
                 ]),
                 html.Div(id="by-robustness", hidden=state.view != "robustness",
                          children=graph("by-robustness-graph", 460, displayModeBar=False)),
-                html.Div(id="by-table", className="table-scroll", style=STYLES["scroll"]),
+                html.Div(id="by-table", className="table-scroll"),
                 html.Div(id="by-explain", className="key"),
             ]),
         ]),

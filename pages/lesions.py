@@ -36,7 +36,6 @@ from . import _analysis_state as st
 from ._analysis_common import (
     LESION_NAMES,
     OWN,
-    STYLES,
     condition_controls,
     condition_words,
     downloads,
@@ -70,7 +69,7 @@ def layout(**query):
     return html.Div(className="analysis", children=[
         *URL.components(),
         html.Div(id="le-url-message", children=message(problems, "warning")),
-        html.Div(className="analysis-grid", style=STYLES["grid"], children=[
+        html.Div(className="analysis-grid", children=[
             html.Aside(className="controls", children=[
                 label("Solution", dcc.Dropdown(id="le-solution", options=solution_options(library),
                                                value=state.solution, clearable=False)),
@@ -101,14 +100,14 @@ def layout(**query):
             html.Section(className="analysis-main", children=[
                 html.Div(id="le-message"),
                 html.Div(id="le-condition", className="summary"),
-                html.Div(className="pair", style=STYLES["pair"], children=[
+                html.Div(className="pair", children=[
                     html.Div(children=[html.H3(id="le-intact-title", children="Intact"),
                                        graph("le-intact", 470, displayModeBar=False)]),
                     html.Div(children=[html.H3(id="le-lesioned-title", children="Lesioned"),
                                        graph("le-lesioned", 470, displayModeBar=False)]),
                 ]),
                 html.Div(id="le-key", className="key"),
-                html.Div(id="le-table", className="table-scroll", style=STYLES["scroll"]),
+                html.Div(id="le-table", className="table-scroll"),
                 orbit_key(),
                 orbit_rule_box(),
             ]),
@@ -130,25 +129,18 @@ def _title(run_name, reached, n):
     return f"{run_name}: {int(reached.sum())} of {n} lights reached"
 
 
-CELL = {"padding": "0.2rem 0.3rem", "whiteSpace": "nowrap"}
-
-
 def _table(view):
     """Per light: the distance at T (✓ reached) and the orbit type, intact and lesioned."""
     c = view.comparison
     rows = []
     for name, run, reached, types in (("intact", c.intact, c.reached_intact, view.intact_types),
                                       ("lesioned", c.lesioned, c.reached_lesioned, view.lesioned_types)):
-        rows.append(html.Tr([html.Th(f"{name}: distance", style=CELL)] + [
-            html.Td(f"{d:.2f}{' ✓' if r else ''}", className="num" + (" reached" if r else ""),
-                    style={**CELL, "fontWeight": "bold" if r else "normal"})
+        rows.append(html.Tr([html.Th(f"{name}: distance")] + [
+            html.Td(f"{d:.2f}{' ✓' if r else ''}", className="num" + (" reached" if r else ""))
             for d, r in zip(run.final_distance, reached, strict=True)]))
-        rows.append(html.Tr([html.Th(f"{name}: orbit", style=CELL)]
-                            + [html.Td(orbit_cell(t), style=CELL) for t in types]))
-    head = html.Thead(html.Tr([html.Th("light", style=CELL)]
-                              + [html.Th(h, style=CELL) for h in light_header(c.intact.labels)]))
-    return html.Table([head, html.Tbody(rows)], className="table lights-table", id="le-lights-table",
-                      style={"fontSize": "0.92rem"})
+        rows.append(html.Tr([html.Th(f"{name}: orbit")] + [html.Td(orbit_cell(t)) for t in types]))
+    head = html.Thead(html.Tr([html.Th("light")] + [html.Th(h) for h in light_header(c.intact.labels)]))
+    return html.Table([head, html.Tbody(rows)], className="table lights-table", id="le-lights-table")
 
 
 def _key(view):

@@ -28,15 +28,8 @@ INTRO = ("Garner & Egbert (2022) show 13 figures, all of them from the model: Fi
          "changed.")
 STATUS_CLASS = {"reproduced": "ok", "partly reproduced": "partly", "not reproduced": "no",
                 "from the model's equations": "model"}
-STATUS_STYLE = {"ok": {"background": "#dcf2dc", "color": "#185c18"},
-                "partly": {"background": "#fff4d6", "color": "#6b4a00"},
-                "no": {"background": "#fde8e8", "color": "#8a1010"},
-                "model": {"background": "#e5f1ff", "color": "#0b3d75"}}
-HEIGHTS = {("explore", "arena"): 430, ("explore", "series"): 600, ("rainclouds", "main"): 470,
-           ("lesions", "main"): 430, ("probes", "main"): 640, ("model", "main"): 420}
-"""Pixel height of each kind of live figure on this page."""
-CARD = {"display": "grid", "gridTemplateColumns": "minmax(280px, 0.75fr) minmax(0, 1.65fr)", "gap": "1.2rem",
-        "borderTop": "2px solid #bbb", "padding": "0.8rem 0 0.6rem", "alignItems": "start"}
+# Each kind of live figure has its height in assets/style.css (.paper-graph-PAGE-PART), as do the
+# status colours (.status-ok, ...), the card and its grid of figures (.paper-figures-N).
 
 
 def _card(fig: paper.PaperFigure):
@@ -46,17 +39,15 @@ def _card(fig: paper.PaperFigure):
         parts.append(html.Div(className=f"paper-part paper-{part}", children=[
             dcc.Loading(type="circle", delay_show=200, overlay_style=LOADING_OVERLAY, children=dcc.Graph(
                 id={"type": "pf-graph", "index": key}, className=f"paper-graph paper-graph-{fig.page}-{part}",
-                style={"height": f"{HEIGHTS[fig.page, part]}px"}, figure=empty_figure(),
+                figure=empty_figure(),
                 config={"displaylogo": False, "displayModeBar": False})),
             html.Div(id={"type": "pf-note", "index": key}, className="hint paper-note"),
         ]))
     status = STATUS_CLASS[fig.status]
-    return html.Article(id=f"figure-{fig.number}", className="paper-card", style=CARD, children=[
+    return html.Article(id=f"figure-{fig.number}", className="paper-card", children=[
         html.Div(className="paper-text", children=[
             html.H2(f"Figure {fig.number}. {fig.title}"),
-            html.Span(fig.status, className=f"status status-{status}",
-                      style={**STATUS_STYLE[status], "fontWeight": "bold", "padding": "0.1rem 0.5rem",
-                             "borderRadius": "3px"}),
+            html.Span(fig.status, className=f"status status-{status}"),
             html.P(fig.caption, className="paper-caption"),
             dcc.Link(f"Open on the {fig.page_name} page ›", href=fig.href, className="button cta paper-link",
                      id=f"pf-link-{fig.number}"),
@@ -66,11 +57,9 @@ def _card(fig: paper.PaperFigure):
                 dcc.Download(id={"type": "pf-download", "index": fig.number}),
                 html.Span(id={"type": "pf-download-message", "index": fig.number}),
             ]),
-            html.Div(fig.href, className="hint mono paper-href", style={"wordBreak": "break-all"}),
+            html.Div(fig.href, className="hint mono paper-href"),
         ]),
-        html.Div(className=f"paper-figures paper-figures-{len(fig.parts)}", children=parts,
-                 style={"display": "grid", "gap": "0.5rem",
-                        "gridTemplateColumns": " ".join(["minmax(0, 1fr)"] * len(fig.parts))}),
+        html.Div(className=f"paper-figures paper-figures-{len(fig.parts)}", children=parts),
     ])
 
 
@@ -81,14 +70,13 @@ def layout(**query):
     if wanted is not None and wanted not in {str(f.number) for f in paper.FIGURES}:
         note = message(f"URL figure={str(wanted)[:20]}: no such figure; the paper has 1 to 13.", "warning")
     contents = html.Nav(className="paper-contents", children=[
-        html.A(f"{f.number}", href=f"#figure-{f.number}", title=f.title, className="paper-jump",
-               style={"margin": "0 0.35rem", "fontWeight": "bold", "color": "#0b5cad"})
+        html.A(f"{f.number}", href=f"#figure-{f.number}", title=f.title, className="paper-jump")
         for f in paper.FIGURES])
     return html.Div(className="paper", children=[
         note,
         html.H2("The paper's figures, reproduced live"),
-        html.P(INTRO, className="paper-intro", style={"maxWidth": "75rem", "fontSize": "1.05rem"}),
-        html.Div(["Jump to figure ", contents], className="paper-nav", style={"display": "flex"}),
+        html.P(INTRO, className="paper-intro"),
+        html.Div(["Jump to figure ", contents], className="paper-nav"),
         *(_card(f) for f in paper.FIGURES),
     ])
 

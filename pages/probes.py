@@ -35,7 +35,6 @@ from . import _analysis_state as st
 from ._analysis_common import (
     LESION_NAMES,
     OWN,
-    STYLES,
     condition_controls,
     condition_words,
     downloads,
@@ -62,7 +61,7 @@ def _number_box(component_id, value, text):
     return html.Div(className="probe-number", children=[
         html.Label(text, htmlFor=component_id, className="hint"),
         dcc.Input(id=component_id, type="number", value=value, step="any", debounce=True,
-                  className="number-input", style=STYLES["number"])])
+                  className="number-input")])
 
 
 @safe_layout
@@ -73,20 +72,20 @@ def layout(**query):
     return html.Div(className="analysis", children=[
         *URL.components(),
         html.Div(id="pr-url-message", children=message(problems, "warning")),
-        html.Div(className="analysis-grid", style=STYLES["grid"], children=[
+        html.Div(className="analysis-grid", children=[
             html.Aside(className="controls", children=[
                 label("Solution", dcc.Dropdown(id="pr-solution", options=solution_options(library),
                                                value=state.solution, clearable=False)),
                 label("Light", dcc.Dropdown(id="pr-light", options=LIGHT_OPTIONS, clearable=False,
                                             value="off" if state.light is None else str(state.light))),
-                html.Fieldset(className="probe-box", style=STYLES["fieldset"], children=[
-                    html.Legend("Probe stimulus p(t)", style=STYLES["legend"]),
+                html.Fieldset(className="probe-box", children=[
+                    html.Legend("Probe stimulus p(t)"),
                     dcc.RadioItems(id="pr-side", value=p.side, className="radio inline", options=[
                         {"label": " left sensor", "value": "left"},
                         {"label": " right sensor", "value": "right"}]),
                     dcc.Dropdown(id="pr-kind", options=list(PROBE_KINDS), value=p.kind, clearable=False,
                                  searchable=False),
-                    html.Div(className="probe-numbers", style=STYLES["numbers"], children=[
+                    html.Div(className="probe-numbers", children=[
                         _number_box("pr-onset", p.onset, "onset"),
                         _number_box("pr-probe-duration", p.duration, "duration d"),
                         _number_box("pr-amplitude", p.amplitude, "amplitude A"),

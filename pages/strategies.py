@@ -21,7 +21,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import dash
-from dash import Input, Output, State, callback, clientside_callback, dash_table, dcc, html, no_update
+from dash import Input, Output, State, callback, dash_table, dcc, html, no_update
 
 from selfcause.census import LABELS, condition_order, read_census
 from selfcause.census_exhibits import census_tables
@@ -29,10 +29,12 @@ from selfcause.figures_census import SIDES, label_counts_figure, threshold_scatt
 from selfcause.library import default_library
 
 from ._analysis_common import label
-from ._common import REPLACE_QUERY_JS, message, problem_text, safe_layout
+from ._common import message, problem_text, safe_layout
+from ._protocol import UrlSync, outputs, unchanged
 from ._strategies_state import ANY, TABLE_COLUMNS, explore_href, from_query, from_values, selected, table_rows
 
 GRAPH_CONFIG = {"displaylogo": False}
+URL = UrlSync("st")
 
 dash.register_page(__name__, path="/strategies", name="Strategies", title="selfcause: Strategies", order=6)
 
@@ -64,8 +66,7 @@ def layout(**query):
     return html.Div(
         className="strategies",
         children=[
-            dcc.Store(id="st-query"),
-            html.Div(id="st-query-sink", hidden=True),
+            *URL.components(),
             dcc.Location(id="st-go", refresh="callback-nav"),
             html.Div(id="st-url-message", children=message(problems, "warning")),
             html.H2("Strategies: what evolution finds"),
@@ -163,18 +164,12 @@ def switch_census(census, conditions):
     return _condition_options(frame), kept or present
 
 
-@callback(
-    Output("st-counts", "figure"),
-    Output("st-scatter", "figure"),
-    Output("st-table", "data"),
-    Output("st-summary", "children"),
-    Output("st-message", "children"),
-    Output("st-query", "data"),
-    Input("st-census", "value"),
-    Input("st-conditions", "value"),
-    Input("st-label", "value"),
-    Input("st-side", "value"),
-)
+SHOWN = outputs(counts=("st-counts", "figure"), scatter=("st-scatter", "figure"), table=("st-table", "data"),
+                summary=("st-summary", "children"), message=("st-message", "children"), query=URL.output())
+
+
+@callback(output=SHOWN, inputs=[Input("st-census", "value"), Input("st-conditions", "value"),
+                                Input("st-label", "value"), Input("st-side", "value")])
 def update(census, conditions, label, side):
     """Controls -> checked state -> the census rows shown -> bars, scatter and table."""
     try:
@@ -191,19 +186,11 @@ def update(census, conditions, label, side):
         summary = (
             f"{len(shown)} of {len(frame)} runs shown, from {tables[state.census].name} ({state.census})."
         )
-        return (
-            counts,
-            threshold_scatter(shown, state.side),
-            table_rows(state, shown),
-            summary,
-            None,
-            state.to_query(),
-        )
+        return {"counts": counts, "scatter": threshold_scatter(shown, state.side),
+                "table": table_rows(state, shown), "summary": summary, "message": None,
+                "query": state.to_query()}
     except Exception as exc:
-        return no_update, no_update, no_update, no_update, message(problem_text(exc)), no_update
-
-
-clientside_callback(REPLACE_QUERY_JS, Output("st-query-sink", "children"), Input("st-query", "data"))
+        return unchanged(SHOWN, message=message(problem_text(exc)))
 
 
 @callback(
