@@ -16,8 +16,7 @@ from selfcause.library import Library, Solution, cached_trace, clear_run_cache  
 from selfcause.params import INTERFERENCE_KINDS
 from selfcause.sim import LESIONS, Condition
 
-from ._common import first
-from ._protocol import num_text, number, send_frame  # noqa: F401 (re-exported: the pages' one number parsers)
+from ._protocol import num_text, number, query_take, send_frame  # noqa: F401 (re-exported)
 
 OWN = "own"
 """The condition-control value meaning 'each solution in its own evolution condition'."""
@@ -66,18 +65,6 @@ def lesion_words(lesions) -> str:
     """``no left interference + no right interference``, or ``intact``."""
     ordered = [LESION_NAMES[lesion] for lesion in LESIONS if lesion in lesions]
     return " + ".join(ordered) if ordered else "intact"
-
-
-def query_take(query: dict, problems: list[str], key: str, parse, default):
-    """``parse(value)`` of a URL parameter, or ``default`` (and a message in problems) if it is bad."""
-    raw = first(query, key)
-    if raw is None:
-        return default
-    try:
-        return parse(raw)
-    except (ValueError, LookupError) as exc:
-        problems.append(f"URL {key}={str(raw)[:40]}: {exc}; using the default.")
-        return default
 
 
 # --- solutions and their conditions -----------------------------------------------------------

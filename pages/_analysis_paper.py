@@ -35,6 +35,12 @@ def _explore(solution, interference, lam, duration, focus, t) -> dict:
             "duration": f"{duration:g}", "lights": "clock", "focus": str(focus), "t": f"{t:g}"}
 
 
+def _probe(solution, probe, duration) -> dict:
+    """A Probes view with the light removed: intact against no left interference, in the own condition."""
+    return {"solution": solution, "light": "off", "probe": probe, "a": "intact", "b": "interference-left",
+            "duration": f"{duration:g}", "interference": "own"}
+
+
 @dataclass(frozen=True)
 class PaperFigure:
     number: int
@@ -147,8 +153,7 @@ FIGURES = (
         ("series",)),
     PaperFigure(
         11, "A probe on the squared solution's right sensor, with and without left interference", "probes",
-        {"solution": "squared", "light": "off", "probe": "right,spike-and-plateau,8,0.5,1", "a": "intact",
-         "b": "interference-left", "duration": "20", "interference": "own"}, "partly reproduced",
+        _probe("squared", "right,spike-and-plateau,8,0.5,1", 20), "partly reproduced",
         "Light removed; at t = 8 the right sensor gets a stimulus that jumps to 1 and relaxes to 0.5. "
         "Intact (solid) the motors respond at once and strongly; without the left interference (dashed) "
         "the response starts later and is weaker (peak m_L + m_R 1.27 against 1.41): the self-caused "
@@ -166,8 +171,7 @@ FIGURES = (
         ("arena", "series")),
     PaperFigure(
         13, "A spike on the sinusoidal solution's left sensor", "probes",
-        {"solution": "sinusoidal", "light": "off", "probe": "left,spike,28,1,2", "a": "intact",
-         "b": "interference-left", "duration": "40", "interference": "own"}, "reproduced",
+        _probe("sinusoidal", "left,spike,28,1,2", 40), "reproduced",
         "Light removed; at t = 28 the left sensor gets a spike (amplitude 2, decay time 1). Intact (solid) "
         "the robot switches from driving backwards to forwards for a while; with the left interference "
         "removed (dashed) the same spike does not make it drive forwards at all, as the paper reports: the "

@@ -42,6 +42,7 @@ from ._analysis_common import (
     query_take,
 )
 from ._common import first, heavy, query_string
+from ._protocol import parse_query
 
 # --- Rainclouds --------------------------------------------------------------------------------
 
@@ -249,22 +250,12 @@ def check_clamp_from(value) -> float:
 
 def lesions_from_query(query: dict, library: Library | None = None) -> tuple[LesionState, list[str]]:
     library = library or default_library()
-    problems: list[str] = []
-    base = LesionState(solution=pick_solution(library, "squared"))
-    values = {
-        "solution": query_take(query, problems, "solution", lambda raw: library.get(raw).id, base.solution),
-        "lesions": query_take(query, problems, "lesions",
-                              lambda raw: check_some_lesions(raw, first(query, "neuron")), base.lesions),
-        "neuron": query_take(query, problems, "neuron", check_neuron, base.neuron),
-        "clamp": query_take(query, problems, "clamp", check_clamp, base.clamp),
-        "clamp_from": query_take(query, problems, "clamp_from", check_clamp_from, base.clamp_from),
-        "psi": query_take(query, problems, "psi", check_psi, base.psi),
-        "duration": query_take(query, problems, "duration", check_lesion_duration, base.duration),
-        "threshold": query_take(query, problems, "threshold", check_threshold, base.threshold),
-        "interference": query_take(query, problems, "interference", check_interference, base.interference),
-        "lam": query_take(query, problems, "lam", _lam, base.lam),
-    }
-    return replace(base, **values), problems
+    return parse_query(query, LesionState(solution=pick_solution(library, "squared")), {
+        "solution": lambda raw: library.get(raw).id,
+        "lesions": lambda raw: check_some_lesions(raw, first(query, "neuron")),
+        "neuron": check_neuron, "clamp": check_clamp, "clamp_from": check_clamp_from, "psi": check_psi,
+        "duration": check_lesion_duration, "threshold": check_threshold, "interference": check_interference,
+        "lam": _lam})
 
 
 @dataclass(frozen=True)
@@ -398,19 +389,11 @@ class ProbeState:
 
 def probes_from_query(query: dict, library: Library | None = None) -> tuple[ProbeState, list[str]]:
     library = library or default_library()
-    problems: list[str] = []
     base = ProbeState(solution=pick_solution(library, "squared"))
-    values = {
-        "solution": query_take(query, problems, "solution", lambda raw: library.get(raw).id, base.solution),
-        "light": query_take(query, problems, "light", check_light, base.light),
-        "probe": query_take(query, problems, "probe", Probe.parse, base.probe),
-        "a": query_take(query, problems, "a", parse_probe_condition, base.a),
-        "b": query_take(query, problems, "b", parse_probe_condition, base.b),
-        "duration": query_take(query, problems, "duration", check_probe_duration, base.duration),
-        "interference": query_take(query, problems, "interference", check_interference, base.interference),
-        "lam": query_take(query, problems, "lam", _lam, base.lam),
-    }
-    state = replace(base, **values)
+    state, problems = parse_query(query, base, {
+        "solution": lambda raw: library.get(raw).id, "light": check_light, "probe": Probe.parse,
+        "a": parse_probe_condition, "b": parse_probe_condition, "duration": check_probe_duration,
+        "interference": check_interference, "lam": _lam})
     if state.probe.onset >= state.duration:
         problems.append(f"URL probe onset {state.probe.onset:g}: after the end of the run "
                         f"(T = {state.duration:g}); using the default probe and duration.")

@@ -27,9 +27,9 @@ from ._analysis_common import (
     num_text,
     number,
     pick_solution,
-    query_take,
 )
 from ._common import query_string
+from ._protocol import parse_query
 
 VIEWS = ("replay", "neurons", "robustness")
 """The page's views: the reafference test, a table of single-neuron lesions, λ robustness curves."""
@@ -165,15 +165,12 @@ def _lam(raw) -> float:
 
 def beyond_from_query(query: dict, library: Library | None = None) -> tuple[BeyondState, list[str]]:
     library = library or default_library()
-    problems: list[str] = []
     base = BeyondState(solution=pick_solution(library, "squared"), solutions=default_solutions(library))
     checks = {"view": check_view, "solution": lambda raw: library.get(raw).id, "mode": check_mode,
               "sides": check_sides, "yoked": check_yoked, "delay": check_delay, "duration": check_duration,
               "interference": check_interference, "lam": _lam, "clamp": check_clamp,
               "solutions": lambda raw: check_solutions(library, raw), "psi": check_psi}
-    values = {key: query_take(query, problems, key, check, getattr(base, key))
-              for key, check in checks.items()}
-    return replace(base, **values), problems
+    return parse_query(query, base, checks)
 
 
 @dataclass(frozen=True)

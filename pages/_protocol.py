@@ -19,6 +19,7 @@ factories every page shares, as are the number parsers and formatters below.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -81,6 +82,33 @@ def whole(name: str, value) -> int:
     if float(value) != int(value):
         raise ValueError(f"{name}: must be a whole number, got {value}")
     return int(value)
+
+
+# --- URL values, one check each -------------------------------------------------------------------
+
+
+def query_take(query: dict, problems: list[str], key: str, parse, default):
+    """``parse(value)`` of a URL parameter, or ``default`` (and a message in problems) if it is bad."""
+    raw = first(query, key)
+    if raw is None:
+        return default
+    try:
+        return parse(raw)
+    except (ValueError, LookupError) as exc:
+        problems.append(f"URL {key}={str(raw)[:40]}: {exc}; using the default.")
+        return default
+
+
+def parse_query(query: dict, base, checks: dict) -> tuple:
+    """(``base`` with each URL parameter in ``checks`` parsed by its check, one message per refused value).
+
+    ``base`` is a frozen dataclass; ``checks`` maps a field (and URL key) to its check, in the order
+    the messages are reported; a refused value keeps base's.
+    """
+    problems: list[str] = []
+    values = {key: query_take(query, problems, key, check, getattr(base, key))
+              for key, check in checks.items()}
+    return dataclasses.replace(base, **values), problems
 
 
 # --- field specs and the state built from them -----------------------------------------------------

@@ -32,15 +32,8 @@ from selfcause import figures
 from selfcause.figures_analysis import robustness_figure
 from selfcause.library import default_library
 
+from . import _analysis_common as ui
 from . import _beyond_state as st
-from ._analysis_common import (
-    condition_controls,
-    condition_words,
-    graph,
-    label,
-    solution_options,
-    table,
-)
 from ._common import message, problem_text, query_string, safe_layout
 from ._protocol import UrlSync, outputs, unchanged
 
@@ -63,39 +56,39 @@ def layout(**query):
         html.Div(id="by-url-message", children=message(problems, "warning")),
         html.Div(className="analysis-grid", children=[
             html.Aside(className="controls", children=[
-                label("View", dcc.RadioItems(
+                ui.label("View", dcc.RadioItems(
                     id="by-view", value=state.view, className="radio",
                     options=[{"label": " Replayed interference", "value": "replay"},
                              {"label": " Neuron lesions (table)", "value": "neurons"},
                              {"label": " λ robustness (curves)", "value": "robustness"}])),
-                label("Solution", dcc.Dropdown(id="by-solution", options=solution_options(library),
+                ui.label("Solution", dcc.Dropdown(id="by-solution", options=ui.solution_options(library),
                                                value=state.solution, clearable=False),
                       id="by-solution-control", hidden=state.view == "robustness"),
-                label("Solutions (one curve each)", dcc.Dropdown(
-                    id="by-solutions", options=solution_options(library), value=list(state.solutions),
+                ui.label("Solutions (one curve each)", dcc.Dropdown(
+                    id="by-solutions", options=ui.solution_options(library), value=list(state.solutions),
                     multi=True, clearable=False), id="by-solutions-control",
                     hidden=state.view != "robustness"),
-                *condition_controls("by", state.interference, state.lam, psi=state.psi),
-                label("Duration T (time units)", dcc.Input(
+                *ui.condition_controls("by", state.interference, state.lam, psi=state.psi),
+                ui.label("Duration T (time units)", dcc.Input(
                     id="by-duration", type="number", value=state.duration, min=1, max=st.BY_MAX_T, step="any",
                     debounce=True, className="number-input")),
                 html.Div(id="by-replay-controls", hidden=state.view != "replay", children=[
-                    label("Replay ψ(t) from a recording", dcc.RadioItems(
+                    ui.label("Replay ψ(t) from a recording", dcc.RadioItems(
                         id="by-mode", value=state.mode, className="radio",
                         options=[{"label": " own (the same light's: a check)", "value": "own"},
                                  {"label": " yoked (another light's)", "value": "yoked"},
                                  {"label": " delayed (its own, δ late)", "value": "delayed"}])),
-                    label("Sides", dcc.Checklist(
+                    ui.label("Sides", dcc.Checklist(
                         id="by-sides", value=list(state.sides), className="checklist",
                         options=[{"label": " left", "value": "left"},
                                  {"label": " right", "value": "right"}])),
-                    label("Yoked to", dcc.Dropdown(id="by-yoked", options=YOKED_OPTIONS, value=state.yoked,
+                    ui.label("Yoked to", dcc.Dropdown(id="by-yoked", options=YOKED_OPTIONS, value=state.yoked,
                                                    clearable=False, searchable=False)),
-                    label("Delay δ", dcc.Input(id="by-delay", type="number", value=state.delay, step="any",
+                    ui.label("Delay δ", dcc.Input(id="by-delay", type="number", value=state.delay, step="any",
                                                debounce=True, className="number-input")),
                 ]),
                 html.Div(id="by-neuron-controls", hidden=state.view != "neurons", children=[
-                    label("Clamp each neuron's output σ(y + β) to", dcc.RadioItems(
+                    ui.label("Clamp each neuron's output σ(y + β) to", dcc.RadioItems(
                         id="by-clamp", value=state.clamp, className="radio",
                         options=[{"label": " its mean over the intact run", "value": "mean"},
                                  {"label": " 0", "value": "0"}])),
@@ -106,12 +99,12 @@ def layout(**query):
                 html.Div(id="by-condition", className="summary"),
                 html.Div(id="by-arenas", className="pair", children=[
                     html.Div(children=[html.H3(id="by-intact-title", children="Intact"),
-                                       graph("by-intact", 440, displayModeBar=False)]),
+                                       ui.graph("by-intact", 440, displayModeBar=False)]),
                     html.Div(children=[html.H3(id="by-replayed-title", children="Replayed"),
-                                       graph("by-replayed", 440, displayModeBar=False)]),
+                                       ui.graph("by-replayed", 440, displayModeBar=False)]),
                 ]),
                 html.Div(id="by-robustness", hidden=state.view != "robustness",
-                         children=graph("by-robustness-graph", 460, displayModeBar=False)),
+                         children=ui.graph("by-robustness-graph", 460, displayModeBar=False)),
                 html.Div(id="by-table", className="table-scroll"),
                 html.Div(id="by-explain", className="key"),
             ]),
@@ -151,7 +144,7 @@ def _at_most(lams, reached) -> str:
 
 
 def _rows_table(rows, first):
-    return table([first, "lights reached", "mean fitness (lower is better)"],
+    return ui.table([first, "lights reached", "mean fitness (lower is better)"],
                  [[str(r[first]), f"{r['reached']} of {r['lights']}", float(r["fitness"])] for r in rows],
                  class_name="table", id="by-counts")
 
@@ -187,7 +180,7 @@ def update(view, solution, interference, lam, duration, mode, sides, yoked, dela
                     "λ = 0, 0.05, ..., 1 on the 12 clock lights.")
             rows = [[name, f"{lams[int(fit.argmin())]:g}", float(fit.min()), int(reached.max()),
                      _at_most(lams, reached)] for name, (lams, fit, reached) in v.curves.items()]
-            tab = table(["solution", "best λ", "its fitness", "most lights reached", "at λ"], rows,
+            tab = ui.table(["solution", "best λ", "its fitness", "most lights reached", "at λ"], rows,
                         id="by-counts")
             return unchanged(SHOWN, **shown, table=tab, explain=ROBUSTNESS_TEXT, condition=note, message=None,
                              query=v.state.to_query(), lam_disabled=True,
@@ -196,7 +189,7 @@ def update(view, solution, interference, lam, duration, mode, sides, yoked, dela
             v = st.build_neurons(solution, duration, interference, lam, clamp, psi=psi)
             rows = [{**r, "neuron": "intact" if r["neuron"] == "intact" else f"{r['neuron']} clamped"}
                     for r in v.rows]
-            note = (f"{v.solution.id} in {condition_words(v.condition)}, T = {v.state.duration:g}, each "
+            note = (f"{v.solution.id} in {ui.condition_words(v.condition)}, T = {v.state.duration:g}, each "
                     f"neuron clamped to {'its mean output' if v.state.clamp == 'mean' else '0'}.")
             return unchanged(SHOWN, **shown, table=_rows_table(rows, "neuron"), explain=NEURON_TEXT,
                              condition=note, message=None, query=v.state.to_query(), lam_disabled=disabled)
@@ -205,7 +198,7 @@ def update(view, solution, interference, lam, duration, mode, sides, yoked, dela
         intact, replayed = (figures.arena_figure(run, star_time=star, t=v.state.duration)
                             for run in (v.intact, v.replayed))
         chosen = v.rows[-1]
-        note = (f"{v.solution.id} in {condition_words(v.condition)}, T = {v.state.duration:g}. A light is "
+        note = (f"{v.solution.id} in {ui.condition_words(v.condition)}, T = {v.state.duration:g}. A light is "
                 f"reached if the distance at T is below 0.5. The table: both sides replayed.")
         return unchanged(
             SHOWN, **shown, intact=intact, replayed=replayed,

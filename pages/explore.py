@@ -161,10 +161,7 @@ def layout(**query):
 )
 def use_solution_condition(solution):
     """Picking a solution sets the interference and λ it was evolved with (when known)."""
-    try:
-        condition = default_library().get(solution).condition
-    except Exception:  # an unknown id: the main callback reports it
-        return no_update, no_update
+    condition = _evolved_condition(solution)
     if not condition:
         return no_update, no_update
     return condition["interference"], condition["lam"]
@@ -177,10 +174,15 @@ def use_solution_condition(solution):
 )
 def use_solution_psi(solution):
     """A solution evolved with a custom ψ brings its expression along."""
+    return _evolved_condition(solution).get("psi") or no_update
+
+
+def _evolved_condition(solution) -> dict:
+    """The condition a solution was evolved under; {} if unknown (a bad id: the main callback reports it)."""
     try:
-        return (default_library().get(solution).condition or {}).get("psi") or no_update
-    except Exception:  # an unknown id: the main callback reports it
-        return no_update
+        return default_library().get(solution).condition or {}
+    except Exception:
+        return {}
 
 
 @callback(

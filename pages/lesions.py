@@ -32,22 +32,8 @@ from selfcause.analysis import orbit_summary, runs_frame
 from selfcause.library import default_library
 from selfcause.sim import LESIONS
 
+from . import _analysis_common as ui
 from . import _analysis_state as st
-from ._analysis_common import (
-    LESION_NAMES,
-    OWN,
-    condition_controls,
-    condition_words,
-    downloads,
-    graph,
-    label,
-    lesion_words,
-    light_header,
-    orbit_cell,
-    orbit_key,
-    orbit_rule_box,
-    solution_options,
-)
 from ._common import message, problem_text, query_string, safe_layout
 from ._protocol import UrlSync, frame_download, outputs, unchanged
 
@@ -71,13 +57,13 @@ def layout(**query):
         html.Div(id="le-url-message", children=message(problems, "warning")),
         html.Div(className="analysis-grid", children=[
             html.Aside(className="controls", children=[
-                label("Solution", dcc.Dropdown(id="le-solution", options=solution_options(library),
+                ui.label("Solution", dcc.Dropdown(id="le-solution", options=ui.solution_options(library),
                                                value=state.solution, clearable=False)),
-                label("Lesions (one or several)", dcc.Checklist(
+                ui.label("Lesions (one or several)", dcc.Checklist(
                     id="le-lesions", className="checklist", value=[x for x in LESIONS if x in state.lesions],
-                    options=[{"label": f" {LESION_NAMES[x]}", "value": x} for x in LESIONS]),
+                    options=[{"label": f" {ui.LESION_NAMES[x]}", "value": x} for x in LESIONS]),
                     hint="no X interference: ψ = 0 on that sensor; blind: s = 0 there"),
-                label("Clamp a neuron's output σ(y + β)", dcc.Dropdown(
+                ui.label("Clamp a neuron's output σ(y + β)", dcc.Dropdown(
                     id="le-neuron", options=NEURON_OPTIONS, clearable=False, searchable=False,
                     value="none" if state.neuron is None else str(state.neuron)),
                     dcc.RadioItems(id="le-clamp", value=state.clamp, className="radio", inline=True,
@@ -87,29 +73,29 @@ def layout(**query):
                         id="le-clamp-from", type="number", value=state.clamp_from, min=0, step="any",
                         debounce=True, className="number-input")]),
                     hint="its mean over the intact run of each light; combines with the lesions above"),
-                label("Duration T (time units)", dcc.Slider(
+                ui.label("Duration T (time units)", dcc.Slider(
                     id="le-duration", min=st.LE_MIN_SLIDER, max=st.LE_MAX_T, step=1, value=state.duration,
                     marks=DURATION_MARKS, updatemode="mouseup"),
                     hint="up to 1000: long runs show the orbit that each trajectory settles into"),
-                label("Reached: distance at T below", dcc.Input(
+                ui.label("Reached: distance at T below", dcc.Input(
                     id="le-threshold", type="number", value=state.threshold, step="any", debounce=True,
                     className="number-input")),
-                *condition_controls("le", state.interference, state.lam, psi=state.psi),
-                downloads("le"),
+                *ui.condition_controls("le", state.interference, state.lam, psi=state.psi),
+                ui.downloads("le"),
             ]),
             html.Section(className="analysis-main", children=[
                 html.Div(id="le-message"),
                 html.Div(id="le-condition", className="summary"),
                 html.Div(className="pair", children=[
                     html.Div(children=[html.H3(id="le-intact-title", children="Intact"),
-                                       graph("le-intact", 470, displayModeBar=False)]),
+                                       ui.graph("le-intact", 470, displayModeBar=False)]),
                     html.Div(children=[html.H3(id="le-lesioned-title", children="Lesioned"),
-                                       graph("le-lesioned", 470, displayModeBar=False)]),
+                                       ui.graph("le-lesioned", 470, displayModeBar=False)]),
                 ]),
                 html.Div(id="le-key", className="key"),
                 html.Div(id="le-table", className="table-scroll"),
-                orbit_key(),
-                orbit_rule_box(),
+                ui.orbit_key(),
+                ui.orbit_rule_box(),
             ]),
         ]),
     ])
@@ -117,7 +103,7 @@ def layout(**query):
 
 def _words(state) -> str:
     """The lesions in words, a clamped neuron included."""
-    parts = [] if not state.lesions else [lesion_words(state.lesions)]
+    parts = [] if not state.lesions else [ui.lesion_words(state.lesions)]
     if state.neuron is not None:
         to = "its mean" if state.clamp == "mean" else "0"
         parts.append(f"neuron {state.neuron} clamped to {to}"
@@ -138,8 +124,8 @@ def _table(view):
         rows.append(html.Tr([html.Th(f"{name}: distance")] + [
             html.Td(f"{d:.2f}{' ✓' if r else ''}", className="num" + (" reached" if r else ""))
             for d, r in zip(run.final_distance, reached, strict=True)]))
-        rows.append(html.Tr([html.Th(f"{name}: orbit")] + [html.Td(orbit_cell(t)) for t in types]))
-    head = html.Thead(html.Tr([html.Th("light")] + [html.Th(h) for h in light_header(c.intact.labels)]))
+        rows.append(html.Tr([html.Th(f"{name}: orbit")] + [html.Td(ui.orbit_cell(t)) for t in types]))
+    head = html.Thead(html.Tr([html.Th("light")] + [html.Th(h) for h in ui.light_header(c.intact.labels)]))
     return html.Table([head, html.Tbody(rows)], className="table lights-table", id="le-lights-table")
 
 
@@ -166,7 +152,7 @@ SHOWN = outputs(intact=("le-intact", "figure"), lesioned=("le-lesioned", "figure
 def update(solution, lesions, duration, threshold, interference, lam, neuron="none", clamp="mean",
            clamp_from=0.0, psi=""):
     """Controls -> checked state -> (cached) intact and lesioned runs -> two arenas and a table."""
-    disabled = interference == OWN
+    disabled = interference == ui.OWN
     try:
         view = st.build_lesions(solution, lesions, duration, threshold, interference, lam, neuron, clamp,
                                 clamp_from, psi=psi)
@@ -176,9 +162,9 @@ def update(solution, lesions, duration, threshold, interference, lam, neuron="no
         n = len(c.intact.labels)
         titles = [_title("Intact", c.reached_intact, n),
                   _title(_words(s).capitalize(), c.reached_lesioned, n)]
-        own = " (its evolution condition)" if s.interference == OWN else " (chosen)"
-        note = (f"{s.solution} in {condition_words(c.intact.condition)}{own}, T = {s.duration:g}; lesioned: "
-                f"{_words(s)}. A light is reached if the distance at T is below "
+        own = " (its evolution condition)" if s.interference == ui.OWN else " (chosen)"
+        note = (f"{s.solution} in {ui.condition_words(c.intact.condition)}{own}, T = {s.duration:g}; "
+                f"lesioned: {_words(s)}. A light is reached if the distance at T is below "
                 f"{c.threshold:g}.")
         return {"intact": arenas[0], "lesioned": arenas[1], "intact_title": titles[0],
                 "lesioned_title": titles[1], "table": _table(view), "key": _key(view), "condition": note,

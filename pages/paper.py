@@ -14,8 +14,9 @@ import dash
 from dash import MATCH, Input, Output, State, callback, clientside_callback, dcc, html, no_update
 
 from . import _analysis_paper as paper
-from ._analysis_common import LOADING_OVERLAY, empty_figure, send_frame
+from ._analysis_common import LOADING_OVERLAY, empty_figure
 from ._common import first, message, problem_text, safe_layout
+from ._protocol import download_callback, send_frame
 
 dash.register_page(__name__, path="/paper", name="Paper figures", title="selfcause: the paper's figures",
                    order=5)
@@ -96,20 +97,17 @@ def draw(component_id):
         return no_update, message(problem_text(exc))
 
 
-@callback(
+def _figure_data(_clicks, component_id):
+    """The data behind one paper figure, as its interactive page would download it (CSV)."""
+    number = int(component_id["index"])
+    return send_frame(paper.data_frame(number), f"selfcause-paper-figure-{number}", False)
+
+
+download = download_callback(
     Output({"type": "pf-download", "index": MATCH}, "data"),
     Output({"type": "pf-download-message", "index": MATCH}, "children"),
-    Input({"type": "pf-download-csv", "index": MATCH}, "n_clicks"),
-    State({"type": "pf-download-csv", "index": MATCH}, "id"),
-    prevent_initial_call=True,
-)
-def download(_clicks, component_id):
-    """The data behind one paper figure, as its interactive page would download it (CSV)."""
-    try:
-        number = int(component_id["index"])
-        return send_frame(paper.data_frame(number), f"selfcause-paper-figure-{number}", False), None
-    except Exception as exc:
-        return no_update, message(problem_text(exc))
+    [Input({"type": "pf-download-csv", "index": MATCH}, "n_clicks")],
+    [State({"type": "pf-download-csv", "index": MATCH}, "id")], _figure_data, done=None)
 
 
 # Scroll to ?figure=N once the page is there (a plain #figure-N anchor works too).

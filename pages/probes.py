@@ -31,18 +31,8 @@ from selfcause.figures_analysis import probe_figure
 from selfcause.library import default_library
 from selfcause.sim import LESIONS, PROBE_KINDS
 
+from . import _analysis_common as ui
 from . import _analysis_state as st
-from ._analysis_common import (
-    LESION_NAMES,
-    OWN,
-    condition_controls,
-    condition_words,
-    downloads,
-    graph,
-    label,
-    solution_options,
-    table,
-)
 from ._common import message, problem_text, query_string, safe_layout
 from ._protocol import UrlSync, frame_download, outputs, unchanged
 
@@ -51,7 +41,7 @@ dash.register_page(__name__, path="/probes", name="Probes", title="selfcause: Pr
 URL = UrlSync("pr")
 CONTROLS = ("pr-solution", "pr-light", "pr-side", "pr-kind", "pr-onset", "pr-probe-duration", "pr-amplitude",
             "pr-a", "pr-b", "pr-duration", "pr-interference", "pr-lam")
-CONDITION_OPTIONS = ([{"label": f" {LESION_NAMES[x]}", "value": x} for x in LESIONS]
+CONDITION_OPTIONS = ([{"label": f" {ui.LESION_NAMES[x]}", "value": x} for x in LESIONS]
                      + [{"label": " no probe (baseline)", "value": st.NO_PROBE}])
 LIGHT_OPTIONS = ([{"label": "removed (the probe alone)", "value": "off"}]
                  + [{"label": f"clock light {h}", "value": str(h)} for h in range(1, 13)])
@@ -74,9 +64,9 @@ def layout(**query):
         html.Div(id="pr-url-message", children=message(problems, "warning")),
         html.Div(className="analysis-grid", children=[
             html.Aside(className="controls", children=[
-                label("Solution", dcc.Dropdown(id="pr-solution", options=solution_options(library),
+                ui.label("Solution", dcc.Dropdown(id="pr-solution", options=ui.solution_options(library),
                                                value=state.solution, clearable=False)),
-                label("Light", dcc.Dropdown(id="pr-light", options=LIGHT_OPTIONS, clearable=False,
+                ui.label("Light", dcc.Dropdown(id="pr-light", options=LIGHT_OPTIONS, clearable=False,
                                             value="off" if state.light is None else str(state.light))),
                 html.Fieldset(className="probe-box", children=[
                     html.Legend("Probe stimulus p(t)"),
@@ -93,23 +83,23 @@ def layout(**query):
                     html.Div("spike A·e^(−u/d); plateau: a ramp over d to A; spike-and-plateau jumps to A "
                              "and relaxes to A/2; square: A for d (u = t − onset)", className="hint"),
                 ]),
-                label("Condition A (solid lines)", dcc.Checklist(
+                ui.label("Condition A (solid lines)", dcc.Checklist(
                     id="pr-a", className="checklist", options=CONDITION_OPTIONS,
                     value=[o["value"] for o in CONDITION_OPTIONS if o["value"] in state.a]),
                     hint="nothing ticked: intact"),
-                label("Condition B (dashed lines)", dcc.Checklist(
+                ui.label("Condition B (dashed lines)", dcc.Checklist(
                     id="pr-b", className="checklist", options=CONDITION_OPTIONS,
                     value=[o["value"] for o in CONDITION_OPTIONS if o["value"] in state.b])),
-                label("Duration T (time units)", dcc.Input(
+                ui.label("Duration T (time units)", dcc.Input(
                     id="pr-duration", type="number", value=state.duration, step="any", debounce=True,
                     className="number-input"), hint=f"0 < T ≤ {st.PR_MAX_T:g}"),
-                *condition_controls("pr", state.interference, state.lam),
-                downloads("pr"),
+                *ui.condition_controls("pr", state.interference, state.lam),
+                ui.downloads("pr"),
             ]),
             html.Section(className="analysis-main", children=[
                 html.Div(id="pr-message"),
                 html.Div(id="pr-condition", className="summary"),
-                graph("pr-graph", 760, displayModeBar=False),
+                ui.graph("pr-graph", 760, displayModeBar=False),
                 html.H3(id="pr-table-title", children="Response to the probe"),
                 html.Div(id="pr-table"),
             ]),
@@ -122,15 +112,15 @@ def _response_table(view):
     for name, r in view.responses.items():
         rows.append([name, r["max_left"], r["max_right"], r["max_net"], r["forward_time"],
                      r.get("mean_psi_left", float("nan")), r.get("mean_psi_right", float("nan"))])
-    return table(["condition", "max m_L", "max m_R", "max m_L + m_R", "time forwards", "mean ψ_L",
+    return ui.table(["condition", "max m_L", "max m_R", "max m_L + m_R", "time forwards", "mean ψ_L",
                   "mean ψ_R"], rows, id="pr-response")
 
 
 def _note(view):
     s, run = view.state, next(iter(view.runs.values()))
     where = "the light removed" if s.light is None else f"clock light {s.light}"
-    own = " (its evolution condition)" if s.interference == OWN else " (chosen)"
-    return (f"{s.solution} in {condition_words(run.condition)}{own}, {where}, T = {s.duration:g}; "
+    own = " (its evolution condition)" if s.interference == ui.OWN else " (chosen)"
+    return (f"{s.solution} in {ui.condition_words(run.condition)}{own}, {where}, T = {s.duration:g}; "
             f"probe: {s.probe.kind} on the {s.probe.side} sensor at t = {s.probe.onset:g} "
             f"(d = {s.probe.duration:g}, A = {s.probe.amplitude:g}).")
 
@@ -143,7 +133,7 @@ SHOWN = outputs(figure=("pr-graph", "figure"), table=("pr-table", "children"),
 @callback(output=SHOWN, inputs=[Input(c, "value") for c in CONTROLS])
 def update(solution, light, side, kind, onset, probe_duration, amplitude, a, b, duration, interference, lam):
     """Controls -> checked state -> (cached) runs of conditions A and B -> overlaid time series."""
-    disabled = interference == OWN
+    disabled = interference == ui.OWN
     try:
         view = st.build_probes(solution, light, side, kind, onset, probe_duration, amplitude, a, b, duration,
                                interference, lam)

@@ -27,17 +27,8 @@ from selfcause.analysis import motor_frame, raincloud_rows
 from selfcause.figures_analysis import raincloud_figure
 from selfcause.library import default_library
 
+from . import _analysis_common as ui
 from . import _analysis_state as st
-from ._analysis_common import (
-    OWN,
-    condition_controls,
-    condition_words,
-    downloads,
-    graph,
-    label,
-    solution_options,
-    table,
-)
 from ._common import heavy_slot, message, problem_text, query_string, safe_layout
 from ._protocol import UrlSync, frame_download, outputs, unchanged
 
@@ -57,9 +48,9 @@ def layout(**query):
         html.Div(id="rc-url-message", children=message(problems, "warning")),
         html.Div(className="analysis-grid", children=[
             html.Aside(className="controls", children=[
-                label("Solutions", dcc.Dropdown(id="rc-solutions", options=solution_options(library),
+                ui.label("Solutions", dcc.Dropdown(id="rc-solutions", options=ui.solution_options(library),
                                                 value=list(state.solutions), multi=True, clearable=False)),
-                label("Time window (model time units)", html.Div(className="xy", children=[
+                ui.label("Time window (model time units)", html.Div(className="xy", children=[
                     html.Label("from", htmlFor="rc-t0"),
                     dcc.Input(id="rc-t0", type="number", value=state.t0, step="any", debounce=True,
                               className="number-input"),
@@ -67,16 +58,17 @@ def layout(**query):
                     dcc.Input(id="rc-t1", type="number", value=state.t1, step="any", debounce=True,
                               className="number-input"),
                 ]), hint=f"0 ≤ from < to ≤ {st.RC_MAX_T:g}; the paper uses 20 to 50"),
-                label("Show", dcc.RadioItems(id="rc-psi", value=int(state.psi), className="radio", options=[
+                ui.label("Show", dcc.RadioItems(id="rc-psi", value=int(state.psi), className="radio",
+                                                options=[
                     {"label": " motor activity m (Figure 5)", "value": 0},
                     {"label": " interference ψ = m² of it (Figure 8)", "value": 1}])),
-                *condition_controls("rc", state.interference, state.lam),
-                downloads("rc"),
+                *ui.condition_controls("rc", state.interference, state.lam),
+                ui.downloads("rc"),
             ]),
             html.Section(className="analysis-main", children=[
                 html.Div(id="rc-message"),
                 html.Div(id="rc-conditions", className="summary"),
-                graph("rc-graph", 540, displayModeBar=False),
+                ui.graph("rc-graph", 540, displayModeBar=False),
                 html.Div(className="key", children=(
                     "Each solution's cloud pools every sample (Δt = 0.01) of both motors on all 12 clock "
                     "lights within the window. Box: quartiles with the median as a line; × the mean; "
@@ -90,19 +82,19 @@ def layout(**query):
 
 
 def _conditions_note(view):
-    own = view.state.interference == OWN
+    own = view.state.interference == ui.OWN
     head = "Each solution runs in its own evolution condition: " if own else "All solutions run in "
     if not own:
-        return head + condition_words(next(iter(view.conditions.values()))) + " (chosen above)."
-    return head + "; ".join(f"{sid} in {condition_words(c)}" for sid, c in view.conditions.items()) + "."
+        return head + ui.condition_words(next(iter(view.conditions.values()))) + " (chosen above)."
+    return head + "; ".join(f"{sid} in {ui.condition_words(c)}" for sid, c in view.conditions.items()) + "."
 
 
 def _stats_table(view):
     unit = "ψ = m²" if view.state.psi else "m"
     rows = [[r["solution"], MOTOR_NAMES[r["motor"]], r["n"], r["min"], r["q1"], r["median"], r["mean"],
              r["q3"], r["max"]] for r in raincloud_rows(view.samples)]
-    return table(["solution", f"motor ({unit})", "samples", "min", "Q1", "median", "mean", "Q3", "max"], rows,
-                 id="rc-stats")
+    return ui.table(["solution", f"motor ({unit})", "samples", "min", "Q1", "median", "mean", "Q3", "max"],
+                    rows, id="rc-stats")
 
 
 SHOWN = outputs(figure=("rc-graph", "figure"), table=("rc-table", "children"),
@@ -113,7 +105,7 @@ SHOWN = outputs(figure=("rc-graph", "figure"), table=("rc-table", "children"),
 @callback(output=SHOWN, inputs=[Input(c, "value") for c in CONTROLS])
 def update(solutions, t0, t1, psi, interference, lam):
     """Controls -> checked state -> (cached) runs -> raincloud figure and table."""
-    disabled = interference == OWN
+    disabled = interference == ui.OWN
     try:
         with heavy_slot():  # the figure of eight solutions' samples is heavy too: build it in the slot
             view = st.build_rainclouds(solutions, t0, t1, psi, interference, lam)
