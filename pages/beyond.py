@@ -35,13 +35,19 @@ from selfcause.library import default_library
 from . import _analysis_common as ui
 from . import _beyond_state as st
 from ._common import message, problem_text, query_string, safe_layout
-from ._protocol import UrlSync, outputs, unchanged
+from ._protocol import Ids, UrlSync, outputs, unchanged
 
 dash.register_page(__name__, path="/beyond", name="Beyond", title="selfcause: beyond the paper", order=7)
 
+# Every element id of the page, for its layout and its callbacks (ID.x is "by-x").
+ID = Ids("by", "view", "solution", "interference", "lam", "duration", "mode", "sides", "yoked", "delay",
+         "clamp", "solutions", "url_message", "solution_control", "solutions_control", "replay_controls",
+         "neuron_controls", "message", "condition", "arenas", "intact_title", "intact", "replayed_title",
+         "replayed", "robustness", "robustness_graph", "table", "explain", "counts", "psi")
+
 URL = UrlSync("by")
-CONTROLS = ("by-view", "by-solution", "by-interference", "by-lam", "by-duration", "by-mode", "by-sides",
-            "by-yoked", "by-delay", "by-clamp", "by-solutions")
+CONTROLS = (ID.view, ID.solution, ID.interference, ID.lam, ID.duration, ID.mode, ID.sides,
+            ID.yoked, ID.delay, ID.clamp, ID.solutions)
 YOKED_OPTIONS = ([{"label": "the opposite light (+6)", "value": "+6"},
                   {"label": "the next light (+1)", "value": "+1"}]
                  + [{"label": f"light {h}'s recording", "value": str(h)} for h in range(1, 13)])
@@ -53,60 +59,60 @@ def layout(**query):
     state, problems = st.beyond_from_query(query, library)
     return html.Div(className="analysis", children=[
         *URL.components(),
-        html.Div(id="by-url-message", children=message(problems, "warning")),
+        html.Div(id=ID.url_message, children=message(problems, "warning")),
         html.Div(className="analysis-grid", children=[
             html.Aside(className="controls", children=[
                 ui.label("View", dcc.RadioItems(
-                    id="by-view", value=state.view, className="radio",
+                    id=ID.view, value=state.view, className="radio",
                     options=[{"label": " Replayed interference", "value": "replay"},
                              {"label": " Neuron lesions (table)", "value": "neurons"},
                              {"label": " λ robustness (curves)", "value": "robustness"}])),
-                ui.label("Solution", dcc.Dropdown(id="by-solution", options=ui.solution_options(library),
+                ui.label("Solution", dcc.Dropdown(id=ID.solution, options=ui.solution_options(library),
                                                value=state.solution, clearable=False),
-                      id="by-solution-control", hidden=state.view == "robustness"),
+                      id=ID.solution_control, hidden=state.view == "robustness"),
                 ui.label("Solutions (one curve each)", dcc.Dropdown(
-                    id="by-solutions", options=ui.solution_options(library), value=list(state.solutions),
-                    multi=True, clearable=False), id="by-solutions-control",
+                    id=ID.solutions, options=ui.solution_options(library), value=list(state.solutions),
+                    multi=True, clearable=False), id=ID.solutions_control,
                     hidden=state.view != "robustness"),
                 *ui.condition_controls("by", state.interference, state.lam, psi=state.psi),
                 ui.label("Duration T (time units)", dcc.Input(
-                    id="by-duration", type="number", value=state.duration, min=1, max=st.BY_MAX_T, step="any",
+                    id=ID.duration, type="number", value=state.duration, min=1, max=st.BY_MAX_T, step="any",
                     debounce=True, className="number-input")),
-                html.Div(id="by-replay-controls", hidden=state.view != "replay", children=[
+                html.Div(id=ID.replay_controls, hidden=state.view != "replay", children=[
                     ui.label("Replay ψ(t) from a recording", dcc.RadioItems(
-                        id="by-mode", value=state.mode, className="radio",
+                        id=ID.mode, value=state.mode, className="radio",
                         options=[{"label": " own (the same light's: a check)", "value": "own"},
                                  {"label": " yoked (another light's)", "value": "yoked"},
                                  {"label": " delayed (its own, δ late)", "value": "delayed"}])),
                     ui.label("Sides", dcc.Checklist(
-                        id="by-sides", value=list(state.sides), className="checklist",
+                        id=ID.sides, value=list(state.sides), className="checklist",
                         options=[{"label": " left", "value": "left"},
                                  {"label": " right", "value": "right"}])),
-                    ui.label("Yoked to", dcc.Dropdown(id="by-yoked", options=YOKED_OPTIONS, value=state.yoked,
+                    ui.label("Yoked to", dcc.Dropdown(id=ID.yoked, options=YOKED_OPTIONS, value=state.yoked,
                                                    clearable=False, searchable=False)),
-                    ui.label("Delay δ", dcc.Input(id="by-delay", type="number", value=state.delay, step="any",
+                    ui.label("Delay δ", dcc.Input(id=ID.delay, type="number", value=state.delay, step="any",
                                                debounce=True, className="number-input")),
                 ]),
-                html.Div(id="by-neuron-controls", hidden=state.view != "neurons", children=[
+                html.Div(id=ID.neuron_controls, hidden=state.view != "neurons", children=[
                     ui.label("Clamp each neuron's output σ(y + β) to", dcc.RadioItems(
-                        id="by-clamp", value=state.clamp, className="radio",
+                        id=ID.clamp, value=state.clamp, className="radio",
                         options=[{"label": " its mean over the intact run", "value": "mean"},
                                  {"label": " 0", "value": "0"}])),
                 ]),
             ]),
             html.Section(className="analysis-main", children=[
-                html.Div(id="by-message"),
-                html.Div(id="by-condition", className="summary"),
-                html.Div(id="by-arenas", className="pair", children=[
-                    html.Div(children=[html.H3(id="by-intact-title", children="Intact"),
-                                       ui.graph("by-intact", 440, displayModeBar=False)]),
-                    html.Div(children=[html.H3(id="by-replayed-title", children="Replayed"),
-                                       ui.graph("by-replayed", 440, displayModeBar=False)]),
+                html.Div(id=ID.message),
+                html.Div(id=ID.condition, className="summary"),
+                html.Div(id=ID.arenas, className="pair", children=[
+                    html.Div(children=[html.H3(id=ID.intact_title, children="Intact"),
+                                       ui.graph(ID.intact, 440, displayModeBar=False)]),
+                    html.Div(children=[html.H3(id=ID.replayed_title, children="Replayed"),
+                                       ui.graph(ID.replayed, 440, displayModeBar=False)]),
                 ]),
-                html.Div(id="by-robustness", hidden=state.view != "robustness",
-                         children=ui.graph("by-robustness-graph", 460, displayModeBar=False)),
-                html.Div(id="by-table", className="table-scroll"),
-                html.Div(id="by-explain", className="key"),
+                html.Div(id=ID.robustness, hidden=state.view != "robustness",
+                         children=ui.graph(ID.robustness_graph, 460, displayModeBar=False)),
+                html.Div(id=ID.table, className="table-scroll"),
+                html.Div(id=ID.explain, className="key"),
             ]),
         ]),
     ])
@@ -146,22 +152,22 @@ def _at_most(lams, reached) -> str:
 def _rows_table(rows, first):
     return ui.table([first, "lights reached", "mean fitness (lower is better)"],
                  [[str(r[first]), f"{r['reached']} of {r['lights']}", float(r["fitness"])] for r in rows],
-                 class_name="table", id="by-counts")
+                 class_name="table", id=ID.counts)
 
 
 SHOWN = outputs(
-    intact=("by-intact", "figure"), replayed=("by-replayed", "figure"),
-    intact_title=("by-intact-title", "children"), replayed_title=("by-replayed-title", "children"),
-    table=("by-table", "children"), explain=("by-explain", "children"),
-    condition=("by-condition", "children"), message=("by-message", "children"),
-    query=URL.output(), lam_disabled=("by-lam", "disabled"),
-    arenas_style=("by-arenas", "style"), replay_hidden=("by-replay-controls", "hidden"),
-    neuron_hidden=("by-neuron-controls", "hidden"), robustness_hidden=("by-robustness", "hidden"),
-    robustness=("by-robustness-graph", "figure"), solution_hidden=("by-solution-control", "hidden"),
-    solutions_hidden=("by-solutions-control", "hidden"))
+    intact=(ID.intact, "figure"), replayed=(ID.replayed, "figure"),
+    intact_title=(ID.intact_title, "children"), replayed_title=(ID.replayed_title, "children"),
+    table=(ID.table, "children"), explain=(ID.explain, "children"),
+    condition=(ID.condition, "children"), message=(ID.message, "children"),
+    query=URL.output(), lam_disabled=(ID.lam, "disabled"),
+    arenas_style=(ID.arenas, "style"), replay_hidden=(ID.replay_controls, "hidden"),
+    neuron_hidden=(ID.neuron_controls, "hidden"), robustness_hidden=(ID.robustness, "hidden"),
+    robustness=(ID.robustness_graph, "figure"), solution_hidden=(ID.solution_control, "hidden"),
+    solutions_hidden=(ID.solutions_control, "hidden"))
 
 
-@callback(output=SHOWN, inputs=[*(Input(c, "value") for c in CONTROLS), Input("by-psi", "value")])
+@callback(output=SHOWN, inputs=[*(Input(c, "value") for c in CONTROLS), Input(ID.psi, "value")])
 def update(view, solution, interference, lam, duration, mode, sides, yoked, delay, clamp, solutions=(),
            psi=""):
     """Controls -> checked state -> runs (cached) -> two arenas and a counts table, or the neuron table."""
@@ -181,7 +187,7 @@ def update(view, solution, interference, lam, duration, mode, sides, yoked, dela
             rows = [[name, f"{lams[int(fit.argmin())]:g}", float(fit.min()), int(reached.max()),
                      _at_most(lams, reached)] for name, (lams, fit, reached) in v.curves.items()]
             tab = ui.table(["solution", "best λ", "its fitness", "most lights reached", "at λ"], rows,
-                        id="by-counts")
+                        id=ID.counts)
             return unchanged(SHOWN, **shown, table=tab, explain=ROBUSTNESS_TEXT, condition=note, message=None,
                              query=v.state.to_query(), lam_disabled=True,
                              robustness=robustness_figure(v.curves))

@@ -23,9 +23,14 @@ from selfcause.library import default_library
 from selfcause.params import INTERFERENCE_KINDS
 
 from ._common import first, message, problem_text, query_string, safe_layout
-from ._protocol import UrlSync, outputs, unchanged, whole
+from ._protocol import Ids, UrlSync, outputs, unchanged, whole
 
 dash.register_page(__name__, path="/evolve", name="Evolve", title="selfcause: Evolve", order=8)
+
+# Every element id of the page, for its layout and its callbacks (ID.x is "evo-x").
+ID = Ids("evo", "table_inner", "selected", "shown", "poll", "interference", "psi", "lam", "duration",
+         "generations", "seed", "start", "size", "submit", "submit_message", "table", "job_title", "cancel",
+         "explore", "job_message", "curve", "job_details")
 
 URL = UrlSync("evo")
 POLL_MS = 1000
@@ -100,7 +105,7 @@ def jobs_table(records, selected=None) -> html.Table:
         ]))
     if not rows:
         rows = [html.Tr(html.Td("No jobs yet: submit one, or use `selfcause jobs submit`.", colSpan=8))]
-    return html.Table([head, html.Tbody(rows)], className="table", id="evo-table-inner")
+    return html.Table([head, html.Tbody(rows)], className="table", id=ID.table_inner)
 
 
 @safe_layout
@@ -108,43 +113,43 @@ def layout(**query):
     wanted = first(query, "job")
     return html.Div(className="evolve", children=[
         *URL.components(),
-        dcc.Store(id="evo-selected", data=wanted),
-        dcc.Store(id="evo-shown"),
-        dcc.Interval(id="evo-poll", interval=POLL_MS),
+        dcc.Store(id=ID.selected, data=wanted),
+        dcc.Store(id=ID.shown),
+        dcc.Interval(id=ID.poll, interval=POLL_MS),
         html.Div(className="evolve-grid", children=[
             html.Div(className="controls", children=[
                 html.H2("New GA run"),
-                _field("interference ψ", dcc.Dropdown(id="evo-interference", value="sigmoid",
+                _field("interference ψ", dcc.Dropdown(id=ID.interference, value="sigmoid",
                                                       options=[*INTERFERENCE_KINDS, "custom"],
                                                       clearable=False)),
                 _field("your ψ(m) (for custom)", dcc.Input(
-                    id="evo-psi", type="text", value="", className="text-input", debounce=True,
+                    id=ID.psi, type="text", value="", className="text-input", debounce=True,
                     placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))")),
-                _field("λ (0..1)", _number("evo-lam", 0.5, min=0, max=1, step="any")),
-                _field("trial duration T", _number("evo-duration", 10, min=0.01, step="any")),
-                _field("generations", _number("evo-generations", 200, min=1, step=1)),
-                _field("seed", _number("evo-seed", 1, min=0, step=1), "one seed fixes the whole run"),
-                _field("start from", dcc.Dropdown(id="evo-start", options=_start_options(), value="random",
+                _field("λ (0..1)", _number(ID.lam, 0.5, min=0, max=1, step="any")),
+                _field("trial duration T", _number(ID.duration, 10, min=0.01, step="any")),
+                _field("generations", _number(ID.generations, 200, min=1, step=1)),
+                _field("seed", _number(ID.seed, 1, min=0, step=1), "one seed fixes the whole run"),
+                _field("start from", dcc.Dropdown(id=ID.start, options=_start_options(), value="random",
                                                   clearable=False),
                        "a shipped population is the paper's ancestral-population protocol"),
-                _field("population size", _number("evo-size", 50, min=2, step=2),
+                _field("population size", _number(ID.size, 50, min=2, step=2),
                        "even; ignored when starting from a population"),
-                html.Button("Submit", id="evo-submit", className="cta"),
-                html.Div(id="evo-submit-message"),
+                html.Button("Submit", id=ID.submit, className="cta"),
+                html.Div(id=ID.submit_message),
             ]),
             html.Div(className="evolve-main", children=[
                 html.H2("Queue"),
-                html.Div(id="evo-table", className="table-box"),
+                html.Div(id=ID.table, className="table-box"),
                 html.Div(className="job-head", children=[
-                    html.H2(id="evo-job-title", children="Fitness"),
-                    html.Button("Cancel this job", id="evo-cancel", className="button", disabled=True),
-                    dcc.Link("Open the result on Explore ›", id="evo-explore", href="/explore",
+                    html.H2(id=ID.job_title, children="Fitness"),
+                    html.Button("Cancel this job", id=ID.cancel, className="button", disabled=True),
+                    dcc.Link("Open the result on Explore ›", id=ID.explore, href="/explore",
                              className="cta", style={"display": "none"}),
                 ]),
-                html.Div(id="evo-job-message"),
-                dcc.Graph(id="evo-curve", className="curve-graph", config={"displaylogo": False},
+                html.Div(id=ID.job_message),
+                dcc.Graph(id=ID.curve, className="curve-graph", config={"displaylogo": False},
                           figure=fitness_figure([])),
-                html.Div(id="evo-job-details", className="summary"),
+                html.Div(id=ID.job_details, className="summary"),
             ]),
         ]),
     ])
@@ -166,12 +171,12 @@ def spec_from_form(interference, lam, duration, generations, seed, start, size, 
 
 
 @callback(
-    Output("evo-submit-message", "children"),
-    Output("evo-selected", "data", allow_duplicate=True),
-    Input("evo-submit", "n_clicks"),
-    State("evo-interference", "value"), State("evo-lam", "value"), State("evo-duration", "value"),
-    State("evo-generations", "value"), State("evo-seed", "value"), State("evo-start", "value"),
-    State("evo-size", "value"), State("evo-psi", "value"),
+    Output(ID.submit_message, "children"),
+    Output(ID.selected, "data", allow_duplicate=True),
+    Input(ID.submit, "n_clicks"),
+    State(ID.interference, "value"), State(ID.lam, "value"), State(ID.duration, "value"),
+    State(ID.generations, "value"), State(ID.seed, "value"), State(ID.start, "value"),
+    State(ID.size, "value"), State(ID.psi, "value"),
     prevent_initial_call=True,
 )
 def submit(_n, interference, lam, duration, generations, seed, start, size, psi=""):
@@ -184,17 +189,17 @@ def submit(_n, interference, lam, duration, generations, seed, start, size, psi=
     return message(f"Queued {job_id}.", "info"), job_id
 
 
-REFRESHED = outputs(table=("evo-table", "children"), curve=("evo-curve", "figure"),
-                    title=("evo-job-title", "children"), details=("evo-job-details", "children"),
-                    cancel_disabled=("evo-cancel", "disabled"), explore_href=("evo-explore", "href"),
-                    explore_style=("evo-explore", "style"), message=("evo-job-message", "children"),
-                    query=URL.output(), shown=("evo-shown", "data"))
+REFRESHED = outputs(table=(ID.table, "children"), curve=(ID.curve, "figure"),
+                    title=(ID.job_title, "children"), details=(ID.job_details, "children"),
+                    cancel_disabled=(ID.cancel, "disabled"), explore_href=(ID.explore, "href"),
+                    explore_style=(ID.explore, "style"), message=(ID.job_message, "children"),
+                    query=URL.output(), shown=(ID.shown, "data"))
 
 
 @callback(
     output=REFRESHED,
-    inputs=[Input("evo-poll", "n_intervals"), Input("evo-selected", "data")],
-    state=[State("evo-shown", "data")],
+    inputs=[Input(ID.poll, "n_intervals"), Input(ID.selected, "data")],
+    state=[State(ID.shown, "data")],
 )
 def refresh(_tick, selected, shown=None):
     """Every second: the queue table, and the selected job's curve, state and result link.
@@ -246,9 +251,9 @@ def _signature(records, selected, unknown) -> str:
 
 
 @callback(
-    Output("evo-job-message", "children", allow_duplicate=True),
-    Input("evo-cancel", "n_clicks"),
-    State("evo-selected", "data"),
+    Output(ID.job_message, "children", allow_duplicate=True),
+    Input(ID.cancel, "n_clicks"),
+    State(ID.selected, "data"),
     State(URL.store, "data"),
     prevent_initial_call=True,
 )

@@ -36,15 +36,21 @@ from selfcause.params import INTERFERENCE_KINDS
 from . import _explore_state as st
 from ._analysis_common import label, orbit_chips, orbit_key, orbit_rule_box
 from ._common import message, problem_text, safe_layout
-from ._protocol import UrlSync, frame_download, outputs, unchanged, upload_callback
+from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged, upload_callback
 
 dash.register_page(__name__, path="/explore", name="Explore", title="selfcause: Explore", order=1)
+
+# Every element id of the page, for its layout and its callbacks (ID.x is "ex-x").
+ID = Ids("ex", "solution", "interference", "lam", "duration", "lights", "light_x", "light_y", "focus",
+         "view", "url_message", "solution_info", "upload", "upload_message", "psi", "download_csv",
+         "download_parquet", "download", "message", "arena", "play", "time", "interval", "key", "summary",
+         "orbits", "series_title", "timeseries")
 
 LOADING_OVERLAY = {"visibility": "visible", "opacity": 0.6}
 """While a recompute runs (longer than 300 ms), the old figure stays visible, dimmed, under a spinner."""
 URL = UrlSync("ex")
-CONTROLS = ("ex-solution", "ex-interference", "ex-lam", "ex-duration", "ex-lights", "ex-light-x",
-            "ex-light-y", "ex-focus")
+CONTROLS = (ID.solution, ID.interference, ID.lam, ID.duration, ID.lights, ID.light_x,
+            ID.light_y, ID.focus)
 
 
 def _solution_options(library, current: str | None = None):
@@ -69,82 +75,82 @@ def layout(**query):
     library = default_library()
     state, problems = st.from_query(query)
     return html.Div(className="explore", children=[
-        dcc.Store(id="ex-view"),
+        dcc.Store(id=ID.view),
         *URL.components(),
-        html.Div(id="ex-url-message", children=message(problems, "warning")),
+        html.Div(id=ID.url_message, children=message(problems, "warning")),
         html.Div(className="explore-grid", children=[
             html.Aside(className="controls", children=[
                 label("Solution", dcc.Dropdown(
-                    id="ex-solution", options=_solution_options(library, state.solution),
+                    id=ID.solution, options=_solution_options(library, state.solution),
                     value=state.solution,
-                    clearable=False, searchable=True), html.Div(id="ex-solution-info", className="hint")),
+                    clearable=False, searchable=True), html.Div(id=ID.solution_info, className="hint")),
                 # max_size -1: the server checks size and name, and says what is wrong
-                dcc.Upload(id="ex-upload", className="upload upload-small", max_size=-1,
+                dcc.Upload(id=ID.upload, className="upload upload-small", max_size=-1,
                            children=html.Div(["or load a genome / population file (", html.U("choose"),
                                               ")"])),
-                html.Div(id="ex-upload-message"),
+                html.Div(id=ID.upload_message),
                 label("Interference ψ(m)", dcc.Dropdown(
-                    id="ex-interference", clearable=False, searchable=False, value=state.interference,
+                    id=ID.interference, clearable=False, searchable=False, value=state.interference,
                     options=[{"label": figures.INTERFERENCE_NAMES[k], "value": k}
                              for k in (*INTERFERENCE_KINDS, "custom")])),
                 label("Your ψ(m) (for custom)", dcc.Input(
-                    id="ex-psi", type="text", value=state.psi, debounce=True, className="text-input",
+                    id=ID.psi, type="text", value=state.psi, debounce=True, className="text-input",
                     placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))")),
                 label("λ (weight of interference)", dcc.Slider(
-                    id="ex-lam", min=0, max=1, step=0.01, value=state.lam,
+                    id=ID.lam, min=0, max=1, step=0.01, value=state.lam,
                     marks={0: "0", 0.5: "0.5", 1: "1"}, updatemode="mouseup")),
                 label("Duration T (time units)", dcc.Input(
-                    id="ex-duration", type="number", value=state.duration, step="any", debounce=True,
+                    id=ID.duration, type="number", value=state.duration, step="any", debounce=True,
                     className="number-input"),
                     hint=f"0 < T ≤ {st.APP_MAX_DURATION:g}; evolution used T = 10 or 20"),
                 label("Lights", dcc.RadioItems(
-                    id="ex-lights", value=state.mode, className="radio",
+                    id=ID.lights, value=state.mode, className="radio",
                     options=[{"label": " the 12 clock lights", "value": "clock"},
                              {"label": " one light at (x, y)", "value": "one"}])),
                 html.Div(className="xy", children=[
-                    html.Label("x", htmlFor="ex-light-x"),
-                    dcc.Input(id="ex-light-x", type="number", value=state.light[0], step="any",
+                    html.Label("x", htmlFor=ID.light_x),
+                    dcc.Input(id=ID.light_x, type="number", value=state.light[0], step="any",
                               debounce=True, className="number-input"),
-                    html.Label("y", htmlFor="ex-light-y"),
-                    dcc.Input(id="ex-light-y", type="number", value=state.light[1], step="any",
+                    html.Label("y", htmlFor=ID.light_y),
+                    dcc.Input(id=ID.light_y, type="number", value=state.light[1], step="any",
                               debounce=True, className="number-input"),
                 ]),
                 html.Div("Tip: click the arena to put one light there.", className="hint"),
                 label("Time series of", dcc.Dropdown(
-                    id="ex-focus", options=_focus_options(state.mode), value=state.focus, clearable=False,
+                    id=ID.focus, options=_focus_options(state.mode), value=state.focus, clearable=False,
                     searchable=False)),
                 html.Div(className="downloads", children=[
                     html.Span("Data:", className="control-label"),
-                    html.Button("CSV", id="ex-download-csv", className="button"),
-                    html.Button("Parquet", id="ex-download-parquet", className="button"),
-                    dcc.Download(id="ex-download"),
+                    html.Button("CSV", id=ID.download_csv, className="button"),
+                    html.Button("Parquet", id=ID.download_parquet, className="button"),
+                    dcc.Download(id=ID.download),
                 ]),
             ]),
             html.Section(className="arena-panel", children=[
-                html.Div(id="ex-message"),
+                html.Div(id=ID.message),
                 dcc.Loading(type="circle", delay_show=300, overlay_style=LOADING_OVERLAY,
-                            children=dcc.Graph(id="ex-arena", className="arena-graph",
+                            children=dcc.Graph(id=ID.arena, className="arena-graph",
                                                config={"displaylogo": False, "scrollZoom": False},
                                                figure={"layout": {"xaxis": {"visible": False},
                                                                   "yaxis": {"visible": False}}})),
                 html.Div(className="time-row", children=[
-                    html.Button("▶ Play", id="ex-play", className="button play", n_clicks=0),
+                    html.Button("▶ Play", id=ID.play, className="button play", n_clicks=0),
                     html.Div(className="time-slider", children=dcc.Slider(
-                        id="ex-time", min=0, max=state.duration, step=0.05, value=state.t,
+                        id=ID.time, min=0, max=state.duration, step=0.05, value=state.t,
                         marks=None, updatemode="drag")),
-                    dcc.Interval(id="ex-interval", interval=200, disabled=True),
+                    dcc.Interval(id=ID.interval, interval=200, disabled=True),
                 ]),
-                html.Div(id="ex-key", className="key"),
-                html.Div(id="ex-summary", className="summary"),
-                html.Div(id="ex-orbits"),
+                html.Div(id=ID.key, className="key"),
+                html.Div(id=ID.summary, className="summary"),
+                html.Div(id=ID.orbits),
                 html.Details(className="rule", children=[
                     html.Summary("Orbit types: what T1, T2, B mean"), orbit_key(),
                     orbit_rule_box(open_=True)]),
             ]),
             html.Section(className="series-panel", children=[
-                html.H3(id="ex-series-title", className="series-title"),
+                html.H3(id=ID.series_title, className="series-title"),
                 dcc.Loading(type="circle", delay_show=300, overlay_style=LOADING_OVERLAY,
-                            children=dcc.Graph(id="ex-timeseries", className="series-graph",
+                            children=dcc.Graph(id=ID.timeseries, className="series-graph",
                                                config={"displaylogo": False, "displayModeBar": False},
                                                figure={"layout": {"xaxis": {"visible": False},
                                                                   "yaxis": {"visible": False}}})),
@@ -154,9 +160,9 @@ def layout(**query):
 
 
 @callback(
-    Output("ex-interference", "value"),
-    Output("ex-lam", "value"),
-    Input("ex-solution", "value"),
+    Output(ID.interference, "value"),
+    Output(ID.lam, "value"),
+    Input(ID.solution, "value"),
     prevent_initial_call=True,
 )
 def use_solution_condition(solution):
@@ -168,8 +174,8 @@ def use_solution_condition(solution):
 
 
 @callback(
-    Output("ex-psi", "value"),
-    Input("ex-solution", "value"),
+    Output(ID.psi, "value"),
+    Input(ID.solution, "value"),
     prevent_initial_call=True,
 )
 def use_solution_psi(solution):
@@ -186,10 +192,10 @@ def _evolved_condition(solution) -> dict:
 
 
 @callback(
-    Output("ex-light-x", "value"),
-    Output("ex-light-y", "value"),
-    Output("ex-lights", "value"),
-    Input("ex-arena", "clickData"),
+    Output(ID.light_x, "value"),
+    Output(ID.light_y, "value"),
+    Output(ID.lights, "value"),
+    Input(ID.arena, "clickData"),
     prevent_initial_call=True,
 )
 def place_light(click):
@@ -202,18 +208,18 @@ def place_light(click):
     return round(x, 2), round(y, 2), "one"
 
 
-VIEW = outputs(arena=("ex-arena", "figure"), series=("ex-timeseries", "figure"),
-               message=("ex-message", "children"), focus_options=("ex-focus", "options"),
-               focus=("ex-focus", "value"), time_max=("ex-time", "max"), time_marks=("ex-time", "marks"),
-               time=("ex-time", "value"), view=("ex-view", "data"), query=URL.output(),
-               series_title=("ex-series-title", "children"), summary=("ex-summary", "children"),
-               solution_info=("ex-solution-info", "children"), key=("ex-key", "children"),
-               orbits=("ex-orbits", "children"))
+VIEW = outputs(arena=(ID.arena, "figure"), series=(ID.timeseries, "figure"),
+               message=(ID.message, "children"), focus_options=(ID.focus, "options"),
+               focus=(ID.focus, "value"), time_max=(ID.time, "max"), time_marks=(ID.time, "marks"),
+               time=(ID.time, "value"), view=(ID.view, "data"), query=URL.output(),
+               series_title=(ID.series_title, "children"), summary=(ID.summary, "children"),
+               solution_info=(ID.solution_info, "children"), key=(ID.key, "children"),
+               orbits=(ID.orbits, "children"))
 
 
 @callback(
     output=VIEW,
-    inputs=[*(Input(c, "value") for c in CONTROLS), State("ex-time", "value"), Input("ex-psi", "value")],
+    inputs=[*(Input(c, "value") for c in CONTROLS), State(ID.time, "value"), Input(ID.psi, "value")],
 )
 def update_view(solution, interference, lam, duration, mode, x, y, focus, t, psi=""):
     """Controls -> checked view -> (cached) run -> figures."""
@@ -285,11 +291,11 @@ def _summary(view):
 
 
 @callback(
-    Output("ex-arena", "figure", allow_duplicate=True),
-    Output("ex-timeseries", "figure", allow_duplicate=True),
+    Output(ID.arena, "figure", allow_duplicate=True),
+    Output(ID.timeseries, "figure", allow_duplicate=True),
     Output(URL.store, "data", allow_duplicate=True),
-    Input("ex-time", "value"),
-    State("ex-view", "data"),
+    Input(ID.time, "value"),
+    State(ID.view, "data"),
     prevent_initial_call=True,
 )
 def move_cursor(t, view_data):
@@ -321,10 +327,10 @@ clientside_callback(
         return [!playing, playing ? '❚❚ Pause' : '▶ Play'];
     }
     """,
-    Output("ex-interval", "disabled"),
-    Output("ex-play", "children"),
-    Input("ex-play", "n_clicks"),
-    State("ex-interval", "disabled"),
+    Output(ID.interval, "disabled"),
+    Output(ID.play, "children"),
+    Input(ID.play, "n_clicks"),
+    State(ID.interval, "disabled"),
 )
 
 clientside_callback(
@@ -336,10 +342,10 @@ clientside_callback(
         return Math.round(next * 100) / 100;
     }
     """,
-    Output("ex-time", "value", allow_duplicate=True),
-    Input("ex-interval", "n_intervals"),
-    State("ex-time", "value"),
-    State("ex-time", "max"),
+    Output(ID.time, "value", allow_duplicate=True),
+    Input(ID.interval, "n_intervals"),
+    State(ID.time, "value"),
+    State(ID.time, "max"),
     prevent_initial_call=True,
 )
 
@@ -351,7 +357,7 @@ def _frame(solution, interference, lam, duration, mode, x, y, focus, psi=""):
     return view.run.to_frame(), f"selfcause-{s.solution}-{s.interference}-lam{s.lam:g}-T{s.duration:g}"
 
 
-download = frame_download("ex", [*(State(c, "value") for c in CONTROLS), State("ex-psi", "value")], _frame)
+download = frame_download("ex", [*(State(c, "value") for c in CONTROLS), State(ID.psi, "value")], _frame)
 
 
 def _stored(library, new_id, _filename):
@@ -359,5 +365,5 @@ def _stored(library, new_id, _filename):
     return _solution_options(library), new_id
 
 
-upload = upload_callback("ex-upload", [Output("ex-solution", "options"), Output("ex-solution", "value")],
-                         "ex-upload-message", _stored)
+upload = upload_callback(ID.upload, [Output(ID.solution, "options"), Output(ID.solution, "value")],
+                         ID.upload_message, _stored)

@@ -35,13 +35,18 @@ from selfcause.sim import LESIONS
 from . import _analysis_common as ui
 from . import _analysis_state as st
 from ._common import message, problem_text, query_string, safe_layout
-from ._protocol import UrlSync, frame_download, outputs, unchanged
+from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged
 
 dash.register_page(__name__, path="/lesions", name="Lesions", title="selfcause: Lesions", order=3)
 
+# Every element id of the page, for its layout and its callbacks (ID.x is "le-x").
+ID = Ids("le", "solution", "lesions", "duration", "threshold", "interference", "lam", "neuron", "clamp",
+         "clamp_from", "url_message", "message", "condition", "intact_title", "intact", "lesioned_title",
+         "lesioned", "key", "table", "lights_table", "psi")
+
 URL = UrlSync("le")
-CONTROLS = ("le-solution", "le-lesions", "le-duration", "le-threshold", "le-interference", "le-lam",
-            "le-neuron", "le-clamp", "le-clamp-from")
+CONTROLS = (ID.solution, ID.lesions, ID.duration, ID.threshold, ID.interference, ID.lam,
+            ID.neuron, ID.clamp, ID.clamp_from)
 NEURON_ROLES = {0: "left input", 1: "right input", 8: "left motor", 9: "right motor"}
 NEURON_OPTIONS = [{"label": "none", "value": "none"}] + [
     {"label": f"{i} ({NEURON_ROLES.get(i, 'interneuron')})", "value": str(i)} for i in range(10)]
@@ -54,46 +59,46 @@ def layout(**query):
     state, problems = st.lesions_from_query(query, library)
     return html.Div(className="analysis", children=[
         *URL.components(),
-        html.Div(id="le-url-message", children=message(problems, "warning")),
+        html.Div(id=ID.url_message, children=message(problems, "warning")),
         html.Div(className="analysis-grid", children=[
             html.Aside(className="controls", children=[
-                ui.label("Solution", dcc.Dropdown(id="le-solution", options=ui.solution_options(library),
+                ui.label("Solution", dcc.Dropdown(id=ID.solution, options=ui.solution_options(library),
                                                value=state.solution, clearable=False)),
                 ui.label("Lesions (one or several)", dcc.Checklist(
-                    id="le-lesions", className="checklist", value=[x for x in LESIONS if x in state.lesions],
+                    id=ID.lesions, className="checklist", value=[x for x in LESIONS if x in state.lesions],
                     options=[{"label": f" {ui.LESION_NAMES[x]}", "value": x} for x in LESIONS]),
                     hint="no X interference: ψ = 0 on that sensor; blind: s = 0 there"),
                 ui.label("Clamp a neuron's output σ(y + β)", dcc.Dropdown(
-                    id="le-neuron", options=NEURON_OPTIONS, clearable=False, searchable=False,
+                    id=ID.neuron, options=NEURON_OPTIONS, clearable=False, searchable=False,
                     value="none" if state.neuron is None else str(state.neuron)),
-                    dcc.RadioItems(id="le-clamp", value=state.clamp, className="radio", inline=True,
+                    dcc.RadioItems(id=ID.clamp, value=state.clamp, className="radio", inline=True,
                                    options=[{"label": " to its mean ", "value": "mean"},
                                             {"label": " to 0", "value": "0"}]),
                     html.Div(["from t = ", dcc.Input(
-                        id="le-clamp-from", type="number", value=state.clamp_from, min=0, step="any",
+                        id=ID.clamp_from, type="number", value=state.clamp_from, min=0, step="any",
                         debounce=True, className="number-input")]),
                     hint="its mean over the intact run of each light; combines with the lesions above"),
                 ui.label("Duration T (time units)", dcc.Slider(
-                    id="le-duration", min=st.LE_MIN_SLIDER, max=st.LE_MAX_T, step=1, value=state.duration,
+                    id=ID.duration, min=st.LE_MIN_SLIDER, max=st.LE_MAX_T, step=1, value=state.duration,
                     marks=DURATION_MARKS, updatemode="mouseup"),
                     hint="up to 1000: long runs show the orbit that each trajectory settles into"),
                 ui.label("Reached: distance at T below", dcc.Input(
-                    id="le-threshold", type="number", value=state.threshold, step="any", debounce=True,
+                    id=ID.threshold, type="number", value=state.threshold, step="any", debounce=True,
                     className="number-input")),
                 *ui.condition_controls("le", state.interference, state.lam, psi=state.psi),
                 ui.downloads("le"),
             ]),
             html.Section(className="analysis-main", children=[
-                html.Div(id="le-message"),
-                html.Div(id="le-condition", className="summary"),
+                html.Div(id=ID.message),
+                html.Div(id=ID.condition, className="summary"),
                 html.Div(className="pair", children=[
-                    html.Div(children=[html.H3(id="le-intact-title", children="Intact"),
-                                       ui.graph("le-intact", 470, displayModeBar=False)]),
-                    html.Div(children=[html.H3(id="le-lesioned-title", children="Lesioned"),
-                                       ui.graph("le-lesioned", 470, displayModeBar=False)]),
+                    html.Div(children=[html.H3(id=ID.intact_title, children="Intact"),
+                                       ui.graph(ID.intact, 470, displayModeBar=False)]),
+                    html.Div(children=[html.H3(id=ID.lesioned_title, children="Lesioned"),
+                                       ui.graph(ID.lesioned, 470, displayModeBar=False)]),
                 ]),
-                html.Div(id="le-key", className="key"),
-                html.Div(id="le-table", className="table-scroll"),
+                html.Div(id=ID.key, className="key"),
+                html.Div(id=ID.table, className="table-scroll"),
                 ui.orbit_key(),
                 ui.orbit_rule_box(),
             ]),
@@ -126,7 +131,7 @@ def _table(view):
             for d, r in zip(run.final_distance, reached, strict=True)]))
         rows.append(html.Tr([html.Th(f"{name}: orbit")] + [html.Td(ui.orbit_cell(t)) for t in types]))
     head = html.Thead(html.Tr([html.Th("light")] + [html.Th(h) for h in ui.light_header(c.intact.labels)]))
-    return html.Table([head, html.Tbody(rows)], className="table lights-table", id="le-lights-table")
+    return html.Table([head, html.Tbody(rows)], className="table lights-table", id=ID.lights_table)
 
 
 def _key(view):
@@ -140,15 +145,15 @@ def _key(view):
             if star <= view.state.duration else "● light; large ▲ the robot at T."]
 
 
-SHOWN = outputs(intact=("le-intact", "figure"), lesioned=("le-lesioned", "figure"),
-                intact_title=("le-intact-title", "children"),
-                lesioned_title=("le-lesioned-title", "children"),
-                table=("le-table", "children"), key=("le-key", "children"),
-                condition=("le-condition", "children"), message=("le-message", "children"),
-                query=URL.output(), lam_disabled=("le-lam", "disabled"))
+SHOWN = outputs(intact=(ID.intact, "figure"), lesioned=(ID.lesioned, "figure"),
+                intact_title=(ID.intact_title, "children"),
+                lesioned_title=(ID.lesioned_title, "children"),
+                table=(ID.table, "children"), key=(ID.key, "children"),
+                condition=(ID.condition, "children"), message=(ID.message, "children"),
+                query=URL.output(), lam_disabled=(ID.lam, "disabled"))
 
 
-@callback(output=SHOWN, inputs=[*(Input(c, "value") for c in CONTROLS), Input("le-psi", "value")])
+@callback(output=SHOWN, inputs=[*(Input(c, "value") for c in CONTROLS), Input(ID.psi, "value")])
 def update(solution, lesions, duration, threshold, interference, lam, neuron="none", clamp="mean",
            clamp_from=0.0, psi=""):
     """Controls -> checked state -> (cached) intact and lesioned runs -> two arenas and a table."""
@@ -188,4 +193,4 @@ def _frame(solution, lesions, duration, threshold, interference, lam, neuron="no
     return frame, f"selfcause-lesions-{s.solution}-{lesioned}-T{s.duration:g}"
 
 
-download = frame_download("le", [*(State(c, "value") for c in CONTROLS), State("le-psi", "value")], _frame)
+download = frame_download("le", [*(State(c, "value") for c in CONTROLS), State(ID.psi, "value")], _frame)

@@ -17,9 +17,13 @@ from selfcause import figures
 from selfcause.library import default_library
 
 from ._common import first, message, problem_text, query_string, safe_layout
-from ._protocol import UrlSync, download_callback, outputs, upload_callback
+from ._protocol import Ids, UrlSync, download_callback, outputs, upload_callback
 
 dash.register_page(__name__, path="/library", name="Library", title="selfcause: Library", order=9)
+
+# Every element id of the page, for its layout and its callbacks (ID.x is "lib-x").
+ID = Ids("lib", "table_inner", "problems", "table", "upload", "upload_message", "solution",
+         "download_button", "download", "explore_link", "message", "details", "genome")
 
 URL = UrlSync("lib")
 
@@ -48,7 +52,7 @@ def solutions_table(library) -> html.Table:
         ]))
     if not rows:
         rows = [html.Tr(html.Td("No solutions yet: upload a genome or population file.", colSpan=7))]
-    return html.Table([head, html.Tbody(rows)], className="table", id="lib-table-inner")
+    return html.Table([head, html.Tbody(rows)], className="table", id=ID.table_inner)
 
 
 def _options(solutions):
@@ -74,39 +78,39 @@ def layout(**query):
         *URL.components(),
         note,
         html.H2("Solutions"),
-        html.Div(id="lib-problems", children=_problems(library)),
-        html.Div(id="lib-table", className="table-box", children=solutions_table(library)),
+        html.Div(id=ID.problems, children=_problems(library)),
+        html.Div(id=ID.table, className="table-box", children=solutions_table(library)),
         html.Div(className="upload-row", children=[
             # max_size -1: the server checks size and name, and says what is wrong
-            dcc.Upload(id="lib-upload", className="upload", max_size=-1,
+            dcc.Upload(id=ID.upload, className="upload", max_size=-1,
                        children=html.Div(["Drop a genome or population file (.json) here, or ",
                                           html.U("choose one")])),
-            html.Div(id="lib-upload-message"),
+            html.Div(id=ID.upload_message),
         ]),
         html.H2("Genome"),
         html.Div(className="viewer-controls", children=[
-            dcc.Dropdown(id="lib-solution", options=_options(solutions),
+            dcc.Dropdown(id=ID.solution, options=_options(solutions),
                          value=chosen, clearable=False, className="viewer-dropdown"),
-            html.Button("Download JSON", id="lib-download-button", className="button"),
-            dcc.Download(id="lib-download"),
-            dcc.Link("Open in Explore ›", id="lib-explore-link", href="/explore",
+            html.Button("Download JSON", id=ID.download_button, className="button"),
+            dcc.Download(id=ID.download),
+            dcc.Link("Open in Explore ›", id=ID.explore_link, href="/explore",
                      className="button link-button"),
         ]),
-        html.Div(id="lib-message"),
+        html.Div(id=ID.message),
         html.Div(className="viewer", children=[
-            html.Div(id="lib-details", className="details"),
-            dcc.Graph(id="lib-genome", className="genome-graph", config={"displaylogo": False},
+            html.Div(id=ID.details, className="details"),
+            dcc.Graph(id=ID.genome, className="genome-graph", config={"displaylogo": False},
                       figure={"layout": {"xaxis": {"visible": False}, "yaxis": {"visible": False}}}),
         ]),
     ])
 
 
-SHOWN = outputs(figure=("lib-genome", "figure"), details=("lib-details", "children"),
-                explore_href=("lib-explore-link", "href"), message=("lib-message", "children"),
+SHOWN = outputs(figure=(ID.genome, "figure"), details=(ID.details, "children"),
+                explore_href=(ID.explore_link, "href"), message=(ID.message, "children"),
                 query=URL.output())
 
 
-@callback(output=SHOWN, inputs=[Input("lib-solution", "value")])
+@callback(output=SHOWN, inputs=[Input(ID.solution, "value")])
 def show_genome(solution_id):
     """A solution -> its weights heatmap, τ and β, and its details."""
     try:
@@ -135,8 +139,8 @@ def _genome_file(_n, solution_id):
     return dcc.send_string(text, f"{solution_id}.json", type="application/json")
 
 
-download_genome = download_callback("lib-download", "lib-message", [Input("lib-download-button", "n_clicks")],
-                                    [State("lib-solution", "value")], _genome_file)
+download_genome = download_callback(ID.download, ID.message, [Input(ID.download_button, "n_clicks")],
+                                    [State(ID.solution, "value")], _genome_file)
 
 
 def _stored(library, new_id, _filename):
@@ -144,6 +148,6 @@ def _stored(library, new_id, _filename):
     return solutions_table(library), _options(library.solutions()), new_id
 
 
-upload = upload_callback("lib-upload", [Output("lib-table", "children"), Output("lib-solution", "options"),
-                                        Output("lib-solution", "value")], "lib-upload-message", _stored,
+upload = upload_callback(ID.upload, [Output(ID.table, "children"), Output(ID.solution, "options"),
+                                        Output(ID.solution, "value")], ID.upload_message, _stored,
                          refused="Not stored: ")

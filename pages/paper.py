@@ -16,10 +16,13 @@ from dash import MATCH, Input, Output, State, callback, clientside_callback, dcc
 from . import _analysis_paper as paper
 from ._analysis_common import LOADING_OVERLAY, empty_figure
 from ._common import first, message, problem_text, safe_layout
-from ._protocol import download_callback, send_frame
+from ._protocol import Ids, download_callback, send_frame
 
 dash.register_page(__name__, path="/paper", name="Paper figures", title="selfcause: the paper's figures",
                    order=5)
+
+# Every element id of the page, for its layout and its callbacks (ID.x is "pf-x").
+ID = Ids("pf", "graph", "note", "download_csv", "download", "download_message")
 
 INTRO = ("Garner & Egbert (2022) show 13 figures, all of them from the model: Figure 4 plots the "
          "interference functions from their equations; the other twelve show evolved solutions. Each is "
@@ -39,10 +42,10 @@ def _card(fig: paper.PaperFigure):
         key = f"{fig.number}-{part}"
         parts.append(html.Div(className=f"paper-part paper-{part}", children=[
             dcc.Loading(type="circle", delay_show=200, overlay_style=LOADING_OVERLAY, children=dcc.Graph(
-                id={"type": "pf-graph", "index": key}, className=f"paper-graph paper-graph-{fig.page}-{part}",
+                id={"type": ID.graph, "index": key}, className=f"paper-graph paper-graph-{fig.page}-{part}",
                 figure=empty_figure(),
                 config={"displaylogo": False, "displayModeBar": False})),
-            html.Div(id={"type": "pf-note", "index": key}, className="hint paper-note"),
+            html.Div(id={"type": ID.note, "index": key}, className="hint paper-note"),
         ]))
     status = STATUS_CLASS[fig.status]
     return html.Article(id=f"figure-{fig.number}", className="paper-card", children=[
@@ -54,9 +57,9 @@ def _card(fig: paper.PaperFigure):
                      id=f"pf-link-{fig.number}"),
             html.Div(className="downloads", children=[
                 html.Span("Data:", className="control-label"),
-                html.Button("CSV", id={"type": "pf-download-csv", "index": fig.number}, className="button"),
-                dcc.Download(id={"type": "pf-download", "index": fig.number}),
-                html.Span(id={"type": "pf-download-message", "index": fig.number}),
+                html.Button("CSV", id={"type": ID.download_csv, "index": fig.number}, className="button"),
+                dcc.Download(id={"type": ID.download, "index": fig.number}),
+                html.Span(id={"type": ID.download_message, "index": fig.number}),
             ]),
             html.Div(fig.href, className="hint mono paper-href"),
         ]),
@@ -83,9 +86,9 @@ def layout(**query):
 
 
 @callback(
-    Output({"type": "pf-graph", "index": MATCH}, "figure"),
-    Output({"type": "pf-note", "index": MATCH}, "children"),
-    Input({"type": "pf-graph", "index": MATCH}, "id"),
+    Output({"type": ID.graph, "index": MATCH}, "figure"),
+    Output({"type": ID.note, "index": MATCH}, "children"),
+    Input({"type": ID.graph, "index": MATCH}, "id"),
 )
 def draw(component_id):
     """Build one paper figure (one part of it) when the page has loaded."""
@@ -104,10 +107,10 @@ def _figure_data(_clicks, component_id):
 
 
 download = download_callback(
-    Output({"type": "pf-download", "index": MATCH}, "data"),
-    Output({"type": "pf-download-message", "index": MATCH}, "children"),
-    [Input({"type": "pf-download-csv", "index": MATCH}, "n_clicks")],
-    [State({"type": "pf-download-csv", "index": MATCH}, "id")], _figure_data, done=None)
+    Output({"type": ID.download, "index": MATCH}, "data"),
+    Output({"type": ID.download_message, "index": MATCH}, "children"),
+    [Input({"type": ID.download_csv, "index": MATCH}, "n_clicks")],
+    [State({"type": ID.download_csv, "index": MATCH}, "id")], _figure_data, done=None)
 
 
 # Scroll to ?figure=N once the page is there (a plain #figure-N anchor works too).

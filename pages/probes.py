@@ -34,13 +34,18 @@ from selfcause.sim import LESIONS, PROBE_KINDS
 from . import _analysis_common as ui
 from . import _analysis_state as st
 from ._common import message, problem_text, query_string, safe_layout
-from ._protocol import UrlSync, frame_download, outputs, unchanged
+from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged
 
 dash.register_page(__name__, path="/probes", name="Probes", title="selfcause: Probes", order=4)
 
+# Every element id of the page, for its layout and its callbacks (ID.x is "pr-x").
+ID = Ids("pr", "solution", "light", "side", "kind", "onset", "probe_duration", "amplitude", "a", "b",
+         "duration", "interference", "lam", "url_message", "message", "condition", "graph", "table_title",
+         "table", "response")
+
 URL = UrlSync("pr")
-CONTROLS = ("pr-solution", "pr-light", "pr-side", "pr-kind", "pr-onset", "pr-probe-duration", "pr-amplitude",
-            "pr-a", "pr-b", "pr-duration", "pr-interference", "pr-lam")
+CONTROLS = (ID.solution, ID.light, ID.side, ID.kind, ID.onset, ID.probe_duration, ID.amplitude,
+            ID.a, ID.b, ID.duration, ID.interference, ID.lam)
 CONDITION_OPTIONS = ([{"label": f" {ui.LESION_NAMES[x]}", "value": x} for x in LESIONS]
                      + [{"label": " no probe (baseline)", "value": st.NO_PROBE}])
 LIGHT_OPTIONS = ([{"label": "removed (the probe alone)", "value": "off"}]
@@ -61,47 +66,47 @@ def layout(**query):
     p = state.probe
     return html.Div(className="analysis", children=[
         *URL.components(),
-        html.Div(id="pr-url-message", children=message(problems, "warning")),
+        html.Div(id=ID.url_message, children=message(problems, "warning")),
         html.Div(className="analysis-grid", children=[
             html.Aside(className="controls", children=[
-                ui.label("Solution", dcc.Dropdown(id="pr-solution", options=ui.solution_options(library),
+                ui.label("Solution", dcc.Dropdown(id=ID.solution, options=ui.solution_options(library),
                                                value=state.solution, clearable=False)),
-                ui.label("Light", dcc.Dropdown(id="pr-light", options=LIGHT_OPTIONS, clearable=False,
+                ui.label("Light", dcc.Dropdown(id=ID.light, options=LIGHT_OPTIONS, clearable=False,
                                             value="off" if state.light is None else str(state.light))),
                 html.Fieldset(className="probe-box", children=[
                     html.Legend("Probe stimulus p(t)"),
-                    dcc.RadioItems(id="pr-side", value=p.side, className="radio inline", options=[
+                    dcc.RadioItems(id=ID.side, value=p.side, className="radio inline", options=[
                         {"label": " left sensor", "value": "left"},
                         {"label": " right sensor", "value": "right"}]),
-                    dcc.Dropdown(id="pr-kind", options=list(PROBE_KINDS), value=p.kind, clearable=False,
+                    dcc.Dropdown(id=ID.kind, options=list(PROBE_KINDS), value=p.kind, clearable=False,
                                  searchable=False),
                     html.Div(className="probe-numbers", children=[
-                        _number_box("pr-onset", p.onset, "onset"),
-                        _number_box("pr-probe-duration", p.duration, "duration d"),
-                        _number_box("pr-amplitude", p.amplitude, "amplitude A"),
+                        _number_box(ID.onset, p.onset, "onset"),
+                        _number_box(ID.probe_duration, p.duration, "duration d"),
+                        _number_box(ID.amplitude, p.amplitude, "amplitude A"),
                     ]),
                     html.Div("spike A·e^(−u/d); plateau: a ramp over d to A; spike-and-plateau jumps to A "
                              "and relaxes to A/2; square: A for d (u = t − onset)", className="hint"),
                 ]),
                 ui.label("Condition A (solid lines)", dcc.Checklist(
-                    id="pr-a", className="checklist", options=CONDITION_OPTIONS,
+                    id=ID.a, className="checklist", options=CONDITION_OPTIONS,
                     value=[o["value"] for o in CONDITION_OPTIONS if o["value"] in state.a]),
                     hint="nothing ticked: intact"),
                 ui.label("Condition B (dashed lines)", dcc.Checklist(
-                    id="pr-b", className="checklist", options=CONDITION_OPTIONS,
+                    id=ID.b, className="checklist", options=CONDITION_OPTIONS,
                     value=[o["value"] for o in CONDITION_OPTIONS if o["value"] in state.b])),
                 ui.label("Duration T (time units)", dcc.Input(
-                    id="pr-duration", type="number", value=state.duration, step="any", debounce=True,
+                    id=ID.duration, type="number", value=state.duration, step="any", debounce=True,
                     className="number-input"), hint=f"0 < T ≤ {st.PR_MAX_T:g}"),
                 *ui.condition_controls("pr", state.interference, state.lam),
                 ui.downloads("pr"),
             ]),
             html.Section(className="analysis-main", children=[
-                html.Div(id="pr-message"),
-                html.Div(id="pr-condition", className="summary"),
-                ui.graph("pr-graph", 760, displayModeBar=False),
-                html.H3(id="pr-table-title", children="Response to the probe"),
-                html.Div(id="pr-table"),
+                html.Div(id=ID.message),
+                html.Div(id=ID.condition, className="summary"),
+                ui.graph(ID.graph, 760, displayModeBar=False),
+                html.H3(id=ID.table_title, children="Response to the probe"),
+                html.Div(id=ID.table),
             ]),
         ]),
     ])
@@ -113,7 +118,7 @@ def _response_table(view):
         rows.append([name, r["max_left"], r["max_right"], r["max_net"], r["forward_time"],
                      r.get("mean_psi_left", float("nan")), r.get("mean_psi_right", float("nan"))])
     return ui.table(["condition", "max m_L", "max m_R", "max m_L + m_R", "time forwards", "mean ψ_L",
-                  "mean ψ_R"], rows, id="pr-response")
+                  "mean ψ_R"], rows, id=ID.response)
 
 
 def _note(view):
@@ -125,9 +130,9 @@ def _note(view):
             f"(d = {s.probe.duration:g}, A = {s.probe.amplitude:g}).")
 
 
-SHOWN = outputs(figure=("pr-graph", "figure"), table=("pr-table", "children"),
-                table_title=("pr-table-title", "children"), condition=("pr-condition", "children"),
-                message=("pr-message", "children"), query=URL.output(), lam_disabled=("pr-lam", "disabled"))
+SHOWN = outputs(figure=(ID.graph, "figure"), table=(ID.table, "children"),
+                table_title=(ID.table_title, "children"), condition=(ID.condition, "children"),
+                message=(ID.message, "children"), query=URL.output(), lam_disabled=(ID.lam, "disabled"))
 
 
 @callback(output=SHOWN, inputs=[Input(c, "value") for c in CONTROLS])

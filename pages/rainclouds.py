@@ -30,12 +30,16 @@ from selfcause.library import default_library
 from . import _analysis_common as ui
 from . import _analysis_state as st
 from ._common import heavy_slot, message, problem_text, query_string, safe_layout
-from ._protocol import UrlSync, frame_download, outputs, unchanged
+from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged
 
 dash.register_page(__name__, path="/rainclouds", name="Rainclouds", title="selfcause: Rainclouds", order=2)
 
+# Every element id of the page, for its layout and its callbacks (ID.x is "rc-x").
+ID = Ids("rc", "solutions", "t0", "t1", "psi", "interference", "lam", "url_message", "message",
+         "conditions", "graph", "table", "stats")
+
 URL = UrlSync("rc")
-CONTROLS = ("rc-solutions", "rc-t0", "rc-t1", "rc-psi", "rc-interference", "rc-lam")
+CONTROLS = (ID.solutions, ID.t0, ID.t1, ID.psi, ID.interference, ID.lam)
 MOTOR_NAMES = {"motor_left": "left m_L", "motor_right": "right m_R"}
 
 
@@ -45,20 +49,20 @@ def layout(**query):
     state, problems = st.rainclouds_from_query(query, library)
     return html.Div(className="analysis", children=[
         *URL.components(),
-        html.Div(id="rc-url-message", children=message(problems, "warning")),
+        html.Div(id=ID.url_message, children=message(problems, "warning")),
         html.Div(className="analysis-grid", children=[
             html.Aside(className="controls", children=[
-                ui.label("Solutions", dcc.Dropdown(id="rc-solutions", options=ui.solution_options(library),
+                ui.label("Solutions", dcc.Dropdown(id=ID.solutions, options=ui.solution_options(library),
                                                 value=list(state.solutions), multi=True, clearable=False)),
                 ui.label("Time window (model time units)", html.Div(className="xy", children=[
-                    html.Label("from", htmlFor="rc-t0"),
-                    dcc.Input(id="rc-t0", type="number", value=state.t0, step="any", debounce=True,
+                    html.Label("from", htmlFor=ID.t0),
+                    dcc.Input(id=ID.t0, type="number", value=state.t0, step="any", debounce=True,
                               className="number-input"),
-                    html.Label("to", htmlFor="rc-t1"),
-                    dcc.Input(id="rc-t1", type="number", value=state.t1, step="any", debounce=True,
+                    html.Label("to", htmlFor=ID.t1),
+                    dcc.Input(id=ID.t1, type="number", value=state.t1, step="any", debounce=True,
                               className="number-input"),
                 ]), hint=f"0 ≤ from < to ≤ {st.RC_MAX_T:g}; the paper uses 20 to 50"),
-                ui.label("Show", dcc.RadioItems(id="rc-psi", value=int(state.psi), className="radio",
+                ui.label("Show", dcc.RadioItems(id=ID.psi, value=int(state.psi), className="radio",
                                                 options=[
                     {"label": " motor activity m (Figure 5)", "value": 0},
                     {"label": " interference ψ = m² of it (Figure 8)", "value": 1}])),
@@ -66,16 +70,16 @@ def layout(**query):
                 ui.downloads("rc"),
             ]),
             html.Section(className="analysis-main", children=[
-                html.Div(id="rc-message"),
-                html.Div(id="rc-conditions", className="summary"),
-                ui.graph("rc-graph", 540, displayModeBar=False),
+                html.Div(id=ID.message),
+                html.Div(id=ID.conditions, className="summary"),
+                ui.graph(ID.graph, 540, displayModeBar=False),
                 html.Div(className="key", children=(
                     "Each solution's cloud pools every sample (Δt = 0.01) of both motors on all 12 clock "
                     "lights within the window. Box: quartiles with the median as a line; × the mean; "
                     "whiskers reach the furthest sample within 1.5 IQR of the box. Right of the box: a "
                     "half-violin (kernel density); left: 1200 of the samples, jittered sideways.")),
                 html.H3("Statistics"),
-                html.Div(id="rc-table"),
+                html.Div(id=ID.table),
             ]),
         ]),
     ])
@@ -94,12 +98,12 @@ def _stats_table(view):
     rows = [[r["solution"], MOTOR_NAMES[r["motor"]], r["n"], r["min"], r["q1"], r["median"], r["mean"],
              r["q3"], r["max"]] for r in raincloud_rows(view.samples)]
     return ui.table(["solution", f"motor ({unit})", "samples", "min", "Q1", "median", "mean", "Q3", "max"],
-                    rows, id="rc-stats")
+                    rows, id=ID.stats)
 
 
-SHOWN = outputs(figure=("rc-graph", "figure"), table=("rc-table", "children"),
-                conditions=("rc-conditions", "children"), message=("rc-message", "children"),
-                query=URL.output(), lam_disabled=("rc-lam", "disabled"))
+SHOWN = outputs(figure=(ID.graph, "figure"), table=(ID.table, "children"),
+                conditions=(ID.conditions, "children"), message=(ID.message, "children"),
+                query=URL.output(), lam_disabled=(ID.lam, "disabled"))
 
 
 @callback(output=SHOWN, inputs=[Input(c, "value") for c in CONTROLS])

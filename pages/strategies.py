@@ -30,13 +30,17 @@ from selfcause.library import default_library
 
 from ._analysis_common import label
 from ._common import message, problem_text, safe_layout
-from ._protocol import UrlSync, outputs, unchanged
+from ._protocol import Ids, UrlSync, outputs, unchanged
 from ._strategies_state import ANY, TABLE_COLUMNS, explore_href, from_query, from_values, selected, table_rows
 
 GRAPH_CONFIG = {"displaylogo": False}
 URL = UrlSync("st")
 
 dash.register_page(__name__, path="/strategies", name="Strategies", title="selfcause: Strategies", order=6)
+
+# Every element id of the page, for its layout and its callbacks (ID.x is "st-x").
+ID = Ids("st", "go", "url_message", "census", "conditions", "label", "side", "message", "summary", "counts",
+         "scatter", "table")
 
 def _conditions(frame) -> list[str]:
     return sorted(set(frame["condition"]), key=condition_order)
@@ -67,8 +71,8 @@ def layout(**query):
         className="strategies",
         children=[
             *URL.components(),
-            dcc.Location(id="st-go", refresh="callback-nav"),
-            html.Div(id="st-url-message", children=message(problems, "warning")),
+            dcc.Location(id=ID.go, refresh="callback-nav"),
+            html.Div(id=ID.url_message, children=message(problems, "warning")),
             html.H2("Strategies: what evolution finds"),
             html.P(
                 className="lead",
@@ -85,45 +89,45 @@ def layout(**query):
                 children=[
                     label(
                         "Census",
-                        dcc.Dropdown(id="st-census", options=[{"label": k, "value": k} for k in tables],
+                        dcc.Dropdown(id=ID.census, options=[{"label": k, "value": k} for k in tables],
                                      value=state.census, clearable=False),
                     ),
                     label(
                         "Conditions",
-                        dcc.Checklist(id="st-conditions", options=_condition_options(frame), inline=True,
+                        dcc.Checklist(id=ID.conditions, options=_condition_options(frame), inline=True,
                                       value=list(state.conditions) or _conditions(frame)),
                     ),
                     label(
                         "Label",
-                        dcc.Dropdown(id="st-label", options=[{"label": "any run", "value": ANY}]
+                        dcc.Dropdown(id=ID.label, options=[{"label": "any run", "value": ANY}]
                                      + [{"label": lab, "value": lab} for lab in LABELS],
                                      value=state.label, clearable=False),
                     ),
                     label(
                         "Scatter: below-threshold share of",
-                        dcc.RadioItems(id="st-side", value=state.side, inline=True, className="radio",
+                        dcc.RadioItems(id=ID.side, value=state.side, inline=True, className="radio",
                                        options=[{"label": f" {w}", "value": k} for k, w in SIDES.items()]),
                     ),
                 ],
             ),
-            html.Div(id="st-message"),
-            html.Div(id="st-summary", className="summary"),
+            html.Div(id=ID.message),
+            html.Div(id=ID.summary, className="summary"),
             html.Div(
                 className="strategies-figures",
                 children=[
                     html.Div([
                         html.H3("Runs earning each label, per condition (k of N)"),
-                        dcc.Graph(id="st-counts", className="strategies-graph", config=GRAPH_CONFIG),
+                        dcc.Graph(id=ID.counts, className="strategies-graph", config=GRAPH_CONFIG),
                     ]),
                     html.Div([
                         html.H3("Fitness against the time spent below |m| = 0.5 (click a run to explore it)"),
-                        dcc.Graph(id="st-scatter", className="strategies-graph", config=GRAPH_CONFIG),
+                        dcc.Graph(id=ID.scatter, className="strategies-graph", config=GRAPH_CONFIG),
                     ]),
                 ],
             ),
             html.H3("The census table (click a column to sort; type in the second row to filter)"),
             dash_table.DataTable(
-                id="st-table",
+                id=ID.table,
                 columns=[
                     {"id": key, "name": name, **({"presentation": "markdown"} if key == "open" else {})}
                     for key, name in TABLE_COLUMNS
@@ -146,10 +150,10 @@ def layout(**query):
 
 
 @callback(
-    Output("st-conditions", "options"),
-    Output("st-conditions", "value"),
-    Input("st-census", "value"),
-    State("st-conditions", "value"),
+    Output(ID.conditions, "options"),
+    Output(ID.conditions, "value"),
+    Input(ID.census, "value"),
+    State(ID.conditions, "value"),
     prevent_initial_call=True,
 )
 def switch_census(census, conditions):
@@ -164,12 +168,12 @@ def switch_census(census, conditions):
     return _condition_options(frame), kept or present
 
 
-SHOWN = outputs(counts=("st-counts", "figure"), scatter=("st-scatter", "figure"), table=("st-table", "data"),
-                summary=("st-summary", "children"), message=("st-message", "children"), query=URL.output())
+SHOWN = outputs(counts=(ID.counts, "figure"), scatter=(ID.scatter, "figure"), table=(ID.table, "data"),
+                summary=(ID.summary, "children"), message=(ID.message, "children"), query=URL.output())
 
 
-@callback(output=SHOWN, inputs=[Input("st-census", "value"), Input("st-conditions", "value"),
-                                Input("st-label", "value"), Input("st-side", "value")])
+@callback(output=SHOWN, inputs=[Input(ID.census, "value"), Input(ID.conditions, "value"),
+                                Input(ID.label, "value"), Input(ID.side, "value")])
 def update(census, conditions, label, side):
     """Controls -> checked state -> the census rows shown -> bars, scatter and table."""
     try:
@@ -194,17 +198,17 @@ def update(census, conditions, label, side):
 
 
 @callback(
-    Output("st-go", "href"),
-    Input("st-scatter", "clickData"),
-    Input("st-table", "active_cell"),
-    State("st-census", "value"),
-    State("st-table", "derived_viewport_data"),
+    Output(ID.go, "href"),
+    Input(ID.scatter, "clickData"),
+    Input(ID.table, "active_cell"),
+    State(ID.census, "value"),
+    State(ID.table, "derived_viewport_data"),
     prevent_initial_call=True,
 )
 def open_run(click, cell, census, viewport):
     """A clicked point, or a clicked table row, -> that run on Explore in its own condition."""
     try:
-        if dash.ctx.triggered_id == "st-scatter":
+        if dash.ctx.triggered_id == ID.scatter:
             row = int(click["points"][0]["customdata"])
         else:
             row = int(viewport[cell["row"]]["row"])
