@@ -16,6 +16,7 @@ from selfcause.library import Library, Solution, cached_trace, clear_run_cache  
 from selfcause.params import INTERFERENCE_KINDS
 from selfcause.sim import LESIONS, Condition
 
+from ._common import message
 from ._protocol import num_text, number, query_take, send_frame  # noqa: F401 (re-exported)
 
 OWN = "own"
@@ -164,6 +165,24 @@ def label(text, *children, hint=None, **kwargs):
         html.Label(text, className="control-label"), *children,
         html.Div(hint, className="hint") if hint else None,
     ])
+
+
+def analysis_layout(url, url_message_id: str, problems: list[str], controls: list, main: list):
+    """An analysis page: its URL sync, the URL's warnings, the controls on the left, the main column."""
+    return html.Div(className="analysis", children=[
+        *url.components(),
+        html.Div(id=url_message_id, children=message(problems, "warning")),
+        html.Div(className="analysis-grid", children=[
+            html.Aside(className="controls", children=controls),
+            html.Section(className="analysis-main", children=main),
+        ]),
+    ])
+
+
+def solution_control(component_id: str, library: Library, value, text: str = "Solution", **kwargs):
+    """The labelled dropdown of the library's solutions (one picked)."""
+    return label(text, dcc.Dropdown(id=component_id, options=solution_options(library), value=value,
+                                    clearable=False), **kwargs)
 
 
 def downloads(prefix: str):

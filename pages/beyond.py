@@ -57,64 +57,56 @@ YOKED_OPTIONS = ([{"label": "the opposite light (+6)", "value": "+6"},
 def layout(**query):
     library = default_library()
     state, problems = st.beyond_from_query(query, library)
-    return html.Div(className="analysis", children=[
-        *URL.components(),
-        html.Div(id=ID.url_message, children=message(problems, "warning")),
-        html.Div(className="analysis-grid", children=[
-            html.Aside(className="controls", children=[
-                ui.label("View", dcc.RadioItems(
-                    id=ID.view, value=state.view, className="radio",
-                    options=[{"label": " Replayed interference", "value": "replay"},
-                             {"label": " Neuron lesions (table)", "value": "neurons"},
-                             {"label": " λ robustness (curves)", "value": "robustness"}])),
-                ui.label("Solution", dcc.Dropdown(id=ID.solution, options=ui.solution_options(library),
-                                               value=state.solution, clearable=False),
-                      id=ID.solution_control, hidden=state.view == "robustness"),
-                ui.label("Solutions (one curve each)", dcc.Dropdown(
-                    id=ID.solutions, options=ui.solution_options(library), value=list(state.solutions),
-                    multi=True, clearable=False), id=ID.solutions_control,
-                    hidden=state.view != "robustness"),
-                *ui.condition_controls("by", state.interference, state.lam, psi=state.psi),
-                ui.label("Duration T (time units)", dcc.Input(
-                    id=ID.duration, type="number", value=state.duration, min=1, max=st.BY_MAX_T, step="any",
-                    debounce=True, className="number-input")),
-                html.Div(id=ID.replay_controls, hidden=state.view != "replay", children=[
-                    ui.label("Replay ψ(t) from a recording", dcc.RadioItems(
-                        id=ID.mode, value=state.mode, className="radio",
-                        options=[{"label": " own (the same light's: a check)", "value": "own"},
-                                 {"label": " yoked (another light's)", "value": "yoked"},
-                                 {"label": " delayed (its own, δ late)", "value": "delayed"}])),
-                    ui.label("Sides", dcc.Checklist(
-                        id=ID.sides, value=list(state.sides), className="checklist",
-                        options=[{"label": " left", "value": "left"},
-                                 {"label": " right", "value": "right"}])),
-                    ui.label("Yoked to", dcc.Dropdown(id=ID.yoked, options=YOKED_OPTIONS, value=state.yoked,
-                                                   clearable=False, searchable=False)),
-                    ui.label("Delay δ", dcc.Input(id=ID.delay, type="number", value=state.delay, step="any",
-                                               debounce=True, className="number-input")),
-                ]),
-                html.Div(id=ID.neuron_controls, hidden=state.view != "neurons", children=[
-                    ui.label("Clamp each neuron's output σ(y + β) to", dcc.RadioItems(
-                        id=ID.clamp, value=state.clamp, className="radio",
-                        options=[{"label": " its mean over the intact run", "value": "mean"},
-                                 {"label": " 0", "value": "0"}])),
-                ]),
-            ]),
-            html.Section(className="analysis-main", children=[
-                html.Div(id=ID.message),
-                html.Div(id=ID.condition, className="summary"),
-                html.Div(id=ID.arenas, className="pair", children=[
-                    html.Div(children=[html.H3(id=ID.intact_title, children="Intact"),
-                                       ui.graph(ID.intact, 440, displayModeBar=False)]),
-                    html.Div(children=[html.H3(id=ID.replayed_title, children="Replayed"),
-                                       ui.graph(ID.replayed, 440, displayModeBar=False)]),
-                ]),
-                html.Div(id=ID.robustness, hidden=state.view != "robustness",
-                         children=ui.graph(ID.robustness_graph, 460, displayModeBar=False)),
-                html.Div(id=ID.table, className="table-scroll"),
-                html.Div(id=ID.explain, className="key"),
-            ]),
+    return ui.analysis_layout(URL, ID.url_message, problems, controls=[
+        ui.label("View", dcc.RadioItems(
+            id=ID.view, value=state.view, className="radio",
+            options=[{"label": " Replayed interference", "value": "replay"},
+                     {"label": " Neuron lesions (table)", "value": "neurons"},
+                     {"label": " λ robustness (curves)", "value": "robustness"}])),
+        ui.solution_control(ID.solution, library, state.solution, id=ID.solution_control,
+                            hidden=state.view == "robustness"),
+        ui.label("Solutions (one curve each)", dcc.Dropdown(
+            id=ID.solutions, options=ui.solution_options(library), value=list(state.solutions),
+            multi=True, clearable=False), id=ID.solutions_control,
+            hidden=state.view != "robustness"),
+        *ui.condition_controls("by", state.interference, state.lam, psi=state.psi),
+        ui.label("Duration T (time units)", dcc.Input(
+            id=ID.duration, type="number", value=state.duration, min=1, max=st.BY_MAX_T, step="any",
+            debounce=True, className="number-input")),
+        html.Div(id=ID.replay_controls, hidden=state.view != "replay", children=[
+            ui.label("Replay ψ(t) from a recording", dcc.RadioItems(
+                id=ID.mode, value=state.mode, className="radio",
+                options=[{"label": " own (the same light's: a check)", "value": "own"},
+                         {"label": " yoked (another light's)", "value": "yoked"},
+                         {"label": " delayed (its own, δ late)", "value": "delayed"}])),
+            ui.label("Sides", dcc.Checklist(
+                id=ID.sides, value=list(state.sides), className="checklist",
+                options=[{"label": " left", "value": "left"},
+                         {"label": " right", "value": "right"}])),
+            ui.label("Yoked to", dcc.Dropdown(id=ID.yoked, options=YOKED_OPTIONS, value=state.yoked,
+                                           clearable=False, searchable=False)),
+            ui.label("Delay δ", dcc.Input(id=ID.delay, type="number", value=state.delay, step="any",
+                                       debounce=True, className="number-input")),
         ]),
+        html.Div(id=ID.neuron_controls, hidden=state.view != "neurons", children=[
+            ui.label("Clamp each neuron's output σ(y + β) to", dcc.RadioItems(
+                id=ID.clamp, value=state.clamp, className="radio",
+                options=[{"label": " its mean over the intact run", "value": "mean"},
+                         {"label": " 0", "value": "0"}])),
+        ]),
+    ], main=[
+        html.Div(id=ID.message),
+        html.Div(id=ID.condition, className="summary"),
+        html.Div(id=ID.arenas, className="pair", children=[
+            html.Div(children=[html.H3(id=ID.intact_title, children="Intact"),
+                               ui.graph(ID.intact, 440, displayModeBar=False)]),
+            html.Div(children=[html.H3(id=ID.replayed_title, children="Replayed"),
+                               ui.graph(ID.replayed, 440, displayModeBar=False)]),
+        ]),
+        html.Div(id=ID.robustness, hidden=state.view != "robustness",
+                 children=ui.graph(ID.robustness_graph, 460, displayModeBar=False)),
+        html.Div(id=ID.table, className="table-scroll"),
+        html.Div(id=ID.explain, className="key"),
     ])
 
 

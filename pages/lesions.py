@@ -57,52 +57,44 @@ DURATION_MARKS = {10: "10", 200: "200", 500: "500", 1000: "1000"}
 def layout(**query):
     library = default_library()
     state, problems = st.lesions_from_query(query, library)
-    return html.Div(className="analysis", children=[
-        *URL.components(),
-        html.Div(id=ID.url_message, children=message(problems, "warning")),
-        html.Div(className="analysis-grid", children=[
-            html.Aside(className="controls", children=[
-                ui.label("Solution", dcc.Dropdown(id=ID.solution, options=ui.solution_options(library),
-                                               value=state.solution, clearable=False)),
-                ui.label("Lesions (one or several)", dcc.Checklist(
-                    id=ID.lesions, className="checklist", value=[x for x in LESIONS if x in state.lesions],
-                    options=[{"label": f" {ui.LESION_NAMES[x]}", "value": x} for x in LESIONS]),
-                    hint="no X interference: ψ = 0 on that sensor; blind: s = 0 there"),
-                ui.label("Clamp a neuron's output σ(y + β)", dcc.Dropdown(
-                    id=ID.neuron, options=NEURON_OPTIONS, clearable=False, searchable=False,
-                    value="none" if state.neuron is None else str(state.neuron)),
-                    dcc.RadioItems(id=ID.clamp, value=state.clamp, className="radio", inline=True,
-                                   options=[{"label": " to its mean ", "value": "mean"},
-                                            {"label": " to 0", "value": "0"}]),
-                    html.Div(["from t = ", dcc.Input(
-                        id=ID.clamp_from, type="number", value=state.clamp_from, min=0, step="any",
-                        debounce=True, className="number-input")]),
-                    hint="its mean over the intact run of each light; combines with the lesions above"),
-                ui.label("Duration T (time units)", dcc.Slider(
-                    id=ID.duration, min=st.LE_MIN_SLIDER, max=st.LE_MAX_T, step=1, value=state.duration,
-                    marks=DURATION_MARKS, updatemode="mouseup"),
-                    hint="up to 1000: long runs show the orbit that each trajectory settles into"),
-                ui.label("Reached: distance at T below", dcc.Input(
-                    id=ID.threshold, type="number", value=state.threshold, step="any", debounce=True,
-                    className="number-input")),
-                *ui.condition_controls("le", state.interference, state.lam, psi=state.psi),
-                ui.downloads("le"),
-            ]),
-            html.Section(className="analysis-main", children=[
-                html.Div(id=ID.message),
-                html.Div(id=ID.condition, className="summary"),
-                html.Div(className="pair", children=[
-                    html.Div(children=[html.H3(id=ID.intact_title, children="Intact"),
-                                       ui.graph(ID.intact, 470, displayModeBar=False)]),
-                    html.Div(children=[html.H3(id=ID.lesioned_title, children="Lesioned"),
-                                       ui.graph(ID.lesioned, 470, displayModeBar=False)]),
-                ]),
-                html.Div(id=ID.key, className="key"),
-                html.Div(id=ID.table, className="table-scroll"),
-                ui.orbit_key(),
-                ui.orbit_rule_box(),
-            ]),
+    return ui.analysis_layout(URL, ID.url_message, problems, controls=[
+        ui.solution_control(ID.solution, library, state.solution),
+        ui.label("Lesions (one or several)", dcc.Checklist(
+            id=ID.lesions, className="checklist", value=[x for x in LESIONS if x in state.lesions],
+            options=[{"label": f" {ui.LESION_NAMES[x]}", "value": x} for x in LESIONS]),
+            hint="no X interference: ψ = 0 on that sensor; blind: s = 0 there"),
+        ui.label("Clamp a neuron's output σ(y + β)", dcc.Dropdown(
+            id=ID.neuron, options=NEURON_OPTIONS, clearable=False, searchable=False,
+            value="none" if state.neuron is None else str(state.neuron)),
+            dcc.RadioItems(id=ID.clamp, value=state.clamp, className="radio", inline=True,
+                           options=[{"label": " to its mean ", "value": "mean"},
+                                    {"label": " to 0", "value": "0"}]),
+            html.Div(["from t = ", dcc.Input(
+                id=ID.clamp_from, type="number", value=state.clamp_from, min=0, step="any",
+                debounce=True, className="number-input")]),
+            hint="its mean over the intact run of each light; combines with the lesions above"),
+        ui.label("Duration T (time units)", dcc.Slider(
+            id=ID.duration, min=st.LE_MIN_SLIDER, max=st.LE_MAX_T, step=1, value=state.duration,
+            marks=DURATION_MARKS, updatemode="mouseup"),
+            hint="up to 1000: long runs show the orbit that each trajectory settles into"),
+        ui.label("Reached: distance at T below", dcc.Input(
+            id=ID.threshold, type="number", value=state.threshold, step="any", debounce=True,
+            className="number-input")),
+        *ui.condition_controls("le", state.interference, state.lam, psi=state.psi),
+        ui.downloads("le"),
+    ], main=[
+        html.Div(id=ID.message),
+        html.Div(id=ID.condition, className="summary"),
+        html.Div(className="pair", children=[
+            html.Div(children=[html.H3(id=ID.intact_title, children="Intact"),
+                               ui.graph(ID.intact, 470, displayModeBar=False)]),
+            html.Div(children=[html.H3(id=ID.lesioned_title, children="Lesioned"),
+                               ui.graph(ID.lesioned, 470, displayModeBar=False)]),
         ]),
+        html.Div(id=ID.key, className="key"),
+        html.Div(id=ID.table, className="table-scroll"),
+        ui.orbit_key(),
+        ui.orbit_rule_box(),
     ])
 
 

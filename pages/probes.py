@@ -64,51 +64,43 @@ def layout(**query):
     library = default_library()
     state, problems = st.probes_from_query(query, library)
     p = state.probe
-    return html.Div(className="analysis", children=[
-        *URL.components(),
-        html.Div(id=ID.url_message, children=message(problems, "warning")),
-        html.Div(className="analysis-grid", children=[
-            html.Aside(className="controls", children=[
-                ui.label("Solution", dcc.Dropdown(id=ID.solution, options=ui.solution_options(library),
-                                               value=state.solution, clearable=False)),
-                ui.label("Light", dcc.Dropdown(id=ID.light, options=LIGHT_OPTIONS, clearable=False,
-                                            value="off" if state.light is None else str(state.light))),
-                html.Fieldset(className="probe-box", children=[
-                    html.Legend("Probe stimulus p(t)"),
-                    dcc.RadioItems(id=ID.side, value=p.side, className="radio inline", options=[
-                        {"label": " left sensor", "value": "left"},
-                        {"label": " right sensor", "value": "right"}]),
-                    dcc.Dropdown(id=ID.kind, options=list(PROBE_KINDS), value=p.kind, clearable=False,
-                                 searchable=False),
-                    html.Div(className="probe-numbers", children=[
-                        _number_box(ID.onset, p.onset, "onset"),
-                        _number_box(ID.probe_duration, p.duration, "duration d"),
-                        _number_box(ID.amplitude, p.amplitude, "amplitude A"),
-                    ]),
-                    html.Div("spike A·e^(−u/d); plateau: a ramp over d to A; spike-and-plateau jumps to A "
-                             "and relaxes to A/2; square: A for d (u = t − onset)", className="hint"),
-                ]),
-                ui.label("Condition A (solid lines)", dcc.Checklist(
-                    id=ID.a, className="checklist", options=CONDITION_OPTIONS,
-                    value=[o["value"] for o in CONDITION_OPTIONS if o["value"] in state.a]),
-                    hint="nothing ticked: intact"),
-                ui.label("Condition B (dashed lines)", dcc.Checklist(
-                    id=ID.b, className="checklist", options=CONDITION_OPTIONS,
-                    value=[o["value"] for o in CONDITION_OPTIONS if o["value"] in state.b])),
-                ui.label("Duration T (time units)", dcc.Input(
-                    id=ID.duration, type="number", value=state.duration, step="any", debounce=True,
-                    className="number-input"), hint=f"0 < T ≤ {st.PR_MAX_T:g}"),
-                *ui.condition_controls("pr", state.interference, state.lam),
-                ui.downloads("pr"),
+    return ui.analysis_layout(URL, ID.url_message, problems, controls=[
+        ui.solution_control(ID.solution, library, state.solution),
+        ui.label("Light", dcc.Dropdown(id=ID.light, options=LIGHT_OPTIONS, clearable=False,
+                                    value="off" if state.light is None else str(state.light))),
+        html.Fieldset(className="probe-box", children=[
+            html.Legend("Probe stimulus p(t)"),
+            dcc.RadioItems(id=ID.side, value=p.side, className="radio inline", options=[
+                {"label": " left sensor", "value": "left"},
+                {"label": " right sensor", "value": "right"}]),
+            dcc.Dropdown(id=ID.kind, options=list(PROBE_KINDS), value=p.kind, clearable=False,
+                         searchable=False),
+            html.Div(className="probe-numbers", children=[
+                _number_box(ID.onset, p.onset, "onset"),
+                _number_box(ID.probe_duration, p.duration, "duration d"),
+                _number_box(ID.amplitude, p.amplitude, "amplitude A"),
             ]),
-            html.Section(className="analysis-main", children=[
-                html.Div(id=ID.message),
-                html.Div(id=ID.condition, className="summary"),
-                ui.graph(ID.graph, 760, displayModeBar=False),
-                html.H3(id=ID.table_title, children="Response to the probe"),
-                html.Div(id=ID.table),
-            ]),
+            html.Div("spike A·e^(−u/d); plateau: a ramp over d to A; spike-and-plateau jumps to A "
+                     "and relaxes to A/2; square: A for d (u = t − onset)", className="hint"),
         ]),
+        ui.label("Condition A (solid lines)", dcc.Checklist(
+            id=ID.a, className="checklist", options=CONDITION_OPTIONS,
+            value=[o["value"] for o in CONDITION_OPTIONS if o["value"] in state.a]),
+            hint="nothing ticked: intact"),
+        ui.label("Condition B (dashed lines)", dcc.Checklist(
+            id=ID.b, className="checklist", options=CONDITION_OPTIONS,
+            value=[o["value"] for o in CONDITION_OPTIONS if o["value"] in state.b])),
+        ui.label("Duration T (time units)", dcc.Input(
+            id=ID.duration, type="number", value=state.duration, step="any", debounce=True,
+            className="number-input"), hint=f"0 < T ≤ {st.PR_MAX_T:g}"),
+        *ui.condition_controls("pr", state.interference, state.lam),
+        ui.downloads("pr"),
+    ], main=[
+        html.Div(id=ID.message),
+        html.Div(id=ID.condition, className="summary"),
+        ui.graph(ID.graph, 760, displayModeBar=False),
+        html.H3(id=ID.table_title, children="Response to the probe"),
+        html.Div(id=ID.table),
     ])
 
 

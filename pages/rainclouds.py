@@ -47,41 +47,34 @@ MOTOR_NAMES = {"motor_left": "left m_L", "motor_right": "right m_R"}
 def layout(**query):
     library = default_library()
     state, problems = st.rainclouds_from_query(query, library)
-    return html.Div(className="analysis", children=[
-        *URL.components(),
-        html.Div(id=ID.url_message, children=message(problems, "warning")),
-        html.Div(className="analysis-grid", children=[
-            html.Aside(className="controls", children=[
-                ui.label("Solutions", dcc.Dropdown(id=ID.solutions, options=ui.solution_options(library),
-                                                value=list(state.solutions), multi=True, clearable=False)),
-                ui.label("Time window (model time units)", html.Div(className="xy", children=[
-                    html.Label("from", htmlFor=ID.t0),
-                    dcc.Input(id=ID.t0, type="number", value=state.t0, step="any", debounce=True,
-                              className="number-input"),
-                    html.Label("to", htmlFor=ID.t1),
-                    dcc.Input(id=ID.t1, type="number", value=state.t1, step="any", debounce=True,
-                              className="number-input"),
-                ]), hint=f"0 ≤ from < to ≤ {st.RC_MAX_T:g}; the paper uses 20 to 50"),
-                ui.label("Show", dcc.RadioItems(id=ID.psi, value=int(state.psi), className="radio",
-                                                options=[
-                    {"label": " motor activity m (Figure 5)", "value": 0},
-                    {"label": " interference ψ = m² of it (Figure 8)", "value": 1}])),
-                *ui.condition_controls("rc", state.interference, state.lam),
-                ui.downloads("rc"),
-            ]),
-            html.Section(className="analysis-main", children=[
-                html.Div(id=ID.message),
-                html.Div(id=ID.conditions, className="summary"),
-                ui.graph(ID.graph, 540, displayModeBar=False),
-                html.Div(className="key", children=(
-                    "Each solution's cloud pools every sample (Δt = 0.01) of both motors on all 12 clock "
-                    "lights within the window. Box: quartiles with the median as a line; × the mean; "
-                    "whiskers reach the furthest sample within 1.5 IQR of the box. Right of the box: a "
-                    "half-violin (kernel density); left: 1200 of the samples, jittered sideways.")),
-                html.H3("Statistics"),
-                html.Div(id=ID.table),
-            ]),
-        ]),
+    return ui.analysis_layout(URL, ID.url_message, problems, controls=[
+        ui.label("Solutions", dcc.Dropdown(id=ID.solutions, options=ui.solution_options(library),
+                                        value=list(state.solutions), multi=True, clearable=False)),
+        ui.label("Time window (model time units)", html.Div(className="xy", children=[
+            html.Label("from", htmlFor=ID.t0),
+            dcc.Input(id=ID.t0, type="number", value=state.t0, step="any", debounce=True,
+                      className="number-input"),
+            html.Label("to", htmlFor=ID.t1),
+            dcc.Input(id=ID.t1, type="number", value=state.t1, step="any", debounce=True,
+                      className="number-input"),
+        ]), hint=f"0 ≤ from < to ≤ {st.RC_MAX_T:g}; the paper uses 20 to 50"),
+        ui.label("Show", dcc.RadioItems(id=ID.psi, value=int(state.psi), className="radio",
+                                        options=[
+            {"label": " motor activity m (Figure 5)", "value": 0},
+            {"label": " interference ψ = m² of it (Figure 8)", "value": 1}])),
+        *ui.condition_controls("rc", state.interference, state.lam),
+        ui.downloads("rc"),
+    ], main=[
+        html.Div(id=ID.message),
+        html.Div(id=ID.conditions, className="summary"),
+        ui.graph(ID.graph, 540, displayModeBar=False),
+        html.Div(className="key", children=(
+            "Each solution's cloud pools every sample (Δt = 0.01) of both motors on all 12 clock "
+            "lights within the window. Box: quartiles with the median as a line; × the mean; "
+            "whiskers reach the furthest sample within 1.5 IQR of the box. Right of the box: a "
+            "half-violin (kernel density); left: 1200 of the samples, jittered sideways.")),
+        html.H3("Statistics"),
+        html.Div(id=ID.table),
     ])
 
 
