@@ -1,9 +1,10 @@
 """Pieces shared by the analysis pages (Rainclouds, Lesions, Probes, Paper figures).
 
-Pure Python plus small Dash layout helpers: number checks that raise one-line
-ValueErrors, the "own or chosen" evolution condition of a solution, a cache
-of runs (through the library's run cache), HTML tables and
-the download of a DataFrame. Callbacks call these; tests call them directly.
+Pure Python plus small Dash layout helpers: lesion ids in words and in URLs, the
+"own or chosen" evolution condition of a solution, a cache of runs (through the
+library's run cache), the analysis pages' frame and controls, HTML tables and
+orbit chips (styled by assets/style.css). The number checks, query_take and
+send_frame live in pages/_protocol.py and are re-exported here.
 """
 
 from __future__ import annotations

@@ -26,7 +26,9 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import dash
-from dash import Input, Output, callback, clientside_callback, dcc, html, no_update
+from dash import Input, Output, State, callback, clientside_callback, dcc, html, no_update
+
+from selfcause.library import default_library
 
 from ._common import REPLACE_QUERY_JS, decode_upload, first, message, problem_text, query_string
 
@@ -120,8 +122,8 @@ class Field:
 
     ``parse(value)`` takes URL text or a control's value and returns the checked value, raising a
     one-line ValueError (or LookupError) naming the problem; ``format(value)`` spells it for the
-    URL (None leaves it out). ``bounds`` (lo, hi), if given, is checked by :func:`number` before
-    ``parse`` sees the value; ``refused`` says what the URL message adds after a refused value.
+    URL (None leaves it out). ``bounds`` (lo, hi), if given, must hold the parsed number (NaN never
+    does); ``refused`` says what the URL message adds after a refused value.
     """
 
     name: str
@@ -132,9 +134,10 @@ class Field:
     refused: str = "using the default"
 
     def check(self, value):
-        if self.bounds is not None:
-            value = number(self.name, value, *self.bounds)
-        return self.parse(value)
+        value = self.parse(value)
+        if self.bounds is not None and not self.bounds[0] <= value <= self.bounds[1]:
+            raise ValueError(f"must be a number between {self.bounds[0]:g} and {self.bounds[1]:g}")
+        return value
 
 
 class PageState:
@@ -309,14 +312,10 @@ def upload_callback(upload_id: str, targets: list, message_id: str, stored: Call
     A refused file changes nothing but the message (``refused`` + the problem). Returns the
     callback function: ``upload(contents, filename) -> (*targets' values, message)``.
     """
-    from dash import State
-
     @callback(*targets, Output(message_id, "children"), Input(upload_id, "contents"),
               State(upload_id, "filename"), prevent_initial_call=True)
     def upload(contents, filename):
         try:
-            from selfcause.library import default_library
-
             library = default_library()
             new_id = library.add_upload(decode_upload(contents, filename), filename or "<upload>")
             return (*stored(library, new_id, filename), message(f"Stored {filename} as {new_id}.", "info"))

@@ -1,10 +1,15 @@
 """Model (the home page): the robot, its sensors, the CTRNN and the interference functions.
 
-URL query parameters: ``lam`` (λ, 0..1, default 0.5) and ``s`` (the environmental
-stimulation used in the plot of the mixed input, 0..1, default 0).
+URL query parameters: ``lam`` (λ, 0..1, default 0.5), ``s`` (the environmental
+stimulation used in the plot of the mixed input, 0..1, default 0) and ``psi`` (your own ψ(m)).
+
+The smallest page, and the example of the one way to write a page (pages/_protocol.py): copy it,
+then change its ids, its state's fields, compute() and the layout and outputs it renders.
 """
 
 from __future__ import annotations
+
+import math
 
 import dash
 from dash import Input, callback, dcc, html, no_update
@@ -13,7 +18,7 @@ from selfcause import figures
 from selfcause.params import DEFAULT_PARAMS as P
 
 from ._common import message, problem_text, safe_layout
-from ._protocol import Field, Ids, PageState, UrlSync, num_text, outputs
+from ._protocol import Field, Ids, PageState, UrlSync, num_text, outputs, safe_float
 
 dash.register_page(__name__, path="/", name="Model", title="selfcause: the model", order=0)
 
@@ -81,22 +86,16 @@ def _fmt(text: str) -> str:
 
 # --- state: what the controls hold, from and to the URL --------------------------------------------
 
-def _unit(value) -> float:
-    """A number in [0, 1] (λ and s)."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        x = float("nan")
-    if not 0.0 <= x <= 1.0:
-        raise ValueError("must be a number between 0 and 1")
-    return x
+def _float(value) -> float:
+    """A number, or NaN (which no bounds hold) for text that is not one."""
+    return safe_float(value, math.nan)
 
 
 class ModelState(PageState):
     """λ and s of the interference plot, and the user's own ψ(m) (text; checked when plotted)."""
 
-    FIELDS = (Field("lam", 0.5, _unit, num_text, refused="using 0.5"),
-              Field("s", 0.0, _unit, num_text, refused="using 0"),
+    FIELDS = (Field("lam", 0.5, _float, num_text, bounds=(0.0, 1.0), refused="using 0.5"),
+              Field("s", 0.0, _float, num_text, bounds=(0.0, 1.0), refused="using 0"),
               Field("psi", "", str, lambda text: text or None))
 
     @classmethod
