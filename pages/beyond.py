@@ -84,9 +84,9 @@ def layout(**query):
                 options=[{"label": " left", "value": "left"},
                          {"label": " right", "value": "right"}])),
             ui.label("Yoked to", dcc.Dropdown(id=ID.yoked, options=YOKED_OPTIONS, value=state.yoked,
-                                           clearable=False, searchable=False)),
+                                              clearable=False, searchable=False)),
             ui.label("Delay δ", dcc.Input(id=ID.delay, type="number", value=state.delay, step="any",
-                                       debounce=True, className="number-input")),
+                                          debounce=True, className="number-input")),
         ]),
         html.Div(id=ID.neuron_controls, hidden=state.view != "neurons", children=[
             ui.label("Clamp each neuron's output σ(y + β) to", dcc.RadioItems(
@@ -143,8 +143,8 @@ def _at_most(lams, reached) -> str:
 
 def _rows_table(rows, first):
     return ui.table([first, "lights reached", "mean fitness (lower is better)"],
-                 [[str(r[first]), f"{r['reached']} of {r['lights']}", float(r["fitness"])] for r in rows],
-                 class_name="table", id=ID.counts)
+                    [[str(r[first]), f"{r['reached']} of {r['lights']}", float(r["fitness"])] for r in rows],
+                    class_name="table", id=ID.counts)
 
 
 SHOWN = outputs(
@@ -179,7 +179,7 @@ def update(view, solution, interference, lam, duration, mode, sides, yoked, dela
             rows = [[name, f"{lams[int(fit.argmin())]:g}", float(fit.min()), int(reached.max()),
                      _at_most(lams, reached)] for name, (lams, fit, reached) in v.curves.items()]
             tab = ui.table(["solution", "best λ", "its fitness", "most lights reached", "at λ"], rows,
-                        id=ID.counts)
+                           id=ID.counts)
             return unchanged(SHOWN, **shown, table=tab, explain=ROBUSTNESS_TEXT, condition=note, message=None,
                              query=v.state.to_query(), lam_disabled=True,
                              robustness=robustness_figure(v.curves))

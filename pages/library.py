@@ -149,5 +149,5 @@ def _stored(library, new_id, _filename):
 
 
 upload = upload_callback(ID.upload, [Output(ID.table, "children"), Output(ID.solution, "options"),
-                                        Output(ID.solution, "value")], ID.upload_message, _stored,
+                                     Output(ID.solution, "value")], ID.upload_message, _stored,
                          refused="Not stored: ")

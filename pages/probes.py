@@ -67,7 +67,7 @@ def layout(**query):
     return ui.analysis_layout(URL, ID.url_message, problems, controls=[
         ui.solution_control(ID.solution, library, state.solution),
         ui.label("Light", dcc.Dropdown(id=ID.light, options=LIGHT_OPTIONS, clearable=False,
-                                    value="off" if state.light is None else str(state.light))),
+                                       value="off" if state.light is None else str(state.light))),
         html.Fieldset(className="probe-box", children=[
             html.Legend("Probe stimulus p(t)"),
             dcc.RadioItems(id=ID.side, value=p.side, className="radio inline", options=[
@@ -110,7 +110,7 @@ def _response_table(view):
         rows.append([name, r["max_left"], r["max_right"], r["max_net"], r["forward_time"],
                      r.get("mean_psi_left", float("nan")), r.get("mean_psi_right", float("nan"))])
     return ui.table(["condition", "max m_L", "max m_R", "max m_L + m_R", "time forwards", "mean ψ_L",
-                  "mean ψ_R"], rows, id=ID.response)
+                     "mean ψ_R"], rows, id=ID.response)
 
 
 def _note(view):

@@ -49,7 +49,7 @@ def layout(**query):
     state, problems = st.rainclouds_from_query(query, library)
     return ui.analysis_layout(URL, ID.url_message, problems, controls=[
         ui.label("Solutions", dcc.Dropdown(id=ID.solutions, options=ui.solution_options(library),
-                                        value=list(state.solutions), multi=True, clearable=False)),
+                                           value=list(state.solutions), multi=True, clearable=False)),
         ui.label("Time window (model time units)", html.Div(className="xy", children=[
             html.Label("from", htmlFor=ID.t0),
             dcc.Input(id=ID.t0, type="number", value=state.t0, step="any", debounce=True,
