@@ -149,7 +149,11 @@ class PageState:
 
     FIELDS: ClassVar[tuple[Field, ...]] = ()
 
-    def __init__(self, **values):
+    def __init__(self, *args, **values):
+        """Values by name, or in ``FIELDS`` order; a field not given has its default."""
+        if len(args) > len(self.FIELDS):
+            raise TypeError(f"{type(self).__name__}: {len(self.FIELDS)} fields, got {len(args)} values")
+        values = {**{f.name: v for f, v in zip(self.FIELDS, args, strict=False)}, **values}
         names = {f.name for f in self.FIELDS}
         unknown = set(values) - names
         if unknown:
