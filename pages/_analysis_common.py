@@ -1,14 +1,13 @@
 """Pieces shared by the analysis pages (Rainclouds, Lesions, Probes, Paper figures).
 
-Pure Python plus small Dash layout helpers: number checks that raise one-line
-ValueErrors, the "own or chosen" evolution condition of a solution, a cache
-of runs (through the library's run cache), HTML tables and
-the download of a DataFrame. Callbacks call these; tests call them directly.
+Pure Python plus small Dash layout helpers: lesion ids in words and in URLs, the
+"own or chosen" evolution condition of a solution, a cache of runs (through the
+library's run cache), the analysis pages' frame and controls, HTML tables and
+orbit chips (styled by assets/style.css). The number checks, query_take and
+send_frame live in pages/_protocol.py and are re-exported here.
 """
 
 from __future__ import annotations
-
-import math
 
 from dash import dcc, html
 
@@ -18,7 +17,8 @@ from selfcause.library import Library, Solution, cached_trace, clear_run_cache  
 from selfcause.params import INTERFERENCE_KINDS
 from selfcause.sim import LESIONS, Condition
 
-from ._common import first
+from ._common import message
+from ._protocol import num_text, number, query_take, send_frame  # noqa: F401 (re-exported)
 
 OWN = "own"
 """The condition-control value meaning 'each solution in its own evolution condition'."""
@@ -40,33 +40,6 @@ assert set(LESION_NAMES) == set(LESIONS)
 
 
 # --- checked numbers --------------------------------------------------------------------------
-
-def number(name: str, value, lo: float | None = None, hi: float | None = None, *,
-           lo_open: bool = False) -> float:
-    """A finite float within [lo, hi] (or (lo, hi] with lo_open), else a one-line ValueError."""
-    if value is None or value == "":
-        raise ValueError(f"{name}: enter a number")
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a number, got {str(value)[:40]!r}") from None
-    if not math.isfinite(x):
-        raise ValueError(f"{name}: expected a finite number, got {str(value)[:40]!r}")
-    too_low = lo is not None and (x <= lo if lo_open else x < lo)
-    if too_low or (hi is not None and x > hi):
-        low = f"> {lo:g}" if lo_open else f">= {lo:g}"
-        raise ValueError(f"{name}: must be {low} and <= {hi:g}, got {x:g}")
-    return x
-
-
-def num_text(value) -> str | None:
-    """A number as short URL text (``0.5``, ``50``), or None."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        return None
-    return f"{x:.6g}" if math.isfinite(x) else None
-
 
 def parse_lesions(value) -> frozenset:
     """Lesion ids from a list or from URL text ``interference-left,environment-right`` (``intact``: none)."""
@@ -94,18 +67,6 @@ def lesion_words(lesions) -> str:
     """``no left interference + no right interference``, or ``intact``."""
     ordered = [LESION_NAMES[lesion] for lesion in LESIONS if lesion in lesions]
     return " + ".join(ordered) if ordered else "intact"
-
-
-def query_take(query: dict, problems: list[str], key: str, parse, default):
-    """``parse(value)`` of a URL parameter, or ``default`` (and a message in problems) if it is bad."""
-    raw = first(query, key)
-    if raw is None:
-        return default
-    try:
-        return parse(raw)
-    except (ValueError, LookupError) as exc:
-        problems.append(f"URL {key}={str(raw)[:40]}: {exc}; using the default.")
-        return default
 
 
 # --- solutions and their conditions -----------------------------------------------------------
@@ -177,8 +138,7 @@ def condition_controls(prefix: str, interference: str, lam: float, psi: str | No
     kinds = INTERFERENCE_KINDS + (("custom",) if psi is not None else ())
     custom = [] if psi is None else [label("Your ψ(m) (for custom)", dcc.Input(
         id=f"{prefix}-psi", type="text", value=psi, debounce=True, className="text-input",
-        placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))",
-        style={"width": "100%", "boxSizing": "border-box"}))]
+        placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))"))]
     return [
         label("Run each solution in", dcc.Dropdown(
             id=f"{prefix}-interference", clearable=False, searchable=False, value=interference,
@@ -198,29 +158,7 @@ clear_trace_cache = clear_run_cache
 
 
 # --- layout pieces ----------------------------------------------------------------------------
-# Inline styles: assets/style.css belongs to the shell; these pages only add a few layout rules.
-
-STYLES = {
-    "grid": {"display": "grid", "gridTemplateColumns": "280px minmax(0, 1fr)", "gap": "0.9rem",
-             "alignItems": "start"},
-    "pair": {"display": "grid", "gridTemplateColumns": "minmax(0, 1fr) minmax(0, 1fr)", "gap": "0.8rem"},
-    "scroll": {"overflowX": "auto", "margin": "0.4rem 0"},
-    "fieldset": {"border": "1px solid #bbb", "borderRadius": "4px", "padding": "0.3rem 0.5rem 0.5rem",
-                 "margin": "0 0 0.55rem"},
-    "legend": {"fontWeight": "bold", "fontSize": "0.95rem"},
-    "numbers": {"display": "grid", "gridTemplateColumns": "1fr 1fr 1fr", "gap": "0.3rem",
-                "marginTop": "0.3rem"},
-    "number": {"width": "100%", "boxSizing": "border-box"},
-    "rule": {"fontSize": "0.95rem", "margin": "0.4rem 0"},
-}
-ORBIT_STYLE = {
-    1: {"background": "#dbe9f8", "color": "#0b3d75"},
-    2: {"background": "#dcf2dc", "color": "#185c18"},
-    3: {"background": "#fde7cf", "color": "#7a3d00"},
-    0: {"background": "#eeeeee", "color": "#444444"},
-}
-_CHIP = {"display": "inline-block", "minWidth": "1.9rem", "textAlign": "center", "borderRadius": "3px",
-         "fontWeight": "bold", "padding": "0 0.2rem"}
+# Styles are classes in assets/style.css (analysis-grid, pair, table-scroll, rule, orbit, ...).
 
 def label(text, *children, hint=None, **kwargs):
     """A control with its label (and a hint under it), as on Explore."""
@@ -228,6 +166,24 @@ def label(text, *children, hint=None, **kwargs):
         html.Label(text, className="control-label"), *children,
         html.Div(hint, className="hint") if hint else None,
     ])
+
+
+def analysis_layout(url, url_message_id: str, problems: list[str], controls: list, main: list):
+    """An analysis page: its URL sync, the URL's warnings, the controls on the left, the main column."""
+    return html.Div(className="analysis", children=[
+        *url.components(),
+        html.Div(id=url_message_id, children=message(problems, "warning")),
+        html.Div(className="analysis-grid", children=[
+            html.Aside(className="controls", children=controls),
+            html.Section(className="analysis-main", children=main),
+        ]),
+    ])
+
+
+def solution_control(component_id: str, library: Library, value, text: str = "Solution", **kwargs):
+    """The labelled dropdown of the library's solutions (one picked)."""
+    return label(text, dcc.Dropdown(id=component_id, options=solution_options(library), value=value,
+                                    clearable=False), **kwargs)
 
 
 def downloads(prefix: str):
@@ -238,13 +194,6 @@ def downloads(prefix: str):
         html.Button("Parquet", id=f"{prefix}-download-parquet", className="button"),
         dcc.Download(id=f"{prefix}-download"),
     ])
-
-
-def send_frame(frame, name: str, parquet: bool):
-    """dcc.send_data_frame of a DataFrame as ``name.csv`` or ``name.parquet``."""
-    if parquet:
-        return dcc.send_data_frame(frame.to_parquet, name + ".parquet", index=False)
-    return dcc.send_data_frame(frame.to_csv, name + ".csv", index=False, float_format="%.10g")
 
 
 def empty_figure() -> dict:
@@ -284,34 +233,30 @@ ORBIT_SHORT = {1: "T1", 2: "T2", 3: "B", 0: "–"}
 
 def orbit_cell(code: int):
     code = int(code)
-    return html.Span(ORBIT_SHORT[code], className=f"orbit orbit-{code}", style={**_CHIP, **ORBIT_STYLE[code]},
+    return html.Span(ORBIT_SHORT[code], className=f"orbit orbit-{code}",
                      title=f"{ORBIT_LABELS[code]}: {ORBIT_MEANINGS[code]}")
 
 
 def orbit_chips(labels, types, title: str):
     """Each light's number and orbit class as a wrapping row of chips, after a bold title."""
     chips = [html.Span([html.Span("●", style={"color": figures.light_colour(h)}), f" {int(h)} ",
-                        orbit_cell(t)], className="orbit-chip", style={"whiteSpace": "nowrap"})
+                        orbit_cell(t)], className="orbit-chip")
              for h, t in zip(labels, types, strict=True)]
-    return html.Div(style={"display": "flex", "flexWrap": "wrap", "gap": "0.15rem 0.75rem",
-                           "alignItems": "center", "margin": "0.3rem 0"},
-                    children=[html.Span(title, className="control-label", style={"display": "inline"}),
-                              *chips])
+    return html.Div(className="orbit-chips", children=[html.Span(title, className="control-label"), *chips])
 
 
 def orbit_key():
     """One line saying what T1, T2, B and – mean."""
     parts = []
     for code in (1, 2, 3, 0):
-        parts += [html.Span(ORBIT_SHORT[code], className=f"orbit orbit-{code}",
-                            style={**_CHIP, **ORBIT_STYLE[code]}),
+        parts += [html.Span(ORBIT_SHORT[code], className=f"orbit orbit-{code}"),
                   f" {ORBIT_LABELS[code]}: {ORBIT_MEANINGS[code]}", html.Br() if code != 0 else None]
     return html.Div(parts, className="key orbit-key")
 
 
 def orbit_rule_box(open_: bool = False):
     """The orbit classification rule in words (from selfcause.analysis, one source)."""
-    return html.Details(className="rule", open=open_, style=STYLES["rule"], children=[
+    return html.Details(className="rule", open=open_, children=[
         html.Summary("How orbit types are decided"),
         html.Ul([html.Li(line) for line in orbit_rule()]),
     ])

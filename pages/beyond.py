@@ -26,28 +26,28 @@ Example: ``/beyond?view=replay&solution=squared&mode=delayed&delay=1``.
 from __future__ import annotations
 
 import dash
-from dash import Input, Output, callback, clientside_callback, dcc, html, no_update
+from dash import Input, callback, dcc, html
 
 from selfcause import figures
 from selfcause.figures_analysis import robustness_figure
 from selfcause.library import default_library
 
+from . import _analysis_common as ui
 from . import _beyond_state as st
-from ._analysis_common import (
-    STYLES,
-    condition_controls,
-    condition_words,
-    graph,
-    label,
-    solution_options,
-    table,
-)
-from ._common import REPLACE_QUERY_JS, message, problem_text, query_string, safe_layout
+from ._common import message, problem_text, query_string, safe_layout
+from ._protocol import Ids, UrlSync, outputs, unchanged
 
 dash.register_page(__name__, path="/beyond", name="Beyond", title="selfcause: beyond the paper", order=7)
 
-CONTROLS = ("by-view", "by-solution", "by-interference", "by-lam", "by-duration", "by-mode", "by-sides",
-            "by-yoked", "by-delay", "by-clamp", "by-solutions")
+# Every element id of the page, for its layout and its callbacks (ID.x is "by-x").
+ID = Ids("by", "view", "solution", "interference", "lam", "duration", "mode", "sides", "yoked", "delay",
+         "clamp", "solutions", "url_message", "solution_control", "solutions_control", "replay_controls",
+         "neuron_controls", "message", "condition", "arenas", "intact_title", "intact", "replayed_title",
+         "replayed", "robustness", "robustness_graph", "table", "explain", "counts", "psi")
+
+URL = UrlSync("by")
+CONTROLS = (ID.view, ID.solution, ID.interference, ID.lam, ID.duration, ID.mode, ID.sides,
+            ID.yoked, ID.delay, ID.clamp, ID.solutions)
 YOKED_OPTIONS = ([{"label": "the opposite light (+6)", "value": "+6"},
                   {"label": "the next light (+1)", "value": "+1"}]
                  + [{"label": f"light {h}'s recording", "value": str(h)} for h in range(1, 13)])
@@ -57,65 +57,56 @@ YOKED_OPTIONS = ([{"label": "the opposite light (+6)", "value": "+6"},
 def layout(**query):
     library = default_library()
     state, problems = st.beyond_from_query(query, library)
-    return html.Div(className="analysis", children=[
-        dcc.Store(id="by-query"),
-        html.Div(id="by-query-sink", hidden=True),
-        html.Div(id="by-url-message", children=message(problems, "warning")),
-        html.Div(className="analysis-grid", style=STYLES["grid"], children=[
-            html.Aside(className="controls", children=[
-                label("View", dcc.RadioItems(
-                    id="by-view", value=state.view, className="radio",
-                    options=[{"label": " Replayed interference", "value": "replay"},
-                             {"label": " Neuron lesions (table)", "value": "neurons"},
-                             {"label": " λ robustness (curves)", "value": "robustness"}])),
-                label("Solution", dcc.Dropdown(id="by-solution", options=solution_options(library),
-                                               value=state.solution, clearable=False),
-                      id="by-solution-control", hidden=state.view == "robustness"),
-                label("Solutions (one curve each)", dcc.Dropdown(
-                    id="by-solutions", options=solution_options(library), value=list(state.solutions),
-                    multi=True, clearable=False), id="by-solutions-control",
-                    hidden=state.view != "robustness"),
-                *condition_controls("by", state.interference, state.lam, psi=state.psi),
-                label("Duration T (time units)", dcc.Input(
-                    id="by-duration", type="number", value=state.duration, min=1, max=st.BY_MAX_T, step="any",
-                    debounce=True, className="number-input")),
-                html.Div(id="by-replay-controls", hidden=state.view != "replay", children=[
-                    label("Replay ψ(t) from a recording", dcc.RadioItems(
-                        id="by-mode", value=state.mode, className="radio",
-                        options=[{"label": " own (the same light's: a check)", "value": "own"},
-                                 {"label": " yoked (another light's)", "value": "yoked"},
-                                 {"label": " delayed (its own, δ late)", "value": "delayed"}])),
-                    label("Sides", dcc.Checklist(
-                        id="by-sides", value=list(state.sides), className="checklist",
-                        options=[{"label": " left", "value": "left"},
-                                 {"label": " right", "value": "right"}])),
-                    label("Yoked to", dcc.Dropdown(id="by-yoked", options=YOKED_OPTIONS, value=state.yoked,
-                                                   clearable=False, searchable=False)),
-                    label("Delay δ", dcc.Input(id="by-delay", type="number", value=state.delay, step="any",
-                                               debounce=True, className="number-input")),
-                ]),
-                html.Div(id="by-neuron-controls", hidden=state.view != "neurons", children=[
-                    label("Clamp each neuron's output σ(y + β) to", dcc.RadioItems(
-                        id="by-clamp", value=state.clamp, className="radio",
-                        options=[{"label": " its mean over the intact run", "value": "mean"},
-                                 {"label": " 0", "value": "0"}])),
-                ]),
-            ]),
-            html.Section(className="analysis-main", children=[
-                html.Div(id="by-message"),
-                html.Div(id="by-condition", className="summary"),
-                html.Div(id="by-arenas", className="pair", style=STYLES["pair"], children=[
-                    html.Div(children=[html.H3(id="by-intact-title", children="Intact"),
-                                       graph("by-intact", 440, displayModeBar=False)]),
-                    html.Div(children=[html.H3(id="by-replayed-title", children="Replayed"),
-                                       graph("by-replayed", 440, displayModeBar=False)]),
-                ]),
-                html.Div(id="by-robustness", hidden=state.view != "robustness",
-                         children=graph("by-robustness-graph", 460, displayModeBar=False)),
-                html.Div(id="by-table", className="table-scroll", style=STYLES["scroll"]),
-                html.Div(id="by-explain", className="key"),
-            ]),
+    return ui.analysis_layout(URL, ID.url_message, problems, controls=[
+        ui.label("View", dcc.RadioItems(
+            id=ID.view, value=state.view, className="radio",
+            options=[{"label": " Replayed interference", "value": "replay"},
+                     {"label": " Neuron lesions (table)", "value": "neurons"},
+                     {"label": " λ robustness (curves)", "value": "robustness"}])),
+        ui.solution_control(ID.solution, library, state.solution, id=ID.solution_control,
+                            hidden=state.view == "robustness"),
+        ui.label("Solutions (one curve each)", dcc.Dropdown(
+            id=ID.solutions, options=ui.solution_options(library), value=list(state.solutions),
+            multi=True, clearable=False), id=ID.solutions_control,
+            hidden=state.view != "robustness"),
+        *ui.condition_controls("by", state.interference, state.lam, psi=state.psi),
+        ui.label("Duration T (time units)", dcc.Input(
+            id=ID.duration, type="number", value=state.duration, min=1, max=st.BY_MAX_T, step="any",
+            debounce=True, className="number-input")),
+        html.Div(id=ID.replay_controls, hidden=state.view != "replay", children=[
+            ui.label("Replay ψ(t) from a recording", dcc.RadioItems(
+                id=ID.mode, value=state.mode, className="radio",
+                options=[{"label": " own (the same light's: a check)", "value": "own"},
+                         {"label": " yoked (another light's)", "value": "yoked"},
+                         {"label": " delayed (its own, δ late)", "value": "delayed"}])),
+            ui.label("Sides", dcc.Checklist(
+                id=ID.sides, value=list(state.sides), className="checklist",
+                options=[{"label": " left", "value": "left"},
+                         {"label": " right", "value": "right"}])),
+            ui.label("Yoked to", dcc.Dropdown(id=ID.yoked, options=YOKED_OPTIONS, value=state.yoked,
+                                              clearable=False, searchable=False)),
+            ui.label("Delay δ", dcc.Input(id=ID.delay, type="number", value=state.delay, step="any",
+                                          debounce=True, className="number-input")),
         ]),
+        html.Div(id=ID.neuron_controls, hidden=state.view != "neurons", children=[
+            ui.label("Clamp each neuron's output σ(y + β) to", dcc.RadioItems(
+                id=ID.clamp, value=state.clamp, className="radio",
+                options=[{"label": " its mean over the intact run", "value": "mean"},
+                         {"label": " 0", "value": "0"}])),
+        ]),
+    ], main=[
+        html.Div(id=ID.message),
+        html.Div(id=ID.condition, className="summary"),
+        html.Div(id=ID.arenas, className="pair", children=[
+            html.Div(children=[html.H3(id=ID.intact_title, children="Intact"),
+                               ui.graph(ID.intact, 440, displayModeBar=False)]),
+            html.Div(children=[html.H3(id=ID.replayed_title, children="Replayed"),
+                               ui.graph(ID.replayed, 440, displayModeBar=False)]),
+        ]),
+        html.Div(id=ID.robustness, hidden=state.view != "robustness",
+                 children=ui.graph(ID.robustness_graph, 460, displayModeBar=False)),
+        html.Div(id=ID.table, className="table-scroll"),
+        html.Div(id=ID.explain, className="key"),
     ])
 
 
@@ -151,40 +142,33 @@ def _at_most(lams, reached) -> str:
 
 
 def _rows_table(rows, first):
-    return table([first, "lights reached", "mean fitness (lower is better)"],
-                 [[str(r[first]), f"{r['reached']} of {r['lights']}", float(r["fitness"])] for r in rows],
-                 class_name="table", id="by-counts")
+    return ui.table([first, "lights reached", "mean fitness (lower is better)"],
+                    [[str(r[first]), f"{r['reached']} of {r['lights']}", float(r["fitness"])] for r in rows],
+                    class_name="table", id=ID.counts)
 
 
-@callback(
-    Output("by-intact", "figure"),
-    Output("by-replayed", "figure"),
-    Output("by-intact-title", "children"),
-    Output("by-replayed-title", "children"),
-    Output("by-table", "children"),
-    Output("by-explain", "children"),
-    Output("by-condition", "children"),
-    Output("by-message", "children"),
-    Output("by-query", "data"),
-    Output("by-lam", "disabled"),
-    Output("by-arenas", "style"),
-    Output("by-replay-controls", "hidden"),
-    Output("by-neuron-controls", "hidden"),
-    Output("by-robustness", "hidden"),
-    Output("by-robustness-graph", "figure"),
-    Output("by-solution-control", "hidden"),
-    Output("by-solutions-control", "hidden"),
-    *(Input(c, "value") for c in CONTROLS),
-    Input("by-psi", "value"),
-)
+SHOWN = outputs(
+    intact=(ID.intact, "figure"), replayed=(ID.replayed, "figure"),
+    intact_title=(ID.intact_title, "children"), replayed_title=(ID.replayed_title, "children"),
+    table=(ID.table, "children"), explain=(ID.explain, "children"),
+    condition=(ID.condition, "children"), message=(ID.message, "children"),
+    query=URL.output(), lam_disabled=(ID.lam, "disabled"),
+    arenas_style=(ID.arenas, "style"), replay_hidden=(ID.replay_controls, "hidden"),
+    neuron_hidden=(ID.neuron_controls, "hidden"), robustness_hidden=(ID.robustness, "hidden"),
+    robustness=(ID.robustness_graph, "figure"), solution_hidden=(ID.solution_control, "hidden"),
+    solutions_hidden=(ID.solutions_control, "hidden"))
+
+
+@callback(output=SHOWN, inputs=[*(Input(c, "value") for c in CONTROLS), Input(ID.psi, "value")])
 def update(view, solution, interference, lam, duration, mode, sides, yoked, delay, clamp, solutions=(),
            psi=""):
     """Controls -> checked state -> runs (cached) -> two arenas and a counts table, or the neuron table."""
     disabled = interference == st.OWN
-    # the pair's grid style would override a hidden attribute, so the style hides it
-    arenas_style = STYLES["pair"] if view == "replay" else {**STYLES["pair"], "display": "none"}
-    hidden = (arenas_style, view != "replay", view != "neurons", view != "robustness")
-    pickers = (view == "robustness", view != "robustness")
+    # the pair's grid (a class) would override a hidden attribute, so a style hides it
+    shown = {"arenas_style": {} if view == "replay" else {"display": "none"},
+             "replay_hidden": view != "replay", "neuron_hidden": view != "neurons",
+             "robustness_hidden": view != "robustness", "solution_hidden": view == "robustness",
+             "solutions_hidden": view != "robustness"}
     try:
         if view == "robustness":
             v = st.build_robustness(solutions, duration, interference, lam, psi=psi)
@@ -194,33 +178,32 @@ def update(view, solution, interference, lam, duration, mode, sides, yoked, dela
                     "λ = 0, 0.05, ..., 1 on the 12 clock lights.")
             rows = [[name, f"{lams[int(fit.argmin())]:g}", float(fit.min()), int(reached.max()),
                      _at_most(lams, reached)] for name, (lams, fit, reached) in v.curves.items()]
-            tab = table(["solution", "best λ", "its fitness", "most lights reached", "at λ"], rows,
-                        id="by-counts")
-            return (*(no_update,) * 4, tab, ROBUSTNESS_TEXT, note, None, v.state.to_query(), True, *hidden,
-                    robustness_figure(v.curves), *pickers)
+            tab = ui.table(["solution", "best λ", "its fitness", "most lights reached", "at λ"], rows,
+                           id=ID.counts)
+            return unchanged(SHOWN, **shown, table=tab, explain=ROBUSTNESS_TEXT, condition=note, message=None,
+                             query=v.state.to_query(), lam_disabled=True,
+                             robustness=robustness_figure(v.curves))
         if view == "neurons":
             v = st.build_neurons(solution, duration, interference, lam, clamp, psi=psi)
             rows = [{**r, "neuron": "intact" if r["neuron"] == "intact" else f"{r['neuron']} clamped"}
                     for r in v.rows]
-            note = (f"{v.solution.id} in {condition_words(v.condition)}, T = {v.state.duration:g}, each "
+            note = (f"{v.solution.id} in {ui.condition_words(v.condition)}, T = {v.state.duration:g}, each "
                     f"neuron clamped to {'its mean output' if v.state.clamp == 'mean' else '0'}.")
-            return (*(no_update,) * 4, _rows_table(rows, "neuron"), NEURON_TEXT, note, None,
-                    v.state.to_query(), disabled, *hidden, no_update, *pickers)
+            return unchanged(SHOWN, **shown, table=_rows_table(rows, "neuron"), explain=NEURON_TEXT,
+                             condition=note, message=None, query=v.state.to_query(), lam_disabled=disabled)
         v = st.build_replay(solution, mode, sides, yoked, delay, duration, interference, lam, clamp, psi=psi)
         star = v.solution.evolution_duration
-        arenas = [figures.arena_figure(run, star_time=star, t=v.state.duration)
-                  for run in (v.intact, v.replayed)]
+        intact, replayed = (figures.arena_figure(run, star_time=star, t=v.state.duration)
+                            for run in (v.intact, v.replayed))
         chosen = v.rows[-1]
-        titles = [f"Intact: {v.rows[0]['reached']} of {v.rows[0]['lights']} lights reached",
-                  f"{chosen['replay']}: {chosen['reached']} of {chosen['lights']} reached"]
-        note = (f"{v.solution.id} in {condition_words(v.condition)}, T = {v.state.duration:g}. A light is "
+        note = (f"{v.solution.id} in {ui.condition_words(v.condition)}, T = {v.state.duration:g}. A light is "
                 f"reached if the distance at T is below 0.5. The table: both sides replayed.")
-        return (*arenas, *titles, _rows_table(v.rows, "replay"), REPLAY_TEXT, note, None, v.state.to_query(),
-                disabled, *hidden, no_update, *pickers)
+        return unchanged(
+            SHOWN, **shown, intact=intact, replayed=replayed,
+            intact_title=f"Intact: {v.rows[0]['reached']} of {v.rows[0]['lights']} lights reached",
+            replayed_title=f"{chosen['replay']}: {chosen['reached']} of {chosen['lights']} reached",
+            table=_rows_table(v.rows, "replay"), explain=REPLAY_TEXT, condition=note, message=None,
+            query=v.state.to_query(), lam_disabled=disabled)
     except Exception as exc:
         raw = query_string({"view": view, "solution": solution, "mode": mode, "duration": duration})
-        return ((no_update,) * 7 + (message(problem_text(exc)), raw, disabled, *hidden, no_update)
-                + pickers)
-
-
-clientside_callback(REPLACE_QUERY_JS, Output("by-query-sink", "children"), Input("by-query", "data"))
+        return unchanged(SHOWN, **shown, message=message(problem_text(exc)), query=raw, lam_disabled=disabled)

@@ -22,10 +22,17 @@ from selfcause.jobs import JobSpec, JobStore, default_home
 from selfcause.library import default_library
 from selfcause.params import INTERFERENCE_KINDS
 
-from ._common import REPLACE_QUERY_JS, first, message, problem_text, query_string, safe_layout
+from ._common import first, message, problem_text, query_string, safe_layout
+from ._protocol import Ids, UrlSync, outputs, unchanged, whole
 
-dash.register_page(__name__, path="/evolve", name="Evolve", title="selfcause: Evolve", order=6)
+dash.register_page(__name__, path="/evolve", name="Evolve", title="selfcause: Evolve", order=8)
 
+# Every element id of the page, for its layout and its callbacks (ID.x is "evo-x").
+ID = Ids("evo", "table_inner", "selected", "shown", "poll", "interference", "psi", "lam", "duration",
+         "generations", "seed", "start", "size", "submit", "submit_message", "table", "job_title", "cancel",
+         "explore", "job_message", "curve", "job_details")
+
+URL = UrlSync("evo")
 POLL_MS = 1000
 _STORES: dict[str, JobStore] = {}
 _STORES_LOCK = threading.Lock()
@@ -98,88 +105,78 @@ def jobs_table(records, selected=None) -> html.Table:
         ]))
     if not rows:
         rows = [html.Tr(html.Td("No jobs yet: submit one, or use `selfcause jobs submit`.", colSpan=8))]
-    return html.Table([head, html.Tbody(rows)], className="table", id="evo-table-inner")
+    return html.Table([head, html.Tbody(rows)], className="table", id=ID.table_inner)
 
 
 @safe_layout
 def layout(**query):
     wanted = first(query, "job")
     return html.Div(className="evolve", children=[
-        dcc.Store(id="evo-query"),
-        dcc.Store(id="evo-selected", data=wanted),
-        dcc.Store(id="evo-shown"),
-        html.Div(id="evo-query-sink", hidden=True),
-        dcc.Interval(id="evo-poll", interval=POLL_MS),
+        *URL.components(),
+        dcc.Store(id=ID.selected, data=wanted),
+        dcc.Store(id=ID.shown),
+        dcc.Interval(id=ID.poll, interval=POLL_MS),
         html.Div(className="evolve-grid", children=[
             html.Div(className="controls", children=[
                 html.H2("New GA run"),
-                _field("interference ψ", dcc.Dropdown(id="evo-interference", value="sigmoid",
+                _field("interference ψ", dcc.Dropdown(id=ID.interference, value="sigmoid",
                                                       options=[*INTERFERENCE_KINDS, "custom"],
                                                       clearable=False)),
                 _field("your ψ(m) (for custom)", dcc.Input(
-                    id="evo-psi", type="text", value="", className="text-input", debounce=True,
-                    placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))",
-                    style={"width": "100%", "boxSizing": "border-box"})),
-                _field("λ (0..1)", _number("evo-lam", 0.5, min=0, max=1, step="any")),
-                _field("trial duration T", _number("evo-duration", 10, min=0.01, step="any")),
-                _field("generations", _number("evo-generations", 200, min=1, step=1)),
-                _field("seed", _number("evo-seed", 1, min=0, step=1), "one seed fixes the whole run"),
-                _field("start from", dcc.Dropdown(id="evo-start", options=_start_options(), value="random",
+                    id=ID.psi, type="text", value="", className="text-input", debounce=True,
+                    placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))")),
+                _field("λ (0..1)", _number(ID.lam, 0.5, min=0, max=1, step="any")),
+                _field("trial duration T", _number(ID.duration, 10, min=0.01, step="any")),
+                _field("generations", _number(ID.generations, 200, min=1, step=1)),
+                _field("seed", _number(ID.seed, 1, min=0, step=1), "one seed fixes the whole run"),
+                _field("start from", dcc.Dropdown(id=ID.start, options=_start_options(), value="random",
                                                   clearable=False),
                        "a shipped population is the paper's ancestral-population protocol"),
-                _field("population size", _number("evo-size", 50, min=2, step=2),
+                _field("population size", _number(ID.size, 50, min=2, step=2),
                        "even; ignored when starting from a population"),
-                html.Button("Submit", id="evo-submit", className="cta"),
-                html.Div(id="evo-submit-message"),
+                html.Button("Submit", id=ID.submit, className="cta"),
+                html.Div(id=ID.submit_message),
             ]),
             html.Div(className="evolve-main", children=[
                 html.H2("Queue"),
-                html.Div(id="evo-table", className="table-box"),
+                html.Div(id=ID.table, className="table-box"),
                 html.Div(className="job-head", children=[
-                    html.H2(id="evo-job-title", children="Fitness"),
-                    html.Button("Cancel this job", id="evo-cancel", className="button", disabled=True),
-                    dcc.Link("Open the result on Explore ›", id="evo-explore", href="/explore",
+                    html.H2(id=ID.job_title, children="Fitness"),
+                    html.Button("Cancel this job", id=ID.cancel, className="button", disabled=True),
+                    dcc.Link("Open the result on Explore ›", id=ID.explore, href="/explore",
                              className="cta", style={"display": "none"}),
                 ]),
-                html.Div(id="evo-job-message"),
-                dcc.Graph(id="evo-curve", className="curve-graph", config={"displaylogo": False},
+                html.Div(id=ID.job_message),
+                dcc.Graph(id=ID.curve, className="curve-graph", config={"displaylogo": False},
                           figure=fitness_figure([])),
-                html.Div(id="evo-job-details", className="summary"),
+                html.Div(id=ID.job_details, className="summary"),
             ]),
         ]),
     ])
-
-
-def _int(value, name):
-    if value is None or isinstance(value, bool):
-        raise ValueError(f"{name}: give a whole number")
-    if float(value) != int(value):
-        raise ValueError(f"{name}: must be a whole number, got {value}")
-    return int(value)
 
 
 def spec_from_form(interference, lam, duration, generations, seed, start, size, psi="") -> JobSpec:
     """The form's values as a checked JobSpec (ValueError with a one-line message if not)."""
     if lam is None or duration is None:
         raise ValueError("lam and duration: give a number for each")
-    path, population_size = "random", _int(size, "population size")
+    path, population_size = "random", whole("population size", size)
     if start != "random":
         solution = default_library().get(start)
         from selfcause.genome import load_population
 
         path, population_size = solution.path, len(load_population(solution.path))
-    return JobSpec(interference, float(lam), float(duration), _int(generations, "generations"),
-                   _int(seed, "seed"), population_size, None, path,
+    return JobSpec(interference, float(lam), float(duration), whole("generations", generations),
+                   whole("seed", seed), population_size, None, path,
                    (psi or "").strip() if interference == "custom" else "")
 
 
 @callback(
-    Output("evo-submit-message", "children"),
-    Output("evo-selected", "data", allow_duplicate=True),
-    Input("evo-submit", "n_clicks"),
-    State("evo-interference", "value"), State("evo-lam", "value"), State("evo-duration", "value"),
-    State("evo-generations", "value"), State("evo-seed", "value"), State("evo-start", "value"),
-    State("evo-size", "value"), State("evo-psi", "value"),
+    Output(ID.submit_message, "children"),
+    Output(ID.selected, "data", allow_duplicate=True),
+    Input(ID.submit, "n_clicks"),
+    State(ID.interference, "value"), State(ID.lam, "value"), State(ID.duration, "value"),
+    State(ID.generations, "value"), State(ID.seed, "value"), State(ID.start, "value"),
+    State(ID.size, "value"), State(ID.psi, "value"),
     prevent_initial_call=True,
 )
 def submit(_n, interference, lam, duration, generations, seed, start, size, psi=""):
@@ -192,20 +189,17 @@ def submit(_n, interference, lam, duration, generations, seed, start, size, psi=
     return message(f"Queued {job_id}.", "info"), job_id
 
 
+REFRESHED = outputs(table=(ID.table, "children"), curve=(ID.curve, "figure"),
+                    title=(ID.job_title, "children"), details=(ID.job_details, "children"),
+                    cancel_disabled=(ID.cancel, "disabled"), explore_href=(ID.explore, "href"),
+                    explore_style=(ID.explore, "style"), message=(ID.job_message, "children"),
+                    query=URL.output(), shown=(ID.shown, "data"))
+
+
 @callback(
-    Output("evo-table", "children"),
-    Output("evo-curve", "figure"),
-    Output("evo-job-title", "children"),
-    Output("evo-job-details", "children"),
-    Output("evo-cancel", "disabled"),
-    Output("evo-explore", "href"),
-    Output("evo-explore", "style"),
-    Output("evo-job-message", "children"),
-    Output("evo-query", "data"),
-    Output("evo-shown", "data"),
-    Input("evo-poll", "n_intervals"),
-    Input("evo-selected", "data"),
-    State("evo-shown", "data"),
+    output=REFRESHED,
+    inputs=[Input(ID.poll, "n_intervals"), Input(ID.selected, "data")],
+    state=[State(ID.shown, "data")],
 )
 def refresh(_tick, selected, shown=None):
     """Every second: the queue table, and the selected job's curve, state and result link.
@@ -221,13 +215,14 @@ def refresh(_tick, selected, shown=None):
             selected = None if unknown else (ids[-1] if ids else None)
         seen = _signature(records, selected, unknown)
         if seen == shown:
-            return (no_update,) * 10
+            return unchanged(REFRESHED)
         table = jobs_table(records, selected)
         if selected is None:
             note = message(f"No job {unknown!r} in the queue; pick one from the table.") if unknown else None
             query = query_string({"job": unknown}) if unknown else ""
-            return (table, fitness_figure([]), "Fitness", None, True, "/explore", {"display": "none"}, note,
-                    query, seen)
+            return {"table": table, "curve": fitness_figure([]), "title": "Fitness", "details": None,
+                    "cancel_disabled": True, "explore_href": "/explore", "explore_style": {"display": "none"},
+                    "message": note, "query": query, "shown": seen}
         record = store().get(selected)
         spec = record["spec"]
         figure = fitness_figure(store().curve(selected), spec["generations"])
@@ -241,10 +236,11 @@ def refresh(_tick, selected, shown=None):
         style = {} if link else {"display": "none"}
         link = link or "/explore"
         can_cancel = record["state"] in ("queued", "running") and not record["cancel"]
-        return (table, figure, f"Fitness of {selected}", details, not can_cancel, link, style, error,
-                query_string({"job": selected}), seen)
+        return {"table": table, "curve": figure, "title": f"Fitness of {selected}", "details": details,
+                "cancel_disabled": not can_cancel, "explore_href": link, "explore_style": style,
+                "message": error, "query": query_string({"job": selected}), "shown": seen}
     except Exception as exc:
-        return ((no_update,) * 7 + (message(problem_text(exc)),) + (no_update,) * 2)
+        return unchanged(REFRESHED, message=message(problem_text(exc)))
 
 
 def _signature(records, selected, unknown) -> str:
@@ -255,10 +251,10 @@ def _signature(records, selected, unknown) -> str:
 
 
 @callback(
-    Output("evo-job-message", "children", allow_duplicate=True),
-    Input("evo-cancel", "n_clicks"),
-    State("evo-selected", "data"),
-    State("evo-query", "data"),
+    Output(ID.job_message, "children", allow_duplicate=True),
+    Input(ID.cancel, "n_clicks"),
+    State(ID.selected, "data"),
+    State(URL.store, "data"),
     prevent_initial_call=True,
 )
 def cancel(_n, selected, query):
@@ -273,5 +269,3 @@ def cancel(_n, selected, query):
     except Exception as exc:
         return message(problem_text(exc))
 
-
-dash.clientside_callback(REPLACE_QUERY_JS, Output("evo-query-sink", "children"), Input("evo-query", "data"))

@@ -34,15 +34,23 @@ from selfcause.library import default_library
 from selfcause.params import INTERFERENCE_KINDS
 
 from . import _explore_state as st
-from ._analysis_common import STYLES, orbit_chips, orbit_key, orbit_rule_box
-from ._common import REPLACE_QUERY_JS, decode_upload, message, problem_text, safe_layout
+from ._analysis_common import label, orbit_chips, orbit_key, orbit_rule_box
+from ._common import message, problem_text, safe_layout
+from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged, upload_callback
 
 dash.register_page(__name__, path="/explore", name="Explore", title="selfcause: Explore", order=1)
 
+# Every element id of the page, for its layout and its callbacks (ID.x is "ex-x").
+ID = Ids("ex", "solution", "interference", "lam", "duration", "lights", "light_x", "light_y", "focus",
+         "view", "url_message", "solution_info", "upload", "upload_message", "psi", "download_csv",
+         "download_parquet", "download", "message", "arena", "play", "time", "interval", "key", "summary",
+         "orbits", "series_title", "timeseries")
+
 LOADING_OVERLAY = {"visibility": "visible", "opacity": 0.6}
 """While a recompute runs (longer than 300 ms), the old figure stays visible, dimmed, under a spinner."""
-CONTROLS = ("ex-solution", "ex-interference", "ex-lam", "ex-duration", "ex-lights", "ex-light-x",
-            "ex-light-y", "ex-focus")
+URL = UrlSync("ex")
+CONTROLS = (ID.solution, ID.interference, ID.lam, ID.duration, ID.lights, ID.light_x,
+            ID.light_y, ID.focus)
 
 
 def _solution_options(library, current: str | None = None):
@@ -62,96 +70,87 @@ def _focus_options(mode):
     return [{"label": f"light {h}", "value": h} for h in labels]
 
 
-def _label(text, *children, hint=None):
-    return html.Div(className="control", children=[
-        html.Label(text, className="control-label"), *children,
-        html.Div(hint, className="hint") if hint else None,
-    ])
-
-
 @safe_layout
 def layout(**query):
     library = default_library()
     state, problems = st.from_query(query)
     return html.Div(className="explore", children=[
-        dcc.Store(id="ex-view"),
-        dcc.Store(id="ex-query"),
-        html.Div(id="ex-query-sink", hidden=True),
-        html.Div(id="ex-url-message", children=message(problems, "warning")),
+        dcc.Store(id=ID.view),
+        *URL.components(),
+        html.Div(id=ID.url_message, children=message(problems, "warning")),
         html.Div(className="explore-grid", children=[
             html.Aside(className="controls", children=[
-                _label("Solution", dcc.Dropdown(
-                    id="ex-solution", options=_solution_options(library, state.solution),
+                label("Solution", dcc.Dropdown(
+                    id=ID.solution, options=_solution_options(library, state.solution),
                     value=state.solution,
-                    clearable=False, searchable=True), html.Div(id="ex-solution-info", className="hint")),
+                    clearable=False, searchable=True), html.Div(id=ID.solution_info, className="hint")),
                 # max_size -1: the server checks size and name, and says what is wrong
-                dcc.Upload(id="ex-upload", className="upload upload-small", max_size=-1,
+                dcc.Upload(id=ID.upload, className="upload upload-small", max_size=-1,
                            children=html.Div(["or load a genome / population file (", html.U("choose"),
                                               ")"])),
-                html.Div(id="ex-upload-message"),
-                _label("Interference ψ(m)", dcc.Dropdown(
-                    id="ex-interference", clearable=False, searchable=False, value=state.interference,
+                html.Div(id=ID.upload_message),
+                label("Interference ψ(m)", dcc.Dropdown(
+                    id=ID.interference, clearable=False, searchable=False, value=state.interference,
                     options=[{"label": figures.INTERFERENCE_NAMES[k], "value": k}
                              for k in (*INTERFERENCE_KINDS, "custom")])),
-                _label("Your ψ(m) (for custom)", dcc.Input(
-                    id="ex-psi", type="text", value=state.psi, debounce=True, className="text-input",
-                    placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))",
-                    style={"width": "100%", "boxSizing": "border-box"})),
-                _label("λ (weight of interference)", dcc.Slider(
-                    id="ex-lam", min=0, max=1, step=0.01, value=state.lam,
+                label("Your ψ(m) (for custom)", dcc.Input(
+                    id=ID.psi, type="text", value=state.psi, debounce=True, className="text-input",
+                    placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))")),
+                label("λ (weight of interference)", dcc.Slider(
+                    id=ID.lam, min=0, max=1, step=0.01, value=state.lam,
                     marks={0: "0", 0.5: "0.5", 1: "1"}, updatemode="mouseup")),
-                _label("Duration T (time units)", dcc.Input(
-                    id="ex-duration", type="number", value=state.duration, step="any", debounce=True,
+                label("Duration T (time units)", dcc.Input(
+                    id=ID.duration, type="number", value=state.duration, step="any", debounce=True,
                     className="number-input"),
                     hint=f"0 < T ≤ {st.APP_MAX_DURATION:g}; evolution used T = 10 or 20"),
-                _label("Lights", dcc.RadioItems(
-                    id="ex-lights", value=state.mode, className="radio",
+                label("Lights", dcc.RadioItems(
+                    id=ID.lights, value=state.mode, className="radio",
                     options=[{"label": " the 12 clock lights", "value": "clock"},
                              {"label": " one light at (x, y)", "value": "one"}])),
                 html.Div(className="xy", children=[
-                    html.Label("x", htmlFor="ex-light-x"),
-                    dcc.Input(id="ex-light-x", type="number", value=state.light[0], step="any",
+                    html.Label("x", htmlFor=ID.light_x),
+                    dcc.Input(id=ID.light_x, type="number", value=state.light[0], step="any",
                               debounce=True, className="number-input"),
-                    html.Label("y", htmlFor="ex-light-y"),
-                    dcc.Input(id="ex-light-y", type="number", value=state.light[1], step="any",
+                    html.Label("y", htmlFor=ID.light_y),
+                    dcc.Input(id=ID.light_y, type="number", value=state.light[1], step="any",
                               debounce=True, className="number-input"),
                 ]),
                 html.Div("Tip: click the arena to put one light there.", className="hint"),
-                _label("Time series of", dcc.Dropdown(
-                    id="ex-focus", options=_focus_options(state.mode), value=state.focus, clearable=False,
+                label("Time series of", dcc.Dropdown(
+                    id=ID.focus, options=_focus_options(state.mode), value=state.focus, clearable=False,
                     searchable=False)),
                 html.Div(className="downloads", children=[
                     html.Span("Data:", className="control-label"),
-                    html.Button("CSV", id="ex-download-csv", className="button"),
-                    html.Button("Parquet", id="ex-download-parquet", className="button"),
-                    dcc.Download(id="ex-download"),
+                    html.Button("CSV", id=ID.download_csv, className="button"),
+                    html.Button("Parquet", id=ID.download_parquet, className="button"),
+                    dcc.Download(id=ID.download),
                 ]),
             ]),
             html.Section(className="arena-panel", children=[
-                html.Div(id="ex-message"),
+                html.Div(id=ID.message),
                 dcc.Loading(type="circle", delay_show=300, overlay_style=LOADING_OVERLAY,
-                            children=dcc.Graph(id="ex-arena", className="arena-graph",
+                            children=dcc.Graph(id=ID.arena, className="arena-graph",
                                                config={"displaylogo": False, "scrollZoom": False},
                                                figure={"layout": {"xaxis": {"visible": False},
                                                                   "yaxis": {"visible": False}}})),
                 html.Div(className="time-row", children=[
-                    html.Button("▶ Play", id="ex-play", className="button play", n_clicks=0),
+                    html.Button("▶ Play", id=ID.play, className="button play", n_clicks=0),
                     html.Div(className="time-slider", children=dcc.Slider(
-                        id="ex-time", min=0, max=state.duration, step=0.05, value=state.t,
+                        id=ID.time, min=0, max=state.duration, step=0.05, value=state.t,
                         marks=None, updatemode="drag")),
-                    dcc.Interval(id="ex-interval", interval=200, disabled=True),
+                    dcc.Interval(id=ID.interval, interval=200, disabled=True),
                 ]),
-                html.Div(id="ex-key", className="key"),
-                html.Div(id="ex-summary", className="summary"),
-                html.Div(id="ex-orbits"),
-                html.Details(className="rule", style=STYLES["rule"], children=[
+                html.Div(id=ID.key, className="key"),
+                html.Div(id=ID.summary, className="summary"),
+                html.Div(id=ID.orbits),
+                html.Details(className="rule", children=[
                     html.Summary("Orbit types: what T1, T2, B mean"), orbit_key(),
                     orbit_rule_box(open_=True)]),
             ]),
             html.Section(className="series-panel", children=[
-                html.H3(id="ex-series-title", className="series-title"),
+                html.H3(id=ID.series_title, className="series-title"),
                 dcc.Loading(type="circle", delay_show=300, overlay_style=LOADING_OVERLAY,
-                            children=dcc.Graph(id="ex-timeseries", className="series-graph",
+                            children=dcc.Graph(id=ID.timeseries, className="series-graph",
                                                config={"displaylogo": False, "displayModeBar": False},
                                                figure={"layout": {"xaxis": {"visible": False},
                                                                   "yaxis": {"visible": False}}})),
@@ -161,40 +160,42 @@ def layout(**query):
 
 
 @callback(
-    Output("ex-interference", "value"),
-    Output("ex-lam", "value"),
-    Input("ex-solution", "value"),
+    Output(ID.interference, "value"),
+    Output(ID.lam, "value"),
+    Input(ID.solution, "value"),
     prevent_initial_call=True,
 )
 def use_solution_condition(solution):
     """Picking a solution sets the interference and λ it was evolved with (when known)."""
-    try:
-        condition = default_library().get(solution).condition
-    except Exception:  # an unknown id: the main callback reports it
-        return no_update, no_update
+    condition = _evolved_condition(solution)
     if not condition:
         return no_update, no_update
     return condition["interference"], condition["lam"]
 
 
 @callback(
-    Output("ex-psi", "value"),
-    Input("ex-solution", "value"),
+    Output(ID.psi, "value"),
+    Input(ID.solution, "value"),
     prevent_initial_call=True,
 )
 def use_solution_psi(solution):
     """A solution evolved with a custom ψ brings its expression along."""
+    return _evolved_condition(solution).get("psi") or no_update
+
+
+def _evolved_condition(solution) -> dict:
+    """The condition a solution was evolved under; {} if unknown (a bad id: the main callback reports it)."""
     try:
-        return (default_library().get(solution).condition or {}).get("psi") or no_update
-    except Exception:  # an unknown id: the main callback reports it
-        return no_update
+        return default_library().get(solution).condition or {}
+    except Exception:
+        return {}
 
 
 @callback(
-    Output("ex-light-x", "value"),
-    Output("ex-light-y", "value"),
-    Output("ex-lights", "value"),
-    Input("ex-arena", "clickData"),
+    Output(ID.light_x, "value"),
+    Output(ID.light_y, "value"),
+    Output(ID.lights, "value"),
+    Input(ID.arena, "clickData"),
     prevent_initial_call=True,
 )
 def place_light(click):
@@ -207,25 +208,18 @@ def place_light(click):
     return round(x, 2), round(y, 2), "one"
 
 
+VIEW = outputs(arena=(ID.arena, "figure"), series=(ID.timeseries, "figure"),
+               message=(ID.message, "children"), focus_options=(ID.focus, "options"),
+               focus=(ID.focus, "value"), time_max=(ID.time, "max"), time_marks=(ID.time, "marks"),
+               time=(ID.time, "value"), view=(ID.view, "data"), query=URL.output(),
+               series_title=(ID.series_title, "children"), summary=(ID.summary, "children"),
+               solution_info=(ID.solution_info, "children"), key=(ID.key, "children"),
+               orbits=(ID.orbits, "children"))
+
+
 @callback(
-    Output("ex-arena", "figure"),
-    Output("ex-timeseries", "figure"),
-    Output("ex-message", "children"),
-    Output("ex-focus", "options"),
-    Output("ex-focus", "value"),
-    Output("ex-time", "max"),
-    Output("ex-time", "marks"),
-    Output("ex-time", "value"),
-    Output("ex-view", "data"),
-    Output("ex-query", "data"),
-    Output("ex-series-title", "children"),
-    Output("ex-summary", "children"),
-    Output("ex-solution-info", "children"),
-    Output("ex-key", "children"),
-    Output("ex-orbits", "children"),
-    *(Input(c, "value") for c in CONTROLS),
-    State("ex-time", "value"),
-    Input("ex-psi", "value"),
+    output=VIEW,
+    inputs=[*(Input(c, "value") for c in CONTROLS), State(ID.time, "value"), Input(ID.psi, "value")],
 )
 def update_view(solution, interference, lam, duration, mode, x, y, focus, t, psi=""):
     """Controls -> checked view -> (cached) run -> figures."""
@@ -237,11 +231,13 @@ def update_view(solution, interference, lam, duration, mode, x, y, focus, t, psi
                                      focus=view.focus_index, clickable=True)
         series = figures.timeseries_figure(run, view.focus_index, genome=view.genome, t=s.t)
     except Exception as exc:
-        return (no_update, no_update, message(problem_text(exc)), no_update, no_update, no_update,
-                no_update, no_update, None, query, no_update, no_update, no_update, no_update, no_update)
-    return (arena, series, None, _focus_options(s.mode), s.focus, s.duration, _time_marks(view),
-            s.t, _view_data(view, len(arena.data)), s.to_query(), _series_title(view), _summary(view),
-            _solution_info(view.solution), _key(view), _orbits(view))
+        return unchanged(VIEW, message=message(problem_text(exc)), view=None, query=query)
+    return {"arena": arena, "series": series, "message": None, "focus_options": _focus_options(s.mode),
+            "focus": s.focus, "time_max": s.duration, "time_marks": _time_marks(view), "time": s.t,
+            "view": _view_data(view, len(arena.data)), "query": s.to_query(),
+            "series_title": _series_title(view), "summary": _summary(view),
+            "solution_info": _solution_info(view.solution), "key": _key(view),
+            "orbits": _orbits(view)}
 
 
 def _orbits(view):
@@ -295,11 +291,11 @@ def _summary(view):
 
 
 @callback(
-    Output("ex-arena", "figure", allow_duplicate=True),
-    Output("ex-timeseries", "figure", allow_duplicate=True),
-    Output("ex-query", "data", allow_duplicate=True),
-    Input("ex-time", "value"),
-    State("ex-view", "data"),
+    Output(ID.arena, "figure", allow_duplicate=True),
+    Output(ID.timeseries, "figure", allow_duplicate=True),
+    Output(URL.store, "data", allow_duplicate=True),
+    Input(ID.time, "value"),
+    State(ID.view, "data"),
     prevent_initial_call=True,
 )
 def move_cursor(t, view_data):
@@ -323,8 +319,6 @@ def move_cursor(t, view_data):
     return arena, series, view.state.to_query()
 
 
-clientside_callback(REPLACE_QUERY_JS, Output("ex-query-sink", "children"), Input("ex-query", "data"))
-
 clientside_callback(
     """
     function(n, disabled) {
@@ -333,10 +327,10 @@ clientside_callback(
         return [!playing, playing ? '❚❚ Pause' : '▶ Play'];
     }
     """,
-    Output("ex-interval", "disabled"),
-    Output("ex-play", "children"),
-    Input("ex-play", "n_clicks"),
-    State("ex-interval", "disabled"),
+    Output(ID.interval, "disabled"),
+    Output(ID.play, "children"),
+    Input(ID.play, "n_clicks"),
+    State(ID.interval, "disabled"),
 )
 
 clientside_callback(
@@ -348,51 +342,28 @@ clientside_callback(
         return Math.round(next * 100) / 100;
     }
     """,
-    Output("ex-time", "value", allow_duplicate=True),
-    Input("ex-interval", "n_intervals"),
-    State("ex-time", "value"),
-    State("ex-time", "max"),
+    Output(ID.time, "value", allow_duplicate=True),
+    Input(ID.interval, "n_intervals"),
+    State(ID.time, "value"),
+    State(ID.time, "max"),
     prevent_initial_call=True,
 )
 
 
-@callback(
-    Output("ex-download", "data"),
-    Output("ex-message", "children", allow_duplicate=True),
-    Input("ex-download-csv", "n_clicks"),
-    Input("ex-download-parquet", "n_clicks"),
-    *(State(c, "value") for c in CONTROLS),
-    State("ex-psi", "value"),
-    prevent_initial_call=True,
-)
-def download(_csv, _parquet, solution, interference, lam, duration, mode, x, y, focus, psi=""):
+def _frame(solution, interference, lam, duration, mode, x, y, focus, psi=""):
     """The data behind the plots, every sample of every light, as CSV or Parquet."""
-    try:
-        view = st.build_view(solution, interference, lam, duration, mode, x, y, focus, psi=psi)
-        frame = view.run.to_frame()
-        s = view.state
-        name = f"selfcause-{s.solution}-{s.interference}-lam{s.lam:g}-T{s.duration:g}"
-        if dash.ctx.triggered_id == "ex-download-parquet":
-            return dcc.send_data_frame(frame.to_parquet, name + ".parquet", index=False), no_update
-        return dcc.send_data_frame(frame.to_csv, name + ".csv", index=False, float_format="%.10g"), no_update
-    except Exception as exc:
-        return no_update, message(problem_text(exc))
+    view = st.build_view(solution, interference, lam, duration, mode, x, y, focus, psi=psi)
+    s = view.state
+    return view.run.to_frame(), f"selfcause-{s.solution}-{s.interference}-lam{s.lam:g}-T{s.duration:g}"
 
 
-@callback(
-    Output("ex-solution", "options"),
-    Output("ex-solution", "value"),
-    Output("ex-upload-message", "children"),
-    Input("ex-upload", "contents"),
-    State("ex-upload", "filename"),
-    prevent_initial_call=True,
-)
-def upload(contents, filename):
+download = frame_download("ex", [*(State(c, "value") for c in CONTROLS), State(ID.psi, "value")], _frame)
+
+
+def _stored(library, new_id, _filename):
     """A genome or population file, validated, stored in the library, and selected."""
-    try:
-        library = default_library()
-        new_id = library.add_upload(decode_upload(contents, filename), filename or "<upload>")
-        return _solution_options(library), new_id, message(f"Stored {filename} as {new_id}.", "info")
-    except Exception as exc:
-        return no_update, no_update, message(problem_text(exc))
+    return _solution_options(library), new_id
 
+
+upload = upload_callback(ID.upload, [Output(ID.solution, "options"), Output(ID.solution, "value")],
+                         ID.upload_message, _stored)

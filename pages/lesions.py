@@ -25,37 +25,28 @@ Example: ``/lesions?solution=squared&lesions=interference-left&duration=200&thre
 from __future__ import annotations
 
 import dash
-from dash import Input, Output, State, callback, clientside_callback, dcc, html, no_update
+from dash import Input, State, callback, dcc, html
 
 from selfcause import figures
 from selfcause.analysis import orbit_summary, runs_frame
 from selfcause.library import default_library
 from selfcause.sim import LESIONS
 
+from . import _analysis_common as ui
 from . import _analysis_state as st
-from ._analysis_common import (
-    LESION_NAMES,
-    OWN,
-    STYLES,
-    condition_controls,
-    condition_words,
-    downloads,
-    graph,
-    label,
-    lesion_words,
-    light_header,
-    orbit_cell,
-    orbit_key,
-    orbit_rule_box,
-    send_frame,
-    solution_options,
-)
-from ._common import REPLACE_QUERY_JS, message, problem_text, query_string, safe_layout
+from ._common import message, problem_text, query_string, safe_layout
+from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged
 
-dash.register_page(__name__, path="/lesions", name="Lesions", title="selfcause: Lesions", order=4)
+dash.register_page(__name__, path="/lesions", name="Lesions", title="selfcause: Lesions", order=3)
 
-CONTROLS = ("le-solution", "le-lesions", "le-duration", "le-threshold", "le-interference", "le-lam",
-            "le-neuron", "le-clamp", "le-clamp-from")
+# Every element id of the page, for its layout and its callbacks (ID.x is "le-x").
+ID = Ids("le", "solution", "lesions", "duration", "threshold", "interference", "lam", "neuron", "clamp",
+         "clamp_from", "url_message", "message", "condition", "intact_title", "intact", "lesioned_title",
+         "lesioned", "key", "table", "lights_table", "psi")
+
+URL = UrlSync("le")
+CONTROLS = (ID.solution, ID.lesions, ID.duration, ID.threshold, ID.interference, ID.lam,
+            ID.neuron, ID.clamp, ID.clamp_from)
 NEURON_ROLES = {0: "left input", 1: "right input", 8: "left motor", 9: "right motor"}
 NEURON_OPTIONS = [{"label": "none", "value": "none"}] + [
     {"label": f"{i} ({NEURON_ROLES.get(i, 'interneuron')})", "value": str(i)} for i in range(10)]
@@ -66,59 +57,50 @@ DURATION_MARKS = {10: "10", 200: "200", 500: "500", 1000: "1000"}
 def layout(**query):
     library = default_library()
     state, problems = st.lesions_from_query(query, library)
-    return html.Div(className="analysis", children=[
-        dcc.Store(id="le-query"),
-        html.Div(id="le-query-sink", hidden=True),
-        html.Div(id="le-url-message", children=message(problems, "warning")),
-        html.Div(className="analysis-grid", style=STYLES["grid"], children=[
-            html.Aside(className="controls", children=[
-                label("Solution", dcc.Dropdown(id="le-solution", options=solution_options(library),
-                                               value=state.solution, clearable=False)),
-                label("Lesions (one or several)", dcc.Checklist(
-                    id="le-lesions", className="checklist", value=[x for x in LESIONS if x in state.lesions],
-                    options=[{"label": f" {LESION_NAMES[x]}", "value": x} for x in LESIONS]),
-                    hint="no X interference: ψ = 0 on that sensor; blind: s = 0 there"),
-                label("Clamp a neuron's output σ(y + β)", dcc.Dropdown(
-                    id="le-neuron", options=NEURON_OPTIONS, clearable=False, searchable=False,
-                    value="none" if state.neuron is None else str(state.neuron)),
-                    dcc.RadioItems(id="le-clamp", value=state.clamp, className="radio", inline=True,
-                                   options=[{"label": " to its mean ", "value": "mean"},
-                                            {"label": " to 0", "value": "0"}]),
-                    html.Div(["from t = ", dcc.Input(
-                        id="le-clamp-from", type="number", value=state.clamp_from, min=0, step="any",
-                        debounce=True, className="number-input")]),
-                    hint="its mean over the intact run of each light; combines with the lesions above"),
-                label("Duration T (time units)", dcc.Slider(
-                    id="le-duration", min=st.LE_MIN_SLIDER, max=st.LE_MAX_T, step=1, value=state.duration,
-                    marks=DURATION_MARKS, updatemode="mouseup"),
-                    hint="up to 1000: long runs show the orbit that each trajectory settles into"),
-                label("Reached: distance at T below", dcc.Input(
-                    id="le-threshold", type="number", value=state.threshold, step="any", debounce=True,
-                    className="number-input")),
-                *condition_controls("le", state.interference, state.lam, psi=state.psi),
-                downloads("le"),
-            ]),
-            html.Section(className="analysis-main", children=[
-                html.Div(id="le-message"),
-                html.Div(id="le-condition", className="summary"),
-                html.Div(className="pair", style=STYLES["pair"], children=[
-                    html.Div(children=[html.H3(id="le-intact-title", children="Intact"),
-                                       graph("le-intact", 470, displayModeBar=False)]),
-                    html.Div(children=[html.H3(id="le-lesioned-title", children="Lesioned"),
-                                       graph("le-lesioned", 470, displayModeBar=False)]),
-                ]),
-                html.Div(id="le-key", className="key"),
-                html.Div(id="le-table", className="table-scroll", style=STYLES["scroll"]),
-                orbit_key(),
-                orbit_rule_box(),
-            ]),
+    return ui.analysis_layout(URL, ID.url_message, problems, controls=[
+        ui.solution_control(ID.solution, library, state.solution),
+        ui.label("Lesions (one or several)", dcc.Checklist(
+            id=ID.lesions, className="checklist", value=[x for x in LESIONS if x in state.lesions],
+            options=[{"label": f" {ui.LESION_NAMES[x]}", "value": x} for x in LESIONS]),
+            hint="no X interference: ψ = 0 on that sensor; blind: s = 0 there"),
+        ui.label("Clamp a neuron's output σ(y + β)", dcc.Dropdown(
+            id=ID.neuron, options=NEURON_OPTIONS, clearable=False, searchable=False,
+            value="none" if state.neuron is None else str(state.neuron)),
+            dcc.RadioItems(id=ID.clamp, value=state.clamp, className="radio", inline=True,
+                           options=[{"label": " to its mean ", "value": "mean"},
+                                    {"label": " to 0", "value": "0"}]),
+            html.Div(["from t = ", dcc.Input(
+                id=ID.clamp_from, type="number", value=state.clamp_from, min=0, step="any",
+                debounce=True, className="number-input")]),
+            hint="its mean over the intact run of each light; combines with the lesions above"),
+        ui.label("Duration T (time units)", dcc.Slider(
+            id=ID.duration, min=st.LE_MIN_SLIDER, max=st.LE_MAX_T, step=1, value=state.duration,
+            marks=DURATION_MARKS, updatemode="mouseup"),
+            hint="up to 1000: long runs show the orbit that each trajectory settles into"),
+        ui.label("Reached: distance at T below", dcc.Input(
+            id=ID.threshold, type="number", value=state.threshold, step="any", debounce=True,
+            className="number-input")),
+        *ui.condition_controls("le", state.interference, state.lam, psi=state.psi),
+        ui.downloads("le"),
+    ], main=[
+        html.Div(id=ID.message),
+        html.Div(id=ID.condition, className="summary"),
+        html.Div(className="pair", children=[
+            html.Div(children=[html.H3(id=ID.intact_title, children="Intact"),
+                               ui.graph(ID.intact, 470, displayModeBar=False)]),
+            html.Div(children=[html.H3(id=ID.lesioned_title, children="Lesioned"),
+                               ui.graph(ID.lesioned, 470, displayModeBar=False)]),
         ]),
+        html.Div(id=ID.key, className="key"),
+        html.Div(id=ID.table, className="table-scroll"),
+        ui.orbit_key(),
+        ui.orbit_rule_box(),
     ])
 
 
 def _words(state) -> str:
     """The lesions in words, a clamped neuron included."""
-    parts = [] if not state.lesions else [lesion_words(state.lesions)]
+    parts = [] if not state.lesions else [ui.lesion_words(state.lesions)]
     if state.neuron is not None:
         to = "its mean" if state.clamp == "mean" else "0"
         parts.append(f"neuron {state.neuron} clamped to {to}"
@@ -130,25 +112,18 @@ def _title(run_name, reached, n):
     return f"{run_name}: {int(reached.sum())} of {n} lights reached"
 
 
-CELL = {"padding": "0.2rem 0.3rem", "whiteSpace": "nowrap"}
-
-
 def _table(view):
     """Per light: the distance at T (✓ reached) and the orbit type, intact and lesioned."""
     c = view.comparison
     rows = []
     for name, run, reached, types in (("intact", c.intact, c.reached_intact, view.intact_types),
                                       ("lesioned", c.lesioned, c.reached_lesioned, view.lesioned_types)):
-        rows.append(html.Tr([html.Th(f"{name}: distance", style=CELL)] + [
-            html.Td(f"{d:.2f}{' ✓' if r else ''}", className="num" + (" reached" if r else ""),
-                    style={**CELL, "fontWeight": "bold" if r else "normal"})
+        rows.append(html.Tr([html.Th(f"{name}: distance")] + [
+            html.Td(f"{d:.2f}{' ✓' if r else ''}", className="num" + (" reached" if r else ""))
             for d, r in zip(run.final_distance, reached, strict=True)]))
-        rows.append(html.Tr([html.Th(f"{name}: orbit", style=CELL)]
-                            + [html.Td(orbit_cell(t), style=CELL) for t in types]))
-    head = html.Thead(html.Tr([html.Th("light", style=CELL)]
-                              + [html.Th(h, style=CELL) for h in light_header(c.intact.labels)]))
-    return html.Table([head, html.Tbody(rows)], className="table lights-table", id="le-lights-table",
-                      style={"fontSize": "0.92rem"})
+        rows.append(html.Tr([html.Th(f"{name}: orbit")] + [html.Td(ui.orbit_cell(t)) for t in types]))
+    head = html.Thead(html.Tr([html.Th("light")] + [html.Th(h) for h in ui.light_header(c.intact.labels)]))
+    return html.Table([head, html.Tbody(rows)], className="table lights-table", id=ID.lights_table)
 
 
 def _key(view):
@@ -162,24 +137,19 @@ def _key(view):
             if star <= view.state.duration else "● light; large ▲ the robot at T."]
 
 
-@callback(
-    Output("le-intact", "figure"),
-    Output("le-lesioned", "figure"),
-    Output("le-intact-title", "children"),
-    Output("le-lesioned-title", "children"),
-    Output("le-table", "children"),
-    Output("le-key", "children"),
-    Output("le-condition", "children"),
-    Output("le-message", "children"),
-    Output("le-query", "data"),
-    Output("le-lam", "disabled"),
-    *(Input(c, "value") for c in CONTROLS),
-    Input("le-psi", "value"),
-)
+SHOWN = outputs(intact=(ID.intact, "figure"), lesioned=(ID.lesioned, "figure"),
+                intact_title=(ID.intact_title, "children"),
+                lesioned_title=(ID.lesioned_title, "children"),
+                table=(ID.table, "children"), key=(ID.key, "children"),
+                condition=(ID.condition, "children"), message=(ID.message, "children"),
+                query=URL.output(), lam_disabled=(ID.lam, "disabled"))
+
+
+@callback(output=SHOWN, inputs=[*(Input(c, "value") for c in CONTROLS), Input(ID.psi, "value")])
 def update(solution, lesions, duration, threshold, interference, lam, neuron="none", clamp="mean",
            clamp_from=0.0, psi=""):
     """Controls -> checked state -> (cached) intact and lesioned runs -> two arenas and a table."""
-    disabled = interference == OWN
+    disabled = interference == ui.OWN
     try:
         view = st.build_lesions(solution, lesions, duration, threshold, interference, lam, neuron, clamp,
                                 clamp_from, psi=psi)
@@ -189,41 +159,30 @@ def update(solution, lesions, duration, threshold, interference, lam, neuron="no
         n = len(c.intact.labels)
         titles = [_title("Intact", c.reached_intact, n),
                   _title(_words(s).capitalize(), c.reached_lesioned, n)]
-        own = " (its evolution condition)" if s.interference == OWN else " (chosen)"
-        note = (f"{s.solution} in {condition_words(c.intact.condition)}{own}, T = {s.duration:g}; lesioned: "
-                f"{_words(s)}. A light is reached if the distance at T is below "
+        own = " (its evolution condition)" if s.interference == ui.OWN else " (chosen)"
+        note = (f"{s.solution} in {ui.condition_words(c.intact.condition)}{own}, T = {s.duration:g}; "
+                f"lesioned: {_words(s)}. A light is reached if the distance at T is below "
                 f"{c.threshold:g}.")
-        return (*arenas, *titles, _table(view), _key(view), note, None, s.to_query(), disabled)
+        return {"intact": arenas[0], "lesioned": arenas[1], "intact_title": titles[0],
+                "lesioned_title": titles[1], "table": _table(view), "key": _key(view), "condition": note,
+                "message": None, "query": s.to_query(), "lam_disabled": disabled}
     except Exception as exc:
         raw = query_string({"solution": solution, "lesions": ",".join(lesions or []) or "intact",
                             "duration": duration, "threshold": threshold, "interference": interference})
-        return (no_update,) * 7 + (message(problem_text(exc)), raw, disabled)
+        return unchanged(SHOWN, message=message(problem_text(exc)), query=raw, lam_disabled=disabled)
 
 
-clientside_callback(REPLACE_QUERY_JS, Output("le-query-sink", "children"), Input("le-query", "data"))
-
-
-@callback(
-    Output("le-download", "data"),
-    Output("le-message", "children", allow_duplicate=True),
-    Input("le-download-csv", "n_clicks"),
-    Input("le-download-parquet", "n_clicks"),
-    *(State(c, "value") for c in CONTROLS),
-    State("le-psi", "value"),
-    prevent_initial_call=True,
-)
-def download(_csv, _parquet, solution, lesions, duration, threshold, interference, lam, neuron="none",
-             clamp="mean", clamp_from=0.0, psi=""):
+def _frame(solution, lesions, duration, threshold, interference, lam, neuron="none", clamp="mean",
+           clamp_from=0.0, psi=""):
     """Both runs (a column ``run``: intact or lesioned): light, t, x, y, α, m_L, m_R, decimated as shown."""
-    try:
-        view = st.build_lesions(solution, lesions, duration, threshold, interference, lam, neuron, clamp,
-                                clamp_from, psi=psi)
-        frame = runs_frame({"intact": view.comparison.intact, "lesioned": view.comparison.lesioned})
-        s = view.state
-        lesioned = "+".join(sorted(s.lesions | s.neuron_lesion()))
-        for char in ":=@":
-            lesioned = lesioned.replace(char, "-")
-        name = f"selfcause-lesions-{s.solution}-{lesioned}-T{s.duration:g}"
-        return send_frame(frame, name, dash.ctx.triggered_id == "le-download-parquet"), no_update
-    except Exception as exc:
-        return no_update, message(problem_text(exc))
+    view = st.build_lesions(solution, lesions, duration, threshold, interference, lam, neuron, clamp,
+                            clamp_from, psi=psi)
+    frame = runs_frame({"intact": view.comparison.intact, "lesioned": view.comparison.lesioned})
+    s = view.state
+    lesioned = "+".join(sorted(s.lesions | s.neuron_lesion()))
+    for char in ":=@":
+        lesioned = lesioned.replace(char, "-")
+    return frame, f"selfcause-lesions-{s.solution}-{lesioned}-T{s.duration:g}"
+
+
+download = frame_download("le", [*(State(c, "value") for c in CONTROLS), State(ID.psi, "value")], _frame)

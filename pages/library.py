@@ -16,9 +16,16 @@ from dash import Input, Output, State, callback, dcc, html, no_update
 from selfcause import figures
 from selfcause.library import default_library
 
-from ._common import REPLACE_QUERY_JS, decode_upload, first, message, problem_text, query_string, safe_layout
+from ._common import first, message, problem_text, query_string, safe_layout
+from ._protocol import Ids, UrlSync, download_callback, outputs, upload_callback
 
-dash.register_page(__name__, path="/library", name="Library", title="selfcause: Library", order=2)
+dash.register_page(__name__, path="/library", name="Library", title="selfcause: Library", order=9)
+
+# Every element id of the page, for its layout and its callbacks (ID.x is "lib-x").
+ID = Ids("lib", "table_inner", "problems", "table", "upload", "upload_message", "solution",
+         "download_button", "download", "explore_link", "message", "details", "genome")
+
+URL = UrlSync("lib")
 
 
 def _explore_href(solution) -> str:
@@ -45,7 +52,7 @@ def solutions_table(library) -> html.Table:
         ]))
     if not rows:
         rows = [html.Tr(html.Td("No solutions yet: upload a genome or population file.", colSpan=7))]
-    return html.Table([head, html.Tbody(rows)], className="table", id="lib-table-inner")
+    return html.Table([head, html.Tbody(rows)], className="table", id=ID.table_inner)
 
 
 def _options(solutions):
@@ -68,45 +75,42 @@ def layout(**query):
         wanted = None
     chosen = wanted or ("ancestor" if "ancestor" in ids else (ids[0] if ids else None))
     return html.Div(className="library", children=[
-        dcc.Store(id="lib-query"),
-        html.Div(id="lib-query-sink", hidden=True),
+        *URL.components(),
         note,
         html.H2("Solutions"),
-        html.Div(id="lib-problems", children=_problems(library)),
-        html.Div(id="lib-table", className="table-box", children=solutions_table(library)),
+        html.Div(id=ID.problems, children=_problems(library)),
+        html.Div(id=ID.table, className="table-box", children=solutions_table(library)),
         html.Div(className="upload-row", children=[
             # max_size -1: the server checks size and name, and says what is wrong
-            dcc.Upload(id="lib-upload", className="upload", max_size=-1,
+            dcc.Upload(id=ID.upload, className="upload", max_size=-1,
                        children=html.Div(["Drop a genome or population file (.json) here, or ",
                                           html.U("choose one")])),
-            html.Div(id="lib-upload-message"),
+            html.Div(id=ID.upload_message),
         ]),
         html.H2("Genome"),
         html.Div(className="viewer-controls", children=[
-            dcc.Dropdown(id="lib-solution", options=_options(solutions),
+            dcc.Dropdown(id=ID.solution, options=_options(solutions),
                          value=chosen, clearable=False, className="viewer-dropdown"),
-            html.Button("Download JSON", id="lib-download-button", className="button"),
-            dcc.Download(id="lib-download"),
-            dcc.Link("Open in Explore ›", id="lib-explore-link", href="/explore",
+            html.Button("Download JSON", id=ID.download_button, className="button"),
+            dcc.Download(id=ID.download),
+            dcc.Link("Open in Explore ›", id=ID.explore_link, href="/explore",
                      className="button link-button"),
         ]),
-        html.Div(id="lib-message"),
+        html.Div(id=ID.message),
         html.Div(className="viewer", children=[
-            html.Div(id="lib-details", className="details"),
-            dcc.Graph(id="lib-genome", className="genome-graph", config={"displaylogo": False},
+            html.Div(id=ID.details, className="details"),
+            dcc.Graph(id=ID.genome, className="genome-graph", config={"displaylogo": False},
                       figure={"layout": {"xaxis": {"visible": False}, "yaxis": {"visible": False}}}),
         ]),
     ])
 
 
-@callback(
-    Output("lib-genome", "figure"),
-    Output("lib-details", "children"),
-    Output("lib-explore-link", "href"),
-    Output("lib-message", "children"),
-    Output("lib-query", "data"),
-    Input("lib-solution", "value"),
-)
+SHOWN = outputs(figure=(ID.genome, "figure"), details=(ID.details, "children"),
+                explore_href=(ID.explore_link, "href"), message=(ID.message, "children"),
+                query=URL.output())
+
+
+@callback(output=SHOWN, inputs=[Input(ID.solution, "value")])
 def show_genome(solution_id):
     """A solution -> its weights heatmap, τ and β, and its details."""
     try:
@@ -121,47 +125,29 @@ def show_genome(solution_id):
             html.Dd("unknown" if solution.fitness is None else f"{solution.fitness:.4f}"),
             html.Dt("provenance"), html.Dd(solution.provenance or "—"),
         ])
-        return (figures.genome_figure(genome), details, _explore_href(solution), None,
-                query_string({"solution": solution.id}))
+        return {"figure": figures.genome_figure(genome), "details": details,
+                "explore_href": _explore_href(solution), "message": None,
+                "query": query_string({"solution": solution.id})}
     except Exception as exc:
-        return no_update, None, no_update, message(problem_text(exc)), no_update
+        return {"figure": no_update, "details": None, "explore_href": no_update,
+                "message": message(problem_text(exc)), "query": no_update}
 
 
-@callback(
-    Output("lib-download", "data"),
-    Output("lib-message", "children", allow_duplicate=True),
-    Input("lib-download-button", "n_clicks"),
-    State("lib-solution", "value"),
-    prevent_initial_call=True,
-)
-def download_genome(_n, solution_id):
+def _genome_file(_n, solution_id):
     """The chosen genome as a genome file (selfcause.genome/1 JSON)."""
-    try:
-        text = default_library().genome_json(solution_id)
-        return dcc.send_string(text, f"{solution_id}.json", type="application/json"), no_update
-    except Exception as exc:
-        return no_update, message(problem_text(exc))
+    text = default_library().genome_json(solution_id)
+    return dcc.send_string(text, f"{solution_id}.json", type="application/json")
 
 
-@callback(
-    Output("lib-table", "children"),
-    Output("lib-solution", "options"),
-    Output("lib-solution", "value"),
-    Output("lib-upload-message", "children"),
-    Input("lib-upload", "contents"),
-    State("lib-upload", "filename"),
-    prevent_initial_call=True,
-)
-def upload(contents, filename):
-    """Validate an uploaded file; store it and show it, or say what is wrong (and store nothing)."""
-    try:
-        library = default_library()
-        new_id = library.add_upload(decode_upload(contents, filename), filename or "<upload>")
-        options = _options(library.solutions())
-        return (solutions_table(library), options, new_id,
-                message(f"Stored {filename} as {new_id}.", "info"))
-    except Exception as exc:
-        return no_update, no_update, no_update, message(f"Not stored: {problem_text(exc)}")
+download_genome = download_callback(ID.download, ID.message, [Input(ID.download_button, "n_clicks")],
+                                    [State(ID.solution, "value")], _genome_file)
 
 
-dash.clientside_callback(REPLACE_QUERY_JS, Output("lib-query-sink", "children"), Input("lib-query", "data"))
+def _stored(library, new_id, _filename):
+    """An upload stored: the table and the picker show it, and it is picked."""
+    return solutions_table(library), _options(library.solutions()), new_id
+
+
+upload = upload_callback(ID.upload, [Output(ID.table, "children"), Output(ID.solution, "options"),
+                                     Output(ID.solution, "value")], ID.upload_message, _stored,
+                         refused="Not stored: ")

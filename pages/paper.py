@@ -14,11 +14,15 @@ import dash
 from dash import MATCH, Input, Output, State, callback, clientside_callback, dcc, html, no_update
 
 from . import _analysis_paper as paper
-from ._analysis_common import LOADING_OVERLAY, empty_figure, send_frame
+from ._analysis_common import LOADING_OVERLAY, empty_figure
 from ._common import first, message, problem_text, safe_layout
+from ._protocol import Ids, download_callback, send_frame
 
 dash.register_page(__name__, path="/paper", name="Paper figures", title="selfcause: the paper's figures",
-                   order=6)
+                   order=5)
+
+# Every element id of the page, for its layout and its callbacks (ID.x is "pf-x").
+ID = Ids("pf", "graph", "note", "download_csv", "download", "download_message")
 
 INTRO = ("Garner & Egbert (2022) show 13 figures, all of them from the model: Figure 4 plots the "
          "interference functions from their equations; the other twelve show evolved solutions. Each is "
@@ -28,15 +32,8 @@ INTRO = ("Garner & Egbert (2022) show 13 figures, all of them from the model: Fi
          "changed.")
 STATUS_CLASS = {"reproduced": "ok", "partly reproduced": "partly", "not reproduced": "no",
                 "from the model's equations": "model"}
-STATUS_STYLE = {"ok": {"background": "#dcf2dc", "color": "#185c18"},
-                "partly": {"background": "#fff4d6", "color": "#6b4a00"},
-                "no": {"background": "#fde8e8", "color": "#8a1010"},
-                "model": {"background": "#e5f1ff", "color": "#0b3d75"}}
-HEIGHTS = {("explore", "arena"): 430, ("explore", "series"): 600, ("rainclouds", "main"): 470,
-           ("lesions", "main"): 430, ("probes", "main"): 640, ("model", "main"): 420}
-"""Pixel height of each kind of live figure on this page."""
-CARD = {"display": "grid", "gridTemplateColumns": "minmax(280px, 0.75fr) minmax(0, 1.65fr)", "gap": "1.2rem",
-        "borderTop": "2px solid #bbb", "padding": "0.8rem 0 0.6rem", "alignItems": "start"}
+# Each kind of live figure has its height in assets/style.css (.paper-graph-PAGE-PART), as do the
+# status colours (.status-ok, ...), the card and its grid of figures (.paper-figures-N).
 
 
 def _card(fig: paper.PaperFigure):
@@ -45,32 +42,28 @@ def _card(fig: paper.PaperFigure):
         key = f"{fig.number}-{part}"
         parts.append(html.Div(className=f"paper-part paper-{part}", children=[
             dcc.Loading(type="circle", delay_show=200, overlay_style=LOADING_OVERLAY, children=dcc.Graph(
-                id={"type": "pf-graph", "index": key}, className=f"paper-graph paper-graph-{fig.page}-{part}",
-                style={"height": f"{HEIGHTS[fig.page, part]}px"}, figure=empty_figure(),
+                id={"type": ID.graph, "index": key}, className=f"paper-graph paper-graph-{fig.page}-{part}",
+                figure=empty_figure(),
                 config={"displaylogo": False, "displayModeBar": False})),
-            html.Div(id={"type": "pf-note", "index": key}, className="hint paper-note"),
+            html.Div(id={"type": ID.note, "index": key}, className="hint paper-note"),
         ]))
     status = STATUS_CLASS[fig.status]
-    return html.Article(id=f"figure-{fig.number}", className="paper-card", style=CARD, children=[
+    return html.Article(id=f"figure-{fig.number}", className="paper-card", children=[
         html.Div(className="paper-text", children=[
             html.H2(f"Figure {fig.number}. {fig.title}"),
-            html.Span(fig.status, className=f"status status-{status}",
-                      style={**STATUS_STYLE[status], "fontWeight": "bold", "padding": "0.1rem 0.5rem",
-                             "borderRadius": "3px"}),
+            html.Span(fig.status, className=f"status status-{status}"),
             html.P(fig.caption, className="paper-caption"),
             dcc.Link(f"Open on the {fig.page_name} page ›", href=fig.href, className="button cta paper-link",
                      id=f"pf-link-{fig.number}"),
             html.Div(className="downloads", children=[
                 html.Span("Data:", className="control-label"),
-                html.Button("CSV", id={"type": "pf-download-csv", "index": fig.number}, className="button"),
-                dcc.Download(id={"type": "pf-download", "index": fig.number}),
-                html.Span(id={"type": "pf-download-message", "index": fig.number}),
+                html.Button("CSV", id={"type": ID.download_csv, "index": fig.number}, className="button"),
+                dcc.Download(id={"type": ID.download, "index": fig.number}),
+                html.Span(id={"type": ID.download_message, "index": fig.number}),
             ]),
-            html.Div(fig.href, className="hint mono paper-href", style={"wordBreak": "break-all"}),
+            html.Div(fig.href, className="hint mono paper-href"),
         ]),
-        html.Div(className=f"paper-figures paper-figures-{len(fig.parts)}", children=parts,
-                 style={"display": "grid", "gap": "0.5rem",
-                        "gridTemplateColumns": " ".join(["minmax(0, 1fr)"] * len(fig.parts))}),
+        html.Div(className=f"paper-figures paper-figures-{len(fig.parts)}", children=parts),
     ])
 
 
@@ -81,22 +74,21 @@ def layout(**query):
     if wanted is not None and wanted not in {str(f.number) for f in paper.FIGURES}:
         note = message(f"URL figure={str(wanted)[:20]}: no such figure; the paper has 1 to 13.", "warning")
     contents = html.Nav(className="paper-contents", children=[
-        html.A(f"{f.number}", href=f"#figure-{f.number}", title=f.title, className="paper-jump",
-               style={"margin": "0 0.35rem", "fontWeight": "bold", "color": "#0b5cad"})
+        html.A(f"{f.number}", href=f"#figure-{f.number}", title=f.title, className="paper-jump")
         for f in paper.FIGURES])
     return html.Div(className="paper", children=[
         note,
         html.H2("The paper's figures, reproduced live"),
-        html.P(INTRO, className="paper-intro", style={"maxWidth": "75rem", "fontSize": "1.05rem"}),
-        html.Div(["Jump to figure ", contents], className="paper-nav", style={"display": "flex"}),
+        html.P(INTRO, className="paper-intro"),
+        html.Div(["Jump to figure ", contents], className="paper-nav"),
         *(_card(f) for f in paper.FIGURES),
     ])
 
 
 @callback(
-    Output({"type": "pf-graph", "index": MATCH}, "figure"),
-    Output({"type": "pf-note", "index": MATCH}, "children"),
-    Input({"type": "pf-graph", "index": MATCH}, "id"),
+    Output({"type": ID.graph, "index": MATCH}, "figure"),
+    Output({"type": ID.note, "index": MATCH}, "children"),
+    Input({"type": ID.graph, "index": MATCH}, "id"),
 )
 def draw(component_id):
     """Build one paper figure (one part of it) when the page has loaded."""
@@ -108,20 +100,17 @@ def draw(component_id):
         return no_update, message(problem_text(exc))
 
 
-@callback(
-    Output({"type": "pf-download", "index": MATCH}, "data"),
-    Output({"type": "pf-download-message", "index": MATCH}, "children"),
-    Input({"type": "pf-download-csv", "index": MATCH}, "n_clicks"),
-    State({"type": "pf-download-csv", "index": MATCH}, "id"),
-    prevent_initial_call=True,
-)
-def download(_clicks, component_id):
+def _figure_data(_clicks, component_id):
     """The data behind one paper figure, as its interactive page would download it (CSV)."""
-    try:
-        number = int(component_id["index"])
-        return send_frame(paper.data_frame(number), f"selfcause-paper-figure-{number}", False), None
-    except Exception as exc:
-        return no_update, message(problem_text(exc))
+    number = int(component_id["index"])
+    return send_frame(paper.data_frame(number), f"selfcause-paper-figure-{number}", False)
+
+
+download = download_callback(
+    Output({"type": ID.download, "index": MATCH}, "data"),
+    Output({"type": ID.download_message, "index": MATCH}, "children"),
+    [Input({"type": ID.download_csv, "index": MATCH}, "n_clicks")],
+    [State({"type": ID.download_csv, "index": MATCH}, "id")], _figure_data, done=None)
 
 
 # Scroll to ?figure=N once the page is there (a plain #figure-N anchor works too).
