@@ -95,14 +95,15 @@ def selected(frame, state: StrategiesState):
 def explore_href(state: StrategiesState, frame, row: int) -> str:
     """Explore on census run ``row`` in its own condition (ψ, λ and its evolution T)."""
     r = frame.loc[row]
-    return "/explore?" + urlencode(
-        {
-            "solution": f"census.{state.census}.{row}",
-            "interference": r["interference"],
-            "lam": f"{float(r['lam']):g}",
-            "duration": f"{float(r['duration']):g}",
-        }
-    )
+    params = {
+        "solution": f"census.{state.census}.{row}",
+        "interference": r["interference"],
+        "lam": f"{float(r['lam']):g}",
+        "duration": f"{float(r['duration']):g}",
+    }
+    if r.get("psi"):  # a custom ψ opens with its own expression
+        params["psi"] = r["psi"]
+    return "/explore?" + urlencode(params)
 
 
 def table_rows(state: StrategiesState, frame) -> list[dict]:

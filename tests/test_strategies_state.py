@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from urllib.parse import parse_qs, urlsplit
+
 import pandas as pd
 import pytest
 
@@ -59,3 +61,13 @@ def test_explore_links_open_the_run_in_its_own_condition():
     frame = pd.DataFrame({"interference": ["none", "squared"], "lam": [0.5, 0.5], "duration": [10.0, 20.0]})
     href = explore_href(StrategiesState("my-sweep"), frame, 1)
     assert href == "/explore?solution=census.my-sweep.1&interference=squared&lam=0.5&duration=20"
+
+
+def test_a_custom_psi_run_opens_on_explore_with_its_expression():
+    psi = "0.5*(1 + tanh(20*(abs(m) - 0.3)))"
+    frame = pd.DataFrame({"interference": ["squared", "custom"], "lam": [0.5, 0.5], "duration": [20.0, 10.0],
+                          "psi": ["", psi]})
+    assert "psi=" not in explore_href(StrategiesState("s"), frame, 0)
+    href = explore_href(StrategiesState("s"), frame, 1)
+    query = parse_qs(urlsplit(href).query)
+    assert query["interference"] == ["custom"] and query["psi"] == [psi]
