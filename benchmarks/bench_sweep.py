@@ -74,7 +74,7 @@ def main() -> None:
         t_sweep = sweep(sweep_dir, args.generations, args.workers)
         cpu_seq, cpu_sweep = cpu1 - cpu0, cpu_seconds() - cpu1
         for name in os.listdir(seq_dir):
-            match, mismatch, errors = filecmp.cmpfiles(os.path.join(seq_dir, name),
+            _match, mismatch, errors = filecmp.cmpfiles(os.path.join(seq_dir, name),
                                                        os.path.join(sweep_dir, "runs", name), FILES,
                                                        shallow=False)
             if mismatch or errors:

@@ -12,13 +12,14 @@ import contextlib
 import os
 import tempfile
 from collections.abc import Callable
+from pathlib import Path
 
 __all__ = ["replace_atomically", "write_bytes_atomic", "write_text_atomic"]
 
 
 def _mode_for(path: str) -> int:
     try:
-        return os.stat(path).st_mode & 0o7777
+        return Path(path).stat().st_mode & 0o7777
     except OSError:
         umask = os.umask(0)
         os.umask(umask)
@@ -31,23 +32,24 @@ def replace_atomically(path: str | os.PathLike, write: Callable[[str], None]) ->
     ``write`` may be any writer that takes a path (``DataFrame.to_parquet``, ``Path.write_text``).
     An ``OSError`` names ``path``, not the temporary file; any other exception passes unchanged.
     """
-    path = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(path))
+    path = os.fspath(path)  # the name an OSError shows
+    target = Path(path)
+    folder = target.absolute().parent
     mode = _mode_for(path)
     try:
-        fd, tmp = tempfile.mkstemp(dir=folder, prefix="." + os.path.basename(path) + ".", suffix=".tmp")
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix="." + target.name + ".", suffix=".tmp")
     except OSError as exc:
         raise OSError(exc.errno, exc.strerror, path) from None
     os.close(fd)
     try:
         write(tmp)
-        with open(tmp, "rb+") as fh:
+        with Path(tmp).open("rb+") as fh:
             os.fsync(fh.fileno())
-        os.chmod(tmp, mode)
-        os.replace(tmp, path)
+        Path(tmp).chmod(mode)
+        Path(tmp).replace(target)
     except BaseException as exc:
         with contextlib.suppress(OSError):
-            os.unlink(tmp)
+            Path(tmp).unlink()
         if isinstance(exc, OSError):
             raise OSError(exc.errno, exc.strerror or str(exc), path) from None
         raise
@@ -64,8 +66,7 @@ def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> None:
     """Replace ``path`` by ``data`` at once."""
 
     def write(tmp: str) -> None:
-        with open(tmp, "wb") as fh:
-            fh.write(data)
+        Path(tmp).write_bytes(data)
 
     replace_atomically(path, write)
 

@@ -36,20 +36,20 @@ __all__ = [
     "AVOID_SHARE",
     "BIAS_RISE",
     "CENSUS_COLUMNS",
-    "CensusError",
     "NEEDS_INTACT",
     "NEEDS_LESIONED",
     "ORBIT_COLUMNS",
     "TWO_ORBIT_LIGHTS",
+    "CensusError",
     "census_rows",  # noqa: F822 (census_runs.py, through __getattr__)
     "condition_name",
+    "condition_order",
     "find_runs",  # noqa: F822 (census_runs.py, through __getattr__)
+    "label_counts",
     "labels_for",
+    "natural_key",
     "read_census",
     "write_census",
-    "label_counts",
-    "condition_order",
-    "natural_key",
     "write_genomes",
 ]
 
@@ -260,7 +260,7 @@ def label_counts(frame) -> list[dict]:
                     "condition": condition,
                     "label": label,
                     "count": int(sum(label in e for e in earned)),
-                    "total": int(len(part)),
+                    "total": len(part),
                 }
             )
     return out

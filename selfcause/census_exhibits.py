@@ -39,8 +39,8 @@ def exhibits(frame) -> list[dict]:
                     {
                         "condition": condition,
                         "label": label,
-                        "count": int(len(has)),
-                        "total": int(len(part)),
+                        "count": len(has),
+                        "total": len(part),
                         "row": best.to_dict(),
                     }
                 )

@@ -30,18 +30,18 @@ from .runspec import DEFAULT_POPULATION_SIZE, MUTATION
 from .sim import Condition, simulate
 
 __all__ = [
-    "phototaxis_check",
-    "Experiment",
     "ANCESTOR",
-    "ANCESTOR_SEED",
     "ANCESTOR_GENERATIONS",
+    "ANCESTOR_SEED",
     "CONDITIONS",
-    "N_REPLICATES",
-    "DESCENDANT_SEEDS",
     "DESCENDANT_GENERATIONS",
+    "DESCENDANT_SEEDS",
+    "N_REPLICATES",
     "QUICK_GENERATIONS",
+    "Experiment",
     "ReproduceResult",
     "default_reproduce_dir",
+    "phototaxis_check",
     "reproduce",
 ]
 

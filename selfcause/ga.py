@@ -84,22 +84,22 @@ from .runspec import DEFAULT_POPULATION_SIZE, MUTATION, check_count, check_mutat
 
 __all__ = [
     "MUTATION",
-    "check_mutation",
-    "check_population_size",
     "N_GENES",
     "GAState",
-    "GenerationStats",
     "GenerationHook",
+    "GenerationStats",
     "Score",
     "StopEvolution",
+    "check_mutation",
+    "check_population_size",
+    "diversity",
     "gene_bounds",
     "genes",
-    "set_genes",
-    "diversity",
     "random_state",
+    "run",
+    "set_genes",
     "state_from_population",
     "step",
-    "run",
     "stop_requested",
 ]
 

@@ -40,15 +40,15 @@ from .genome import (
 from .params import BIAS_BOUNDS, N_NEURONS, TAU_BOUNDS, WEIGHT_BOUNDS
 
 __all__ = [
+    "genome_fields",
     "load_genome",
     "load_population",
     "parse_genome_text",
     "parse_population_text",
+    "population_fields",
     "save_genome",
     "save_population",
     "write_atomic",
-    "genome_fields",
-    "population_fields",
 ]
 
 

@@ -201,7 +201,7 @@ def kernel_extras(cond, psi_of: np.ndarray, mean_output: np.ndarray, labels) -> 
                                      f"{int(labels[0])}..{int(labels[-1])})")
                 replay[:, side] = psi[list(labels).index(r.light)]
             else:
-                shift = int(round(r.delay / cond.params.dt))
+                shift = round(r.delay / cond.params.dt)
                 if shift < 1:
                     raise ValueError(f"replay delay: {r.delay:g} is shorter than one step")
                 shift = min(shift, psi.shape[1])
@@ -214,5 +214,5 @@ def kernel_extras(cond, psi_of: np.ndarray, mean_output: np.ndarray, labels) -> 
         for n in neurons:
             clamp[:, n.neuron] = mean_output[:, n.neuron] if n.value == "mean" else n.value
         extras["clamp"] = clamp
-        extras["clamp_step"] = int(round(neurons[0].onset / cond.params.dt))
+        extras["clamp_step"] = round(neurons[0].onset / cond.params.dt)
     return extras

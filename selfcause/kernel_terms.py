@@ -17,7 +17,8 @@ RECORD_COLUMNS = (
     "env_left", "env_right", "probe_left", "probe_right",
     "psi_left", "psi_right", "input_left", "input_right",
     "motor_left", "motor_right",
-) + tuple(f"n{i}" for i in range(N_NEURONS))
+    *(f"n{i}" for i in range(N_NEURONS)),
+)
 N_RECORD_COLUMNS = len(RECORD_COLUMNS)
 TRACE_COLUMNS = ("x", "y", "alpha", "motor_left", "motor_right")
 """What trace_trials keeps of each sample."""

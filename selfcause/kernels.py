@@ -44,8 +44,23 @@ from .kernel_terms import (
 )
 
 __all__ = [
-    "LANES", "RECORD_COLUMNS", "N_RECORD_COLUMNS", "TRACE_COLUMNS", "N_TRACE_COLUMNS", "NO_TABLE",
-    "motor_output", "sensor_reading", "table_psi", "interference", "record_trials", "score_trials",
-    "trace_trials", "trace_samples", "block_lanes", "_record_kernel", "_record_one", "_run_blocks",
+    "LANES",
+    "NO_TABLE",
+    "N_RECORD_COLUMNS",
+    "N_TRACE_COLUMNS",
+    "RECORD_COLUMNS",
+    "TRACE_COLUMNS",
+    "_record_kernel",
+    "_record_one",
+    "_run_blocks",
     "_score_block",
+    "block_lanes",
+    "interference",
+    "motor_output",
+    "record_trials",
+    "score_trials",
+    "sensor_reading",
+    "table_psi",
+    "trace_samples",
+    "trace_trials",
 ]

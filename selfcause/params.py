@@ -83,4 +83,4 @@ def interference_code(kind: str) -> int:
 
 def n_updates(duration: float, dt: float = DT) -> int:
     """K = round(T/Δt): the number of Euler updates of a trial of duration T."""
-    return int(round(duration / dt))
+    return round(duration / dt)

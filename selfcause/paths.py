@@ -22,7 +22,7 @@ from functools import cache
 from importlib import resources
 from pathlib import Path
 
-__all__ = ["source_checkout", "app_dir", "shipped_data_dir", "shipped_census_dir", "home_dir"]
+__all__ = ["app_dir", "home_dir", "shipped_census_dir", "shipped_data_dir", "source_checkout"]
 
 
 @cache

@@ -190,7 +190,7 @@ def trace(genome: Genome, lights="clock", condition: Condition | None = None, *,
     steps = np.minimum(np.arange(data.shape[1]) * every, cond.n_steps)
     t = np.broadcast_to((steps * cond.params.dt)[None, :, None], (n, data.shape[1], 1))
     return Trajectories(cond, xy, labels, np.concatenate([t, data], axis=2), fitness,
-                        data[:, -1, :3].copy(), ("t",) + kernels.TRACE_COLUMNS)
+                        data[:, -1, :3].copy(), ("t", *kernels.TRACE_COLUMNS))
 
 
 def _lanes(n_trials: int) -> int:
@@ -252,8 +252,21 @@ def warm_up() -> None:
 
 
 __all__: Sequence[str] = (
-    "Condition", "Probe", "Replay", "NeuronLesion", "neuron_outputs",
-    "Trajectories", "simulate", "trace", "evaluate", "fitness_table", "warm_up",
-    "as_lights", "parse_lights", "LESIONS", "PROBE_KINDS", "MAX_DURATION",
+    "LESIONS",
+    "MAX_DURATION",
+    "PROBE_KINDS",
+    "Condition",
+    "NeuronLesion",
+    "Probe",
+    "Replay",
+    "Trajectories",
+    "as_lights",
+    "evaluate",
+    "fitness_table",
+    "neuron_outputs",
+    "parse_lights",
+    "simulate",
+    "trace",
+    "warm_up",
 )
 

@@ -322,5 +322,18 @@ def sweep(grid: Grid, out_dir: str | os.PathLike, *, scheduler: str | None = Non
     return SweepResult(out_dir, tuple(rows.values()), time.perf_counter() - started)
 
 
-__all__ = ["Grid", "SweepError", "SweepInterrupted", "SweepResult", "check_grid", "parse_list", "parse_seeds",
-           "sweep", "open_client", "write_sweep_file", "PAPER_DURATION", "SWEEP_FORMAT", "SUMMARY_COLUMNS"]
+__all__ = [
+    "PAPER_DURATION",
+    "SUMMARY_COLUMNS",
+    "SWEEP_FORMAT",
+    "Grid",
+    "SweepError",
+    "SweepInterrupted",
+    "SweepResult",
+    "check_grid",
+    "open_client",
+    "parse_list",
+    "parse_seeds",
+    "sweep",
+    "write_sweep_file",
+]

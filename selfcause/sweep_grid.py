@@ -120,10 +120,10 @@ def check_grid(grid: Grid) -> Grid:
     if not kinds:
         raise SweepError("--interference: give at least one kind")
     for kind in kinds:
-        if kind not in INTERFERENCE_KINDS + (CUSTOM_KIND,):
+        if kind not in (*INTERFERENCE_KINDS, CUSTOM_KIND):
             raise SweepError(f"--interference: unknown kind {kind!r}; "
                              f"choose from {', '.join(INTERFERENCE_KINDS)} or custom (with --psi)")
-    kinds = tuple(k for k in INTERFERENCE_KINDS + (CUSTOM_KIND,) if k in kinds)
+    kinds = tuple(k for k in (*INTERFERENCE_KINDS, CUSTOM_KIND) if k in kinds)
     psi = _check_psi(grid, kinds)
     lams = []
     for lam in grid.lams:

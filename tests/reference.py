@@ -209,7 +209,7 @@ def reference_trajectory(tau, bias, weights, light, interference, lam, duration,
     lx, ly = float(light[0]), float(light[1])
     lam = float(lam)
     dt = float(dt)
-    n_updates = int(round(duration / dt))                 # K = round(T/Δt)
+    n_updates = round(duration / dt)                      # K = round(T/Δt)
 
     # Initial state
     x = INITIAL_X                                          # x(0) = 0

@@ -33,7 +33,7 @@ def test_the_library_snippet_runs_and_its_comments_hold(tmp_path, monkeypatch):
     (snippet,) = [block for block in _python_blocks() if "dask_jobqueue" not in block]
     monkeypatch.chdir(tmp_path)  # it must not depend on the working directory
     namespace: dict = {}
-    exec(compile(snippet, "README.md", "exec"), namespace)  # noqa: S102 - the project's own README
+    exec(compile(snippet, "README.md", "exec"), namespace)  # the project's own README
     assert repr(namespace["ancestor"]) in snippet  # the printed line shown is the real one
     assert repr(namespace["run"]).startswith("Trajectories(12 lights x 5001 samples, squared λ=0.5 T=50")
     assert int((namespace["lesioned"].final_distance < 0.5).sum()) == 6

@@ -85,7 +85,7 @@ def test_clamped_neurons_match_the_reference_and_send_a_constant(value, onset):
     ref = _reference(genome, "sigmoid", 0.5, 4.0, lesions=("environment-left",), clamps=clamps,
                      clamp_from=onset)
     _same_as_reference(run, ref)
-    start = int(round(onset / 0.01))
+    start = round(onset / 0.01)
     for i, v in clamps.items():
         sent = np.array(ref[f"o{i}"][start:])
         assert np.all(sent == v) and 0.0 <= v <= 1.0

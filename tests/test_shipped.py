@@ -102,7 +102,7 @@ def test_the_solution_is_the_fittest_member_over_the_replicates(name):
 
 def check_with_reference(name, lights):
     genome, condition = solution(name), condition_of(name)
-    run, late = long_run(name)
+    run, _late = long_run(name)
     early = run.t <= condition.duration + 1e-9
     ends, fars = [], []
     for index in lights:
@@ -126,7 +126,7 @@ def test_solution_stays_within_one_of_every_clock_light_for_50_to_200(name):
     far = run.distance()[:, late].max(axis=1)
     assert far.max() < 1.0, dict(zip(range(1, 13), np.round(far, 3), strict=True))
     if name == "ancestor":
-        assert run.distance()[:, int(round(condition_of(name).duration / 0.01))].max() < 0.5
+        assert run.distance()[:, round(condition_of(name).duration / 0.01)].max() < 0.5
     else:
         # the independent model agrees on the two lights where the solution strays farthest
         _, fars = check_with_reference(name, np.argsort(far)[-2:])

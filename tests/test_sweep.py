@@ -171,7 +171,7 @@ def test_a_custom_psi_sweep_equals_evolve_with_that_psi(tmp_path, start):
                           capture_output=True, text=True, timeout=TIMEOUT)
     assert done.returncode == 0, done.stderr
     name = f"custom-lam{float(LAM):g}-T{float(T):g}-s4"
-    command = evolve_command("custom", 4, ref / name, start=start, generations=20) + ["--psi", psi]
+    command = [*evolve_command("custom", 4, ref / name, start=start, generations=20), "--psi", psi]
     made = subprocess.run(command, capture_output=True, text=True, timeout=TIMEOUT)
     assert made.returncode == 0, made.stderr
     assert_same_runs(out, ref, [name])
@@ -225,7 +225,7 @@ def test_ctrl_c_stops_every_run_at_a_checkpoint_and_resume_finishes_them_identic
         wait_until(lambda: any(100 <= history_rows(out, n) < G - 100 for n in NAMES), "a run under way",
                    process=sweep)
         os.killpg(sweep.pid, signal.SIGINT)
-        stdout, stderr = sweep.communicate(timeout=TIMEOUT)
+        _stdout, stderr = sweep.communicate(timeout=TIMEOUT)
     finally:
         if sweep.poll() is None:
             os.killpg(sweep.pid, signal.SIGKILL)

@@ -68,7 +68,7 @@ def join_negative_values(argv: list[str]) -> list[str]:
 
 def add_condition_args(p: argparse.ArgumentParser, duration_help: str) -> None:
     """--interference, --lam and --duration, as every command that runs the model spells them."""
-    p.add_argument("--interference", required=True, choices=INTERFERENCE_KINDS + ("custom",), metavar="KIND",
+    p.add_argument("--interference", required=True, choices=(*INTERFERENCE_KINDS, "custom"), metavar="KIND",
                    help="interference function psi(m): " + ", ".join(INTERFERENCE_KINDS)
                         + ", or custom with --psi")
     p.add_argument("--psi", default="", metavar="EXPR",

@@ -26,7 +26,7 @@ class TerminalBar:
         self.drawn = False
 
     def bar(self, fraction: float) -> str:
-        filled = int(round(fraction * self.width))
+        filled = round(fraction * self.width)
         return "#" * filled + "-" * (self.width - filled)
 
     @staticmethod

@@ -56,7 +56,7 @@ def cmd_robustness(args) -> None:
     ext = os.path.splitext(args.out)[1].lower()
     if ext not in (".csv", ".json"):
         raise UsageError(f"--out: expected a .csv or .json file, got {args.out!r}")
-    if args.interference != "own" and args.interference not in INTERFERENCE_KINDS + ("custom",):
+    if args.interference != "own" and args.interference not in (*INTERFERENCE_KINDS, "custom"):
         raise UsageError(f"--interference: expected own, custom or one of {', '.join(INTERFERENCE_KINDS)}, "
                          f"got {args.interference!r}")
     rows = []

@@ -70,7 +70,7 @@ def _memory_available() -> int | None:
 def _check_memory(n_lights: int, duration: float, columns: int = 27) -> None:
     from ..params import DT
 
-    samples = int(round(duration / DT)) + 1
+    samples = round(duration / DT) + 1
     need = n_lights * samples * columns * _BYTES_PER_VALUE
     available = _memory_available()
     if available is not None and need > available:
