@@ -40,6 +40,7 @@ import time
 import uuid
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from pathlib import Path
 
 from .atomic import replace_atomically, write_bytes_atomic
 from .sweep_grid import PAPER_DURATION, Grid, SweepError, check_grid, parse_list, parse_seeds
@@ -67,7 +68,7 @@ def _same_grid(saved: dict, grid: dict) -> bool:
         g["seeds"] = sorted(int(x) for x in g.get("seeds") or [])
         d = g.get("duration")
         g["duration"] = d if d == "paper" else float(d) if isinstance(d, (int, float)) else d
-        g["from"] = None if g.get("from") is None else os.path.basename(g["from"])
+        g["from"] = None if g.get("from") is None else Path(g["from"]).name
         return g
 
     keys = ("kinds", "lams", "duration", "generations", "seeds", "mutation", "from", "from_sha256", "psi")
@@ -77,11 +78,11 @@ def _same_grid(saved: dict, grid: dict) -> bool:
 
 def check_folder(out_dir: str, grid: Grid, resume: bool) -> None:
     """A new sweep needs a folder without one; --resume needs this grid's sweep.json there."""
-    path = os.path.join(out_dir, SWEEP_FILE)
-    if os.path.exists(out_dir) and not os.path.isdir(out_dir):
+    path = Path(out_dir) / SWEEP_FILE
+    if Path(out_dir).exists() and not Path(out_dir).is_dir():
         raise SweepError(f"--out: {out_dir} exists and is not a folder")
     if not resume:
-        if os.path.exists(path) or os.path.exists(os.path.join(out_dir, RUNS)):
+        if path.exists() or (Path(out_dir) / RUNS).exists():
             raise SweepError(f"--out: {out_dir} holds a sweep already; continue it with --resume "
                              f"or choose another --out")
         return
@@ -111,7 +112,7 @@ def write_sweep_file(out_dir: str, grid: Grid) -> None:
     from . import __version__
 
     record = {"format": SWEEP_FORMAT, "version": __version__, "grid": grid.to_json()}
-    write_bytes_atomic(os.path.join(out_dir, SWEEP_FILE),
+    write_bytes_atomic(Path(out_dir) / SWEEP_FILE,
                        (json.dumps(record, indent=1) + "\n").encode("utf-8"))
 
 
@@ -122,7 +123,7 @@ def summary_row(out_dir: str, spec: SweepRun) -> dict:
     """The summary's row for one run, read from its folder and status file."""
     from .run_folder import BEST_FILE, HISTORY_FILE, POPULATION_FILE
 
-    folder = run_dir(out_dir, spec.name)
+    folder = Path(run_dir(out_dir, spec.name))
     row = {"run": spec.name, "interference": spec.interference, "lam": spec.lam,
            "duration": spec.duration, "seed": spec.seed, "generations": spec.generations,
            "generations_done": 0, "best_fitness": math.nan, "median_fitness": math.nan,
@@ -130,10 +131,9 @@ def summary_row(out_dir: str, spec: SweepRun) -> dict:
     status = read_status(out_dir, spec.name) or {}
     if status.get("seconds") is not None:
         row["seconds"] = status["seconds"]
-    if os.path.isfile(os.path.join(folder, BEST_FILE)):
+    if (folder / BEST_FILE).is_file():
         try:
-            with open(os.path.join(folder, POPULATION_FILE), "rb") as fh:
-                meta = json.loads(fh.read())  # the metadata sits beside "genomes"
+            meta = json.loads((folder / POPULATION_FILE).read_bytes())  # the metadata sits beside "genomes"
             fitness = sorted(float(f) for f in meta["fitness"])
             row.update(status="done", generations_done=int(meta["generations"]), best_fitness=fitness[0],
                        median_fitness=_median(fitness))
@@ -142,7 +142,7 @@ def summary_row(out_dir: str, spec: SweepRun) -> dict:
             row.update(status="failed", error=f"{POPULATION_FILE}: cannot read it ({exc})")
             return row
     try:
-        with open(os.path.join(folder, HISTORY_FILE), "rb") as fh:
+        with (folder / HISTORY_FILE).open("rb") as fh:
             row["generations_done"] = max(0, sum(1 for _ in fh) - 1)
     except OSError:
         pass
@@ -163,9 +163,9 @@ def write_summary(out_dir: str, rows: list[dict]) -> None:
     import pandas as pd
 
     frame = pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS))
-    replace_atomically(os.path.join(out_dir, "summary.parquet"),
+    replace_atomically(Path(out_dir) / "summary.parquet",
                        lambda tmp: frame.to_parquet(tmp, index=False))
-    replace_atomically(os.path.join(out_dir, "summary.csv"),
+    replace_atomically(Path(out_dir) / "summary.csv",
                        lambda tmp: frame.to_csv(tmp, index=False, float_format="%.17g"))
 
 
@@ -197,13 +197,13 @@ def open_client(scheduler: str | None = None, workers: int | None = None,
     from .sim import warm_up
 
     warm_up()  # fill Numba's cache once, so the workers load it instead of all compiling at once
-    with dask.config.set({"distributed.worker.multiprocessing-method": "spawn"}):
-        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                          dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
-                          preload=["selfcause.sweep_run"],
-                          env={"NUMBA_NUM_THREADS": str(threads_per_worker)}) as cluster, \
-                Client(cluster, set_as_default=False) as client:
-            yield client
+    with (dask.config.set({"distributed.worker.multiprocessing-method": "spawn"}),
+          LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                       dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
+                       preload=["selfcause.sweep_run"],
+                       env={"NUMBA_NUM_THREADS": str(threads_per_worker)}) as cluster,
+          Client(cluster, set_as_default=False) as client):
+        yield client
 
 
 def dashboard_link(client, local: bool) -> str | None:
@@ -262,7 +262,7 @@ def sweep(grid: Grid, out_dir: str | os.PathLike, *, scheduler: str | None = Non
     from distributed import Event, as_completed
 
     started = time.perf_counter()
-    out_dir = os.path.abspath(os.fsdecode(out_dir))
+    out_dir = os.path.normpath(Path(os.fsdecode(out_dir)).absolute())  # = os.path.abspath
     if not _is_count(threads_per_worker):
         raise SweepError(f"--threads-per-worker: expected an integer >= 1, got {threads_per_worker!r}")
     if workers is not None and not _is_count(workers):
@@ -272,8 +272,8 @@ def sweep(grid: Grid, out_dir: str | os.PathLike, *, scheduler: str | None = Non
     specs = grid.runs()
     with open_client(scheduler, workers, threads_per_worker) as client:
         try:
-            os.makedirs(os.path.join(out_dir, RUNS), exist_ok=True)
-            os.makedirs(os.path.join(out_dir, STATUS), exist_ok=True)
+            (Path(out_dir) / RUNS).mkdir(parents=True, exist_ok=True)
+            (Path(out_dir) / STATUS).mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise SweepError(f"--out: cannot create {out_dir} ({exc.strerror or exc})") from None
         if not resume:

@@ -17,6 +17,7 @@ import hashlib
 import math
 import os
 from dataclasses import dataclass
+from pathlib import Path
 
 from .params import INTERFERENCE_KINDS
 from .runspec import MUTATION, RunSpecError, check_mutation
@@ -78,8 +79,7 @@ class Grid:
 
 
 def file_sha256(path: str | os.PathLike) -> str:
-    with open(path, "rb") as fh:
-        return hashlib.sha256(fh.read()).hexdigest()
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 def parse_seeds(text: str) -> tuple[int, ...]:
@@ -147,8 +147,8 @@ def check_grid(grid: Grid) -> Grid:
         mutation = check_mutation(MUTATION if grid.mutation is None else grid.mutation)
     except RunSpecError as exc:
         raise _flag_error(exc) from None
-    start = None if grid.start is None else os.path.abspath(os.fsdecode(grid.start))
-    if start is not None and not os.path.isfile(start):
+    start = None if grid.start is None else os.path.normpath(Path(os.fsdecode(grid.start)).absolute())
+    if start is not None and not Path(start).is_file():
         raise SweepError(f"--from: {start}: no such file")
     checked = Grid(kinds, tuple(sorted(set(lams))), grid.duration if grid.duration == "paper"
                    else float(grid.duration), grid.generations, tuple(int(s) for s in seeds), mutation,

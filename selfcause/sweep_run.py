@@ -17,12 +17,12 @@ selfcause.evolve) only inside :func:`run_one`, after the thread count is set.
 
 from __future__ import annotations
 
-import glob
 import json
 import os
 import sys
 import time
 from dataclasses import dataclass, fields
+from pathlib import Path
 
 from .atomic import write_bytes_atomic
 from .runspec import RunSpec
@@ -57,18 +57,17 @@ def run_name(interference: str, lam: float, duration: float, seed: int) -> str:
 
 
 def run_dir(sweep_dir: str, name: str) -> str:
-    return os.path.join(sweep_dir, RUNS, name)
+    return str(Path(sweep_dir) / RUNS / name)
 
 
 def status_path(sweep_dir: str, name: str) -> str:
-    return os.path.join(sweep_dir, STATUS, name + ".json")
+    return str(Path(sweep_dir) / STATUS / (name + ".json"))
 
 
 def read_status(sweep_dir: str, name: str) -> dict | None:
     """The run's status file as {"status": "done"|"failed"|"stopped", "seconds", "error"}, or None."""
     try:
-        with open(status_path(sweep_dir, name), "rb") as fh:
-            data = json.loads(fh.read())
+        data = json.loads(Path(status_path(sweep_dir, name)).read_bytes())
     except (OSError, ValueError):
         return None
     if not isinstance(data, dict) or not isinstance(data.get("status"), str):
@@ -83,7 +82,7 @@ def read_status(sweep_dir: str, name: str) -> dict | None:
 
 def write_status(sweep_dir: str, name: str, status: str, seconds: float | None, error: str | None = None,
                  generation: int | None = None) -> None:
-    os.makedirs(os.path.join(sweep_dir, STATUS), exist_ok=True)
+    (Path(sweep_dir) / STATUS).mkdir(parents=True, exist_ok=True)
     record = {"status": status, "seconds": seconds, "generation": generation}
     if error is not None:
         record["error"] = error
@@ -147,14 +146,13 @@ def dask_setup(worker) -> None:
 def _file_sha256(path: str) -> str:
     import hashlib
 
-    with open(path, "rb") as fh:
-        return hashlib.sha256(fh.read()).hexdigest()
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 def _remove_stale_temporaries(folder: str) -> None:
     """Temporary files a killed attempt left half-written (atomic writes never got to rename them)."""
-    for path in glob.glob(os.path.join(glob.escape(folder), ".*.tmp")):
-        os.unlink(path)
+    for path in Path(folder).glob(".*.tmp"):
+        path.unlink()
 
 
 def run_one(spec: SweepRun, sweep_dir: str, threads: int = 1, stop_event: str | None = None) -> dict:
@@ -171,7 +169,7 @@ def run_one(spec: SweepRun, sweep_dir: str, threads: int = 1, stop_event: str | 
     from .run_folder import BEST_FILE, has_checkpoint
 
     name, folder = spec.name, run_dir(sweep_dir, spec.name)
-    if os.path.isfile(os.path.join(folder, BEST_FILE)):
+    if (Path(folder) / BEST_FILE).is_file():
         return {"name": name, "status": "done", "skipped": True}
     before = read_status(sweep_dir, name)
     spent = (before or {}).get("seconds") or 0.0
