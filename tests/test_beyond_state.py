@@ -19,7 +19,8 @@ def test_a_url_round_trips(library):
     state, problems = st.beyond_from_query(query, library)
     assert problems == []
     again, _ = st.beyond_from_query(dict(p.split("=") for p in state.to_query()[1:].split("&")), library)
-    assert again == state and state.replays()[0].text() == "left,delayed:0.25"
+    assert again == state
+    assert state.replays()[0].text() == "left,delayed:0.25"
 
 
 @pytest.mark.parametrize("key, value", [("view", "x"), ("mode", "echo"), ("sides", "up"), ("yoked", "+12"),
@@ -27,7 +28,8 @@ def test_a_url_round_trips(library):
                                         ("lam", "2"), ("solution", "nobody")])
 def test_bad_url_values_fall_back_with_one_message_each(library, key, value):
     state, problems = st.beyond_from_query({key: value}, library)
-    assert len(problems) == 1 and key in problems[0]
+    assert len(problems) == 1
+    assert key in problems[0]
     assert getattr(state, key) == getattr(st.BeyondState(solution=state.solution), key)
 
 
@@ -57,14 +59,18 @@ def test_lesions_page_clamps_a_neuron_alone_or_with_other_lesions():
     assert int(view.comparison.reached_lesioned.sum()) == 0  # neuron 4 carries the squared solution
     both = las.build_lesions("squared", ["interference-left"], 20, 0.5, "own", 0.5, "6", "mean", 5)
     assert both.lesioned_condition.lesions == frozenset({"interference-left", "neuron:6=mean@5"})
-    assert "neuron=6" in both.state.to_query() and "clamp_from=5" in both.state.to_query()
+    assert "neuron=6" in both.state.to_query()
+    assert "clamp_from=5" in both.state.to_query()
     state, problems = las.lesions_from_query({"lesions": "intact", "neuron": "6", "clamp": "mean",
                                               "clamp_from": "5"})
-    assert problems == [] and state.neuron == 6 and state.clamp_from == 5
+    assert problems == []
+    assert state.neuron == 6
+    assert state.clamp_from == 5
     _, problems = las.lesions_from_query({"neuron": "12", "clamp": "half"})
     assert len(problems) == 2
     out = page.update("squared", [], 20, 0.5, "own", 0.5, "4", "0", 0)
-    assert out["lesioned_title"] == "Neuron 4 clamped to 0: 0 of 12 lights reached" and out["message"] is None
+    assert out["lesioned_title"] == "Neuron 4 clamped to 0: 0 of 12 lights reached"
+    assert out["message"] is None
     out = page.update("squared", [], 20, 0.5, "own", 0.5, "none", "mean", 0)
     assert "pick at least one lesion (or a neuron)" in str(out["message"])
 
@@ -76,7 +82,8 @@ def test_build_robustness_runs_each_solution_in_its_own_condition(library):
     assert view.conditions["ancestor"].interference == "none"
     lams, fitness, reached = view.curves["squared"]
     assert len(lams) == len(fitness) == len(reached) == 21
-    assert "solutions=squared,ancestor" in view.state.to_query() and "lam=" not in view.state.to_query()
+    assert "solutions=squared,ancestor" in view.state.to_query()
+    assert "lam=" not in view.state.to_query()
     with pytest.raises(ValueError, match="solutions"):
         st.build_robustness([], 10, "own", 0.5, library=library)
 
@@ -85,13 +92,16 @@ def test_the_beyond_views_run_in_a_custom_psi(library):
     psi = "0.5*(1 + tanh(20*(abs(m) - 0.3)))"
     view = st.build_replay("squared", "own", ["left", "right"], "+6", 0.5, 10, "custom", 0.5, library=library,
                            psi=psi)
-    assert view.condition.psi == psi and "psi=" in view.state.to_query()
+    assert view.condition.psi == psi
+    assert "psi=" in view.state.to_query()
     assert view.replayed.final.tolist() == view.intact.final.tolist()  # own replay, custom ψ
     rb = st.build_robustness(["squared"], 10, "custom", 0.5, library=library, psi=psi)
     assert rb.conditions["squared"].psi == psi
     state, problems = st.beyond_from_query({"interference": "custom", "psi": psi}, library)
-    assert problems == [] and state.psi == psi
+    assert problems == []
+    assert state.psi == psi
     _, problems = st.beyond_from_query({"psi": "m.real"}, library)
-    assert len(problems) == 1 and "attribute" in problems[0]
+    assert len(problems) == 1
+    assert "attribute" in problems[0]
     with pytest.raises(ValueError, match="psi"):
         st.build_replay("squared", "own", ["left"], "+6", 0.5, 10, "custom", 0.5, library=library, psi="x")

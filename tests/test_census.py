@@ -74,7 +74,8 @@ def test_below_threshold_share_counts_only_the_window_and_the_side():
 
 def test_exactly_the_threshold_is_not_below_it():
     run = constructed_run(np.full(101, 0.5), np.full(101, -0.5))
-    assert below_threshold_share(run, "left") == 0.0 and below_threshold_share(run, "right") == 0.0
+    assert below_threshold_share(run, "left") == 0.0
+    assert below_threshold_share(run, "right") == 0.0
 
 
 def test_mean_psi_pools_lights_within_the_window():
@@ -112,7 +113,8 @@ def test_a_genome_with_no_weights_stands_still_and_avoids_on_both_sides():
     still = Genome.from_arrays(np.ones(10), np.zeros(10), np.zeros((10, 10)))
     m = strategy_measures(still, Condition("sigmoid", 0.5, 10.0))
     assert (m.reached, m.reached_without_left, m.reached_without_right) == (0, 0, 0)
-    assert m.below_threshold_left == 1.0 and m.below_threshold_right == 1.0
+    assert m.below_threshold_left == 1.0
+    assert m.below_threshold_right == 1.0
     # ψ = 1/(1 + e^(−50(0 − 0.5))) = 1/(1 + e^25) at m = 0
     assert m.psi_left == pytest.approx(1 / (1 + np.exp(25)), rel=1e-9)
     assert m.orbits == (12, 0, 0, 0)
@@ -212,7 +214,8 @@ def test_census_command_classifies_each_run_in_its_own_condition(small_sweep, tm
         small_sweep, "--out", out, "--genomes", genomes, "--exhibits", shown, "--findings", report
     )
     assert result.returncode == 0, result.stderr
-    assert "3 runs" in result.stderr and "skipped 1 unfinished" in result.stderr
+    assert "3 runs" in result.stderr
+    assert "skipped 1 unfinished" in result.stderr
     with open(out, newline="") as fh:
         rows = list(csv.DictReader(fh))
     assert tuple(rows[0]) == CENSUS_COLUMNS
@@ -226,22 +229,22 @@ def test_census_command_classifies_each_run_in_its_own_condition(small_sweep, tm
     for i, row in enumerate(rows):
         run = small_sweep / "runs" / row["run"].split("/")[1]
         best = load_genome(run / "best.json")
-        assert row["genome_file"] == "genomes.json" and int(row["genome_index"]) == i
+        assert row["genome_file"] == "genomes.json"
+        assert int(row["genome_index"]) == i
         np.testing.assert_array_equal(population[i].weights, best.weights)
         condition = Condition(row["interference"], float(row["lam"]), float(row["duration"]))
         m = strategy_measures(best, condition)
-        assert float(row["fitness"]) == m.fitness and int(row["reached"]) == m.reached
+        assert float(row["fitness"]) == m.fitness
+        assert int(row["reached"]) == m.reached
         assert float(row["below_threshold_left"]) == m.below_threshold_left
         bias = None if row["ancestor"] == "random" else ancestor_bias
         assert row["labels"] == ";".join(labels_for(m, bias))
     # the exhibits are library solutions, in their own condition
     frame = read_census(out)
     text = report.read_text()
-    assert (
-        "| sigmoid | 1 |" in text
-        and "| squared | 1 |" in text
-        and "the ancestor reaches all 12 lights" in text
-    )
+    assert "| sigmoid | 1 |" in text
+    assert "| squared | 1 |" in text
+    assert "the ancestor reaches all 12 lights" in text
     assert sorted(p.stem for p in shown.glob("*.json")) == sorted(
         f"{e['condition']}-{e['label']}" for e in exhibits(frame)
     )
@@ -282,7 +285,9 @@ def test_bad_census_input_is_one_line_and_writes_nothing(small_sweep, tmp_path, 
     result = run_cli(*[a.format(**fill) for a in args])
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and says in lines[0] and "Traceback" not in result.stderr
+    assert len(lines) == 1
+    assert says in lines[0]
+    assert "Traceback" not in result.stderr
     assert not list(tmp_path.glob("*.csv"))
 
 
@@ -293,7 +298,8 @@ def test_label_counts_list_every_label_for_every_condition(small_sweep):
 
     counts = label_counts(pd.DataFrame(rows))
     assert {c["condition"] for c in counts} == {"ancestor", "sigmoid", "squared"}
-    assert len(counts) == 3 * 6 and all(c["total"] == 1 for c in counts)
+    assert len(counts) == 3 * 6
+    assert all(c["total"] == 1 for c in counts)
 
 
 def test_census_runs_and_exhibits_open_through_the_library(small_sweep, tmp_path, monkeypatch):
@@ -320,7 +326,8 @@ def test_census_runs_and_exhibits_open_through_the_library(small_sweep, tmp_path
         with pytest.raises(LookupError, match="census"):
             lib.get(bad)
     listed = [s for s in lib.solutions() if s.path.startswith(str(data / "census"))]
-    assert listed and all("(seed" in s.name for s in listed)
+    assert listed
+    assert all("(seed" in s.name for s in listed)
 
 
 def test_findings_of_a_census_from_another_ancestor_describe_its_own_groups():
@@ -344,7 +351,8 @@ def test_findings_of_a_census_from_another_ancestor_describe_its_own_groups():
     assert all(line.split(" | ")[1] == "2" for line in table)
     assert "- **the ancestor reaches all 12 lights**: no ancestor runs in this census." in text
     assert "of 2 runs" in text or "(0 of 2)" in text
-    assert "by mutation size" not in text and "by ancestor" not in text
+    assert "by mutation size" not in text
+    assert "by ancestor" not in text
 
     studies = frame.copy()
     studies.loc[studies.index[studies["condition"] == "squared"][:1], "mutation"] = 0.2
@@ -367,17 +375,20 @@ def test_a_custom_psi_run_is_censused_in_its_own_condition(tmp_path):
     assert result.returncode == 0, result.stderr
     frame = read_census(out)
     (row,) = frame.to_dict("records")
-    assert row["interference"] == "custom" and row["psi"] == PSI
+    assert row["interference"] == "custom"
+    assert row["psi"] == PSI
     assert row["condition"] == f"custom: {PSI}"
     best = load_genome(runs / "runs" / "custom-s4" / "best.json")
     m = strategy_measures(best, Condition("custom", 0.5, 1.0, psi=PSI))
-    assert row["fitness"] == m.fitness and row["psi_left"] == m.psi_left
+    assert row["fitness"] == m.fitness
+    assert row["psi_left"] == m.psi_left
     built_in = strategy_measures(best, Condition("sigmoid", 0.5, 1.0))
     assert row["psi_left"] != built_in.psi_left  # the expression, not a built-in ψ, was used
     # its exhibit (a label set by hand here: three generations earn none) has a file-safe name
     frame.loc[0, "labels"] = "two-orbit-types"
     files = write_exhibits(frame, tmp_path, shown)
-    assert [p.parent for p in files] == [shown] and files[0].name.startswith("custom-")
+    assert [p.parent for p in files] == [shown]
+    assert files[0].name.startswith("custom-")
     exhibit = load_population(files[0])
     assert exhibit.meta["condition"] == {"interference": "custom", "lam": 0.5, "duration": 1.0, "psi": PSI}
 
@@ -390,4 +401,5 @@ def test_a_table_written_before_custom_psi_reads_with_an_empty_psi(tmp_path):
     path = tmp_path / "old.csv"
     path.write_text("\n".join(old) + "\n")
     frame = read_census(path)
-    assert list(frame.columns) == list(CENSUS_COLUMNS) and set(frame["psi"]) == {""}
+    assert list(frame.columns) == list(CENSUS_COLUMNS)
+    assert set(frame["psi"]) == {""}

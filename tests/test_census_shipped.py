@@ -62,7 +62,8 @@ def test_the_census_is_big_enough_and_every_genome_is_shipped():
     for condition in ("control", "sigmoid", "squared", "sinusoidal"):
         part = main[main["condition"] == condition]
         assert len(part) >= 20, condition
-        assert set(part["generations"]) == {4000} and set(part["lam"]) == {0.5}
+        assert set(part["generations"]) == {4000}
+        assert set(part["lam"]) == {0.5}
     for row in TABLE.itertuples():
         assert (CENSUS / row.genome_file).is_file()
     sizes = [p.stat().st_size for p in CENSUS.rglob("*") if p.is_file()]
@@ -99,7 +100,8 @@ def test_every_earned_label_has_its_fittest_run_as_an_exhibit():
             expected.add(stem)
             best = earning.sort_values(["fitness", "seed"], kind="stable").iloc[0]
             exhibit = files[stem]
-            assert exhibit.meta["run"] == best["run"] and exhibit.meta["label"] == label
+            assert exhibit.meta["run"] == best["run"]
+            assert exhibit.meta["label"] == label
             assert f"(seed {int(best['seed'])}" in exhibit[0].name
             genome = load_genome(CENSUS / best["genome_file"], int(best["genome_index"]))
             np.testing.assert_array_equal(exhibit[0].weights, genome.weights)

@@ -27,7 +27,8 @@ def selfcause(*args, limits=None, timeout=300, cwd=None):
 def one_line(result, *fragments):
     assert result.returncode == 2, (result.returncode, result.stderr)
     lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
+    assert len(lines) == 1, result.stderr
+    assert "Traceback" not in result.stderr, result.stderr
     for fragment in fragments:
         assert fragment in lines[0], lines[0]
     return lines[0]
@@ -122,5 +123,6 @@ def test_a_full_disk_names_the_users_file_and_leaves_nothing(tmp_path):
     result = selfcause("simulate", "--genome", ANCESTOR, "--clock", "--interference", "none", "--lam", "0",
                        "--duration", "20", "--out", str(out), limits={resource.RLIMIT_FSIZE: 100_000})
     line = one_line(result, str(out))
-    assert ".selfcause-" not in line and ".tmp" not in line
+    assert ".selfcause-" not in line
+    assert ".tmp" not in line
     assert os.listdir(tmp_path) == []

@@ -46,7 +46,8 @@ def in_bounds(state: GAState) -> bool:
 
 def test_random_start_is_uniform_centre_crossing_and_leaves_input_rows_zero():
     state = random_state(seed=3, size=200)
-    assert state.tau.shape == (200, 10) and state.weights.shape == (200, 10, 10)
+    assert state.tau.shape == (200, 10)
+    assert state.weights.shape == (200, 10, 10)
     assert state.generation == 0
     assert in_bounds(state)
     assert np.all(state.weights[:, :2, :] == 0.0)
@@ -55,7 +56,8 @@ def test_random_start_is_uniform_centre_crossing_and_leaves_input_rows_zero():
     assert np.all(state.bias[:, :2] == 0.0)
     # uniform over the range: mean near the centre, std near range / sqrt(12)
     w = state.weights[:, 2:, :]
-    assert abs(w.mean()) < 0.1 and abs(w.std() - 10 / math.sqrt(12)) < 0.1
+    assert abs(w.mean()) < 0.1
+    assert abs(w.std() - 10 / math.sqrt(12)) < 0.1
     assert abs(state.tau.mean() - sum(TAU_BOUNDS) / 2) < 0.05
 
 
@@ -100,10 +102,14 @@ def test_gene_vector_round_trip_and_bounds():
     for x, y in zip(set_genes(vectors), state.arrays(), strict=True):
         np.testing.assert_array_equal(x, y)
     lo, hi = gene_bounds()
-    assert lo[0] == TAU_BOUNDS[0] and hi[9] == TAU_BOUNDS[1]
-    assert lo[10] == BIAS_BOUNDS[0] and lo[20] == WEIGHT_BOUNDS[0] and lo.shape == (100,)
+    assert lo[0] == TAU_BOUNDS[0]
+    assert hi[9] == TAU_BOUNDS[1]
+    assert lo[10] == BIAS_BOUNDS[0]
+    assert lo[20] == WEIGHT_BOUNDS[0]
+    assert lo.shape == (100,)
     # gene 20 is ω[2][0]
-    assert vectors[0, 20] == state.weights[0, 2, 0] and vectors[0, 99] == state.weights[0, 9, 9]
+    assert vectors[0, 20] == state.weights[0, 2, 0]
+    assert vectors[0, 99] == state.weights[0, 9, 9]
 
 
 def test_diversity_is_zero_for_clones_and_about_0_29_for_uniform_genes():
@@ -141,9 +147,11 @@ def test_step_follows_the_documented_tournaments_mutation_and_draw_order():
     stats = step(state, FAST)
     np.testing.assert_array_equal(genes(*state.arrays()), new)
     assert state.rng.bit_generator.state == rng.bit_generator.state
-    assert state.generation == 1 and stats.generation == 1
+    assert state.generation == 1
+    assert stats.generation == 1
     assert stats.phi == phi
-    assert stats.best == fitness.min() and stats.mean == pytest.approx(fitness.mean(), rel=1e-15)
+    assert stats.best == fitness.min()
+    assert stats.mean == pytest.approx(fitness.mean(), rel=1e-15)
     assert stats.median == np.median(fitness)
     assert np.all(state.weights[:, :2, :] == 0.0)
     assert in_bounds(state)
@@ -177,7 +185,8 @@ def test_large_mutation_is_clipped_to_the_bounds():
     for _ in range(3):
         step(state, FAST, mutation=1.0)
     assert in_bounds(state)
-    assert np.any(state.tau == TAU_BOUNDS[0]) and np.any(state.weights == WEIGHT_BOUNDS[1])
+    assert np.any(state.tau == TAU_BOUNDS[0])
+    assert np.any(state.weights == WEIGHT_BOUNDS[1])
     assert np.all(state.weights[:, :2, :] == 0.0)
 
 
@@ -186,8 +195,10 @@ def test_stats_are_ordered_and_diversity_falls_under_selection():
     history = run(state, FAST, 40)
     assert [s.generation for s in history] == list(range(1, 41))
     for s in history:
-        assert s.best <= s.median and s.best <= s.mean
-        assert 0.0 <= s.diversity < 0.3 and 0.0 <= s.phi < 2 * math.pi
+        assert s.best <= s.median
+        assert s.best <= s.mean
+        assert 0.0 <= s.diversity < 0.3
+        assert 0.0 <= s.phi < 2 * math.pi
     assert history[-1].diversity < history[0].diversity
 
 
@@ -232,7 +243,8 @@ def test_run_hook_sees_every_generation_and_can_stop_it():
     seen = []
     state = random_state(15, 10)
     history = run(state, FAST, 10, hook=lambda stats, st: seen.append((stats.generation, st.generation)))
-    assert seen == [(g, g) for g in range(1, 11)] and len(history) == 10
+    assert seen == [(g, g) for g in range(1, 11)]
+    assert len(history) == 10
 
     state = random_state(15, 10)
     run(state, FAST, 10, hook=lambda stats, st: stats.generation < 4)

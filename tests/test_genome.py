@@ -77,7 +77,8 @@ def rejects(data, *fragments: str, source: str = "g.json", population: bool = Fa
 
 def check_message(error: GenomeFileError, source: str | None, *fragments: str) -> str:
     message = str(error)
-    assert "\n" not in message and "\r" not in message, message
+    assert "\n" not in message, message
+    assert "\r" not in message, message
     if source is not None:
         assert message.startswith(f"{source}: "), message
     for fragment in fragments:
@@ -169,9 +170,12 @@ def test_from_arrays_copies_its_input():
 def test_population_arrays_round_trip():
     pop = parse_population_text(json.dumps(population_dict(5, seed=7)))
     tau, bias, weights = pop.arrays()
-    assert tau.shape == (5, N) and bias.shape == (5, N) and weights.shape == (5, N, N)
+    assert tau.shape == (5, N)
+    assert bias.shape == (5, N)
+    assert weights.shape == (5, N, N)
     for array in (tau, bias, weights):
-        assert array.dtype == np.float64 and array.flags.c_contiguous
+        assert array.dtype == np.float64
+        assert array.flags.c_contiguous
     again = Population.from_arrays(tau, bias, weights, meta=pop.meta, names=[g.name for g in pop])
     assert [bits(g) for g in again] == [bits(g) for g in pop]
     assert again.meta == pop.meta
@@ -609,7 +613,8 @@ def test_direct_construction_validates():
 def test_validate_false_skips_value_checks_only():
     d = genome_dict(0)
     g = Genome.from_arrays(np.zeros(N), d["bias"], d["weights"], validate=False)
-    assert not g.tau.any() and not g.tau.flags.writeable
+    assert not g.tau.any()
+    assert not g.tau.flags.writeable
     with pytest.raises(GenomeFileError):
         Genome.from_arrays(np.zeros(N + 1), d["bias"], d["weights"], validate=False)
 
@@ -642,7 +647,8 @@ def test_population_meta_checks():
         Population((g, g), {"fitness": [1.0]})
     check_message(info.value, None, "fitness: ", "2 numbers")
     pop = Population([g, g], {"fitness": np.array([1.0, 2.0])})
-    assert pop.meta["fitness"] == [1.0, 2.0] and isinstance(pop.genomes, tuple)
+    assert pop.meta["fitness"] == [1.0, 2.0]
+    assert isinstance(pop.genomes, tuple)
 
 
 # --- failed saves -----------------------------------------------------------------

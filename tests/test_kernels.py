@@ -62,7 +62,8 @@ def test_probe_without_the_light_matches_reference():
     run = _compare_with_reference(random_genome(8), (2.0, 2.0), "sinusoidal", 0.3, 4.0,
                                   probes=(Probe("left", "spike-and-plateau", 1.0, 0.5, 1.0),),
                                   light_on=False)
-    assert np.all(run.column("env_left") == 0) and np.all(run.column("env_right") == 0)
+    assert np.all(run.column("env_left") == 0)
+    assert np.all(run.column("env_right") == 0)
 
 
 def test_fitness_matches_reference():
@@ -254,7 +255,8 @@ def test_recording_every_nth_sample_keeps_the_same_run():
 def test_all_lesion_names_are_accepted():
     run = simulate(random_genome(1), "clock", interference="squared", lam=0.5, duration=1,
                    lesions=frozenset(LESIONS))
-    assert np.all(run.column("env_left") == 0) and np.all(run.column("psi_right") == 0)
+    assert np.all(run.column("env_left") == 0)
+    assert np.all(run.column("psi_right") == 0)
 
 
 @pytest.mark.parametrize("every", [1, 7, 10])

@@ -54,8 +54,11 @@ def test_the_notebook_is_a_dozen_cells_and_runs_without_errors(executed):
 def test_genomes_populations_and_runs_show_one_line_and_a_small_table(executed):
     genome_out = executed[0].outputs[-1]["data"]
     line = genome_out["text/plain"]
-    assert line.startswith("Genome('ancestor-0', τ ") and "\n" not in line and len(line) < 120
-    assert "<table>" in genome_out["text/html"] and genome_out["text/html"].count("<tr>") == 11
+    assert line.startswith("Genome('ancestor-0', τ ")
+    assert "\n" not in line
+    assert len(line) < 120
+    assert "<table>" in genome_out["text/html"]
+    assert genome_out["text/html"].count("<tr>") == 11
     assert _text(executed[1]).startswith("Population(50 genomes, 'sigmoid-")
     run_out = executed[2].outputs[-1]["data"]
     assert run_out["text/plain"].startswith("Trajectories(12 lights x 5001 samples, sigmoid λ=0.5 T=50")

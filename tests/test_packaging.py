@@ -26,10 +26,12 @@ def test_citation_cff_is_valid_and_names_the_paper_it_implements():
     assert checked.returncode == 0, checked.stdout + checked.stderr
     assert "valid" in checked.stdout
     text = (ROOT / "CITATION.cff").read_text()
-    assert "type: software" in text and "license: MIT" in text
+    assert "type: software" in text
+    assert "license: MIT" in text
     assert "doi: 10.3389/fcomp.2022.896465" in text
     assert "Embodiment enables non-predictive ways of coping with self-caused sensory stimuli" in text
-    assert "family-names: Garner" in text and "family-names: Egbert" in text
+    assert "family-names: Garner" in text
+    assert "family-names: Egbert" in text
 
 
 def test_the_citation_check_rejects_a_broken_file(tmp_path):
@@ -41,15 +43,18 @@ def test_the_citation_check_rejects_a_broken_file(tmp_path):
 
 def test_mit_licence_in_spdx_form_with_its_file():
     project = PYPROJECT["project"]
-    assert project["license"] == "MIT" and project["license-files"] == ["LICENSE"]
+    assert project["license"] == "MIT"
+    assert project["license-files"] == ["LICENSE"]
     licence = (ROOT / "LICENSE").read_text()
-    assert licence.startswith("MIT License") and "WITHOUT WARRANTY OF ANY KIND" in licence
+    assert licence.startswith("MIT License")
+    assert "WITHOUT WARRANTY OF ANY KIND" in licence
     assert "License ::" not in " ".join(project["classifiers"])  # SPDX expressions replace them
 
 
 def test_one_version_number_defined_once():
     project = PYPROJECT["project"]
-    assert "version" not in project and "version" in project["dynamic"]
+    assert "version" not in project
+    assert "version" in project["dynamic"]
     assert PYPROJECT["tool"]["setuptools"]["dynamic"]["version"] == {"attr": "selfcause.__version__"}
     assert "\nversion:" not in (ROOT / "CITATION.cff").read_text()
     assert selfcause.__version__.count(".") == 2
@@ -125,4 +130,5 @@ def test_ci_installs_every_declared_dependency_at_a_tested_version():
         assert name in pins, f"{name} is declared but .ci/constraints.txt pins no version of it"
     assert "setuptools" not in pins  # [build-system] picks the build backend
     ci = (ROOT / ".ci" / "run").read_text()
-    assert "-c .ci/constraints.txt" in ci and "ruff check ." in ci
+    assert "-c .ci/constraints.txt" in ci
+    assert "ruff check ." in ci

@@ -64,7 +64,8 @@ def test_bad_expressions_are_refused_with_one_line_naming_the_part(text, words):
     with pytest.raises(PsiError) as err:
         tabulate(text)
     message = str(err.value)
-    assert "\n" not in message and message.startswith("psi:")
+    assert "\n" not in message
+    assert message.startswith("psi:")
     for word in words:
         assert word in message, message
 
@@ -93,7 +94,9 @@ def test_nothing_is_evaluated_as_python(monkeypatch):
     tabulate.cache_clear()
     table = tabulate("0.25*(1 + tanh(9*(abs(m) - 0.4)))")
     monkeypatch.undo()
-    assert table.size > 1 and calls and all(f & ast.PyCF_ONLY_AST for f in calls)
+    assert table.size > 1
+    assert calls
+    assert all(f & ast.PyCF_ONLY_AST for f in calls)
 
 
 def test_custom_abs_m_squared_reproduces_the_built_in_squared_run():
@@ -128,7 +131,8 @@ def test_the_kernels_interpolate_exactly_as_the_reference_given_the_table():
 
 def test_a_condition_records_its_expression():
     cond = Condition("custom", 0.5, 20.0, psi="  abs(m)**2 ")
-    assert cond.psi == "abs(m)**2" and cond.record() == {"interference": "custom", "lam": 0.5,
+    assert cond.psi == "abs(m)**2"
+    assert cond.record() == {"interference": "custom", "lam": 0.5,
                                                           "duration": 20.0, "psi": "abs(m)**2"}
     assert Condition("squared", 0.5, 20.0).record() == {"interference": "squared", "lam": 0.5,
                                                          "duration": 20.0}
@@ -163,7 +167,8 @@ def test_cli_simulate_and_evaluate_take_a_custom_psi(tmp_path, genome_file, caps
         assert main(["simulate", "--genome", str(genome_file), "--clock", "--interference", "custom", "--psi",
                      bad, "--lam", "0.5", "--duration", "1", "--out", str(tmp_path / "bad.csv")]) == 2
         err = capsys.readouterr().err.strip().splitlines()
-        assert len(err) == 1 and words in err[0]
+        assert len(err) == 1
+        assert words in err[0]
     assert not (tmp_path / "bad.csv").exists()
 
 

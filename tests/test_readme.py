@@ -20,7 +20,8 @@ def test_readme_opens_with_two_commands_and_ci_runs_the_second():
     ci = [line for line in (ROOT / ".ci" / "run").read_text().splitlines()
           if line.strip() and not line.startswith(("#", "set ", "cd "))]
     assert ci == [commands[1]]
-    assert "pytest" in commands[1] and ".[test]" in commands[1]
+    assert "pytest" in commands[1]
+    assert ".[test]" in commands[1]
     assert commands[0].startswith("pip install -e .")
 
 

@@ -88,7 +88,8 @@ def test_clamped_neurons_match_the_reference_and_send_a_constant(value, onset):
     start = round(onset / 0.01)
     for i, v in clamps.items():
         sent = np.array(ref[f"o{i}"][start:])
-        assert np.all(sent == v) and 0.0 <= v <= 1.0
+        assert np.all(sent == v)
+        assert 0.0 <= v <= 1.0
     assert np.ptp(ref["o4"][start:]) > 0  # the others still vary
 
 
@@ -139,7 +140,8 @@ def test_replay_and_neuron_tables_on_the_shipped_squared_solution():
     cond = Condition("squared", 0.5, 20.0)
     rows = {r["replay"]: r for r in replay_table(genome, cond)}
     assert list(rows) == ["intact", "own", "yoked +6", "delayed 0.1", "delayed 0.5", "delayed 1"]
-    assert {**rows["own"], "replay": "intact"} == rows["intact"] and rows["intact"]["reached"] == 12
+    assert {**rows["own"], "replay": "intact"} == rows["intact"]
+    assert rows["intact"]["reached"] == 12
     assert rows["yoked +6"]["reached"] < rows["intact"]["reached"]
     neurons = neuron_lesion_table(genome, cond, value=0.0)
     assert [r["neuron"] for r in neurons] == ["intact", *range(10)]

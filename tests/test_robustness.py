@@ -16,7 +16,9 @@ from selfcause.sim import fitness_table, simulate
 
 
 def test_the_lams_are_0_to_1_in_steps_of_005():
-    assert len(ROBUSTNESS_LAMS) == 21 and ROBUSTNESS_LAMS[0] == 0 and ROBUSTNESS_LAMS[-1] == 1
+    assert len(ROBUSTNESS_LAMS) == 21
+    assert ROBUSTNESS_LAMS[0] == 0
+    assert ROBUSTNESS_LAMS[-1] == 1
     assert np.allclose(np.diff(ROBUSTNESS_LAMS), 0.05)
 
 
@@ -36,7 +38,9 @@ def test_each_lambda_in_the_batch_equals_its_own_run_bit_for_bit(kind):
 def test_the_shipped_squared_solution_is_tuned_to_its_own_lambda():
     result = robustness(load_genome("data/populations/squared.json"), Condition("squared", 0.5, 20.0))
     reached = dict(zip(result.lams.tolist(), result.reached[0].tolist(), strict=True))
-    assert reached[0.5] == 12 and reached[0.0] < 12 and reached[1.0] == 0
+    assert reached[0.5] == 12
+    assert reached[0.0] < 12
+    assert reached[1.0] == 0
     assert result.fitness[0].argmin() == 10  # best at λ = 0.5, the λ it evolved with
 
 
@@ -55,14 +59,17 @@ def test_cli_robustness_writes_one_row_per_genome_and_lambda(tmp_path):
     assert main(["robustness", "--genome", "data/populations/squared.json", "--genome",
                  "data/populations/sigmoid.json", "--interference", "own", "--out", str(out)]) == 0
     frame = pd.read_csv(out)
-    assert len(frame) == 42 and set(frame["solution"]) == {"squared", "sigmoid"}
+    assert len(frame) == 42
+    assert set(frame["solution"]) == {"squared", "sigmoid"}
     assert set(frame[frame.solution == "sigmoid"]["duration"]) == {10.0}
     best = frame.loc[frame[frame.solution == "squared"]["fitness"].idxmin()]
-    assert best["lam"] == 0.5 and best["reached"] == 12
+    assert best["lam"] == 0.5
+    assert best["reached"] == 12
     assert main(["robustness", "--genome", "data/populations/squared.json", "--interference", "sigmoid",
                  "--duration", "5", "--out", str(tmp_path / "rb.json")]) == 0
     rows = json.loads((tmp_path / "rb.json").read_text())["rows"]
-    assert len(rows) == 21 and {r["interference"] for r in rows} == {"sigmoid"}
+    assert len(rows) == 21
+    assert {r["interference"] for r in rows} == {"sigmoid"}
 
 
 @pytest.mark.parametrize("args, words", [
@@ -75,7 +82,8 @@ def test_bad_robustness_input_is_one_line_and_status_2(tmp_path, capsys, args, w
             *args]
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and all(w in err[0] for w in words)
+    assert len(err) == 1
+    assert all(w in err[0] for w in words)
     assert not (tmp_path / "rb.csv").exists()
 
 

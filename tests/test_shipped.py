@@ -69,13 +69,15 @@ def test_files_record_condition_seed_generations_and_fitness(name):
         assert meta["condition"] == {"interference": e.interference, "lam": e.lam, "duration": e.duration}
         assert len(population) == meta["population_size"] == 50
         fitness = np.array(meta["fitness"])
-        assert fitness.shape == (50,) and np.all(np.diff(fitness) >= 0)
+        assert fitness.shape == (50,)
+        assert np.all(np.diff(fitness) >= 0)
         assert (DATA / "history" / f"{stem}.csv").exists() or stem == name != "ancestor"
         if name == "ancestor":
             assert (meta["seed"], meta["generations"], meta["from"]) == (
                 ANCESTOR_SEED, ANCESTOR_GENERATIONS, "random")
         else:
-            assert meta["generations"] == DESCENDANT_GENERATIONS and meta["from"] == "ancestor.json"
+            assert meta["generations"] == DESCENDANT_GENERATIONS
+            assert meta["from"] == "ancestor.json"
             assert meta["seed"] in DESCENDANT_SEEDS[name]
     # the recorded fitness is the fast core's clock fitness of the member
     np.testing.assert_allclose(evaluate(solution(name), "clock", condition_of(name))[0],

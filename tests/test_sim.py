@@ -24,7 +24,8 @@ def test_bad_conditions_are_refused_with_a_message_naming_the_field(changes, fie
     with pytest.raises(ValueError) as info:
         Condition(**changes)
     message = str(info.value)
-    assert message.startswith(field) and "\n" not in message
+    assert message.startswith(field)
+    assert "\n" not in message
 
 
 @pytest.mark.parametrize("text, field", [
@@ -42,11 +43,15 @@ def test_probe_shapes():
     square = Probe("left", "square", 1.0, 2.0, 3.0).values(t)
     np.testing.assert_array_equal(square, np.where((t >= 1) & (t < 3), 3.0, 0.0))
     plateau = Probe("left", "plateau", 1.0, 2.0, 3.0).values(t)
-    assert plateau[t < 1].max() == 0 and plateau[-1] == 3.0 and plateau[3] == pytest.approx(0.75)
+    assert plateau[t < 1].max() == 0
+    assert plateau[-1] == 3.0
+    assert plateau[3] == pytest.approx(0.75)
     spike = Probe("left", "spike", 1.0, 0.5, 2.0).values(t)
-    assert spike[2] == 2.0 and spike[3] == pytest.approx(2 * math.exp(-1))
+    assert spike[2] == 2.0
+    assert spike[3] == pytest.approx(2 * math.exp(-1))
     both = Probe("left", "spike-and-plateau", 1.0, 0.5, 2.0).values(t)
-    assert both[2] == 2.0 and both[-1] == pytest.approx(1.0, abs=1e-3)
+    assert both[2] == 2.0
+    assert both[-1] == pytest.approx(1.0, abs=1e-3)
 
 
 def test_condition_gains_follow_lesions_and_the_light():

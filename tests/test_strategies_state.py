@@ -12,7 +12,8 @@ TABLES = {"shipped": "data/census/census.csv", "my-sweep": "var/sweeps/my-sweep/
 
 def test_the_default_state_writes_an_empty_query_but_the_census():
     state, problems = from_query({}, TABLES)
-    assert problems == [] and state == StrategiesState("shipped")
+    assert problems == []
+    assert state == StrategiesState("shipped")
     assert state.to_query() == "?census=shipped"
 
 
@@ -38,7 +39,9 @@ def test_a_url_round_trips():
 def test_bad_url_values_keep_the_default_with_a_message(key, value, says):
     state, problems = from_query({key: value}, TABLES)
     assert state == StrategiesState("shipped")
-    assert len(problems) == 1 and says in problems[0] and f"URL {key}=" in problems[0]
+    assert len(problems) == 1
+    assert says in problems[0]
+    assert f"URL {key}=" in problems[0]
 
 
 def test_selection_filters_conditions_and_labels_keeping_row_numbers():

@@ -130,7 +130,8 @@ def test_a_sweep_of_two_kinds_and_two_seeds_equals_four_evolve_runs_file_for_fil
     assert sorted(os.listdir(out)) == ["runs", "status", "summary.csv", "summary.parquet", "sweep.json"]
 
     record = json.loads((out / "sweep.json").read_text())
-    assert record["format"] == SWEEP_FORMAT and record["version"]
+    assert record["format"] == SWEEP_FORMAT
+    assert record["version"]
     assert record["grid"] == {"kinds": ["none", "sigmoid"], "lams": [0.5], "duration": 4.0, "generations": G,
                               "seeds": [1, 2], "mutation": 0.04, "from": start,
                               "from_sha256": record["grid"]["from_sha256"]}
@@ -140,14 +141,18 @@ def test_a_sweep_of_two_kinds_and_two_seeds_equals_four_evolve_runs_file_for_fil
     assert list(csv.columns) == list(parquet.columns) == list(SUMMARY_COLUMNS)
     assert list(csv["run"]) == NAMES
     for frame in (csv, parquet):
-        assert (frame["status"] == "done").all() and (frame["generations_done"] == G).all()
+        assert (frame["status"] == "done").all()
+        assert (frame["generations_done"] == G).all()
         assert (frame["seconds"] > 0).all()
     for name, best, median in zip(csv["run"], csv["best_fitness"], csv["median_fitness"], strict=True):
         fitness = json.loads((references / name / "population.json").read_text())["fitness"]
-        assert best == fitness[0] and median == statistics.median(fitness)
+        assert best == fitness[0]
+        assert median == statistics.median(fitness)
     for name in NAMES:
         status = json.loads((out / "status" / f"{name}.json").read_text())
-        assert status["status"] == "done" and status["seconds"] > 0 and status["generation"] == G
+        assert status["status"] == "done"
+        assert status["seconds"] > 0
+        assert status["generation"] == G
 
 
 def test_a_random_start_without_from_equals_evolve_from_random(tmp_path):
@@ -234,10 +239,12 @@ def test_ctrl_c_stops_every_run_at_a_checkpoint_and_resume_finishes_them_identic
     assert "Traceback" not in stderr
     summary = pd.read_csv(out / "summary.csv")
     unfinished = summary[summary["status"] != "done"]
-    assert len(unfinished) >= 1 and set(unfinished["status"]) <= {"stopped", "pending"}
+    assert len(unfinished) >= 1
+    assert set(unfinished["status"]) <= {"stopped", "pending"}
     for name in summary.loc[summary["status"] == "stopped", "run"]:
         status = json.loads((out / "status" / f"{name}.json").read_text())
-        assert status["status"] == "stopped" and status["generation"] == history_rows(out, name)
+        assert status["status"] == "stopped"
+        assert status["generation"] == history_rows(out, name)
         assert not [f for f in os.listdir(out / "runs" / name) if f.endswith(".tmp")]
 
     resumed = subprocess.run(sweep_command(out, start, "--workers", "2", "--resume"), capture_output=True,
@@ -274,11 +281,13 @@ def test_an_adopted_folder_resumes_and_a_damaged_run_is_recorded_failed(tmp_path
     assert "(3 to run)" in done.stdout
     assert_same_runs(out, references, [finished, partial, absent])
     summary = pd.read_csv(out / "summary.csv").set_index("run")
-    assert summary.loc[finished, "seconds"] == 12.5 and summary.loc[finished, "status"] == "done"
+    assert summary.loc[finished, "seconds"] == 12.5
+    assert summary.loc[finished, "status"] == "done"
     assert summary.loc[damaged, "status"] == "failed"
     assert "checkpoint" in summary.loc[damaged, "error"]
     status = json.loads((out / "status" / f"{damaged}.json").read_text())
-    assert status["status"] == "failed" and "checkpoint" in status["error"]
+    assert status["status"] == "failed"
+    assert "checkpoint" in status["error"]
     assert list(summary.loc[[partial, absent], "status"]) == ["done", "done"]
 
 
@@ -344,7 +353,9 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, start, cha
     result = subprocess.run(argv, capture_output=True, text=True, timeout=60, cwd=tmp_path)
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("selfcause sweep: error: ") and words in lines[0], lines
+    assert len(lines) == 1, lines
+    assert lines[0].startswith("selfcause sweep: error: "), lines
+    assert words in lines[0], lines
     assert result.stdout == ""
     assert not (tmp_path / "sweep").exists()
     assert time.monotonic() - started < 30  # an unreachable scheduler fails fast
@@ -371,16 +382,20 @@ def test_a_folder_holding_another_sweeps_grid_is_refused_untouched(tmp_path, sta
 
 
 def test_seed_specs_and_the_papers_durations():
-    assert parse_seeds("3..6") == (3, 4, 5, 6) and parse_seeds("9,2,5") == (9, 2, 5)
+    assert parse_seeds("3..6") == (3, 4, 5, 6)
+    assert parse_seeds("9,2,5") == (9, 2, 5)
     assert parse_seeds("5..4") == ()
     with pytest.raises(SweepError, match="--seeds"):
         parse_seeds("a..b")
     grid = check_grid(Grid(("sinusoidal", "none", "squared", "sigmoid"), (0.5, 0.25), "paper", 10, (2, 1)))
-    assert grid.kinds == ("none", "sigmoid", "squared", "sinusoidal") and grid.lams == (0.25, 0.5)
+    assert grid.kinds == ("none", "sigmoid", "squared", "sinusoidal")
+    assert grid.lams == (0.25, 0.5)
     names = [spec.name for spec in grid.runs()]
     assert names[:4] == ["none-lam0.25-T10-s1", "none-lam0.5-T10-s1", "sigmoid-lam0.25-T10-s1",
                          "sigmoid-lam0.5-T10-s1"]
-    assert "squared-lam0.5-T20-s2" in names and "sinusoidal-lam0.25-T20-s1" in names and len(names) == 16
+    assert "squared-lam0.5-T20-s2" in names
+    assert "sinusoidal-lam0.25-T20-s1" in names
+    assert len(names) == 16
     with pytest.raises(SweepError, match="same run name"):
         check_grid(Grid(("none",), (0.5, 0.5000000001), 10.0, 10, (1,)))
 
@@ -398,8 +413,10 @@ def test_the_progress_bar_counts_runs_and_shows_the_dashboard():
     bar.run_ended(rows[0], rows)
     bar.close()
     text = stream.getvalue()
-    assert "2/8 runs" in text and "3/8 runs, 1 failed" in text
-    assert "dashboard http://127.0.0.1:8787/status" in text and text.endswith("\n")
+    assert "2/8 runs" in text
+    assert "3/8 runs, 1 failed" in text
+    assert "dashboard http://127.0.0.1:8787/status" in text
+    assert text.endswith("\n")
     quiet = io.StringIO()
     RunsBar(quiet).start({"total": 1, "todo": 1, "dashboard": None, "scheduler": "x"})
     assert quiet.getvalue() == ""

@@ -35,7 +35,8 @@ def test_exp_is_within_two_ulp_of_libm():
 
 def test_exp_saturates_instead_of_overflowing():
     big = _exp_all(np.array([1e4, -1e4]))
-    assert np.isfinite(big[0]) and big[0] > 1e300
+    assert np.isfinite(big[0])
+    assert big[0] > 1e300
     assert 0 < big[1] < 1e-300
 
 
