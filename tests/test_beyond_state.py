@@ -23,9 +23,10 @@ def test_a_url_round_trips(library):
     assert state.replays()[0].text() == "left,delayed:0.25"
 
 
-@pytest.mark.parametrize("key, value", [("view", "x"), ("mode", "echo"), ("sides", "up"), ("yoked", "+12"),
-                                        ("yoked", "13"), ("delay", "0"), ("duration", "500"), ("clamp", "1"),
-                                        ("lam", "2"), ("solution", "nobody")])
+@pytest.mark.parametrize(("key", "value"), [("view", "x"), ("mode", "echo"), ("sides", "up"),
+                                            ("yoked", "+12"), ("yoked", "13"), ("delay", "0"),
+                                            ("duration", "500"), ("clamp", "1"), ("lam", "2"),
+                                            ("solution", "nobody")])
 def test_bad_url_values_fall_back_with_one_message_each(library, key, value):
     state, problems = st.beyond_from_query({key: value}, library)
     assert len(problems) == 1

@@ -76,7 +76,7 @@ def test_evolve_population_size_has_an_upper_bound(tmp_path):
     assert not (tmp_path / "run").exists()
 
 
-@pytest.mark.parametrize("flags, fragment", [(["--port", "99999"], "--port"), (["--port", "x"], "--port"),
+@pytest.mark.parametrize(("flags", "fragment"), [(["--port", "99999"], "--port"), (["--port", "x"], "--port"),
                                              (["--bogus"], "--bogus"), (["--host"], "--host")])
 def test_serve_refuses_bad_flags_in_one_line(flags, fragment):
     one_line(selfcause("serve", *flags, timeout=120), fragment)
@@ -104,7 +104,7 @@ def test_evaluate_writes_standard_json(tmp_path):
 
 # --- 11: outputs get the usual permissions; errors name the user's path -----------------------------
 
-@pytest.mark.parametrize("command, name", [
+@pytest.mark.parametrize(("command", "name"), [
     (["simulate", "--genome", ANCESTOR, "--light", "1,1", "--duration", "1"], "run.csv"),
     (["simulate", "--genome", ANCESTOR, "--light", "1,1", "--duration", "1"], "run.parquet"),
     (["evaluate", "--population", ANCESTOR, "--clock", "--duration", "1"], "fitness.json"),

@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -218,9 +219,11 @@ def test_state_json_round_trip_continues_identically():
 
 def test_bad_state_dicts_are_rejected():
     good = random_state(1, 4).to_json_dict()
-    for broken in ({}, {**good, "tau": [[1.0] * 10] * 3}, {**good, "generation": -1},
-                   {**good, "rng": {"bit_generator": "MT19937"}}):
-        with pytest.raises(ValueError):
+    for broken, says in (({}, "not a GA state"),
+                         ({**good, "tau": [[1.0] * 10] * 3}, "population: expected tau (P, 10)"),
+                         ({**good, "generation": -1}, "generation: expected a count, got -1"),
+                         ({**good, "rng": {"bit_generator": "MT19937"}}, "state must be for a PCG64 RNG")):
+        with pytest.raises(ValueError, match=re.escape(says)):
             GAState.from_json_dict(broken)
 
 

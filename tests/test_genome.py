@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import pickle
+import re
 import stat
 import sys
 
@@ -152,7 +153,7 @@ def test_arrays_are_read_only_float64():
         assert array.dtype == np.float64
         assert array.shape == shape
         assert not array.flags.writeable
-        with pytest.raises(ValueError):
+        with pytest.raises(ValueError, match="read-only"):
             array[0] = 1.0
     assert not pickle.loads(pickle.dumps(g)).weights.flags.writeable
     assert pickle.loads(pickle.dumps(g)) == g
@@ -749,7 +750,7 @@ def test_saved_file_mode(tmp_path):
 
 
 def test_error_is_a_value_error_and_pickles():
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=re.escape("g.json: missing field 'format'")):
         parse_genome_text("{}", "g.json")
     error = GenomeFileError("bad", "tau[1]", "g.json")
     again = pickle.loads(pickle.dumps(error))

@@ -32,7 +32,7 @@ def test_the_walker_computes_what_the_expression_says():
                                np.clip(m, -0.5, 0.25) + np.maximum(m, 0) ** 3 - np.minimum(m, 1) / 2)
 
 
-@pytest.mark.parametrize("text, words", [
+@pytest.mark.parametrize(("text", "words"), [
     ("__import__('os').system('true')", ["__import__"]),
     ("m.real", ["attribute", "m.real"]),
     ("(lambda: 1)()", ["lambda"]),

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -68,7 +70,7 @@ def test_an_interference_lesion_still_zeroes_a_replayed_side():
     assert np.all(run.column("psi_left") == 0)
 
 
-@pytest.mark.parametrize("value, onset", [(0.0, 0.0), (0.7, 1.5), ("mean", 0.0), ("mean", 2.0)])
+@pytest.mark.parametrize(("value", "onset"), [(0.0, 0.0), (0.7, 1.5), ("mean", 0.0), ("mean", 2.0)])
 def test_clamped_neurons_match_the_reference_and_send_a_constant(value, onset):
     genome = random_genome(34)
     spelled = value if value == "mean" else f"{value:g}"
@@ -103,14 +105,13 @@ def test_a_clamp_changes_the_run_only_from_its_onset():
     assert np.abs(clamped.data[:, k + 2:] - intact.data[:, k + 2:]).max() > 1e-6
 
 
-@pytest.mark.parametrize("text, words", [
+@pytest.mark.parametrize(("text", "words"), [
     ("neuron:10=0", "0..9"), ("neuron:x=0", "0..9"), ("neuron:2", "neuron:I=mean"),
     ("neuron:2=-0.1", "[0, 1]"), ("neuron:2=nan", "finite"), ("neuron:2=0@-1", "onset"),
 ])
 def test_bad_neuron_lesions_are_refused(text, words):
-    with pytest.raises(ValueError, match=None) as err:
+    with pytest.raises(ValueError, match=re.escape(words)):
         Condition(lesions=frozenset({text}))
-    assert words in str(err.value)
 
 
 def test_lesion_and_replay_texts_round_trip():

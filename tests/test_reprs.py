@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import plotly.graph_objects as go
 import pytest
 from conftest import random_genome
@@ -53,7 +55,7 @@ def test_a_run_prints_one_line_and_plots_as_plotly_figures():
     series = run.plot_timeseries(11, genome=genome)
     assert isinstance(series, go.Figure)
     assert len(series.data) > 5
-    with pytest.raises(ValueError, match="light: expected an index 0..11"):
+    with pytest.raises(ValueError, match=re.escape("light: expected an index 0..11")):
         run.plot_timeseries(12)
 
 

@@ -72,7 +72,7 @@ def test_cli_robustness_writes_one_row_per_genome_and_lambda(tmp_path):
     assert {r["interference"] for r in rows} == {"sigmoid"}
 
 
-@pytest.mark.parametrize("args, words", [
+@pytest.mark.parametrize(("args", "words"), [
     (["--interference", "cubic"], ["--interference", "cubic"]),
     (["--interference", "own", "--duration", "0"], ["duration"]),
     (["--interference", "own", "--out", "x.txt"], ["--out"]),

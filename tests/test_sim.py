@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -12,7 +13,7 @@ from selfcause.lights import clock_lights, square_lights
 from selfcause.sim import MAX_DURATION, Condition, Probe, evaluate, parse_lights, simulate
 
 
-@pytest.mark.parametrize("changes, field", [
+@pytest.mark.parametrize(("changes", "field"), [
     ({"interference": "cubic"}, "interference"),
     ({"lam": 1.5}, "lam"), ({"lam": -0.1}, "lam"), ({"lam": float("nan")}, "lam"),
     ({"lam": "a lot"}, "lam"),
@@ -21,14 +22,13 @@ from selfcause.sim import MAX_DURATION, Condition, Probe, evaluate, parse_lights
     ({"lesions": frozenset({"brain-left"})}, "lesion"),
 ])
 def test_bad_conditions_are_refused_with_a_message_naming_the_field(changes, field):
-    with pytest.raises(ValueError) as info:
+    with pytest.raises(ValueError, match=f"^{re.escape(field)}") as info:
         Condition(**changes)
     message = str(info.value)
-    assert message.startswith(field)
     assert "\n" not in message
 
 
-@pytest.mark.parametrize("text, field", [
+@pytest.mark.parametrize(("text", "field"), [
     ("up,spike,1,1,1", "probe side"), ("left,zap,1,1,1", "probe kind"),
     ("left,spike,1,0,1", "probe duration"), ("left,spike,-1,1,1", "probe onset"),
     ("left,spike,1,1,nan", "probe amplitude"), ("left,spike,1,1", "probe"),
@@ -79,7 +79,7 @@ def test_square_lights_form_a_square_of_radius_three():
 def test_negative_and_bad_light_texts():
     assert parse_lights(["-1.5,2", "3,-0"]) == [(-1.5, 2.0), (3.0, -0.0)]
     for bad in ("1", "1,2,3", "a,b", "nan,1", "1,inf"):
-        with pytest.raises(ValueError, match="^light"):
+        with pytest.raises(ValueError, match=r"^light"):
             parse_lights([bad])
 
 
@@ -116,7 +116,7 @@ def test_evaluate_is_the_mean_over_lights_of_simulate():
 
 def test_bad_lights_are_refused():
     for bad in ([], [(0, float("nan"))], "square", [("a", 1)]):
-        with pytest.raises(ValueError, match="^lights"):
+        with pytest.raises(ValueError, match=r"^lights"):
             simulate(random_genome(1), bad, duration=1)
 
 

@@ -302,18 +302,18 @@ def test_local_workers_are_spawned_after_numba_ran_even_if_dask_is_told_to_fork(
 
     evaluate(load_population(_sweep_probes.ANCESTOR), "clock", duration=1.0)
     assert numba_parallel._is_initialized  # this process has run Numba's OpenMP threads
-    with dask.config.set({"distributed.worker.multiprocessing-method": "fork"}):
-        with open_client(workers=2, threads_per_worker=2) as client:
-            facts = client.run(_sweep_probes.worker_facts)
-            assert len(facts) == 2
-            for fact in facts.values():  # a forked worker would hold this process's modules
-                assert fact == {"numba_imported": False, "kernels_imported": False, "spawned_child": True,
-                                "env": "2"}
-            # NUMBA_NUM_THREADS took effect; a task asking for fewer threads gets fewer
-            first = sorted(facts)[0]
-            on_first = dict(pure=False, workers=[first])
-            assert client.submit(_sweep_probes.task_threads, 2, **on_first).result() == (2, 2, 50)
-            assert client.submit(_sweep_probes.task_threads, 1, **on_first).result() == (2, 1, 50)
+    with (dask.config.set({"distributed.worker.multiprocessing-method": "fork"}),
+          open_client(workers=2, threads_per_worker=2) as client):
+        facts = client.run(_sweep_probes.worker_facts)
+        assert len(facts) == 2
+        for fact in facts.values():  # a forked worker would hold this process's modules
+            assert fact == {"numba_imported": False, "kernels_imported": False, "spawned_child": True,
+                            "env": "2"}
+        # NUMBA_NUM_THREADS took effect; a task asking for fewer threads gets fewer
+        first = sorted(facts)[0]
+        on_first = dict(pure=False, workers=[first])
+        assert client.submit(_sweep_probes.task_threads, 2, **on_first).result() == (2, 2, 50)
+        assert client.submit(_sweep_probes.task_threads, 1, **on_first).result() == (2, 1, 50)
 
 
 # --- bad input: exit 2, one line, nothing written ---------------------------------------------
@@ -325,7 +325,7 @@ def _closed_port() -> int:
         return s.getsockname()[1]
 
 
-@pytest.mark.parametrize("change, words", [
+@pytest.mark.parametrize(("change", "words"), [
     ({"--interference": "none,cubic"}, "unknown kind 'cubic'"),
     ({"--lam": "1.5"}, "must be in [0, 1]"),
     ({"--lam": "-0.1"}, "must be in [0, 1]"),
