@@ -56,8 +56,7 @@ def _is_run(path: Path) -> bool:
 def _run_settings(run: Path, best: Genome) -> dict:
     """The run's settings: the checkpoint's record (with the start's digest), else best.json's provenance."""
     try:
-        with open(run / "checkpoint.json", "rb") as fh:
-            record = json.loads(fh.read())["config"]
+        record = json.loads((run / "checkpoint.json").read_bytes())["config"]
         return dict(record)
     except (OSError, ValueError, KeyError, TypeError):
         pass
@@ -98,7 +97,7 @@ class _Ancestors:
             name = str(population.meta.get("name") or Path(path).stem)
             entry = (name, (float(population[0].bias[0]), float(population[0].bias[1])))
             self.by_digest[population_digest(*population.arrays())] = entry
-            self.by_file.setdefault(os.path.basename(os.fsdecode(path)), entry)
+            self.by_file.setdefault(Path(os.fsdecode(path)).name, entry)
 
     def lookup(self, run: Path, settings: dict) -> tuple[str, tuple[float, float] | None]:
         if settings.get("from") in (None, "random"):

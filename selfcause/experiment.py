@@ -18,6 +18,7 @@ import shutil
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -129,8 +130,8 @@ def default_reproduce_dir() -> str | None:
     from .paths import source_checkout
 
     checkout = source_checkout()
-    folder = None if checkout is None else os.path.join(checkout, "data", "populations")
-    return folder if folder is not None and os.path.isdir(folder) else None
+    folder = None if checkout is None else checkout / "data" / "populations"
+    return str(folder) if folder is not None and folder.is_dir() else None
 
 
 ProgressFactory = Callable[[int, str], Any]
@@ -185,8 +186,8 @@ def reproduce(out_dir: str | os.PathLike, *, quick: bool = False, log: Callable[
     """
     log = log or (lambda text: None)
     out_dir = os.fsdecode(out_dir)
-    os.makedirs(os.path.join(out_dir, "history"), exist_ok=True)
-    work = os.path.join(out_dir, ".work")
+    (Path(out_dir) / "history").mkdir(parents=True, exist_ok=True)
+    work = str(Path(out_dir) / ".work")
     anc_generations, desc_generations = QUICK_GENERATIONS if quick else (ANCESTOR_GENERATIONS,
                                                                           DESCENDANT_GENERATIONS)
     t_total = time.perf_counter()
@@ -194,15 +195,15 @@ def reproduce(out_dir: str | os.PathLike, *, quick: bool = False, log: Callable[
     files: list[str] = []
 
     def ship(result: EvolveResult, name: str, extra: dict, history: bool = True) -> str:
-        path = os.path.join(out_dir, f"{name}.json")
+        path = str(Path(out_dir) / f"{name}.json")
         _ship(result.population, path, extra)
         if history:
-            write_atomic(os.path.join(out_dir, "history", f"{name}.csv"), history_csv(list(result.history)))
+            write_atomic(Path(out_dir) / "history" / f"{name}.csv", history_csv(list(result.history)))
         files.append(path)
         return path
 
     config = ANCESTOR.config(anc_generations, ANCESTOR_SEED, "ancestor")
-    result = _run_step(config, os.path.join(work, "ancestor"), "ancestor", progress)
+    result = _run_step(config, str(Path(work) / "ancestor"), "ancestor", progress)
     ancestor_path = ship(result, "ancestor", {"experiment": "1 ancestor"})
     seconds["ancestor"] = result.seconds
     check = phototaxis_check(result.population[0], config.condition())
@@ -217,7 +218,7 @@ def reproduce(out_dir: str | os.PathLike, *, quick: bool = False, log: Callable[
         for r, seed in enumerate(DESCENDANT_SEEDS[name], start=1):
             label = f"{name}-r{r}"
             config = experiment.config(desc_generations, seed, label, start=ancestor_path)
-            res = _run_step(config, os.path.join(work, label), label, progress)
+            res = _run_step(config, str(Path(work) / label), label, progress)
             seconds[label] = res.seconds
             log(f"{label}: {desc_generations} generations in {res.seconds:.1f} s, "
                 f"clock fitness {res.population.meta['fitness'][0]:.4f}")

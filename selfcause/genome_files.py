@@ -18,6 +18,7 @@ import json
 import math
 import operator
 import os
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -38,6 +39,7 @@ from .genome import (
     _join,
 )
 from .params import BIAS_BOUNDS, N_NEURONS, TAU_BOUNDS, WEIGHT_BOUNDS
+from .paths import absolute
 
 __all__ = [
     "genome_fields",
@@ -268,8 +270,7 @@ def parse_population_text(text: str | bytes, source: str = "<upload>") -> Popula
 def _read(path: str | os.PathLike) -> bytes:
     source = os.fsdecode(path)
     try:
-        with open(path, "rb") as f:
-            return f.read()
+        return Path(path).read_bytes()
     except FileNotFoundError:
         raise GenomeFileError("file not found", source=source) from None
     except IsADirectoryError:
@@ -359,9 +360,9 @@ def write_atomic(path: str | os.PathLike, data: bytes) -> None:
     try:
         write_bytes_atomic(path, data)
     except OSError as exc:
-        directory = os.path.dirname(os.path.abspath(source))
-        if isinstance(exc, FileNotFoundError) and not os.path.isdir(directory):
-            raise GenomeFileError(f"cannot write: directory {directory!r} does not exist",
+        directory = absolute(source).parent
+        if isinstance(exc, FileNotFoundError) and not directory.is_dir():
+            raise GenomeFileError(f"cannot write: directory {str(directory)!r} does not exist",
                                   source=source) from None
         raise GenomeFileError(f"cannot write: {exc.strerror or exc}", source=source) from exc
 

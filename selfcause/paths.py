@@ -22,7 +22,14 @@ from functools import cache
 from importlib import resources
 from pathlib import Path
 
-__all__ = ["app_dir", "home_dir", "shipped_census_dir", "shipped_data_dir", "source_checkout"]
+__all__ = ["absolute", "app_dir", "home_dir", "shipped_census_dir", "shipped_data_dir", "source_checkout"]
+
+
+def absolute(path: str | os.PathLike) -> Path:
+    """``path`` made absolute and normalised as :func:`os.path.abspath` does (``a/../b`` is ``b``), symlinks
+    kept: what a message or record shows of a path the user gave. (:meth:`Path.resolve` would follow
+    symlinks; :meth:`Path.absolute` alone keeps ``..``.)"""
+    return Path(os.path.normpath(Path(path).absolute()))
 
 
 @cache

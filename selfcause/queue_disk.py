@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import io
 import json
-import os
 import pickle
 import shutil
 import sqlite3
@@ -139,6 +138,6 @@ def migrate_pickled_store(directory: Path, cache_factory) -> Path | None:
     finally:
         new.close()
     backup = directory.with_name(f"{directory.name}.pickled-{time.strftime('%Y%m%d-%H%M%S')}")
-    os.replace(directory, backup)
-    os.replace(staging, directory)
+    directory.replace(backup)
+    staging.replace(directory)
     return backup

@@ -43,6 +43,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .atomic import replace_atomically, write_bytes_atomic
+from .paths import absolute
 from .sweep_grid import PAPER_DURATION, Grid, SweepError, check_grid, parse_list, parse_seeds
 from .sweep_run import RUNS, STATUS, SweepRun, read_status, run_dir, run_one, write_status
 
@@ -262,7 +263,7 @@ def sweep(grid: Grid, out_dir: str | os.PathLike, *, scheduler: str | None = Non
     from distributed import Event, as_completed
 
     started = time.perf_counter()
-    out_dir = os.path.normpath(Path(os.fsdecode(out_dir)).absolute())  # = os.path.abspath
+    out_dir = str(absolute(os.fsdecode(out_dir)))
     if not _is_count(threads_per_worker):
         raise SweepError(f"--threads-per-worker: expected an integer >= 1, got {threads_per_worker!r}")
     if workers is not None and not _is_count(workers):

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .params import INTERFERENCE_KINDS
+from .paths import absolute
 from .runspec import MUTATION, RunSpecError, check_mutation
 from .sweep_run import SweepRun
 
@@ -147,7 +148,7 @@ def check_grid(grid: Grid) -> Grid:
         mutation = check_mutation(MUTATION if grid.mutation is None else grid.mutation)
     except RunSpecError as exc:
         raise _flag_error(exc) from None
-    start = None if grid.start is None else os.path.normpath(Path(os.fsdecode(grid.start)).absolute())
+    start = None if grid.start is None else str(absolute(os.fsdecode(grid.start)))
     if start is not None and not Path(start).is_file():
         raise SweepError(f"--from: {start}: no such file")
     checked = Grid(kinds, tuple(sorted(set(lams))), grid.duration if grid.duration == "paper"

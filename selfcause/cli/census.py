@@ -68,15 +68,15 @@ def register(sub) -> None:
 def cmd_census(args) -> None:
     from ..census import census_rows, find_runs, read_census, write_census, write_genomes
     from ..census_exhibits import write_exhibits
-    from ..paths import shipped_data_dir
+    from ..paths import absolute, shipped_data_dir
 
     out = args.out
     if not out.endswith((".csv", ".parquet")):
         raise UsageError(f"--out: expected a .csv or .parquet file, got {out!r}")
-    out_dir = os.path.dirname(os.path.abspath(out))
+    out_dir = absolute(out).parent
     for flag, path in (("--out", out), ("--genomes", args.genomes), ("--findings", args.findings)):
-        if path is not None and not os.path.isdir(os.path.dirname(os.path.abspath(path))):
-            raise UsageError(f"{flag}: folder {os.path.dirname(os.path.abspath(path))} does not exist")
+        if path is not None and not absolute(path).parent.is_dir():
+            raise UsageError(f"{flag}: folder {absolute(path).parent} does not exist")
     if args.findings is not None and not args.findings.endswith(".md"):
         raise UsageError(f"--findings: expected a .md file, got {args.findings!r}")
     if args.genomes is not None and not args.genomes.endswith(".json"):
@@ -88,8 +88,8 @@ def cmd_census(args) -> None:
 
     def where(i, run):
         if args.genomes is not None:
-            return os.path.relpath(os.path.abspath(args.genomes), out_dir), i
-        return os.path.relpath(os.path.abspath(run / "best.json"), out_dir), 0
+            return os.path.relpath(absolute(args.genomes), out_dir), i
+        return os.path.relpath(absolute(run / "best.json"), out_dir), 0
 
     rows, genomes = census_rows(runs, ancestors, genome_file=where)
     if args.genomes is not None:

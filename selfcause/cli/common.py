@@ -8,12 +8,12 @@ the package, so the package can import them all without a circle (tests/test_lay
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from collections.abc import Callable
 
 from ..atomic import replace_atomically
 from ..params import INTERFERENCE_KINDS
+from ..paths import absolute
 
 # Flags whose values may start with '-' (negative coordinates, as users type them).
 VALUE_FLAGS = ("--light", "--probe", "--lam")
@@ -152,8 +152,8 @@ def default_population_size() -> int:
 def atomic_write(path: str, write: Callable[[str], None]) -> None:
     """Write --out through :func:`selfcause.atomic.replace_atomically` (a failure leaves nothing
     behind and names ``path``); a missing folder is the user's mistake."""
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
+    folder = absolute(path).parent
+    if not folder.is_dir():
         raise UsageError(f"--out: folder {folder} does not exist")
     replace_atomically(path, write)
 

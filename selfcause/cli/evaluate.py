@@ -6,8 +6,9 @@
 
 from __future__ import annotations
 
-import os
+from pathlib import Path
 
+from ..paths import absolute
 from .common import UsageError, add_lights_and_condition_args, atomic_write, lights, said
 
 
@@ -39,10 +40,10 @@ def cmd_evaluate(args) -> None:
         raise UsageError("the fitness is not finite for these lights (too far away); nothing written")
     report = {"fitness": [float(f) for f in fitness], **condition.record(),
               "lights": "clock" if args.clock else [list(xy) for xy in where],
-              "population": os.path.abspath(args.population)}
+              "population": str(absolute(args.population))}
 
     def write(tmp):
-        with open(tmp, "w") as fh:
+        with Path(tmp).open("w") as fh:
             json.dump(report, fh, indent=1, allow_nan=False)
 
     atomic_write(args.out, write)

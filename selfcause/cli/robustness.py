@@ -9,7 +9,7 @@ clock lights for λ = 0, 0.05, ..., 1, in one batch of the scoring kernel.
 
 from __future__ import annotations
 
-import os
+from pathlib import Path
 
 from ..params import INTERFERENCE_KINDS
 from .common import UsageError, atomic_write
@@ -53,7 +53,7 @@ def cmd_robustness(args) -> None:
     from ..genome import load_genome
     from ..sim import Condition
 
-    ext = os.path.splitext(args.out)[1].lower()
+    ext = Path(args.out).suffix.lower()
     if ext not in (".csv", ".json"):
         raise UsageError(f"--out: expected a .csv or .json file, got {args.out!r}")
     if args.interference != "own" and args.interference not in (*INTERFERENCE_KINDS, "custom"):
@@ -68,12 +68,12 @@ def cmd_robustness(args) -> None:
                                                                                  DEFAULT_DURATION))
         condition = Condition(kind, 0.0, duration, psi=psi)
         result = robustness(load_genome(path), condition)
-        for row in result.rows([os.path.splitext(os.path.basename(path))[0]]):
+        for row in result.rows([Path(path).stem]):
             rows.append({**row, "interference": kind, "duration": duration, **({"psi": psi} if psi else {})})
 
     def write(tmp):
         if ext == ".json":
-            with open(tmp, "w") as fh:
+            with Path(tmp).open("w") as fh:
                 json.dump({"rows": rows}, fh, indent=1)
         else:
             import pandas as pd

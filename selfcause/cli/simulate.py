@@ -7,7 +7,7 @@
 
 from __future__ import annotations
 
-import os
+from pathlib import Path
 
 from .common import UsageError, add_lights_and_condition_args, atomic_write, lights, said
 
@@ -52,13 +52,13 @@ def _memory_available() -> int | None:
 
     found = []
     try:
-        with open("/proc/meminfo") as fh:
+        with Path("/proc/meminfo").open() as fh:
             for line in fh:
                 if line.startswith("MemAvailable:"):
                     found.append(int(line.split()[1]) * 1024)
         soft, _hard = resource.getrlimit(resource.RLIMIT_AS)
         if soft != resource.RLIM_INFINITY:
-            with open("/proc/self/status") as fh:
+            with Path("/proc/self/status").open() as fh:
                 for line in fh:
                     if line.startswith("VmSize:"):
                         found.append(soft - int(line.split()[1]) * 1024)
@@ -83,7 +83,7 @@ def cmd_simulate(args) -> None:
     from ..genome import load_genome
     from ..sim import Condition, Probe, Replay, simulate
 
-    ext = os.path.splitext(args.out)[1].lower()
+    ext = Path(args.out).suffix.lower()
     if ext not in (".csv", ".parquet"):
         raise UsageError(f"--out: expected a .csv or .parquet file, got {args.out!r}")
     condition = Condition(interference=args.interference, lam=args.lam, duration=args.duration, psi=args.psi,

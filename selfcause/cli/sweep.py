@@ -8,8 +8,8 @@
 
 from __future__ import annotations
 
-import os
 import sys
+from pathlib import Path
 
 from ..ga import MUTATION
 from .common import UsageError, fraction, int_at_least
@@ -105,9 +105,9 @@ def cmd_sweep(args) -> None:
     finally:
         bar.close()
     failed = result.count("failed")
-    print(f"wrote {os.path.join(args.out, 'summary.csv')} and summary.parquet: {result.count('done')} of "
+    print(f"wrote {Path(args.out) / 'summary.csv'} and summary.parquet: {result.count('done')} of "
           f"{len(result.rows)} runs done, {failed} failed ({result.seconds:.1f} s)")
     if failed:
-        summary = os.path.join(args.out, "summary.csv")
+        summary = Path(args.out) / "summary.csv"
         print(f"selfcause sweep: {failed} runs failed; their errors are in {summary}", file=sys.stderr)
         raise SystemExit(1)
