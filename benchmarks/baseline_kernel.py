@@ -9,6 +9,7 @@ project's ``selfcause.kernels.score_trials`` must give the same fitness (to
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 from numba import njit, prange
@@ -104,7 +105,7 @@ def main(argv=None) -> int:
     fitness = baseline_score_trials(tau, bias, weights, np.repeat(np.arange(n_pop), 12), lights,
                                     interference_code(kind), lam, n_updates(float(duration)), gains, gains,
                                     DEFAULT_PARAMS)
-    with open(out, "w") as fh:
+    with Path(out).open("w") as fh:
         json.dump({"fitness": fitness.reshape(n_pop, 12).mean(axis=1).tolist()}, fh)
     return 0
 

@@ -18,11 +18,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -89,13 +89,13 @@ def whole_process(population: Population, duration: float, repeats: int, kind: i
     from selfcause.params import INTERFERENCE_KINDS
 
     name, lam = INTERFERENCE_KINDS[kind], ("0" if kind == 0 else "0.5")
-    here = os.path.dirname(os.path.abspath(__file__))
+    here = Path(__file__).resolve().parent
     with tempfile.TemporaryDirectory() as tmp:
-        pop_path = os.path.join(tmp, "population.json")
+        pop_path = str(Path(tmp) / "population.json")
         save_population(pop_path, population)
-        fast_out, base_out = os.path.join(tmp, "fast.json"), os.path.join(tmp, "base.json")
+        fast_out, base_out = Path(tmp) / "fast.json", Path(tmp) / "base.json"
         commands = {
-            "baseline": [sys.executable, os.path.join(here, "baseline_kernel.py"), pop_path, str(duration),
+            "baseline": [sys.executable, str(here / "baseline_kernel.py"), pop_path, str(duration),
                          base_out, name, lam],
             "selfcause evaluate": ["selfcause", "evaluate", "--population", pop_path, "--clock",
                                    "--interference", name, "--lam", lam, "--duration", str(duration),
@@ -105,8 +105,8 @@ def whole_process(population: Population, duration: float, repeats: int, kind: i
         for label, command in commands.items():
             subprocess.run(command, check=True)  # warm Numba's cache
             times[label] = best_of(lambda c=command: subprocess.run(c, check=True), repeats)[0]
-        fast = np.array(json.load(open(fast_out))["fitness"])
-        base = np.array(json.load(open(base_out))["fitness"])
+        fast = np.array(json.loads(fast_out.read_text())["fitness"])
+        base = np.array(json.loads(base_out.read_text())["fitness"])
     print(f"\nwhole process, population {len(population)} x 12 clock lights, T = {duration:g}, "
           f"interference {name}, lambda {lam}, best of {repeats} (start-up included)")
     print(f"{'command':>20} | {'seconds':>8}")

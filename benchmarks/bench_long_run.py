@@ -17,6 +17,7 @@ import argparse
 import os
 import tempfile
 import time
+from pathlib import Path
 
 from selfcause.evolve import EvolveConfig, evolve
 from selfcause.sim import warm_up
@@ -40,11 +41,11 @@ def main() -> None:
 
     config = EvolveConfig("squared", 0.5, args.duration, args.generations, 1, 50)
     with tempfile.TemporaryDirectory() as folder:
-        run = os.path.join(folder, "run")
+        run = Path(folder) / "run"
         started = time.perf_counter()
         evolve(config, run, hook=hook)
         total = time.perf_counter() - started
-        sizes = {name: os.path.getsize(os.path.join(run, name))
+        sizes = {name: (run / name).stat().st_size
                  for name in ("checkpoint.json", "history.csv")}
 
     def per_generation(clock, first: int, last: int) -> float:  # clock[g] is read after generation g

@@ -21,9 +21,10 @@ import resource
 import subprocess
 import tempfile
 import time
+from pathlib import Path
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-ANCESTOR = os.path.join(ROOT, "data", "populations", "ancestor.json")
+ROOT = Path(__file__).resolve().parent.parent
+ANCESTOR = str(ROOT / "data" / "populations" / "ancestor.json")
 KINDS, LAM, DURATION, SEEDS = ("none", "sigmoid"), "0.5", "10", (1, 2, 3, 4)
 FILES = ("population.json", "history.csv", "best.json", "checkpoint.json")
 
@@ -46,7 +47,7 @@ def sequential(folder: str, generations: int) -> float:
         for kind in KINDS:
             total += run(["selfcause", "evolve", "--interference", kind, "--lam", LAM, "--duration", DURATION,
                           "--generations", str(generations), "--seed", str(seed), "--from", ANCESTOR,
-                          "--out", os.path.join(folder, f"{kind}-lam{LAM}-T{DURATION}-s{seed}")])
+                          "--out", str(Path(folder) / f"{kind}-lam{LAM}-T{DURATION}-s{seed}")])
     return total
 
 
@@ -64,19 +65,19 @@ def main() -> None:
     args = parser.parse_args()
     runs = len(KINDS) * len(SEEDS)
     with tempfile.TemporaryDirectory() as tmp:
-        seq_dir, sweep_dir = os.path.join(tmp, "sequential"), os.path.join(tmp, "sweep")
+        seq_dir, sweep_dir = Path(tmp) / "sequential", Path(tmp) / "sweep"
         # warm Numba's cache first, so neither side pays for compiling
         run(["selfcause", "evolve", "--interference", "none", "--lam", "0", "--duration", "0.1",
-             "--generations", "1", "--seed", "0", "--out", os.path.join(tmp, "warm")])
+             "--generations", "1", "--seed", "0", "--out", str(Path(tmp) / "warm")])
         cpu0 = cpu_seconds()
         t_seq = sequential(seq_dir, args.generations)
         cpu1 = cpu_seconds()
         t_sweep = sweep(sweep_dir, args.generations, args.workers)
         cpu_seq, cpu_sweep = cpu1 - cpu0, cpu_seconds() - cpu1
-        for name in os.listdir(seq_dir):
-            _match, mismatch, errors = filecmp.cmpfiles(os.path.join(seq_dir, name),
-                                                       os.path.join(sweep_dir, "runs", name), FILES,
-                                                       shallow=False)
+        for run_folder in seq_dir.iterdir():
+            name = run_folder.name
+            _match, mismatch, errors = filecmp.cmpfiles(run_folder, sweep_dir / "runs" / name, FILES,
+                                                        shallow=False)
             if mismatch or errors:
                 raise SystemExit(f"{name}: the sweep's {mismatch + errors} differ from selfcause evolve's")
     rate_seq, rate_sweep = runs / t_seq * 60, runs / t_sweep * 60

@@ -41,7 +41,7 @@ def serving(command: Sequence[str | Path], log: Path, *, cwd: Path, env: dict[st
     yield (base URL, its Popen); stop it afterwards (SIGTERM, then SIGKILL after 30 s)."""
     port = free_port()
     url = f"http://127.0.0.1:{port}"
-    with open(log, "w") as out:
+    with Path(log).open("w") as out:
         proc = subprocess.Popen([*map(str, command), "--port", str(port)], cwd=cwd, env=env, stdout=out,
                                 stderr=subprocess.STDOUT)
         try:
@@ -82,13 +82,12 @@ def rss_tree(pid: int) -> int:
             continue
         seen.add(current)
         try:
-            with open(f"/proc/{current}/status") as fh:
+            with Path(f"/proc/{current}/status").open() as fh:
                 for line in fh:
                     if line.startswith("VmRSS:"):
                         total += int(line.split()[1]) * 1024
-            for task in os.listdir(f"/proc/{current}/task"):
-                with open(f"/proc/{current}/task/{task}/children") as fh:
-                    stack.extend(int(c) for c in fh.read().split())
+            for task in Path(f"/proc/{current}/task").iterdir():
+                stack.extend(int(c) for c in (task / "children").read_text().split())
         except (OSError, ValueError):
             continue
     return total

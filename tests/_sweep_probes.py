@@ -6,9 +6,9 @@ from __future__ import annotations
 import multiprocessing
 import os
 import sys
+from pathlib import Path
 
-ANCESTOR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "populations",
-                        "ancestor.json")
+ANCESTOR = str(Path(__file__).resolve().parent.parent / "data" / "populations" / "ancestor.json")
 
 
 def worker_facts() -> dict:

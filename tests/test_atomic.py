@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import os
+from pathlib import Path
 
 import pytest
 
@@ -13,7 +13,7 @@ def test_a_new_file_is_written_whole(tmp_path):
     target = tmp_path / "a.json"
     write_text_atomic(target, "{\"x\": 1}\n")
     assert target.read_text() == "{\"x\": 1}\n"
-    assert os.listdir(tmp_path) == ["a.json"]
+    assert [p.name for p in tmp_path.iterdir()] == ["a.json"]
 
 
 def test_an_existing_file_keeps_its_permissions(tmp_path):
@@ -30,14 +30,14 @@ def test_a_failing_writer_leaves_the_old_file_and_no_temporary(tmp_path):
     target.write_text("old")
 
     def half_then_fail(tmp: str) -> None:
-        with open(tmp, "w") as fh:
+        with Path(tmp).open("w") as fh:
             fh.write("half")
         raise RuntimeError("disk on fire")
 
     with pytest.raises(RuntimeError, match="disk on fire"):
         replace_atomically(target, half_then_fail)
     assert target.read_text() == "old"
-    assert os.listdir(tmp_path) == ["a.csv"]
+    assert [p.name for p in tmp_path.iterdir()] == ["a.csv"]
 
 
 def test_a_missing_folder_is_an_oserror_naming_the_target(tmp_path):

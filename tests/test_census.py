@@ -216,7 +216,7 @@ def test_census_command_classifies_each_run_in_its_own_condition(small_sweep, tm
     assert result.returncode == 0, result.stderr
     assert "3 runs" in result.stderr
     assert "skipped 1 unfinished" in result.stderr
-    with open(out, newline="") as fh:
+    with Path(out).open(newline="") as fh:
         rows = list(csv.DictReader(fh))
     assert tuple(rows[0]) == CENSUS_COLUMNS
     assert [r["run"] for r in rows] == [

@@ -8,11 +8,12 @@ import resource
 import stat
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-ANCESTOR = os.path.join(ROOT, "data", "populations", "ancestor.json")
+ROOT = Path(__file__).resolve().parent.parent
+ANCESTOR = str(ROOT / "data" / "populations" / "ancestor.json")
 
 
 def selfcause(*args, limits=None, timeout=300, cwd=None):
@@ -53,7 +54,7 @@ def test_a_simulate_too_big_for_memory_is_refused_before_work_starts(tmp_path):
     result = selfcause("simulate", "--genome", ANCESTOR, "--clock", "--interference", "none", "--lam", "0",
                        "--duration", "10000", "--out", str(out), limits={resource.RLIMIT_AS: 3 << 30})
     one_line(result, "--duration", "memory")
-    assert os.listdir(tmp_path) == []
+    assert [p.name for p in tmp_path.iterdir()] == []
 
 
 @pytest.mark.parametrize("megabytes", [500, 700, 900, 1100])
@@ -66,7 +67,7 @@ def test_memory_running_out_is_one_line(tmp_path, megabytes):
         assert out.exists()
         return
     one_line(result, "memory")
-    assert os.listdir(tmp_path) == []
+    assert [p.name for p in tmp_path.iterdir()] == []
 
 
 def test_evolve_population_size_has_an_upper_bound(tmp_path):
@@ -125,4 +126,4 @@ def test_a_full_disk_names_the_users_file_and_leaves_nothing(tmp_path):
     line = one_line(result, str(out))
     assert ".selfcause-" not in line
     assert ".tmp" not in line
-    assert os.listdir(tmp_path) == []
+    assert [p.name for p in tmp_path.iterdir()] == []

@@ -669,7 +669,7 @@ def test_unserialisable_metadata_leaves_existing_file(tmp_path):
         save_genome(path, bad)
     check_message(info.value, str(path), "provenance.made_by: cannot be written as JSON")
     assert path.read_bytes() == before
-    assert os.listdir(tmp_path) == ["g.json"]
+    assert [p.name for p in tmp_path.iterdir()] == ["g.json"]
 
 
 def test_nan_metadata_is_not_written(tmp_path):
@@ -680,7 +680,7 @@ def test_nan_metadata_is_not_written(tmp_path):
         save_genome(path, bad)
     check_message(info.value, str(path), "fitness: cannot be written as JSON")
     assert path.read_bytes() == before
-    assert os.listdir(tmp_path) == ["g.json"]
+    assert [p.name for p in tmp_path.iterdir()] == ["g.json"]
 
 
 def test_numpy_metadata_is_written_as_plain_json(tmp_path):
@@ -699,7 +699,7 @@ def test_saving_wrong_type(tmp_path):
     with pytest.raises(GenomeFileError):
         save_population(path, Genome.from_json_dict(genome_dict(0)))  # type: ignore[arg-type]
     assert path.read_bytes() == before
-    assert os.listdir(tmp_path) == ["g.json"]
+    assert [p.name for p in tmp_path.iterdir()] == ["g.json"]
 
 
 def test_save_into_missing_directory(tmp_path):
@@ -707,7 +707,7 @@ def test_save_into_missing_directory(tmp_path):
     with pytest.raises(GenomeFileError) as info:
         save_genome(path, Genome.from_json_dict(genome_dict(0)))
     check_message(info.value, str(path), "does not exist")
-    assert os.listdir(tmp_path) == []
+    assert [p.name for p in tmp_path.iterdir()] == []
 
 
 @pytest.mark.parametrize("step", ["fsync", "replace"])
@@ -723,7 +723,7 @@ def test_failure_while_writing_leaves_no_temporary_file(tmp_path, monkeypatch, s
     monkeypatch.undo()
     check_message(info.value, str(path), "cannot write: No space left on device")
     assert path.read_bytes() == before
-    assert os.listdir(tmp_path) == ["g.json"]
+    assert [p.name for p in tmp_path.iterdir()] == ["g.json"]
 
 
 def test_interrupted_write_leaves_no_temporary_file(tmp_path, monkeypatch):
@@ -737,7 +737,7 @@ def test_interrupted_write_leaves_no_temporary_file(tmp_path, monkeypatch):
         save_genome(path, Genome.from_json_dict(genome_dict(2)))
     monkeypatch.undo()
     assert path.read_bytes() == before
-    assert os.listdir(tmp_path) == ["g.json"]
+    assert [p.name for p in tmp_path.iterdir()] == ["g.json"]
 
 
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX permissions")

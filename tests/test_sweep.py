@@ -47,8 +47,7 @@ TIMEOUT = 240
 @pytest.fixture(scope="module")
 def start(tmp_path_factory):
     """A 10-member start population (the ancestor's first ten), so each run takes a second or two."""
-    ancestor = load_population(os.path.join(os.path.dirname(__file__), "..", "data", "populations",
-                                            "ancestor.json"))
+    ancestor = load_population(Path(__file__).parent.parent / "data" / "populations" / "ancestor.json")
     path = tmp_path_factory.mktemp("start") / "ancestor10.json"
     save_population(path, Population(ancestor.genomes[:10], {"name": "ancestor10"}))
     return str(path)
@@ -84,21 +83,21 @@ def sweep_command(out, start, *extra, kinds="none,sigmoid", seeds="1,2"):
 
 
 def listing(folder):
-    return sorted(os.listdir(folder))
+    return sorted(p.name for p in Path(folder).iterdir())
 
 
 def assert_same_runs(sweep_dir, references, names=NAMES):
     for name in names:
-        ours, theirs = os.path.join(sweep_dir, "runs", name), os.path.join(references, name)
+        ours, theirs = Path(sweep_dir) / "runs" / name, Path(references) / name
         assert listing(ours) == listing(theirs) == sorted(RUN_FILES), name
         for file in RUN_FILES:
-            with open(os.path.join(ours, file), "rb") as a, open(os.path.join(theirs, file), "rb") as b:
-                assert a.read() == b.read(), f"{name}/{file} differs from selfcause evolve's"
+            assert (ours / file).read_bytes() == (theirs / file).read_bytes(), \
+                f"{name}/{file} differs from selfcause evolve's"
 
 
 def history_rows(sweep_dir, name) -> int:
     try:
-        with open(os.path.join(sweep_dir, "runs", name, "history.csv")) as fh:
+        with (Path(sweep_dir) / "runs" / name / "history.csv").open() as fh:
             return sum(1 for _ in fh) - 1
     except OSError:
         return 0
@@ -127,7 +126,7 @@ def test_a_sweep_of_two_kinds_and_two_seeds_equals_four_evolve_runs_file_for_fil
     assert done.returncode == 0, done.stderr
     assert "4 of 4 runs done, 0 failed" in done.stdout
     assert_same_runs(out, references)
-    assert sorted(os.listdir(out)) == ["runs", "status", "summary.csv", "summary.parquet", "sweep.json"]
+    assert listing(out) == ["runs", "status", "summary.csv", "summary.parquet", "sweep.json"]
 
     record = json.loads((out / "sweep.json").read_text())
     assert record["format"] == SWEEP_FORMAT
@@ -245,7 +244,7 @@ def test_ctrl_c_stops_every_run_at_a_checkpoint_and_resume_finishes_them_identic
         status = json.loads((out / "status" / f"{name}.json").read_text())
         assert status["status"] == "stopped"
         assert status["generation"] == history_rows(out, name)
-        assert not [f for f in os.listdir(out / "runs" / name) if f.endswith(".tmp")]
+        assert not [f for f in listing(out / "runs" / name) if f.endswith(".tmp")]
 
     resumed = subprocess.run(sweep_command(out, start, "--workers", "2", "--resume"), capture_output=True,
                              text=True, timeout=TIMEOUT)
