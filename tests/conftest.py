@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 import pytest
 
@@ -25,6 +27,27 @@ def random_genome(seed: int, name: str | None = "random-{seed}", *, centred: boo
         bias = np.clip(-0.5 * weights.sum(axis=1), *BIAS_BOUNDS)
         return Genome.from_arrays(rng.uniform(0.2, 3, 10), bias, weights, name=name)
     return Genome.from_arrays(rng.uniform(*TAU_BOUNDS, 10), rng.uniform(*BIAS_BOUNDS, 10), weights, name=name)
+
+
+served_genome = partial(random_genome, name=None, centred=True)
+"""The genomes of the solutions the page tests serve (unnamed, centred)."""
+
+
+@pytest.fixture
+def store(tmp_path, monkeypatch):
+    """A shipped folder of its own (ancestor, squared) and an empty user store, through $SELFCAUSE_DATA
+    and $SELFCAUSE_HOME; the user library's folder. The page tests use it for every test."""
+    from selfcause.genome import Population, save_population
+
+    data = tmp_path / "populations"
+    data.mkdir()
+    for name, cond in (("ancestor", ("none", 0.0, 10.0)), ("squared", ("squared", 0.5, 20.0))):
+        meta = {"condition": dict(zip(("interference", "lam", "duration"), cond, strict=True)), "seed": 1,
+                "fitness": [2.0, 3.0]}
+        save_population(data / f"{name}.json", Population([served_genome(1), served_genome(2)], meta=meta))
+    monkeypatch.setenv("SELFCAUSE_DATA", str(data))
+    monkeypatch.setenv("SELFCAUSE_HOME", str(tmp_path / "home"))
+    return tmp_path / "home" / "library"
 
 
 @pytest.fixture

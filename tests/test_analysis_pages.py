@@ -15,7 +15,7 @@ from dash import no_update
 
 ROOT = Path(__file__).resolve().parent.parent
 
-from test_pages import _app, find, text_of  # noqa: E402  (the one app of this process)
+from pages_app import _app, find, text_of  # noqa: E402  (the one app of this process)
 
 _app()
 from pages import (  # noqa: E402

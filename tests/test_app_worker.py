@@ -6,8 +6,8 @@ import os
 import signal
 
 import pytest
+from jobs_helpers import RUN_FILES, SMALL, progress_of, state_of, uninterrupted, wait_for
 from running_app import running_app
-from test_jobs import RUN_FILES, SMALL, progress_of, state_of, uninterrupted, wait_for
 
 from selfcause.jobs import JobSpec, JobStore
 

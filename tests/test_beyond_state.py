@@ -49,7 +49,7 @@ def test_build_neurons_has_a_row_per_neuron(library):
 
 
 def test_lesions_page_clamps_a_neuron_alone_or_with_other_lesions():
-    from test_pages import _app  # the one app of this process, before any page module
+    from pages_app import _app  # the one app of this process, before any page module
 
     _app()
     from pages import _analysis_state as las

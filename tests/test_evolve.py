@@ -12,6 +12,7 @@ import time
 
 import numpy as np
 import pytest
+from evolve_helpers import OUTPUTS, read, same_outputs
 
 from selfcause import cli, sim
 from selfcause import evolve as evolve_module
@@ -27,17 +28,7 @@ from selfcause.evolve import (
 from selfcause.ga import HISTORY_FIELDS, StopEvolution, random_state
 from selfcause.genome import Population, load_genome, load_population, save_population
 
-OUTPUTS = ("population.json", "history.csv", "best.json")
 SMALL = dict(interference="none", lam=0.0, duration=2.0, generations=30, seed=4, population_size=10)
-
-
-def read(folder, name) -> bytes:
-    with open(os.path.join(folder, name), "rb") as fh:
-        return fh.read()
-
-
-def same_outputs(a, b) -> bool:
-    return all(read(a, name) == read(b, name) for name in OUTPUTS)
 
 
 def evolve_args(out, *extra, generations=30, seed=4, duration="2"):

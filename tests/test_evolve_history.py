@@ -14,7 +14,7 @@ import sys
 import textwrap
 
 import pytest
-from test_evolve import OUTPUTS, read, same_outputs
+from evolve_helpers import OUTPUTS, read, same_outputs
 
 from selfcause import evolve as evolve_module
 from selfcause.evolve import EvolveConfig, RunFolderError, condition_score, evolve, read_checkpoint
@@ -80,7 +80,7 @@ def test_an_old_format_checkpoint_resumes_to_the_files_of_an_uninterrupted_run(t
 
 
 def test_a_job_worker_resumes_an_old_format_checkpoint(tmp_path):
-    from test_jobs import start_worker, state_of
+    from jobs_helpers import start_worker, state_of
 
     from selfcause.jobs import JobSpec, JobStore
 

@@ -8,7 +8,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 
-from test_pages import _app, store  # noqa: E402, F401  (the one app; `store` sets up the data folders)
+from pages_app import _app  # noqa: E402  (the one app; conftest's `store` sets up the data folders)
 
 _app()
 from pages import evolve  # noqa: E402

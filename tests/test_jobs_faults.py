@@ -16,7 +16,7 @@ import sys
 import textwrap
 
 import pytest
-from test_jobs import SMALL, progress_of, start_worker, state_of, submit, uninterrupted, worker_logs
+from jobs_helpers import SMALL, progress_of, start_worker, state_of, submit, uninterrupted, worker_logs
 
 from selfcause.jobs import JobSpec, JobStore
 from selfcause.library import Library

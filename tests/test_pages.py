@@ -9,73 +9,21 @@ from __future__ import annotations
 import base64
 import json
 import re
-import sys
-from functools import partial
 from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import random_genome as shared_random_genome
+from conftest import served_genome as random_genome  # the served solutions
 from dash import Patch, no_update
+from pages_app import _app, find, text_of
 
 ROOT = Path(__file__).resolve().parent.parent
 
-from selfcause.genome import Population, save_population  # noqa: E402
-
-
-def _app():
-    import app as shell
-
-    if "pages.explore" not in sys.modules:  # one app per process: page modules register callbacks
-        shell.create_app(warm_up=False)
-    from pages import _explore_state, explore, library, model
-
-    return explore, library, model, _explore_state
-
+pytestmark = pytest.mark.usefixtures("store")  # every test: its own shipped folder and user store
 
 explore, library_page, model, state = _app()
 
 CLOCK = ["ancestor", "none", 0.0, 20.0, "clock", 1.5, 1.5, 12]
-
-
-random_genome = partial(shared_random_genome, name=None, centred=True)  # the served solutions
-
-
-@pytest.fixture(autouse=True)
-def store(tmp_path, monkeypatch):
-    """Every test gets its own shipped folder (ancestor, squared) and user store."""
-    data = tmp_path / "populations"
-    data.mkdir()
-    for name, cond in (("ancestor", ("none", 0.0, 10.0)), ("squared", ("squared", 0.5, 20.0))):
-        meta = {"condition": dict(zip(("interference", "lam", "duration"), cond, strict=True)), "seed": 1,
-                "fitness": [2.0, 3.0]}
-        save_population(data / f"{name}.json", Population([random_genome(1), random_genome(2)], meta=meta))
-    monkeypatch.setenv("SELFCAUSE_DATA", str(data))
-    monkeypatch.setenv("SELFCAUSE_HOME", str(tmp_path / "home"))
-    return tmp_path / "home" / "library"
-
-
-def find(component, component_id):
-    """The component with this id inside a layout tree."""
-    if getattr(component, "id", None) == component_id:
-        return component
-    children = getattr(component, "children", None)
-    for child in children if isinstance(children, (list, tuple)) else [children]:
-        if hasattr(child, "to_plotly_json"):
-            found = find(child, component_id)
-            if found is not None:
-                return found
-    return None
-
-
-def text_of(component) -> str:
-    if component is None:
-        return ""
-    if isinstance(component, (str, int, float)):
-        return str(component)
-    if isinstance(component, (list, tuple)):
-        return " ".join(text_of(c) for c in component)
-    return text_of(getattr(component, "children", None))
 
 
 def upload_contents(data: bytes) -> str:
