@@ -17,8 +17,10 @@ import hashlib
 import math
 import os
 from dataclasses import dataclass
+from pathlib import Path
 
 from .params import INTERFERENCE_KINDS
+from .paths import absolute
 from .runspec import MUTATION, RunSpecError, check_mutation
 from .sweep_run import SweepRun
 
@@ -78,8 +80,7 @@ class Grid:
 
 
 def file_sha256(path: str | os.PathLike) -> str:
-    with open(path, "rb") as fh:
-        return hashlib.sha256(fh.read()).hexdigest()
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 def parse_seeds(text: str) -> tuple[int, ...]:
@@ -120,10 +121,10 @@ def check_grid(grid: Grid) -> Grid:
     if not kinds:
         raise SweepError("--interference: give at least one kind")
     for kind in kinds:
-        if kind not in INTERFERENCE_KINDS + (CUSTOM_KIND,):
+        if kind not in (*INTERFERENCE_KINDS, CUSTOM_KIND):
             raise SweepError(f"--interference: unknown kind {kind!r}; "
                              f"choose from {', '.join(INTERFERENCE_KINDS)} or custom (with --psi)")
-    kinds = tuple(k for k in INTERFERENCE_KINDS + (CUSTOM_KIND,) if k in kinds)
+    kinds = tuple(k for k in (*INTERFERENCE_KINDS, CUSTOM_KIND) if k in kinds)
     psi = _check_psi(grid, kinds)
     lams = []
     for lam in grid.lams:
@@ -147,8 +148,8 @@ def check_grid(grid: Grid) -> Grid:
         mutation = check_mutation(MUTATION if grid.mutation is None else grid.mutation)
     except RunSpecError as exc:
         raise _flag_error(exc) from None
-    start = None if grid.start is None else os.path.abspath(os.fsdecode(grid.start))
-    if start is not None and not os.path.isfile(start):
+    start = None if grid.start is None else str(absolute(os.fsdecode(grid.start)))
+    if start is not None and not Path(start).is_file():
         raise SweepError(f"--from: {start}: no such file")
     checked = Grid(kinds, tuple(sorted(set(lams))), grid.duration if grid.duration == "paper"
                    else float(grid.duration), grid.generations, tuple(int(s) for s in seeds), mutation,

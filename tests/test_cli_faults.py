@@ -8,11 +8,12 @@ import resource
 import stat
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-ANCESTOR = os.path.join(ROOT, "data", "populations", "ancestor.json")
+ROOT = Path(__file__).resolve().parent.parent
+ANCESTOR = str(ROOT / "data" / "populations" / "ancestor.json")
 
 
 def selfcause(*args, limits=None, timeout=300, cwd=None):
@@ -27,7 +28,8 @@ def selfcause(*args, limits=None, timeout=300, cwd=None):
 def one_line(result, *fragments):
     assert result.returncode == 2, (result.returncode, result.stderr)
     lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
+    assert len(lines) == 1, result.stderr
+    assert "Traceback" not in result.stderr, result.stderr
     for fragment in fragments:
         assert fragment in lines[0], lines[0]
     return lines[0]
@@ -52,7 +54,7 @@ def test_a_simulate_too_big_for_memory_is_refused_before_work_starts(tmp_path):
     result = selfcause("simulate", "--genome", ANCESTOR, "--clock", "--interference", "none", "--lam", "0",
                        "--duration", "10000", "--out", str(out), limits={resource.RLIMIT_AS: 3 << 30})
     one_line(result, "--duration", "memory")
-    assert os.listdir(tmp_path) == []
+    assert [p.name for p in tmp_path.iterdir()] == []
 
 
 @pytest.mark.parametrize("megabytes", [500, 700, 900, 1100])
@@ -65,7 +67,7 @@ def test_memory_running_out_is_one_line(tmp_path, megabytes):
         assert out.exists()
         return
     one_line(result, "memory")
-    assert os.listdir(tmp_path) == []
+    assert [p.name for p in tmp_path.iterdir()] == []
 
 
 def test_evolve_population_size_has_an_upper_bound(tmp_path):
@@ -75,7 +77,7 @@ def test_evolve_population_size_has_an_upper_bound(tmp_path):
     assert not (tmp_path / "run").exists()
 
 
-@pytest.mark.parametrize("flags, fragment", [(["--port", "99999"], "--port"), (["--port", "x"], "--port"),
+@pytest.mark.parametrize(("flags", "fragment"), [(["--port", "99999"], "--port"), (["--port", "x"], "--port"),
                                              (["--bogus"], "--bogus"), (["--host"], "--host")])
 def test_serve_refuses_bad_flags_in_one_line(flags, fragment):
     one_line(selfcause("serve", *flags, timeout=120), fragment)
@@ -103,7 +105,7 @@ def test_evaluate_writes_standard_json(tmp_path):
 
 # --- 11: outputs get the usual permissions; errors name the user's path -----------------------------
 
-@pytest.mark.parametrize("command, name", [
+@pytest.mark.parametrize(("command", "name"), [
     (["simulate", "--genome", ANCESTOR, "--light", "1,1", "--duration", "1"], "run.csv"),
     (["simulate", "--genome", ANCESTOR, "--light", "1,1", "--duration", "1"], "run.parquet"),
     (["evaluate", "--population", ANCESTOR, "--clock", "--duration", "1"], "fitness.json"),
@@ -122,5 +124,6 @@ def test_a_full_disk_names_the_users_file_and_leaves_nothing(tmp_path):
     result = selfcause("simulate", "--genome", ANCESTOR, "--clock", "--interference", "none", "--lam", "0",
                        "--duration", "20", "--out", str(out), limits={resource.RLIMIT_FSIZE: 100_000})
     line = one_line(result, str(out))
-    assert ".selfcause-" not in line and ".tmp" not in line
-    assert os.listdir(tmp_path) == []
+    assert ".selfcause-" not in line
+    assert ".tmp" not in line
+    assert [p.name for p in tmp_path.iterdir()] == []

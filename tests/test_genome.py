@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import pickle
+import re
 import stat
 import sys
 
@@ -77,7 +78,8 @@ def rejects(data, *fragments: str, source: str = "g.json", population: bool = Fa
 
 def check_message(error: GenomeFileError, source: str | None, *fragments: str) -> str:
     message = str(error)
-    assert "\n" not in message and "\r" not in message, message
+    assert "\n" not in message, message
+    assert "\r" not in message, message
     if source is not None:
         assert message.startswith(f"{source}: "), message
     for fragment in fragments:
@@ -151,7 +153,7 @@ def test_arrays_are_read_only_float64():
         assert array.dtype == np.float64
         assert array.shape == shape
         assert not array.flags.writeable
-        with pytest.raises(ValueError):
+        with pytest.raises(ValueError, match="read-only"):
             array[0] = 1.0
     assert not pickle.loads(pickle.dumps(g)).weights.flags.writeable
     assert pickle.loads(pickle.dumps(g)) == g
@@ -169,9 +171,12 @@ def test_from_arrays_copies_its_input():
 def test_population_arrays_round_trip():
     pop = parse_population_text(json.dumps(population_dict(5, seed=7)))
     tau, bias, weights = pop.arrays()
-    assert tau.shape == (5, N) and bias.shape == (5, N) and weights.shape == (5, N, N)
+    assert tau.shape == (5, N)
+    assert bias.shape == (5, N)
+    assert weights.shape == (5, N, N)
     for array in (tau, bias, weights):
-        assert array.dtype == np.float64 and array.flags.c_contiguous
+        assert array.dtype == np.float64
+        assert array.flags.c_contiguous
     again = Population.from_arrays(tau, bias, weights, meta=pop.meta, names=[g.name for g in pop])
     assert [bits(g) for g in again] == [bits(g) for g in pop]
     assert again.meta == pop.meta
@@ -609,7 +614,8 @@ def test_direct_construction_validates():
 def test_validate_false_skips_value_checks_only():
     d = genome_dict(0)
     g = Genome.from_arrays(np.zeros(N), d["bias"], d["weights"], validate=False)
-    assert not g.tau.any() and not g.tau.flags.writeable
+    assert not g.tau.any()
+    assert not g.tau.flags.writeable
     with pytest.raises(GenomeFileError):
         Genome.from_arrays(np.zeros(N + 1), d["bias"], d["weights"], validate=False)
 
@@ -642,7 +648,8 @@ def test_population_meta_checks():
         Population((g, g), {"fitness": [1.0]})
     check_message(info.value, None, "fitness: ", "2 numbers")
     pop = Population([g, g], {"fitness": np.array([1.0, 2.0])})
-    assert pop.meta["fitness"] == [1.0, 2.0] and isinstance(pop.genomes, tuple)
+    assert pop.meta["fitness"] == [1.0, 2.0]
+    assert isinstance(pop.genomes, tuple)
 
 
 # --- failed saves -----------------------------------------------------------------
@@ -662,7 +669,7 @@ def test_unserialisable_metadata_leaves_existing_file(tmp_path):
         save_genome(path, bad)
     check_message(info.value, str(path), "provenance.made_by: cannot be written as JSON")
     assert path.read_bytes() == before
-    assert os.listdir(tmp_path) == ["g.json"]
+    assert [p.name for p in tmp_path.iterdir()] == ["g.json"]
 
 
 def test_nan_metadata_is_not_written(tmp_path):
@@ -673,7 +680,7 @@ def test_nan_metadata_is_not_written(tmp_path):
         save_genome(path, bad)
     check_message(info.value, str(path), "fitness: cannot be written as JSON")
     assert path.read_bytes() == before
-    assert os.listdir(tmp_path) == ["g.json"]
+    assert [p.name for p in tmp_path.iterdir()] == ["g.json"]
 
 
 def test_numpy_metadata_is_written_as_plain_json(tmp_path):
@@ -692,7 +699,7 @@ def test_saving_wrong_type(tmp_path):
     with pytest.raises(GenomeFileError):
         save_population(path, Genome.from_json_dict(genome_dict(0)))  # type: ignore[arg-type]
     assert path.read_bytes() == before
-    assert os.listdir(tmp_path) == ["g.json"]
+    assert [p.name for p in tmp_path.iterdir()] == ["g.json"]
 
 
 def test_save_into_missing_directory(tmp_path):
@@ -700,7 +707,7 @@ def test_save_into_missing_directory(tmp_path):
     with pytest.raises(GenomeFileError) as info:
         save_genome(path, Genome.from_json_dict(genome_dict(0)))
     check_message(info.value, str(path), "does not exist")
-    assert os.listdir(tmp_path) == []
+    assert [p.name for p in tmp_path.iterdir()] == []
 
 
 @pytest.mark.parametrize("step", ["fsync", "replace"])
@@ -716,7 +723,7 @@ def test_failure_while_writing_leaves_no_temporary_file(tmp_path, monkeypatch, s
     monkeypatch.undo()
     check_message(info.value, str(path), "cannot write: No space left on device")
     assert path.read_bytes() == before
-    assert os.listdir(tmp_path) == ["g.json"]
+    assert [p.name for p in tmp_path.iterdir()] == ["g.json"]
 
 
 def test_interrupted_write_leaves_no_temporary_file(tmp_path, monkeypatch):
@@ -730,7 +737,7 @@ def test_interrupted_write_leaves_no_temporary_file(tmp_path, monkeypatch):
         save_genome(path, Genome.from_json_dict(genome_dict(2)))
     monkeypatch.undo()
     assert path.read_bytes() == before
-    assert os.listdir(tmp_path) == ["g.json"]
+    assert [p.name for p in tmp_path.iterdir()] == ["g.json"]
 
 
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX permissions")
@@ -743,7 +750,7 @@ def test_saved_file_mode(tmp_path):
 
 
 def test_error_is_a_value_error_and_pickles():
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=re.escape("g.json: missing field 'format'")):
         parse_genome_text("{}", "g.json")
     error = GenomeFileError("bad", "tau[1]", "g.json")
     again = pickle.loads(pickle.dumps(error))

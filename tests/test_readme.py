@@ -20,7 +20,8 @@ def test_readme_opens_with_two_commands_and_ci_runs_the_second():
     ci = [line for line in (ROOT / ".ci" / "run").read_text().splitlines()
           if line.strip() and not line.startswith(("#", "set ", "cd "))]
     assert ci == [commands[1]]
-    assert "pytest" in commands[1] and ".[test]" in commands[1]
+    assert "pytest" in commands[1]
+    assert ".[test]" in commands[1]
     assert commands[0].startswith("pip install -e .")
 
 
@@ -33,7 +34,7 @@ def test_the_library_snippet_runs_and_its_comments_hold(tmp_path, monkeypatch):
     (snippet,) = [block for block in _python_blocks() if "dask_jobqueue" not in block]
     monkeypatch.chdir(tmp_path)  # it must not depend on the working directory
     namespace: dict = {}
-    exec(compile(snippet, "README.md", "exec"), namespace)  # noqa: S102 - the project's own README
+    exec(compile(snippet, "README.md", "exec"), namespace)  # the project's own README
     assert repr(namespace["ancestor"]) in snippet  # the printed line shown is the real one
     assert repr(namespace["run"]).startswith("Trajectories(12 lights x 5001 samples, squared λ=0.5 T=50")
     assert int((namespace["lesioned"].final_distance < 0.5).sum()) == 6

@@ -69,13 +69,15 @@ def test_files_record_condition_seed_generations_and_fitness(name):
         assert meta["condition"] == {"interference": e.interference, "lam": e.lam, "duration": e.duration}
         assert len(population) == meta["population_size"] == 50
         fitness = np.array(meta["fitness"])
-        assert fitness.shape == (50,) and np.all(np.diff(fitness) >= 0)
+        assert fitness.shape == (50,)
+        assert np.all(np.diff(fitness) >= 0)
         assert (DATA / "history" / f"{stem}.csv").exists() or stem == name != "ancestor"
         if name == "ancestor":
             assert (meta["seed"], meta["generations"], meta["from"]) == (
                 ANCESTOR_SEED, ANCESTOR_GENERATIONS, "random")
         else:
-            assert meta["generations"] == DESCENDANT_GENERATIONS and meta["from"] == "ancestor.json"
+            assert meta["generations"] == DESCENDANT_GENERATIONS
+            assert meta["from"] == "ancestor.json"
             assert meta["seed"] in DESCENDANT_SEEDS[name]
     # the recorded fitness is the fast core's clock fitness of the member
     np.testing.assert_allclose(evaluate(solution(name), "clock", condition_of(name))[0],
@@ -102,7 +104,7 @@ def test_the_solution_is_the_fittest_member_over_the_replicates(name):
 
 def check_with_reference(name, lights):
     genome, condition = solution(name), condition_of(name)
-    run, late = long_run(name)
+    run, _late = long_run(name)
     early = run.t <= condition.duration + 1e-9
     ends, fars = [], []
     for index in lights:
@@ -126,7 +128,7 @@ def test_solution_stays_within_one_of_every_clock_light_for_50_to_200(name):
     far = run.distance()[:, late].max(axis=1)
     assert far.max() < 1.0, dict(zip(range(1, 13), np.round(far, 3), strict=True))
     if name == "ancestor":
-        assert run.distance()[:, int(round(condition_of(name).duration / 0.01))].max() < 0.5
+        assert run.distance()[:, round(condition_of(name).duration / 0.01)].max() < 0.5
     else:
         # the independent model agrees on the two lights where the solution strays farthest
         _, fars = check_with_reference(name, np.argsort(far)[-2:])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -12,7 +13,7 @@ from selfcause.lights import clock_lights, square_lights
 from selfcause.sim import MAX_DURATION, Condition, Probe, evaluate, parse_lights, simulate
 
 
-@pytest.mark.parametrize("changes, field", [
+@pytest.mark.parametrize(("changes", "field"), [
     ({"interference": "cubic"}, "interference"),
     ({"lam": 1.5}, "lam"), ({"lam": -0.1}, "lam"), ({"lam": float("nan")}, "lam"),
     ({"lam": "a lot"}, "lam"),
@@ -21,13 +22,13 @@ from selfcause.sim import MAX_DURATION, Condition, Probe, evaluate, parse_lights
     ({"lesions": frozenset({"brain-left"})}, "lesion"),
 ])
 def test_bad_conditions_are_refused_with_a_message_naming_the_field(changes, field):
-    with pytest.raises(ValueError) as info:
+    with pytest.raises(ValueError, match=f"^{re.escape(field)}") as info:
         Condition(**changes)
     message = str(info.value)
-    assert message.startswith(field) and "\n" not in message
+    assert "\n" not in message
 
 
-@pytest.mark.parametrize("text, field", [
+@pytest.mark.parametrize(("text", "field"), [
     ("up,spike,1,1,1", "probe side"), ("left,zap,1,1,1", "probe kind"),
     ("left,spike,1,0,1", "probe duration"), ("left,spike,-1,1,1", "probe onset"),
     ("left,spike,1,1,nan", "probe amplitude"), ("left,spike,1,1", "probe"),
@@ -42,11 +43,15 @@ def test_probe_shapes():
     square = Probe("left", "square", 1.0, 2.0, 3.0).values(t)
     np.testing.assert_array_equal(square, np.where((t >= 1) & (t < 3), 3.0, 0.0))
     plateau = Probe("left", "plateau", 1.0, 2.0, 3.0).values(t)
-    assert plateau[t < 1].max() == 0 and plateau[-1] == 3.0 and plateau[3] == pytest.approx(0.75)
+    assert plateau[t < 1].max() == 0
+    assert plateau[-1] == 3.0
+    assert plateau[3] == pytest.approx(0.75)
     spike = Probe("left", "spike", 1.0, 0.5, 2.0).values(t)
-    assert spike[2] == 2.0 and spike[3] == pytest.approx(2 * math.exp(-1))
+    assert spike[2] == 2.0
+    assert spike[3] == pytest.approx(2 * math.exp(-1))
     both = Probe("left", "spike-and-plateau", 1.0, 0.5, 2.0).values(t)
-    assert both[2] == 2.0 and both[-1] == pytest.approx(1.0, abs=1e-3)
+    assert both[2] == 2.0
+    assert both[-1] == pytest.approx(1.0, abs=1e-3)
 
 
 def test_condition_gains_follow_lesions_and_the_light():
@@ -74,7 +79,7 @@ def test_square_lights_form_a_square_of_radius_three():
 def test_negative_and_bad_light_texts():
     assert parse_lights(["-1.5,2", "3,-0"]) == [(-1.5, 2.0), (3.0, -0.0)]
     for bad in ("1", "1,2,3", "a,b", "nan,1", "1,inf"):
-        with pytest.raises(ValueError, match="^light"):
+        with pytest.raises(ValueError, match=r"^light"):
             parse_lights([bad])
 
 
@@ -111,7 +116,7 @@ def test_evaluate_is_the_mean_over_lights_of_simulate():
 
 def test_bad_lights_are_refused():
     for bad in ([], [(0, float("nan"))], "square", [("a", 1)]):
-        with pytest.raises(ValueError, match="^lights"):
+        with pytest.raises(ValueError, match=r"^lights"):
             simulate(random_genome(1), bad, duration=1)
 
 

@@ -47,8 +47,7 @@ TIMEOUT = 240
 @pytest.fixture(scope="module")
 def start(tmp_path_factory):
     """A 10-member start population (the ancestor's first ten), so each run takes a second or two."""
-    ancestor = load_population(os.path.join(os.path.dirname(__file__), "..", "data", "populations",
-                                            "ancestor.json"))
+    ancestor = load_population(Path(__file__).parent.parent / "data" / "populations" / "ancestor.json")
     path = tmp_path_factory.mktemp("start") / "ancestor10.json"
     save_population(path, Population(ancestor.genomes[:10], {"name": "ancestor10"}))
     return str(path)
@@ -84,21 +83,21 @@ def sweep_command(out, start, *extra, kinds="none,sigmoid", seeds="1,2"):
 
 
 def listing(folder):
-    return sorted(os.listdir(folder))
+    return sorted(p.name for p in Path(folder).iterdir())
 
 
 def assert_same_runs(sweep_dir, references, names=NAMES):
     for name in names:
-        ours, theirs = os.path.join(sweep_dir, "runs", name), os.path.join(references, name)
+        ours, theirs = Path(sweep_dir) / "runs" / name, Path(references) / name
         assert listing(ours) == listing(theirs) == sorted(RUN_FILES), name
         for file in RUN_FILES:
-            with open(os.path.join(ours, file), "rb") as a, open(os.path.join(theirs, file), "rb") as b:
-                assert a.read() == b.read(), f"{name}/{file} differs from selfcause evolve's"
+            assert (ours / file).read_bytes() == (theirs / file).read_bytes(), \
+                f"{name}/{file} differs from selfcause evolve's"
 
 
 def history_rows(sweep_dir, name) -> int:
     try:
-        with open(os.path.join(sweep_dir, "runs", name, "history.csv")) as fh:
+        with (Path(sweep_dir) / "runs" / name / "history.csv").open() as fh:
             return sum(1 for _ in fh) - 1
     except OSError:
         return 0
@@ -127,10 +126,11 @@ def test_a_sweep_of_two_kinds_and_two_seeds_equals_four_evolve_runs_file_for_fil
     assert done.returncode == 0, done.stderr
     assert "4 of 4 runs done, 0 failed" in done.stdout
     assert_same_runs(out, references)
-    assert sorted(os.listdir(out)) == ["runs", "status", "summary.csv", "summary.parquet", "sweep.json"]
+    assert listing(out) == ["runs", "status", "summary.csv", "summary.parquet", "sweep.json"]
 
     record = json.loads((out / "sweep.json").read_text())
-    assert record["format"] == SWEEP_FORMAT and record["version"]
+    assert record["format"] == SWEEP_FORMAT
+    assert record["version"]
     assert record["grid"] == {"kinds": ["none", "sigmoid"], "lams": [0.5], "duration": 4.0, "generations": G,
                               "seeds": [1, 2], "mutation": 0.04, "from": start,
                               "from_sha256": record["grid"]["from_sha256"]}
@@ -140,14 +140,18 @@ def test_a_sweep_of_two_kinds_and_two_seeds_equals_four_evolve_runs_file_for_fil
     assert list(csv.columns) == list(parquet.columns) == list(SUMMARY_COLUMNS)
     assert list(csv["run"]) == NAMES
     for frame in (csv, parquet):
-        assert (frame["status"] == "done").all() and (frame["generations_done"] == G).all()
+        assert (frame["status"] == "done").all()
+        assert (frame["generations_done"] == G).all()
         assert (frame["seconds"] > 0).all()
     for name, best, median in zip(csv["run"], csv["best_fitness"], csv["median_fitness"], strict=True):
         fitness = json.loads((references / name / "population.json").read_text())["fitness"]
-        assert best == fitness[0] and median == statistics.median(fitness)
+        assert best == fitness[0]
+        assert median == statistics.median(fitness)
     for name in NAMES:
         status = json.loads((out / "status" / f"{name}.json").read_text())
-        assert status["status"] == "done" and status["seconds"] > 0 and status["generation"] == G
+        assert status["status"] == "done"
+        assert status["seconds"] > 0
+        assert status["generation"] == G
 
 
 def test_a_random_start_without_from_equals_evolve_from_random(tmp_path):
@@ -171,7 +175,7 @@ def test_a_custom_psi_sweep_equals_evolve_with_that_psi(tmp_path, start):
                           capture_output=True, text=True, timeout=TIMEOUT)
     assert done.returncode == 0, done.stderr
     name = f"custom-lam{float(LAM):g}-T{float(T):g}-s4"
-    command = evolve_command("custom", 4, ref / name, start=start, generations=20) + ["--psi", psi]
+    command = [*evolve_command("custom", 4, ref / name, start=start, generations=20), "--psi", psi]
     made = subprocess.run(command, capture_output=True, text=True, timeout=TIMEOUT)
     assert made.returncode == 0, made.stderr
     assert_same_runs(out, ref, [name])
@@ -225,7 +229,7 @@ def test_ctrl_c_stops_every_run_at_a_checkpoint_and_resume_finishes_them_identic
         wait_until(lambda: any(100 <= history_rows(out, n) < G - 100 for n in NAMES), "a run under way",
                    process=sweep)
         os.killpg(sweep.pid, signal.SIGINT)
-        stdout, stderr = sweep.communicate(timeout=TIMEOUT)
+        _stdout, stderr = sweep.communicate(timeout=TIMEOUT)
     finally:
         if sweep.poll() is None:
             os.killpg(sweep.pid, signal.SIGKILL)
@@ -234,11 +238,13 @@ def test_ctrl_c_stops_every_run_at_a_checkpoint_and_resume_finishes_them_identic
     assert "Traceback" not in stderr
     summary = pd.read_csv(out / "summary.csv")
     unfinished = summary[summary["status"] != "done"]
-    assert len(unfinished) >= 1 and set(unfinished["status"]) <= {"stopped", "pending"}
+    assert len(unfinished) >= 1
+    assert set(unfinished["status"]) <= {"stopped", "pending"}
     for name in summary.loc[summary["status"] == "stopped", "run"]:
         status = json.loads((out / "status" / f"{name}.json").read_text())
-        assert status["status"] == "stopped" and status["generation"] == history_rows(out, name)
-        assert not [f for f in os.listdir(out / "runs" / name) if f.endswith(".tmp")]
+        assert status["status"] == "stopped"
+        assert status["generation"] == history_rows(out, name)
+        assert not [f for f in listing(out / "runs" / name) if f.endswith(".tmp")]
 
     resumed = subprocess.run(sweep_command(out, start, "--workers", "2", "--resume"), capture_output=True,
                              text=True, timeout=TIMEOUT)
@@ -274,11 +280,13 @@ def test_an_adopted_folder_resumes_and_a_damaged_run_is_recorded_failed(tmp_path
     assert "(3 to run)" in done.stdout
     assert_same_runs(out, references, [finished, partial, absent])
     summary = pd.read_csv(out / "summary.csv").set_index("run")
-    assert summary.loc[finished, "seconds"] == 12.5 and summary.loc[finished, "status"] == "done"
+    assert summary.loc[finished, "seconds"] == 12.5
+    assert summary.loc[finished, "status"] == "done"
     assert summary.loc[damaged, "status"] == "failed"
     assert "checkpoint" in summary.loc[damaged, "error"]
     status = json.loads((out / "status" / f"{damaged}.json").read_text())
-    assert status["status"] == "failed" and "checkpoint" in status["error"]
+    assert status["status"] == "failed"
+    assert "checkpoint" in status["error"]
     assert list(summary.loc[[partial, absent], "status"]) == ["done", "done"]
 
 
@@ -293,18 +301,18 @@ def test_local_workers_are_spawned_after_numba_ran_even_if_dask_is_told_to_fork(
 
     evaluate(load_population(_sweep_probes.ANCESTOR), "clock", duration=1.0)
     assert numba_parallel._is_initialized  # this process has run Numba's OpenMP threads
-    with dask.config.set({"distributed.worker.multiprocessing-method": "fork"}):
-        with open_client(workers=2, threads_per_worker=2) as client:
-            facts = client.run(_sweep_probes.worker_facts)
-            assert len(facts) == 2
-            for fact in facts.values():  # a forked worker would hold this process's modules
-                assert fact == {"numba_imported": False, "kernels_imported": False, "spawned_child": True,
-                                "env": "2"}
-            # NUMBA_NUM_THREADS took effect; a task asking for fewer threads gets fewer
-            first = sorted(facts)[0]
-            on_first = dict(pure=False, workers=[first])
-            assert client.submit(_sweep_probes.task_threads, 2, **on_first).result() == (2, 2, 50)
-            assert client.submit(_sweep_probes.task_threads, 1, **on_first).result() == (2, 1, 50)
+    with (dask.config.set({"distributed.worker.multiprocessing-method": "fork"}),
+          open_client(workers=2, threads_per_worker=2) as client):
+        facts = client.run(_sweep_probes.worker_facts)
+        assert len(facts) == 2
+        for fact in facts.values():  # a forked worker would hold this process's modules
+            assert fact == {"numba_imported": False, "kernels_imported": False, "spawned_child": True,
+                            "env": "2"}
+        # NUMBA_NUM_THREADS took effect; a task asking for fewer threads gets fewer
+        first = sorted(facts)[0]
+        on_first = dict(pure=False, workers=[first])
+        assert client.submit(_sweep_probes.task_threads, 2, **on_first).result() == (2, 2, 50)
+        assert client.submit(_sweep_probes.task_threads, 1, **on_first).result() == (2, 1, 50)
 
 
 # --- bad input: exit 2, one line, nothing written ---------------------------------------------
@@ -316,7 +324,7 @@ def _closed_port() -> int:
         return s.getsockname()[1]
 
 
-@pytest.mark.parametrize("change, words", [
+@pytest.mark.parametrize(("change", "words"), [
     ({"--interference": "none,cubic"}, "unknown kind 'cubic'"),
     ({"--lam": "1.5"}, "must be in [0, 1]"),
     ({"--lam": "-0.1"}, "must be in [0, 1]"),
@@ -344,7 +352,9 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, start, cha
     result = subprocess.run(argv, capture_output=True, text=True, timeout=60, cwd=tmp_path)
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("selfcause sweep: error: ") and words in lines[0], lines
+    assert len(lines) == 1, lines
+    assert lines[0].startswith("selfcause sweep: error: "), lines
+    assert words in lines[0], lines
     assert result.stdout == ""
     assert not (tmp_path / "sweep").exists()
     assert time.monotonic() - started < 30  # an unreachable scheduler fails fast
@@ -371,16 +381,20 @@ def test_a_folder_holding_another_sweeps_grid_is_refused_untouched(tmp_path, sta
 
 
 def test_seed_specs_and_the_papers_durations():
-    assert parse_seeds("3..6") == (3, 4, 5, 6) and parse_seeds("9,2,5") == (9, 2, 5)
+    assert parse_seeds("3..6") == (3, 4, 5, 6)
+    assert parse_seeds("9,2,5") == (9, 2, 5)
     assert parse_seeds("5..4") == ()
     with pytest.raises(SweepError, match="--seeds"):
         parse_seeds("a..b")
     grid = check_grid(Grid(("sinusoidal", "none", "squared", "sigmoid"), (0.5, 0.25), "paper", 10, (2, 1)))
-    assert grid.kinds == ("none", "sigmoid", "squared", "sinusoidal") and grid.lams == (0.25, 0.5)
+    assert grid.kinds == ("none", "sigmoid", "squared", "sinusoidal")
+    assert grid.lams == (0.25, 0.5)
     names = [spec.name for spec in grid.runs()]
     assert names[:4] == ["none-lam0.25-T10-s1", "none-lam0.5-T10-s1", "sigmoid-lam0.25-T10-s1",
                          "sigmoid-lam0.5-T10-s1"]
-    assert "squared-lam0.5-T20-s2" in names and "sinusoidal-lam0.25-T20-s1" in names and len(names) == 16
+    assert "squared-lam0.5-T20-s2" in names
+    assert "sinusoidal-lam0.25-T20-s1" in names
+    assert len(names) == 16
     with pytest.raises(SweepError, match="same run name"):
         check_grid(Grid(("none",), (0.5, 0.5000000001), 10.0, 10, (1,)))
 
@@ -398,8 +412,10 @@ def test_the_progress_bar_counts_runs_and_shows_the_dashboard():
     bar.run_ended(rows[0], rows)
     bar.close()
     text = stream.getvalue()
-    assert "2/8 runs" in text and "3/8 runs, 1 failed" in text
-    assert "dashboard http://127.0.0.1:8787/status" in text and text.endswith("\n")
+    assert "2/8 runs" in text
+    assert "3/8 runs, 1 failed" in text
+    assert "dashboard http://127.0.0.1:8787/status" in text
+    assert text.endswith("\n")
     quiet = io.StringIO()
     RunsBar(quiet).start({"total": 1, "todo": 1, "dashboard": None, "scheduler": "x"})
     assert quiet.getvalue() == ""
