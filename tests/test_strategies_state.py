@@ -73,4 +73,5 @@ def test_a_custom_psi_run_opens_on_explore_with_its_expression():
     assert "psi=" not in explore_href(StrategiesState("s"), frame, 0)
     href = explore_href(StrategiesState("s"), frame, 1)
     query = parse_qs(urlsplit(href).query)
-    assert query["interference"] == ["custom"] and query["psi"] == [psi]
+    assert query["interference"] == ["custom"]
+    assert query["psi"] == [psi]
