@@ -17,7 +17,7 @@ from selfcause.library import Library, Solution, cached_trace, clear_run_cache  
 from selfcause.params import INTERFERENCE_KINDS
 from selfcause.sim import LESIONS, Condition
 
-from ._common import message
+from ._common import graph_config, message
 from ._protocol import num_text, number, query_take, send_frame  # noqa: F401 (re-exported)
 
 OWN = "own"
@@ -204,7 +204,7 @@ def graph(graph_id: str, height: int, **config):
     """A dcc.Graph ``height`` pixels tall under a dcc.Loading spinner, blank until its callback fills it."""
     return dcc.Loading(type="circle", delay_show=300, overlay_style=LOADING_OVERLAY,
                        children=dcc.Graph(id=graph_id, style={"height": f"{height}px"}, figure=empty_figure(),
-                                          config={"displaylogo": False, **config}))
+                                          config=graph_config(**config)))
 
 
 def table(header: list, rows: list[list], class_name: str = "table", **kwargs) -> html.Table:

@@ -17,6 +17,33 @@ from selfcause.genome import GenomeFileError
 log = logging.getLogger("selfcause.app")
 
 
+GRAPH_CONFIG = {
+    "displaylogo": False,
+    "displayModeBar": "hover",  # shown while the pointer is over the figure
+    "modeBarButtonsToRemove": ["select2d", "lasso2d", "autoScale2d", "toggleSpikelines",
+                               "hoverClosestCartesian", "hoverCompareCartesian", "sendChartToCloud"],
+    "toImageButtonOptions": {"format": "png", "scale": 2},
+}
+"""The one configuration of every figure in the app: a mode bar on hover with zoom, pan, reset and
+the downloads. The camera saves a PNG (twice the screen's resolution); assets/figures.js adds the
+SVG button beside it and names both files after the figure (selfcause-ID.png, selfcause-ID.svg).
+No ``responsive``: dcc.Graph's own 'auto' already follows its box's width, and True would drop the
+heights the pages give their figures' boxes in assets/style.css."""
+
+
+def graph_config(**overrides) -> dict:
+    """:data:`GRAPH_CONFIG` with some keys changed (``scrollZoom=False``, ``static=True``...).
+
+    ``static=True``: a figure that does not move (no zoom, pan or hover), its mode bar keeping only
+    the PNG and SVG downloads (plotly's ``staticPlot`` would hide the mode bar, and the downloads).
+    """
+    config = dict(GRAPH_CONFIG)
+    if overrides.pop("static", False):
+        config.update(scrollZoom=False, doubleClick=False, showAxisDragHandles=False,
+                      modeBarButtons=[["toImage"]])
+    config.update(overrides)
+    return config
+
 
 class ServerBusy(Exception):
     """Every slot for heavy work is taken: the user is asked to try again (nothing is queued)."""

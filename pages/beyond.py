@@ -99,12 +99,12 @@ def layout(**query):
         html.Div(id=ID.condition, className="summary"),
         html.Div(id=ID.arenas, className="pair", children=[
             html.Div(children=[html.H3(id=ID.intact_title, children="Intact"),
-                               ui.graph(ID.intact, 440, displayModeBar=False)]),
+                               ui.graph(ID.intact, 440)]),
             html.Div(children=[html.H3(id=ID.replayed_title, children="Replayed"),
-                               ui.graph(ID.replayed, 440, displayModeBar=False)]),
+                               ui.graph(ID.replayed, 440)]),
         ]),
         html.Div(id=ID.robustness, hidden=state.view != "robustness",
-                 children=ui.graph(ID.robustness_graph, 460, displayModeBar=False)),
+                 children=ui.graph(ID.robustness_graph, 460)),
         html.Div(id=ID.table, className="table-scroll"),
         html.Div(id=ID.explain, className="key"),
     ])

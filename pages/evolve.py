@@ -22,7 +22,7 @@ from selfcause.jobs import JobSpec, JobStore, default_home
 from selfcause.library import default_library
 from selfcause.params import INTERFERENCE_KINDS
 
-from ._common import first, message, problem_text, query_string, safe_layout
+from ._common import first, graph_config, message, problem_text, query_string, safe_layout
 from ._protocol import Ids, UrlSync, outputs, unchanged, whole
 
 dash.register_page(__name__, path="/evolve", name="Evolve", title="selfcause: Evolve", order=8)
@@ -147,7 +147,7 @@ def layout(**query):
                              className="cta", style={"display": "none"}),
                 ]),
                 html.Div(id=ID.job_message),
-                dcc.Graph(id=ID.curve, className="curve-graph", config={"displaylogo": False},
+                dcc.Graph(id=ID.curve, className="curve-graph", config=graph_config(),
                           figure=fitness_figure([])),
                 html.Div(id=ID.job_details, className="summary"),
             ]),

@@ -35,7 +35,7 @@ from selfcause.params import INTERFERENCE_KINDS
 
 from . import _explore_state as st
 from ._analysis_common import label, orbit_chips, orbit_key, orbit_rule_box
-from ._common import message, problem_text, safe_layout
+from ._common import graph_config, message, problem_text, safe_layout
 from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged, upload_callback
 
 dash.register_page(__name__, path="/explore", name="Explore", title="selfcause: Explore", order=1)
@@ -130,7 +130,7 @@ def layout(**query):
                 html.Div(id=ID.message),
                 dcc.Loading(type="circle", delay_show=300, overlay_style=LOADING_OVERLAY,
                             children=dcc.Graph(id=ID.arena, className="arena-graph",
-                                               config={"displaylogo": False, "scrollZoom": False},
+                                               config=graph_config(scrollZoom=False),
                                                figure={"layout": {"xaxis": {"visible": False},
                                                                   "yaxis": {"visible": False}}})),
                 html.Div(className="time-row", children=[
@@ -151,7 +151,7 @@ def layout(**query):
                 html.H3(id=ID.series_title, className="series-title"),
                 dcc.Loading(type="circle", delay_show=300, overlay_style=LOADING_OVERLAY,
                             children=dcc.Graph(id=ID.timeseries, className="series-graph",
-                                               config={"displaylogo": False, "displayModeBar": False},
+                                               config=graph_config(),
                                                figure={"layout": {"xaxis": {"visible": False},
                                                                   "yaxis": {"visible": False}}})),
             ]),

@@ -87,9 +87,9 @@ def layout(**query):
         html.Div(id=ID.condition, className="summary"),
         html.Div(className="pair", children=[
             html.Div(children=[html.H3(id=ID.intact_title, children="Intact"),
-                               ui.graph(ID.intact, 470, displayModeBar=False)]),
+                               ui.graph(ID.intact, 470)]),
             html.Div(children=[html.H3(id=ID.lesioned_title, children="Lesioned"),
-                               ui.graph(ID.lesioned, 470, displayModeBar=False)]),
+                               ui.graph(ID.lesioned, 470)]),
         ]),
         html.Div(id=ID.key, className="key"),
         html.Div(id=ID.table, className="table-scroll"),

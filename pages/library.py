@@ -16,7 +16,7 @@ from dash import Input, Output, State, callback, dcc, html, no_update
 from selfcause import figures
 from selfcause.library import default_library
 
-from ._common import first, message, problem_text, query_string, safe_layout
+from ._common import first, graph_config, message, problem_text, query_string, safe_layout
 from ._protocol import Ids, UrlSync, download_callback, outputs, upload_callback
 
 dash.register_page(__name__, path="/library", name="Library", title="selfcause: Library", order=9)
@@ -99,7 +99,7 @@ def layout(**query):
         html.Div(id=ID.message),
         html.Div(className="viewer", children=[
             html.Div(id=ID.details, className="details"),
-            dcc.Graph(id=ID.genome, className="genome-graph", config={"displaylogo": False},
+            dcc.Graph(id=ID.genome, className="genome-graph", config=graph_config(),
                       figure={"layout": {"xaxis": {"visible": False}, "yaxis": {"visible": False}}}),
         ]),
     ])

@@ -15,7 +15,7 @@ from dash import MATCH, Input, Output, State, callback, clientside_callback, dcc
 
 from . import _analysis_paper as paper
 from ._analysis_common import LOADING_OVERLAY, empty_figure
-from ._common import first, message, problem_text, safe_layout
+from ._common import first, graph_config, message, problem_text, safe_layout
 from ._protocol import Ids, download_callback, send_frame
 
 dash.register_page(__name__, path="/paper", name="Paper figures", title="selfcause: the paper's figures",
@@ -44,7 +44,7 @@ def _card(fig: paper.PaperFigure):
             dcc.Loading(type="circle", delay_show=200, overlay_style=LOADING_OVERLAY, children=dcc.Graph(
                 id={"type": ID.graph, "index": key}, className=f"paper-graph paper-graph-{fig.page}-{part}",
                 figure=empty_figure(),
-                config={"displaylogo": False, "displayModeBar": False})),
+                config=graph_config())),
             html.Div(id={"type": ID.note, "index": key}, className="hint paper-note"),
         ]))
     status = STATUS_CLASS[fig.status]

@@ -98,7 +98,7 @@ def layout(**query):
     ], main=[
         html.Div(id=ID.message),
         html.Div(id=ID.condition, className="summary"),
-        ui.graph(ID.graph, 760, displayModeBar=False),
+        ui.graph(ID.graph, 760),
         html.H3(id=ID.table_title, children="Response to the probe"),
         html.Div(id=ID.table),
     ])

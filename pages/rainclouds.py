@@ -67,7 +67,7 @@ def layout(**query):
     ], main=[
         html.Div(id=ID.message),
         html.Div(id=ID.conditions, className="summary"),
-        ui.graph(ID.graph, 540, displayModeBar=False),
+        ui.graph(ID.graph, 540),
         html.Div(className="key", children=(
             "Each solution's cloud pools every sample (Δt = 0.01) of both motors on all 12 clock "
             "lights within the window. Box: quartiles with the median as a line; × the mean; "

@@ -29,11 +29,11 @@ from selfcause.figures_census import SIDES, label_counts_figure, threshold_scatt
 from selfcause.library import default_library
 
 from ._analysis_common import label
-from ._common import message, problem_text, safe_layout
+from ._common import graph_config, message, problem_text, safe_layout
 from ._protocol import Ids, UrlSync, outputs, unchanged
 from ._strategies_state import ANY, TABLE_COLUMNS, explore_href, from_query, from_values, selected, table_rows
 
-GRAPH_CONFIG = {"displaylogo": False}
+GRAPH_CONFIG = graph_config()
 URL = UrlSync("st")
 
 dash.register_page(__name__, path="/strategies", name="Strategies", title="selfcause: Strategies", order=6)
