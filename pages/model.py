@@ -17,7 +17,7 @@ from dash import Input, callback, dcc, html, no_update
 from selfcause import figures
 from selfcause.params import DEFAULT_PARAMS as P
 
-from ._common import message, problem_text, safe_layout
+from ._common import graph_config, message, problem_text, safe_layout
 from ._protocol import Field, Ids, PageState, UrlSync, num_text, outputs, safe_float
 
 dash.register_page(__name__, path="/", name="Model", title="selfcause: the model", order=0)
@@ -64,13 +64,17 @@ and the input neurons receive $I_1 = \omega_I\, s'_L$ and $I_2 = \omega_I\, s'_R
 CTRNN = r"""
 ### The CTRNN and the body
 
-$$ \tau_i\,\dot y_i = -y_i + \sum_j \omega_{{ij}}\,\sigma(y_j + \beta_j) + I_i, \qquad \sigma(x) = \frac{{1}}{{1 + e^{{-x}}}} $$
+$$ \tau_i\,\dot y_i = -y_i + \sum_j \omega_{{ij}}\,\sigma(y_j + \beta_j) + I_i, $$
+
+$$ \sigma(x) = \frac{{1}}{{1 + e^{{-x}}}}, $$
 
 with $\omega_{{ij}}$ the weight from neuron $j$ to neuron $i$. The motors are
 $m = 2/(1 + e^{{-y/\sqrt{{\omega_{{max}}}}}}) - 1 \in (-1, 1)$ of the states of neurons 9 and 10
 ($\omega_{{max}} = {wmax:g}$), and the body moves by
 
-$$ \dot x = (m_L + m_R)\cos\alpha, \quad \dot y = (m_L + m_R)\sin\alpha, \quad \dot\alpha = (m_R - m_L)\, r. $$
+$$ \dot x = (m_L + m_R)\cos\alpha, \qquad \dot y = (m_L + m_R)\sin\alpha, $$
+
+$$ \dot\alpha = (m_R - m_L)\, r. $$
 
 Everything is integrated by Euler steps of $\Delta t = {dt:g}$ from $x = y = 0$, $\alpha = \pi/2$ (facing
 $+y$). Fitness (lower is better) is the time-weighted mean squared distance to the light,
@@ -133,8 +137,8 @@ def layout(**query):
                 dcc.Markdown(_fmt(CTRNN), mathjax=True),
             ]),
             html.Div(className="model-figures", children=[
-                dcc.Graph(id=ID.robot, figure=figures.robot_figure(), className="robot-graph",
-                          config={"displayModeBar": False, "staticPlot": True}),
+                dcc.Graph(id=ID.robot, className="robot-graph", config=graph_config(static=True),
+                          figure=figures.robot_figure().update_layout(dragmode=False, hovermode=False)),
                 html.Div("The robot at the start, facing +y: wheels at ±π/2, light sensors (yellow) at ±π/3.",
                          className="caption"),
                 html.H3("Interference functions (the paper's Figure 4)"),
@@ -160,7 +164,7 @@ def layout(**query):
                 ]),
                 html.Div(id=ID.message),
                 dcc.Graph(id=ID.psi, className="psi-graph", figure=figure,
-                          config={"displaylogo": False, "displayModeBar": False}),
+                          config=graph_config()),
                 html.Div(className="caption", children=(
                     "Left: the mixed input s′ = λψ(m) + (1 − λ)s (solid) and ψ(m) (dotted) against the motor "
                     "activity m. Right: the sinusoidal function follows the history of m (orange): its phase "
