@@ -107,3 +107,59 @@ def text(br, selector):
 def query(br):
     """The current URL's query parameters (the last value of each)."""
     return {k: v[-1] for k, v in parse_qs(urlparse(br.driver.current_url).query).items()}
+
+
+WINDOW = (1280, 800)
+"""The session browser's viewport (benchmarks/chromium.py): :func:`viewport` puts it back."""
+
+
+class viewport:  # noqa: N801 (used as ``with viewport(br, 768, 1024):``)
+    """The browser's viewport this many CSS pixels wide and tall for the with block, then 1280×800 again."""
+
+    def __init__(self, br, width: int, height: int):
+        self.br, self.size = br, (width, height)
+
+    @staticmethod
+    def set(br, width: int, height: int):
+        br.driver.execute_cdp_cmd("Emulation.setDeviceMetricsOverride",
+                                  {"width": width, "height": height, "deviceScaleFactor": 1, "mobile": False})
+
+    def __enter__(self):
+        self.set(self.br, *self.size)
+        return self.br
+
+    def __exit__(self, *exc):
+        self.set(self.br, *WINDOW)
+
+
+FIGURES_JS = """
+const shown = (el) => el.offsetParent !== null && el.getBoundingClientRect().width > 0;
+const plots = Array.from(document.querySelectorAll('.js-plotly-plot')).filter(shown);
+return {
+    loading: document.querySelectorAll('[data-dash-is-loading="true"]').length,
+    plots: plots.map(gd => {
+        const r = gd.getBoundingClientRect();
+        const buttons = Array.from(gd.querySelectorAll('.modebar-btn'))
+            .map(b => b.getAttribute('data-title'));
+        return {id: (gd.closest('[id]') || {}).id || '', drawn: !!(gd._fullLayout && gd._fullData),
+                left: r.left, right: r.right, width: r.width, height: r.height, buttons: buttons};
+    }),
+    scrollWidth: document.documentElement.scrollWidth,
+    innerWidth: window.innerWidth,
+};
+"""
+
+
+def figures(br):
+    """The shown figures (id, drawn, box, mode bar button titles), the page's scrollWidth and innerWidth."""
+    return br.driver.execute_script(FIGURES_JS)
+
+
+def wait_for_figures(br, timeout=60, at_least=1):
+    """Wait until the page shows ``at_least`` figures, all drawn, and nothing loading; return figures()."""
+    def ready():
+        found = figures(br)
+        plots = found["plots"]
+        done = len(plots) >= at_least and all(p["drawn"] for p in plots) and not found["loading"]
+        return found if done else None
+    return wait_for(ready, timeout=timeout, what=f"{at_least}+ drawn figures")
