@@ -9,7 +9,7 @@ lesions and λ robustness (beyond.py), time windows (windows.py).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -54,7 +54,8 @@ from .windows import RAINCLOUD_WINDOW, REACH_THRESHOLD, samples_within, window_m
 __all__ = [
     # this module
     "BoxStats", "box_stats", "density", "motor_samples", "LesionComparison", "compare_lesion",
-    "probe_response", "raincloud_rows", "motor_frame", "runs_frame",
+    "probe_response", "raincloud_rows", "motor_frame", "runs_frame", "psi_samples", "one_light",
+    "threshold_shares",
     # windows.py
     "RAINCLOUD_WINDOW", "REACH_THRESHOLD", "window_mask",
     # orbits.py
@@ -127,6 +128,35 @@ def motor_samples(run: Trajectories, window=RAINCLOUD_WINDOW, squared: bool = Fa
         values = run.column(name)[:, mask].ravel()
         out[name] = values * values if squared else values
     return out
+
+
+def psi_samples(run: Trajectories, window=RAINCLOUD_WINDOW) -> dict:
+    """{'motor_left': ψ_L values, 'motor_right': ψ_R values} pooled over lights within the window.
+
+    The interference ψ each motor made under the run's own function (as recorded: a sinusoid's phase
+    and a custom ψ included; 0 everywhere under ``none``), keyed by motor like :func:`motor_samples`.
+    """
+    mask = samples_within(run, window)
+    return {f"motor_{side}": run.column(f"psi_{side}")[:, mask].ravel() for side in ("left", "right")}
+
+
+def one_light(run: Trajectories, index: int) -> Trajectories:
+    """The run restricted to its light ``index`` (0 for the first), for measures that pool over lights."""
+    if not 0 <= index < run.labels.size:
+        raise ValueError(f"light: expected an index 0..{run.labels.size - 1}, got {index}")
+    part = slice(index, index + 1)
+    return replace(run, lights=run.lights[part], labels=run.labels[part], data=run.data[part],
+                   fitness=run.fitness[part], final=run.final[part])
+
+
+def threshold_shares(run: Trajectories, window, threshold: float | None = None) -> dict:
+    """{'left': share, 'right': share} of the samples within ``window`` (pooled over the run's lights)
+    where |m| < threshold on that side: the census's measure (:func:`below_threshold_share`).
+
+    threshold defaults to the run's sigmoid threshold p (``run.condition.params.sigmoid_p``).
+    """
+    p = run.condition.params.sigmoid_p if threshold is None else threshold
+    return {side: below_threshold_share(run, side, window, p) for side in ("left", "right")}
 
 
 # --- lesions -----------------------------------------------------------------------------------

@@ -56,6 +56,7 @@ __all__ = [
     "robot_figure",
     "robot_pose",
     "sample_at",
+    "sigmoid_threshold_shapes",
     "timeseries_figure",
 ]
 
@@ -212,7 +213,8 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
     stimulation s, interference ψ, mixed input s′ = λψ + (1 − λ)s); the motors
     m_L, m_R and the net m_L + m_R; the neuron outputs σ(y_i + β_i) as a heatmap
     (the states y_i if no genome is given). A dotted vertical line (layout shape
-    0) marks time ``t``.
+    0) marks time ``t``; under the sigmoid interference, dashed lines on the motor row mark
+    |m| = p, its threshold (:func:`sigmoid_threshold_shapes`).
     """
     index = decimation(run.t.size, max_points)
     time = _f32(run.t[index])
@@ -267,6 +269,7 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
         "shapes": [{"type": "line", "xref": "x", "yref": "paper", "x0": t, "x1": t, "y0": 0, "y1": 1,
                     "line": {"color": "#000000", "width": 1.5, "dash": "dot"}}],
     }
+    layout["shapes"] += sigmoid_threshold_shapes(run.condition, "y3")
     y_extra = {"y": {}, "y2": {}, "y3": {"range": [-2.05, 2.05]}, "y4": {}}
     for (title, axis), domain in zip(rows, domains, strict=True):
         name = "yaxis" + axis[1:]
@@ -276,6 +279,19 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
         tickvals=[1, 2, 9, 10], ticktext=["1 L in", "2 R in", "9 L mot", "10 R mot"], tickfont={"size": 12},
         autorange="reversed")
     return _figure(traces, layout)
+
+
+def sigmoid_threshold_shapes(condition, yref: str = "y") -> list[dict]:
+    """Dashed lines at m = ±p (the sigmoid interference's threshold, ``condition.params.sigmoid_p``).
+
+    None unless ``condition`` interferes through the sigmoid: only there does |m| < p keep ψ near 0.
+    """
+    if condition.interference != "sigmoid":
+        return []
+    p = float(condition.params.sigmoid_p)
+    return [{"type": "line", "xref": "x domain", "yref": yref, "x0": 0, "x1": 1, "y0": y, "y1": y,
+             "name": f"|m| = {p:g} (sigmoid threshold p)",
+             "line": {"color": "#7f7f7f", "width": 1.5, "dash": "dash"}} for y in (p, -p)]
 
 
 def raincloud(runs: dict, *, squared: bool = False, window=(20.0, 50.0)) -> go.Figure:

@@ -22,9 +22,9 @@ ORBIT_TYPE1_MIN = 0.05
 ORBIT_LABELS = {1: "Type 1", 2: "Type 2", 3: "circling backwards", 0: "no orbit"}
 """Short names of the orbit classes that :func:`classify_orbit` returns."""
 ORBIT_MEANINGS = {
-    1: "forward and backward passes near the light (the ancestor's orbit in the paper)",
-    2: "circles the light while driving forwards",
-    3: "circles the light while driving backwards (not a type the paper names)",
+    1: "alternates forward and backward passes near the light (the paper's Type 1)",
+    2: "circles the light while driving forwards (the paper's Type 2)",
+    3: "circles the light while driving backwards (not one of the paper's two types)",
     0: "not near the light, standing still, or none of the above",
 }
 """One line per orbit class, for keys and captions."""
@@ -84,7 +84,7 @@ def orbit_rule() -> list[str]:
         f"Type 2: drives forwards (m_L + m_R > 0) in at least {one_way}% of the samples: it circles the "
         "light.",
         f"Circling backwards: m_L + m_R < 0 in at least {one_way}% of the samples (not one of the paper's "
-        "types; the shipped ancestor does this).",
+        "two types).",
         f"Type 1: drives forwards at least {both}% and backwards at least {both}% of the time: forward and "
         "backward passes near the light.",
     ]

@@ -8,6 +8,7 @@ from conftest import random_genome
 
 from selfcause.analysis import (
     ORBIT_LABELS,
+    ORBIT_MEANINGS,
     ORBIT_NEAR,
     ORBIT_TYPE1_MIN,
     ORBIT_TYPE2_FORWARD,
@@ -208,3 +209,34 @@ def test_lesion_comparison_gives_orbit_types_of_both_runs():
     intact, lesioned = comparison.orbit_types()
     np.testing.assert_array_equal(intact, orbit_types(comparison.intact))
     assert lesioned.shape == (12,)
+
+
+def test_the_orbit_key_says_what_each_type_is_without_claiming_what_the_ancestor_does():
+    words = " ".join(ORBIT_MEANINGS.values()) + " ".join(orbit_rule())
+    assert "ancestor" not in words
+    assert "Type 1" in ORBIT_MEANINGS[1] and "backward" in ORBIT_MEANINGS[1]
+
+
+def test_threshold_shares_are_the_census_measure_per_side_and_per_light():
+    from selfcause.analysis import below_threshold_share, one_light, threshold_shares
+    run = simulate(random_genome(3), "clock", Condition("sigmoid", 0.5, 6.0))
+    shares = threshold_shares(run, (2.0, 6.0))
+    assert shares == {side: below_threshold_share(run, side, (2.0, 6.0), 0.5) for side in ("left", "right")}
+    light = one_light(run, 4)
+    mask = (run.t >= 2.0 - 1e-9) & (run.t <= 6.0 + 1e-9)
+    expected = float(np.mean(np.abs(run.column("motor_left")[4, mask]) < 0.5))
+    assert threshold_shares(light, (2.0, 6.0))["left"] == expected
+    with pytest.raises(ValueError, match="light: expected an index 0..11"):
+        one_light(run, 12)
+
+
+def test_psi_samples_are_the_recorded_interference_of_the_runs_own_function():
+    from selfcause.analysis import psi_samples
+    genome = random_genome(4)
+    sine = simulate(genome, "clock", Condition("sinusoidal", 0.5, 4.0))
+    values = psi_samples(sine, (1.0, 4.0))
+    mask = (sine.t >= 1.0 - 1e-9) & (sine.t <= 4.0 + 1e-9)
+    assert np.array_equal(values["motor_right"], sine.column("psi_right")[:, mask].ravel())
+    assert not np.allclose(values["motor_left"], motor_samples(sine, (1.0, 4.0), squared=True)["motor_left"])
+    none = simulate(genome, "clock", Condition("none", 0.5, 4.0))
+    assert np.all(psi_samples(none, (1.0, 4.0))["motor_left"] == 0)
