@@ -17,10 +17,13 @@ from selfcause.analysis import (
     REACH_THRESHOLD,
     LesionComparison,
     motor_samples,
+    one_light,
     orbit_types,
     probe_response,
+    psi_samples,
+    threshold_shares,
 )
-from selfcause.library import Library, Solution, cached_simulate, default_library
+from selfcause.library import DEFAULT_EVOLUTION_DURATION, Library, Solution, cached_simulate, default_library
 from selfcause.params import DT
 from selfcause.psi import check as check_psi
 from selfcause.sim import Condition, Probe, Trajectories
@@ -51,18 +54,30 @@ RC_MAX_T = 200.0
 RC_MAX_SOLUTIONS = 8
 
 
+OWN_PSI = "own"
+"""The Rainclouds ``psi`` value meaning: each solution's own interference ψ, as its run made it."""
+
+
 @dataclass(frozen=True)
 class RaincloudState:
     solutions: tuple = ()
     t0: float = 20.0
     t1: float = 50.0
-    psi: bool = False
+    """The window is the paper's 20 ≤ t ≤ 50 whatever the solutions' evolution T (it does not depend on T)."""
+    psi: bool | str = False
+    """False: motor activity m (Figure 5); True: ψ = m² of it for every solution (Figure 8);
+    ``"own"``: the interference ψ each solution made under its run's function (custom ψ included)."""
     interference: str = OWN
     lam: float = DEFAULT_LAM
 
+    @property
+    def own_psi(self) -> bool:
+        return self.psi == OWN_PSI
+
     def to_query(self) -> str:
+        psi = OWN_PSI if self.own_psi else "1" if self.psi else "0"
         params = {"solutions": ",".join(self.solutions), "t0": num_text(self.t0), "t1": num_text(self.t1),
-                  "psi": "1" if self.psi else "0", "interference": self.interference}
+                  "psi": psi, "interference": self.interference}
         if self.interference != OWN:
             params["lam"] = num_text(self.lam)
         return query_string(params)
@@ -96,10 +111,13 @@ def check_window(t0, t1) -> tuple[float, float]:
     return start, end
 
 
-def _psi(raw) -> bool:
-    if str(raw) not in ("0", "1"):
-        raise ValueError("psi: expected 0 (motor activity) or 1 (ψ = m²)")
-    return str(raw) == "1"
+def _psi(raw) -> bool | str:
+    """0 or False: motor activity; 1 or True: ψ = m²; ``own``: each solution's own ψ."""
+    text = {"False": "0", "True": "1"}.get(str(raw), str(raw))
+    if text not in ("0", "1", OWN_PSI):
+        raise ValueError("psi: expected 0 (motor activity), 1 (ψ = m² for every solution) or own (each "
+                         "solution's own ψ)")
+    return OWN_PSI if text == OWN_PSI else text == "1"
 
 
 def _lam(raw) -> float:
@@ -135,11 +153,34 @@ class RaincloudView:
     runs: dict
     """{id: Trajectories}: every sample of every variable (the runs Explore shows, from the same cache)."""
     samples: dict
-    """{id: {"motor_left": values, "motor_right": values}} within the window (squared if psi)."""
+    """{id: {"motor_left": values, "motor_right": values}} within the window: m, m² (psi) or the
+    recorded ψ (psi == "own")."""
 
     @property
     def window(self) -> tuple[float, float]:
         return self.state.t0, self.state.t1
+
+    def psi_names(self) -> dict | None:
+        """{id: the name of the function its ψ came from} in the own-ψ view, else None."""
+        if not self.state.own_psi:
+            return None
+        return {sid: psi_function_name(c) for sid, c in self.conditions.items()}
+
+    def thresholds(self) -> dict:
+        """{id: p} of the solutions that ran under the sigmoid interference (its threshold |m| = p)."""
+        return {sid: float(c.params.sigmoid_p) for sid, c in self.conditions.items()
+                if c.interference == "sigmoid"}
+
+    def shares(self) -> dict:
+        """{id: {side: share}} of the window with |m| < p, for the sigmoid ones: the census's measure."""
+        return {sid: threshold_shares(self.runs[sid], self.window) for sid in self.thresholds()}
+
+
+def psi_function_name(condition: Condition) -> str:
+    """``sigmoid``, ``squared``…, or ``custom ψ = EXPR`` for a user's function."""
+    if condition.interference == "custom":
+        return f"custom ψ = {condition.psi}"
+    return condition.interference
 
 
 @heavy
@@ -150,14 +191,15 @@ def build_rainclouds(solutions, t0, t1, psi, interference, lam,
     ids = check_solutions(library, solutions)
     start, end = check_window(t0, t1)
     interference = check_interference(interference)
-    psi = bool(psi)
+    psi = _psi(psi)
     chosen, conditions, runs, samples = {}, {}, {}, {}
     for sid in ids:
         solution = library.get(sid)
         condition = condition_for(solution, interference, lam, end)
         run = cached_simulate(library.genome(solution), "clock", condition)
         chosen[sid], conditions[sid], runs[sid] = solution, condition, run
-        samples[sid] = motor_samples(run, (start, end), squared=psi)
+        samples[sid] = (psi_samples(run, (start, end)) if psi == OWN_PSI
+                        else motor_samples(run, (start, end), squared=psi))
     weight = lam if interference != OWN else DEFAULT_LAM
     state = RaincloudState(ids, start, end, psi, interference, float(weight))
     return RaincloudView(state, chosen, conditions, runs, samples)
@@ -174,11 +216,22 @@ TRACE_SAMPLES = 5000
 DEFAULT_LESIONS = frozenset({"interference-left"})
 
 
+DEFAULT_SERIES_LIGHT = 1
+"""The clock light whose time series Lesions shows when the URL does not pick one."""
+
+
+def own_duration(solution: Solution | None, lo: float = 0.0, hi: float = math.inf) -> float:
+    """The solution's evolution T (its recorded condition's duration), kept within [lo, hi]."""
+    duration = DEFAULT_EVOLUTION_DURATION if solution is None else solution.evolution_duration
+    return float(min(max(duration, lo), hi))
+
+
 @dataclass(frozen=True)
 class LesionState:
     solution: str | None = None
     lesions: frozenset = DEFAULT_LESIONS
-    duration: float = 50.0
+    duration: float = DEFAULT_EVOLUTION_DURATION
+    """Without a duration in the URL: the solution's own evolution T (:func:`own_duration`)."""
     threshold: float = REACH_THRESHOLD
     interference: str = OWN
     lam: float = DEFAULT_LAM
@@ -188,11 +241,13 @@ class LesionState:
     clamp_from: float = 0.0
     psi: str = ""
     """The expression of ψ(m) when interference is 'custom'."""
+    light: int = DEFAULT_SERIES_LIGHT
+    """The clock light (1..12) whose intact and lesioned time series are shown."""
 
     def to_query(self) -> str:
         params = {"solution": self.solution, "lesions": lesion_text(self.lesions),
                   "duration": num_text(self.duration), "threshold": num_text(self.threshold),
-                  "interference": self.interference}
+                  "interference": self.interference, "light": str(self.light)}
         if self.interference != OWN:
             params["lam"] = num_text(self.lam)
         if self.neuron is not None:
@@ -248,14 +303,37 @@ def check_clamp_from(value) -> float:
     return number("clamp_from", value, 0.0, LE_MAX_T)
 
 
+def check_clock_light(value) -> int:
+    """A clock light 1..12 (its number on the clock face)."""
+    h = number("light", value, 1, 12)
+    if h != int(h):
+        raise ValueError(f"light: expected a clock light 1..12, got {value}")
+    return int(h)
+
+
+def solution_default(library: Library, query: dict, preferred: str) -> Solution | None:
+    """The solution the URL names (if the library has it), else ``preferred`` (pick_solution), or None."""
+    for sid in (first(query, "solution"), pick_solution(library, preferred)):
+        if sid:
+            try:
+                return library.get(sid)
+            except LookupError:
+                continue
+    return None
+
+
 def lesions_from_query(query: dict, library: Library | None = None) -> tuple[LesionState, list[str]]:
+    """The page state of a URL; without ``duration`` T is the solution's own evolution T."""
     library = library or default_library()
-    return parse_query(query, LesionState(solution=pick_solution(library, "squared")), {
+    chosen = solution_default(library, query, "squared")
+    base = LesionState(solution=pick_solution(library, "squared"),
+                       duration=own_duration(chosen, LE_MIN_SLIDER, LE_MAX_T))
+    return parse_query(query, base, {
         "solution": lambda raw: library.get(raw).id,
         "lesions": lambda raw: check_some_lesions(raw, first(query, "neuron")),
         "neuron": check_neuron, "clamp": check_clamp, "clamp_from": check_clamp_from, "psi": check_psi,
         "duration": check_lesion_duration, "threshold": check_threshold, "interference": check_interference,
-        "lam": _lam})
+        "lam": _lam, "light": check_clock_light})
 
 
 @dataclass(frozen=True)
@@ -265,6 +343,22 @@ class LesionView:
     comparison: LesionComparison
     intact_types: object
     lesioned_types: object
+    genome: object = None
+    series: dict = field(default_factory=dict)
+    """{"intact": Trajectories, "lesioned": Trajectories}: every variable of the chosen light only."""
+
+    @property
+    def light_index(self) -> int:
+        return self.state.light - 1
+
+    def shares(self) -> dict:
+        """{run: {"light": {side: share}, "all": {side: share}}} of |m| < p over 0 ≤ t ≤ T (the census's
+        measure, selfcause.strategies.below_threshold_share), for the shown light and for all 12."""
+        window = (0.0, self.state.duration)
+        c = self.comparison
+        return {name: {"light": threshold_shares(self.series[name], window),
+                       "all": threshold_shares(run, window)}
+                for name, run in (("intact", c.intact), ("lesioned", c.lesioned))}
 
     @property
     def lesioned_condition(self) -> Condition:
@@ -278,8 +372,10 @@ def trace_every(condition: Condition) -> int:
 
 @heavy
 def build_lesions(solution, lesions, duration, threshold, interference, lam, neuron=None, clamp="mean",
-                  clamp_from=0.0, library: Library | None = None, psi: str = "") -> LesionView:
-    """The solution on the 12 clock lights intact and lesioned (fast trace kernel, decimated).
+                  clamp_from=0.0, library: Library | None = None, psi: str = "",
+                  light=DEFAULT_SERIES_LIGHT) -> LesionView:
+    """The solution on the 12 clock lights intact and lesioned (fast trace kernel, decimated), and the
+    chosen clock light's every variable intact and lesioned (the record kernel, the same decimation).
 
     With a neuron lesion, both runs use the record kernel (the trace kernel does not clamp).
     """
@@ -292,17 +388,26 @@ def build_lesions(solution, lesions, duration, threshold, interference, lam, neu
     duration = check_lesion_duration(duration)
     threshold = check_threshold(threshold)
     interference = check_interference(interference)
+    light = check_clock_light(light)
     intact = condition_for(chosen, interference, lam, duration, psi=psi or "")
     weight = lam if interference != OWN else DEFAULT_LAM
     state = LesionState(chosen.id, lesions, duration, threshold, interference, float(weight), neuron, clamp,
-                        clamp_from, intact.psi if interference == "custom" else "")
+                        clamp_from, intact.psi if interference == "custom" else "", light)
     lesioned = intact.with_(lesions=lesions | state.neuron_lesion())
     genome, every = library.genome(chosen), trace_every(intact)
     run = cached_trace if neuron is None else cached_simulate
     comparison = LesionComparison(run(genome, "clock", intact, every), run(genome, "clock", lesioned, every),
                                   threshold)
+    if neuron is None:  # the trace kernel keeps positions and motors only: record the shown light alone
+        spot = comparison.intact.lights[light - 1:light]
+        labels = comparison.intact.labels[light - 1:light]
+        series = {name: replace(cached_simulate(genome, spot, condition, every), labels=labels)
+                  for name, condition in (("intact", intact), ("lesioned", lesioned))}
+    else:
+        series = {"intact": one_light(comparison.intact, light - 1),
+                  "lesioned": one_light(comparison.lesioned, light - 1)}
     return LesionView(state, chosen, comparison, orbit_types(comparison.intact),
-                      orbit_types(comparison.lesioned))
+                      orbit_types(comparison.lesioned), genome, series)
 
 
 # --- Probes ------------------------------------------------------------------------------------
@@ -374,6 +479,7 @@ class ProbeState:
     a: frozenset = frozenset()
     b: frozenset = field(default_factory=lambda: frozenset({"interference-left"}))
     duration: float = 20.0
+    """Without a duration in the URL: the solution's own evolution T (:func:`own_duration`)."""
     interference: str = OWN
     lam: float = DEFAULT_LAM
 
@@ -388,8 +494,10 @@ class ProbeState:
 
 
 def probes_from_query(query: dict, library: Library | None = None) -> tuple[ProbeState, list[str]]:
+    """The page state of a URL; without ``duration`` T is the solution's own evolution T."""
     library = library or default_library()
-    base = ProbeState(solution=pick_solution(library, "squared"))
+    chosen = solution_default(library, query, "squared")
+    base = ProbeState(solution=pick_solution(library, "squared"), duration=own_duration(chosen, DT, PR_MAX_T))
     state, problems = parse_query(query, base, {
         "solution": lambda raw: library.get(raw).id, "light": check_light, "probe": Probe.parse,
         "a": parse_probe_condition, "b": parse_probe_condition, "duration": check_probe_duration,

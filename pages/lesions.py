@@ -9,7 +9,7 @@ parameter     meaning                                                      defau
 solution      a library id                                                 squared
 lesions       comma separated: interference-left, interference-right,      interference-left
               environment-left, environment-right
-duration      trial duration T, 10 ≤ T ≤ 1000 (runs use the trace kernel)  50
+duration      trial duration T, 10 ≤ T ≤ 1000 (runs use the trace kernel)  the solution's evolution T
 threshold     a light is reached if the distance at T is below this        0.5
 interference  ``own`` (the solution's evolution condition) or a function   own
 lam           λ of that function (ignored with ``own``)                    0.5
@@ -17,15 +17,20 @@ neuron        a neuron 0..9 whose output σ(y + β) is clamped (beyond the   non
               paper; runs use the record kernel then)
 clamp         its clamp: ``mean`` (its mean over the intact run) or ``0``  mean
 clamp_from    the time the clamp starts                                    0
+light         the clock light 1..12 whose intact and lesioned time series  1
+              are shown under the arenas
 ============  ===========================================================  ==================
 
-Example: ``/lesions?solution=squared&lesions=interference-left&duration=200&threshold=0.5``.
+Picking another solution sets T to its evolution T (the lights reached are those of the trial it was
+evolved for); a ``duration`` in the URL wins when the page opens.
+
+Example: ``/lesions?solution=squared&lesions=interference-left&duration=200&threshold=0.5&light=3``.
 """
 
 from __future__ import annotations
 
 import dash
-from dash import Input, State, callback, dcc, html
+from dash import Input, Output, State, callback, dcc, html, no_update
 
 from selfcause import figures
 from selfcause.analysis import orbit_summary, runs_frame
@@ -42,11 +47,13 @@ dash.register_page(__name__, path="/lesions", name="Lesions", title="selfcause: 
 # Every element id of the page, for its layout and its callbacks (ID.x is "le-x").
 ID = Ids("le", "solution", "lesions", "duration", "threshold", "interference", "lam", "neuron", "clamp",
          "clamp_from", "url_message", "message", "condition", "intact_title", "intact", "lesioned_title",
-         "lesioned", "key", "table", "lights_table", "psi")
+         "lesioned", "key", "table", "lights_table", "psi", "light", "series_title", "series_intact",
+         "series_lesioned", "series_intact_title", "series_lesioned_title", "shares")
 
 URL = UrlSync("le")
 CONTROLS = (ID.solution, ID.lesions, ID.duration, ID.threshold, ID.interference, ID.lam,
             ID.neuron, ID.clamp, ID.clamp_from)
+LIGHT_OPTIONS = [{"label": f"clock light {h}", "value": h} for h in range(1, 13)]
 NEURON_ROLES = {0: "left input", 1: "right input", 8: "left motor", 9: "right motor"}
 NEURON_OPTIONS = [{"label": "none", "value": "none"}] + [
     {"label": f"{i} ({NEURON_ROLES.get(i, 'interneuron')})", "value": str(i)} for i in range(10)]
@@ -76,7 +83,11 @@ def layout(**query):
         ui.label("Duration T (time units)", dcc.Slider(
             id=ID.duration, min=st.LE_MIN_SLIDER, max=st.LE_MAX_T, step=1, value=state.duration,
             marks=DURATION_MARKS, updatemode="mouseup"),
-            hint="up to 1000: long runs show the orbit that each trajectory settles into"),
+            hint="starts at the solution's evolution T; up to 1000: long runs show the orbit that each "
+                 "trajectory settles into"),
+        ui.label("Time series of", dcc.Dropdown(
+            id=ID.light, options=LIGHT_OPTIONS, value=state.light, clearable=False, searchable=False),
+            hint="its sensors, motors and neurons, intact and lesioned, under the arenas"),
         ui.label("Reached: distance at T below", dcc.Input(
             id=ID.threshold, type="number", value=state.threshold, step="any", debounce=True,
             className="number-input")),
@@ -92,6 +103,18 @@ def layout(**query):
                                ui.graph(ID.lesioned, 470, displayModeBar=False)]),
         ]),
         html.Div(id=ID.key, className="key"),
+        html.H3(id=ID.series_title, children="Time series"),
+        html.Div(id=ID.shares, className="summary"),
+        html.Div(className="pair", children=[
+            html.Div(children=[html.H4(id=ID.series_intact_title, children="Intact"),
+                               ui.graph(ID.series_intact, 620, displayModeBar=False)]),
+            html.Div(children=[html.H4(id=ID.series_lesioned_title, children="Lesioned"),
+                               ui.graph(ID.series_lesioned, 620, displayModeBar=False)]),
+        ]),
+        html.Div(className="key", children=(
+            "Rows: each sensor's light s (solid), interference ψ (dotted) and mixed input s′; the motors "
+            "m_L, m_R and their sum; the neurons' outputs σ(y + β). The dotted vertical line is t = T; "
+            "under the sigmoid interference dashed lines mark |m| = p, below which ψ is near 0.")),
         html.Div(id=ID.table, className="table-scroll"),
         ui.orbit_key(),
         ui.orbit_rule_box(),
@@ -137,22 +160,61 @@ def _key(view):
             if star <= view.state.duration else "● light; large ▲ the robot at T."]
 
 
+def _share_words(shares: dict, p: float, window: str) -> str:
+    return (f"|m_L| < {p:g} for {100 * shares['left']:.0f} % and |m_R| < {p:g} for "
+            f"{100 * shares['right']:.0f} % of {window}")
+
+
+def _shares(view) -> list:
+    """Under the sigmoid: per run and side, the share of 0 ≤ t ≤ T with |m| below its threshold p."""
+    condition = view.comparison.intact.condition
+    if condition.interference != "sigmoid":
+        return []
+    p, s = condition.params.sigmoid_p, view.state
+    window = f"0 ≤ t ≤ {s.duration:g}"
+    lines = []
+    for name, shares in view.shares().items():
+        lines.append(html.Div(f"{name.capitalize()}: light {s.light}, "
+                              f"{_share_words(shares['light'], p, window)}; all 12 lights, "
+                              f"{_share_words(shares['all'], p, window)}."))
+    return lines + [html.Div(f"p = {p:g} is the sigmoid's threshold: ψ ≈ 0 below it (the census's "
+                             "below-threshold measure, here over this run).", className="hint")]
+
+
 SHOWN = outputs(intact=(ID.intact, "figure"), lesioned=(ID.lesioned, "figure"),
                 intact_title=(ID.intact_title, "children"),
                 lesioned_title=(ID.lesioned_title, "children"),
                 table=(ID.table, "children"), key=(ID.key, "children"),
                 condition=(ID.condition, "children"), message=(ID.message, "children"),
-                query=URL.output(), lam_disabled=(ID.lam, "disabled"))
+                query=URL.output(), lam_disabled=(ID.lam, "disabled"),
+                series_intact=(ID.series_intact, "figure"), series_lesioned=(ID.series_lesioned, "figure"),
+                series_title=(ID.series_title, "children"),
+                series_intact_title=(ID.series_intact_title, "children"),
+                series_lesioned_title=(ID.series_lesioned_title, "children"), shares=(ID.shares, "children"))
 
 
-@callback(output=SHOWN, inputs=[*(Input(c, "value") for c in CONTROLS), Input(ID.psi, "value")])
+def _series(view) -> dict:
+    """The chosen light's time series, intact and lesioned, with their titles."""
+    s, genome = view.state, view.genome
+    figs = {name: figures.timeseries_figure(run, 0, genome=genome, t=s.duration)
+            for name, run in view.series.items()}
+    return {"series_intact": figs["intact"], "series_lesioned": figs["lesioned"],
+            "series_title": f"Time series of clock light {s.light}, 0 ≤ t ≤ {s.duration:g}",
+            "series_intact_title": f"Intact: light {s.light}",
+            "series_lesioned_title": f"{_words(s).capitalize()}: light {s.light}",
+            "shares": _shares(view)}
+
+
+@callback(output=SHOWN, inputs=[*(Input(c, "value") for c in CONTROLS), Input(ID.psi, "value"),
+                                Input(ID.light, "value")])
 def update(solution, lesions, duration, threshold, interference, lam, neuron="none", clamp="mean",
-           clamp_from=0.0, psi=""):
-    """Controls -> checked state -> (cached) intact and lesioned runs -> two arenas and a table."""
+           clamp_from=0.0, psi="", light=st.DEFAULT_SERIES_LIGHT):
+    """Controls -> checked state -> (cached) intact and lesioned runs -> two arenas, a table, one light's
+    time series intact and lesioned."""
     disabled = interference == ui.OWN
     try:
         view = st.build_lesions(solution, lesions, duration, threshold, interference, lam, neuron, clamp,
-                                clamp_from, psi=psi)
+                                clamp_from, psi=psi, light=light)
         c, s = view.comparison, view.state
         star = view.solution.evolution_duration
         arenas = [figures.arena_figure(run, star_time=star, t=s.duration) for run in (c.intact, c.lesioned)]
@@ -165,15 +227,25 @@ def update(solution, lesions, duration, threshold, interference, lam, neuron="no
                 f"{c.threshold:g}.")
         return {"intact": arenas[0], "lesioned": arenas[1], "intact_title": titles[0],
                 "lesioned_title": titles[1], "table": _table(view), "key": _key(view), "condition": note,
-                "message": None, "query": s.to_query(), "lam_disabled": disabled}
+                "message": None, "query": s.to_query(), "lam_disabled": disabled, **_series(view)}
     except Exception as exc:
         raw = query_string({"solution": solution, "lesions": ",".join(lesions or []) or "intact",
-                            "duration": duration, "threshold": threshold, "interference": interference})
+                            "duration": duration, "threshold": threshold, "interference": interference,
+                            "light": light})
         return unchanged(SHOWN, message=message(problem_text(exc)), query=raw, lam_disabled=disabled)
 
 
+@callback(Output(ID.duration, "value"), Input(ID.solution, "value"), prevent_initial_call=True)
+def own_duration(solution):
+    """Picking a solution sets T to its own evolution T (the URL's duration holds when the page opens)."""
+    try:
+        return st.own_duration(default_library().get(solution), st.LE_MIN_SLIDER, st.LE_MAX_T)
+    except (LookupError, ValueError):
+        return no_update
+
+
 def _frame(solution, lesions, duration, threshold, interference, lam, neuron="none", clamp="mean",
-           clamp_from=0.0, psi=""):
+           clamp_from=0.0, psi="", light=st.DEFAULT_SERIES_LIGHT):
     """Both runs (a column ``run``: intact or lesioned): light, t, x, y, α, m_L, m_R, decimated as shown."""
     view = st.build_lesions(solution, lesions, duration, threshold, interference, lam, neuron, clamp,
                             clamp_from, psi=psi)
@@ -185,4 +257,5 @@ def _frame(solution, lesions, duration, threshold, interference, lam, neuron="no
     return frame, f"selfcause-lesions-{s.solution}-{lesioned}-T{s.duration:g}"
 
 
-download = frame_download("le", [*(State(c, "value") for c in CONTROLS), State(ID.psi, "value")], _frame)
+download = frame_download("le", [*(State(c, "value") for c in CONTROLS), State(ID.psi, "value"),
+                                 State(ID.light, "value")], _frame)

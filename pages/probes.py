@@ -13,10 +13,12 @@ probe         SIDE,KIND,ONSET,DURATION,AMPLITUDE; KIND is spike, plateau,     ri
               spike-and-plateau or square (README, "Probes")
 a, b          the two conditions overlaid (A solid, B dashed): ``intact``,    a=intact,
               or comma separated lesions, optionally with ``no-probe``        b=interference-left
-duration      trial duration T, 0 < T ≤ 200, after the probe's onset          20
+duration      trial duration T, 0 < T ≤ 200, after the probe's onset          the solution's evolution T
 interference  ``own`` (the solution's evolution condition) or a function      own
 lam           λ of that function (ignored with ``own``)                       0.5
 ============  ==============================================================  ==============================
+
+Picking another solution sets T to its evolution T; a ``duration`` in the URL wins when the page opens.
 
 Example: ``/probes?solution=squared&light=off&probe=right,spike-and-plateau,8,0.5,1&a=intact&b=interference-left&duration=20``.
 """  # noqa: E501 (the example URL is one line)
@@ -24,7 +26,7 @@ Example: ``/probes?solution=squared&light=off&probe=right,spike-and-plateau,8,0.
 from __future__ import annotations
 
 import dash
-from dash import Input, State, callback, dcc, html
+from dash import Input, Output, State, callback, dcc, html, no_update
 
 from selfcause.analysis import runs_frame
 from selfcause.figures_analysis import probe_figure
@@ -92,7 +94,7 @@ def layout(**query):
             value=[o["value"] for o in CONDITION_OPTIONS if o["value"] in state.b])),
         ui.label("Duration T (time units)", dcc.Input(
             id=ID.duration, type="number", value=state.duration, step="any", debounce=True,
-            className="number-input"), hint=f"0 < T ≤ {st.PR_MAX_T:g}"),
+            className="number-input"), hint=f"0 < T ≤ {st.PR_MAX_T:g}; starts at the solution's evolution T"),
         *ui.condition_controls("pr", state.interference, state.lam),
         ui.downloads("pr"),
     ], main=[
@@ -146,6 +148,15 @@ def update(solution, light, side, kind, onset, probe_duration, amplitude, a, b, 
                             "a": ",".join(a or []) or "intact", "b": ",".join(b or []) or "intact",
                             "duration": duration, "interference": interference})
         return unchanged(SHOWN, message=message(problem_text(exc)), query=raw, lam_disabled=disabled)
+
+
+@callback(Output(ID.duration, "value"), Input(ID.solution, "value"), prevent_initial_call=True)
+def own_duration(solution):
+    """Picking a solution sets T to its own evolution T (the URL's duration holds when the page opens)."""
+    try:
+        return st.own_duration(default_library().get(solution), 0.0, st.PR_MAX_T)
+    except (LookupError, ValueError):
+        return no_update
 
 
 def _frame(*values):

@@ -9,13 +9,19 @@ parameter     meaning                                                      defau
 solutions     library ids, comma separated                                 ancestor,control,sigmoid,
                                                                            squared,sinusoidal
 t0, t1        the time window t0 ≤ t ≤ t1 (0 ≤ t0 < t1 ≤ 200)             20, 50
-psi           0: motor activity m (Figure 5); 1: ψ = m² of it (Figure 8)  0
+psi           0: motor activity m (Figure 5); 1: ψ = m² of it for every    0
+              solution (Figure 8); own: the interference ψ each solution
+              made under its own function (a custom ψ included)
 interference  ``own``: each solution in its own evolution condition, or    own
               one function for all: none, sigmoid, squared, sinusoidal
 lam           λ of that function (ignored with ``own``)                    0.5
 ============  ===========================================================  ===============================
 
-Example: ``/rainclouds?solutions=ancestor,sigmoid&t0=20&t1=50&psi=1&interference=own``.
+Example: ``/rainclouds?solutions=ancestor,sigmoid&t0=20&t1=50&psi=own&interference=own``.
+
+The window does not follow the solutions' evolution T: the paper reads motor activity over
+20 ≤ t ≤ 50 for every solution. Under the sigmoid interference the motor view marks |m| = p (the
+sigmoid's threshold, selfcause.params) and the page says, per side, the share of the window below it.
 """
 
 from __future__ import annotations
@@ -36,7 +42,7 @@ dash.register_page(__name__, path="/rainclouds", name="Rainclouds", title="selfc
 
 # Every element id of the page, for its layout and its callbacks (ID.x is "rc-x").
 ID = Ids("rc", "solutions", "t0", "t1", "psi", "interference", "lam", "url_message", "message",
-         "conditions", "graph", "table", "stats")
+         "conditions", "graph", "table", "stats", "shares")
 
 URL = UrlSync("rc")
 CONTROLS = (ID.solutions, ID.t0, ID.t1, ID.psi, ID.interference, ID.lam)
@@ -58,16 +64,20 @@ def layout(**query):
             dcc.Input(id=ID.t1, type="number", value=state.t1, step="any", debounce=True,
                       className="number-input"),
         ]), hint=f"0 ≤ from < to ≤ {st.RC_MAX_T:g}; the paper uses 20 to 50"),
-        ui.label("Show", dcc.RadioItems(id=ID.psi, value=int(state.psi), className="radio",
+        ui.label("Show", dcc.RadioItems(id=ID.psi, value=_radio_value(state.psi), className="radio",
                                         options=[
             {"label": " motor activity m (Figure 5)", "value": 0},
-            {"label": " interference ψ = m² of it (Figure 8)", "value": 1}])),
+            {"label": " ψ = m² of it, for every solution (Figure 8)", "value": 1},
+            {"label": " each solution's own interference ψ", "value": st.OWN_PSI}]),
+            hint="Figure 8 squares every solution's motors, as if each ran under ψ = m²; the last view "
+                 "shows the ψ each one's own function made"),
         *ui.condition_controls("rc", state.interference, state.lam),
         ui.downloads("rc"),
     ], main=[
         html.Div(id=ID.message),
         html.Div(id=ID.conditions, className="summary"),
         ui.graph(ID.graph, 540, displayModeBar=False),
+        html.Div(id=ID.shares, className="summary"),
         html.Div(className="key", children=(
             "Each solution's cloud pools every sample (Δt = 0.01) of both motors on all 12 clock "
             "lights within the window. Box: quartiles with the median as a line; × the mean; "
@@ -76,6 +86,25 @@ def layout(**query):
         html.H3("Statistics"),
         html.Div(id=ID.table),
     ])
+
+
+def _radio_value(psi):
+    return psi if psi == st.OWN_PSI else int(bool(psi))
+
+
+def _shares(view) -> list:
+    """Per sigmoid solution and side: the share of the window with |m| below the threshold p."""
+    s, lines = view.state, []
+    for sid, shares in view.shares().items():
+        p = view.thresholds()[sid]
+        lines.append(html.Div(
+            f"{sid} (sigmoid): |m_L| < {p:g} for {100 * shares['left']:.0f} % and |m_R| < {p:g} for "
+            f"{100 * shares['right']:.0f} % of {s.t0:g} ≤ t ≤ {s.t1:g} (all 12 lights)."))
+    if lines:
+        lines.append(html.Div(
+            "Dashed lines in the motor view: |m| = p, the sigmoid's threshold (ψ ≈ 0 below it). The shares "
+            "are the census's below-threshold measure.", className="hint"))
+    return lines
 
 
 def _conditions_note(view):
@@ -87,7 +116,7 @@ def _conditions_note(view):
 
 
 def _stats_table(view):
-    unit = "ψ = m²" if view.state.psi else "m"
+    unit = "ψ" if view.state.own_psi else "ψ = m²" if view.state.psi else "m"
     rows = [[r["solution"], MOTOR_NAMES[r["motor"]], r["n"], r["min"], r["q1"], r["median"], r["mean"],
              r["q3"], r["max"]] for r in raincloud_rows(view.samples)]
     return ui.table(["solution", f"motor ({unit})", "samples", "min", "Q1", "median", "mean", "Q3", "max"],
@@ -96,7 +125,7 @@ def _stats_table(view):
 
 SHOWN = outputs(figure=(ID.graph, "figure"), table=(ID.table, "children"),
                 conditions=(ID.conditions, "children"), message=(ID.message, "children"),
-                query=URL.output(), lam_disabled=(ID.lam, "disabled"))
+                query=URL.output(), lam_disabled=(ID.lam, "disabled"), shares=(ID.shares, "children"))
 
 
 @callback(output=SHOWN, inputs=[Input(c, "value") for c in CONTROLS])
@@ -106,9 +135,11 @@ def update(solutions, t0, t1, psi, interference, lam):
     try:
         with heavy_slot():  # the figure of eight solutions' samples is heavy too: build it in the slot
             view = st.build_rainclouds(solutions, t0, t1, psi, interference, lam)
-            fig = raincloud_figure(view.samples, squared=view.state.psi, window=view.window)
+            fig = raincloud_figure(view.samples, squared=view.state.psi is True, window=view.window,
+                                   psi_names=view.psi_names(), thresholds=view.thresholds())
             return {"figure": fig, "table": _stats_table(view), "conditions": _conditions_note(view),
-                    "message": None, "query": view.state.to_query(), "lam_disabled": disabled}
+                    "message": None, "query": view.state.to_query(), "lam_disabled": disabled,
+                    "shares": _shares(view)}
     except Exception as exc:
         raw = query_string({"solutions": ",".join(solutions or []), "t0": t0, "t1": t1, "psi": psi,
                             "interference": interference})
@@ -116,11 +147,12 @@ def update(solutions, t0, t1, psi, interference, lam):
 
 
 def _frame(solutions, t0, t1, psi, interference, lam):
-    """The samples behind the clouds: solution, light, t, m_L, m_R (and ψ with psi on)."""
+    """The samples behind the clouds: solution, light, t, m_L, m_R (and ψ with a ψ view)."""
     view = st.build_rainclouds(solutions, t0, t1, psi, interference, lam)
     s = view.state
-    return (motor_frame(view.runs, view.window, squared=s.psi),
-            f"selfcause-rainclouds-{'psi' if s.psi else 'motor'}-t{s.t0:g}-{s.t1:g}")
+    kind = "own-psi" if s.own_psi else "psi" if s.psi else "motor"
+    return (motor_frame(view.runs, view.window, squared=s.psi is True, recorded_psi=s.own_psi),
+            f"selfcause-rainclouds-{kind}-t{s.t0:g}-{s.t1:g}")
 
 
 download = frame_download("rc", [State(c, "value") for c in CONTROLS], _frame)

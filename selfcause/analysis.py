@@ -227,8 +227,9 @@ def raincloud_rows(samples: dict) -> list[dict]:
     return rows
 
 
-def motor_frame(runs: dict, window=RAINCLOUD_WINDOW, squared: bool = False):
-    """A pandas DataFrame of the samples behind a raincloud: solution, light, t, m_L, m_R (and ψ = m²).
+def motor_frame(runs: dict, window=RAINCLOUD_WINDOW, squared: bool = False, recorded_psi: bool = False):
+    """A pandas DataFrame of the samples behind a raincloud: solution, light, t, m_L, m_R (and ψ = m²,
+    or with recorded_psi the ψ each run made under its own function).
 
     runs: {solution: Trajectories}. Only the samples within the window are kept.
     """
@@ -242,7 +243,10 @@ def motor_frame(runs: dict, window=RAINCLOUD_WINDOW, squared: bool = False):
                 "t": np.tile(run.t[mask], n_lights)}
         for motor in ("motor_left", "motor_right"):
             part[motor] = run.column(motor)[:, mask].ravel()
-        if squared:
+        if recorded_psi:
+            for side in ("left", "right"):
+                part[f"psi_{side}"] = run.column(f"psi_{side}")[:, mask].ravel()
+        elif squared:
             part["psi_left"] = part["motor_left"] ** 2
             part["psi_right"] = part["motor_right"] ** 2
         frames.append(pd.DataFrame(part))

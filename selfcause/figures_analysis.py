@@ -27,16 +27,44 @@ def solution_colour(name: str, index: int) -> str:
     return SOLUTION_COLOURS.get(name, _OTHER_COLOURS[index % len(_OTHER_COLOURS)])
 
 
-def raincloud_figure(samples: dict, *, squared: bool = False, window=(20.0, 50.0)) -> object:
+MOTOR_TITLES = {"motor_left": ("left motor m<sub>L</sub>", "m<sub>L</sub>"),
+                "motor_right": ("right motor m<sub>R</sub>", "m<sub>R</sub>")}
+
+
+def raincloud_titles(squared: bool = False, psi_names: dict | None = None) -> tuple[str, str]:
+    """The two panel titles: what each plots (the motor, ψ = m² of it, or ψ of it under a function)."""
+    titles = []
+    for motor in ("motor_left", "motor_right"):
+        full, m = MOTOR_TITLES[motor]
+        if psi_names:
+            kinds = set(psi_names.values())
+            under = f"under {kinds.pop()}" if len(kinds) == 1 else "under each solution's own function"
+            titles.append(f"ψ({m}) {under}")
+        elif squared:
+            titles.append(f"ψ({m}) = {m}² for every solution")
+        else:
+            titles.append(full)
+    return tuple(titles)
+
+
+def raincloud_figure(samples: dict, *, squared: bool = False, window=(20.0, 50.0),
+                     psi_names: dict | None = None, thresholds: dict | None = None) -> object:
     """samples: {solution name: {"motor_left": values, "motor_right": values}} in display order.
 
-    Both panels share a fixed y range (m in [−1, 1], ψ = m² in [0, 1]) so
-    solutions and motors compare at a glance; the x axis names the solutions.
+    squared: the values are ψ = m² of the motor activity (the paper's Figure 8); psi_names
+    ({solution: the function's name}): the values are the interference ψ each solution made under
+    that function (its own), named under each solution. thresholds ({solution: p}): dashed lines at
+    m = ±p across those solutions' clouds (the sigmoid's threshold; drawn in the motor view only).
+    Both panels share a fixed y range (m in [−1, 1], ψ in [0, 1]) so solutions and motors compare at
+    a glance; the x axis names the solutions.
     """
+    is_psi = squared or bool(psi_names)
     fig = make_subplots(rows=1, cols=2, horizontal_spacing=0.07, shared_yaxes=True,
-                        subplot_titles=("left motor m<sub>L</sub>", "right motor m<sub>R</sub>"))
+                        subplot_titles=raincloud_titles(squared, psi_names))
     rng = np.random.default_rng(0)  # the jitter only: fixed so a view looks the same each time
     names = list(samples)
+    ticks = [f"{n}<br><span style='font-size:12px'>ψ: {psi_names[n]}</span>" if psi_names else n
+             for n in names]
     for col, motor in enumerate(("motor_left", "motor_right"), start=1):
         for i, name in enumerate(names):
             values = np.asarray(samples[name][motor], dtype=float)
@@ -54,7 +82,7 @@ def raincloud_figure(samples: dict, *, squared: bool = False, window=(20.0, 50.0
                                marker={"symbol": "x-thin", "size": 14, "line": {"width": 3, "color": "#111"}},
                                legendgroup=name, showlegend=False, hoverinfo="skip"), row=1, col=col)
             grid, dens = density(values)
-            half = 0.36 * dens / dens.max()
+            half = 0.36 * dens / dens.max() if dens.max() > 0 else 0 * dens
             fig.add_trace(dict(type="scatter", x=_f32(np.concatenate([i + 0.12 + half, [i + 0.12] * 2])),
                                y=_f32(np.concatenate([grid, [grid[-1], grid[0]]])), mode="lines",
                                fill="toself", fillcolor=_rgba(colour, 0.35), name=f"{name} density",
@@ -65,17 +93,28 @@ def raincloud_figure(samples: dict, *, squared: bool = False, window=(20.0, 50.0
                                y=_f32(values[pick]), mode="markers", name=f"{name} samples",
                                marker={"size": 3, "color": colour, "opacity": 0.45},
                                legendgroup=name, showlegend=False, hoverinfo="skip"), row=1, col=col)
-        label = "interference ψ = m²" if squared else "motor activity m"
-        fig.update_yaxes(_axis(label if col == 1 else "", range=[-0.03, 1.03] if squared else [-1.06, 1.06],
-                               dtick=0.25 if squared else 0.5), row=1, col=col)
-        fig.update_xaxes(_axis("", tickvals=list(range(len(names))), ticktext=names, zeroline=False,
+            p = (thresholds or {}).get(name)
+            if p is not None and not is_psi:
+                for y in (p, -p):
+                    fig.add_shape(type="line", x0=i - 0.45, x1=i + 0.5, y0=y, y1=y, row=1, col=col,
+                                  name=f"{name}: |m| = {p:g} (sigmoid threshold p)",
+                                  line={"color": "#555555", "width": 1.5, "dash": "dash"})
+        label = "interference ψ" if psi_names else "interference ψ = m²" if squared else "motor activity m"
+        fig.update_yaxes(_axis(label if col == 1 else "", range=[-0.03, 1.03] if is_psi else [-1.06, 1.06],
+                               dtick=0.25 if is_psi else 0.5), row=1, col=col)
+        fig.update_xaxes(_axis("", tickvals=list(range(len(names))), ticktext=ticks, zeroline=False,
                                range=[-0.6, len(names) - 0.4], tickfont={"size": 15}),
                          row=1, col=col)
     for annotation in fig.layout.annotations:
         annotation.font = {**FONT, "size": 18}
-    what = "interference ψ = m² of the motor activity" if squared else "motor activity"
+    if psi_names:
+        what = "interference ψ the motor activity made"
+    elif squared:
+        what = "ψ = m² of the motor activity"
+    else:
+        what = "motor activity"
     fig.update_layout(font=FONT, plot_bgcolor="white", paper_bgcolor="white", showlegend=False,
-                      margin={"l": 75, "r": 15, "t": 80, "b": 45},
+                      margin={"l": 75, "r": 15, "t": 80, "b": 60 if psi_names else 45},
                       title={"text": f"{what} over the 12 clock lights, {window[0]:g} ≤ t ≤ {window[1]:g}",
                              "font": {**FONT, "size": 18}, "y": 0.98, "x": 0.5, "xanchor": "center"})
     return fig

@@ -130,6 +130,58 @@ def test_the_psi_switch_squares_the_same_motor_activity():
     np.testing.assert_allclose(np.asarray(cloud2.y), np.asarray(cloud.y) ** 2, rtol=1e-6)
 
 
+def test_the_own_psi_view_applies_each_solutions_own_function():
+    out = rainclouds.update(["control", "sigmoid", "sinusoidal"], 20, 50, "own", "own", 0.5)
+    fig = out["figure"]
+    assert out["message"] is None and "psi=own" in out["query"]
+    assert fig.layout.annotations[0].text == "ψ(m<sub>L</sub>) under each solution's own function"
+    assert fig.layout.yaxis.title.text == "interference ψ"
+    assert [t.split("<br>")[1] for t in fig.layout.xaxis.ticktext] == [
+        "<span style='font-size:12px'>ψ: none</span>", "<span style='font-size:12px'>ψ: sigmoid</span>",
+        "<span style='font-size:12px'>ψ: sinusoidal</span>"]
+    view = _analysis_state.build_rainclouds(["control", "sigmoid", "sinusoidal"], 20, 50, "own", "own", 0.5)
+    assert np.all(view.samples["control"]["motor_left"] == 0)  # no interference: ψ = 0
+    sig = view.runs["sigmoid"]
+    m = motor_samples(sig, (20, 50))["motor_left"]
+    p, k = sig.condition.params.sigmoid_p, sig.condition.params.sigmoid_k
+    np.testing.assert_allclose(view.samples["sigmoid"]["motor_left"], 1 / (1 + np.exp(-k * (np.abs(m) - p))),
+                               atol=1e-9)
+    assert not np.allclose(view.samples["sigmoid"]["motor_left"], m * m)
+    assert "motor (ψ)" in text_of(out["table"])
+    chosen = rainclouds.update(["ancestor"], 20, 50, "own", "sigmoid", 0.5)["figure"]
+    assert chosen.layout.annotations[1].text == "ψ(m<sub>R</sub>) under sigmoid"
+
+
+def test_the_figure_8_view_keeps_its_url_and_says_it_squares_every_solution():
+    fig = rainclouds.update(["ancestor", "squared"], 20, 50, 1, "own", 0.5)["figure"]
+    assert fig.layout.annotations[0].text == "ψ(m<sub>L</sub>) = m<sub>L</sub>² for every solution"
+    assert _analysis_state.rainclouds_from_query({"psi": "1"})[0].psi is True
+    state, problems = _analysis_state.rainclouds_from_query({"psi": "own"})
+    assert problems == [] and state.own_psi and "psi=own" in state.to_query()
+
+
+def test_sigmoid_rainclouds_mark_the_threshold_and_agree_with_the_census():
+    from selfcause.params import DEFAULT_PARAMS
+    from selfcause.strategies import strategy_measures
+
+    p = DEFAULT_PARAMS.sigmoid_p
+    out = rainclouds.update(["ancestor", "sigmoid"], 20, 50, 0, "own", 0.5)
+    shapes = out["figure"].layout.shapes
+    assert len(shapes) == 4 and sorted({s.y0 for s in shapes}) == [-p, p]  # ± p in both panels
+    assert all(s.x0 > 0.5 for s in shapes)  # across the sigmoid's cloud only, not the ancestor's
+    library = default_library()
+    solution = library.get("sigmoid")
+    c = solution.condition
+    own = Condition(c["interference"], c["lam"], c["duration"])
+    census = strategy_measures(library.genome(solution), own)
+    words = text_of(out["shares"])
+    left, right = 100 * census.below_threshold_left, 100 * census.below_threshold_right
+    assert (f"sigmoid (sigmoid): |m_L| < 0.5 for {left:.0f} % and |m_R| < 0.5 for {right:.0f} % "
+            "of 20 ≤ t ≤ 50") in words
+    assert rainclouds.update(["ancestor"], 20, 50, 0, "own", 0.5)["shares"] == []
+    assert not rainclouds.update(["sigmoid"], 20, 50, 1, "own", 0.5)["figure"].layout.shapes  # ψ view
+
+
 def test_one_chosen_condition_for_all_changes_the_clouds():
     own = _boxes(rainclouds.update(["ancestor"], 20, 50, 0, "own", 0.5)["figure"])[0]
     out = rainclouds.update(["ancestor"], 20, 50, 0, "squared", 0.5)
@@ -172,13 +224,76 @@ def test_lesions_layout_defaults_and_url():
     page = lesions.layout()
     assert find(page, "le-solution").value == "squared"
     assert find(page, "le-lesions").value == ["interference-left"]
-    assert (find(page, "le-duration").value, find(page, "le-threshold").value) == (50.0, 0.5)
+    # T defaults to the solution's own evolution T: 20 for squared, where 6 of 12 lights are lost
+    assert (find(page, "le-duration").value, find(page, "le-threshold").value) == (20.0, 0.5)
+    assert find(page, "le-light").value == 1
+    assert find(lesions.layout(solution="sigmoid"), "le-duration").value == 10.0
     page = lesions.layout(solution="sigmoid", lesions="interference-right,environment-left", duration="1000",
-                          threshold="0.3")
+                          threshold="0.3", light="7")
     assert find(page, "le-solution").value == "sigmoid"
     assert find(page, "le-lesions").value == ["interference-right", "environment-left"]
     assert (find(page, "le-duration").value, find(page, "le-threshold").value) == (1000.0, 0.3)
-    assert find(page, "le-duration").max >= 1000
+    assert find(page, "le-duration").max >= 1000 and find(page, "le-light").value == 7
+
+
+def test_the_lesion_state_defaults_to_the_evolution_t_and_keeps_the_urls():
+    state, problems = _analysis_state.lesions_from_query({})
+    assert problems == [] and (state.solution, state.duration, state.light) == ("squared", 20.0, 1)
+    assert _analysis_state.lesions_from_query({"solution": "sinusoidal"})[0].duration == 20.0
+    assert _analysis_state.lesions_from_query({"solution": "ancestor"})[0].duration == 10.0
+    query = {"solution": "squared", "duration": "50", "light": "4"}
+    state, problems = _analysis_state.lesions_from_query(query)
+    assert problems == [] and (state.duration, state.light) == (50.0, 4)
+    assert "light=4" in state.to_query() and "duration=50" in state.to_query()
+    _, problems = _analysis_state.lesions_from_query({"light": "13"})
+    assert problems and "light" in problems[0] and "using the default" in problems[0]
+
+
+def test_picking_a_solution_sets_t_to_its_evolution_t():
+    assert lesions.own_duration("sigmoid") == 10.0 and lesions.own_duration("squared") == 20.0
+    assert lesions.own_duration("gone") is no_update
+    assert probes.own_duration("sigmoid") == 10.0 and probes.own_duration("sinusoidal") == 20.0
+
+
+def test_lesions_show_the_picked_lights_series_intact_and_lesioned():
+    out = lesions.update("squared", ["interference-left"], 20, 0.5, "own", 0.5, light=5)
+    intact, lesioned = out["series_intact"], out["series_lesioned"]
+    assert out["message"] is None and "light=5" in out["query"]
+    assert out["series_title"] == "Time series of clock light 5, 0 ≤ t ≤ 20"
+    assert out["series_lesioned_title"] == "No left interference: light 5"
+
+    def named(fig, name):
+        return next(np.asarray(t.y, dtype=float) for t in fig.data if t.name == name and t.yaxis == "y")
+
+    # the left sensor's ψ is gone in the lesioned run, and the motors then differ
+    assert named(intact, "ψ (interference)").max() > 0.1 and np.all(named(lesioned, "ψ (interference)") == 0)
+    view = _analysis_state.build_lesions("squared", ["interference-left"], 20, 0.5, "own", 0.5, light=5)
+    # the recorded light is the arenas' light 5: the same motors as the fast trace run (to rounding)
+    np.testing.assert_allclose(view.series["intact"].column("motor_left")[0],
+                               view.comparison.intact.column("motor_left")[4], atol=1e-3)
+    assert not np.allclose(view.series["intact"].column("motor_left")[0],
+                           view.series["lesioned"].column("motor_left")[0])
+    assert out["shares"] == [] and len(intact.layout.shapes) == 1  # squared: no sigmoid threshold
+
+
+def test_lesions_of_a_sigmoid_solution_mark_the_threshold_and_say_the_shares():
+    from selfcause.analysis import below_threshold_share
+    from selfcause.params import DEFAULT_PARAMS
+
+    p = DEFAULT_PARAMS.sigmoid_p
+    out = lesions.update("sigmoid", ["interference-left"], 10, 0.5, "own", 0.5, light=3)
+    shapes = out["series_intact"].layout.shapes[1:]
+    assert sorted(s.y0 for s in shapes) == [-p, p] and all(s.yref == "y3" for s in shapes)
+    view = _analysis_state.build_lesions("sigmoid", ["interference-left"], 10, 0.5, "own", 0.5, light=3)
+    words = text_of(out["shares"])
+    share = below_threshold_share(view.comparison.intact, "left", (0, 10), p)
+    assert f"all 12 lights, |m_L| < {p:g} for {100 * share:.0f} %" in words
+    assert words.startswith("Intact: light 3, |m_L| < 0.5 for") and "of 0 ≤ t ≤ 10" in words
+
+
+def test_a_bad_series_light_is_a_message():
+    out = lesions.update("squared", ["interference-left"], 20, 0.5, "own", 0.5, light=13)
+    assert out["series_intact"] is no_update and "light: must be >= 1 and <= 12" in text_of(out["message"])
 
 
 @pytest.mark.parametrize("query, fragment", [
@@ -209,7 +324,8 @@ def test_removing_the_squared_solutions_left_interference_loses_half_the_lights(
     a, b = np.asarray(_lines(intact)[11].x), np.asarray(_lines(lesioned)[11].x)
     assert not np.allclose(a[-50:], b[-50:])
     assert "squared in squared, λ = 0.5 (its evolution condition), T = 20" in note
-    assert query == "?solution=squared&lesions=interference-left&duration=20&threshold=0.5&interference=own"
+    assert query == ("?solution=squared&lesions=interference-left&duration=20&threshold=0.5&interference=own"
+                     "&light=1")
     cells = text_of(find(table, "le-lights-table"))
     assert cells.count("✓") == 18 and "T1" in cells
 
@@ -272,6 +388,10 @@ def test_probes_layout_defaults_to_the_papers_figure_11_and_reads_the_url():
     assert find(page, "pr-a").value == ["no-probe"]
     assert find(page, "pr-b").value == ["interference-left", "environment-right"]
     assert find(page, "pr-duration").value == 40
+    # without a duration: the solution's own evolution T
+    assert find(probes.layout(), "pr-duration").value == 20.0
+    assert find(probes.layout(solution="sigmoid"), "pr-duration").value == 10.0
+    assert _analysis_state.probes_from_query({"solution": "ancestor"})[0].duration == 10.0
 
 
 @pytest.mark.parametrize("query, fragment", [

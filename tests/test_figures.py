@@ -133,6 +133,29 @@ def test_timeseries_rows_hold_the_recorded_columns(run, genome):
     assert fig.layout.shapes[0].x0 == 4.0 and fig.layout.shapes[0].yref == "paper"
 
 
+def test_the_motor_row_marks_the_sigmoid_threshold_only_under_the_sigmoid(run, genome):
+    assert len(figures.timeseries_figure(run, 0).layout.shapes) == 1  # squared: the time cursor only
+    sigmoid = simulate(genome, "clock", Condition("sigmoid", 0.5, 2.0))
+    shapes = figures.timeseries_figure(sigmoid, 0, t=1.0).layout.shapes
+    p = DEFAULT_PARAMS.sigmoid_p
+    assert shapes[0].x0 == 1.0 and shapes[0].yref == "paper"  # the cursor stays shape 0 (Explore moves it)
+    assert [(s.y0, s.y1, s.yref, s.xref) for s in shapes[1:]] == [(p, p, "y3", "x domain"),
+                                                                  (-p, -p, "y3", "x domain")]
+    other = DEFAULT_PARAMS._replace(sigmoid_p=0.3)
+    shifted = simulate(genome, "clock", Condition("sigmoid", 0.5, 2.0, params=other))
+    assert [s.y0 for s in figures.timeseries_figure(shifted, 0).layout.shapes[1:]] == [0.3, -0.3]
+
+
+def test_raincloud_titles_say_what_is_plotted():
+    from selfcause.figures_analysis import raincloud_titles
+
+    assert raincloud_titles() == ("left motor m<sub>L</sub>", "right motor m<sub>R</sub>")
+    assert raincloud_titles(True)[0] == "ψ(m<sub>L</sub>) = m<sub>L</sub>² for every solution"
+    assert raincloud_titles(psi_names={"a": "sigmoid"})[1] == "ψ(m<sub>R</sub>) under sigmoid"
+    assert raincloud_titles(psi_names={"a": "sigmoid", "b": "none"})[0] == \
+        "ψ(m<sub>L</sub>) under each solution's own function"
+
+
 def test_timeseries_is_thinned_for_long_runs(run):
     fig = figures.timeseries_figure(run, 0, max_points=500)
     assert all(len(t.x) <= 502 for t in fig.data)
