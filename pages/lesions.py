@@ -104,12 +104,12 @@ def layout(**query):
         ]),
         html.Div(id=ID.key, className="key"),
         html.H3(id=ID.series_title, children="Time series"),
-        html.Div(id=ID.shares, className="summary"),
-        html.Div(className="pair", children=[
+        html.Div(id=ID.shares, className="summary threshold-shares"),
+        html.Div(className="series-pair", children=[
             html.Div(children=[html.H4(id=ID.series_intact_title, children="Intact"),
-                               ui.graph(ID.series_intact, 620, displayModeBar=False)]),
+                               ui.graph(ID.series_intact, 600, displayModeBar=False)]),
             html.Div(children=[html.H4(id=ID.series_lesioned_title, children="Lesioned"),
-                               ui.graph(ID.series_lesioned, 620, displayModeBar=False)]),
+                               ui.graph(ID.series_lesioned, 600, displayModeBar=False)]),
         ]),
         html.Div(className="key", children=(
             "Rows: each sensor's light s (solid), interference ψ (dotted) and mixed input s′; the motors "
@@ -198,6 +198,8 @@ def _series(view) -> dict:
     s, genome = view.state, view.genome
     figs = {name: figures.timeseries_figure(run, 0, genome=genome, t=s.duration)
             for name, run in view.series.items()}
+    for fig in figs.values():  # legend entries as wide as their text, wrapping in a narrow column
+        fig.update_layout(legend={"entrywidth": 0, "entrywidthmode": "pixels", "font": {"size": 13}})
     return {"series_intact": figs["intact"], "series_lesioned": figs["lesioned"],
             "series_title": f"Time series of clock light {s.light}, 0 ≤ t ≤ {s.duration:g}",
             "series_intact_title": f"Intact: light {s.light}",

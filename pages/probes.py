@@ -102,7 +102,7 @@ def layout(**query):
         html.Div(id=ID.condition, className="summary"),
         ui.graph(ID.graph, 760, displayModeBar=False),
         html.H3(id=ID.table_title, children="Response to the probe"),
-        html.Div(id=ID.table),
+        html.Div(id=ID.table, className="table-scroll"),
     ])
 
 

@@ -84,7 +84,7 @@ def layout(**query):
             "whiskers reach the furthest sample within 1.5 IQR of the box. Right of the box: a "
             "half-violin (kernel density); left: 1200 of the samples, jittered sideways.")),
         html.H3("Statistics"),
-        html.Div(id=ID.table),
+        html.Div(id=ID.table, className="table-scroll"),
     ])
 
 

@@ -38,10 +38,10 @@ def raincloud_titles(squared: bool = False, psi_names: dict | None = None) -> tu
         full, m = MOTOR_TITLES[motor]
         if psi_names:
             kinds = set(psi_names.values())
-            under = f"under {kinds.pop()}" if len(kinds) == 1 else "under each solution's own function"
+            under = f"under {kinds.pop()}" if len(kinds) == 1 else "under each<br>solution's own function"
             titles.append(f"ψ({m}) {under}")
         elif squared:
-            titles.append(f"ψ({m}) = {m}² for every solution")
+            titles.append(f"ψ({m}) = {m}²<br>for every solution")
         else:
             titles.append(full)
     return tuple(titles)
@@ -113,10 +113,14 @@ def raincloud_figure(samples: dict, *, squared: bool = False, window=(20.0, 50.0
         what = "ψ = m² of the motor activity"
     else:
         what = "motor activity"
+    two_lines = is_psi  # the ψ panels' titles take two lines
+    subtitle = f"over the 12 clock lights, {window[0]:g} ≤ t ≤ {window[1]:g}"
     fig.update_layout(font=FONT, plot_bgcolor="white", paper_bgcolor="white", showlegend=False,
-                      margin={"l": 75, "r": 15, "t": 80, "b": 60 if psi_names else 45},
-                      title={"text": f"{what} over the 12 clock lights, {window[0]:g} ≤ t ≤ {window[1]:g}",
-                             "font": {**FONT, "size": 18}, "y": 0.98, "x": 0.5, "xanchor": "center"})
+                      margin={"l": 75, "r": 15, "t": 125 if two_lines else 100, "b": 60 if psi_names else 45},
+                      title={"text": what, "font": {**FONT, "size": 18},
+                             "subtitle": {"text": subtitle, "font": {**FONT, "size": 15}},
+                             "yref": "container", "y": 1, "yanchor": "top", "pad": {"t": 8},
+                             "x": 0.5, "xanchor": "center"})
     return fig
 
 
@@ -138,7 +142,8 @@ def probe_figure(runs: dict, genome, light: int = 0, *, max_points: int = 3000) 
     Rows: the probe stimulus p (and, thin, the light's stimulation s when the
     light is on), the interference ψ, the motors m and the input neurons'
     outputs σ(y + β). Colour is the side (left blue, right red); the line
-    style is the condition. Lines are thinned to about ``max_points`` samples.
+    style is the condition. Under the sigmoid interference dashed lines mark
+    |m| = p on the motors row. Lines are thinned to about ``max_points`` samples.
     """
     lit = any(run.condition.light_on for run in runs.values())
     titles = (LIT_TITLE,) + PROBE_ROWS[1:] if lit else PROBE_ROWS
@@ -175,6 +180,11 @@ def probe_figure(runs: dict, genome, light: int = 0, *, max_points: int = 3000) 
     for side, colour in (("left sensor / motor", LEFT), ("right sensor / motor", RIGHT)):
         fig.add_trace(dict(type="scatter", x=[None], y=[None], mode="lines", name=side,
                            line={"color": colour, "width": 4}), row=1, col=1)
+    sigmoid = next((run.condition for run in runs.values() if run.condition.interference == "sigmoid"), None)
+    if sigmoid is not None:  # |m| = p on the motors row: below it the sigmoid's ψ is near 0
+        for y in (sigmoid.params.sigmoid_p, -sigmoid.params.sigmoid_p):
+            fig.add_hline(y=y, row=3, col=1, line={"color": "#7f7f7f", "width": 1.5, "dash": "dash"},
+                          name=f"|m| = {abs(y):g} (sigmoid threshold p)")
     ranges = {2: [-0.03, 1.03], 3: [-1.05, 1.05], 4: [-0.03, 1.03]}
     for row in range(1, 5):
         fig.update_yaxes(_axis("", range=ranges.get(row)), row=row, col=1)

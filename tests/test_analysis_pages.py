@@ -134,7 +134,7 @@ def test_the_own_psi_view_applies_each_solutions_own_function():
     out = rainclouds.update(["control", "sigmoid", "sinusoidal"], 20, 50, "own", "own", 0.5)
     fig = out["figure"]
     assert out["message"] is None and "psi=own" in out["query"]
-    assert fig.layout.annotations[0].text == "ψ(m<sub>L</sub>) under each solution's own function"
+    assert fig.layout.annotations[0].text == "ψ(m<sub>L</sub>) under each<br>solution's own function"
     assert fig.layout.yaxis.title.text == "interference ψ"
     assert [t.split("<br>")[1] for t in fig.layout.xaxis.ticktext] == [
         "<span style='font-size:12px'>ψ: none</span>", "<span style='font-size:12px'>ψ: sigmoid</span>",
@@ -154,7 +154,7 @@ def test_the_own_psi_view_applies_each_solutions_own_function():
 
 def test_the_figure_8_view_keeps_its_url_and_says_it_squares_every_solution():
     fig = rainclouds.update(["ancestor", "squared"], 20, 50, 1, "own", 0.5)["figure"]
-    assert fig.layout.annotations[0].text == "ψ(m<sub>L</sub>) = m<sub>L</sub>² for every solution"
+    assert fig.layout.annotations[0].text == "ψ(m<sub>L</sub>) = m<sub>L</sub>²<br>for every solution"
     assert _analysis_state.rainclouds_from_query({"psi": "1"})[0].psi is True
     state, problems = _analysis_state.rainclouds_from_query({"psi": "own"})
     assert problems == [] and state.own_psi and "psi=own" in state.to_query()
@@ -429,6 +429,19 @@ def test_removing_left_interference_weakens_the_response_to_a_right_probe():
     rows = find(table, "pr-response").children[1].children
     peak_a, peak_b = (float(text_of(r.children[3])) for r in rows)
     assert peak_a > peak_b
+
+
+def test_probes_under_the_sigmoid_mark_its_threshold_on_the_motors_row():
+    from selfcause.params import DEFAULT_PARAMS
+
+    values = list(FIG11)
+    values[0] = "sigmoid"
+    values[9] = 10
+    fig = probes.update(*values)["figure"]
+    p = DEFAULT_PARAMS.sigmoid_p
+    shapes = fig.layout.shapes
+    assert sorted(s.y0 for s in shapes) == [-p, p] and {s.yref for s in shapes} == {"y3"}
+    assert not probes.update(*FIG11)["figure"].layout.shapes  # squared: none
 
 
 def test_a_lesion_changes_no_probe_response_when_lambda_is_zero():

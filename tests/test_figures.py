@@ -150,10 +150,10 @@ def test_raincloud_titles_say_what_is_plotted():
     from selfcause.figures_analysis import raincloud_titles
 
     assert raincloud_titles() == ("left motor m<sub>L</sub>", "right motor m<sub>R</sub>")
-    assert raincloud_titles(True)[0] == "ψ(m<sub>L</sub>) = m<sub>L</sub>² for every solution"
+    assert raincloud_titles(True)[0] == "ψ(m<sub>L</sub>) = m<sub>L</sub>²<br>for every solution"
     assert raincloud_titles(psi_names={"a": "sigmoid"})[1] == "ψ(m<sub>R</sub>) under sigmoid"
     assert raincloud_titles(psi_names={"a": "sigmoid", "b": "none"})[0] == \
-        "ψ(m<sub>L</sub>) under each solution's own function"
+        "ψ(m<sub>L</sub>) under each<br>solution's own function"
 
 
 def test_timeseries_is_thinned_for_long_runs(run):
