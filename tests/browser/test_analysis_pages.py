@@ -128,7 +128,7 @@ def test_paper_links_open_their_views_with_the_values_in_the_controls(sbr):
     assert not checked(sbr, "le-lesions", "environment-left")
     assert sbr.find_element("#le-duration input[type=number]").get_attribute("value") == "20"
     assert query(sbr) == {"solution": "squared", "lesions": "interference-left,interference-right",
-                          "duration": "20", "threshold": "0.5", "interference": "own"}
+                          "duration": "20", "threshold": "0.5", "interference": "own", "light": "1"}
 
     _open_paper_link(sbr, 11)
     wait_for(lambda: traces(sbr, "pr-graph"), timeout=15, what="Figure 11's probe view")
