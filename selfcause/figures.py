@@ -284,7 +284,7 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
 def sigmoid_threshold_shapes(condition, yref: str = "y") -> list[dict]:
     """Dashed lines at m = ±p (the sigmoid interference's threshold, ``condition.params.sigmoid_p``).
 
-    None unless ``condition`` interferes through the sigmoid: only there does |m| < p keep ψ near 0.
+    No lines unless ``condition`` interferes through the sigmoid: only there does |m| < p keep ψ near 0.
     """
     if condition.interference != "sigmoid":
         return []
