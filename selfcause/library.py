@@ -45,10 +45,10 @@ from .genome import (
     Genome,
     GenomeFileError,
     Population,
-    load_genome,
     load_population,
     parse_population_text,
     save_genome,
+    save_population,
 )
 from .paths import app_dir, home_dir, shipped_data_dir, source_checkout
 from .run_cache import cached_simulate, cached_trace, clear_run_cache, genome_digest
@@ -65,6 +65,8 @@ __all__ = [
     "SOURCES",
     "Library",
     "Solution",
+    "UploadOutcome",
+    "content_digest",
     "add_solution",
     "cached_simulate",
     "cached_trace",
@@ -145,6 +147,43 @@ def _checked_condition(value: Any) -> dict | None:
     return cond.record()  # a custom ψ keeps its expression
 
 
+def content_digest(population: Population | Genome) -> str:
+    """SHA-256 of a genome's or a population's numbers (τ, β, ω of every member, in order; names and
+    metadata do not count): two files with this digest hold the same solution."""
+    from .run_folder import population_digest
+
+    if isinstance(population, Genome):
+        population = Population([population])
+    return population_digest(*population.arrays())
+
+
+def _clean_name(name: Any) -> str:
+    """A solution's name: one line of 1 to 80 characters, else a one-line ValueError."""
+    if not isinstance(name, str) or not " ".join(name.split()):
+        raise ValueError("name: give a name (1 to 80 characters)")
+    text = " ".join(name.split())
+    if len(text) > 80:
+        raise ValueError(f"name: at most 80 characters, got {len(text)}")
+    return text
+
+
+def file_name(name: str, default: str = "solution") -> str:
+    """A safe file name (``.json``) made from a solution's name: ``my robot [0]`` -> ``my-robot-0.json``."""
+    stem = re.sub(r"[^A-Za-z0-9_.-]+", "-", str(name)).strip("-.")[:80] or default
+    return stem + ".json"
+
+
+@dataclass(frozen=True)
+class UploadOutcome:
+    """What storing an upload did: the entry's id and name, and whether it is new (False: a file with the
+    same numbers was in the library already, and that entry is the one named)."""
+
+    id: str
+    name: str
+    added: bool
+    source: str = "uploaded"
+
+
 def _provenance_text(value: Any) -> str:
     """One readable line from a provenance given as text or as a dict."""
     if value is None:
@@ -176,6 +215,12 @@ class Solution:
     """The genome's position in that file."""
     added: str = ""
     """When a user solution was stored (ISO 8601, UTC); empty for shipped ones."""
+    members: int = 1
+    """How many genomes its file holds (a population's members; 1 for a genome file)."""
+    kind: str = "genome"
+    """``population`` or ``genome``: what its file is, and what its download gives back."""
+    digest: str = ""
+    """:func:`content_digest` of its file's genomes (empty until computed, for entries stored before)."""
 
     @property
     def evolution_duration(self) -> float:
@@ -197,6 +242,7 @@ class Solution:
             "id": self.id, "name": self.name, "source": self.source, "condition": self.condition,
             "fitness": self.fitness, "provenance": self.provenance,
             "file": os.path.basename(self.path), "added": self.added,
+            "members": self.members, "kind": self.kind, "digest": self.digest,
         }
 
 
@@ -297,7 +343,8 @@ class Library:
         return Solution(
             id=path.stem, name=path.stem, source="shipped",
             condition=_checked_condition(meta.get("condition")), fitness=fitness,
-            provenance=", ".join(bits), path=str(path), index=0)
+            provenance=", ".join(bits), path=str(path), index=0, members=len(population),
+            kind="population")
 
     # --- user store -----------------------------------------------------------------
 
@@ -343,10 +390,12 @@ class Library:
             if path.name == "index.json" or path.name.startswith("."):
                 continue
             try:
-                genome = load_genome(path)
+                population = load_population(path)
             except GenomeFileError:
                 continue
-            record = genome.meta.get("library")
+            record = population.meta.get("library")
+            if not isinstance(record, dict):  # a genome file keeps its record in the genome's meta
+                record = population[0].meta.get("library") if len(population) == 1 else None
             if isinstance(record, dict) and record.get("id") == path.stem:
                 records.append(dict(record, file=path.name))
         records.sort(key=lambda r: (str(r.get("added", "")), r["id"]))
@@ -365,12 +414,44 @@ class Library:
             path = self.store_dir / f"{sid}.json"
             if not _ID_PATTERN.match(sid) or not path.is_file():
                 continue
+            members = r.get("members")
+            if not isinstance(members, int) or isinstance(members, bool) or members < 1:
+                members = 1
+            kind = r.get("kind") if r.get("kind") in ("genome", "population") else "genome"  # index of before
             out.append(Solution(
                 id=sid, name=str(r.get("name") or sid), source=str(r.get("source", "uploaded")),
                 condition=_checked_condition(r.get("condition")), fitness=_finite_or_none(r.get("fitness")),
                 provenance=str(r.get("provenance", "")), path=str(path), index=0,
-                added=str(r.get("added", ""))))
+                added=str(r.get("added", "")), members=members, kind=kind,
+                digest=str(r.get("digest") or "")))
         return out
+
+    def digest(self, solution: str | Solution) -> str:
+        """:func:`content_digest` of a solution's file (computed once per file version)."""
+        if not isinstance(solution, Solution):
+            solution = self.get(solution)
+        if solution.digest:
+            return solution.digest
+        population = self._cached(Path(solution.path), load_population)
+        key = ("digest", solution.path)
+        with self._lock:
+            hit = self._files.get(key)
+            if hit and hit[1][0] is population:
+                return hit[1][1]
+        value = content_digest(population)
+        with self._lock:
+            self._files[key] = ((), (population, value))
+        return value
+
+    def find_content(self, digest: str) -> Solution | None:
+        """The solution whose file holds exactly these genomes (by :func:`content_digest`), or None."""
+        for solution in self.solutions():
+            try:
+                if self.digest(solution) == digest:
+                    return solution
+            except GenomeFileError:
+                continue
+        return None
 
     # --- public ---------------------------------------------------------------------
 
@@ -393,17 +474,25 @@ class Library:
                 return solution
         raise LookupError(f"solution: no solution called {str(solution_id)[:60]!r} in the library")
 
-    def genome(self, solution: str | Solution) -> Genome:
-        """The genome of a solution (given by id or as a :class:`Solution`)."""
+    def population(self, solution: str | Solution) -> Population:
+        """Every genome of a solution's file (a genome file: a population of one)."""
+        if not isinstance(solution, Solution):
+            solution = self.get(solution)
+        return self._cached(Path(solution.path), load_population)
+
+    def genome(self, solution: str | Solution, member: int | None = None) -> Genome:
+        """The genome of a solution (given by id or as a :class:`Solution`): its member ``member``
+        (default: the solution's own, the first). Its condition is the solution's (``condition``);
+        :meth:`genome_json` writes it into the genome's file."""
         if not isinstance(solution, Solution):
             solution = self.get(solution)
         found = self._cached(Path(solution.path), load_population)
-        return found[solution.index]
+        return found[solution.index if member is None else member]
 
     def add_solution(self, genome: Genome, source: str = "evolved", provenance: Any = None, *,
                      name: str | None = None, condition: dict | None = None,
                      fitness: float | None = None, solution_id: str | None = None) -> str:
-        """Store a genome in the user store; returns its new id.
+        """Store a genome in the user store (as a genome file); returns its new id.
 
         With ``solution_id`` the entry gets that id, and if the store holds it already nothing is
         added (so a publish that is repeated after a crash adds one entry, not two).
@@ -414,13 +503,39 @@ class Library:
         """
         if not isinstance(genome, Genome):
             raise GenomeFileError(f"expected a Genome, got {type(genome).__name__}")
+        return self._store(genome, source, provenance, name=name, condition=condition, fitness=fitness,
+                           solution_id=solution_id)
+
+    def add_population(self, population: Population, source: str = "evolved", provenance: Any = None, *,
+                       name: str | None = None, condition: dict | None = None,
+                       fitness: float | None = None, solution_id: str | None = None) -> str:
+        """Store a whole population (every member, its names and metadata) in the user store, as a
+        population file; returns its id. Its genome is member 0; its condition defaults to the
+        file's ``condition``, its fitness to the file's ``fitness[0]``. Otherwise as
+        :meth:`add_solution`."""
+        if not isinstance(population, Population):
+            raise GenomeFileError(f"expected a Population, got {type(population).__name__}")
+        if fitness is None:
+            recorded = population.meta.get("fitness")
+            fitness = recorded[0] if isinstance(recorded, list) and recorded else None
+        return self._store(population, source, provenance, name=name, condition=condition, fitness=fitness,
+                           solution_id=solution_id)
+
+    def _store(self, content: Genome | Population, source: str, provenance: Any, *, name, condition,
+               fitness, solution_id) -> str:
         if source not in SOURCES or source == "shipped":
             raise ValueError(f"source: expected uploaded or evolved, got {source!r}")
+        is_population = isinstance(content, Population)
+        first_genome = content[0] if is_population else content
+        own_meta = content.meta
         added = _now()
-        fitness = _finite_or_none(fitness if fitness is not None else genome.meta.get("fitness"))
-        condition = _checked_condition(condition if condition is not None else genome.meta.get("condition"))
+        fitness = _finite_or_none(fitness if fitness is not None else first_genome.meta.get("fitness"))
+        if condition is None:
+            condition = own_meta.get("condition") or first_genome.meta.get("condition")
+        condition = _checked_condition(condition)
         if solution_id is not None and not _ID_PATTERN.match(solution_id):
             raise ValueError(f"solution id: {solution_id!r} is not a valid id")
+        digest = content_digest(content)
         with self._store_lock():
             if solution_id is not None and (self.store_dir / f"{solution_id}.json").is_file():
                 records = self._read_index()  # published before; a crash may have left it out of the index
@@ -430,16 +545,24 @@ class Library:
             sid = solution_id or f"{source}-{secrets.token_hex(4)}"
             while (self.store_dir / f"{sid}.json").exists():  # pragma: no cover - 2^-32
                 sid = f"{source}-{secrets.token_hex(4)}"
-            label = " ".join(str(name or genome.name or sid).split())[:80] or sid
+            fallback = own_meta.get("name") if is_population else first_genome.name
+            label = " ".join(str(name or fallback or sid).split())[:80] or sid
             record = {"id": sid, "name": label, "source": source, "condition": condition,
-                      "fitness": fitness, "provenance": _provenance_text(provenance), "added": added}
-            meta = dict(genome.meta)
-            meta["library"] = record
-            if isinstance(provenance, dict):
-                meta["provenance"] = provenance
-            stored = Genome.from_arrays(genome.tau, genome.bias, genome.weights, name=label, meta=meta)
+                      "fitness": fitness, "provenance": _provenance_text(provenance), "added": added,
+                      "members": len(content) if is_population else 1,
+                      "kind": "population" if is_population else "genome", "digest": digest,
+                      "stored_name": label}
             path = self.store_dir / f"{sid}.json"
-            save_genome(path, stored)
+            meta = dict(own_meta)
+            meta["library"] = record
+            if isinstance(provenance, dict) and "provenance" not in meta:
+                meta["provenance"] = provenance
+            if is_population:
+                stored = Population(list(content), meta=meta)
+                save_population(path, stored)
+            else:
+                stored = Genome.from_arrays(content.tau, content.bias, content.weights, name=label, meta=meta)
+                save_genome(path, stored)
             records = self._read_index()
             if records is None:
                 records = self._rebuild_locked()  # now includes the new file
@@ -448,11 +571,13 @@ class Library:
             self._write_index(records)
         return sid
 
-    def add_upload(self, content: bytes | str, filename: str = "<upload>") -> str:
-        """Validate an uploaded genome or population file and store it; returns the new id.
+    def store_upload(self, content: bytes | str, filename: str = "<upload>") -> UploadOutcome:
+        """Validate an uploaded genome or population file and store it whole (every member, names and
+        metadata); a file whose genomes are in the library already (same :func:`content_digest`,
+        shipped or not) is not stored again, and the outcome names that entry (``added`` False).
 
-        A population contributes its first member, with the file's condition and
-        fitness. A bad file raises :class:`GenomeFileError` naming the problem,
+        The entry's name is the file's own (a population's ``name``, a genome's ``name``), else the
+        file name without ``.json``. A bad file raises :class:`GenomeFileError` naming the problem,
         and nothing is stored.
         """
         source = os.path.basename(str(filename or "<upload>"))[:100] or "<upload>"
@@ -460,27 +585,88 @@ class Library:
         if size > MAX_UPLOAD_BYTES:
             raise GenomeFileError(f"file too large ({size:,} bytes; the limit is {MAX_UPLOAD_BYTES:,})",
                                   source=source)
-        population = parse_population_text(content, source)
-        genome = population[0]
-        meta = population.meta
-        fitness = meta.get("fitness")
-        fitness = fitness[0] if isinstance(fitness, list) and fitness else genome.meta.get("fitness")
-        condition = meta.get("condition", genome.meta.get("condition"))
+        found = _parse_upload(content, source)
+        is_genome = isinstance(found, Genome)
+        if is_genome:
+            meta = {k: v for k, v in found.meta.items() if k != "library"}
+            population = Population([Genome.from_arrays(found.tau, found.bias, found.weights,
+                                                        name=found.name, meta=meta)])
+        else:
+            meta = {k: v for k, v in found.meta.items() if k != "library"}
+            population = Population(list(found), meta=meta)
+        existing = self.find_content(content_digest(population))
+        if existing is not None:
+            return UploadOutcome(existing.id, existing.name, False, existing.source)
         stem = os.path.splitext(source)[0] if source != "<upload>" else "upload"
-        name = genome.name or (stem if len(population) == 1 else f"{stem} [0]")
-        return self.add_solution(genome, "uploaded", f"uploaded as {source} on {_now()[:10]}",
-                                 name=name, condition=condition, fitness=fitness)
+        provenance = f"uploaded as {source} on {_now()[:10]}"
+        if is_genome:
+            genome = population[0]
+            sid = self.add_solution(genome, "uploaded", provenance, name=genome.name or stem)
+        else:
+            sid = self.add_population(population, "uploaded", provenance, name=meta.get("name") or stem)
+        return UploadOutcome(sid, self.get(sid).name, True)
+
+    def add_upload(self, content: bytes | str, filename: str = "<upload>") -> str:
+        """:meth:`store_upload`, returning the entry's id (the existing one for a file stored before)."""
+        return self.store_upload(content, filename).id
+
+    def _user_solution(self, solution_id: str, doing: str) -> Solution:
+        solution = self.get(solution_id)
+        if solution.source == "shipped":
+            raise ValueError(f"{solution.name} is shipped with the project and cannot be {doing}")
+        if solution.source not in SOURCES or not solution.path.startswith(str(self.store_dir)):
+            raise ValueError(f"{solution.name} is not in your library and cannot be {doing}")
+        return solution
+
+    def rename(self, solution_id: str, name: str) -> Solution:
+        """Give a user solution a new name (in the index and in its file); shipped ones keep theirs.
+        Returns the renamed solution; a bad name is a one-line ValueError."""
+        label = _clean_name(name)
+        solution = self._user_solution(solution_id, "renamed")
+        with self._store_lock():
+            path = Path(solution.path)
+            content = load_population(path)
+            if solution.kind == "population":
+                meta = dict(content.meta)
+                meta["library"] = {**(meta.get("library") or {}), **solution.to_record(), "name": label}
+                meta["library"].pop("file", None)
+                save_population(path, Population(list(content), meta=meta))
+            else:
+                genome = content[0]
+                meta = dict(genome.meta)
+                meta["library"] = {**(meta.get("library") or {}), **solution.to_record(), "name": label}
+                meta["library"].pop("file", None)
+                save_genome(path, Genome.from_arrays(genome.tau, genome.bias, genome.weights, name=label,
+                                                     meta=meta))
+            records = self._read_index() or self._rebuild_locked()
+            self._write_index([dict(r, name=label) if r.get("id") == solution_id else r for r in records])
+        return self.get(solution_id)
 
     def remove(self, solution_id: str) -> None:
         """Delete a user solution (shipped ones cannot be removed)."""
-        solution = self.get(solution_id)
-        if solution.source == "shipped":
-            raise ValueError(f"solution: {solution_id!r} is shipped with the project and cannot be removed")
+        solution = self._user_solution(solution_id, "removed")
         with self._store_lock():
             records = self._read_index() or []
             self._write_index([r for r in records if r.get("id") != solution_id])
             with contextlib.suppress(FileNotFoundError):
                 os.unlink(solution.path)
+
+    def export(self, solution: str | Solution) -> tuple[str, str]:
+        """(file name, JSON text) of what a download of the solution gives: a population's whole file
+        (every member, its names and metadata, as uploaded; a renamed one under its new name) or a
+        genome file. The file name is made from the solution's name (:func:`file_name`)."""
+        if not isinstance(solution, Solution):
+            solution = self.get(solution)
+        if solution.kind != "population":
+            return file_name(solution.name, solution.id), self.genome_json(solution)
+        population = self._cached(Path(solution.path), load_population)
+        d = population.to_json_dict()
+        stored = d.pop("library", None)
+        if solution.source != "shipped" and isinstance(stored, dict) and (
+                "name" in d or solution.name != stored.get("stored_name")):
+            d["name"] = solution.name  # renamed, or the file named itself
+        return (file_name(solution.name, solution.id),
+                json.dumps(d, indent=1, allow_nan=False, default=float) + "\n")
 
     def genome_json(self, solution: str | Solution) -> str:
         """The solution's genome as genome-file JSON text (what the download gives)."""
@@ -496,6 +682,14 @@ class Library:
         if solution.fitness is not None:
             d.setdefault("fitness", solution.fitness)
         return json.dumps(d, indent=1, allow_nan=False, default=float) + "\n"
+
+
+def _parse_upload(content: bytes | str, source: str) -> Genome | Population:
+    """The genome or the population an upload holds (a GenomeFileError naming ``source`` if neither)."""
+    from .genome_files import _parse_any
+
+    parse_population_text(content, source)  # the checks, and their messages naming the file
+    return _parse_any(content)
 
 
 # --- the default library ----------------------------------------------------------

@@ -20,6 +20,8 @@ from selfcause.genome import (
     Population,
     load_genome,
     parse_genome_text,
+    parse_population_text,
+    save_genome,
     save_population,
 )
 from selfcause.library import Library, add_solution, cached_simulate, default_library, genome_digest
@@ -136,14 +138,116 @@ def test_a_bad_upload_names_the_problem_and_stores_nothing(lib, tmp_path):
     assert all(s.source == "shipped" for s in lib.solutions())
 
 
-def test_an_uploaded_population_contributes_its_first_member(lib, tmp_path):
-    population = write_population(tmp_path / "pop.json", "sinusoidal", 0.5, 20.0, size=2, seed=5)
+def test_an_uploaded_population_is_stored_whole_under_its_file_name(lib, tmp_path):
+    population = write_population(tmp_path / "pop.json", "sinusoidal", 0.5, 20.0, size=4, seed=5)
     sid = lib.add_upload((tmp_path / "pop.json").read_bytes(), "pop.json")
     solution = lib.get(sid)
-    assert solution.source == "uploaded" and solution.name == "pop [0]"
+    assert solution.source == "uploaded" and solution.name == "pop"
+    assert solution.members == 4 and solution.kind == "population"
     assert solution.condition["interference"] == "sinusoidal" and solution.fitness == 0.5
     assert "uploaded as pop.json" in solution.provenance
     assert np.array_equal(lib.genome(sid).weights, population[0].weights)
+    assert np.array_equal(lib.genome(sid, member=3).weights, population[3].weights)
+    assert np.array_equal(lib.population(sid).arrays()[2], population.arrays()[2])
+
+
+def test_a_population_is_listed_under_its_own_name(lib, tmp_path):
+    meta = {"name": "my squared run", "condition": {"interference": "squared", "lam": 0.5, "duration": 20.0}}
+    save_population(tmp_path / "p.json", Population([random_genome(1, name="first"), random_genome(2)],
+                                                    meta=meta))
+    sid = lib.add_upload((tmp_path / "p.json").read_bytes(), "p.json")
+    assert lib.get(sid).name == "my squared run"  # not member 0's name "first"
+
+
+def test_upload_then_download_gives_back_the_same_population(lib, tmp_path):
+    """Every member, their names, and the file's metadata survive the round trip; the download is named."""
+    meta = {"name": "classroom run", "condition": {"interference": "squared", "lam": 0.5, "duration": 20.0},
+            "seed": 3, "generations": 40, "note": "made in class", "fitness": [1.5, 2.5, 3.5, 4.5]}
+    original = Population([random_genome(20 + i, name=f"kid-{i}") for i in range(4)], meta=meta)
+    save_population(tmp_path / "in.json", original)
+    sid = lib.add_upload((tmp_path / "in.json").read_bytes(), "in.json")
+    name, text = lib.export(sid)
+    assert name == "classroom-run.json"
+    back = parse_population_text(text)
+    assert back == original
+    assert back.meta == original.meta and [g.name for g in back] == [f"kid-{i}" for i in range(4)]
+
+
+def test_a_genome_file_round_trips_as_a_genome_file(lib, tmp_path):
+    base = random_genome(31)
+    genome = Genome.from_arrays(base.tau, base.bias, base.weights, name="solo",
+                                meta={"condition": {"interference": "sigmoid", "lam": 0.5, "duration": 10.0}})
+    text = json.dumps(genome.to_json_dict())
+    sid = lib.add_upload(text.encode(), "solo.json")
+    solution = lib.get(sid)
+    assert solution.kind == "genome" and solution.members == 1 and solution.name == "solo"
+    assert solution.condition["interference"] == "sigmoid"
+    name, out = lib.export(sid)
+    assert name == "solo.json" and json.loads(out)["format"] == "selfcause.genome/1"
+    assert np.array_equal(parse_genome_text(out).weights, genome.weights)
+
+
+def test_the_same_content_uploaded_twice_is_one_entry(lib, tmp_path):
+    write_population(tmp_path / "pop.json", "squared", 0.5, 20.0, size=2, seed=40)
+    first = lib.store_upload((tmp_path / "pop.json").read_bytes(), "pop.json")
+    again = lib.store_upload((tmp_path / "pop.json").read_bytes(), "copy of pop.json")
+    assert first.added and not again.added
+    assert again.id == first.id and again.name == "pop"
+    assert [s.id for s in lib.solutions()].count(first.id) == 1
+    assert len([s for s in lib.solutions() if s.source == "uploaded"]) == 1
+    shipped = lib.store_upload((lib.data_dir / "squared.json").read_bytes(), "squared.json")
+    assert not shipped.added and shipped.id == "squared" and shipped.source == "shipped"
+
+
+def test_uploads_can_be_renamed_and_deleted_and_shipped_ones_cannot(lib, tmp_path):
+    write_population(tmp_path / "pop.json", size=2, seed=50)
+    sid = lib.add_upload((tmp_path / "pop.json").read_bytes(), "pop.json")
+    renamed = lib.rename(sid, "  the  best   one ")
+    assert renamed.name == "the best one" and renamed.id == sid
+    assert lib.export(sid)[0] == "the-best-one.json"
+    assert parse_population_text(lib.export(sid)[1]).meta["name"] == "the best one"
+    (lib.store_dir / "index.json").unlink()  # the name is in the file too: a rebuilt index keeps it
+    assert Library(lib.data_dir, lib.home).get(sid).name == "the best one"
+    with pytest.raises(ValueError, match="name: give a name"):
+        lib.rename(sid, "   ")
+    with pytest.raises(ValueError, match="at most 80"):
+        lib.rename(sid, "x" * 81)
+    with pytest.raises(ValueError, match="shipped"):
+        lib.rename("squared", "mine now")
+    lib.remove(sid)
+    assert sid not in {s.id for s in lib.solutions()}
+    assert not (lib.store_dir / f"{sid}.json").exists()
+    with pytest.raises(LookupError):
+        lib.rename(sid, "gone")
+
+
+def test_an_index_written_before_still_reads(lib, tmp_path):
+    """A user's library from before (genome files, records without members/kind/digest) keeps working."""
+    genome = random_genome(60)
+    store = tmp_path / "home" / "library"
+    store.mkdir(parents=True)
+    record = {"id": "uploaded-0123abcd", "name": "old one", "source": "uploaded",
+              "condition": {"interference": "squared", "lam": 0.5, "duration": 20.0}, "fitness": 1.25,
+              "provenance": "uploaded as old.json on 2025-01-01", "added": "2025-01-01T00:00:00Z"}
+    old_file = Genome.from_arrays(genome.tau, genome.bias, genome.weights, name="old one",
+                                  meta={"library": record})
+    save_genome(store / "uploaded-0123abcd.json", old_file)
+    index = {"format": "selfcause.library/1", "solutions": [dict(record, file="uploaded-0123abcd.json")]}
+    (store / "index.json").write_text(json.dumps(index))
+    old = lib.get("uploaded-0123abcd")
+    assert old.name == "old one" and old.members == 1 and old.kind == "genome"
+    assert old.condition["interference"] == "squared" and old.fitness == 1.25
+    assert np.array_equal(lib.genome(old).weights, genome.weights)
+    assert lib.digest(old) == library_module.content_digest(genome)
+    assert lib.store_upload(json.dumps(genome.to_json_dict()).encode(), "again.json").id == old.id
+    assert lib.rename(old.id, "renamed old").name == "renamed old"
+
+
+def test_a_member_download_keeps_the_populations_condition(lib, tmp_path):
+    write_population(tmp_path / "pop.json", "squared", 0.5, 20.0, size=2, seed=70)
+    sid = lib.add_upload((tmp_path / "pop.json").read_bytes(), "pop.json")
+    member = json.loads(lib.genome_json(sid))
+    assert member["condition"] == {"interference": "squared", "lam": 0.5, "duration": 20.0}
 
 
 def test_download_text_is_a_valid_genome_file(lib):
