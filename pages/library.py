@@ -1,9 +1,12 @@
-"""Library: every solution the app knows (shipped, evolved, uploaded), one genome viewed in detail.
+"""Library: every solution the app knows (shipped, evolved, uploaded), one solution viewed in detail.
 
-URL query parameter: ``solution`` (a library id) picks the genome shown.
+URL query parameter: ``solution`` (a library id) picks the solution shown.
 Uploaded files are validated (a bad one gets a message naming the problem and
-nothing is stored) and kept on disk under ``$SELFCAUSE_HOME/library``
-(default ``var/library``), so they survive restarts.
+nothing is stored) and kept whole on disk under ``$SELFCAUSE_HOME/library``
+(default ``var/library``), so they survive restarts: a population keeps every member,
+their names and the file's metadata, and downloads back as the same file. A file whose
+genomes are in the library already is not stored twice (the message names the entry).
+Uploaded and evolved entries can be renamed and deleted; shipped ones cannot.
 """
 
 from __future__ import annotations
@@ -11,47 +14,65 @@ from __future__ import annotations
 from urllib.parse import urlencode
 
 import dash
-from dash import Input, Output, State, callback, dcc, html, no_update
+from dash import Input, Output, State, callback, clientside_callback, dcc, html, no_update
 
 from selfcause import figures
 from selfcause.library import default_library
 
-from ._common import first, message, problem_text, query_string, safe_layout
-from ._protocol import Ids, UrlSync, download_callback, outputs, upload_callback
+from ._common import decode_upload, first, message, problem_text, query_string, safe_layout
+from ._protocol import Ids, UrlSync, download_callback, outputs
 
 dash.register_page(__name__, path="/library", name="Library", title="selfcause: Library", order=9)
 
 # Every element id of the page, for its layout and its callbacks (ID.x is "lib-x").
 ID = Ids("lib", "table_inner", "problems", "table", "upload", "upload_message", "solution",
-         "download_button", "download", "explore_link", "message", "details", "genome")
+         "download_button", "download", "explore_link", "message", "details", "genome",
+         "rename_name", "rename", "delete", "edit", "scrolled", "notice")
 
 URL = UrlSync("lib")
+
+F_LIGHTS = "the 12 clock lights"
+"""Which lights a library fitness F is the mean over (the clock fitness every run records)."""
 
 
 def _explore_href(solution) -> str:
     params = {"solution": solution.id}
     if solution.condition:
         params.update(interference=solution.condition["interference"], lam=f"{solution.condition['lam']:g}")
+        if solution.condition.get("psi"):
+            params["psi"] = solution.condition["psi"]
     return "/explore?" + urlencode(params)
 
 
-def solutions_table(library) -> html.Table:
-    """The library as a table: name, source, condition, fitness, provenance and links."""
+def fitness_text(solution, digits: int = 3) -> str:
+    """``1.234 (12 clock lights, T = 20)``: a fitness F always names its lights and its T."""
+    if solution.fitness is None:
+        return "—"
+    return f"{solution.fitness:.{digits}f} (12 clock lights, T = {solution.evolution_duration:g})"
+
+
+def solutions_table(library, selected: str | None = None) -> html.Table:
+    """The library as a table: name, source, size, condition, fitness, provenance and links; the
+    ``selected`` solution's row is marked (and scrolled into view)."""
     head = html.Thead(html.Tr([html.Th(h) for h in
-                               ("name", "id", "source", "evolved under", "fitness F", "provenance", "")]))
+                               ("name", "id", "source", "genomes", "evolved under",
+                                "fitness F (mean on 12 clock lights at T)", "provenance", "")]))
     rows = []
     for s in library.solutions():
-        rows.append(html.Tr(className=f"source-{s.source}", children=[
+        rows.append(html.Tr(className=f"source-{s.source}" + (" selected" if s.id == selected else ""),
+                            **{"data-solution": s.id}, children=[
             html.Td(dcc.Link(s.name, href=f"/library?solution={s.id}", className="solution-link nowrap")),
             html.Td(s.id, className="mono nowrap"),
             html.Td(s.source),
+            html.Td(str(s.members), className="num"),
             html.Td(s.condition_text(), className="nowrap"),
-            html.Td("—" if s.fitness is None else f"{s.fitness:.3f}", className="num nowrap"),
+            html.Td(fitness_text(s), className="num nowrap"),
             html.Td(s.provenance, className="provenance"),
-            html.Td(dcc.Link("explore ›", href=_explore_href(s), className="explore-link nowrap")),
+            html.Td(dcc.Link("explore ›" if s.condition else "explore (condition unknown) ›",
+                             href=_explore_href(s), className="explore-link nowrap")),
         ]))
     if not rows:
-        rows = [html.Tr(html.Td("No solutions yet: upload a genome or population file.", colSpan=7))]
+        rows = [html.Tr(html.Td("No solutions yet: upload a genome or population file.", colSpan=8))]
     return html.Table([head, html.Tbody(rows)], className="table", id=ID.table_inner)
 
 
@@ -76,10 +97,12 @@ def layout(**query):
     chosen = wanted or ("ancestor" if "ancestor" in ids else (ids[0] if ids else None))
     return html.Div(className="library", children=[
         *URL.components(),
+        html.Div(id=ID.scrolled, hidden=True),
+        dcc.Store(id=ID.notice),
         note,
         html.H2("Solutions"),
         html.Div(id=ID.problems, children=_problems(library)),
-        html.Div(id=ID.table, className="table-box", children=solutions_table(library)),
+        html.Div(id=ID.table, className="table-box", children=solutions_table(library, chosen)),
         html.Div(className="upload-row", children=[
             # max_size -1: the server checks size and name, and says what is wrong
             dcc.Upload(id=ID.upload, className="upload", max_size=-1,
@@ -87,7 +110,7 @@ def layout(**query):
                                           html.U("choose one")])),
             html.Div(id=ID.upload_message),
         ]),
-        html.H2("Genome"),
+        html.H2("Solution"),
         html.Div(className="viewer-controls", children=[
             dcc.Dropdown(id=ID.solution, options=_options(solutions),
                          value=chosen, clearable=False, className="viewer-dropdown"),
@@ -95,6 +118,12 @@ def layout(**query):
             dcc.Download(id=ID.download),
             dcc.Link("Open in Explore ›", id=ID.explore_link, href="/explore",
                      className="button link-button"),
+        ]),
+        html.Div(id=ID.edit, className="lib-edit", hidden=True, children=[
+            dcc.Input(id=ID.rename_name, type="text", value="", className="text-input lib-name-input",
+                      maxLength=80, placeholder="a new name", debounce=False),
+            html.Button("Rename", id=ID.rename, className="button"),
+            html.Button("Delete from the library", id=ID.delete, className="button lib-delete"),
         ]),
         html.Div(id=ID.message),
         html.Div(className="viewer", children=[
@@ -105,49 +134,154 @@ def layout(**query):
     ])
 
 
+def solution_details(solution) -> html.Dl:
+    """What the page says about a solution (its condition or that none is recorded, its F named)."""
+    if solution.condition:
+        condition = solution.condition_text()
+    else:
+        condition = ("not recorded: Explore opens it with no interference and λ = 0; set the condition it "
+                     "was evolved under there")
+    fitness = ("unknown" if solution.fitness is None else
+               f"{solution.fitness:.4f}, the mean on {F_LIGHTS} at T = {solution.evolution_duration:g}")
+    size = "1 genome" if solution.members == 1 else f"a population of {solution.members} (member 0 shown)"
+    return html.Dl([
+        html.Dt("name"), html.Dd(solution.name),
+        html.Dt("source"), html.Dd(solution.source),
+        html.Dt("holds"), html.Dd(size),
+        html.Dt("evolved under"), html.Dd(condition, className="" if solution.condition else "unknown"),
+        html.Dt("fitness F"), html.Dd(fitness),
+        html.Dt("provenance"), html.Dd(solution.provenance or "—"),
+    ])
+
+
+def _download_label(solution) -> str:
+    if solution.kind == "population":
+        return f"Download the population ({solution.members} genomes)"
+    return "Download the genome"
+
+
 SHOWN = outputs(figure=(ID.genome, "figure"), details=(ID.details, "children"),
-                explore_href=(ID.explore_link, "href"), message=(ID.message, "children"),
-                query=URL.output())
+                explore_href=(ID.explore_link, "href"), message=(ID.message, "children", True),
+                query=URL.output(), table=(ID.table, "children", True),
+                download_label=(ID.download_button, "children"), edit_hidden=(ID.edit, "hidden"),
+                rename_value=(ID.rename_name, "value"), notice=(ID.notice, "data", True))
 
 
-@callback(output=SHOWN, inputs=[Input(ID.solution, "value")])
-def show_genome(solution_id):
-    """A solution -> its weights heatmap, τ and β, and its details."""
+@callback(output=SHOWN, inputs=[Input(ID.solution, "value")], state=[State(ID.notice, "data")],
+          prevent_initial_call="initial_duplicate")
+def show_genome(solution_id, notice=None):
+    """A solution -> its weights heatmap, τ and β, its details, its row marked, and (for a user
+    solution) the rename and delete controls. ``notice`` is what a deletion that picked this
+    solution has to say (shown once)."""
+    note = message(notice["text"], "info") if notice and notice.get("for") == solution_id else None
     try:
         library = default_library()
         solution = library.get(solution_id)
         genome = library.genome(solution)
-        details = html.Dl([
-            html.Dt("name"), html.Dd(solution.name),
-            html.Dt("source"), html.Dd(solution.source),
-            html.Dt("evolved under"), html.Dd(solution.condition_text()),
-            html.Dt("fitness F"),
-            html.Dd("unknown" if solution.fitness is None else f"{solution.fitness:.4f}"),
-            html.Dt("provenance"), html.Dd(solution.provenance or "—"),
-        ])
-        return {"figure": figures.genome_figure(genome), "details": details,
-                "explore_href": _explore_href(solution), "message": None,
-                "query": query_string({"solution": solution.id})}
+        return {"figure": figures.genome_figure(genome), "details": solution_details(solution),
+                "explore_href": _explore_href(solution), "message": note,
+                "query": query_string({"solution": solution.id}),
+                "table": solutions_table(library, solution.id), "download_label": _download_label(solution),
+                "edit_hidden": solution.source == "shipped", "rename_value": solution.name, "notice": None}
     except Exception as exc:
         return {"figure": no_update, "details": None, "explore_href": no_update,
-                "message": message(problem_text(exc)), "query": no_update}
+                "message": message(problem_text(exc)), "query": no_update, "table": no_update,
+                "download_label": no_update, "edit_hidden": True, "rename_value": no_update, "notice": None}
 
 
-def _genome_file(_n, solution_id):
-    """The chosen genome as a genome file (selfcause.genome/1 JSON)."""
-    text = default_library().genome_json(solution_id)
-    return dcc.send_string(text, f"{solution_id}.json", type="application/json")
+# The selected row scrolled into view within the table's box (after the table is drawn).
+clientside_callback(
+    """function(table) {
+        window.requestAnimationFrame(function () {
+            var box = document.getElementById('lib-table');
+            var row = box && box.querySelector('tr.selected');
+            if (!row) { return; }
+            var head = box.querySelector('thead');
+            var headHeight = head ? head.offsetHeight : 0;
+            var top = row.getBoundingClientRect().top - box.getBoundingClientRect().top;
+            if (top < headHeight || top + row.offsetHeight > box.clientHeight) {
+                box.scrollTop += top - headHeight - 4;
+            }
+        });
+        return window.dash_clientside.no_update;
+    }""",
+    Output(ID.scrolled, "children"),
+    Input(ID.table, "children"),
+)
+
+
+def _solution_file(_n, solution_id):
+    """The chosen solution as its file: a population whole, a genome as a genome file, named by its name."""
+    name, text = default_library().export(solution_id)
+    return dcc.send_string(text, name, type="application/json")
 
 
 download_genome = download_callback(ID.download, ID.message, [Input(ID.download_button, "n_clicks")],
-                                    [State(ID.solution, "value")], _genome_file)
+                                    [State(ID.solution, "value")], _solution_file)
+
+CHANGED = outputs(table=(ID.table, "children", True), options=(ID.solution, "options"),
+                  value=(ID.solution, "value"), message=(ID.upload_message, "children"))
 
 
-def _stored(library, new_id, _filename):
-    """An upload stored: the table and the picker show it, and it is picked."""
-    return solutions_table(library), _options(library.solutions()), new_id
+@callback(output=CHANGED, inputs=[Input(ID.upload, "contents")], state=[State(ID.upload, "filename")],
+          prevent_initial_call=True)
+def upload(contents, filename):
+    """A file dropped: checked and stored (or found: the same genomes are in the library already); the
+    table and the picker show it, and it is picked (so its row is marked and scrolled into view)."""
+    try:
+        library = default_library()
+        outcome = library.store_upload(decode_upload(contents, filename), filename or "<upload>")
+        solution = library.get(outcome.id)
+        if outcome.added:
+            size = "1 genome" if solution.members == 1 else f"{solution.members} genomes"
+            note = message(f"Stored {filename} as {solution.name} ({size}).", "info")
+        else:
+            note = message(f"{filename} is already in the library as {solution.name} "
+                           f"({solution.source}, {solution.id}); nothing stored.", "warning")
+        return {"table": solutions_table(library, outcome.id), "options": _options(library.solutions()),
+                "value": outcome.id, "message": note}
+    except Exception as exc:
+        return {"table": no_update, "options": no_update, "value": no_update,
+                "message": message("Not stored: " + problem_text(exc))}
 
 
-upload = upload_callback(ID.upload, [Output(ID.table, "children"), Output(ID.solution, "options"),
-                                     Output(ID.solution, "value")], ID.upload_message, _stored,
-                         refused="Not stored: ")
+EDITED = outputs(table=(ID.table, "children", True), options=(ID.solution, "options", True),
+                 value=(ID.solution, "value", True), message=(ID.message, "children", True),
+                 details=(ID.details, "children", True), upload_message=(ID.upload_message, "children", True),
+                 notice=(ID.notice, "data", True))
+
+
+@callback(output=EDITED, inputs=[Input(ID.rename, "n_clicks"), Input(ID.rename_name, "n_submit")],
+          state=[State(ID.solution, "value"), State(ID.rename_name, "value")], prevent_initial_call=True)
+def rename(_n, _submit, solution_id, name):
+    """The solution shown gets the name typed (user solutions only; a bad name is refused)."""
+    try:
+        library = default_library()
+        solution = library.rename(solution_id, name)
+        return {"table": solutions_table(library, solution.id), "options": _options(library.solutions()),
+                "value": no_update, "message": message(f"Renamed {solution.id} to {solution.name}.", "info"),
+                "details": solution_details(solution), "upload_message": None, "notice": no_update}
+    except Exception as exc:
+        return {"table": no_update, "options": no_update, "value": no_update,
+                "message": message("Not renamed: " + problem_text(exc)), "details": no_update,
+                "upload_message": no_update, "notice": no_update}
+
+
+@callback(output=EDITED, inputs=[Input(ID.delete, "n_clicks")], state=[State(ID.solution, "value")],
+          prevent_initial_call=True)
+def delete(_n, solution_id):
+    """The solution shown leaves the library (its file is deleted; shipped ones cannot be)."""
+    try:
+        library = default_library()
+        solution = library.get(solution_id)
+        library.remove(solution_id)
+        ids = [s.id for s in library.solutions()]
+        chosen = "ancestor" if "ancestor" in ids else (ids[0] if ids else None)
+        text = f"Deleted {solution.name} ({solution.id}) from the library."
+        return {"table": solutions_table(library, chosen), "options": _options(library.solutions()),
+                "value": chosen, "message": message(text, "info"), "details": no_update,
+                "upload_message": None, "notice": {"for": chosen, "text": text}}
+    except Exception as exc:
+        return {"table": no_update, "options": no_update, "value": no_update,
+                "message": message("Not deleted: " + problem_text(exc)), "details": no_update,
+                "upload_message": no_update, "notice": no_update}

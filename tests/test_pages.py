@@ -253,8 +253,8 @@ def test_show_genome_and_download():
     assert href == "/explore?solution=squared&interference=squared&lam=0.5" and query == "?solution=squared"
     assert "squared, λ = 0.5, T = 20" in text_of(details)
     data, _ = library_page.download_genome(1, "squared")
-    assert data["filename"] == "squared.json"
-    assert json.loads(data["content"])["format"] == "selfcause.genome/1"
+    assert data["filename"] == "squared.json"  # a shipped population downloads whole
+    assert json.loads(data["content"])["format"] == "selfcause.population/1"
     msg = library_page.show_genome("nope")["message"]
     assert "no solution called 'nope'" in text_of(msg)
 
@@ -262,19 +262,19 @@ def test_show_genome_and_download():
 def test_a_bad_upload_names_the_problem_and_stores_nothing(store):
     bad = json.dumps({"format": "selfcause.genome/1", "tau": [1] * 10, "bias": [0] * 10,
                       "weights": [[9] * 10] * 10}).encode()
-    table, options, value, msg = library_page.upload(upload_contents(bad), "bad.json")
-    assert table is no_update and value is no_update
-    text = text_of(msg)
+    out = library_page.upload(upload_contents(bad), "bad.json")
+    assert out["table"] is no_update and out["value"] is no_update
+    text = text_of(out["message"])
     assert text.startswith("Not stored: bad.json: weights[0]") and "input neuron" in text
     assert not store.exists() or not list(store.glob("*-*.json"))
-    _, _, _, msg = library_page.upload("garbage", "x.json")
-    assert "no file content" in text_of(msg)
+    assert "no file content" in text_of(library_page.upload("garbage", "x.json")["message"])
 
 
 def test_a_good_upload_persists(store):
     text = json.dumps(random_genome(6).to_json_dict()).encode()
-    table, options, value, msg = library_page.upload(upload_contents(text), "keep.json")
-    assert (store / f"{value}.json").is_file() and "keep" in text_of(table)
+    out = library_page.upload(upload_contents(text), "keep.json")
+    value = out["value"]
+    assert (store / f"{value}.json").is_file() and "keep" in text_of(out["table"])
     again = library_page.layout()  # a fresh page load reads the store from disk
     assert value in text_of(find(again, "lib-table"))
 

@@ -1,0 +1,83 @@
+"""The Library page's callbacks, called directly (no browser): the round trip, duplicates, rename, delete."""
+
+from __future__ import annotations
+
+import json
+
+from dash import no_update
+from test_pages import find, library_page, random_genome, store, text_of, upload_contents  # noqa: F401
+
+from selfcause.genome import Population, parse_population_text, save_population
+
+
+def _population_bytes(tmp_path, name="class run", size=4, seed=80, condition=("squared", 0.5, 20.0)):
+    meta = {"name": name, "seed": seed, "generations": 12, "fitness": [1.0 + i for i in range(size)]}
+    if condition:
+        meta["condition"] = dict(zip(("interference", "lam", "duration"), condition, strict=True))
+    population = Population([random_genome(seed + i) for i in range(size)], meta=meta)
+    save_population(tmp_path / "up.json", population)
+    return (tmp_path / "up.json").read_bytes(), population
+
+
+def test_an_uploaded_population_is_picked_marked_and_downloads_whole(tmp_path):
+    content, population = _population_bytes(tmp_path)
+    out = library_page.upload(upload_contents(content), "up.json")
+    sid = out["value"]
+    assert "Stored up.json as class run (4 genomes)" in text_of(out["message"])
+    selected = [row for row in out["table"].children[1].children if "selected" in (row.className or "")]
+    assert len(selected) == 1 and text_of(selected[0].children[0]) == "class run"
+    shown = library_page.show_genome(sid)
+    assert shown["download_label"] == "Download the population (4 genomes)"
+    assert shown["edit_hidden"] is False and shown["rename_value"] == "class run"
+    assert "a population of 4" in text_of(shown["details"])
+    data, _ = library_page.download_genome(1, sid)
+    assert data["filename"] == "class-run.json"
+    assert parse_population_text(data["content"]) == population
+
+
+def test_a_second_upload_of_the_same_file_names_the_entry_and_stores_nothing(tmp_path, store):  # noqa: F811
+    content, _ = _population_bytes(tmp_path)
+    first = library_page.upload(upload_contents(content), "up.json")
+    again = library_page.upload(upload_contents(content), "up again.json")
+    assert again["value"] == first["value"]
+    text = text_of(again["message"])
+    assert "already in the library as class run" in text and "nothing stored" in text
+    assert len(list(store.glob("uploaded-*.json"))) == 1
+
+
+def test_rename_and_delete_from_the_page(tmp_path):
+    content, _ = _population_bytes(tmp_path)
+    sid = library_page.upload(upload_contents(content), "up.json")["value"]
+    out = library_page.rename(1, None, sid, "  Maya's squared  ")
+    assert "Renamed" in text_of(out["message"]) and "Maya's squared" in text_of(out["table"])
+    assert {"label": f"Maya's squared ({sid})", "value": sid} in out["options"]
+    refused = library_page.rename(1, None, sid, " ")
+    assert "Not renamed: name: give a name" in text_of(refused["message"]) and refused["table"] is no_update
+    gone = library_page.delete(1, sid)
+    assert gone["value"] == "ancestor" and sid not in text_of(gone["table"])
+    assert "Deleted Maya's squared" in text_of(gone["message"])
+    shown = library_page.show_genome("ancestor", gone["notice"])  # the picker moved: the note stays
+    assert "Deleted Maya's squared" in text_of(shown["message"]) and shown["notice"] is None
+
+
+def test_shipped_solutions_cannot_be_renamed_or_deleted():
+    assert library_page.show_genome("squared")["edit_hidden"] is True
+    assert "shipped" in text_of(library_page.delete(1, "squared")["message"])
+    assert "shipped" in text_of(library_page.rename(1, None, "squared", "mine")["message"])
+
+
+def test_every_fitness_names_its_lights_and_its_t():
+    page = library_page.layout()
+    table = text_of(find(page, "lib-table"))
+    assert "mean on 12 clock lights at T" in table and "2.000 (12 clock lights, T = 20)" in table
+    details = text_of(library_page.show_genome("squared")["details"])
+    assert "the mean on the 12 clock lights at T = 20" in details
+
+
+def test_a_genome_without_a_condition_says_so(tmp_path):
+    genome = random_genome(91)
+    out = library_page.upload(upload_contents(json.dumps(genome.to_json_dict()).encode()), "bare.json")
+    shown = library_page.show_genome(out["value"])
+    assert "not recorded" in text_of(shown["details"]) and "set the condition" in text_of(shown["details"])
+    assert "explore (condition unknown)" in text_of(out["table"])
+    assert shown["download_label"] == "Download the genome"
