@@ -147,8 +147,11 @@ class JobStore:
         numbers = [int(m.group(1)) for m in map(_JOB_FOLDER.match, os.listdir(self.runs)) if m]
         return max(numbers, default=0)
 
-    def submit(self, spec: JobSpec) -> str:
+    def submit(self, spec: JobSpec, start_name: str | None = None) -> str:
         """Check the spec, copy its start population into the job, and queue it.
+
+        ``start_name`` is how the job names its start population (default: the file's name), e.g.
+        the library name of the population it starts from.
 
         A job's number is above the store's counter and above every job folder on disk, and its
         folder is created exclusively: a lost or emptied store never hands out the id of a run
@@ -176,7 +179,7 @@ class JobStore:
                     shutil.rmtree(run_dir, ignore_errors=True)  # the empty folder made just now
                     raise
                 stored["start"] = str(run_dir / "start.json")
-                stored["start_name"] = os.path.basename(spec.start)
+                stored["start_name"] = start_name or os.path.basename(spec.start)
             record = {"id": job_id, "number": number, "state": "queued", "spec": stored,
                       "submitted": time.time(), "started": None, "finished": None, "error": None,
                       "worker": None, "heartbeat": None, "cancel": False, "generation": 0,
@@ -195,6 +198,36 @@ class JobStore:
                 record["cancel"] = True
             self._put(record)
         return record
+
+    def extend(self, job_id: str, more: int) -> dict:
+        """Continue a finished (done) job for ``more`` generations: it is queued again with the larger
+        total, and a worker resumes it from its final checkpoint. The GA's resume is exact, so the
+        extended run is, bit for bit, the run that asked for the total from the start; its best genome
+        goes into the library as a new entry (the earlier result stays). Returns the record."""
+        if isinstance(more, bool) or not isinstance(more, int) or more < 1:
+            raise JobError(f"generations: continue for a whole number >= 1 of generations, got {more!r}")
+        with self.cache.transact():
+            record = self.get(job_id)
+            if record["state"] != "done":
+                raise JobError(f"{job_id}: only a finished (done) run can be continued; "
+                               f"it is {record['state']}")
+            total = int(record["spec"]["generations"]) + more
+            if total > MAX_GENERATIONS:
+                raise JobError(f"generations: at most {MAX_GENERATIONS:,} in all; {job_id} has "
+                               f"{record['spec']['generations']:,} already")
+            earlier = list(record.get("earlier_results") or [])
+            if record["result"]:
+                earlier.append(dict(record["result"], generations=record["spec"]["generations"]))
+            record.update(state="queued", finished=None, error=None, result=None, cancel=False,
+                          spec=dict(record["spec"], generations=total), earlier_results=earlier,
+                          extended=int(record.get("extended", 0)) + 1)
+            self._put(record)
+        return record
+
+    def best_genome(self, job_id: str) -> dict | None:
+        """The running job's current best genome, as its worker last posted it:
+        ``{"generation", "fitness", "genome": genome-file dict}``, or None before the first."""
+        return self.cache.get(f"best:{job_id}")
 
     def progress(self, job_id: str) -> list[dict]:
         """Per-generation rows: generation, best, median, mean, diversity (every one, in order)."""
@@ -242,9 +275,11 @@ class JobStore:
             record.update(state="queued", worker=None, resumed=record["resumed"] + 1)
         self._put(record)
 
-    def heartbeat(self, job_id: str, worker: dict, rows: list[dict], curve: list[dict] | None = None) -> bool:
-        """Append progress rows (one new chunk: the cost is the batch's, not the run's) and the thinned
-        curve, and refresh the heartbeat; False if the job should stop."""
+    def heartbeat(self, job_id: str, worker: dict, rows: list[dict], curve: list[dict] | None = None,
+                  best: dict | None = None) -> bool:
+        """Append progress rows (one new chunk: the cost is the batch's, not the run's), the thinned
+        curve and the current best genome (see :meth:`best_genome`), and refresh the heartbeat;
+        False if the job should stop."""
         with self.cache.transact():
             record = self.get(job_id)
             if record["state"] != "running" or record["worker"] != worker:
@@ -255,6 +290,8 @@ class JobStore:
                 record.update(chunks=chunk + 1, generation=rows[-1]["generation"], best=rows[-1]["best"])
             if curve is not None:
                 self.cache.set(f"curve:{job_id}", curve)
+            if best is not None:
+                self.cache.set(f"best:{job_id}", best)
             record["heartbeat"] = time.time()
             self._put(record)
             return not record["cancel"]

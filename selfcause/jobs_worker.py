@@ -44,6 +44,28 @@ def _one_line(exc: BaseException) -> str:
     return " ".join(str(exc).split()) or type(exc).__name__
 
 
+def current_best(spec: JobSpec, state, stats) -> dict:
+    """The member of ``state`` (just after generation ``stats``) with the lowest fitness on that
+    generation's four lights, in the job's condition: what the Evolve page shows running.
+
+    The generation's best won its tournament and is unchanged in ``state``, so this is it (or a
+    mutated copy that scores lower still). Scoring draws nothing from the run's generator, so the
+    run is unchanged by it.
+    """
+    from .evolve import condition_score
+    from .genome import Genome
+    from .lights import square_lights
+    from .sim import Condition
+
+    score = condition_score(Condition(spec.interference, spec.lam, spec.duration, psi=spec.psi or ""))
+    fitness = score(state.arrays(), square_lights(stats.phi))
+    k = int(fitness.argmin())
+    genome = Genome.from_arrays(state.tau[k], state.bias[k], state.weights[k],
+                                name=f"best at generation {stats.generation}")
+    return {"generation": int(stats.generation), "fitness": float(fitness[k]), "lights": "square",
+            "genome": genome.to_json_dict()}
+
+
 def _row(stats) -> dict:
     """One progress row from the GA's per-generation statistics."""
     return {"generation": int(stats.generation), "best": float(stats.best), "median": float(stats.median),
@@ -113,20 +135,21 @@ class Worker:
         pending: list[dict] = []
         last_flush = [time.monotonic()]
 
-        def flush() -> bool:
-            keep_going = self.store.heartbeat(job_id, self.identity, pending, curve.rows())
+        def flush(best=None) -> bool:
+            keep_going = self.store.heartbeat(job_id, self.identity, pending, curve.rows(), best)
             pending.clear()
             last_flush[0] = time.monotonic()
             return keep_going
 
-        def hook(stats, _state):
-            """Batch progress into the store; False stops the run at a fresh checkpoint."""
+        def hook(stats, state):
+            """Batch progress (and the current best genome) into the store; False stops the run at a
+            fresh checkpoint."""
             row = _row(stats)
             pending.append(row)
             curve.add(row)
             stop = self.stopping.is_set() or self._parent_gone()
             if stop or time.monotonic() - last_flush[0] >= HEARTBEAT_EVERY:
-                return flush() and not stop
+                return flush(current_best(spec, state, stats)) and not stop
             return True
 
         outcome = run_job_evolution(spec, out_dir, resume=resume, hook=hook)
@@ -140,18 +163,19 @@ class Worker:
         self.store.finish(job_id, self.identity, "done", result=result)
 
     def _publish(self, record: dict, spec: JobSpec, out_dir: Path) -> dict:
-        """Put the run's best genome into the solution library, once.
+        """Put the run's final population (best first, so its genome is the best) into the solution
+        library, once, where it can be explored and started from.
 
-        The solution's id is fixed by the job (its id and the random uid drawn at submission), so a
-        worker that dies after publishing and before finishing, and the worker that resumes the job,
-        publish the same entry: the second publish finds it and adds nothing.
+        The solution's id is fixed by the job (its id and the random uid drawn at submission, and for
+        a run continued past its first total, ``-g`` and the new total), so a worker that dies after
+        publishing and before finishing, and the worker that resumes the job, publish the same
+        entry: the second publish finds it and adds nothing.
         """
         job_id = record["id"]
-        from .genome import load_genome, load_population
+        from .genome import load_population
         from .library import Library
 
         population = load_population(out_dir / "population.json")
-        best = load_genome(out_dir / "best.json")
         provenance = {"job": job_id, "interference": spec.interference, "lam": spec.lam,
                       "duration": spec.duration, "generations": spec.generations, "seed": spec.seed,
                       "population_size": spec.population_size,
@@ -162,9 +186,13 @@ class Worker:
         fitness = population.meta.get("fitness") or [None]
         library = Library(home=self.store.root.parent)
         uid = record.get("uid") or f"{int(record['submitted'] * 1e6):x}"
-        solution_id = library.add_solution(
-            best, source="evolved", provenance=provenance, solution_id=f"evolved-{job_id}-{uid}",
-            name=f"{job_id} {spec.interference} λ={spec.lam:g}",
+        solution_id = f"evolved-{job_id}-{uid}"
+        name = f"{job_id} {spec.interference} λ={spec.lam:g}"
+        if record.get("extended"):
+            solution_id += f"-g{spec.generations}"
+            name += f" ({spec.generations:,} generations)"
+        solution_id = library.add_population(
+            population, source="evolved", provenance=provenance, solution_id=solution_id, name=name,
             condition=condition,
             fitness=fitness[0])
         return {"solution_id": solution_id, "clock_fitness": fitness[0],

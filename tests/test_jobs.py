@@ -278,3 +278,57 @@ def test_worker_exits_when_its_parent_is_gone(home):
             return fh.read().split()[2] == "Z"
 
     wait_for(gone, timeout=30)
+
+
+def test_a_done_job_continued_for_more_generations_equals_the_longer_run(home, tmp_path):
+    """Continue a finished job: the same run goes on, bit for bit the run that asked for the total from
+    the start; its progress continues, and the longer run's population is a new library entry."""
+    [job_id] = submit(home, JobSpec(generations=60, seed=5, **SMALL))
+    assert start_worker(home, "--once").wait(timeout=120) == 0, worker_logs(home)
+    first = state_of(home, job_id)
+    assert first["state"] == "done"
+    with pytest.raises(JobError, match="whole number"):
+        in_store(home, lambda store: store.extend(job_id, 0))
+    record = in_store(home, lambda store: store.extend(job_id, 40))
+    assert record["state"] == "queued" and record["spec"]["generations"] == 100
+    with pytest.raises(JobError, match="only a finished"):
+        in_store(home, lambda store: store.extend(job_id, 40))  # queued again, not done
+    assert start_worker(home, "--once").wait(timeout=120) == 0, worker_logs(home)
+    done = state_of(home, job_id)
+    assert done["state"] == "done" and done["generation"] == 100
+    assert [r["generation"] for r in progress_of(home, job_id)] == list(range(1, 101))
+    straight = uninterrupted(tmp_path, JobSpec(generations=100, seed=5, **SMALL))
+    run = home / "jobs" / "runs" / job_id / "ga"
+    for name in RUN_FILES:
+        assert (run / name).read_bytes() == (straight / name).read_bytes(), name
+    library = Library(home=home)
+    before, after = first["result"]["solution_id"], done["result"]["solution_id"]
+    assert after == before + "-g100" and done["earlier_results"][0]["solution_id"] == before
+    longer = library.get(after)
+    assert longer.members == 12 and longer.kind == "population" and "100 generations" in longer.name
+    from selfcause.genome import load_population
+
+    stored, final = library.population(after), load_population(run / "population.json")
+    assert all((a == b).all() for a, b in zip(stored.arrays(), final.arrays(), strict=True))
+    assert library.get(before).members == 12  # the earlier result stays
+
+
+def test_a_running_job_posts_its_current_best_genome(home):
+    from selfcause.genome import Genome
+
+    store = JobStore(home)
+    job_id = store.submit(JobSpec(generations=500_000, seed=3, **SMALL))
+    worker = start_worker(home)
+    try:
+        best = wait_for(lambda: in_store(home, lambda s: s.best_genome(job_id)))
+        genome = Genome.from_json_dict(best["genome"])
+        assert best["generation"] >= 1 and best["lights"] == "square" and best["fitness"] > 0
+        assert genome.weights.shape == (10, 10)
+        later = wait_for(lambda: (b := in_store(home, lambda s: s.best_genome(job_id)))["generation"]
+                         > best["generation"] and b)
+        assert later["generation"] > best["generation"]
+    finally:
+        store.cancel(job_id)
+        store.close()
+        worker.send_signal(signal.SIGTERM)
+        worker.wait(timeout=60)
