@@ -4,7 +4,11 @@ The queue is the one `selfcause jobs` and `selfcause worker` use
 ($SELFCAUSE_HOME/jobs, default var/jobs); `python app.py` starts one worker
 for it. Everything shown is read from that store every second, so closing
 the tab loses nothing: open the page again and the run and its curve are
-there. URL query parameter: ``job`` (a job id) selects the job shown.
+there, with the current best genome's trajectories on the 12 clock lights.
+A run starts at random or from any library population (shipped, uploaded or
+evolved), and a finished run can be continued for more generations (exactly
+the run that asked for them from the start). URL query parameter: ``job``
+(a job id) selects the job shown.
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ import threading
 import dash
 from dash import Input, Output, State, callback, dcc, html, no_update
 
+from selfcause import figures
 from selfcause.figures_analysis import fitness_figure
 from selfcause.jobs import JobSpec, JobStore, default_home
 from selfcause.library import default_library
@@ -30,7 +35,8 @@ dash.register_page(__name__, path="/evolve", name="Evolve", title="selfcause: Ev
 # Every element id of the page, for its layout and its callbacks (ID.x is "evo-x").
 ID = Ids("evo", "table_inner", "selected", "shown", "poll", "interference", "psi", "lam", "duration",
          "generations", "seed", "start", "size", "submit", "submit_message", "table", "job_title", "cancel",
-         "explore", "job_message", "curve", "job_details")
+         "explore", "job_message", "curve", "job_details", "continue_box", "more", "extend", "best",
+         "best_caption")
 
 URL = UrlSync("evo")
 POLL_MS = 1000
@@ -47,12 +53,44 @@ def store() -> JobStore:
         return _STORES[home]
 
 
-def _start_options():
+def _startable(solution) -> bool:
+    """A GA run can start from it: a population of an even number (≥ 2) of genomes."""
+    return solution.members >= 2 and solution.members % 2 == 0
+
+
+def start_options():
+    """Random, then every library population a run can start from: shipped, uploaded, evolved."""
     options = [{"label": "random (centre-crossing)", "value": "random"}]
     for s in default_library().solutions():
-        if s.source == "shipped":
-            options.append({"label": f"population of {s.name}", "value": s.id})
+        if _startable(s):
+            options.append({"label": f"{s.name} ({s.source}, {s.members} genomes)", "value": s.id})
     return options
+
+
+EMPTY_CURVE_TEXT = "best and median fitness per generation appear here when a run starts"
+EMPTY_BEST_TEXT = "the current best genome's trajectories on the 12 clock lights appear here while a run goes"
+
+
+def empty_figure(text: str, height: int = 420):
+    """A blank plot that says what will appear in it (no axes until there is something to draw)."""
+    import plotly.graph_objects as go
+
+    return go.Figure(layout={
+        "height": height, "plot_bgcolor": "white", "paper_bgcolor": "white",
+        "margin": {"l": 20, "r": 20, "t": 20, "b": 20},
+        "xaxis": {"visible": False}, "yaxis": {"visible": False},
+        "annotations": [{"text": text, "showarrow": False, "xref": "paper", "yref": "paper",
+                         "x": 0.5, "y": 0.5, "font": {"size": 16, "color": "#555"}}]})
+
+
+def curve_figure(rows: list[dict], spec: dict):
+    """The selected job's fitness curve, its F named (that generation's 4 square lights, the run's T)."""
+    if not rows:
+        return empty_figure(EMPTY_CURVE_TEXT)
+    figure = fitness_figure(rows, spec["generations"])
+    figure.update_yaxes(
+        title_text=f"F on that generation's 4 lights, T = {spec['duration']:g} (lower is better)")
+    return figure
 
 
 def _field(label, control, hint=None):
@@ -84,7 +122,8 @@ def explore_href(record) -> str | None:
 
 def jobs_table(records, selected=None) -> html.Table:
     """The queue, newest first: one row per job, the selected one highlighted."""
-    head = html.Thead(html.Tr([html.Th(h) for h in ("job", "state", "condition", "progress", "best F",
+    head = html.Thead(html.Tr([html.Th(h) for h in ("job", "state", "condition", "progress",
+                                                    "best F (its generation's 4 lights, T)",
                                                     "seed", "submitted", "")]))
     rows = []
     for r in reversed(records):
@@ -98,7 +137,8 @@ def jobs_table(records, selected=None) -> html.Table:
             html.Td(f"{spec['interference']}, λ = {spec['lam']:g}, T = {spec['duration']:g}",
                     className="nowrap"),
             html.Td(f"{r['generation']} / {spec['generations']}", className="num nowrap"),
-            html.Td("—" if r["best"] is None else f"{r['best']:.3f}", className="num"),
+            html.Td("—" if r["best"] is None else f"{r['best']:.3f} (4 lights, T = {spec['duration']:g})",
+                    className="num nowrap"),
             html.Td(str(spec["seed"]), className="num"),
             html.Td(_when(r["submitted"]), className="nowrap"),
             html.Td(links),
@@ -129,9 +169,10 @@ def layout(**query):
                 _field("trial duration T", _number(ID.duration, 10, min=0.01, step="any")),
                 _field("generations", _number(ID.generations, 200, min=1, step=1)),
                 _field("seed", _number(ID.seed, 1, min=0, step=1), "one seed fixes the whole run"),
-                _field("start from", dcc.Dropdown(id=ID.start, options=_start_options(), value="random",
+                _field("start from", dcc.Dropdown(id=ID.start, options=start_options(), value="random",
                                                   clearable=False),
-                       "a shipped population is the paper's ancestral-population protocol"),
+                       "any library population: shipped (the paper's ancestral-population protocol), "
+                       "uploaded or evolved"),
                 _field("population size", _number(ID.size, 50, min=2, step=2),
                        "even; ignored when starting from a population"),
                 html.Button("Submit", id=ID.submit, className="cta"),
@@ -147,8 +188,21 @@ def layout(**query):
                              className="cta", style={"display": "none"}),
                 ]),
                 html.Div(id=ID.job_message),
-                dcc.Graph(id=ID.curve, className="curve-graph", config={"displaylogo": False},
-                          figure=fitness_figure([])),
+                html.Div(id=ID.continue_box, className="evo-continue", hidden=True, children=[
+                    html.Label("Continue this run for", htmlFor=ID.more),
+                    _number(ID.more, 200, min=1, step=1),
+                    html.Span("more generations"),
+                    html.Button("Continue", id=ID.extend, className="button"),
+                ]),
+                html.Div(className="evo-watch", children=[
+                    dcc.Graph(id=ID.curve, className="curve-graph", config={"displaylogo": False},
+                              figure=empty_figure(EMPTY_CURVE_TEXT)),
+                    html.Div(className="evo-best", children=[
+                        dcc.Graph(id=ID.best, className="evo-best-graph", config={"displaylogo": False},
+                                  figure=empty_figure(EMPTY_BEST_TEXT, 420)),
+                        html.Div(id=ID.best_caption, className="caption"),
+                    ]),
+                ]),
                 html.Div(id=ID.job_details, className="summary"),
             ]),
         ]),
@@ -157,17 +211,25 @@ def layout(**query):
 
 def spec_from_form(interference, lam, duration, generations, seed, start, size, psi="") -> JobSpec:
     """The form's values as a checked JobSpec (ValueError with a one-line message if not)."""
+    return _spec_and_start(interference, lam, duration, generations, seed, start, size, psi)[0]
+
+
+def _spec_and_start(interference, lam, duration, generations, seed, start, size, psi="") -> tuple:
+    """(JobSpec, the start population's library name or None)."""
     if lam is None or duration is None:
         raise ValueError("lam and duration: give a number for each")
-    path, population_size = "random", whole("population size", size)
+    path, population_size, name = "random", whole("population size", size), None
     if start != "random":
         solution = default_library().get(start)
-        from selfcause.genome import load_population
-
-        path, population_size = solution.path, len(load_population(solution.path))
-    return JobSpec(interference, float(lam), float(duration), whole("generations", generations),
+        if not _startable(solution):
+            raise ValueError(f"start from: {solution.name} holds {solution.members} genome(s); a run needs a "
+                             "population of an even number of genomes")
+        name = solution.name if solution.name == solution.id else f"{solution.name} ({solution.id})"
+        path, population_size = solution.path, solution.members
+    spec = JobSpec(interference, float(lam), float(duration), whole("generations", generations),
                    whole("seed", seed), population_size, None, path,
                    (psi or "").strip() if interference == "custom" else "")
+    return spec, name
 
 
 @callback(
@@ -182,8 +244,8 @@ def spec_from_form(interference, lam, duration, generations, seed, start, size, 
 def submit(_n, interference, lam, duration, generations, seed, start, size, psi=""):
     """Check the form and queue the run; a bad value is refused with a message, nothing queued."""
     try:
-        job_id = store().submit(spec_from_form(interference, lam, duration, generations, seed, start, size,
-                                               psi))
+        spec, start_name = _spec_and_start(interference, lam, duration, generations, seed, start, size, psi)
+        job_id = store().submit(spec, start_name)
     except Exception as exc:
         return message(f"Not queued: {problem_text(exc)}"), no_update
     return message(f"Queued {job_id}.", "info"), job_id
@@ -193,7 +255,8 @@ REFRESHED = outputs(table=(ID.table, "children"), curve=(ID.curve, "figure"),
                     title=(ID.job_title, "children"), details=(ID.job_details, "children"),
                     cancel_disabled=(ID.cancel, "disabled"), explore_href=(ID.explore, "href"),
                     explore_style=(ID.explore, "style"), message=(ID.job_message, "children"),
-                    query=URL.output(), shown=(ID.shown, "data"))
+                    query=URL.output(), shown=(ID.shown, "data"), best=(ID.best, "figure"),
+                    best_caption=(ID.best_caption, "children"), continue_hidden=(ID.continue_box, "hidden"))
 
 
 @callback(
@@ -220,17 +283,21 @@ def refresh(_tick, selected, shown=None):
         if selected is None:
             note = message(f"No job {unknown!r} in the queue; pick one from the table.") if unknown else None
             query = query_string({"job": unknown}) if unknown else ""
-            return {"table": table, "curve": fitness_figure([]), "title": "Fitness", "details": None,
+            return {"table": table, "curve": empty_figure(EMPTY_CURVE_TEXT), "title": "Fitness",
+                    "details": None,
                     "cancel_disabled": True, "explore_href": "/explore", "explore_style": {"display": "none"},
-                    "message": note, "query": query, "shown": seen}
+                    "message": note, "query": query, "shown": seen, "best": empty_figure(EMPTY_BEST_TEXT),
+                    "best_caption": None, "continue_hidden": True}
         record = store().get(selected)
         spec = record["spec"]
-        figure = fitness_figure(store().curve(selected), spec["generations"])
+        figure = curve_figure(store().curve(selected), spec)
+        best, caption = best_view(record, store().best_genome(selected))
         details = (f"{record['state']}: generation {record['generation']} of {spec['generations']}; "
                    f"{spec['interference']}, λ = {spec['lam']:g}, T = {spec['duration']:g}, "
                    f"seed {spec['seed']}, population {spec['population_size']} from "
                    f"{spec.get('start_name') or spec['start']}"
-                   + (f"; resumed {record['resumed']}×" if record["resumed"] else ""))
+                   + (f"; resumed {record['resumed']}×" if record["resumed"] else "")
+                   + (f"; continued {record['extended']}×" if record.get("extended") else ""))
         error = message(f"Failed: {record['error']}") if record["state"] == "failed" else None
         link = explore_href(record)
         style = {} if link else {"display": "none"}
@@ -238,15 +305,58 @@ def refresh(_tick, selected, shown=None):
         can_cancel = record["state"] in ("queued", "running") and not record["cancel"]
         return {"table": table, "curve": figure, "title": f"Fitness of {selected}", "details": details,
                 "cancel_disabled": not can_cancel, "explore_href": link, "explore_style": style,
-                "message": error, "query": query_string({"job": selected}), "shown": seen}
+                "message": error, "query": query_string({"job": selected}), "shown": seen,
+                "best": best, "best_caption": caption, "continue_hidden": record["state"] != "done"}
     except Exception as exc:
         return unchanged(REFRESHED, message=message(problem_text(exc)))
+
+
+def _condition(spec: dict):
+    from selfcause.sim import Condition
+
+    return Condition(spec["interference"], spec["lam"], spec["duration"], psi=spec.get("psi") or "")
+
+
+def best_view(record: dict, posted: dict | None) -> tuple:
+    """(figure, caption) of the job's best genome: while it runs, the current best its worker last
+    posted (refreshed with each progress flush); when done, the final population's best; each drawn as
+    its trajectories on the 12 clock lights in the run's condition and T."""
+    from selfcause.genome import Genome
+    from selfcause.library import cached_simulate
+
+    spec = record["spec"]
+    where = f"{spec['interference']}, λ = {spec['lam']:g}, T = {spec['duration']:g}"
+    solution = (record.get("result") or {}).get("solution_id")
+    genome = None
+    if record["state"] == "done" and solution:
+        try:
+            genome = default_library().genome(solution)
+        except LookupError:  # deleted from the library since
+            if not posted:
+                return empty_figure(EMPTY_BEST_TEXT), f"Its result {solution} is no longer in the library."
+    if genome is not None:
+        fitness = (record.get("result") or {}).get("clock_fitness")
+        f_text = "" if fitness is None else f", F = {fitness:.3f} on the 12 clock lights"
+        caption = f"The final best genome (generation {record['generation']}{f_text}): its runs at {where}."
+    elif posted:
+        genome = Genome.from_json_dict(posted["genome"])
+        caption = (f"The current best genome (generation {posted['generation']}, F = {posted['fitness']:.3f} "
+                   f"on that generation's 4 lights): its runs on the 12 clock lights at {where}; redrawn as "
+                   "the run goes.")
+    else:
+        return empty_figure(EMPTY_BEST_TEXT), None
+    run = cached_simulate(genome, "clock", _condition(spec))
+    figure = figures.arena_figure(run, star_time=float(spec["duration"]), t=float(spec["duration"]))
+    figure.update_layout(height=420, margin={"l": 40, "r": 10, "t": 10, "b": 40})
+    return figure, caption
 
 
 def _signature(records, selected, unknown) -> str:
     """A digest of everything the page shows (heartbeats aside), to send nothing when it has not changed."""
     visible = [{k: v for k, v in r.items() if k not in ("heartbeat", "worker")} for r in records]
-    text = json.dumps([visible, selected, unknown], sort_keys=True, default=str)
+    posted = store().best_genome(selected) if selected else None
+    best = posted and posted.get("generation")
+    text = json.dumps([visible, selected, unknown, best], sort_keys=True, default=str)
     return hashlib.sha1(text.encode()).hexdigest()
 
 
@@ -269,3 +379,23 @@ def cancel(_n, selected, query):
     except Exception as exc:
         return message(problem_text(exc))
 
+
+
+@callback(
+    Output(ID.job_message, "children", allow_duplicate=True),
+    Input(ID.extend, "n_clicks"),
+    State(ID.selected, "data"),
+    State(URL.store, "data"),
+    State(ID.more, "value"),
+    prevent_initial_call=True,
+)
+def extend(_n, selected, query, more):
+    """Continue the finished job shown for ``more`` generations (queued again; the same run goes on)."""
+    job_id = selected or (query or "").removeprefix("?job=") or None
+    try:
+        if not job_id:
+            raise ValueError("continue: no job selected")
+        record = store().extend(job_id, whole("more generations", more))
+        return message(f"{job_id} continues to {record['spec']['generations']:,} generations.", "info")
+    except Exception as exc:
+        return message(f"Not continued: {problem_text(exc)}")

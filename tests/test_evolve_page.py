@@ -53,7 +53,7 @@ def test_starting_from_a_shipped_population_uses_its_file_and_size(home):
     queue = JobStore(home)
     spec = queue.get("job-0001")["spec"]
     queue.close()
-    assert spec["population_size"] == 2 and spec["start_name"] == "ancestor.json"
+    assert spec["population_size"] == 2 and spec["start_name"] == "ancestor"
 
 
 @pytest.mark.parametrize("changes, words", [
@@ -80,7 +80,11 @@ def test_refresh_shows_the_queue_and_the_selected_jobs_curve(home):
     assert "job-0001" in str(table) and "job-0002" in str(table)
     assert title == "Fitness of job-0001" and "queued" in details and query == "?job=job-0001"
     assert cancel_disabled is False and style == {"display": "none"} and error is None
-    assert [t.name for t in figure.data] == ["best", "median"]
+    assert list(figure.data) == []  # no generation yet: the chart says what will appear, no axes
+    assert "appear here when a run starts" in figure.layout.annotations[0].text
+    assert figure.layout.xaxis.visible is False
+    assert out["continue_hidden"] is True and "appear here while a run goes" in \
+        out["best"].layout.annotations[0].text
 
 
 def test_cancel_button_cancels_the_shown_job(home):
@@ -123,3 +127,86 @@ def test_an_unknown_job_in_the_url_gets_a_message_not_another_job(home):
     outputs = evolve.refresh(0, "job-0404", None)
     assert "No job 'job-0404'" in _text(outputs["message"])
     assert outputs["title"] == "Fitness" and outputs["query"] == "?job=job-0404"
+
+
+def _library():
+    from selfcause.library import default_library
+
+    return default_library()
+
+
+def test_the_start_picker_lists_every_library_population(home):
+    from conftest import random_genome
+
+    from selfcause.genome import Population
+
+    library = _library()
+    uploaded = library.add_population(Population([random_genome(i) for i in range(4)], meta={"name": "mine"}),
+                                      "uploaded", "test")
+    evolved = library.add_population(Population([random_genome(i + 9) for i in range(6)]), "evolved", "job",
+                                     name="job-0009 best")
+    single = library.add_solution(random_genome(30), "uploaded", "one genome")
+    values = {o["value"]: o["label"] for o in evolve.start_options()}
+    assert values["ancestor"] == "ancestor (shipped, 2 genomes)"
+    assert values[uploaded] == "mine (uploaded, 4 genomes)"
+    assert values[evolved].startswith("job-0009 best (evolved")
+    assert single not in values  # one genome is no population to start a GA from
+    note, _ = evolve.submit(1, *dict(FORM, start=uploaded).values())
+    assert "Queued job-0001" in _text(note)
+    queue = JobStore(home)
+    spec = queue.get("job-0001")["spec"]
+    queue.close()
+    assert spec["population_size"] == 4 and spec["start_name"] == f"mine ({uploaded})"
+    note, _ = evolve.submit(1, *dict(FORM, start=single).values())
+    assert "Not queued" in _text(note) and "even number" in _text(note)
+
+
+def test_best_f_names_its_lights_and_t_and_the_curve_too(home):
+    queue = JobStore(home)
+    evolve.submit(1, *FORM.values())
+    rows = [{"generation": g, "best": 3.0 - g / 10, "median": 4.0, "mean": 4.0, "diversity": 0.2}
+            for g in range(1, 4)]
+    queue.set_progress("job-0001", rows)
+    record = queue.get("job-0001")
+    record.update(best=2.7, generation=3)
+    queue._put(record)
+    queue.close()
+    out = evolve.refresh(0, "job-0001", None)
+    table = str(out["table"])
+    assert "its generation's 4 lights, T" in table and "2.700 (4 lights, T = 2)" in table
+    assert out["curve"].layout.yaxis.title.text.startswith("F on that generation's 4 lights, T = 2")
+
+
+def test_the_running_best_genome_is_drawn_on_the_clock_lights(home):
+    from conftest import random_genome
+
+    genome = random_genome(5, name=None, centred=True)
+    record = {"spec": dict(FORM, generations=50, psi=""), "state": "running", "generation": 7, "result": None}
+    posted = {"generation": 7, "fitness": 1.234, "lights": "square", "genome": genome.to_json_dict()}
+    figure, caption = evolve.best_view(record, posted)
+    assert "generation 7, F = 1.234 on that generation's 4 lights" in caption
+    assert "12 clock lights at squared, λ = 0.5, T = 2" in caption
+    lines = [t for t in figure.data if t.mode == "lines"]
+    assert len(lines) == 12
+    empty, none = evolve.best_view(dict(record, state="queued"), None)
+    assert none is None and "appear here while a run goes" in empty.layout.annotations[0].text
+
+
+def test_a_done_job_can_be_continued_from_the_page(home):
+    evolve.submit(1, *FORM.values())
+    queue = JobStore(home)
+    record = queue.get("job-0001")
+    record.update(state="done", generation=5, result={"solution_id": "evolved-x", "clock_fitness": 2.0})
+    queue._put(record)
+    queue.close()
+    shown = evolve.refresh(0, "job-0001", None)
+    assert shown["continue_hidden"] is False
+    assert "evolved-x is no longer in the library" in shown["best_caption"]  # deleted: said, not an error
+    note = evolve.extend(1, "job-0001", "?job=job-0001", 20)
+    assert "job-0001 continues to 25 generations" in _text(note)
+    queue = JobStore(home)
+    again = queue.get("job-0001")
+    queue.close()
+    assert again["state"] == "queued" and again["spec"]["generations"] == 25
+    assert "only a finished" in _text(evolve.extend(1, "job-0001", None, 20))
+    assert "Not continued: more generations" in _text(evolve.extend(1, "job-0001", None, None))
