@@ -220,29 +220,35 @@ download_genome = download_callback(ID.download, ID.message, [Input(ID.download_
                                     [State(ID.solution, "value")], _solution_file)
 
 CHANGED = outputs(table=(ID.table, "children", True), options=(ID.solution, "options"),
-                  value=(ID.solution, "value"), message=(ID.upload_message, "children"))
+                  value=(ID.solution, "value"), message=(ID.upload_message, "children"),
+                  contents=(ID.upload, "contents"))
 
 
 @callback(output=CHANGED, inputs=[Input(ID.upload, "contents")], state=[State(ID.upload, "filename")],
           prevent_initial_call=True)
 def upload(contents, filename):
     """A file dropped: checked and stored (or found: the same genomes are in the library already); the
-    table and the picker show it, and it is picked (so its row is marked and scrolled into view)."""
+    table and the picker show it, and it is picked (so its row is marked and scrolled into view).
+
+    The upload's contents are emptied after, so the same file dropped again is seen again (and told
+    it is in the library already) rather than ignored as unchanged."""
+    if contents is None:
+        return {**dict.fromkeys(CHANGED, no_update)}
     try:
         library = default_library()
         outcome = library.store_upload(decode_upload(contents, filename), filename or "<upload>")
         solution = library.get(outcome.id)
         if outcome.added:
             size = "1 genome" if solution.members == 1 else f"{solution.members} genomes"
-            note = message(f"Stored {filename} as {solution.name} ({size}).", "info")
+            note = message(f"Stored {filename} ({size}, named {solution.name}) as {solution.id}.", "info")
         else:
             note = message(f"{filename} is already in the library as {solution.name} "
                            f"({solution.source}, {solution.id}); nothing stored.", "warning")
         return {"table": solutions_table(library, outcome.id), "options": _options(library.solutions()),
-                "value": outcome.id, "message": note}
+                "value": outcome.id, "message": note, "contents": None}
     except Exception as exc:
         return {"table": no_update, "options": no_update, "value": no_update,
-                "message": message("Not stored: " + problem_text(exc))}
+                "message": message("Not stored: " + problem_text(exc)), "contents": None}
 
 
 EDITED = outputs(table=(ID.table, "children", True), options=(ID.solution, "options", True),

@@ -23,7 +23,7 @@ def test_an_uploaded_population_is_picked_marked_and_downloads_whole(tmp_path):
     content, population = _population_bytes(tmp_path)
     out = library_page.upload(upload_contents(content), "up.json")
     sid = out["value"]
-    assert "Stored up.json as class run (4 genomes)" in text_of(out["message"])
+    assert f"Stored up.json (4 genomes, named class run) as {sid}." in text_of(out["message"])
     selected = [row for row in out["table"].children[1].children if "selected" in (row.className or "")]
     assert len(selected) == 1 and text_of(selected[0].children[0]) == "class run"
     shown = library_page.show_genome(sid)
