@@ -6,7 +6,7 @@ import time
 
 import pytest
 
-from .helpers import console_errors, open_page, plot, set_number, trajectories, wait_for
+from .helpers import click, console_errors, open_page, plot, set_number, text, trajectories, wait_for
 
 pytestmark = pytest.mark.browser
 
@@ -19,6 +19,14 @@ def curve_length(br):
     return best["n"] if best else 0
 
 
+def best_lines(br):
+    """The 12 clock-light trajectories of the job's best genome, as drawn beside its curve."""
+    data = plot(br, "evo-best")
+    if not data:
+        return []
+    return [t for t in data["traces"] if t["mode"] == "lines" and (t["name"] or "").startswith("light ")]
+
+
 def test_a_run_submitted_on_the_page_grows_its_curve_and_lands_in_the_library(br):
     open_page(br, "/evolve")
     set_number(br, "#evo-duration", 5)
@@ -27,6 +35,8 @@ def test_a_run_submitted_on_the_page_grows_its_curve_and_lands_in_the_library(br
     wait_for(lambda: "Queued job-" in br.find_element("#evo-submit-message").text, what="the job id")
     job_id = br.find_element("#evo-submit-message").text.split()[1].rstrip(".")
     wait_for(lambda: 0 < curve_length(br) < 1000, timeout=60, what="a part-grown curve")
+    wait_for(lambda: len(best_lines(br)) == 12 and "current best genome" in text(br, "#evo-best-caption"),
+             timeout=30, what="the running best genome's 12 trajectories")
     before = curve_length(br)
     br.driver.get("about:blank")  # the tab is closed; the worker goes on
     time.sleep(1.0)
@@ -65,4 +75,37 @@ def test_bad_values_are_refused_on_the_page(br):
     br.find_element("#evo-submit").click()
     wait_for(lambda: "Not queued" in br.find_element("#evo-submit-message").text, what="the refusal")
     assert "lam" in br.find_element("#evo-submit-message").text
+    assert console_errors(br) == []
+
+
+def test_an_empty_chart_says_what_will_appear_and_a_finished_run_can_be_continued(br):
+    open_page(br, "/evolve?job=job-9999")
+    wait_for(lambda: "appear here when a run starts" in br.find_element("#evo-curve").text,
+             what="the empty chart's note")
+    open_page(br, "/evolve")
+    set_number(br, "#evo-duration", 2)
+    set_number(br, "#evo-generations", 30)
+    set_number(br, "#evo-size", 10)
+    br.find_element("#evo-submit").click()
+    wait_for(lambda: "Queued job-" in text(br, "#evo-submit-message"), what="the job id")
+    job_id = text(br, "#evo-submit-message").split()[1].rstrip(".")
+    wait_for(lambda: "done: generation 30 of 30" in text(br, "#evo-job-details"), timeout=120,
+             what="the run done")
+    box = br.find_element("#evo-continue-box")
+    wait_for(box.is_displayed, what="the continue controls")
+    wait_for(lambda: len(best_lines(br)) == 12 and "final best genome" in text(br, "#evo-best-caption"),
+             what="the final best genome's runs")
+    set_number(br, "#evo-more", 20)
+    click(br, "#evo-extend")
+    wait_for(lambda: f"{job_id} continues to 50 generations" in text(br, "#evo-job-message"),
+             what="the continue message")
+    wait_for(lambda: "done: generation 50 of 50" in text(br, "#evo-job-details"), timeout=120,
+             what="the continued run done")
+    assert "continued 1×" in text(br, "#evo-job-details")
+    wait_for(lambda: curve_length(br) == 50, what="the whole curve of 50 generations")
+    open_page(br, "/evolve")
+    br.find_element("#evo-start").click()
+    wait_for(lambda: any(f"{job_id} sigmoid λ=0.5 (50 generations) (evolved, 10 genomes)" in o.text
+                         for o in br.driver.find_elements("css selector", "[role=option]")),
+             what="the continued run's population in the start picker")
     assert console_errors(br) == []
