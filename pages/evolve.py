@@ -67,8 +67,8 @@ def start_options():
     return options
 
 
-EMPTY_CURVE_TEXT = "best and median fitness per generation appear here when a run starts"
-EMPTY_BEST_TEXT = "the current best genome's trajectories on the 12 clock lights appear here while a run goes"
+EMPTY_CURVE_TEXT = "best and median fitness per generation<br>appear here when a run starts"
+EMPTY_BEST_TEXT = "the current best genome's runs on the<br>12 clock lights appear here while a run goes"
 
 
 def empty_figure(text: str, height: int = 420):
@@ -123,7 +123,7 @@ def explore_href(record) -> str | None:
 def jobs_table(records, selected=None) -> html.Table:
     """The queue, newest first: one row per job, the selected one highlighted."""
     head = html.Thead(html.Tr([html.Th(h) for h in ("job", "state", "condition", "progress",
-                                                    "best F (its generation's 4 lights, T)",
+                                                    "best F on its generation's 4 lights",
                                                     "seed", "submitted", "")]))
     rows = []
     for r in reversed(records):
@@ -131,13 +131,13 @@ def jobs_table(records, selected=None) -> html.Table:
         href = explore_href(r)
         links = [dcc.Link("explore ›", href=href, className="explore-link nowrap")] if href else []
         rows.append(html.Tr(className="selected" if r["id"] == selected else None, children=[
-            html.Td(dcc.Link(r["id"], href=f"/evolve?job={r['id']}", className="solution-link mono")),
+            html.Td(dcc.Link(r["id"], href=f"/evolve?job={r['id']}", className="solution-link mono nowrap")),
             html.Td(r["state"] + (" (cancelling)" if r["cancel"] and r["state"] == "running" else ""),
                     className=f"state state-{r['state']}"),
             html.Td(f"{spec['interference']}, λ = {spec['lam']:g}, T = {spec['duration']:g}",
                     className="nowrap"),
             html.Td(f"{r['generation']} / {spec['generations']}", className="num nowrap"),
-            html.Td("—" if r["best"] is None else f"{r['best']:.3f} (4 lights, T = {spec['duration']:g})",
+            html.Td("—" if r["best"] is None else f"{r['best']:.3f} at T = {spec['duration']:g}",
                     className="num nowrap"),
             html.Td(str(spec["seed"]), className="num"),
             html.Td(_when(r["submitted"]), className="nowrap"),

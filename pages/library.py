@@ -45,28 +45,29 @@ def _explore_href(solution) -> str:
 
 
 def fitness_text(solution, digits: int = 3) -> str:
-    """``1.234 (12 clock lights, T = 20)``: a fitness F always names its lights and its T."""
+    """``1.234 at T = 20``: the table's column names the lights (the 12 clock lights), each cell its T."""
     if solution.fitness is None:
         return "—"
-    return f"{solution.fitness:.{digits}f} (12 clock lights, T = {solution.evolution_duration:g})"
+    return f"{solution.fitness:.{digits}f} at T = {solution.evolution_duration:g}"
 
 
 def solutions_table(library, selected: str | None = None) -> html.Table:
     """The library as a table: name, source, size, condition, fitness, provenance and links; the
     ``selected`` solution's row is marked (and scrolled into view)."""
-    head = html.Thead(html.Tr([html.Th(h) for h in
-                               ("name", "id", "source", "genomes", "evolved under",
-                                "fitness F (mean on 12 clock lights at T)", "provenance", "")]))
+    head = html.Thead(html.Tr([html.Th(h, className=c) for h, c in
+                               (("name and id", None), ("source", None), ("genomes", "num"),
+                                ("evolved under", None), ("fitness F on the 12 clock lights", "num"),
+                                ("provenance", "provenance"), ("", None))]))
     rows = []
     for s in library.solutions():
         rows.append(html.Tr(className=f"source-{s.source}" + (" selected" if s.id == selected else ""),
                             **{"data-solution": s.id}, children=[
-            html.Td(dcc.Link(s.name, href=f"/library?solution={s.id}", className="solution-link nowrap")),
-            html.Td(s.id, className="mono nowrap"),
+            html.Td([dcc.Link(s.name, href=f"/library?solution={s.id}", className="solution-link"),
+                     html.Div(s.id, className="mono lib-id")]),
             html.Td(s.source),
             html.Td(str(s.members), className="num"),
-            html.Td(s.condition_text(), className="nowrap"),
-            html.Td(fitness_text(s), className="num nowrap"),
+            html.Td(s.condition_text(), className="cond"),
+            html.Td(fitness_text(s), className="num"),
             html.Td(s.provenance, className="provenance"),
             html.Td(dcc.Link("explore ›" if s.condition else "explore (condition unknown) ›",
                              href=_explore_href(s), className="explore-link nowrap")),

@@ -173,7 +173,7 @@ def test_best_f_names_its_lights_and_t_and_the_curve_too(home):
     queue.close()
     out = evolve.refresh(0, "job-0001", None)
     table = str(out["table"])
-    assert "its generation's 4 lights, T" in table and "2.700 (4 lights, T = 2)" in table
+    assert "best F on its generation's 4 lights" in table and "2.700 at T = 2" in table
     assert out["curve"].layout.yaxis.title.text.startswith("F on that generation's 4 lights, T = 2")
 
 

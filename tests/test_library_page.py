@@ -25,7 +25,7 @@ def test_an_uploaded_population_is_picked_marked_and_downloads_whole(tmp_path):
     sid = out["value"]
     assert f"Stored up.json (4 genomes, named class run) as {sid}." in text_of(out["message"])
     selected = [row for row in out["table"].children[1].children if "selected" in (row.className or "")]
-    assert len(selected) == 1 and text_of(selected[0].children[0]) == "class run"
+    assert len(selected) == 1 and text_of(selected[0].children[0]) == f"class run {sid}"
     shown = library_page.show_genome(sid)
     assert shown["download_label"] == "Download the population (4 genomes)"
     assert shown["edit_hidden"] is False and shown["rename_value"] == "class run"
@@ -69,7 +69,7 @@ def test_shipped_solutions_cannot_be_renamed_or_deleted():
 def test_every_fitness_names_its_lights_and_its_t():
     page = library_page.layout()
     table = text_of(find(page, "lib-table"))
-    assert "mean on 12 clock lights at T" in table and "2.000 (12 clock lights, T = 20)" in table
+    assert "fitness F on the 12 clock lights" in table and "2.000 at T = 20" in table
     details = text_of(library_page.show_genome("squared")["details"])
     assert "the mean on the 12 clock lights at T = 20" in details
 

@@ -62,7 +62,7 @@ def test_a_population_round_trip_duplicate_rename_and_delete(br, app_dirs, tmp_p
                    and r, what="the new row marked")
     wait_for(lambda: (r := br.driver.execute_script(ROW_VISIBLE_JS))["scrolled"] > 0
              and r["top"] >= 0 and r["bottom"] <= r["height"], what="the new row scrolled into view")
-    assert "squared, λ = 0.5, T = 20" in row["text"] and "1.250 (12 clock lights, T = 20)" in row["text"]
+    assert "squared, λ = 0.5, T = 20" in row["text"] and "1.250 at T = 20" in row["text"]
     button = br.find_element("#lib-download-button")
     wait_for(lambda: button.text == "Download the population (4 genomes)", what="the download label")
 
