@@ -56,6 +56,7 @@ __all__ = [
     "EvolveResult",
     "RunFolderError",
     "condition_score",
+    "continue_run",
     "evolve",
     "read_checkpoint",
     "run_exists",
@@ -179,6 +180,12 @@ def evolve(config: EvolveConfig, out_dir: str | os.PathLike, *, resume: bool = F
     else:
         state, history = _initial_state(record, start), []
         make_run_folder(out_dir, record, state)
+    return _run_loop(out_dir, record, state, history, hook, every, started)
+
+
+def _run_loop(out_dir: str, record: dict, state: GAState, history: list, hook, every: int,
+              started: float) -> EvolveResult:
+    """Step the run to ``record["generations"]``, checkpointing; finish it (population.json, best.json)."""
     score = condition_score(record_condition(record))
     generations, mutation = record["generations"], record["mutation"]
     written = len(history)  # rows in history.csv
@@ -198,6 +205,28 @@ def evolve(config: EvolveConfig, out_dir: str | os.PathLike, *, resume: bool = F
     population, best = finish_run(out_dir, record, state)
     return result(True, population, best)
 
+
+def continue_run(out_dir: str | os.PathLike, generations: int | None = None, *,
+                 expect: dict | None = None, hook: GenerationHook | None = None,
+                 checkpoint_every: int = CHECKPOINT_EVERY) -> EvolveResult:
+    """Resume the run checkpointed in ``out_dir`` with its own settings, to ``generations`` in all
+    (default: the run's own total; more extends it, exactly as if asked for at the start).
+
+    Nothing but the folder is needed (the start population is the checkpoint's concern, and the
+    checkpoint knows it by name and digest). ``expect`` holds settings the caller named (keys of the
+    run's record: ``seed``, ``lam``, ``from``, ...): each must match the run's, as with
+    :func:`evolve` (a :class:`RunFolderError` names the first that does not).
+    """
+    started = time.perf_counter()
+    out_dir = os.fsdecode(out_dir)
+    every = check_count("checkpoint_every", checkpoint_every, 1)
+    saved, state, history = read_checkpoint(out_dir)
+    record = dict(saved)
+    if generations is not None:
+        record["generations"] = check_count("generations", generations, 1)
+    check_same(out_dir, saved, {**(expect or {}), "generations": record["generations"]})
+    rewrite_history(out_dir, history)  # exactly the checkpoint's rows again
+    return _run_loop(out_dir, record, state, history, hook, every, started)
 
 
 # --- names of the modules split from this one -----------------------------------------------

@@ -347,3 +347,25 @@ def test_job_queue_api_runs_stops_and_resumes_a_spec(tmp_path):
     assert result.completed and [s.generation for s in result.history] == list(range(1, 31))
     evolve(EvolveConfig(**SMALL), tmp_path / "straight")
     assert same_outputs(out, tmp_path / "straight")
+
+
+def test_evolve_dir_resume_generations_extends_a_finished_run_from_its_folder_alone(tmp_path, capsys):
+    """`selfcause evolve DIR --resume --generations N`: no other flag; the checkpoint has the settings, and
+    the extended run is, byte for byte, the run that asked for N from the start."""
+    straight, extended = tmp_path / "straight", tmp_path / "extended"
+    assert run_cli(capsys, evolve_args(straight, generations=45))[0] == 0
+    assert run_cli(capsys, evolve_args(extended, generations=20))[0] == 0
+    code, out, err = run_cli(capsys, ["evolve", str(extended), "--resume", "--generations", "45"])
+    assert code == 0, err
+    assert "45 generations" in out
+    for name in ("population.json", "best.json", "history.csv", "checkpoint.json"):
+        assert read(extended, name) == read(straight, name), name
+    code, _, _ = run_cli(capsys, ["evolve", str(extended), "--resume"])  # its own total: nothing to do
+    assert code == 0 and read(extended, "population.json") == read(straight, "population.json")
+    one_line_error(capsys, ["evolve", str(extended), "--resume", "--generations", "50", "--seed", "9"],
+                   "--seed 4, not 9")
+    one_line_error(capsys, ["evolve", str(extended), "--resume", "--generations", "30"],
+                   "--generations 45, not 30")
+    one_line_error(capsys, ["evolve", str(tmp_path / "fresh"), "--generations", "5"], "--interference",
+                   "required for a new run")
+    one_line_error(capsys, ["evolve", "--resume"], "--out")

@@ -3,6 +3,7 @@
     selfcause evolve --interference KIND --lam L --duration T --generations G --seed S
                      [--population-size P] [--from POPULATION.json] [--mutation SD]
                      [--checkpoint-every N] --out DIR [--resume]
+    selfcause evolve DIR --resume [--generations N]      (the run's own settings; a larger N extends it)
     selfcause reproduce [--quick] [--out DIR]
 """
 
@@ -35,26 +36,33 @@ def register(sub) -> None:
                     "DIR/history.csv, and a checkpoint that --resume continues exactly.")
     add_condition_args(ev, "trial duration in time units (the paper uses 10, or 20 for squared and "
                            "sinusoidal)")
-    ev.add_argument("--generations", required=True, type=int_at_least(1), metavar="G",
-                    help="generations to run (every member is in one tournament a generation)")
-    ev.add_argument("--seed", required=True, type=int_at_least(0), metavar="S",
+    for action in ev._actions:  # with --resume the checkpoint has them: cmd_evolve asks for them otherwise
+        if action.dest in _SETTINGS:
+            action.required = False
+    ev.add_argument("dir", nargs="?", metavar="DIR",
+                    help="the run folder (the same as --out), e.g. `selfcause evolve runs/a --resume "
+                         "--generations 400`")
+    ev.add_argument("--generations", type=int_at_least(1), metavar="G",
+                    help="generations to run (every member is in one tournament a generation); with "
+                         "--resume, more than the run's own total extends it")
+    ev.add_argument("--seed", type=int_at_least(0), metavar="S",
                     help="random seed (a non-negative integer); the same seed gives the same files")
     help_later(ev.add_argument("--population-size", type=population_size, metavar="P"),
                lambda: f"members, an even number (default {default_population_size()}, or the size of the "
                        "--from population)")
     ev.add_argument("--from", dest="start", metavar="POPULATION.json",
                     help="start from this population file instead of a random population")
-    ev.add_argument("--mutation", type=fraction, default=MUTATION, metavar="SD",
+    ev.add_argument("--mutation", type=fraction, default=None, metavar="SD",
                     help="mutation noise: standard deviation as a fraction of each gene's range "
                          f"(default {MUTATION:g})")
     ev.add_argument("--checkpoint-every", type=int_at_least(1), default=50, metavar="N",
                     help="write DIR/checkpoint.json every N generations (default 50)")
-    ev.add_argument("--out", required=True, metavar="DIR",
+    ev.add_argument("--out", metavar="DIR",
                     help="output folder (created if needed; must not hold another run)")
     ev.add_argument("--resume", action="store_true",
-                    help="continue the run checkpointed in DIR; the other flags must match it, except a "
-                         "larger --generations, which extends a finished run (exactly as if it had been "
-                         "asked for at the start)")
+                    help="continue the run checkpointed in DIR with its own settings (flags given must "
+                         "match them), to --generations in all if given: a larger number extends a "
+                         "finished run, exactly as if it had been asked for at the start")
 
     rep = sub.add_parser(
         "reproduce", help="regenerate the shipped populations of the paper's experiments",
@@ -72,24 +80,69 @@ def register(sub) -> None:
     rep.set_defaults(handler=cmd_reproduce)
 
 
-def cmd_evolve(args) -> None:
-    from ..evolve import EvolveConfig, evolve
+_SETTINGS = ("interference", "lam", "duration")
+"""Flags add_condition_args makes required, which a resume takes from the checkpoint instead."""
 
+
+def _expected(args) -> dict:
+    """The settings named on the command line, as the run's record spells them (for a resume to check)."""
+    expect = {}
+    if args.interference is not None:
+        expect["interference"] = args.interference
+    for key, kind in (("lam", float), ("duration", float), ("seed", int), ("population_size", int),
+                      ("mutation", float)):
+        if getattr(args, key) is not None:
+            expect[key] = kind(getattr(args, key))
+    if args.psi:
+        from ..sim import Condition
+
+        expect["psi"] = Condition(args.interference or "custom", expect.get("lam", 0.0),
+                                  expect.get("duration", 10.0), psi=args.psi).psi
+    if args.start is not None:
+        from ..genome import load_population
+        from ..run_folder import population_digest
+
+        expect["from"] = os.path.basename(args.start)
+        expect["from_sha256"] = population_digest(*load_population(args.start).arrays())
+    return expect
+
+
+def cmd_evolve(args) -> None:
+    from ..evolve import EvolveConfig, checkpoint_generation, continue_run, evolve, read_checkpoint
+
+    both = args.dir is not None and args.out is not None
+    if both and os.path.abspath(args.dir) != os.path.abspath(args.out):
+        raise UsageError(f"DIR {args.dir} and --out {args.out}: name the run folder once")
+    out = args.out if args.out is not None else args.dir
+    if out is None:
+        raise UsageError("--out: give the run folder (--out DIR, or DIR)")
     if args.start is not None and not os.path.isfile(args.start):
         raise UsageError(f"--from: {args.start}: no such file")
-    config = EvolveConfig(interference=args.interference, lam=args.lam, duration=args.duration,
-                          generations=args.generations, seed=args.seed,
-                          population_size=args.population_size, mutation=args.mutation, start=args.start,
-                          psi=args.psi)
-    bar = ProgressBar(args.generations)
-    try:
-        result = evolve(config, args.out, resume=args.resume, hook=bar,
-                        checkpoint_every=args.checkpoint_every)
-    finally:
-        bar.close()
+    if args.resume:
+        total = args.generations if args.generations is not None else read_checkpoint(out)[0]["generations"]
+        bar = ProgressBar(total, start=checkpoint_generation(out))
+        try:
+            result = continue_run(out, args.generations, expect=_expected(args), hook=bar,
+                                  checkpoint_every=args.checkpoint_every)
+        finally:
+            bar.close()
+    else:
+        for flag in ("interference", "lam", "duration", "generations", "seed"):
+            if getattr(args, flag) is None:
+                raise UsageError(f"--{flag}: required for a new run (--resume takes it from the checkpoint)")
+        config = EvolveConfig(interference=args.interference, lam=args.lam, duration=args.duration,
+                              generations=args.generations, seed=args.seed,
+                              population_size=args.population_size,
+                              mutation=MUTATION if args.mutation is None else args.mutation, start=args.start,
+                              psi=args.psi)
+        bar = ProgressBar(args.generations)
+        try:
+            result = evolve(config, out, resume=False, hook=bar, checkpoint_every=args.checkpoint_every)
+        finally:
+            bar.close()
     best = result.population.meta["fitness"][0]
     done = len(result.history)
-    print(f"wrote {os.path.join(args.out, 'population.json')}, best.json and history.csv: "
+    print(f"wrote {os.path.join(out, 'population.json')}, best.json and history.csv: "
           f"{done} generations, best clock fitness {best:.4f} ({result.seconds:.1f} s)")
 
 
