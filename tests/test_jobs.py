@@ -289,10 +289,14 @@ def test_a_done_job_continued_for_more_generations_equals_the_longer_run(home, t
     assert first["state"] == "done"
     with pytest.raises(JobError, match="whole number"):
         in_store(home, lambda store: store.extend(job_id, 0))
-    record = in_store(home, lambda store: store.extend(job_id, 40))
+    from selfcause import cli
+
+    assert cli.main(["jobs", "continue", job_id, "--generations", "40", "--home", str(home)]) == 0
+    record = state_of(home, job_id)
     assert record["state"] == "queued" and record["spec"]["generations"] == 100
     with pytest.raises(JobError, match="only a finished"):
         in_store(home, lambda store: store.extend(job_id, 40))  # queued again, not done
+    assert cli.main(["jobs", "continue", job_id, "--generations", "5", "--home", str(home)]) == 2
     assert start_worker(home, "--once").wait(timeout=120) == 0, worker_logs(home)
     done = state_of(home, job_id)
     assert done["state"] == "done" and done["generation"] == 100

@@ -1,4 +1,4 @@
-"""`selfcause jobs submit|list|show|cancel` and `selfcause worker`: the background GA queue."""
+"""`selfcause jobs submit|list|show|cancel|continue` and `selfcause worker`: the background GA queue."""
 
 from __future__ import annotations
 
@@ -49,6 +49,14 @@ def register(sub) -> None:
     cancel = jobs_sub.add_parser("cancel", help="cancel a queued or running job")
     cancel.add_argument("job_id", metavar="ID")
     _home_flag(cancel)
+    more = jobs_sub.add_parser("continue", help="continue a finished job for more generations",
+                               description="Queue a finished (done) job again for N more generations: a "
+                                           "worker resumes the same run, exactly as if it had been asked "
+                                           "for the total at the start; its longer result is a new "
+                                           "library entry.")
+    more.add_argument("job_id", metavar="ID")
+    more.add_argument("--generations", required=True, type=int, metavar="N", help="generations to add")
+    _home_flag(more)
 
     worker = sub.add_parser("worker", help="run queued GA jobs until stopped",
                             description="Run queued GA jobs one at a time until SIGTERM or Ctrl+C. "
@@ -99,6 +107,9 @@ def cmd_jobs(args) -> None:
         elif args.jobs_command == "cancel":
             record = store.cancel(args.job_id)
             print(f"{record['id']}: {'cancelling' if record['state'] == 'running' else record['state']}")
+        elif args.jobs_command == "continue":
+            record = store.extend(args.job_id, args.generations)
+            print(f"{record['id']}: queued to continue to {record['spec']['generations']} generations")
     finally:
         store.close()
 
