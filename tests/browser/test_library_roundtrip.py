@@ -76,7 +76,7 @@ def test_a_population_round_trip_duplicate_rename_and_delete(br, app_dirs, tmp_p
     upload(br, copy)
     warning = br.wait_for_element_by_css_selector("#lib-upload-message .message-warning")
     assert f"already in the library as class run 7 (uploaded, {sid}); nothing stored" in warning.text
-    assert len([s for s in library.solutions() if s.source == "uploaded"]) == 1
+    assert [s.id for s in library.solutions() if s.name == "class run 7"] == [sid]  # one entry, not two
 
     name_box = br.find_element("#lib-rename-name")
     name_box.send_keys(Keys.CONTROL, "a")
