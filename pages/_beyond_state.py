@@ -212,7 +212,7 @@ def build_replay(solution, mode, sides, yoked, delay, duration, interference, la
     rows = replay_table(genome, intact)
     run = cached_simulate(genome, "clock", replayed, thin)
     chosen_row = {"replay": f"Replayed: {replay_words(state)}", **run_summary(run)}
-    return ReplayView(state, chosen, cached_simulate(genome, "clock", intact, thin), run, rows + [chosen_row])
+    return ReplayView(state, chosen, cached_simulate(genome, "clock", intact, thin), run, [*rows, chosen_row])
 
 
 @dataclass(frozen=True)

@@ -134,7 +134,7 @@ def _at_most(lams, reached) -> str:
     """The λ values where the most lights are reached, as ranges: '0.45-0.5', '0-0.35, 0.5'."""
     best = [i for i, n in enumerate(reached) if n == max(reached)]
     parts, start = [], best[0]
-    for a, b in zip(best, best[1:] + [None], strict=True):
+    for a, b in zip(best, [*best[1:], None], strict=True):
         if b != a + 1:
             parts.append(f"{lams[start]:g}" if start == a else f"{lams[start]:g}-{lams[a]:g}")
             start = b

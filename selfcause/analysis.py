@@ -52,21 +52,56 @@ from .strategies import (
 from .windows import RAINCLOUD_WINDOW, REACH_THRESHOLD, samples_within, window_mask
 
 __all__ = [
-    # this module
-    "BoxStats", "box_stats", "density", "motor_samples", "LesionComparison", "compare_lesion",
-    "probe_response", "raincloud_rows", "motor_frame", "runs_frame", "psi_samples", "one_light",
-    "threshold_shares",
-    # windows.py
-    "RAINCLOUD_WINDOW", "REACH_THRESHOLD", "window_mask",
+    "ORBIT_CLASSES",
+    "ORBIT_LABELS",
+    "ORBIT_MEANINGS",
+    "ORBIT_NEAR",
+    "ORBIT_TYPE1_MIN",
+    "ORBIT_TYPE2_FORWARD",
     # orbits.py
-    "ORBIT_WINDOW_FRACTION", "ORBIT_NEAR", "ORBIT_TYPE2_FORWARD", "ORBIT_TYPE1_MIN", "ORBIT_LABELS",
-    "ORBIT_MEANINGS", "classify_orbit", "orbit_types", "orbit_rule", "describe_lights", "orbit_summary",
-    # strategies.py
-    "STRATEGY_WINDOW", "THRESHOLD", "ORBIT_CLASSES", "StrategyMeasures", "lights_reached",
-    "below_threshold_share", "mean_psi", "orbit_counts", "strategy_measures",
+    "ORBIT_WINDOW_FRACTION",
+    # windows.py
+    "RAINCLOUD_WINDOW",
+    "REACH_THRESHOLD",
     # beyond.py
-    "REPLAY_DELAYS", "YOKED_OFFSET", "replay_conditions", "run_summary", "replay_table",
-    "neuron_lesion_table", "ROBUSTNESS_LAMS", "Robustness", "robustness",
+    "REPLAY_DELAYS",
+    "ROBUSTNESS_LAMS",
+    # strategies.py
+    "STRATEGY_WINDOW",
+    "THRESHOLD",
+    "YOKED_OFFSET",
+    # this module
+    "BoxStats",
+    "LesionComparison",
+    "Robustness",
+    "StrategyMeasures",
+    "below_threshold_share",
+    "box_stats",
+    "classify_orbit",
+    "compare_lesion",
+    "density",
+    "describe_lights",
+    "lights_reached",
+    "mean_psi",
+    "motor_frame",
+    "motor_samples",
+    "neuron_lesion_table",
+    "one_light",
+    "orbit_counts",
+    "orbit_rule",
+    "orbit_summary",
+    "orbit_types",
+    "probe_response",
+    "psi_samples",
+    "raincloud_rows",
+    "replay_conditions",
+    "replay_table",
+    "robustness",
+    "run_summary",
+    "runs_frame",
+    "strategy_measures",
+    "threshold_shares",
+    "window_mask",
 ]
 
 

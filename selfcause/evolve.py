@@ -49,28 +49,28 @@ from .runspec import DEFAULT_POPULATION_SIZE, MUTATION, RunSpec, check_count
 from .sim import Condition, fitness_table
 
 __all__ = [
+    "ANCESTOR",  # noqa: F822
     "CHECKPOINT_EVERY",
+    "CONDITIONS",  # noqa: F822
     "DEFAULT_POPULATION_SIZE",
+    "DESCENDANT_GENERATIONS",  # noqa: F822
+    "DESCENDANT_SEEDS",  # noqa: F822
     "MUTATION",
+    "QUICK_GENERATIONS",  # noqa: F822
     "EvolveConfig",
     "EvolveResult",
+    "Experiment",  # noqa: F822
     "RunFolderError",
+    "checkpoint_generation",
     "condition_score",
     "continue_run",
     "evolve",
-    "read_checkpoint",
-    "run_exists",
     "has_checkpoint",
-    "checkpoint_generation",
-    "run_job_evolution",  # noqa: F822 - selfcause.jobs_worker's, on first use (see __getattr__)
     "phototaxis_check",  # noqa: F822 - the rest: selfcause.experiment's, on first use
-    "Experiment",  # noqa: F822
-    "ANCESTOR",  # noqa: F822
-    "CONDITIONS",  # noqa: F822
-    "DESCENDANT_SEEDS",  # noqa: F822
-    "DESCENDANT_GENERATIONS",  # noqa: F822
-    "QUICK_GENERATIONS",  # noqa: F822
+    "read_checkpoint",
     "reproduce",  # noqa: F822
+    "run_exists",
+    "run_job_evolution",  # noqa: F822 - selfcause.jobs_worker's, on first use (see __getattr__)
 ]
 
 CHECKPOINT_EVERY = 50

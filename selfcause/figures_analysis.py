@@ -146,7 +146,7 @@ def probe_figure(runs: dict, genome, light: int = 0, *, max_points: int = 3000) 
     |m| = p on the motors row. Lines are thinned to about ``max_points`` samples.
     """
     lit = any(run.condition.light_on for run in runs.values())
-    titles = (LIT_TITLE,) + PROBE_ROWS[1:] if lit else PROBE_ROWS
+    titles = (LIT_TITLE, *PROBE_ROWS[1:]) if lit else PROBE_ROWS
     fig = make_subplots(rows=4, cols=1, shared_xaxes=True, vertical_spacing=0.055, subplot_titles=titles)
     for n, (label, run) in enumerate(runs.items()):
         index = decimation(run.t.size, max_points)

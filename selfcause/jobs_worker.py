@@ -20,7 +20,7 @@ from pathlib import Path
 
 from .jobs import Curve, JobError, JobSpec, JobStore, worker_identity
 
-__all__ = ["HEARTBEAT_EVERY", "Worker", "serve", "run_job_evolution"]
+__all__ = ["HEARTBEAT_EVERY", "Worker", "run_job_evolution", "serve"]
 
 HEARTBEAT_EVERY = 0.5
 """Seconds between a running job's progress flushes (progress is batched, not per generation)."""

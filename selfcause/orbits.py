@@ -74,9 +74,9 @@ def orbit_types(run: Trajectories) -> np.ndarray:
 
 def orbit_rule() -> list[str]:
     """The orbit rule in words, with the thresholds the code uses (one source for pages and docs)."""
-    tail = int(round(100 * ORBIT_WINDOW_FRACTION))
-    one_way = int(round(100 * ORBIT_TYPE2_FORWARD))
-    both = int(round(100 * ORBIT_TYPE1_MIN))
+    tail = round(100 * ORBIT_WINDOW_FRACTION)
+    one_way = round(100 * ORBIT_TYPE2_FORWARD)
+    both = round(100 * ORBIT_TYPE1_MIN)
     return [
         f"Read from the last {tail}% of the run (the orbit phase; the approach is left out), from the net "
         "motor activity m_L + m_R (its sign says forwards or backwards) and the distance to the light.",
@@ -96,7 +96,7 @@ def describe_lights(labels) -> str:
     if not values:
         return "none"
     parts, start, prev = [], values[0], values[0]
-    for v in values[1:] + [None]:
+    for v in [*values[1:], None]:
         if v is not None and v == prev + 1:
             prev = v
             continue

@@ -36,26 +36,26 @@ if TYPE_CHECKING:  # sim loads numba; it is imported where a run is scored
     from .sim import Condition
 
 __all__ = [
-    "CHECKPOINT_FORMAT",
+    "BEST_FILE",
     "CHECKPOINT_FILE",
+    "CHECKPOINT_FORMAT",
     "HISTORY_FILE",
     "POPULATION_FILE",
-    "BEST_FILE",
     "RUN_FILES",
     "RunFolderError",
-    "population_digest",
-    "record_condition",
-    "run_exists",
-    "has_checkpoint",
-    "checkpoint_generation",
-    "make_run_folder",
-    "write_checkpoint",
-    "read_checkpoint",
-    "rewrite_history",
     "check_same",
-    "history_csv",
+    "checkpoint_generation",
     "finish_run",
+    "has_checkpoint",
+    "history_csv",
+    "make_run_folder",
+    "population_digest",
+    "read_checkpoint",
     "read_json",
+    "record_condition",
+    "rewrite_history",
+    "run_exists",
+    "write_checkpoint",
 ]
 
 CHECKPOINT_FORMAT = "selfcause.checkpoint/2"

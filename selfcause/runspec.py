@@ -39,15 +39,15 @@ if TYPE_CHECKING:  # sim loads numba; it is imported when a run's condition is c
 
 __all__ = [
     "DEFAULT_POPULATION_SIZE",
-    "MUTATION",
     "MAX_GENERATIONS",
     "MAX_POPULATION",
+    "MUTATION",
+    "CheckedRun",
     "RunSpec",
     "RunSpecError",
-    "CheckedRun",
     "check_count",
-    "check_population_size",
     "check_mutation",
+    "check_population_size",
 ]
 
 DEFAULT_POPULATION_SIZE = 50
@@ -164,7 +164,7 @@ class RunSpec:
         population is the start file's population when the caller has read it already (a sweep
         checks many runs from one file).
         """
-        if self.interference not in INTERFERENCE_KINDS + (CUSTOM_KIND,):
+        if self.interference not in (*INTERFERENCE_KINDS, CUSTOM_KIND):
             raise RunSpecError("interference", f"unknown kind {self.interference!r}; choose one of "
                                                f"{', '.join(INTERFERENCE_KINDS)} or {CUSTOM_KIND}")
         try:

@@ -42,8 +42,10 @@ def test_whiskers_stop_at_the_last_point_within_one_and_a_half_iqr():
     values = np.array([0.0, 1, 2, 3, 4, 5, 6, 7, 8, 100])
     stats = box_stats(values)
     iqr = stats.q3 - stats.q1
-    assert stats.whisker_high == 8 and 100 > stats.q3 + 1.5 * iqr
-    assert stats.whisker_low == 0 and stats.max == 100
+    assert stats.whisker_high == 8
+    assert stats.q3 + 1.5 * iqr < 100
+    assert stats.whisker_low == 0
+    assert stats.max == 100
 
 
 def test_box_stats_refuse_empty_or_nan():
@@ -96,7 +98,8 @@ def test_orbit_input_is_checked():
 def test_orbit_types_of_a_run_have_one_class_per_light():
     run = simulate(random_genome(2), "clock", interference="none", lam=0, duration=2)
     types = orbit_types(run)
-    assert types.shape == (12,) and set(types) <= set(ORBIT_LABELS)
+    assert types.shape == (12,)
+    assert set(types) <= set(ORBIT_LABELS)
 
 
 def test_motor_samples_pool_the_window_and_square_on_request():
@@ -138,7 +141,8 @@ def test_orbit_circling_backwards_is_its_own_class():
 def test_the_rule_in_words_names_the_thresholds_the_code_uses():
     text = " ".join(orbit_rule())
     assert f"{ORBIT_NEAR:g}" in text
-    assert f"{round(100 * ORBIT_TYPE2_FORWARD)}%" in text and f"{round(100 * ORBIT_TYPE1_MIN)}%" in text
+    assert f"{round(100 * ORBIT_TYPE2_FORWARD)}%" in text
+    assert f"{round(100 * ORBIT_TYPE1_MIN)}%" in text
 
 
 def test_describe_lights_and_the_orbit_summary():
@@ -160,7 +164,8 @@ def test_raincloud_rows_agree_with_numpy():
         q1, median, q3 = np.percentile(v, [25, 50, 75])
         assert (row["min"], row["q1"], row["median"], row["q3"]) == (v.min(), q1, median, q3)
         assert row["max"] == v.max()
-        assert row["mean"] == pytest.approx(v.mean()) and row["n"] == v.size
+        assert row["mean"] == pytest.approx(v.mean())
+        assert row["n"] == v.size
 
 
 def _constructed_run(columns: dict, duration: float = 10.0) -> Trajectories:
@@ -179,7 +184,9 @@ def test_probe_response_reads_the_window_after_the_onset():
     run = _constructed_run({"motor_left": left, "motor_right": np.full(t.size, 0.3),
                             "psi_left": left ** 2, "psi_right": np.full(t.size, 0.09)})
     r = probe_response(run, onset=4.0, span=5.0)
-    assert r["max_left"] == 0.8 and r["max_right"] == 0.3 and r["max_net"] == pytest.approx(1.1)
+    assert r["max_left"] == 0.8
+    assert r["max_right"] == 0.3
+    assert r["max_net"] == pytest.approx(1.1)
     assert r["forward_time"] == pytest.approx(2.0, abs=0.011)
     window = (t >= 4 - 1e-9) & (t <= 9 + 1e-9)
     assert r["mean_psi_left"] == pytest.approx((left[window] ** 2).mean())
@@ -190,7 +197,8 @@ def test_probe_response_reads_the_window_after_the_onset():
 def test_motor_frame_keeps_the_window_and_squares_on_request():
     run = simulate(random_genome(3), "clock", interference="squared", lam=0.5, duration=3)
     frame = motor_frame({"x": run}, window=(1, 2), squared=True)
-    assert len(frame) == 12 * 101 and set(frame["solution"]) == {"x"}
+    assert len(frame) == 12 * 101
+    assert set(frame["solution"]) == {"x"}
     assert frame["t"].between(1 - 1e-9, 2 + 1e-9).all()
     np.testing.assert_array_equal(frame["psi_left"], frame["motor_left"] ** 2)
     pooled = motor_samples(run, (1, 2))["motor_right"]
@@ -200,7 +208,8 @@ def test_motor_frame_keeps_the_window_and_squares_on_request():
 def test_runs_frame_names_each_run():
     run = simulate(random_genome(3), [(1.0, 1.0)], duration=1)
     frame = runs_frame({"intact": run, "lesioned": run})
-    assert list(frame.columns[:3]) == ["run", "light", "light_x"] and len(frame) == 2 * 101
+    assert list(frame.columns[:3]) == ["run", "light", "light_x"]
+    assert len(frame) == 2 * 101
     assert list(frame["run"].unique()) == ["intact", "lesioned"]
 
 
@@ -214,7 +223,8 @@ def test_lesion_comparison_gives_orbit_types_of_both_runs():
 def test_the_orbit_key_says_what_each_type_is_without_claiming_what_the_ancestor_does():
     words = " ".join(ORBIT_MEANINGS.values()) + " ".join(orbit_rule())
     assert "ancestor" not in words
-    assert "Type 1" in ORBIT_MEANINGS[1] and "backward" in ORBIT_MEANINGS[1]
+    assert "Type 1" in ORBIT_MEANINGS[1]
+    assert "backward" in ORBIT_MEANINGS[1]
 
 
 def test_threshold_shares_are_the_census_measure_per_side_and_per_light():

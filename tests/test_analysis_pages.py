@@ -57,8 +57,10 @@ def test_rainclouds_layout_defaults_to_the_papers_five_solutions():
     page = rainclouds.layout()
     assert find(page, "rc-solutions").value == FIVE
     assert (find(page, "rc-t0").value, find(page, "rc-t1").value) == (20.0, 50.0)
-    assert find(page, "rc-psi").value == 0 and find(page, "rc-interference").value == "own"
-    assert find(page, "rc-lam").disabled and text_of(find(page, "rc-url-message")) == ""
+    assert find(page, "rc-psi").value == 0
+    assert find(page, "rc-interference").value == "own"
+    assert find(page, "rc-lam").disabled
+    assert text_of(find(page, "rc-url-message")) == ""
 
 
 def test_rainclouds_layout_reads_the_url():
@@ -66,11 +68,12 @@ def test_rainclouds_layout_reads_the_url():
                              lam="0.3")
     assert find(page, "rc-solutions").value == ["ancestor", "sigmoid"]
     assert (find(page, "rc-t0").value, find(page, "rc-t1").value, find(page, "rc-psi").value) == (10, 30, 1)
-    assert find(page, "rc-interference").value == "squared" and find(page, "rc-lam").value == 0.3
+    assert find(page, "rc-interference").value == "squared"
+    assert find(page, "rc-lam").value == 0.3
     assert not find(page, "rc-lam").disabled
 
 
-@pytest.mark.parametrize("query, fragment", [
+@pytest.mark.parametrize(("query", "fragment"), [
     ({"solutions": "ancestor,nope"}, "no solution called 'nope'"),
     ({"t0": "-1"}, "t0: must be >= 0"),
     ({"t1": "500"}, "t1: must be > 0 and <= 200"),
@@ -81,7 +84,8 @@ def test_rainclouds_layout_reads_the_url():
 ])
 def test_bad_raincloud_urls_show_a_message_and_fall_back(query, fragment):
     shown = text_of(find(rainclouds.layout(**query), "rc-url-message"))
-    assert fragment in shown and "using" in shown
+    assert fragment in shown
+    assert "using" in shown
     got, _ = _analysis_state.rainclouds_from_query(query)
     assert got == _analysis_state.rainclouds_from_query({})[0]
 
@@ -89,7 +93,8 @@ def test_bad_raincloud_urls_show_a_message_and_fall_back(query, fragment):
 def test_raincloud_state_round_trips_through_the_url():
     wanted = _analysis_state.RaincloudState(("squared", "ancestor"), 5.0, 25.5, True, "sigmoid", 0.25)
     got, problems = _analysis_state.rainclouds_from_query(query_of(wanted.to_query()))
-    assert problems == [] and got == wanted
+    assert problems == []
+    assert got == wanted
 
 
 def _boxes(fig):
@@ -100,10 +105,12 @@ def test_raincloud_boxes_are_numpys_quartiles_of_each_solution_in_its_own_condit
     out = rainclouds.update(FIVE, 20, 50, 0, "own", 0.5)
     fig, table, note, msg = out["figure"], out["table"], out["conditions"], out["message"]
     query, lam_disabled = out["query"], out["lam_disabled"]
-    assert msg is None and lam_disabled
+    assert msg is None
+    assert lam_disabled
     assert query == ("?solutions=ancestor,control,sigmoid,squared,sinusoidal&t0=20&t1=50&psi=0"
                      "&interference=own")
-    assert "sigmoid in sigmoid, λ = 0.5" in note and "ancestor in none, λ = 0" in note
+    assert "sigmoid in sigmoid, λ = 0.5" in note
+    assert "ancestor in none, λ = 0" in note
     boxes = _boxes(fig)
     assert [b.name for b in boxes] == FIVE * 2  # left panel, then right
     library = default_library()
@@ -118,7 +125,8 @@ def test_raincloud_boxes_are_numpys_quartiles_of_each_solution_in_its_own_condit
             assert (box.q1[0], box.median[0], box.q3[0]) == (q1, median, q3)
             assert box.mean[0] == pytest.approx(v.mean(), rel=1e-12)
     rows = find(table, "rc-stats").children[1].children
-    assert len(rows) == 10 and text_of(rows[0]).startswith("ancestor left m_L 36012")
+    assert len(rows) == 10
+    assert text_of(rows[0]).startswith("ancestor left m_L 36012")
 
 
 def test_the_psi_switch_squares_the_same_motor_activity():
@@ -133,7 +141,8 @@ def test_the_psi_switch_squares_the_same_motor_activity():
 def test_the_own_psi_view_applies_each_solutions_own_function():
     out = rainclouds.update(["control", "sigmoid", "sinusoidal"], 20, 50, "own", "own", 0.5)
     fig = out["figure"]
-    assert out["message"] is None and "psi=own" in out["query"]
+    assert out["message"] is None
+    assert "psi=own" in out["query"]
     assert fig.layout.annotations[0].text == "ψ(m<sub>L</sub>) under each<br>solution's own function"
     assert fig.layout.yaxis.title.text == "interference ψ"
     assert [t.split("<br>")[1] for t in fig.layout.xaxis.ticktext] == [
@@ -157,7 +166,9 @@ def test_the_figure_8_view_keeps_its_url_and_says_it_squares_every_solution():
     assert fig.layout.annotations[0].text == "ψ(m<sub>L</sub>) = m<sub>L</sub>²<br>for every solution"
     assert _analysis_state.rainclouds_from_query({"psi": "1"})[0].psi is True
     state, problems = _analysis_state.rainclouds_from_query({"psi": "own"})
-    assert problems == [] and state.own_psi and "psi=own" in state.to_query()
+    assert problems == []
+    assert state.own_psi
+    assert "psi=own" in state.to_query()
 
 
 def test_sigmoid_rainclouds_mark_the_threshold_and_agree_with_the_census():
@@ -167,7 +178,8 @@ def test_sigmoid_rainclouds_mark_the_threshold_and_agree_with_the_census():
     p = DEFAULT_PARAMS.sigmoid_p
     out = rainclouds.update(["ancestor", "sigmoid"], 20, 50, 0, "own", 0.5)
     shapes = out["figure"].layout.shapes
-    assert len(shapes) == 4 and sorted({s.y0 for s in shapes}) == [-p, p]  # ± p in both panels
+    assert len(shapes) == 4
+    assert sorted({s.y0 for s in shapes}) == [-p, p]
     assert all(s.x0 > 0.5 for s in shapes)  # across the sigmoid's cloud only, not the ancestor's
     library = default_library()
     solution = library.get("sigmoid")
@@ -185,12 +197,13 @@ def test_sigmoid_rainclouds_mark_the_threshold_and_agree_with_the_census():
 def test_one_chosen_condition_for_all_changes_the_clouds():
     own = _boxes(rainclouds.update(["ancestor"], 20, 50, 0, "own", 0.5)["figure"])[0]
     out = rainclouds.update(["ancestor"], 20, 50, 0, "squared", 0.5)
-    assert "All solutions run in squared, λ = 0.5" in out["conditions"] and out["lam_disabled"] is False
+    assert "All solutions run in squared, λ = 0.5" in out["conditions"]
+    assert out["lam_disabled"] is False
     assert out["query"].endswith("interference=squared&lam=0.5")
     assert _boxes(out["figure"])[0].median[0] != own.median[0]
 
 
-@pytest.mark.parametrize("values, fragment", [
+@pytest.mark.parametrize(("values", "fragment"), [
     (([], 20, 50, 0, "own", 0.5), "solutions: pick at least one"),
     ((["ancestor"], 50, 20, 0, "own", 0.5), "start 50 must be before the end 20"),
     ((["ancestor"], None, 50, 0, "own", 0.5), "window start t0: enter a number"),
@@ -200,21 +213,24 @@ def test_one_chosen_condition_for_all_changes_the_clouds():
 ])
 def test_bad_raincloud_values_are_messages(values, fragment):
     out = rainclouds.update(*values)
-    assert out["figure"] is no_update and fragment in text_of(out["message"])
+    assert out["figure"] is no_update
+    assert fragment in text_of(out["message"])
     assert "message-error" in out["message"].className
 
 
 def test_raincloud_download_has_every_sample_of_the_window(monkeypatch):
     ctx(monkeypatch, rainclouds, "rc-download-csv")
     data, msg = rainclouds.download(1, None, ["ancestor", "squared"], 20, 21, 1, "own", 0.5)
-    assert msg is no_update and data["filename"] == "selfcause-rainclouds-psi-t20-21.csv"
+    assert msg is no_update
+    assert data["filename"] == "selfcause-rainclouds-psi-t20-21.csv"
     header, *rows = data["content"].strip().splitlines()
     assert header.split(",") == ["solution", "light", "t", "motor_left", "motor_right", "psi_left",
                                  "psi_right"]
     assert len(rows) == 2 * 12 * 101
     ctx(monkeypatch, rainclouds, "rc-download-parquet")
     data, _ = rainclouds.download(None, 1, ["ancestor"], 20, 21, 0, "own", 0.5)
-    assert data["filename"].endswith(".parquet") and data["base64"] is True
+    assert data["filename"].endswith(".parquet")
+    assert data["base64"] is True
 
 
 # --- Lesions ---------------------------------------------------------------------------------
@@ -233,32 +249,41 @@ def test_lesions_layout_defaults_and_url():
     assert find(page, "le-solution").value == "sigmoid"
     assert find(page, "le-lesions").value == ["interference-right", "environment-left"]
     assert (find(page, "le-duration").value, find(page, "le-threshold").value) == (1000.0, 0.3)
-    assert find(page, "le-duration").max >= 1000 and find(page, "le-light").value == 7
+    assert find(page, "le-duration").max >= 1000
+    assert find(page, "le-light").value == 7
 
 
 def test_the_lesion_state_defaults_to_the_evolution_t_and_keeps_the_urls():
     state, problems = _analysis_state.lesions_from_query({})
-    assert problems == [] and (state.solution, state.duration, state.light) == ("squared", 20.0, 1)
+    assert problems == []
+    assert (state.solution, state.duration, state.light) == ("squared", 20.0, 1)
     assert _analysis_state.lesions_from_query({"solution": "sinusoidal"})[0].duration == 20.0
     assert _analysis_state.lesions_from_query({"solution": "ancestor"})[0].duration == 10.0
     query = {"solution": "squared", "duration": "50", "light": "4"}
     state, problems = _analysis_state.lesions_from_query(query)
-    assert problems == [] and (state.duration, state.light) == (50.0, 4)
-    assert "light=4" in state.to_query() and "duration=50" in state.to_query()
+    assert problems == []
+    assert (state.duration, state.light) == (50.0, 4)
+    assert "light=4" in state.to_query()
+    assert "duration=50" in state.to_query()
     _, problems = _analysis_state.lesions_from_query({"light": "13"})
-    assert problems and "light" in problems[0] and "using the default" in problems[0]
+    assert problems
+    assert "light" in problems[0]
+    assert "using the default" in problems[0]
 
 
 def test_picking_a_solution_sets_t_to_its_evolution_t():
-    assert lesions.own_duration("sigmoid") == 10.0 and lesions.own_duration("squared") == 20.0
+    assert lesions.own_duration("sigmoid") == 10.0
+    assert lesions.own_duration("squared") == 20.0
     assert lesions.own_duration("gone") is no_update
-    assert probes.own_duration("sigmoid") == 10.0 and probes.own_duration("sinusoidal") == 20.0
+    assert probes.own_duration("sigmoid") == 10.0
+    assert probes.own_duration("sinusoidal") == 20.0
 
 
 def test_lesions_show_the_picked_lights_series_intact_and_lesioned():
     out = lesions.update("squared", ["interference-left"], 20, 0.5, "own", 0.5, light=5)
     intact, lesioned = out["series_intact"], out["series_lesioned"]
-    assert out["message"] is None and "light=5" in out["query"]
+    assert out["message"] is None
+    assert "light=5" in out["query"]
     assert out["series_title"] == "Time series of clock light 5, 0 ≤ t ≤ 20"
     assert out["series_lesioned_title"] == "No left interference: light 5"
 
@@ -266,14 +291,16 @@ def test_lesions_show_the_picked_lights_series_intact_and_lesioned():
         return next(np.asarray(t.y, dtype=float) for t in fig.data if t.name == name and t.yaxis == "y")
 
     # the left sensor's ψ is gone in the lesioned run, and the motors then differ
-    assert named(intact, "ψ (interference)").max() > 0.1 and np.all(named(lesioned, "ψ (interference)") == 0)
+    assert named(intact, "ψ (interference)").max() > 0.1
+    assert np.all(named(lesioned, "ψ (interference)") == 0)
     view = _analysis_state.build_lesions("squared", ["interference-left"], 20, 0.5, "own", 0.5, light=5)
     # the recorded light is the arenas' light 5: the same motors as the fast trace run (to rounding)
     np.testing.assert_allclose(view.series["intact"].column("motor_left")[0],
                                view.comparison.intact.column("motor_left")[4], atol=1e-3)
     assert not np.allclose(view.series["intact"].column("motor_left")[0],
                            view.series["lesioned"].column("motor_left")[0])
-    assert out["shares"] == [] and len(intact.layout.shapes) == 1  # squared: no sigmoid threshold
+    assert out["shares"] == []
+    assert len(intact.layout.shapes) == 1
 
 
 def test_lesions_of_a_sigmoid_solution_mark_the_threshold_and_say_the_shares():
@@ -283,20 +310,23 @@ def test_lesions_of_a_sigmoid_solution_mark_the_threshold_and_say_the_shares():
     p = DEFAULT_PARAMS.sigmoid_p
     out = lesions.update("sigmoid", ["interference-left"], 10, 0.5, "own", 0.5, light=3)
     shapes = out["series_intact"].layout.shapes[1:]
-    assert sorted(s.y0 for s in shapes) == [-p, p] and all(s.yref == "y3" for s in shapes)
+    assert sorted(s.y0 for s in shapes) == [-p, p]
+    assert all(s.yref == "y3" for s in shapes)
     view = _analysis_state.build_lesions("sigmoid", ["interference-left"], 10, 0.5, "own", 0.5, light=3)
     words = text_of(out["shares"])
     share = below_threshold_share(view.comparison.intact, "left", (0, 10), p)
     assert f"all 12 lights, |m_L| < {p:g} for {100 * share:.0f} %" in words
-    assert words.startswith("Intact: light 3, |m_L| < 0.5 for") and "of 0 ≤ t ≤ 10" in words
+    assert words.startswith("Intact: light 3, |m_L| < 0.5 for")
+    assert "of 0 ≤ t ≤ 10" in words
 
 
 def test_a_bad_series_light_is_a_message():
     out = lesions.update("squared", ["interference-left"], 20, 0.5, "own", 0.5, light=13)
-    assert out["series_intact"] is no_update and "light: must be >= 1 and <= 12" in text_of(out["message"])
+    assert out["series_intact"] is no_update
+    assert "light: must be >= 1 and <= 12" in text_of(out["message"])
 
 
-@pytest.mark.parametrize("query, fragment", [
+@pytest.mark.parametrize(("query", "fragment"), [
     ({"lesions": "brain"}, "unknown 'brain'"),
     ({"lesions": "intact"}, "pick at least one lesion"),
     ({"duration": "5000"}, "duration: must be >= 10 and <= 1000"),
@@ -305,7 +335,8 @@ def test_a_bad_series_light_is_a_message():
 ])
 def test_bad_lesion_urls_show_a_message_and_fall_back(query, fragment):
     shown = text_of(find(lesions.layout(**query), "le-url-message"))
-    assert fragment in shown and "using" in shown
+    assert fragment in shown
+    assert "using" in shown
 
 
 def _lines(fig):
@@ -318,16 +349,19 @@ def test_removing_the_squared_solutions_left_interference_loses_half_the_lights(
     intact, lesioned, title_a, title_b, table, key, note, msg, query = (out[name] for name in (
         "intact", "lesioned", "intact_title", "lesioned_title", "table", "key", "condition", "message",
         "query"))
-    assert msg is None and title_a == "Intact: 12 of 12 lights reached"
+    assert msg is None
+    assert title_a == "Intact: 12 of 12 lights reached"
     assert title_b == "No left interference: 6 of 12 lights reached"
-    assert len(_lines(intact)) == 12 and len(_lines(lesioned)) == 12
+    assert len(_lines(intact)) == 12
+    assert len(_lines(lesioned)) == 12
     a, b = np.asarray(_lines(intact)[11].x), np.asarray(_lines(lesioned)[11].x)
     assert not np.allclose(a[-50:], b[-50:])
     assert "squared in squared, λ = 0.5 (its evolution condition), T = 20" in note
     assert query == ("?solution=squared&lesions=interference-left&duration=20&threshold=0.5&interference=own"
                      "&light=1")
     cells = text_of(find(table, "le-lights-table"))
-    assert cells.count("✓") == 18 and "T1" in cells
+    assert cells.count("✓") == 18
+    assert "T1" in cells
 
 
 def test_a_lesion_of_interference_changes_nothing_when_lambda_is_zero():
@@ -341,14 +375,16 @@ def test_long_lesion_runs_use_the_thin_trace_and_classify_orbits():
     view = _analysis_state.build_lesions("sigmoid", ["interference-left"], 1000, 0.5, "own", 0.5)
     run = view.comparison.intact
     assert run.columns == ("t", "x", "y", "alpha", "motor_left", "motor_right")
-    assert run.t[-1] == 1000 and run.t.size <= _analysis_state.TRACE_SAMPLES + 2
+    assert run.t[-1] == 1000
+    assert run.t.size <= _analysis_state.TRACE_SAMPLES + 2
     np.testing.assert_array_equal(view.intact_types, orbit_types(run))
     assert set(view.intact_types) == {1}  # the shipped sigmoid solution orbits in Type 1 on every light
     out = lesions.update("sigmoid", ["interference-left"], 1000, 0.5, "own", 0.5)
-    assert "Type 1 on lights 1-12" in text_of(out["key"]) and out["message"] is None
+    assert "Type 1 on lights 1-12" in text_of(out["key"])
+    assert out["message"] is None
 
 
-@pytest.mark.parametrize("values, fragment", [
+@pytest.mark.parametrize(("values", "fragment"), [
     (("squared", [], 20, 0.5, "own", 0.5), "pick at least one lesion"),
     (("squared", ["interference-left"], 1001, 0.5, "own", 0.5), "duration: must be >= 10 and <= 1000"),
     (("squared", ["interference-left"], 20, -1, "own", 0.5), "threshold: must be > 0"),
@@ -357,13 +393,15 @@ def test_long_lesion_runs_use_the_thin_trace_and_classify_orbits():
 ])
 def test_bad_lesion_values_are_messages(values, fragment):
     out = lesions.update(*values)
-    assert out["intact"] is no_update and fragment in text_of(out["message"])
+    assert out["intact"] is no_update
+    assert fragment in text_of(out["message"])
 
 
 def test_lesion_download_has_both_runs(monkeypatch):
     ctx(monkeypatch, lesions, "le-download-csv")
     data, msg = lesions.download(1, None, "squared", ["interference-left"], 10, 0.5, "own", 0.5)
-    assert msg is no_update and data["filename"] == "selfcause-lesions-squared-interference-left-T10.csv"
+    assert msg is no_update
+    assert data["filename"] == "selfcause-lesions-squared-interference-left-T10.csv"
     header, *rows = data["content"].strip().splitlines()
     assert header.split(",")[:5] == ["run", "light", "light_x", "light_y", "t"]
     assert len(rows) == 2 * 12 * 1001
@@ -377,14 +415,17 @@ FIG11 = ("squared", "off", "right", "spike-and-plateau", 8, 0.5, 1, [], ["interf
 
 def test_probes_layout_defaults_to_the_papers_figure_11_and_reads_the_url():
     page = probes.layout()
-    assert find(page, "pr-solution").value == "squared" and find(page, "pr-light").value == "off"
+    assert find(page, "pr-solution").value == "squared"
+    assert find(page, "pr-light").value == "off"
     assert (find(page, "pr-side").value, find(page, "pr-kind").value) == ("right", "spike-and-plateau")
     assert (find(page, "pr-onset").value, find(page, "pr-probe-duration").value,
             find(page, "pr-amplitude").value) == (8, 0.5, 1)
-    assert find(page, "pr-a").value == [] and find(page, "pr-b").value == ["interference-left"]
+    assert find(page, "pr-a").value == []
+    assert find(page, "pr-b").value == ["interference-left"]
     page = probes.layout(solution="sinusoidal", light="3", probe="left,spike,28,1,2", a="no-probe",
                          b="interference-left,environment-right", duration="40")
-    assert find(page, "pr-light").value == "3" and find(page, "pr-kind").value == "spike"
+    assert find(page, "pr-light").value == "3"
+    assert find(page, "pr-kind").value == "spike"
     assert find(page, "pr-a").value == ["no-probe"]
     assert find(page, "pr-b").value == ["interference-left", "environment-right"]
     assert find(page, "pr-duration").value == 40
@@ -394,7 +435,7 @@ def test_probes_layout_defaults_to_the_papers_figure_11_and_reads_the_url():
     assert _analysis_state.probes_from_query({"solution": "ancestor"})[0].duration == 10.0
 
 
-@pytest.mark.parametrize("query, fragment", [
+@pytest.mark.parametrize(("query", "fragment"), [
     ({"probe": "right,zap,8,1,1"}, "probe kind: expected one of"),
     ({"probe": "right,spike,8"}, "expected SIDE,KIND,ONSET,DURATION,AMPLITUDE"),
     ({"light": "13"}, "light: must be >= 1 and <= 12"),
@@ -404,7 +445,8 @@ def test_probes_layout_defaults_to_the_papers_figure_11_and_reads_the_url():
 ])
 def test_bad_probe_urls_show_a_message_and_fall_back(query, fragment):
     shown = text_of(find(probes.layout(**query), "pr-url-message"))
-    assert fragment in shown and "using" in shown
+    assert fragment in shown
+    assert "using" in shown
 
 
 def _trace(fig, name):
@@ -415,7 +457,9 @@ def test_removing_left_interference_weakens_the_response_to_a_right_probe():
     out = probes.update(*FIG11)
     fig, table, title, note = out["figure"], out["table"], out["table_title"], out["condition"]
     msg, query = out["message"], out["query"]
-    assert msg is None and "the light removed" in note and "8 ≤ t ≤ 13" in title
+    assert msg is None
+    assert "the light removed" in note
+    assert "8 ≤ t ≤ 13" in title
     assert query == ("?solution=squared&light=off&probe=right,spike-and-plateau,8,0.5,1&a=intact"
                      "&b=interference-left&duration=20&interference=own")
     a_probe = _trace(fig, "A: intact: probe right")
@@ -440,7 +484,8 @@ def test_probes_under_the_sigmoid_mark_its_threshold_on_the_motors_row():
     fig = probes.update(*values)["figure"]
     p = DEFAULT_PARAMS.sigmoid_p
     shapes = fig.layout.shapes
-    assert sorted(s.y0 for s in shapes) == [-p, p] and {s.yref for s in shapes} == {"y3"}
+    assert sorted(s.y0 for s in shapes) == [-p, p]
+    assert {s.yref for s in shapes} == {"y3"}
     assert not probes.update(*FIG11)["figure"].layout.shapes  # squared: none
 
 
@@ -457,15 +502,19 @@ def test_the_baseline_without_a_probe_and_the_light_on():
     values[1], values[7], values[8] = "3", ["no-probe"], []
     out = probes.update(*values)
     fig, msg, query = out["figure"], out["message"], out["query"]
-    assert msg is None and "light=3" in query and "a=no-probe" in query and "b=intact" in query
+    assert msg is None
+    assert "light=3" in query
+    assert "a=no-probe" in query
+    assert "b=intact" in query
     assert np.all(_trace(fig, "A: intact, no probe: probe right") == 0)
     assert _trace(fig, "B: intact: env right").max() > 0.1  # the light is seen
     assert fig.layout.annotations[0].text.startswith("stimulus: probe p (thick) and light s")
     view = _analysis_state.build_probes(*values)
-    assert view.light_index == 2 and len(view.runs["B: intact"].labels) == 12
+    assert view.light_index == 2
+    assert len(view.runs["B: intact"].labels) == 12
 
 
-@pytest.mark.parametrize("change, fragment", [
+@pytest.mark.parametrize(("change", "fragment"), [
     ({4: 30}, "probe onset: 30 is not before the end of the run (T = 20)"),
     ({5: 0}, "probe duration: must be > 0"),
     ({6: None}, "probe amplitude: enter a number"),
@@ -478,7 +527,8 @@ def test_bad_probe_values_are_messages(change, fragment):
     for index, value in change.items():
         values[index] = value
     out = probes.update(*values)
-    assert out["figure"] is no_update and fragment in text_of(out["message"])
+    assert out["figure"] is no_update
+    assert fragment in text_of(out["message"])
 
 
 def test_probe_download_has_the_shown_light_under_both_conditions(monkeypatch):
@@ -487,10 +537,13 @@ def test_probe_download_has_the_shown_light_under_both_conditions(monkeypatch):
     values[1], values[9] = "12", 5
     values[4] = 2
     data, msg = probes.download(1, None, *values)
-    assert msg is no_update and data["filename"] == "selfcause-probes-squared-right-spike-and-plateau-T5.csv"
+    assert msg is no_update
+    assert data["filename"] == "selfcause-probes-squared-right-spike-and-plateau-T5.csv"
     header, *rows = data["content"].strip().splitlines()
-    assert header.split(",")[:3] == ["run", "light", "light_x"] and "probe_right" in header
-    assert len(rows) == 2 * 501 and {r.split(",")[1] for r in rows} == {"12"}
+    assert header.split(",")[:3] == ["run", "light", "light_x"]
+    assert "probe_right" in header
+    assert len(rows) == 2 * 501
+    assert {r.split(",")[1] for r in rows} == {"12"}
 
 
 # --- Paper figures ---------------------------------------------------------------------------
@@ -501,7 +554,8 @@ def test_the_paper_page_lists_figures_1_to_13_with_links():
     assert [f.number for f in _analysis_paper.FIGURES] == list(range(1, 14))
     for fig in _analysis_paper.FIGURES:
         card = find(page, f"figure-{fig.number}")
-        assert f"Figure {fig.number}." in text_of(card) and fig.status in text_of(card)
+        assert f"Figure {fig.number}." in text_of(card)
+        assert fig.status in text_of(card)
         assert find(page, f"pf-link-{fig.number}").href == fig.href
     assert "no such figure" in text_of(paper.layout(figure="14"))
 
@@ -549,7 +603,7 @@ def test_each_paper_figure_is_drawn_live(number):
         assert drawn is not no_update and len(drawn.data) > 0, text_of(note)
 
 
-@pytest.mark.parametrize("number, columns, rows", [
+@pytest.mark.parametrize(("number", "columns", "rows"), [
     (4, ["m", "psi_sigmoid", "psi_squared"], 401),
     (2, ["light", "light_x", "light_y", "t"], 12 * 2001),
     (8, ["solution", "light", "t", "motor_left", "motor_right", "psi_left", "psi_right"], 3 * 12 * 3001),
@@ -558,9 +612,11 @@ def test_each_paper_figure_is_drawn_live(number):
 ])
 def test_each_paper_figure_downloads_its_data(number, columns, rows):
     data, msg = paper.download(1, {"type": "pf-download-csv", "index": number})
-    assert msg is None and data["filename"] == f"selfcause-paper-figure-{number}.csv"
+    assert msg is None
+    assert data["filename"] == f"selfcause-paper-figure-{number}.csv"
     header, *lines = data["content"].strip().splitlines()
-    assert header.split(",")[:len(columns)] == columns and len(lines) == rows
+    assert header.split(",")[:len(columns)] == columns
+    assert len(lines) == rows
     assert "message-error" in paper.download(1, {"type": "pf-download-csv", "index": 99})[1].className
 
 

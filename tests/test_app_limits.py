@@ -53,8 +53,11 @@ def test_concurrent_heavy_requests_are_bounded_and_the_rest_told_to_try_again(tm
     assert all(status == 200 for status, _ in replies), replies
     busy = [r for _, r in replies if "server is busy" in text_of(r)]
     drawn = [r for _, r in replies if "rc-graph" in r["response"]]
-    assert busy and drawn and len(busy) + len(drawn) == 12
-    assert pages and all(status == 200 for status in pages)  # it answered its pages all along
+    assert busy
+    assert drawn
+    assert len(busy) + len(drawn) == 12
+    assert pages
+    assert all(status == 200 for status in pages)
     assert peak[0] < 2 * GB, peak
 
 

@@ -40,7 +40,9 @@ def _fails_with_one_line(capsys, args, *words):
 
 def test_help_reads_well():
     top = run_cli("--help")
-    assert top.returncode == 0 and "simulate" in top.stdout and "evaluate" in top.stdout
+    assert top.returncode == 0
+    assert "simulate" in top.stdout
+    assert "evaluate" in top.stdout
     for command, flags in [("simulate", ["--genome", "--index", "--light", "--clock", "--interference",
                                          "--lam", "--duration", "--lesion", "--probe", "--no-light",
                                          "--out"]),
@@ -81,7 +83,8 @@ def test_simulate_clock_to_parquet_with_probe_and_no_light(tmp_path, population_
     ref_lights = {h: (x, y) for h, x, y in reference_clock_lights()}
     row = frame[frame["light"] == 3].iloc[0]
     assert (row["light_x"], row["light_y"]) == pytest.approx(ref_lights[3])
-    assert (frame["env_left"] == 0).all() and frame["probe_right"].max() == 1.0
+    assert (frame["env_left"] == 0).all()
+    assert frame["probe_right"].max() == 1.0
 
 
 def test_evaluate_writes_one_fitness_per_genome_in_file_order(tmp_path, population_file):
@@ -104,7 +107,8 @@ def test_negative_coordinates_as_users_type_them(tmp_path, genome_file, capsys):
     assert main(["simulate", "--genome", str(genome_file), "--light", "-1.5,-2", "--interference", "none",
                  "--lam", "0", "--duration", "0.1", "--out", str(out)]) == 0
     frame = pd.read_csv(out)
-    assert (frame["light_x"] == -1.5).all() and (frame["light_y"] == -2).all()
+    assert (frame["light_x"] == -1.5).all()
+    assert (frame["light_y"] == -2).all()
 
 
 def _sim_args(genome_file, out, **overrides):
@@ -121,7 +125,7 @@ def _sim_args(genome_file, out, **overrides):
     return flat
 
 
-@pytest.mark.parametrize("overrides, words", [
+@pytest.mark.parametrize(("overrides", "words"), [
     ({"--interference": "cubic"}, ["--interference", "cubic"]),
     ({"--lam": "1.5"}, ["lam"]),
     ({"--lam": "-0.5"}, ["lam"]),
@@ -148,7 +152,7 @@ def test_bad_simulate_input_is_one_line_and_status_2(tmp_path, genome_file, caps
     assert not out.exists()
 
 
-@pytest.mark.parametrize("content, words", [
+@pytest.mark.parametrize(("content", "words"), [
     ('{"format": "selfcause.genome/1", "tau": [1, 2', ["JSON"]),
     ('{"format": "other/1"}', ["format"]),
     ('{"format": "selfcause.genome/1", "tau": [1], "bias": [], "weights": []}', ["tau"]),
@@ -190,7 +194,8 @@ def test_module_entry_point_runs():
         assert result.returncode == 0 and "simulate" in result.stdout, module
     bad = subprocess.run([sys.executable, "-m", "selfcause", "simulate"], capture_output=True, text=True,
                          timeout=60)
-    assert bad.returncode == 2 and bad.stderr.startswith("selfcause simulate: error:")
+    assert bad.returncode == 2
+    assert bad.stderr.startswith("selfcause simulate: error:")
 
 
 def test_serve_takes_host_and_port_from_dashs_environment_variables_when_no_flag_is_given(monkeypatch):
@@ -217,7 +222,9 @@ def test_serve_starts_the_app_from_any_folder(tmp_path):
     import urllib.request
 
     help_text = run_cli("serve", "--help")
-    assert help_text.returncode == 0 and "--port" in help_text.stdout and "--host" in help_text.stdout
+    assert help_text.returncode == 0
+    assert "--port" in help_text.stdout
+    assert "--host" in help_text.stdout
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]

@@ -49,7 +49,8 @@ def run_cli(capsys, argv):
 def test_outputs_are_sorted_best_first_on_the_clock_lights_with_provenance(tmp_path):
     result = evolve(EvolveConfig(**SMALL), tmp_path / "run")
     folder = tmp_path / "run"
-    assert result.completed and result.generation == 30
+    assert result.completed
+    assert result.generation == 30
     population = load_population(folder / "population.json")
     meta = population.meta
     assert meta["condition"] == {"interference": "none", "lam": 0.0, "duration": 2.0}
@@ -62,7 +63,8 @@ def test_outputs_are_sorted_best_first_on_the_clock_lights_with_provenance(tmp_p
     best = load_genome(folder / "best.json")
     assert best.name == population[0].name == f"{meta['name']}-0"
     np.testing.assert_array_equal(best.weights, population[0].weights)
-    assert best.meta["fitness"] == fitness[0] and best.meta["provenance"]["seed"] == 4
+    assert best.meta["fitness"] == fitness[0]
+    assert best.meta["provenance"]["seed"] == 4
     lines = read(folder, "history.csv").decode().splitlines()
     assert lines[0] == ",".join(HISTORY_FIELDS)
     assert [int(line.split(",")[0]) for line in lines[1:]] == list(range(1, 31))
@@ -87,10 +89,13 @@ def test_a_hook_can_stop_a_run_and_a_resume_matches_an_uninterrupted_run(tmp_pat
     evolve(config, tmp_path / "straight", checkpoint_every=7)
     stopped = evolve(config, tmp_path / "stopped", checkpoint_every=7,
                      hook=lambda stats, state: stats.generation != 11)
-    assert not stopped.completed and stopped.generation == 11 and stopped.population is None
+    assert not stopped.completed
+    assert stopped.generation == 11
+    assert stopped.population is None
     assert not os.path.exists(tmp_path / "stopped" / "population.json")
     _, state, history = read_checkpoint(tmp_path / "stopped")
-    assert state.generation == 11 and len(history) == 11
+    assert state.generation == 11
+    assert len(history) == 11
 
     def raiser(stats, state):
         if stats.generation == 20:
@@ -99,7 +104,8 @@ def test_a_hook_can_stop_a_run_and_a_resume_matches_an_uninterrupted_run(tmp_pat
     again = evolve(config, tmp_path / "stopped", resume=True, hook=raiser)
     assert again.generation == 20
     done = evolve(config, tmp_path / "stopped", resume=True, checkpoint_every=3)
-    assert done.completed and [s.generation for s in done.history] == list(range(1, 31))
+    assert done.completed
+    assert [s.generation for s in done.history] == list(range(1, 31))
     assert same_outputs(tmp_path / "straight", tmp_path / "stopped")
 
 
@@ -147,7 +153,7 @@ def test_sigkill_mid_run_then_resume_gives_the_files_of_an_uninterrupted_run(tmp
     assert 100 <= state.generation < 1000
     assert not os.path.exists(tmp_path / "killed" / "population.json")
 
-    resumed = subprocess.run(command + ["--resume"], capture_output=True, text=True, env=env)
+    resumed = subprocess.run([*command, "--resume"], capture_output=True, text=True, env=env)
     assert resumed.returncode == 0, resumed.stderr
     straight = [sys.executable, "-m", "selfcause.cli",
                 *evolve_args(tmp_path / "straight", generations=1000, seed=8, duration="1")]
@@ -205,11 +211,12 @@ def test_a_stopped_run_resumed_with_more_generations_matches_the_longer_run(tmp_
 
     assert not evolve(config, tmp_path / "stopped", hook=stop_at_12).completed
     result = evolve(longer, tmp_path / "stopped", resume=True)
-    assert result.completed and result.generation == 45
+    assert result.completed
+    assert result.generation == 45
     assert same_outputs(tmp_path / "stopped", tmp_path / "straight")
 
 
-@pytest.mark.parametrize("extra, fragment", [
+@pytest.mark.parametrize(("extra", "fragment"), [
     (["--population-size", "9"], "even"),
     (["--mutation", "0"], "--mutation"),
     (["--mutation", "2"], "--mutation"),
@@ -233,16 +240,17 @@ def test_start_from_a_population_file(tmp_path, capsys):
             "--seed", "1", "--from", str(start), "--out", str(tmp_path / "a")]
     assert run_cli(capsys, argv)[0] == 0
     population = load_population(tmp_path / "a" / "population.json")
-    assert len(population) == 12 and population.meta["from"] == "start.json"
+    assert len(population) == 12
+    assert population.meta["from"] == "start.json"
     assert population.meta["condition"]["interference"] == "squared"
-    one_line_error(capsys, argv[:-1] + [str(tmp_path / "b"), "--population-size", "10"],
+    one_line_error(capsys, [*argv[:-1], str(tmp_path / "b"), "--population-size", "10"],
                    "does not match the 12 members")
     odd = tmp_path / "odd.json"
     save_population(odd, Population(random_state(3, 12).population().genomes[:7]))
-    one_line_error(capsys, argv[:-3] + [str(odd), "--out", str(tmp_path / "c")], "even number")
+    one_line_error(capsys, [*argv[:-3], str(odd), "--out", str(tmp_path / "c")], "even number")
     # a resume checks the start population's contents, not only its name
     save_population(start, random_state(4, 12).population())
-    one_line_error(capsys, argv + ["--resume"], "--from")
+    one_line_error(capsys, [*argv, "--resume"], "--from")
 
 
 def test_config_errors_from_the_library_are_value_errors(tmp_path):
@@ -272,8 +280,12 @@ def test_progress_bar_draws_on_a_terminal_only(tmp_path):
         bar.close()
     assert pipe.getvalue() == ""
     text = terminal.getvalue()
-    assert text.count("\r") == 30 and text.endswith("\n")
-    assert "30/30" in text and "best" in text and "gen/s" in text and "#" * 24 in text
+    assert text.count("\r") == 30
+    assert text.endswith("\n")
+    assert "30/30" in text
+    assert "best" in text
+    assert "gen/s" in text
+    assert "#" * 24 in text
 
 
 # --- reproduce ----------------------------------------------------------------------------
@@ -286,8 +298,7 @@ def test_reproduce_pipeline_ships_ancestor_replicates_and_solutions(tmp_path, mo
     out = tmp_path / "out"
     names = sorted(os.listdir(out))
     conditions = ("control", "sigmoid", "squared", "sinusoidal")
-    expected = ["ancestor.json", "history"] + sorted(
-        [f"{c}.json" for c in conditions] + [f"{c}-r{r}.json" for c in conditions for r in range(1, 6)])
+    expected = ["ancestor.json", "history", *sorted([f"{c}.json" for c in conditions] + [f"{c}-r{r}.json" for c in conditions for r in range(1, 6)])]
     assert names == sorted(expected)
     assert len(os.listdir(out / "history")) == 21
     ancestor = load_population(out / "ancestor.json")
@@ -333,9 +344,11 @@ def test_job_queue_api_runs_stops_and_resumes_a_spec(tmp_path):
 
     with pytest.raises(Stop):
         run_job_evolution(spec, out, hook=hook, checkpoint_every=10)
-    assert has_checkpoint(out) and checkpoint_generation(out) == 20
+    assert has_checkpoint(out)
+    assert checkpoint_generation(out) == 20
     result = run_job_evolution(spec, out, resume=True)
-    assert result.completed and [s.generation for s in result.history] == list(range(1, 31))
+    assert result.completed
+    assert [s.generation for s in result.history] == list(range(1, 31))
     evolve(EvolveConfig(**SMALL), tmp_path / "straight")
     assert same_outputs(out, tmp_path / "straight")
 
@@ -352,7 +365,8 @@ def test_evolve_dir_resume_generations_extends_a_finished_run_from_its_folder_al
     for name in ("population.json", "best.json", "history.csv", "checkpoint.json"):
         assert read(extended, name) == read(straight, name), name
     code, _, _ = run_cli(capsys, ["evolve", str(extended), "--resume"])  # its own total: nothing to do
-    assert code == 0 and read(extended, "population.json") == read(straight, "population.json")
+    assert code == 0
+    assert read(extended, "population.json") == read(straight, "population.json")
     one_line_error(capsys, ["evolve", str(extended), "--resume", "--generations", "50", "--seed", "9"],
                    "--seed 4, not 9")
     one_line_error(capsys, ["evolve", str(extended), "--resume", "--generations", "30"],

@@ -74,7 +74,8 @@ def test_the_checkpoint_does_not_grow_with_the_run(tmp_path):
 def test_an_old_format_checkpoint_resumes_to_the_files_of_an_uninterrupted_run(tmp_path):
     write_old_checkpoint(tmp_path / "old", 70)
     record, state, history = read_checkpoint(tmp_path / "old")
-    assert state.generation == 70 and len(history) == 70
+    assert state.generation == 70
+    assert len(history) == 70
     evolve(CONFIG, tmp_path / "old", resume=True, checkpoint_every=50)
     assert same_outputs(straight(tmp_path), tmp_path / "old")
 

@@ -40,11 +40,13 @@ def _text(component) -> str:
 
 def test_submitting_the_form_queues_the_run(home):
     note, selected = evolve.submit(1, *FORM.values())
-    assert "Queued job-0001" in _text(note) and selected == "job-0001"
+    assert "Queued job-0001" in _text(note)
+    assert selected == "job-0001"
     queue = JobStore(home)
     record = queue.get("job-0001")
     queue.close()
-    assert record["state"] == "queued" and record["spec"]["population_size"] == 10
+    assert record["state"] == "queued"
+    assert record["spec"]["population_size"] == 10
 
 
 def test_starting_from_a_shipped_population_uses_its_file_and_size(home):
@@ -53,17 +55,19 @@ def test_starting_from_a_shipped_population_uses_its_file_and_size(home):
     queue = JobStore(home)
     spec = queue.get("job-0001")["spec"]
     queue.close()
-    assert spec["population_size"] == 2 and spec["start_name"] == "ancestor"
+    assert spec["population_size"] == 2
+    assert spec["start_name"] == "ancestor"
 
 
-@pytest.mark.parametrize("changes, words", [
+@pytest.mark.parametrize(("changes", "words"), [
     ({"interference": "cubic"}, "interference"), ({"lam": 1.5}, "lam"), ({"lam": None}, "lam"),
     ({"generations": 0}, "generations"), ({"generations": 2.5}, "generations"),
     ({"size": 7}, "population_size"), ({"duration": 0}, "duration"), ({"start": "nowhere"}, "nowhere"),
 ])
 def test_bad_submissions_get_a_message_and_nothing_is_queued(home, changes, words):
     note, selected = evolve.submit(1, *dict(FORM, **changes).values())
-    assert "Not queued" in _text(note) and words in _text(note)
+    assert "Not queued" in _text(note)
+    assert words in _text(note)
     assert selected is evolve.no_update
     queue = JobStore(home)
     assert queue.list() == []
@@ -77,13 +81,19 @@ def test_refresh_shows_the_queue_and_the_selected_jobs_curve(home):
     table, figure, title, details = out["table"], out["curve"], out["title"], out["details"]
     cancel_disabled, style = out["cancel_disabled"], out["explore_style"]
     error, query = out["message"], out["query"]
-    assert "job-0001" in str(table) and "job-0002" in str(table)
-    assert title == "Fitness of job-0001" and "queued" in details and query == "?job=job-0001"
-    assert cancel_disabled is False and style == {"display": "none"} and error is None
+    assert "job-0001" in str(table)
+    assert "job-0002" in str(table)
+    assert title == "Fitness of job-0001"
+    assert "queued" in details
+    assert query == "?job=job-0001"
+    assert cancel_disabled is False
+    assert style == {"display": "none"}
+    assert error is None
     assert list(figure.data) == []  # no generation yet: the chart says what will appear, no axes
     assert "appear here when a run starts" in figure.layout.annotations[0].text
     assert figure.layout.xaxis.visible is False
-    assert out["continue_hidden"] is True and "appear here while a run goes" in \
+    assert out["continue_hidden"] is True
+    assert "appear here while a run goes" in \
         out["best"].layout.annotations[0].text
 
 
@@ -115,10 +125,12 @@ def test_a_long_runs_curve_is_sent_thinned_and_not_at_all_when_nothing_changed(h
     outputs = evolve.refresh(0, "job-0001", None)
     figure, shown = outputs["curve"], outputs["shown"]
     best = figure.data[0]
-    assert 100 < len(best.x) <= CURVE_POINTS + 1 and best.x[-1] == 200_000
+    assert 100 < len(best.x) <= CURVE_POINTS + 1
+    assert best.x[-1] == 200_000
     again = evolve.refresh(1, "job-0001", shown)
     # nothing changed: nothing sent
-    assert again["table"] is evolve.no_update and again["curve"] is evolve.no_update
+    assert again["table"] is evolve.no_update
+    assert again["curve"] is evolve.no_update
     assert evolve.refresh(2, "job-0001", None)["curve"] is not evolve.no_update  # a new page draws it
 
 
@@ -126,7 +138,8 @@ def test_an_unknown_job_in_the_url_gets_a_message_not_another_job(home):
     evolve.submit(1, *FORM.values())
     outputs = evolve.refresh(0, "job-0404", None)
     assert "No job 'job-0404'" in _text(outputs["message"])
-    assert outputs["title"] == "Fitness" and outputs["query"] == "?job=job-0404"
+    assert outputs["title"] == "Fitness"
+    assert outputs["query"] == "?job=job-0404"
 
 
 def _library():
@@ -156,9 +169,11 @@ def test_the_start_picker_lists_every_library_population(home):
     queue = JobStore(home)
     spec = queue.get("job-0001")["spec"]
     queue.close()
-    assert spec["population_size"] == 4 and spec["start_name"] == f"mine ({uploaded})"
+    assert spec["population_size"] == 4
+    assert spec["start_name"] == f"mine ({uploaded})"
     note, _ = evolve.submit(1, *dict(FORM, start=single).values())
-    assert "Not queued" in _text(note) and "even number" in _text(note)
+    assert "Not queued" in _text(note)
+    assert "even number" in _text(note)
 
 
 def test_best_f_names_its_lights_and_t_and_the_curve_too(home):
@@ -173,7 +188,8 @@ def test_best_f_names_its_lights_and_t_and_the_curve_too(home):
     queue.close()
     out = evolve.refresh(0, "job-0001", None)
     table = str(out["table"])
-    assert "best F on its generation's 4 lights" in table and "2.700 at T = 2" in table
+    assert "best F on its generation's 4 lights" in table
+    assert "2.700 at T = 2" in table
     assert out["curve"].layout.yaxis.title.text.startswith("F on that generation's 4 lights, T = 2")
 
 
@@ -189,7 +205,8 @@ def test_the_running_best_genome_is_drawn_on_the_clock_lights(home):
     lines = [t for t in figure.data if t.mode == "lines"]
     assert len(lines) == 12
     empty, none = evolve.best_view(dict(record, state="queued"), None)
-    assert none is None and "appear here while a run goes" in empty.layout.annotations[0].text
+    assert none is None
+    assert "appear here while a run goes" in empty.layout.annotations[0].text
 
 
 def test_a_done_job_can_be_continued_from_the_page(home):
@@ -207,6 +224,7 @@ def test_a_done_job_can_be_continued_from_the_page(home):
     queue = JobStore(home)
     again = queue.get("job-0001")
     queue.close()
-    assert again["state"] == "queued" and again["spec"]["generations"] == 25
+    assert again["state"] == "queued"
+    assert again["spec"]["generations"] == 25
     assert "only a finished" in _text(evolve.extend(1, "job-0001", None, 20))
     assert "Not continued: more generations" in _text(evolve.extend(1, "job-0001", None, None))

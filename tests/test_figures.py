@@ -42,29 +42,35 @@ def test_arena_has_one_line_per_light_in_its_colour(run):
     assert [t.name for t in trajectories] == [f"light {h}" for h in range(1, 13)]
     assert [t.line.color for t in trajectories] == list(figures.LIGHT_COLOURS)
     first = trajectories[0]
-    assert first.x[0] == 0 and first.y[0] == 0
+    assert first.x[0] == 0
+    assert first.y[0] == 0
     assert np.isclose(first.x[-1], run.column("x")[0, -1], atol=1e-5)
     lights = by_name(fig, "light")
-    assert np.allclose(lights.x, run.lights[:, 0]) and np.allclose(lights.y, run.lights[:, 1])
+    assert np.allclose(lights.x, run.lights[:, 0])
+    assert np.allclose(lights.y, run.lights[:, 1])
     assert list(lights.marker.color) == list(figures.LIGHT_COLOURS)
 
 
 def test_arena_axes_are_equal_and_titled(run):
     fig = figures.arena_figure(run)
-    assert fig.layout.yaxis.scaleanchor == "x" and fig.layout.yaxis.scaleratio == 1
+    assert fig.layout.yaxis.scaleanchor == "x"
+    assert fig.layout.yaxis.scaleratio == 1
     x0, x1 = fig.layout.xaxis.range
     y0, y1 = fig.layout.yaxis.range
     assert math.isclose(x1 - x0, y1 - y0)
-    assert x0 <= run.column("x").min() and x1 >= run.column("x").max()
-    assert fig.layout.xaxis.title.text == "x" and fig.layout.yaxis.title.text == "y"
+    assert x0 <= run.column("x").min()
+    assert x1 >= run.column("x").max()
+    assert fig.layout.xaxis.title.text == "x"
+    assert fig.layout.yaxis.title.text == "y"
 
 
 def test_star_marks_the_end_of_the_evolution_trial(run, genome):
     fig = figures.arena_figure(run, star_time=10.0)
     star = by_name(fig, "t = 10 (evolution T)")
-    k = int(round(10.0 / DEFAULT_PARAMS.dt))
+    k = round(10.0 / DEFAULT_PARAMS.dt)
     assert run.t[k] == pytest.approx(10.0)
-    assert np.allclose(star.x, run.column("x")[:, k]) and np.allclose(star.y, run.column("y")[:, k])
+    assert np.allclose(star.x, run.column("x")[:, k])
+    assert np.allclose(star.y, run.column("y")[:, k])
     assert star.marker.symbol == "star"
     # a run shorter than the evolution trial has no star
     short = simulate(genome, "clock", Condition("none", 0.0, 5.0))
@@ -92,22 +98,29 @@ def test_robot_trace_is_last_and_follows_time(run):
     assert run.t[k] == pytest.approx(7.5)
     assert np.allclose(robot.x, run.column("x")[:, k])
     pose = figures.robot_pose(run, 7.5)
-    assert pose["t"] == pytest.approx(7.5) and pose["x"] == list(robot.x)
-    assert figures.sample_at(run, -3) == 0 and figures.sample_at(run, 1e9) == run.t.size - 1
+    assert pose["t"] == pytest.approx(7.5)
+    assert pose["x"] == list(robot.x)
+    assert figures.sample_at(run, -3) == 0
+    assert figures.sample_at(run, 1e9) == run.t.size - 1
 
 
 def test_clickable_arena_has_an_invisible_grid_first(run):
     fig = figures.arena_figure(run, clickable=True)
     grid = fig.data[0]
-    assert grid.type == "heatmap" and grid.showscale is False
-    assert all("rgba(0,0,0,0)" == c for _, c in grid.colorscale)
-    assert grid.x[0] <= fig.layout.xaxis.range[0] + 0.2 and grid.x[-1] >= fig.layout.xaxis.range[1] - 0.2
-    assert len(grid.x) <= 130 and len(grid.y) <= 130
+    assert grid.type == "heatmap"
+    assert grid.showscale is False
+    assert all(c == "rgba(0,0,0,0)" for _, c in grid.colorscale)
+    assert grid.x[0] <= fig.layout.xaxis.range[0] + 0.2
+    assert grid.x[-1] >= fig.layout.xaxis.range[1] - 0.2
+    assert len(grid.x) <= 130
+    assert len(grid.y) <= 130
 
 
 def test_decimation_keeps_the_ends():
     index = figures.decimation(5001, 1500)
-    assert index[0] == 0 and index[-1] == 5000 and len(index) <= 1502
+    assert index[0] == 0
+    assert index[-1] == 5000
+    assert len(index) <= 1502
     assert list(figures.decimation(3, 1500)) == [0, 1, 2]
 
 
@@ -130,7 +143,8 @@ def test_timeseries_rows_hold_the_recorded_columns(run, genome):
     expected = 1 / (1 + np.exp(-(run.column("n3")[light] + genome.bias[3])))
     assert np.allclose(np.asarray(neurons.z)[3], expected, atol=1e-5)
     assert fig.layout.xaxis.title.text == "time (model units)"
-    assert fig.layout.shapes[0].x0 == 4.0 and fig.layout.shapes[0].yref == "paper"
+    assert fig.layout.shapes[0].x0 == 4.0
+    assert fig.layout.shapes[0].yref == "paper"
 
 
 def test_the_motor_row_marks_the_sigmoid_threshold_only_under_the_sigmoid(run, genome):
@@ -138,7 +152,8 @@ def test_the_motor_row_marks_the_sigmoid_threshold_only_under_the_sigmoid(run, g
     sigmoid = simulate(genome, "clock", Condition("sigmoid", 0.5, 2.0))
     shapes = figures.timeseries_figure(sigmoid, 0, t=1.0).layout.shapes
     p = DEFAULT_PARAMS.sigmoid_p
-    assert shapes[0].x0 == 1.0 and shapes[0].yref == "paper"  # the cursor stays shape 0 (Explore moves it)
+    assert shapes[0].x0 == 1.0
+    assert shapes[0].yref == "paper"
     assert [(s.y0, s.y1, s.yref, s.xref) for s in shapes[1:]] == [(p, p, "y3", "x domain"),
                                                                   (-p, -p, "y3", "x domain")]
     other = DEFAULT_PARAMS._replace(sigmoid_p=0.3)
@@ -166,7 +181,9 @@ def test_interference_curves_are_the_models():
     assert np.all(figures.interference_curves("none", m) == 0)
     assert np.allclose(figures.interference_curves("squared", m), m**2)
     sig = figures.interference_curves("sigmoid", m)
-    assert sig[1] == pytest.approx(0.5) and sig[0] > 0.99 and sig[2] < 1e-10
+    assert sig[1] == pytest.approx(0.5)
+    assert sig[0] > 0.99
+    assert sig[2] < 1e-10
     with pytest.raises(ValueError, match="not a function of m alone"):
         figures.interference_curves("sinusoidal", m)
 
@@ -205,7 +222,8 @@ def test_robot_figure_places_the_sensors_at_plus_minus_pi_over_3():
 def test_genome_figure_shows_the_weights_tau_and_bias(genome):
     fig = figures.genome_figure(genome)
     heat = fig.data[0]
-    assert heat.type == "heatmap" and np.array_equal(np.asarray(heat.z), genome.weights)
+    assert heat.type == "heatmap"
+    assert np.array_equal(np.asarray(heat.z), genome.weights)
     assert list(heat.y) == [figures.neuron_label(i) for i in range(10)]
     assert fig.layout.yaxis.type == "category"
     assert np.array_equal(by_name(fig, "τ").x, genome.tau)

@@ -51,7 +51,8 @@ def test_submit_run_progress_and_result_lands_in_the_library(home):
     rows = progress_of(home, job_id)
     assert [r["generation"] for r in rows] == list(range(1, 401))
     solution = Library(home=home).get(record["result"]["solution_id"])
-    assert solution.source == "evolved" and "job-0001" in solution.provenance
+    assert solution.source == "evolved"
+    assert "job-0001" in solution.provenance
 
 
 def test_progress_is_visible_while_the_job_runs(home):
@@ -103,7 +104,8 @@ def test_a_sigkilled_worker_is_restarted_and_the_job_ends_as_if_never_stopped(ho
     again = start_worker(home, "--once")
     assert again.wait(timeout=120) == 0, worker_logs(home)
     record = state_of(home, job_id)
-    assert record["state"] == "done" and record["resumed"] == 1
+    assert record["state"] == "done"
+    assert record["resumed"] == 1
     reference = uninterrupted(tmp_path, spec)
     run = home / "jobs" / "runs" / job_id / "ga"
     for name in RUN_FILES:
@@ -135,7 +137,7 @@ def test_two_workers_never_run_the_same_job_and_every_job_finishes(home):
     assert len(solutions) == 6
 
 
-@pytest.mark.parametrize("changes, field", [
+@pytest.mark.parametrize(("changes", "field"), [
     ({"interference": "cubic"}, "interference"),
     ({"lam": 1.5}, "lam"),
     ({"generations": 0}, "generations"),
@@ -192,7 +194,8 @@ def test_the_jobs_command_drives_the_same_queue(home):
     assert store.get(job_id)["state"] == "queued"
     store.close()
     listing = cli("jobs", "list")
-    assert job_id in listing.stdout and "queued" in listing.stdout
+    assert job_id in listing.stdout
+    assert "queued" in listing.stdout
     shown = cli("jobs", "show", job_id).stdout.splitlines()
     assert shown[0] == job_id
     fields = dict(re.split(r"\s{2,}", line.strip(), maxsplit=1) for line in shown[1:])
@@ -202,14 +205,18 @@ def test_the_jobs_command_drives_the_same_queue(home):
     assert re.fullmatch(r"20\d\d-\d\d-\d\d \d\d:\d\d:\d\d \S+", fields["submitted"])
     assert fields["run folder"] == str(home / "jobs" / "runs" / job_id)
     record = json.loads(cli("jobs", "show", job_id, "--json").stdout)
-    assert record["state"] == "queued" and record["spec"]["generations"] == 3
+    assert record["state"] == "queued"
+    assert record["spec"]["generations"] == 3
     listed = json.loads(cli("jobs", "list", "--json").stdout)
-    assert [r["id"] for r in listed] == [job_id] and listed[0]["spec"]["seed"] == 5
+    assert [r["id"] for r in listed] == [job_id]
+    assert listed[0]["spec"]["seed"] == 5
     bad = cli("jobs", "submit", "--interference", "none", "--lam", "3", "--duration", "1",
               "--generations", "3", "--seed", "5")
-    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
+    assert bad.returncode == 2
+    assert len(bad.stderr.strip().splitlines()) == 1
     missing = cli("jobs", "show", "job-0404")
-    assert missing.returncode == 2 and "no job" in missing.stderr
+    assert missing.returncode == 2
+    assert "no job" in missing.stderr
     assert "cancelled" in cli("jobs", "cancel", job_id).stdout
 
 
@@ -248,13 +255,15 @@ def test_a_done_job_continued_for_more_generations_equals_the_longer_run(home, t
 
     assert cli.main(["jobs", "continue", job_id, "--generations", "40", "--home", str(home)]) == 0
     record = state_of(home, job_id)
-    assert record["state"] == "queued" and record["spec"]["generations"] == 100
+    assert record["state"] == "queued"
+    assert record["spec"]["generations"] == 100
     with pytest.raises(JobError, match="only a finished"):
         in_store(home, lambda store: store.extend(job_id, 40))  # queued again, not done
     assert cli.main(["jobs", "continue", job_id, "--generations", "5", "--home", str(home)]) == 2
     assert start_worker(home, "--once").wait(timeout=120) == 0, worker_logs(home)
     done = state_of(home, job_id)
-    assert done["state"] == "done" and done["generation"] == 100
+    assert done["state"] == "done"
+    assert done["generation"] == 100
     assert [r["generation"] for r in progress_of(home, job_id)] == list(range(1, 101))
     straight = uninterrupted(tmp_path, JobSpec(generations=100, seed=5, **SMALL))
     run = home / "jobs" / "runs" / job_id / "ga"
@@ -262,9 +271,12 @@ def test_a_done_job_continued_for_more_generations_equals_the_longer_run(home, t
         assert (run / name).read_bytes() == (straight / name).read_bytes(), name
     library = Library(home=home)
     before, after = first["result"]["solution_id"], done["result"]["solution_id"]
-    assert after == before + "-g100" and done["earlier_results"][0]["solution_id"] == before
+    assert after == before + "-g100"
+    assert done["earlier_results"][0]["solution_id"] == before
     longer = library.get(after)
-    assert longer.members == 12 and longer.kind == "population" and "100 generations" in longer.name
+    assert longer.members == 12
+    assert longer.kind == "population"
+    assert "100 generations" in longer.name
     from selfcause.genome import load_population
 
     stored, final = library.population(after), load_population(run / "population.json")
@@ -281,7 +293,9 @@ def test_a_running_job_posts_its_current_best_genome(home):
     try:
         best = wait_for(lambda: in_store(home, lambda s: s.best_genome(job_id)))
         genome = Genome.from_json_dict(best["genome"])
-        assert best["generation"] >= 1 and best["lights"] == "square" and best["fitness"] > 0
+        assert best["generation"] >= 1
+        assert best["lights"] == "square"
+        assert best["fitness"] > 0
         assert genome.weights.shape == (10, 10)
         later = wait_for(lambda: (b := in_store(home, lambda s: s.best_genome(job_id)))["generation"]
                          > best["generation"] and b)

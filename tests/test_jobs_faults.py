@@ -77,7 +77,8 @@ def test_a_damaged_checkpoint_fails_its_job_with_one_line_and_the_queue_goes_on(
     run_queue(home)
     failed = state_of(home, damaged)
     assert failed["state"] == "failed"
-    assert "checkpoint" in failed["error"] and "\n" not in failed["error"]
+    assert "checkpoint" in failed["error"]
+    assert "\n" not in failed["error"]
     assert state_of(home, behind)["state"] == "done"
 
 
@@ -105,7 +106,8 @@ def test_no_row_of_the_store_holds_a_pickle(home):
     store.cancel(cancelled)
     store.close()
     run_queue(home)
-    assert state_of(home, done)["state"] == "done" and progress_of(home, done)
+    assert state_of(home, done)["state"] == "done"
+    assert progress_of(home, done)
     rows = _rows(home)
     assert len(rows) >= 3
     for key, raw, mode, value in rows:
@@ -168,7 +170,8 @@ def test_a_crash_between_publishing_and_finishing_leaves_one_library_entry(home,
     assert len(Library(home=home)._user()) == 1
     run_queue(home)
     record = state_of(home, job_id)
-    assert record["state"] == "done" and record["resumed"] == 1
+    assert record["state"] == "done"
+    assert record["resumed"] == 1
     user = Library(home=home)._user()
     assert [s.id for s in user] == [record["result"]["solution_id"]]
     reference = uninterrupted(tmp_path, spec)
@@ -202,7 +205,8 @@ def test_a_heartbeat_writes_only_its_own_rows_and_a_bounded_curve(home):
     new_chunk = f"progress:{job_id}:{len(rows) // 10_000}"
     assert rewritten == {f"job:{job_id}", f"curve:{job_id}", new_chunk}
     assert store.cache.get(new_chunk) == batch
-    assert len(store.curve(job_id)) <= CURVE_POINTS + 1 and store.curve(job_id)[-1] == batch[-1]
+    assert len(store.curve(job_id)) <= CURVE_POINTS + 1
+    assert store.curve(job_id)[-1] == batch[-1]
     assert [r["generation"] for r in store.progress(job_id)] == list(range(1, 300_006))
     store.close()
 
@@ -231,7 +235,8 @@ def _old_store(home):
 def test_a_queue_written_by_the_pickling_version_is_rewritten_as_json(home):
     record, rows = _old_store(home)
     store = JobStore(home)
-    assert store.get("job-0001")["state"] == "done" and store.progress("job-0001") == rows
+    assert store.get("job-0001")["state"] == "done"
+    assert store.progress("job-0001") == rows
     assert [r["id"] for r in store.list()] == ["job-0001"]
     assert store.submit(JobSpec(generations=5, seed=1, **SMALL)) == "job-0002"
     store.close()

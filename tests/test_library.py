@@ -62,7 +62,8 @@ def test_shipped_solutions_are_the_first_members_in_paper_order(lib, data_dir):
     assert ancestor.source == "shipped"
     assert ancestor.condition == {"interference": "none", "lam": 0.0, "duration": 10.0}
     assert ancestor.fitness == 0.5
-    assert "seed 0" in ancestor.provenance and "generations 7" in ancestor.provenance
+    assert "seed 0" in ancestor.provenance
+    assert "generations 7" in ancestor.provenance
     assert lib.genome("ancestor") == load_genome(data_dir / "ancestor.json", 0)
     assert lib.get("squared").evolution_duration == 20.0
     assert lib.get("zeta").fitness is None
@@ -78,15 +79,18 @@ def test_replicates_follow_their_experiment(lib, data_dir):
 def test_unknown_condition_defaults_to_the_paper_duration(lib, data_dir):
     save_population(data_dir / "bare.json", Population([random_genome(3)]))
     bare = lib.get("bare")
-    assert bare.condition is None and bare.evolution_duration == 10.0
+    assert bare.condition is None
+    assert bare.evolution_duration == 10.0
     assert bare.condition_text() == "unknown"
 
 
 def test_a_bad_shipped_file_is_skipped_and_reported(lib, data_dir):
     (data_dir / "broken.json").write_text('{"format": "selfcause.population/1", "genomes": [')
     ids = [s.id for s in lib.solutions()]
-    assert "broken" not in ids and "ancestor" in ids
-    assert len(lib.problems) == 1 and "broken.json" in lib.problems[0]
+    assert "broken" not in ids
+    assert "ancestor" in ids
+    assert len(lib.problems) == 1
+    assert "broken.json" in lib.problems[0]
 
 
 def test_unknown_id_is_a_lookup_error_with_one_line():
@@ -105,7 +109,8 @@ def test_added_solution_survives_a_restart(lib, data_dir, tmp_path):
     assert solution.condition == {"interference": "squared", "lam": 0.5, "duration": 20.0}
     assert "job j-1" in solution.provenance
     stored = again.genome(sid)
-    assert np.array_equal(stored.weights, genome.weights) and np.array_equal(stored.tau, genome.tau)
+    assert np.array_equal(stored.weights, genome.weights)
+    assert np.array_equal(stored.tau, genome.tau)
     index = json.loads((tmp_path / "home" / "library" / "index.json").read_text())
     assert index["format"] == library_module.INDEX_FORMAT
     assert [r["id"] for r in index["solutions"]] == [sid]
@@ -142,9 +147,12 @@ def test_an_uploaded_population_is_stored_whole_under_its_file_name(lib, tmp_pat
     population = write_population(tmp_path / "pop.json", "sinusoidal", 0.5, 20.0, size=4, seed=5)
     sid = lib.add_upload((tmp_path / "pop.json").read_bytes(), "pop.json")
     solution = lib.get(sid)
-    assert solution.source == "uploaded" and solution.name == "pop"
-    assert solution.members == 4 and solution.kind == "population"
-    assert solution.condition["interference"] == "sinusoidal" and solution.fitness == 0.5
+    assert solution.source == "uploaded"
+    assert solution.name == "pop"
+    assert solution.members == 4
+    assert solution.kind == "population"
+    assert solution.condition["interference"] == "sinusoidal"
+    assert solution.fitness == 0.5
     assert "uploaded as pop.json" in solution.provenance
     assert np.array_equal(lib.genome(sid).weights, population[0].weights)
     assert np.array_equal(lib.genome(sid, member=3).weights, population[3].weights)
@@ -170,7 +178,8 @@ def test_upload_then_download_gives_back_the_same_population(lib, tmp_path):
     assert name == "classroom-run.json"
     back = parse_population_text(text)
     assert back == original
-    assert back.meta == original.meta and [g.name for g in back] == [f"kid-{i}" for i in range(4)]
+    assert back.meta == original.meta
+    assert [g.name for g in back] == [f"kid-{i}" for i in range(4)]
 
 
 def test_a_genome_file_round_trips_as_a_genome_file(lib, tmp_path):
@@ -180,10 +189,13 @@ def test_a_genome_file_round_trips_as_a_genome_file(lib, tmp_path):
     text = json.dumps(genome.to_json_dict())
     sid = lib.add_upload(text.encode(), "solo.json")
     solution = lib.get(sid)
-    assert solution.kind == "genome" and solution.members == 1 and solution.name == "solo"
+    assert solution.kind == "genome"
+    assert solution.members == 1
+    assert solution.name == "solo"
     assert solution.condition["interference"] == "sigmoid"
     name, out = lib.export(sid)
-    assert name == "solo.json" and json.loads(out)["format"] == "selfcause.genome/1"
+    assert name == "solo.json"
+    assert json.loads(out)["format"] == "selfcause.genome/1"
     assert np.array_equal(parse_genome_text(out).weights, genome.weights)
 
 
@@ -191,19 +203,24 @@ def test_the_same_content_uploaded_twice_is_one_entry(lib, tmp_path):
     write_population(tmp_path / "pop.json", "squared", 0.5, 20.0, size=2, seed=40)
     first = lib.store_upload((tmp_path / "pop.json").read_bytes(), "pop.json")
     again = lib.store_upload((tmp_path / "pop.json").read_bytes(), "copy of pop.json")
-    assert first.added and not again.added
-    assert again.id == first.id and again.name == "pop"
+    assert first.added
+    assert not again.added
+    assert again.id == first.id
+    assert again.name == "pop"
     assert [s.id for s in lib.solutions()].count(first.id) == 1
     assert len([s for s in lib.solutions() if s.source == "uploaded"]) == 1
     shipped = lib.store_upload((lib.data_dir / "squared.json").read_bytes(), "squared.json")
-    assert not shipped.added and shipped.id == "squared" and shipped.source == "shipped"
+    assert not shipped.added
+    assert shipped.id == "squared"
+    assert shipped.source == "shipped"
 
 
 def test_uploads_can_be_renamed_and_deleted_and_shipped_ones_cannot(lib, tmp_path):
     write_population(tmp_path / "pop.json", size=2, seed=50)
     sid = lib.add_upload((tmp_path / "pop.json").read_bytes(), "pop.json")
     renamed = lib.rename(sid, "  the  best   one ")
-    assert renamed.name == "the best one" and renamed.id == sid
+    assert renamed.name == "the best one"
+    assert renamed.id == sid
     assert lib.export(sid)[0] == "the-best-one.json"
     assert parse_population_text(lib.export(sid)[1]).meta["name"] == "the best one"
     (lib.store_dir / "index.json").unlink()  # the name is in the file too: a rebuilt index keeps it
@@ -235,8 +252,11 @@ def test_an_index_written_before_still_reads(lib, tmp_path):
     index = {"format": "selfcause.library/1", "solutions": [dict(record, file="uploaded-0123abcd.json")]}
     (store / "index.json").write_text(json.dumps(index))
     old = lib.get("uploaded-0123abcd")
-    assert old.name == "old one" and old.members == 1 and old.kind == "genome"
-    assert old.condition["interference"] == "squared" and old.fitness == 1.25
+    assert old.name == "old one"
+    assert old.members == 1
+    assert old.kind == "genome"
+    assert old.condition["interference"] == "squared"
+    assert old.fitness == 1.25
     assert np.array_equal(lib.genome(old).weights, genome.weights)
     assert lib.digest(old) == library_module.content_digest(genome)
     assert lib.store_upload(json.dumps(genome.to_json_dict()).encode(), "again.json").id == old.id
@@ -289,7 +309,8 @@ def test_default_library_follows_the_environment(monkeypatch, data_dir, tmp_path
     monkeypatch.setenv("SELFCAUSE_DATA", str(data_dir))
     monkeypatch.setenv("SELFCAUSE_HOME", str(tmp_path / "elsewhere"))
     lib = default_library()
-    assert lib.data_dir == data_dir and lib.home == tmp_path / "elsewhere"
+    assert lib.data_dir == data_dir
+    assert lib.home == tmp_path / "elsewhere"
     sid = add_solution(random_genome(8), source="evolved", provenance="job 3")
     assert (tmp_path / "elsewhere" / "library" / f"{sid}.json").is_file()
     monkeypatch.delenv("SELFCAUSE_HOME")

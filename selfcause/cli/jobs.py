@@ -96,7 +96,7 @@ def cmd_jobs(args) -> None:
             print("  ".join(f"{h:>12}" for h in header))
             for row in rows:
                 best = "" if row["best"] is None else f"{row['best']:.4g}"
-                print("  ".join(f"{str(row[h] if h != 'best' else best):>12}" for h in header))
+                print("  ".join(f"{row[h] if h != 'best' else best!s:>12}" for h in header))
         elif args.jobs_command == "show":
             record = store.get(args.job_id)
             progress = store.progress(args.job_id)
@@ -124,7 +124,7 @@ def _span(seconds: float) -> str:
     seconds = max(0.0, seconds)
     if seconds < 60:
         return f"{seconds:.1f} s"
-    minutes, secs = divmod(int(round(seconds)), 60)
+    minutes, secs = divmod(round(seconds), 60)
     hours, minutes = divmod(minutes, 60)
     return f"{hours} h {minutes:02d} min" if hours else f"{minutes} min {secs:02d} s"
 

@@ -53,13 +53,15 @@ def test_the_psi_switch_changes_the_rainclouds(sbr):
     open_page(sbr, "/rainclouds?solutions=ancestor,squared&t0=20&t1=50&psi=0")
     wait_for(lambda: medians(sbr) and len(medians(sbr)) == 4, timeout=15, what="4 boxes")
     before = medians(sbr)
-    assert ytitle(sbr, "rc-graph") == "motor activity m" and before[0] < -0.8  # the ancestor's left motor
+    assert ytitle(sbr, "rc-graph") == "motor activity m"
+    assert before[0] < -0.8
     click(sbr, "#rc-psi input[value='1']")
     wait_for(lambda: ytitle(sbr, "rc-graph") == "interference ψ = m²", what="the ψ view")
     wait_for(lambda: medians(sbr) != before, what="new boxes")
     assert all(m >= 0 for m in medians(sbr))
     wait_for(lambda: query(sbr).get("psi") == "1", what="psi=1 in the URL")
-    assert "ancestor" in text(sbr, "#rc-stats") and console_errors(sbr) == []
+    assert "ancestor" in text(sbr, "#rc-stats")
+    assert console_errors(sbr) == []
 
 
 def test_a_lesion_changes_the_trajectories_and_the_counts(sbr):
@@ -95,13 +97,15 @@ def test_a_probe_changes_the_response_and_the_controls_change_the_probe(sbr):
         return probe and next(t for t, p in zip(probe["x"], probe["y"], strict=True) if p > 0)
 
     wait_for(lambda: onset_drawn() == pytest.approx(5, abs=0.02), what="the probe drawn at t = 5")
-    assert "A: intact" in text(sbr, "#pr-response") and console_errors(sbr) == []
+    assert "A: intact" in text(sbr, "#pr-response")
+    assert console_errors(sbr) == []
 
 
 def test_bad_values_show_messages_and_never_break_the_pages(sbr):
     open_page(sbr, "/lesions?duration=5000&lesions=brain")
     warning = sbr.wait_for_element_by_css_selector("#le-url-message .message-warning")
-    assert "duration: must be >= 10 and <= 1000" in warning.text and "unknown 'brain'" in warning.text
+    assert "duration: must be >= 10 and <= 1000" in warning.text
+    assert "unknown 'brain'" in warning.text
     wait_for(lambda: traces(sbr, "le-lesioned"), timeout=15, what="the default view")
     set_number(sbr, "#le-threshold", -1)
     error = sbr.wait_for_element_by_css_selector("#le-message .message-error")
@@ -135,7 +139,8 @@ def test_paper_links_open_their_views_with_the_values_in_the_controls(sbr):
     assert "squared" in sbr.find_element("#pr-solution").text
     assert "removed" in sbr.find_element("#pr-light").text
     assert sbr.find_element("#pr-onset").get_attribute("value") == "8"
-    assert checked(sbr, "pr-b", "interference-left") and not checked(sbr, "pr-a", "interference-left")
+    assert checked(sbr, "pr-b", "interference-left")
+    assert not checked(sbr, "pr-a", "interference-left")
 
     _open_paper_link(sbr, 13)
     wait_for(lambda: query(sbr).get("solution") == "sinusoidal", timeout=15, what="Figure 13's probe view")

@@ -22,10 +22,12 @@ def test_replay_view_shows_intact_and_yoked_runs_and_a_counts_table(sbr):
     wait_for(lambda: traces(sbr, "by-intact") and traces(sbr, "by-replayed"), timeout=20, what="both arenas")
     wait_for(lambda: "yoked +6" in counts(sbr), timeout=20, what="the counts table")
     table = counts(sbr)
-    assert table["intact"] == "12 of 12" and table["own"] == "12 of 12"
+    assert table["intact"] == "12 of 12"
+    assert table["own"] == "12 of 12"
     assert table["yoked +6"] == "0 of 12"  # the squared solution needs its interference to be its own
     assert "0 of 12" in text(sbr, "#by-replayed-title")
-    assert query(sbr)["mode"] == "yoked" and query(sbr)["yoked"] == "+6"
+    assert query(sbr)["mode"] == "yoked"
+    assert query(sbr)["yoked"] == "+6"
     assert console_errors(sbr) == []
 
 
@@ -45,7 +47,8 @@ def test_neuron_view_lists_every_single_neuron_lesion(sbr):
     open_page(sbr, "/beyond?view=neurons&solution=squared&clamp=0")
     wait_for(lambda: len(counts(sbr)) == 11, timeout=30, what="11 rows")
     table = counts(sbr)
-    assert table["intact"] == "12 of 12" and table["6 clamped"] == "12 of 12"
+    assert table["intact"] == "12 of 12"
+    assert table["6 clamped"] == "12 of 12"
     assert table["4 clamped"] == "0 of 12"
     assert not sbr.driver.find_element(By.ID, "by-arenas").is_displayed()
     assert query(sbr)["clamp"] == "0"
@@ -54,7 +57,9 @@ def test_neuron_view_lists_every_single_neuron_lesion(sbr):
 def test_bad_url_values_show_a_message_and_fall_back(sbr):
     open_page(sbr, "/beyond?mode=echo&delay=-1&yoked=+40")
     message = sbr.wait_for_element_by_css_selector("#by-url-message .message").text
-    assert "mode" in message and "delay" in message and "yoked" in message
+    assert "mode" in message
+    assert "delay" in message
+    assert "yoked" in message
     wait_for(lambda: traces(sbr, "by-replayed"), timeout=20, what="the default view")
 
 
@@ -65,7 +70,8 @@ def test_the_lesions_page_neuron_picker_clamps_a_neuron(sbr):
     choose(sbr, "le-neuron", "4 (interneuron)")
     wait_for(lambda: "Neuron 4 clamped to 0: 0 of 12" in text(sbr, "#le-lesioned-title"), timeout=20,
              what="neuron 4 clamped")
-    assert query(sbr)["neuron"] == "4" and query(sbr)["clamp"] == "0"
+    assert query(sbr)["neuron"] == "4"
+    assert query(sbr)["clamp"] == "0"
     intact, lesioned = traces(sbr, "le-intact"), traces(sbr, "le-lesioned")
     assert intact["light 12"]["x"][-1] != lesioned["light 12"]["x"][-1]
     assert console_errors(sbr) == []
@@ -80,9 +86,12 @@ def test_robustness_view_draws_one_curve_per_solution_and_keeps_them_in_the_url(
     cells = [[c.text for c in r.find_elements(By.CSS_SELECTOR, "td")]
              for r in sbr.driver.find_elements(By.CSS_SELECTOR, "#by-counts tbody tr")]
     squared = next(row for row in cells if row[0] == "squared")
-    assert squared[1] == "0.5" and squared[3] == "12" and squared[4] == "0.45-0.5"
+    assert squared[1] == "0.5"
+    assert squared[3] == "12"
+    assert squared[4] == "0.45-0.5"
     choose(sbr, "by-solutions", "ancestor")
     wait_for(lambda: traces(sbr, "by-robustness-graph") and len(traces(sbr, "by-robustness-graph")) == 3,
              timeout=20, what="a third curve")
-    assert query(sbr)["solutions"] == "squared,sigmoid,ancestor" and "lam" not in query(sbr)
+    assert query(sbr)["solutions"] == "squared,sigmoid,ancestor"
+    assert "lam" not in query(sbr)
     assert console_errors(sbr) == []

@@ -37,7 +37,8 @@ def test_explore_runs_a_custom_psi_from_the_url(br):
     open_page(br, f"/explore?solution=squared&interference=custom&psi={quote(PSI)}&lam=0.5&duration=20")
     wait_for(lambda: len(trajectories(br)) == 12, timeout=20, what="12 trajectories")
     first = trajectories(br)
-    assert query(br)["interference"] == "custom" and query(br)["psi"] == PSI
+    assert query(br)["interference"] == "custom"
+    assert query(br)["psi"] == PSI
     type_text(br, "#ex-psi", "abs(m)**2")
     wait_for(lambda: query(br).get("psi") == "abs(m)**2", timeout=20, what="the new psi in the URL")
     wait_for(lambda: trajectories(br) != first, timeout=20, what="other trajectories")

@@ -65,7 +65,8 @@ def test_a_run_submitted_on_the_page_grows_its_curve_and_lands_in_the_library(br
                     else None, what="the Explore link")
     link.click()
     wait_for(lambda: len(trajectories(br)) == 12, what="the evolved solution's 12 trajectories")
-    assert "solution=evolved-" in br.driver.current_url and "interference=sigmoid" in br.driver.current_url
+    assert "solution=evolved-" in br.driver.current_url
+    assert "interference=sigmoid" in br.driver.current_url
     assert console_errors(br) == []
 
 

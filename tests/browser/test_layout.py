@@ -74,7 +74,8 @@ def test_a_paper_figure_downloads_as_png_and_svg(sbr):
     svg = wait_for(lambda: _downloaded(folder, "selfcause-1-arena-pf-graph.svg"), timeout=30, what="the SVG")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     text = svg.read_text()
-    assert text.lstrip().startswith("<svg") and text.count("<path") > 50  # the figure, its 12 trajectories
+    assert text.lstrip().startswith("<svg")
+    assert text.count("<path") > 50
 
 
 def _slider_box(br, slider_id):

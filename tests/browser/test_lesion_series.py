@@ -51,7 +51,8 @@ def test_lesions_open_at_the_evolution_t_and_show_the_picked_lights_series(sbr):
              what="the series title of light 5")
     wait_for(lambda: left_psi(sbr, "le-series-intact") not in (None, before), what="light 5's series")
     intact, lesioned = left_psi(sbr, "le-series-intact"), left_psi(sbr, "le-series-lesioned")
-    assert max(intact) > 0.1 and max(abs(v) for v in lesioned) == 0  # the lesion removes ψ_L
+    assert max(intact) > 0.1
+    assert max(abs(v) for v in lesioned) == 0
     assert text(sbr, "#le-series-lesioned-title") == "No left interference: light 5"
     assert console_errors(sbr) == []
 
@@ -61,10 +62,12 @@ def test_a_sigmoid_solution_shows_its_threshold_and_the_share_below_it(sbr):
     wait_for(lambda: figure(sbr, "le-series-intact") and len(figure(sbr, "le-series-intact")["shapes"]) == 3,
              timeout=20, what="the cursor and the two threshold lines")
     shapes = figure(sbr, "le-series-intact")["shapes"][1:]
-    assert sorted(s["y0"] for s in shapes) == [-0.5, 0.5] and {s["yref"] for s in shapes} == {"y3"}
+    assert sorted(s["y0"] for s in shapes) == [-0.5, 0.5]
+    assert {s["yref"] for s in shapes} == {"y3"}
     assert query(sbr).get("duration") == "10"  # the sigmoid solution's evolution T
     words = text(sbr, "#le-shares")
-    assert "Intact: light 3, |m_L| < 0.5 for" in words and "of 0 ≤ t ≤ 10" in words
+    assert "Intact: light 3, |m_L| < 0.5 for" in words
+    assert "of 0 ≤ t ≤ 10" in words
     choose(sbr, "le-solution", "squared")
     wait_for(lambda: query(sbr).get("solution") == "squared" and query(sbr).get("duration") == "20",
              timeout=20, what="picking squared sets T to its evolution T, 20")

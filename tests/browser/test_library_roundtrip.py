@@ -62,13 +62,15 @@ def test_a_population_round_trip_duplicate_rename_and_delete(br, app_dirs, tmp_p
                    and r, what="the new row marked")
     wait_for(lambda: (r := br.driver.execute_script(ROW_VISIBLE_JS))["scrolled"] > 0
              and r["top"] >= 0 and r["bottom"] <= r["height"], what="the new row scrolled into view")
-    assert "squared, λ = 0.5, T = 20" in row["text"] and "1.250 at T = 20" in row["text"]
+    assert "squared, λ = 0.5, T = 20" in row["text"]
+    assert "1.250 at T = 20" in row["text"]
     button = br.find_element("#lib-download-button")
     wait_for(lambda: button.text == "Download the population (4 genomes)", what="the download label")
 
     click(br, "#lib-download-button")
     back = parse_population_text(downloaded(Path(br.download_path), "class-run-7.json").read_bytes())
-    assert back == original and back.meta == original.meta
+    assert back == original
+    assert back.meta == original.meta
     assert [g.name for g in back] == ["kid-0", "kid-1", "kid-2", "kid-3"]
 
     copy = tmp_path / "same again.json"

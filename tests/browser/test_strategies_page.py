@@ -75,7 +75,8 @@ def test_a_label_filter_and_conditions_come_from_and_go_to_the_url(sbr):
 def test_a_bad_url_value_gets_a_message_and_the_default(sbr):
     open_page(sbr, "/strategies?side=sideways&label=nonsense")
     message = sbr.wait_for_element_by_css_selector("#st-url-message .message").text
-    assert "side" in message and "label" in message
+    assert "side" in message
+    assert "label" in message
     wait_for(lambda: sbr.driver.execute_script(BARS_JS), what="the page still drawn")
 
 

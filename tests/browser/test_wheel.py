@@ -105,7 +105,8 @@ def test_simulate_runs_on_the_shipped_ancestor(installed):
     lines = out.read_text().splitlines()
     assert lines[0].startswith("light,light_x,light_y,t,x,y,alpha")
     assert len(lines) == 1 + 12 * 1001
-    assert "12 lights" in run.stderr and str(out) in run.stderr
+    assert "12 lights" in run.stderr
+    assert str(out) in run.stderr
 
 
 def test_serve_shows_the_explore_page_with_the_ancestors_12_trajectories(installed, browser):
@@ -116,7 +117,8 @@ def test_serve_shows_the_explore_page_with_the_ancestors_12_trajectories(install
             page = response.read().decode()
         assert '<meta property="og:title" content="selfcause: Explore">' in page  # the Explore page's own
         with urllib.request.urlopen(url + "/assets/style.css", timeout=10) as response:
-            assert response.status == 200 and b".navbar" in response.read()
+            assert response.status == 200
+            assert b".navbar" in response.read()
         browser.driver.get(url + "/explore")
         lines = wait_for(lambda: len(trajectories(browser)) == 12 and trajectories(browser), timeout=60,
                          what="the ancestor's 12 trajectories")
