@@ -522,14 +522,13 @@ class Population:
 # --- the files (selfcause.genome_files), named here too ----------------------------------
 
 _FILE_FUNCTIONS = frozenset({"load_genome", "load_population", "parse_genome_text", "parse_population_text",
-                             "save_genome", "save_population", "_write_atomic"})
-"""Read from selfcause.genome_files on first use (it imports this module). ``_write_atomic`` is
-named here only for selfcause.census and selfcause.cli_census, which import it from here."""
+                             "save_genome", "save_population"})
+"""Read from selfcause.genome_files on first use (it imports this module)."""
 
 
 def __getattr__(name: str) -> Any:
     if name in _FILE_FUNCTIONS:
         from . import genome_files
 
-        return getattr(genome_files, "write_atomic" if name == "_write_atomic" else name)
+        return getattr(genome_files, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
