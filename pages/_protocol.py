@@ -28,6 +28,7 @@ from typing import Any, ClassVar
 import dash
 from dash import Input, Output, State, callback, clientside_callback, dcc, html, no_update
 
+from selfcause.checked import finite as checked_finite
 from selfcause.library import default_library
 
 from ._common import REPLACE_QUERY_JS, decode_upload, first, message, problem_text, query_string
@@ -45,14 +46,8 @@ def num_text(value) -> str | None:
 
 
 def finite(name: str, value) -> float:
-    """``value`` as a finite float, else a one-line ValueError naming ``name``."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a number, got {str(value)[:40]!r}") from None
-    if not math.isfinite(x):
-        raise ValueError(f"{name}: expected a finite number, got {str(value)[:40]!r}")
-    return x
+    """``value`` as a finite float, else a one-line ValueError naming ``name`` (selfcause.checked.finite)."""
+    return checked_finite(name, value, clip=40)
 
 
 def number(name: str, value, lo: float | None = None, hi: float | None = None, *,
@@ -60,12 +55,7 @@ def number(name: str, value, lo: float | None = None, hi: float | None = None, *
     """A finite float within [lo, hi] (or (lo, hi] with lo_open), else a one-line ValueError."""
     if value is None or value == "":
         raise ValueError(f"{name}: enter a number")
-    x = finite(name, value)
-    too_low = lo is not None and (x <= lo if lo_open else x < lo)
-    if too_low or (hi is not None and x > hi):
-        low = f"> {lo:g}" if lo_open else f">= {lo:g}"
-        raise ValueError(f"{name}: must be {low} and <= {hi:g}, got {x:g}")
-    return x
+    return checked_finite(name, value, lo, hi, lo_open=lo_open, clip=40)
 
 
 def safe_float(value, default: float) -> float:
