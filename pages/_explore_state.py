@@ -12,10 +12,12 @@ from dataclasses import dataclass, replace
 from selfcause.library import Library, Solution, cached_simulate, default_library
 from selfcause.params import DT, INTERFERENCE_KINDS
 from selfcause.psi import check as check_psi
-from selfcause.sim import Condition, Trajectories
+from selfcause.sim import PROBE_KINDS, SIDES, Condition, Probe, Trajectories
 
+from ._analysis_common import lesion_text, lesion_words, parse_lesions
+from ._analysis_state import DEFAULT_PROBE, check_clamp, check_clamp_from, check_neuron  # noqa: F401
 from ._common import first, heavy, query_string
-from ._protocol import finite, num_text, safe_float
+from ._protocol import finite, num_text, number, safe_float
 
 APP_MAX_DURATION = 200.0
 """Longest trial the Explore page runs (20 000 steps; the paper analyses T = 50)."""
@@ -23,6 +25,95 @@ ARENA_LIMIT = 20.0
 """A placed light must lie within |x|, |y| ≤ this."""
 LIGHT_MODES = ("clock", "one")
 DEFAULT_SOLUTION = "ancestor"
+NO_PROBE = "none"
+"""The probe-kind control's value for 'no probe' (the URL leaves ``probe`` out)."""
+NEURON_ROLES = {0: "left input", 1: "right input", 8: "left motor", 9: "right motor"}
+
+
+@dataclass(frozen=True)
+class Extras:
+    """What Explore adds to a trial beyond the paper's condition: lesions, a clamped neuron, a probe.
+
+    The controls, in this order: lesions (a list of sim.LESIONS ids), neuron (0..9 or "none"), clamp
+    ("mean" or "0"), clamp_from (the time the clamp starts), and the probe: kind ("none" or one of
+    sim.PROBE_KINDS), side, onset, duration d, amplitude A.
+    """
+
+    lesions: frozenset = frozenset()
+    neuron: int | None = None
+    clamp: str = "mean"
+    clamp_from: float = 0.0
+    probe: Probe | None = None
+
+    @classmethod
+    def from_controls(cls, lesions=(), neuron="none", clamp="mean", clamp_from=0.0, kind=NO_PROBE,
+                      side="right", onset=None, duration=None, amplitude=None) -> Extras:
+        """The checked extras (a one-line ValueError naming the bad value)."""
+        neuron = check_neuron(neuron)
+        clamp = check_clamp(clamp if clamp is not None else "mean")
+        start = check_clamp_from(0.0 if clamp_from in (None, "") else clamp_from)
+        probe = None
+        if kind not in (None, "", NO_PROBE):
+            if kind not in PROBE_KINDS:
+                raise ValueError(f"probe: expected none or one of {', '.join(PROBE_KINDS)}, got {kind!r}")
+            if side not in SIDES:
+                raise ValueError(f"probe side: expected left or right, got {side!r}")
+            probe = Probe(side, kind, number("probe onset", onset), number("probe duration", duration),
+                          number("probe amplitude", amplitude))
+        return cls(parse_lesions(lesions), neuron, clamp, start if neuron is not None else 0.0, probe)
+
+    def condition_lesions(self) -> frozenset:
+        """The Condition's lesions: the sensor lesions and 'neuron:I=mean|0[@T]' for a clamp."""
+        if self.neuron is None:
+            return self.lesions
+        onset = f"@{self.clamp_from:g}" if self.clamp_from else ""
+        return self.lesions | {f"neuron:{self.neuron}={self.clamp}{onset}"}
+
+    @property
+    def any(self) -> bool:
+        return bool(self.lesions) or self.neuron is not None or self.probe is not None
+
+    def query(self) -> dict:
+        """The URL parameters (none for an intact run without a probe: old URLs stay as they were)."""
+        params = {}
+        if self.lesions:
+            params["lesions"] = lesion_text(self.lesions)
+        if self.neuron is not None:
+            params.update({"neuron": str(self.neuron), "clamp": self.clamp,
+                           "clamp_from": num_text(self.clamp_from) if self.clamp_from else None})
+        if self.probe is not None:
+            params["probe"] = probe_text(self.probe)
+        return params
+
+    def words(self) -> str:
+        """``left sensor blind to the light + neuron 3 clamped to its mean from t = 5 + probe ...``."""
+        parts = [lesion_words(self.lesions)] if self.lesions else []
+        if self.neuron is not None:
+            to = "its mean" if self.clamp == "mean" else "0"
+            parts.append(f"neuron {self.neuron} clamped to {to}"
+                         + (f" from t = {self.clamp_from:g}" if self.clamp_from else ""))
+        if self.probe is not None:
+            p = self.probe
+            parts.append(f"{p.kind} probe on the {p.side} sensor at t = {p.onset:g} "
+                         f"(d = {p.duration:g}, A = {p.amplitude:g})")
+        return " + ".join(parts) or "intact"
+
+    def file_part(self) -> str:
+        """The extras in a file name: ``-environment-left-neuron3mean-probe-right-spike-8-0.5-1``."""
+        parts = [x for x in ("interference-left", "interference-right", "environment-left",
+                             "environment-right") if x in self.lesions]
+        if self.neuron is not None:
+            parts.append(f"neuron{self.neuron}{self.clamp}" + (f"from{self.clamp_from:g}" if self.clamp_from
+                                                                 else ""))
+        if self.probe is not None:
+            parts.append("probe-" + probe_text(self.probe).replace(",", "-"))
+        return "".join(f"-{p}" for p in parts)
+
+
+def probe_text(probe: Probe) -> str:
+    """SIDE,KIND,ONSET,DURATION,AMPLITUDE (the Probes page's and the CLI's --probe form)."""
+    return ",".join([probe.side, probe.kind, *(f"{v:g}" for v in (probe.onset, probe.duration,
+                                                                  probe.amplitude))])
 
 
 @dataclass(frozen=True)
@@ -39,6 +130,8 @@ class ExploreState:
     t: float = 10.0
     psi: str = ""
     """The expression of ψ(m) when interference is 'custom'."""
+    extras: Extras = Extras()
+    """Lesions, a clamped neuron and a probe (URL keys lesions, neuron, clamp, clamp_from, probe)."""
 
     def to_query(self) -> str:
         """The URL query string of this state (``?solution=...&...``)."""
@@ -52,6 +145,7 @@ class ExploreState:
         params["t"] = num_text(self.t)
         if self.interference == "custom":
             params["psi"] = self.psi
+        params.update(self.extras.query())
         return query_string(params)
 
 
@@ -137,10 +231,28 @@ def from_query(query: dict, library: Library | None = None) -> tuple[ExploreStat
     def time(raw):
         return {"t": finite("t", raw)}
 
+    def extra(**change):
+        return {"extras": replace(state.extras, **change)}
+
+    def probe(raw):
+        return extra(probe=None if raw == NO_PROBE else Probe.parse(raw))
+
     for key, parse in (("solution", solution), ("interference", interference), ("lam", lam),
                        ("duration", duration), ("lights", lights), ("light", light), ("focus", focus),
-                       ("t", time), ("psi", psi)):
+                       ("t", time), ("psi", psi),
+                       ("lesions", lambda raw: extra(lesions=parse_lesions(raw))),
+                       ("neuron", lambda raw: extra(neuron=check_neuron(raw))),
+                       ("clamp", lambda raw: extra(clamp=check_clamp(raw))),
+                       ("clamp_from", lambda raw: extra(clamp_from=check_clamp_from(raw))),
+                       ("probe", probe)):
         take(key, parse)
+    if state.extras.neuron is None and state.extras.clamp_from:
+        state = replace(state, extras=replace(state.extras, clamp_from=0.0))
+    probe_on = state.extras.probe
+    if probe_on is not None and probe_on.onset >= state.duration:
+        problems.append(f"URL probe: onset {probe_on.onset:g} is not before the end of the run "
+                        f"(T = {state.duration:g}); no probe.")
+        state = replace(state, extras=replace(state.extras, probe=None))
     if state.interference == "custom" and not state.psi:
         problems.append("URL interference=custom: needs a valid psi=EXPR; using none.")
         state = replace(state, interference="none")
@@ -174,11 +286,13 @@ class View:
 
 @heavy
 def build_view(solution, interference, lam, duration, mode, x, y, focus, t=0.0,
-               library: Library | None = None, psi: str = "") -> View:
+               library: Library | None = None, psi: str = "", extras: Extras | None = None) -> View:
     """Check the controls' values, then run (or fetch from the cache) the simulation.
 
+    extras (lesions, a clamped neuron, a probe; :meth:`Extras.from_controls`) change the run.
     Raises ValueError / LookupError with a one-line message naming the bad value.
     """
+    extras = extras or Extras()
     library = library or default_library()
     if not solution:
         raise ValueError("solution: pick one (the library is empty: upload a genome file)")
@@ -186,7 +300,12 @@ def build_view(solution, interference, lam, duration, mode, x, y, focus, t=0.0,
     if lam is None:
         raise ValueError("lam: enter a number between 0 and 1")
     condition = Condition(interference=interference, lam=lam, duration=check_duration(duration),
-                          psi=(psi or "") if interference == "custom" else "")
+                          psi=(psi or "") if interference == "custom" else "",
+                          lesions=extras.condition_lesions(),
+                          probes=(extras.probe,) if extras.probe is not None else ())
+    if extras.probe is not None and extras.probe.onset >= condition.duration:
+        raise ValueError(f"probe onset: {extras.probe.onset:g} is not before the end of the run "
+                         f"(T = {condition.duration:g})")
     if mode not in LIGHT_MODES:
         raise ValueError(f"lights: expected one of {', '.join(LIGHT_MODES)}, got {mode!r}")
     light = check_light(x, y) if mode == "one" else (1.5, 1.5)
@@ -198,11 +317,12 @@ def build_view(solution, interference, lam, duration, mode, x, y, focus, t=0.0,
     state = ExploreState(solution=chosen.id, interference=condition.interference, lam=condition.lam,
                          duration=condition.duration, mode=mode,
                          light=light if mode == "one" else (safe_float(x, 1.5), safe_float(y, 1.5)),
-                         focus=focus, t=min(max(t, 0.0), condition.duration), psi=condition.psi)
+                         focus=focus, t=min(max(t, 0.0), condition.duration), psi=condition.psi,
+                         extras=extras)
     return View(state, chosen, condition, run, labels.index(focus), library)
 
 
-def raw_query(solution, interference, lam, duration, mode, x, y, focus, t, psi="") -> str:
+def raw_query(solution, interference, lam, duration, mode, x, y, focus, t, psi="", extra_values=()) -> str:
     """The URL query of the controls' values as they are (even if some are not valid)."""
     params = {"solution": solution, "interference": interference, "lam": num_text(lam),
               "duration": num_text(duration)}
@@ -214,6 +334,10 @@ def raw_query(solution, interference, lam, duration, mode, x, y, focus, t, psi="
     params["t"] = num_text(t)
     if interference == "custom":
         params["psi"] = psi
+    try:
+        params.update(Extras.from_controls(*extra_values).query())
+    except (ValueError, LookupError):
+        pass  # the page says what is wrong; the URL keeps the rest
     return query_string(params)
 
 

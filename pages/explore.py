@@ -15,6 +15,13 @@ lights        ``clock``: the 12 clock lights at radius 3             clock
 light         ``x,y``: one light there instead (|x|, |y| ≤ 20)
 focus         the light whose time series is shown (1..12, or 1)     12
 t             the time of the robot marker and the cursor            10
+lesions       comma separated: interference-left, interference-right, (intact)
+              environment-left, environment-right (as on Lesions)
+neuron        a neuron 0..9 whose output σ(y + β) is clamped          none
+clamp         its clamp: ``mean`` (over the intact run) or ``0``      mean
+clamp_from    the time the clamp starts                              0
+probe         SIDE,KIND,ONSET,DURATION,AMPLITUDE (as on Probes), a    (none)
+              stimulus added to one sensor
 ============  =====================================================  ==========
 
 Example: ``/explore?solution=ancestor&interference=squared&lam=0.5&duration=50&lights=clock&focus=12&t=10``.
@@ -25,6 +32,9 @@ Under the arena, each light's orbit type over the last half of the run
 
 from __future__ import annotations
 
+import hashlib
+import re
+
 import dash
 from dash import Input, Output, Patch, State, callback, clientside_callback, dcc, html, no_update
 
@@ -32,9 +42,10 @@ from selfcause import figures
 from selfcause.analysis import orbit_types
 from selfcause.library import default_library
 from selfcause.params import INTERFERENCE_KINDS
+from selfcause.sim import LESIONS, PROBE_KINDS
 
 from . import _explore_state as st
-from ._analysis_common import label, orbit_chips, orbit_key, orbit_rule_box
+from ._analysis_common import LESION_NAMES, label, orbit_chips, orbit_key, orbit_rule_box
 from ._common import message, problem_text, safe_layout
 from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged, upload_callback
 
@@ -44,13 +55,23 @@ dash.register_page(__name__, path="/explore", name="Explore", title="selfcause: 
 ID = Ids("ex", "solution", "interference", "lam", "duration", "lights", "light_x", "light_y", "focus",
          "view", "url_message", "solution_info", "upload", "upload_message", "psi", "download_csv",
          "download_parquet", "download", "message", "arena", "play", "time", "interval", "key", "summary",
-         "orbits", "series_title", "timeseries")
+         "orbits", "series_title", "timeseries", "extras", "lesions", "neuron", "clamp", "clamp_from",
+         "probe_kind", "probe_side", "probe_onset", "probe_duration", "probe_amplitude", "poses")
 
 LOADING_OVERLAY = {"visibility": "visible", "opacity": 0.6}
 """While a recompute runs (longer than 300 ms), the old figure stays visible, dimmed, under a spinner."""
 URL = UrlSync("ex")
 CONTROLS = (ID.solution, ID.interference, ID.lam, ID.duration, ID.lights, ID.light_x,
             ID.light_y, ID.focus)
+EXTRA_CONTROLS = (ID.lesions, ID.neuron, ID.clamp, ID.clamp_from, ID.probe_kind, ID.probe_side,
+                  ID.probe_onset, ID.probe_duration, ID.probe_amplitude)
+"""The lesion and probe controls, in the order of st.Extras.from_controls."""
+ARENA_POINTS, SERIES_POINTS = 800, 1000
+"""Points drawn per line (the downloads have every sample): at T = 50 the arena's are 0.06 time units
+apart (under 0.12 length units, a few pixels), the time series' over two per pixel of its width."""
+NEURON_OPTIONS = [{"label": "none", "value": "none"}] + [
+    {"label": f"{i} ({st.NEURON_ROLES.get(i, 'interneuron')})", "value": str(i)} for i in range(10)]
+PROBE_OPTIONS = [{"label": "none", "value": st.NO_PROBE}] + [{"label": k, "value": k} for k in PROBE_KINDS]
 
 
 def _solution_options(library, current: str | None = None):
@@ -75,7 +96,7 @@ def layout(**query):
     library = default_library()
     state, problems = st.from_query(query)
     return html.Div(className="explore", children=[
-        dcc.Store(id=ID.view),
+        dcc.Store(id=ID.view), dcc.Store(id=ID.poses),
         *URL.components(),
         html.Div(id=ID.url_message, children=message(problems, "warning")),
         html.Div(className="explore-grid", children=[
@@ -116,6 +137,7 @@ def layout(**query):
                               debounce=True, className="number-input"),
                 ]),
                 html.Div("Tip: click the arena to put one light there.", className="hint"),
+                _extras_box(state.extras),
                 label("Time series of", dcc.Dropdown(
                     id=ID.focus, options=_focus_options(state.mode), value=state.focus, clearable=False,
                     searchable=False)),
@@ -159,28 +181,49 @@ def layout(**query):
     ])
 
 
-@callback(
-    Output(ID.interference, "value"),
-    Output(ID.lam, "value"),
-    Input(ID.solution, "value"),
-    prevent_initial_call=True,
-)
-def use_solution_condition(solution):
-    """Picking a solution sets the interference and λ it was evolved with (when known)."""
-    condition = _evolved_condition(solution)
-    if not condition:
-        return no_update, no_update
-    return condition["interference"], condition["lam"]
+def _number_box(component_id, value, text):
+    return html.Div(className="probe-number", children=[
+        html.Label(text, htmlFor=component_id, className="hint"),
+        dcc.Input(id=component_id, type="number", value=value, step="any", debounce=True,
+                  className="number-input")])
 
 
-@callback(
-    Output(ID.psi, "value"),
-    Input(ID.solution, "value"),
-    prevent_initial_call=True,
-)
-def use_solution_psi(solution):
-    """A solution evolved with a custom ψ brings its expression along."""
-    return _evolved_condition(solution).get("psi") or no_update
+def _extras_box(extras: st.Extras):
+    """Lesions, a clamped neuron and a probe stimulus: folded away until used (open when the URL has some)."""
+    probe = extras.probe or st.DEFAULT_PROBE
+    return html.Details(id=ID.extras, className="explore-extras", open=extras.any, children=[
+        html.Summary("Lesions and probes"),
+        label("Lesions", dcc.Checklist(
+            id=ID.lesions, className="checklist", value=[x for x in LESIONS if x in extras.lesions],
+            options=[{"label": f" {LESION_NAMES[x]}", "value": x} for x in LESIONS]),
+            hint="no X interference: ψ = 0 on that sensor; blind: s = 0 there"),
+        label("Clamp a neuron's output σ(y + β)", dcc.Dropdown(
+            id=ID.neuron, options=NEURON_OPTIONS, clearable=False, searchable=False,
+            value="none" if extras.neuron is None else str(extras.neuron)),
+            dcc.RadioItems(id=ID.clamp, value=extras.clamp, className="radio", inline=True,
+                           options=[{"label": " to its mean ", "value": "mean"},
+                                    {"label": " to 0", "value": "0"}]),
+            html.Div(["from t = ", dcc.Input(
+                id=ID.clamp_from, type="number", value=extras.clamp_from, min=0, step="any",
+                debounce=True, className="number-input")]),
+            hint="its mean over the intact run of each light"),
+        html.Fieldset(className="probe-box", children=[
+            html.Legend("Probe stimulus p(t)"),
+            dcc.Dropdown(id=ID.probe_kind, options=PROBE_OPTIONS, clearable=False, searchable=False,
+                         value=extras.probe.kind if extras.probe else st.NO_PROBE),
+            dcc.RadioItems(id=ID.probe_side, value=probe.side, className="radio inline", options=[
+                {"label": " left sensor", "value": "left"},
+                {"label": " right sensor", "value": "right"}]),
+            html.Div(className="probe-numbers", children=[
+                _number_box(ID.probe_onset, probe.onset, "onset"),
+                _number_box(ID.probe_duration, probe.duration, "duration d"),
+                _number_box(ID.probe_amplitude, probe.amplitude, "amplitude A"),
+            ]),
+            html.Div("added to that sensor's environmental stimulation s; spike A·e^(−u/d); plateau: "
+                     "a ramp over d to A; spike-and-plateau jumps to A and relaxes to A/2; square: A "
+                     "for d (u = t − onset)", className="hint"),
+        ]),
+    ])
 
 
 def _evolved_condition(solution) -> dict:
@@ -214,30 +257,87 @@ VIEW = outputs(arena=(ID.arena, "figure"), series=(ID.timeseries, "figure"),
                time=(ID.time, "value"), view=(ID.view, "data"), query=URL.output(),
                series_title=(ID.series_title, "children"), summary=(ID.summary, "children"),
                solution_info=(ID.solution_info, "children"), key=(ID.key, "children"),
-               orbits=(ID.orbits, "children"))
+               orbits=(ID.orbits, "children"), interference=(ID.interference, "value"),
+               lam=(ID.lam, "value"), psi=(ID.psi, "value"), poses=(ID.poses, "data"))
+
+
+def _triggered():
+    """The id of the control whose change ran the callback (None on the first call, or in a test)."""
+    try:
+        return dash.ctx.triggered_id
+    except Exception:
+        return None
 
 
 @callback(
     output=VIEW,
-    inputs=[*(Input(c, "value") for c in CONTROLS), State(ID.time, "value"), Input(ID.psi, "value")],
+    inputs=[*(Input(c, "value") for c in CONTROLS), State(ID.time, "value"), Input(ID.psi, "value"),
+            *(Input(c, "value") for c in EXTRA_CONTROLS), State(ID.view, "data")],
 )
-def update_view(solution, interference, lam, duration, mode, x, y, focus, t, psi=""):
-    """Controls -> checked view -> (cached) run -> figures."""
-    query = st.raw_query(solution, interference, lam, duration, mode, x, y, focus, t, psi)
+def update_view(solution, interference, lam, duration, mode, x, y, focus, t, psi="", *extra_values):
+    """Controls -> checked view -> (cached) run -> figures, in one request per change.
+
+    extra_values: the lesion and probe controls (EXTRA_CONTROLS), then the last view's data. Picking
+    a solution also sets the interference, λ (and ψ) it was evolved with, when known. A change of
+    the focused light alone redraws only the line widths in the arena (a Patch).
+    """
+    n = len(EXTRA_CONTROLS)
+    extra_values, previous = extra_values[:n], (extra_values[n:] or [None])[0]
+    trigger = _triggered()
+    chosen = {}
+    if trigger == ID.solution:
+        evolved = _evolved_condition(solution)
+        if evolved:
+            chosen = {"interference": evolved["interference"], "lam": evolved["lam"]}
+            if evolved.get("psi"):
+                chosen["psi"] = evolved["psi"]
+        interference, lam = chosen.get("interference", interference), chosen.get("lam", lam)
+        psi = chosen.get("psi", psi)
+    query = st.raw_query(solution, interference, lam, duration, mode, x, y, focus, t, psi, extra_values)
     try:
-        view = st.build_view(solution, interference, lam, duration, mode, x, y, focus, t, psi=psi)
+        extras = st.Extras.from_controls(*extra_values)
+        view = st.build_view(solution, interference, lam, duration, mode, x, y, focus, t, psi=psi,
+                             extras=extras)
         s, run = view.state, view.run
-        arena = figures.arena_figure(run, star_time=view.solution.evolution_duration, t=s.t,
-                                     focus=view.focus_index, clickable=True)
-        series = figures.timeseries_figure(run, view.focus_index, genome=view.genome, t=s.t)
+        data = _view_data(view)
+        series = figures.timeseries_figure(run, view.focus_index, genome=view.genome, t=s.t,
+                                           max_points=SERIES_POINTS)
+        if trigger == ID.focus and previous and _same_run(previous, data):
+            arena = _refocus(view)
+        else:
+            arena = figures.arena_figure(run, star_time=view.solution.evolution_duration, t=s.t,
+                                         focus=view.focus_index, clickable=True, robot_shapes_=True,
+                                         max_points=ARENA_POINTS)
     except Exception as exc:
-        return unchanged(VIEW, message=message(problem_text(exc)), view=None, query=query)
+        return unchanged(VIEW, message=message(problem_text(exc)), view=None, query=query, **chosen)
     return {"arena": arena, "series": series, "message": None, "focus_options": _focus_options(s.mode),
             "focus": s.focus, "time_max": s.duration, "time_marks": _time_marks(view), "time": s.t,
-            "view": _view_data(view, len(arena.data)), "query": s.to_query(),
+            "view": data, "query": s.to_query(),
             "series_title": _series_title(view), "summary": _summary(view),
             "solution_info": _solution_info(view.solution), "key": _key(view),
-            "orbits": _orbits(view)}
+            "orbits": _orbits(view), "poses": figures.pose_table(run),
+            **unchanged(("interference", "lam", "psi"), **chosen)}
+
+
+def _same_run(previous: dict, data: dict) -> bool:
+    """Whether two views differ at most in their focused light (the arena's run is the same)."""
+    def others(d):
+        return {k: v for k, v in d.items() if k != "focus"}
+
+    return others(previous) == others(data)
+
+
+def _refocus(view):
+    """A Patch of the arena drawn for the same run: the focused light's line thick, the others thin,
+    and the robot where the time slider says (a Patch redraws the figure the page holds)."""
+    arena = Patch()
+    first = figures.arena_trajectory_trace(clickable=True)
+    for i in range(len(view.run.labels)):
+        style = figures.trajectory_style(i, view.focus_index)
+        arena["data"][first + i]["line"]["width"] = style["width"]
+        arena["data"][first + i]["opacity"] = style["opacity"]
+    arena["layout"]["shapes"] = figures.robot_shapes(view.run, view.state.t)
+    return arena
 
 
 def _orbits(view):
@@ -254,17 +354,28 @@ def _key(view):
             " · ● light, in its trajectory's colour · large ▲ the robot at the slider's time"]
 
 
+def _lights_words(n: int, mode: str) -> str:
+    if mode == "clock":
+        return f"{n} clock lights"
+    return "1 light" if n == 1 else f"{n} lights"
+
+
 def _solution_info(solution):
-    fitness = "" if solution.fitness is None else f"; F = {solution.fitness:.3f}"
-    return f"{solution.source}; evolved under {solution.condition_text()}{fitness}"
+    """Where the solution comes from and its evolution condition; its recorded F with what it was
+    measured on (the project's files record F on the 12 clock lights at the evolution T)."""
+    text = f"{solution.source}; evolved under {solution.condition_text()}"
+    if solution.fitness is None:
+        return text
+    on = f"12 clock lights, T = {solution.evolution_duration:g}" if solution.condition else "12 clock lights"
+    return f"{text}; evolved: F = {solution.fitness:.3f} ({on})"
 
 
-def _view_data(view, n_traces):
-    """The small JSON the cursor callback needs to find the run again (it is cached on the server)."""
+def _view_data(view):
+    """The small JSON that says which run is shown (the focus Patch compares it with the last one)."""
     s = view.state
     return {"solution": s.solution, "interference": s.interference, "lam": s.lam, "duration": s.duration,
-            "mode": s.mode, "x": s.light[0], "y": s.light[1], "focus": s.focus,
-            "n_traces": n_traces, "psi": s.psi}
+            "mode": s.mode, "x": s.light[0], "y": s.light[1], "focus": s.focus, "psi": s.psi,
+            "extras": s.extras.query()}
 
 
 def _time_marks(view):
@@ -283,40 +394,61 @@ def _series_title(view):
 
 
 def _summary(view):
-    run, i = view.run, view.focus_index
+    run, i, s = view.run, view.focus_index, view.state
     h = int(run.labels[i])
-    return (f"Fitness F (lower is better): mean {run.mean_fitness:.3f} over {len(run.labels)} "
-            f"light{'s' if len(run.labels) > 1 else ''}; light {h}: F = {run.fitness[i]:.3f}, "
-            f"distance at T = {run.final_distance[i]:.2f}.")
+    extras = "" if not s.extras.any else f" With {s.extras.words()}."
+    return (f"This run: mean F = {run.mean_fitness:.3f} over {_lights_words(len(run.labels), s.mode)}, "
+            f"T = {s.duration:g} (F: lower is better); light {h}: F = {run.fitness[i]:.3f}, "
+            f"distance at T = {run.final_distance[i]:.2f}.{extras}")
 
 
-@callback(
-    Output(ID.arena, "figure", allow_duplicate=True),
-    Output(ID.timeseries, "figure", allow_duplicate=True),
+# The time slider moves the robot along its path and the cursor along the time series in the page:
+# no request, no new figure (Plotly.restyle of the robot trace and relayout of the cursor line, from
+# the poses the last view sent), and the URL's t follows.
+clientside_callback(
+    """
+    function(t, poses, search) {
+        const nu = window.dash_clientside.no_update;
+        if (t === null || t === undefined || !poses) { return nu; }
+        const arena = document.querySelector('#ex-arena .js-plotly-plot');
+        const series = document.querySelector('#ex-timeseries .js-plotly-plot');
+        const k = Math.max(0, Math.min(poses.n - 1, Math.round(t / poses.dt)));
+        if (!poses.columns) {
+            const decode = (b64) => {
+                const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+                return new Float32Array(bytes.buffer);
+            };
+            poses.columns = {x: decode(poses.x), y: decode(poses.y), alpha: decode(poses.alpha)};
+        }
+        const c = poses.columns;
+        const shapes = (arena && arena.layout && arena.layout.shapes) || [];
+        if (shapes.length === poses.lights) {
+            const edit = {};
+            for (let i = 0; i < poses.lights; i++) {
+                const j = i * poses.n + k, x = c.x[j], y = c.y[j], co = Math.cos(c.alpha[j]),
+                      si = Math.sin(c.alpha[j]);
+                edit['shapes[' + i + '].path'] = 'M' + poses.triangle.map(
+                    ([u, v]) => (x + co * u - si * v).toFixed(4) + ',' + (y + si * u + co * v).toFixed(4))
+                    .join('L') + 'Z';
+            }
+            window.Plotly.relayout(arena, edit);
+        }
+        const at = k * poses.dt;
+        if (series && series._fullLayout && (series.layout.shapes || []).length) {
+            window.Plotly.relayout(series, {'shapes[0].x0': at, 'shapes[0].x1': at});
+        }
+        if (typeof search !== 'string') { return nu; }
+        const text = String(Math.round(t * 1e6) / 1e6);
+        return /[?&]t=/.test(search) ? search.replace(/([?&])t=[^&]*/, '$1t=' + text)
+                                     : search + (search ? '&' : '?') + 't=' + text;
+    }
+    """,
     Output(URL.store, "data", allow_duplicate=True),
     Input(ID.time, "value"),
-    State(ID.view, "data"),
+    State(ID.poses, "data"),
+    State(URL.store, "data"),
     prevent_initial_call=True,
 )
-def move_cursor(t, view_data):
-    """The time slider moves the robot along its path and the cursor along the time series."""
-    if not view_data or t is None:
-        return no_update, no_update, no_update
-    try:
-        d = view_data
-        view = st.build_view(d["solution"], d["interference"], d["lam"], d["duration"], d["mode"], d["x"],
-                             d["y"], d["focus"], t, psi=d.get("psi", ""))
-        pose = figures.robot_pose(view.run, view.state.t)
-    except Exception as exc:
-        problem_text(exc)  # logged; the view stays as it was
-        return no_update, no_update, no_update
-    arena, series = Patch(), Patch()
-    robot = arena["data"][d["n_traces"] - 1]
-    robot["x"], robot["y"] = pose["x"], pose["y"]
-    robot["marker"]["angle"] = pose["angle"]
-    series["layout"]["shapes"][0]["x0"] = pose["t"]
-    series["layout"]["shapes"][0]["x1"] = pose["t"]
-    return arena, series, view.state.to_query()
 
 
 clientside_callback(
@@ -350,14 +482,26 @@ clientside_callback(
 )
 
 
-def _frame(solution, interference, lam, duration, mode, x, y, focus, psi=""):
+def _frame(solution, interference, lam, duration, mode, x, y, focus, psi="", *extra_values):
     """The data behind the plots, every sample of every light, as CSV or Parquet."""
-    view = st.build_view(solution, interference, lam, duration, mode, x, y, focus, psi=psi)
-    s = view.state
-    return view.run.to_frame(), f"selfcause-{s.solution}-{s.interference}-lam{s.lam:g}-T{s.duration:g}"
+    view = st.build_view(solution, interference, lam, duration, mode, x, y, focus, psi=psi,
+                         extras=st.Extras.from_controls(*extra_values))
+    return view.run.to_frame(), file_name(view.state)
 
 
-download = frame_download("ex", [*(State(c, "value") for c in CONTROLS), State(ID.psi, "value")], _frame)
+def file_name(s: st.ExploreState) -> str:
+    """``explore-ancestor-squared-lam0.5-T50-clock`` (the 12 clock lights) or ``...-light1.5_-2`` (one
+    light at (1.5, -2)), then the lesions and the probe; only letters, digits, '.', '_' and '-'."""
+    interference = s.interference
+    if interference == "custom":
+        interference = "custom-" + hashlib.sha256(s.psi.encode()).hexdigest()[:8]
+    where = "clock" if s.mode == "clock" else f"light{s.light[0]:g}_{s.light[1]:g}"
+    name = f"explore-{s.solution}-{interference}-lam{s.lam:g}-T{s.duration:g}-{where}{s.extras.file_part()}"
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", name)
+
+
+download = frame_download("ex", [*(State(c, "value") for c in CONTROLS), State(ID.psi, "value"),
+                                 *(State(c, "value") for c in EXTRA_CONTROLS)], _frame)
 
 
 def _stored(library, new_id, _filename):

@@ -55,6 +55,12 @@ __all__ = [
     "raincloud",
     "robot_figure",
     "robot_pose",
+    "arena_robot_trace",
+    "arena_trajectory_trace",
+    "pose_table",
+    "robot_path",
+    "robot_shapes",
+    "trajectory_style",
     "sample_at",
     "timeseries_figure",
 ]
@@ -100,21 +106,84 @@ def _outward(points: np.ndarray) -> list[str]:
     return [names[int(round(a / (np.pi / 4))) % 8] for a in angle]
 
 
+ARENA_HALF = 6.0
+"""Half the side of the arena's square view, centred on the start (0, 0), while everything fits."""
+ARENA_STEP = 2.0
+"""The view grows in steps of this when a trajectory or a light lies beyond it, so that runs of the
+same size share their axes (switching lights or a condition does not make them jump)."""
+
+
 def _arena_bounds(xs: list, ys: list, pad: float = 0.6) -> tuple[float, float, float, float]:
+    """A square view centred on the start: ±ARENA_HALF, or the next ARENA_STEP that holds the data
+    with room (``pad``) for the markers and labels, which have a size on screen, not in data units."""
     x = np.concatenate([np.ravel(a) for a in xs])
     y = np.concatenate([np.ravel(a) for a in ys])
-    # room for the markers and labels, which have a size on screen, not in data units
-    pad += 0.06 * max(float(np.ptp(x)), float(np.ptp(y)))
-    x0, x1 = min(-3.5, float(x.min()) - pad), max(3.5, float(x.max()) + pad)
-    y0, y1 = min(-3.5, float(y.min()) - pad), max(3.5, float(y.max()) + pad)
-    # Equal scales: give both axes the larger span, centred on the data.
-    half = max(x1 - x0, y1 - y0) / 2
-    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
-    return cx - half, cx + half, cy - half, cy + half
+    reach = float(np.nanmax(np.abs(np.concatenate([x, y])))) if x.size else 0.0
+    need = reach + pad + 0.06 * reach
+    half = ARENA_HALF if need <= ARENA_HALF else ARENA_HALF + ARENA_STEP * math.ceil(
+        (need - ARENA_HALF) / ARENA_STEP)
+    return -half, half, -half, half
+
+
+def arena_trajectory_trace(clickable: bool = False) -> int:
+    """The index of light 0's trajectory line in :func:`arena_figure` (after the click layer, if any)."""
+    return 1 if clickable else 0
+
+
+def arena_robot_trace(run, *, star_time: float | None = 10.0, clickable: bool = False) -> int:
+    """The index of the robot-at-time-t trace (the last) in :func:`arena_figure` of these arguments."""
+    star = star_time is not None and star_time <= run.t[-1] + 1e-9
+    return arena_trajectory_trace(clickable) + len(run.labels) + 1 + int(star) + 1
+
+
+def trajectory_style(i: int, focus: int | None) -> dict:
+    """Line width and opacity of light i's trajectory: thick and opaque when it is the focused one."""
+    wide = focus is not None and i == focus
+    return {"width": 3.5 if wide else 2, "opacity": 1.0 if (focus is None or wide) else 0.75}
+
+
+ROBOT_TRIANGLE = ((0.34, 0.0), (-0.22, 0.22), (-0.22, -0.22))
+"""The robot drawn as a shape: a triangle pointing along its facing, in model units (body frame,
+forward along +x; the body's radius is 0.25), so it keeps its size in the arena when zoomed."""
+
+
+def robot_path(x: float, y: float, alpha: float) -> str:
+    """The SVG path of the robot's triangle at (x, y) facing α (:data:`ROBOT_TRIANGLE`)."""
+    c, s = math.cos(alpha), math.sin(alpha)
+    points = [(x + c * u - s * v, y + s * u + c * v) for u, v in ROBOT_TRIANGLE]
+    return "M" + "L".join(f"{px:.4f},{py:.4f}" for px, py in points) + "Z"
+
+
+def robot_shapes(run, t: float) -> list[dict]:
+    """The robot on every light at time ``t`` as layout shapes (triangles in the light's colour):
+    the page moves them with a relayout, which redraws no trace."""
+    k = sample_at(run, t)
+    xs, ys, alpha = run.column("x")[:, k], run.column("y")[:, k], run.column("alpha")[:, k]
+    return [{"type": "path", "xref": "x", "yref": "y", "path": robot_path(float(x), float(y), float(a)),
+             "fillcolor": light_colour(h), "line": {"color": "#000000", "width": 1.5}, "layer": "above"}
+            for x, y, a, h in zip(xs, ys, alpha, run.labels, strict=True)]
+
+
+def pose_table(run, step: float = 0.05) -> dict:
+    """The robot's x, y and facing α on every light every ``step`` time units, for the page to move
+    the robot itself: {"dt", "n" (times), "lights", "triangle" (:data:`ROBOT_TRIANGLE`), and "x",
+    "y", "alpha" as base64 of little-endian float32, light-major}. The samples are recorded ones."""
+    import base64
+
+    stride = max(1, int(round(step / _sample_dt(run))))
+    k = np.arange(0, run.t.size, stride)
+
+    def pack(values) -> str:
+        return base64.b64encode(np.ascontiguousarray(values[:, k], dtype="<f4").tobytes()).decode()
+
+    return {"dt": float(run.t[k[1]] - run.t[0]) if k.size > 1 else step, "n": int(k.size),
+            "lights": len(run.labels), "triangle": [list(p) for p in ROBOT_TRIANGLE],
+            "x": pack(run.column("x")), "y": pack(run.column("y")), "alpha": pack(run.column("alpha"))}
 
 
 def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: int | None = None,
-                 clickable: bool = False, max_points: int = 1500, n_triangles: int = 40) -> go.Figure:
+                 clickable: bool = False, max_points: int = 1500, n_triangles: int = 40,
+                 robot_shapes_: bool = False) -> go.Figure:
     """The trajectories of a run in the arena (the paper's Figure 1), without a legend.
 
     Each light and its trajectory share a colour and the light is labelled
@@ -126,8 +195,9 @@ def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: 
     or None). t: where the robot is drawn (the last trace, see
     :data:`ARENA_ROBOT_TRACE`). focus: index of a light to draw thicker.
     clickable: add an invisible grid (the first trace) whose click events give
-    a point of the arena. Lines are thinned to about ``max_points`` per light;
-    about ``n_triangles`` facing triangles are drawn along each.
+    a point of the arena. robot_shapes_: draw the robot as layout shapes (:func:`robot_shapes`)
+    instead of the last trace, for a page that moves it with a relayout. Lines are thinned to about
+    ``max_points`` per light; about ``n_triangles`` facing triangles are drawn along each.
     """
     xs, ys, alpha = run.column("x"), run.column("y"), run.column("alpha")
     n_lights, n_samples = xs.shape
@@ -137,7 +207,7 @@ def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: 
     traces: list[dict] = []
 
     if clickable:
-        step = max(0.1, round((x1 - x0) / 120, 1))
+        step = max(0.1, math.ceil(round((x1 - x0) / 120 * 10, 6)) / 10)  # at most ~120 cells a side
         gx = np.round(np.arange(math.floor(x0 / step) * step, x1 + step, step), 2)
         gy = np.round(np.arange(math.floor(y0 / step) * step, y1 + step, step), 2)
         traces.append({
@@ -149,13 +219,15 @@ def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: 
         })
 
     for i in range(n_lights):
-        wide = focus is not None and i == focus
+        style = trajectory_style(i, focus)
         traces.append({
             "type": "scatter", "mode": "lines", "x": _f32(xs[i, index]), "y": _f32(ys[i, index]),
-            "line": {"color": colours[i], "width": 3.5 if wide else 2},
-            "opacity": 1.0 if (focus is None or wide) else 0.75,
+            "customdata": _f32(run.t[index]),
+            "line": {"color": colours[i], "width": style["width"]}, "opacity": style["opacity"],
             "name": f"light {run.labels[i]}", "legendgroup": f"light {run.labels[i]}",
-            "showlegend": False, "hoverinfo": "skip",
+            "showlegend": False,
+            "hovertemplate": "robot at (%{x:.2f}, %{y:.2f})<br>t = %{customdata:.2f}<extra>light "
+                             f"{run.labels[i]}</extra>",
         })
 
     # Facing triangles, every `every` samples, one trace for all lights.
@@ -183,13 +255,14 @@ def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: 
         "textfont": {"size": 16, "color": colours},
         "name": "light", "showlegend": True, "hoverinfo": "skip",
     })
-    pose = robot_pose(run, t)
-    traces.append({
-        "type": "scatter", "mode": "markers", "x": pose["x"], "y": pose["y"],
-        "marker": {"symbol": "triangle-up", "size": 17, "angle": pose["angle"], "color": colours,
-                   "line": {"width": 2, "color": "#000"}},
-        "name": "robot at t", "showlegend": True, "hoverinfo": "skip",
-    })
+    if not robot_shapes_:
+        pose = robot_pose(run, t)
+        traces.append({
+            "type": "scatter", "mode": "markers", "x": pose["x"], "y": pose["y"],
+            "marker": {"symbol": "triangle-up", "size": 17, "angle": pose["angle"], "color": colours,
+                       "line": {"width": 2, "color": "#000"}},
+            "name": "robot at t", "showlegend": True, "hoverinfo": "skip",
+        })
 
     layout = {
         "template": "plotly_white", "font": FONT,
@@ -197,10 +270,12 @@ def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: 
         "xaxis": _axis("x", range=[x0, x1], constrain="domain", zeroline=False),
         "yaxis": _axis("y", range=[y0, y1], scaleanchor="x", scaleratio=1, constrain="domain",
                        zeroline=False),
-        "hovermode": "closest", "dragmode": "pan" if not clickable else "zoom",
+        "hovermode": "closest", "dragmode": "pan" if not clickable else "zoom", "uirevision": "arena",
         "plot_bgcolor": "#ffffff", "paper_bgcolor": "#ffffff",
         "clickmode": "event",
     }
+    if robot_shapes_:
+        layout["shapes"] = robot_shapes(run, t)
     return _figure(traces, layout)
 
 
@@ -267,15 +342,27 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
         "shapes": [{"type": "line", "xref": "x", "yref": "paper", "x0": t, "x1": t, "y0": 0, "y1": 1,
                     "line": {"color": "#000000", "width": 1.5, "dash": "dot"}}],
     }
-    y_extra = {"y": {}, "y2": {}, "y3": {"range": [-2.05, 2.05]}, "y4": {}}
+    # Every range explicit: moving the cursor (a relayout of shape 0) then recomputes no autorange.
+    y_extra = {"y": {"range": _padded(traces[0:3])}, "y2": {"range": _padded(traces[3:6])},
+               "y3": {"range": [-2.05, 2.05]}, "y4": {"range": [N_NEURONS + 0.5, 0.5]}}
     for (title, axis), domain in zip(rows, domains, strict=True):
         name = "yaxis" + axis[1:]
         layout[name] = _axis(title, domain=list(domain), anchor="x", **y_extra[axis])
         layout[name]["title"]["font"] = {"size": 15}
     layout["yaxis4"].update(
-        tickvals=[1, 2, 9, 10], ticktext=["1 L in", "2 R in", "9 L mot", "10 R mot"], tickfont={"size": 12},
-        autorange="reversed")
+        tickvals=[1, 2, 9, 10], ticktext=["1 L in", "2 R in", "9 L mot", "10 R mot"], tickfont={"size": 12})
     return _figure(traces, layout)
+
+
+def _padded(traces: list[dict]) -> list[float]:
+    """The y range plotly's autorange gives these line traces (their span and 5% on each side)."""
+    values = np.concatenate([np.asarray(t["y"], dtype=float) for t in traces])
+    values = values[np.isfinite(values)]
+    lo, hi = (float(values.min()), float(values.max())) if values.size else (0.0, 1.0)
+    if hi - lo < 1e-9:
+        lo, hi = lo - 1.0, hi + 1.0
+    pad = 0.05 * (hi - lo)
+    return [lo - pad, hi + pad]
 
 
 def raincloud(runs: dict, *, squared: bool = False, window=(20.0, 50.0)) -> go.Figure:

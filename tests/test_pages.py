@@ -143,7 +143,9 @@ def test_update_view_draws_12_trajectories_and_their_time_series():
     assert out["time_max"] == 20.0  # the time slider's max
     assert out["query"].startswith("?solution=ancestor&interference=none&lam=0&duration=20&lights=clock")
     assert "Light 12 at (0, 3)" in text_of(out["series_title"])
-    assert out["view"]["n_traces"] == len(arena.data)
+    assert len(arena.layout.shapes) == 12  # the robot on each light, moved in the page by the time slider
+    poses = out["poses"]
+    assert poses["lights"] == 12 and poses["n"] == 401 and poses["dt"] == pytest.approx(0.05)
 
 
 def test_changing_lambda_or_the_function_changes_the_trajectories():
@@ -197,29 +199,121 @@ def test_one_light_and_the_arena_click():
     assert explore.place_light(None) == (no_update,) * 3
 
 
-def test_picking_a_solution_sets_its_evolution_condition():
-    assert explore.use_solution_condition("squared") == ("squared", 0.5)
-    assert explore.use_solution_condition("nope") == (no_update, no_update)
+def _triggered_by(monkeypatch, component_id):
+    monkeypatch.setattr(explore, "_triggered", lambda: component_id)
 
 
-def test_the_time_slider_patches_robot_and_cursor():
+def test_picking_a_solution_sets_its_evolution_condition_in_the_same_request(monkeypatch):
+    _triggered_by(monkeypatch, "ex-solution")
+    out = explore.update_view("squared", "none", 0.0, 20.0, "clock", 1.5, 1.5, 12, 0.0)
+    assert (out["interference"], out["lam"]) == ("squared", 0.5)
+    assert out["query"].startswith("?solution=squared&interference=squared&lam=0.5")
+    out = explore.update_view("nope", "none", 0.0, 20.0, "clock", 1.5, 1.5, 12, 0.0)
+    assert out["interference"] is no_update and "no solution called 'nope'" in text_of(out["message"])
+
+
+def test_a_focus_change_patches_only_the_arena_line_widths(monkeypatch):
+    first = explore.update_view(*CLOCK, 5.0)
+    _triggered_by(monkeypatch, "ex-focus")
+    values = list(CLOCK)
+    values[7] = 3
+    out = explore.update_view(*values, 5.0, "", *_no_extras(), first["view"])
+    assert isinstance(out["arena"], Patch)
+    operations = out["arena"].to_plotly_json()["operations"]
+    sets = {tuple(op["location"]): op["params"]["value"] for op in operations}
+    full = explore.update_view(*values, 5.0)["arena"]
+    for i, t in enumerate(full.data):
+        if t.type == "scatter" and t.mode == "lines":  # the Patch gives the lines the full figure's widths
+            assert sets[("data", i, "line", "width")] == t.line.width
+    assert sets[("data", 3, "line", "width")] == 3.5  # light 3, after the click layer
+    assert len(sets[("layout", "shapes")]) == 12  # and the robot where the slider is
+    assert "Light 3 at" in text_of(out["series_title"])
+
+
+def _no_extras():
+    return [[], "none", "mean", 0, "none", "right", 8, 0.5, 1]
+
+
+def test_lesions_and_probes_change_the_run_and_are_in_the_url():
+    intact = explore.update_view(*CLOCK, 0.0, "", *_no_extras())
+    blind = explore.update_view(*CLOCK, 0.0, "", ["environment-left"], "none", "mean", 0, "none", "right",
+                                8, 0.5, 1)
+    assert blind["message"] is None
+    left_env = next(t for t in blind["series"].data if t.name == "s (environment)" and t.yaxis == "y")
+    assert np.all(np.asarray(left_env.y) == 0)  # the left sensor is blind to the light
+    before = next(t for t in intact["arena"].data if t.name == "light 12").x
+    after = next(t for t in blind["arena"].data if t.name == "light 12").x
+    assert not np.allclose(before, after)
+    assert "lesions=environment-left" in blind["query"]
+    assert "left sensor blind to the light" in text_of(blind["summary"])
+    probed = explore.update_view(*CLOCK, 0.0, "", [], "3", "0", 5, "square", "left", 2, 1, 1)
+    assert "neuron=3&clamp=0&clamp_from=5&probe=left,square,2,1,1" in probed["query"]
+    assert "neuron 3 clamped to 0 from t = 5" in text_of(probed["summary"])
+    got, problems = state.from_query(dict(p.split("=") for p in probed["query"][1:].split("&")))
+    assert problems == [] and got.extras.neuron == 3 and got.extras.probe.kind == "square"
+    assert intact["query"] == explore.update_view(*CLOCK, 0.0)["query"]  # no extras: the old URL
+
+
+@pytest.mark.parametrize("extras, fragment", [
+    (["blind"], "lesion: unknown 'blind'"),
+    ([[], "12", "mean", 0], "neuron: expected a neuron 0..9"),
+    ([[], "none", "mean", 0, "square", "left", 30, 1, 1], "probe onset: 30 is not before the end"),
+    ([[], "none", "mean", 0, "square", "left", 2, 0, 1], "probe duration: must be > 0"),
+])
+def test_bad_lesions_and_probes_are_refused_with_a_message(extras, fragment):
+    extras = extras + _no_extras()[len(extras):]
+    out = explore.update_view(*CLOCK, 0.0, "", *extras)
+    assert out["arena"] is no_update and fragment in text_of(out["message"])
+
+
+def test_url_lesions_and_probe_restore_the_controls():
+    page = explore.layout(lesions="environment-left", probe="right,spike,4,0.5,1", neuron="9", clamp="mean",
+                          clamp_from="2")
+    assert find(page, "ex-lesions").value == ["environment-left"]
+    assert find(page, "ex-probe-kind").value == "spike" and find(page, "ex-probe-onset").value == 4
+    assert find(page, "ex-neuron").value == "9" and find(page, "ex-clamp-from").value == 2
+    assert find(page, "ex-extras").open is True
+    assert explore.layout().children and find(explore.layout(), "ex-extras").open is False
+    _, problems = state.from_query({"probe": "up,spike,1,1,1", "lesions": "blind"})
+    assert len(problems) == 2
+
+
+def test_every_f_names_its_lights_and_t():
     out = explore.update_view(*CLOCK, 0.0)
-    arena, series, query = explore.move_cursor(7.5, out["view"])
-    assert isinstance(arena, Patch) and isinstance(series, Patch)
-    assert "t=7.5" in query
-    assert explore.move_cursor(3.0, None) == (no_update,) * 3
+    assert re.search(r"evolved: F = \d\.\d{3} \(12 clock lights, T = 10\)", out["solution_info"])
+    assert re.match(r"This run: mean F = \d+\.\d{3} over 12 clock lights, T = 20", text_of(out["summary"]))
+    one = explore.update_view("ancestor", "none", 0.0, 20.0, "one", 1, 1, 1, 0.0)
+    assert "over 1 light, T = 20" in text_of(one["summary"])
+
+
+def test_the_arena_keeps_its_axes_and_hovers_the_robot_position():
+    short = ["ancestor", "none", 0.0, 0.5]  # the robot moves at most 1 length unit: all within the view
+    clock = explore.update_view(*short, "clock", 1.5, 1.5, 12, 0.0)["arena"]
+    one = explore.update_view(*short, "one", 1.2, 0.8, 1, 0.0)["arena"]
+    assert list(clock.layout.xaxis.range) == list(one.layout.xaxis.range) == [-6, 6]
+    assert list(clock.layout.yaxis.range) == [-6, 6]
+    line = next(t for t in one.data if t.name == "light 1")
+    assert "robot at (%{x:.2f}, %{y:.2f})" in line.hovertemplate and len(line.customdata) == len(line.x)
+    far = explore.update_view(*short, "one", 15, 0, 1, 0.0)["arena"]
+    assert far.layout.xaxis.range[1] >= 15.6  # a far light: the view grows to hold it
 
 
 def test_download_gives_every_sample_as_csv_or_parquet(monkeypatch):
     monkeypatch.setattr(explore.dash, "ctx", type("Ctx", (), {"triggered_id": "ex-download-csv"})())
     data, msg = explore.download(1, None, "ancestor", "none", 0.0, 2.0, "clock", 0, 0, 12)
-    assert msg is no_update and data["filename"] == "selfcause-ancestor-none-lam0-T2.csv"
+    assert msg is no_update and data["filename"] == "explore-ancestor-none-lam0-T2-clock.csv"
     header, *rows = data["content"].strip().splitlines()
     assert header.split(",")[:6] == ["light", "light_x", "light_y", "t", "x", "y"]
     assert len(rows) == 12 * 201
     monkeypatch.setattr(explore.dash, "ctx", type("Ctx", (), {"triggered_id": "ex-download-parquet"})())
     data, _ = explore.download(None, 1, "ancestor", "none", 0.0, 2.0, "one", 1, 1, 1)
     assert data["filename"].endswith(".parquet") and data["base64"] is True
+    assert data["filename"] == "explore-ancestor-none-lam0-T2-light1_1.parquet"
+    monkeypatch.setattr(explore.dash, "ctx", type("Ctx", (), {"triggered_id": "ex-download-csv"})())
+    data, _ = explore.download(1, None, "ancestor", "custom", 0.5, 2.0, "one", -1.5, 2, 1, "m*m",
+                               ["environment-left"], "3", "mean", 1, "spike", "right", 1, 0.5, 1)
+    assert re.fullmatch(r"explore-ancestor-custom-[0-9a-f]{8}-lam0.5-T2-light-1.5_2-environment-left-"
+                        r"neuron3meanfrom1-probe-right-spike-1-0.5-1\.csv", data["filename"])
     _, msg = explore.download(1, None, "ancestor", "none", 7.0, 2.0, "clock", 0, 0, 12)
     assert "lam: must be between 0 and 1" in text_of(msg)
 
