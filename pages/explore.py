@@ -409,7 +409,8 @@ clientside_callback(
     """
     function(t, poses, search) {
         const nu = window.dash_clientside.no_update;
-        if (t === null || t === undefined || !poses) { return nu; }
+        t = Number(t);
+        if (!poses || !Number.isFinite(t) || !(poses.n > 0)) { return nu; }
         const arena = document.querySelector('#ex-arena .js-plotly-plot');
         const series = document.querySelector('#ex-timeseries .js-plotly-plot');
         const k = Math.max(0, Math.min(poses.n - 1, Math.round(t / poses.dt)));
@@ -422,7 +423,7 @@ clientside_callback(
         }
         const c = poses.columns;
         const shapes = (arena && arena.layout && arena.layout.shapes) || [];
-        if (shapes.length === poses.lights) {
+        if (shapes.length === poses.lights && c.x.length === poses.lights * poses.n) {
             const edit = {};
             for (let i = 0; i < poses.lights; i++) {
                 const j = i * poses.n + k, x = c.x[j], y = c.y[j], co = Math.cos(c.alpha[j]),

@@ -23,6 +23,16 @@ from .helpers import (
 
 pytestmark = pytest.mark.browser
 
+ROBOT_JS = """
+const gd = document.querySelector('#ex-arena .js-plotly-plot');
+return gd && gd.layout ? (gd.layout.shapes || []).map(s => s.path) : [];
+"""
+
+
+def robot_paths(br):
+    """The robot's triangles on Explore's arena (layout shapes the time slider moves in the page)."""
+    return br.driver.execute_script(ROBOT_JS)
+
 def test_every_page_loads_without_console_errors(br):
     open_page(br, "/")
     br.wait_for_element_by_css_selector("mjx-container", timeout=15)  # MathJax typeset the equations
@@ -112,10 +122,12 @@ def test_bad_values_show_messages_and_never_break_the_page(br):
 
 def test_the_time_slider_moves_the_robot_and_the_cursor(br):
     open_explore(br, "/explore?duration=20&t=0")
-    start = trace(br, "ex-arena", "robot at t")["y"]
+    start = robot_paths(br)
+    assert len(start) == 12
     set_number(br, "#ex-time input[type=number]", 15)
     wait_for(lambda: plot(br, "ex-timeseries")["shapes"][0]["x0"] == 15, what="the cursor at t = 15")
-    wait_for(lambda: trace(br, "ex-arena", "robot at t")["y"] != start, what="the robot to move")
+    wait_for(lambda: robot_paths(br) != start, what="the robot to move")
+    wait_for(lambda: query(br)["t"] == "15", what="the URL's t")
     br.find_element("#ex-play").click()
     wait_for(lambda: plot(br, "ex-timeseries")["shapes"][0]["x0"] != 15, what="play to advance time")
     br.find_element("#ex-play").click()

@@ -1,0 +1,108 @@
+"""Explore in headless Chromium: lesions and probes change the run and live in the URL; the arena
+keeps its axes when the lights change and its hover gives the robot's position; F is labelled."""
+
+from __future__ import annotations
+
+import pytest
+from selenium.webdriver.common.action_chains import ActionChains
+from selenium.webdriver.common.by import By
+
+from .helpers import (
+    click,
+    console_errors,
+    open_explore,
+    open_page,
+    query,
+    text,
+    trajectories,
+    wait_for,
+)
+
+pytestmark = pytest.mark.browser
+
+LEFT_JS = """
+const gd = document.querySelector('#ex-timeseries .js-plotly-plot');
+if (!gd || !gd._fullData) { return null; }
+const t = gd._fullData.find(t => t.name === arguments[0] && t.yaxis === 'y');
+return t ? [Array.from(t.x).map(Number), Array.from(t.y).map(Number)] : null;
+"""
+
+RANGES_JS = """
+const gd = document.querySelector('#ex-arena .js-plotly-plot');
+return gd && gd._fullLayout ? [gd._fullLayout.xaxis.range, gd._fullLayout.yaxis.range] : null;
+"""
+
+
+def left_environment(br, name="s (environment)"):
+    """The left sensor's trace of this name in the time series (its values), or None."""
+    found = br.driver.execute_script(LEFT_JS, name)
+    return found[1] if found else None
+
+
+def left_trace(br, name):
+    return br.driver.execute_script(LEFT_JS, name)
+
+
+def line_12(br):
+    return next(t for t in trajectories(br) if t["name"] == "light 12")
+
+
+def test_a_lesion_blinds_the_left_sensor_changes_the_paths_and_survives_a_reload(br):
+    open_explore(br, "/explore?duration=20")
+    wait_for(lambda: left_environment(br) and max(left_environment(br)) > 0, what="the left sensor's light")
+    before = line_12(br)["x"]
+    click(br, "#ex-extras summary")
+    click(br, "#ex-lesions input[value='environment-left']")
+    wait_for(lambda: left_environment(br) and max(map(abs, left_environment(br))) == 0, timeout=20,
+             what="the left sensor's environmental stimulation to go to zero")
+    wait_for(lambda: line_12(br)["x"] != before, what="the trajectories to change")
+    wait_for(lambda: query(br).get("lesions") == "environment-left", what="the lesion in the URL")
+    assert "left sensor blind to the light" in text(br, "#ex-summary")
+    br.driver.refresh()
+    wait_for(lambda: len(trajectories(br)) == 12, timeout=20, what="the reloaded view")
+    wait_for(lambda: left_environment(br) and max(map(abs, left_environment(br))) == 0, timeout=20,
+             what="the reloaded run, still lesioned")
+    box = br.driver.find_element(By.CSS_SELECTOR, "#ex-lesions input[value='environment-left']")
+    assert box.is_selected()
+    assert console_errors(br) == []
+
+
+def test_a_probe_from_the_url_shows_in_the_left_sensor_from_its_onset(br):
+    open_page(br, "/explore?duration=20")
+    wait_for(lambda: left_trace(br, "s′ (mixed input)"), timeout=20, what="the time series")
+    _, plain = left_trace(br, "s′ (mixed input)")
+    open_page(br, "/explore?duration=20&probe=left,square,5,2,1")
+    wait_for(lambda: "square probe on the left sensor at t = 5" in text(br, "#ex-summary"), timeout=20,
+             what="the probe in the summary")
+    wait_for(lambda: left_trace(br, "s′ (mixed input)") and left_trace(br, "s′ (mixed input)")[1] != plain,
+             what="the probed trace")
+    times, probed = left_trace(br, "s′ (mixed input)")
+    for t, a, b in zip(times, plain, probed, strict=True):
+        if t < 5 - 1e-6:
+            assert a == b  # nothing before the onset
+        elif 5.1 < t < 6.9:
+            assert b > a + 0.5  # the square probe, A = 1, in the sensor's input while it lasts
+    assert query(br)["probe"] == "left,square,5,2,1"
+    assert br.driver.find_element(By.CSS_SELECTOR, "#ex-extras").get_attribute("open") is not None
+
+
+def test_the_arena_keeps_its_axes_and_hovers_the_robot_position(br):
+    open_explore(br, "/explore?duration=0.5")
+    clock = br.driver.execute_script(RANGES_JS)
+    click(br, "#ex-lights input[value='one']")
+    wait_for(lambda: len(trajectories(br)) == 1, what="one light")
+    assert br.driver.execute_script(RANGES_JS)[0] == clock[0]  # the x axis stays put
+    area = br.driver.find_element(By.CSS_SELECTOR, "#ex-arena .nsewdrag")
+    ActionChains(br.driver).move_to_element(area).move_by_offset(0, 0).perform()  # the start, (0, 0)
+    label = wait_for(lambda: [e.text for e in br.driver.find_elements(By.CSS_SELECTOR,
+                                                                       "#ex-arena .hovertext")],
+                     what="a hover label")
+    assert any("robot at (" in t and "t = 0." in t for t in label), label
+
+
+def test_every_f_says_its_lights_and_t(br):
+    open_explore(br, "/explore?duration=20")
+    wait_for(lambda: "evolved: F =" in text(br, "#ex-solution-info"), what="the evolved F")
+    assert "(12 clock lights, T = 10)" in text(br, "#ex-solution-info")
+    assert "This run: mean F =" in text(br, "#ex-summary") and "over 12 clock lights, T = 20" in text(
+        br, "#ex-summary")
