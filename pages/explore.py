@@ -403,16 +403,14 @@ def _summary(view):
 
 
 # The time slider moves the robot along its path and the cursor along the time series in the page:
-# no request, no new figure (Plotly.restyle of the robot trace and relayout of the cursor line, from
-# the poses the last view sent), and the URL's t follows.
+# no request, and no figure resent (Patches of the robot's shapes and the cursor line, from the poses
+# the last view sent); the URL's t follows.
 clientside_callback(
     """
     function(t, poses, search) {
         const nu = window.dash_clientside.no_update;
         t = Number(t);
-        if (!poses || !Number.isFinite(t) || !(poses.n > 0)) { return nu; }
-        const arena = document.querySelector('#ex-arena .js-plotly-plot');
-        const series = document.querySelector('#ex-timeseries .js-plotly-plot');
+        if (!poses || !Number.isFinite(t) || !(poses.n > 0)) { return [nu, nu, nu]; }
         const k = Math.max(0, Math.min(poses.n - 1, Math.round(t / poses.dt)));
         if (!poses.columns) {
             const decode = (b64) => {
@@ -422,63 +420,34 @@ clientside_callback(
             poses.columns = {x: decode(poses.x), y: decode(poses.y), alpha: decode(poses.alpha)};
         }
         const c = poses.columns;
-        const shapes = (arena && arena.layout && arena.layout.shapes) || [];
-        if (shapes.length === poses.lights && c.x.length === poses.lights * poses.n) {
-            const edit = {};
-            for (let i = 0; i < poses.lights; i++) {
-                const j = i * poses.n + k, x = c.x[j], y = c.y[j], co = Math.cos(c.alpha[j]),
-                      si = Math.sin(c.alpha[j]);
-                edit['shapes[' + i + '].path'] = 'M' + poses.triangle.map(
-                    ([u, v]) => (x + co * u - si * v).toFixed(4) + ',' + (y + si * u + co * v).toFixed(4))
-                    .join('L') + 'Z';
-            }
-            window.Plotly.relayout(arena, edit);
+        if (c.x.length !== poses.lights * poses.n) { return [nu, nu, nu]; }
+        const patch = (edits) => ({__dash_patch_update: '__dash_patch_update', operations: edits.map(
+            ([location, value]) => ({operation: 'Assign', location: location, params: {value: value}}))});
+        const edits = [];
+        for (let i = 0; i < poses.lights; i++) {
+            const j = i * poses.n + k, x = c.x[j], y = c.y[j], co = Math.cos(c.alpha[j]),
+                  si = Math.sin(c.alpha[j]);
+            edits.push([['layout', 'shapes', i, 'path'], 'M' + poses.triangle.map(
+                ([u, v]) => (x + co * u - si * v).toFixed(4) + ',' + (y + si * u + co * v).toFixed(4))
+                .join('L') + 'Z']);
         }
         const at = k * poses.dt;
-        if (series && series._fullLayout && (series.layout.shapes || []).length) {
-            window.Plotly.relayout(series, {'shapes[0].x0': at, 'shapes[0].x1': at});
+        const cursor = patch([[['layout', 'shapes', 0, 'x0'], at], [['layout', 'shapes', 0, 'x1'], at]]);
+        let query = nu;
+        if (typeof search === 'string') {
+            const text = String(Math.round(t * 1e6) / 1e6);
+            query = /[?&]t=/.test(search) ? search.replace(/([?&])t=[^&]*/, '$1t=' + text)
+                                          : search + (search ? '&' : '?') + 't=' + text;
         }
-        if (typeof search !== 'string') { return nu; }
-        const text = String(Math.round(t * 1e6) / 1e6);
-        return /[?&]t=/.test(search) ? search.replace(/([?&])t=[^&]*/, '$1t=' + text)
-                                     : search + (search ? '&' : '?') + 't=' + text;
+        return [patch(edits), cursor, query];
     }
     """,
+    Output(ID.arena, "figure", allow_duplicate=True),
+    Output(ID.timeseries, "figure", allow_duplicate=True),
     Output(URL.store, "data", allow_duplicate=True),
     Input(ID.time, "value"),
     State(ID.poses, "data"),
     State(URL.store, "data"),
-    prevent_initial_call=True,
-)
-
-
-clientside_callback(
-    """
-    function(n, disabled) {
-        if (!n) { return [true, '▶ Play']; }
-        const playing = disabled;  // it was stopped: start it
-        return [!playing, playing ? '❚❚ Pause' : '▶ Play'];
-    }
-    """,
-    Output(ID.interval, "disabled"),
-    Output(ID.play, "children"),
-    Input(ID.play, "n_clicks"),
-    State(ID.interval, "disabled"),
-)
-
-clientside_callback(
-    """
-    function(n, value, max) {
-        const step = max / 100;
-        let next = (value || 0) + step;
-        if (next > max + 1e-9) { next = 0; }
-        return Math.round(next * 100) / 100;
-    }
-    """,
-    Output(ID.time, "value", allow_duplicate=True),
-    Input(ID.interval, "n_intervals"),
-    State(ID.time, "value"),
-    State(ID.time, "max"),
     prevent_initial_call=True,
 )
 
