@@ -452,6 +452,37 @@ clientside_callback(
 )
 
 
+clientside_callback(
+    """
+    function(n, disabled) {
+        if (!n) { return [true, '▶ Play']; }
+        const playing = disabled;  // it was stopped: start it
+        return [!playing, playing ? '❚❚ Pause' : '▶ Play'];
+    }
+    """,
+    Output(ID.interval, "disabled"),
+    Output(ID.play, "children"),
+    Input(ID.play, "n_clicks"),
+    State(ID.interval, "disabled"),
+)
+
+clientside_callback(
+    """
+    function(n, value, max) {
+        const step = max / 100;
+        let next = (value || 0) + step;
+        if (next > max + 1e-9) { next = 0; }
+        return Math.round(next * 100) / 100;
+    }
+    """,
+    Output(ID.time, "value", allow_duplicate=True),
+    Input(ID.interval, "n_intervals"),
+    State(ID.time, "value"),
+    State(ID.time, "max"),
+    prevent_initial_call=True,
+)
+
+
 def _frame(solution, interference, lam, duration, mode, x, y, focus, psi="", *extra_values):
     """The data behind the plots, every sample of every light, as CSV or Parquet."""
     view = st.build_view(solution, interference, lam, duration, mode, x, y, focus, psi=psi,
