@@ -41,3 +41,10 @@ def text_of(component) -> str:
     if isinstance(component, (list, tuple)):
         return " ".join(text_of(c) for c in component)
     return text_of(getattr(component, "children", None))
+
+
+def upload_contents(data: bytes) -> str:
+    """``data`` as a dcc.Upload hands it to a callback (a base64 data URL)."""
+    import base64
+
+    return "data:application/json;base64," + base64.b64encode(data).decode()

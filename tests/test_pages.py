@@ -6,7 +6,6 @@ is built once here (it loads pages/ the way the running app does).
 
 from __future__ import annotations
 
-import base64
 import json
 import re
 from pathlib import Path
@@ -15,7 +14,7 @@ import numpy as np
 import pytest
 from conftest import served_genome as random_genome  # the served solutions
 from dash import Patch, no_update
-from pages_app import _app, find, text_of
+from pages_app import _app, find, text_of, upload_contents
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -24,10 +23,6 @@ pytestmark = pytest.mark.usefixtures("store")  # every test: its own shipped fol
 explore, library_page, model, state = _app()
 
 CLOCK = ["ancestor", "none", 0.0, 20.0, "clock", 1.5, 1.5, 12]
-
-
-def upload_contents(data: bytes) -> str:
-    return "data:application/json;base64," + base64.b64encode(data).decode()
 
 
 # --- Explore -------------------------------------------------------------------------
