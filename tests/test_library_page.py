@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import json
 
+import pytest
 from dash import no_update
-from test_pages import find, library_page, random_genome, store, text_of, upload_contents  # noqa: F401
+from test_pages import find, library_page, random_genome, text_of, upload_contents
 
 from selfcause.genome import Population, parse_population_text, save_population
+
+pytestmark = pytest.mark.usefixtures("store")  # every test: its own shipped folder and user store
 
 
 def _population_bytes(tmp_path, name="class run", size=4, seed=80, condition=("squared", 0.5, 20.0)):
@@ -37,7 +40,7 @@ def test_an_uploaded_population_is_picked_marked_and_downloads_whole(tmp_path):
     assert parse_population_text(data["content"]) == population
 
 
-def test_a_second_upload_of_the_same_file_names_the_entry_and_stores_nothing(tmp_path, store):  # noqa: F811
+def test_a_second_upload_of_the_same_file_names_the_entry_and_stores_nothing(tmp_path, store):
     content, _ = _population_bytes(tmp_path)
     first = library_page.upload(upload_contents(content), "up.json")
     again = library_page.upload(upload_contents(content), "up again.json")
