@@ -171,7 +171,7 @@ def _port(text: str) -> int:
 
 def build_parser(prog: str | None = None) -> argparse.ArgumentParser:
     parser = _OneLineParser(
-        prog=prog or ("app.py" if os.path.basename(sys.argv[0]) == "app.py" else "selfcause serve"),
+        prog=prog or ("app.py" if Path(sys.argv[0]).name == "app.py" else "selfcause serve"),
         description="Serve the selfcause explorer in the browser (Model, Explore, Rainclouds, Lesions, "
                     "Probes, Paper figures, Evolve, Library), with one background GA worker.")
     parser.add_argument("--host", default=None,

@@ -177,7 +177,8 @@ def _shares(view) -> list:
         lines.append(html.Div(f"{name.capitalize()}: light {s.light}, "
                               f"{_share_words(shares['light'], p, window)}; all 12 lights, "
                               f"{_share_words(shares['all'], p, window)}."))
-    return [*lines, html.Div(f"p = {p:g} is the sigmoid's threshold: ψ ≈ 0 below it (the census's " "below-threshold measure, here over this run).", className="hint")]
+    return [*lines, html.Div(f"p = {p:g} is the sigmoid's threshold: ψ ≈ 0 below it (the census's "
+                             "below-threshold measure, here over this run).", className="hint")]
 
 
 SHOWN = outputs(intact=(ID.intact, "figure"), lesioned=(ID.lesioned, "figure"),

@@ -80,7 +80,7 @@ Everything is integrated by Euler steps of $\Delta t = {dt:g}$ from $x = y = 0$,
 $+y$). Fitness (lower is better) is the time-weighted mean squared distance to the light,
 $F = \sum_k d_k^2 t_k / \sum_k t_k$. A genetic algorithm evolved $\tau$, $\beta$ and $\omega$: first without
 interference (the **ancestor**), then with each interference function at $\lambda = 0.5$.
-"""  # noqa: E501
+"""
 
 
 def _fmt(text: str) -> str:

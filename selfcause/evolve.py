@@ -24,6 +24,7 @@ import functools
 import os
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -110,7 +111,7 @@ def _prepare(config: EvolveConfig) -> tuple[dict, Population | None]:
     record = {
         "interference": condition.interference, "lam": condition.lam, "duration": condition.duration,
         "generations": run.generations, "seed": run.seed, "population_size": run.population_size,
-        "mutation": run.mutation, "from": "random" if run.start is None else os.path.basename(run.start),
+        "mutation": run.mutation, "from": "random" if run.start is None else Path(run.start).name,
         "from_sha256": None if start is None else population_digest(*start.arrays()), "name": config.run_name,
     }
     if condition.psi:  # only for a custom ψ, so the records of built-in runs are unchanged

@@ -144,7 +144,8 @@ class JobStore:
         return sorted((r for r in records if r is not None), key=lambda r: r["number"])
 
     def _highest_run_folder(self) -> int:
-        numbers = [int(m.group(1)) for m in map(_JOB_FOLDER.match, os.listdir(self.runs)) if m]
+        names = (p.name for p in self.runs.iterdir())
+        numbers = [int(m.group(1)) for m in map(_JOB_FOLDER.match, names) if m]
         return max(numbers, default=0)
 
     def submit(self, spec: JobSpec, start_name: str | None = None) -> str:
@@ -179,7 +180,7 @@ class JobStore:
                     shutil.rmtree(run_dir, ignore_errors=True)  # the empty folder made just now
                     raise
                 stored["start"] = str(run_dir / "start.json")
-                stored["start_name"] = start_name or os.path.basename(spec.start)
+                stored["start_name"] = start_name or Path(spec.start).name
             record = {"id": job_id, "number": number, "state": "queued", "spec": stored,
                       "submitted": time.time(), "started": None, "finished": None, "error": None,
                       "worker": None, "heartbeat": None, "cancel": False, "generation": 0,
@@ -330,7 +331,7 @@ class JobStore:
 def _process_start(pid: int) -> str | None:
     """The kernel's start time of a process, so a reused pid is not mistaken for a live worker."""
     try:
-        with open(f"/proc/{pid}/stat") as fh:
+        with Path(f"/proc/{pid}/stat").open() as fh:
             return fh.read().rsplit(")", 1)[1].split()[19]
     except (OSError, IndexError):
         return None
@@ -362,7 +363,7 @@ def _worker_alive(worker: dict | None, heartbeat: float | None, now: float) -> b
 
 def _is_zombie(pid: int) -> bool:
     try:
-        with open(f"/proc/{pid}/stat") as fh:
+        with Path(f"/proc/{pid}/stat").open() as fh:
             return fh.read().rsplit(")", 1)[1].split()[0] in ("Z", "X")
     except (OSError, IndexError):
         return False
@@ -377,7 +378,7 @@ class _exclusive:
     def __enter__(self):
         import fcntl
 
-        self.handle = open(self.path, "a+")  # noqa: SIM115 - closed in __exit__
+        self.handle = Path(self.path).open("a+")  # closed in __exit__
         fcntl.flock(self.handle, fcntl.LOCK_EX)
         return self
 

@@ -179,7 +179,7 @@ class Worker:
         provenance = {"job": job_id, "interference": spec.interference, "lam": spec.lam,
                       "duration": spec.duration, "generations": spec.generations, "seed": spec.seed,
                       "population_size": spec.population_size,
-                      "start": os.path.basename(spec.start) if spec.start != "random" else "random"}
+                      "start": Path(spec.start).name if spec.start != "random" else "random"}
         condition = {"interference": spec.interference, "lam": spec.lam, "duration": spec.duration}
         if spec.psi:
             provenance["psi"] = condition["psi"] = spec.psi

@@ -241,7 +241,7 @@ class Solution:
         return {
             "id": self.id, "name": self.name, "source": self.source, "condition": self.condition,
             "fitness": self.fitness, "provenance": self.provenance,
-            "file": os.path.basename(self.path), "added": self.added,
+            "file": Path(self.path).name, "added": self.added,
             "members": self.members, "kind": self.kind, "digest": self.digest,
         }
 
@@ -356,7 +356,7 @@ class Library:
             if fcntl is None:  # pragma: no cover
                 yield
                 return
-            with open(self.store_dir / "index.lock", "a+") as handle:
+            with (self.store_dir / "index.lock").open("a+") as handle:
                 fcntl.flock(handle, fcntl.LOCK_EX)
                 try:
                     yield
@@ -580,7 +580,9 @@ class Library:
         file name without ``.json``. A bad file raises :class:`GenomeFileError` naming the problem,
         and nothing is stored.
         """
-        source = os.path.basename(str(filename or "<upload>"))[:100] or "<upload>"
+        # An upload's name is text from the client, not a path here: basename("a/") is "" (so "<upload>"),
+        # Path("a/").name is "a"; splitext("pop.") drops the dot, Path("pop.").stem keeps it (3.11).
+        source = os.path.basename(str(filename or "<upload>"))[:100] or "<upload>"  # noqa: PTH119
         size = len(content)
         if size > MAX_UPLOAD_BYTES:
             raise GenomeFileError(f"file too large ({size:,} bytes; the limit is {MAX_UPLOAD_BYTES:,})",
@@ -597,7 +599,7 @@ class Library:
         existing = self.find_content(content_digest(population))
         if existing is not None:
             return UploadOutcome(existing.id, existing.name, False, existing.source)
-        stem = os.path.splitext(source)[0] if source != "<upload>" else "upload"
+        stem = os.path.splitext(source)[0] if source != "<upload>" else "upload"  # noqa: PTH122 (see source)
         provenance = f"uploaded as {source} on {_now()[:10]}"
         if is_genome:
             genome = population[0]
@@ -649,7 +651,7 @@ class Library:
             records = self._read_index() or []
             self._write_index([r for r in records if r.get("id") != solution_id])
             with contextlib.suppress(FileNotFoundError):
-                os.unlink(solution.path)
+                Path(solution.path).unlink()
 
     def export(self, solution: str | Solution) -> tuple[str, str]:
         """(file name, JSON text) of what a download of the solution gives: a population's whole file

@@ -19,11 +19,13 @@ A run folder holds:
 from __future__ import annotations
 
 import csv
+import errno
 import hashlib
 import io
 import json
 import os
 from collections.abc import Callable
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -96,15 +98,21 @@ def record_condition(record: dict) -> Condition:
 # --- checkpoints ----------------------------------------------------------------------
 
 
+def _in(out_dir: str | os.PathLike, name: str) -> str:
+    """The file ``name`` in ``out_dir``, spelled as messages and errors show it: ``out_dir`` as the user
+    gave it (``./run/``), which ``Path`` would normalise (``run``)."""
+    return os.path.join(out_dir, name)  # noqa: PTH118 - the text shown, see above
+
+
 def run_exists(out_dir: str | os.PathLike) -> bool:
     """True if ``out_dir`` holds (part of) a run: a checkpoint, history or population file."""
-    return any(os.path.exists(os.path.join(out_dir, name)) for name in RUN_FILES)
+    return any((Path(out_dir) / name).exists() for name in RUN_FILES)
 
 
 def has_checkpoint(out_dir: str | os.PathLike) -> bool:
     """True if ``out_dir`` holds a checkpoint that :func:`selfcause.evolve.evolve` with resume=True
     can continue."""
-    return os.path.isfile(os.path.join(os.fsdecode(out_dir), CHECKPOINT_FILE))
+    return (Path(os.fsdecode(out_dir)) / CHECKPOINT_FILE).is_file()
 
 
 def checkpoint_generation(out_dir: str | os.PathLike) -> int:
@@ -118,32 +126,38 @@ def make_run_folder(out_dir: str, record: dict, state: GAState) -> None:
     if run_exists(out_dir):
         raise RunFolderError(f"{out_dir}: holds a run already; continue it with --resume "
                              f"or choose another --out")
-    if os.path.exists(out_dir) and not os.path.isdir(out_dir):
+    if Path(out_dir).exists() and not Path(out_dir).is_dir():
         raise RunFolderError(f"{out_dir}: exists and is not a folder")
+    if not os.fsdecode(out_dir):  # os.makedirs("") failed; Path("") is the current folder
+        raise RunFolderError(f"{out_dir}: cannot create the folder ({os.strerror(errno.ENOENT)})")
     try:
-        os.makedirs(out_dir, exist_ok=True)
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise RunFolderError(f"{out_dir}: cannot create the folder ({exc.strerror or exc})") from None
-    _write_atomic(os.path.join(out_dir, HISTORY_FILE), _history_header())
+    _write_atomic(_in(out_dir, HISTORY_FILE), _history_header())
     write_checkpoint(out_dir, record, state, [], 0)
 
 
 def rewrite_history(out_dir: str, history: list[GenerationStats]) -> None:
     """history.csv as exactly these rows (a resume: an old-format run's history moves out of its
     checkpoint, and rows a crash left after the last checkpoint go)."""
-    _write_atomic(os.path.join(out_dir, HISTORY_FILE), history_csv(history))
+    _write_atomic(_in(out_dir, HISTORY_FILE), history_csv(history))
 
 
-def read_json(path: str, missing: Callable[[], Exception],
+def read_json(path: str | os.PathLike, missing: Callable[[], Exception],
               unreadable: Callable[[Exception], Exception]) -> Any:
     """The JSON value in the file ``path``; raises ``missing()`` if there is none, and
     ``unreadable(exc)`` if it cannot be read or parsed."""
     try:
-        with open(path, "rb") as fh:
+        with Path(path).open("rb") as fh:
             return json.loads(fh.read())
     except FileNotFoundError:
         raise missing() from None
-    except (OSError, ValueError) as exc:
+    except OSError as exc:
+        if exc.filename is not None:  # as given: Path.open reports it normalised (no "./")
+            exc.filename = os.fsdecode(path)
+        raise unreadable(exc) from None
+    except ValueError as exc:
         raise unreadable(exc) from None
 
 
@@ -158,21 +172,21 @@ def write_checkpoint(out_dir: str, record: dict, state: GAState, history: list[G
     checkpoint does not count, which a resume cuts off."""
     rows = history[written:]
     if rows:
-        with open(os.path.join(out_dir, HISTORY_FILE), "ab") as fh:
+        with Path(_in(out_dir, HISTORY_FILE)).open("ab") as fh:
             fh.write(_history_lines(rows))
             fh.flush()
             os.fsync(fh.fileno())
     checkpoint = {"format": CHECKPOINT_FORMAT, "config": record, "state": state.to_json_dict(),
                   "history_rows": len(history)}
-    _write_atomic(os.path.join(out_dir, CHECKPOINT_FILE), _dumps(checkpoint))
+    _write_atomic(_in(out_dir, CHECKPOINT_FILE), _dumps(checkpoint))
     return len(history)
 
 
 def _read_history(out_dir: str, rows: int) -> list[GenerationStats]:
     """The first ``rows`` rows of history.csv (what a checkpoint counts); rows after them are ignored."""
-    path = os.path.join(out_dir, HISTORY_FILE)
+    path = _in(out_dir, HISTORY_FILE)
     try:
-        with open(path, "rb") as fh:
+        with Path(path).open("rb") as fh:
             lines = fh.read().split(b"\n")
     except OSError as exc:
         raise RunFolderError(f"{path}: cannot read the run's history ({exc.strerror or exc})") from None
@@ -201,7 +215,7 @@ def read_checkpoint(out_dir: str | os.PathLike) -> tuple[dict, GAState, list[Gen
     """(the run's record of settings, its GA state, its history so far) from ``out_dir``'s checkpoint
     (and, for a ``selfcause.checkpoint/2`` file, the history.csv rows it counts)."""
     out_dir = os.fsdecode(out_dir)
-    path = os.path.join(out_dir, CHECKPOINT_FILE)
+    path = _in(out_dir, CHECKPOINT_FILE)
     data = read_json(path, lambda: RunFolderError(f"{out_dir}: no {CHECKPOINT_FILE} to resume from"),
                      lambda exc: RunFolderError(f"{path}: cannot read the checkpoint ({exc})"))
     if not isinstance(data, dict) or data.get("format") not in (CHECKPOINT_FORMAT, OLD_CHECKPOINT_FORMAT):
@@ -306,7 +320,7 @@ def finish_run(out_dir: str, record: dict, state: GAState) -> tuple[Population, 
                               name=f"{name}-0",
                               meta={"provenance": {**_provenance(record), "rank": 0},
                                     "fitness_lights": "clock", "fitness": float(fitness[order[0]])})
-    save_population(os.path.join(out_dir, POPULATION_FILE), population)
-    save_genome(os.path.join(out_dir, BEST_FILE), best)
+    save_population(_in(out_dir, POPULATION_FILE), population)
+    save_genome(_in(out_dir, BEST_FILE), best)
     return population, best
 

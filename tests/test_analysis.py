@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 from conftest import random_genome
@@ -91,7 +93,7 @@ def test_only_the_orbit_phase_counts():
 
 
 def test_orbit_input_is_checked():
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="speed and distance: two 1-D arrays of the same length"):
         classify_orbit(np.zeros(5), np.zeros(4))
 
 
@@ -236,7 +238,7 @@ def test_threshold_shares_are_the_census_measure_per_side_and_per_light():
     mask = (run.t >= 2.0 - 1e-9) & (run.t <= 6.0 + 1e-9)
     expected = float(np.mean(np.abs(run.column("motor_left")[4, mask]) < 0.5))
     assert threshold_shares(light, (2.0, 6.0))["left"] == expected
-    with pytest.raises(ValueError, match="light: expected an index 0..11"):
+    with pytest.raises(ValueError, match=re.escape("light: expected an index 0..11")):
         one_light(run, 12)
 
 

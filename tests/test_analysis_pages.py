@@ -346,7 +346,7 @@ def _lines(fig):
 def test_removing_the_squared_solutions_left_interference_loses_half_the_lights():
     """data/populations/README.md: intact 12 of 12 within 0.5 at t = 20, without left interference 6 of 12."""
     out = lesions.update("squared", ["interference-left"], 20, 0.5, "own", 0.5)
-    intact, lesioned, title_a, title_b, table, key, note, msg, query = (out[name] for name in (
+    intact, lesioned, title_a, title_b, table, _key, note, msg, query = (out[name] for name in (
         "intact", "lesioned", "intact_title", "lesioned_title", "table", "key", "condition", "message",
         "query"))
     assert msg is None
@@ -600,7 +600,8 @@ def test_each_paper_figure_is_drawn_live(number):
     fig = _analysis_paper.BY_NUMBER[number]
     for part in fig.parts:
         drawn, note = paper.draw({"type": "pf-graph", "index": f"{number}-{part}"})
-        assert drawn is not no_update and len(drawn.data) > 0, text_of(note)
+        assert drawn is not no_update, text_of(note)
+        assert len(drawn.data) > 0, text_of(note)
 
 
 @pytest.mark.parametrize(("number", "columns", "rows"), [

@@ -68,7 +68,8 @@ def test_an_oversize_upload_is_refused_with_a_message_before_it_is_read(tmp_path
         huge = "data:application/json;base64," + "A" * 60_000_000
         status, reply = dash_post(url, output, {"lib-upload.contents": huge},
                                   {"lib-upload.filename": "big.json"})
-        assert status == 200 and "file too large" in text_of(reply), reply
+        assert status == 200, reply
+        assert "file too large" in text_of(reply), reply
         assert rss_tree(app.pid) - before < 40_000_000  # never read into memory
         with urllib.request.urlopen(url + "/library", timeout=30) as page:
             assert page.status == 200

@@ -35,7 +35,8 @@ def test_a_sigkilled_app_worker_is_reaped_and_replaced_and_its_job_resumes(tmp_p
         wait_for(lambda: _pid_gone(first), timeout=30)  # the app reaped it: no zombie left behind
         record = wait_for(lambda: (r := state_of(home, job_id))["state"] in ("done", "failed") and r,
                           timeout=300)
-        assert record["state"] == "done" and record["resumed"] == 1, record
+        assert record["state"] == "done", record
+        assert record["resumed"] == 1, record
         behind = store.submit(JobSpec(generations=10, seed=4, **SMALL))  # the queue goes on
         wait_for(lambda: state_of(home, behind)["state"] == "done", timeout=120)
         store.close()

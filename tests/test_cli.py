@@ -191,7 +191,8 @@ def test_module_entry_point_runs():
     for module in ("selfcause.cli", "selfcause"):
         result = subprocess.run([sys.executable, "-m", module, "--help"], capture_output=True,
                                 text=True, timeout=60)
-        assert result.returncode == 0 and "simulate" in result.stdout, module
+        assert result.returncode == 0, module
+        assert "simulate" in result.stdout, module
     bad = subprocess.run([sys.executable, "-m", "selfcause", "simulate"], capture_output=True, text=True,
                          timeout=60)
     assert bad.returncode == 2
@@ -228,7 +229,7 @@ def test_serve_starts_the_app_from_any_folder(tmp_path):
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    with open(tmp_path / "serve.log", "wb") as log:
+    with (tmp_path / "serve.log").open("wb") as log:
         proc = subprocess.Popen(["selfcause", "serve", "--port", str(port), "--no-worker"], cwd=tmp_path,
                                 stdout=log, stderr=subprocess.STDOUT)
     try:
@@ -240,7 +241,8 @@ def test_serve_starts_the_app_from_any_folder(tmp_path):
                     break
             except OSError:
                 log_text = (tmp_path / "serve.log").read_text()
-                assert proc.poll() is None and time.monotonic() < deadline, log_text
+                assert proc.poll() is None, log_text
+                assert time.monotonic() < deadline, log_text
                 time.sleep(0.3)
     finally:
         proc.terminate()

@@ -92,7 +92,7 @@ def test_a_hook_can_stop_a_run_and_a_resume_matches_an_uninterrupted_run(tmp_pat
     assert not stopped.completed
     assert stopped.generation == 11
     assert stopped.population is None
-    assert not os.path.exists(tmp_path / "stopped" / "population.json")
+    assert not (tmp_path / "stopped" / "population.json").exists()
     _, state, history = read_checkpoint(tmp_path / "stopped")
     assert state.generation == 11
     assert len(history) == 11
@@ -151,7 +151,7 @@ def test_sigkill_mid_run_then_resume_gives_the_files_of_an_uninterrupted_run(tmp
     assert process.returncode == -signal.SIGKILL, "the run ended before it could be killed"
     _, state, _ = read_checkpoint(tmp_path / "killed")
     assert 100 <= state.generation < 1000
-    assert not os.path.exists(tmp_path / "killed" / "population.json")
+    assert not (tmp_path / "killed" / "population.json").exists()
 
     resumed = subprocess.run([*command, "--resume"], capture_output=True, text=True, env=env)
     assert resumed.returncode == 0, resumed.stderr
@@ -167,7 +167,8 @@ def test_sigkill_mid_run_then_resume_gives_the_files_of_an_uninterrupted_run(tmp
 def one_line_error(capsys, argv, *fragments):
     code, _, err = run_cli(capsys, argv)
     assert code == 2
-    assert err.count("\n") == 1 and err.startswith("selfcause "), err
+    assert err.count("\n") == 1, err
+    assert err.startswith("selfcause "), err
     for fragment in fragments:
         assert fragment in err, err
     return err
@@ -230,7 +231,7 @@ def test_a_stopped_run_resumed_with_more_generations_matches_the_longer_run(tmp_
 def test_bad_flags_are_one_line_errors_and_write_nothing(tmp_path, capsys, extra, fragment):
     out = tmp_path / "run"
     one_line_error(capsys, evolve_args(out, generations=3) + extra, fragment)
-    assert not os.path.exists(out)
+    assert not out.exists()
 
 
 def test_start_from_a_population_file(tmp_path, capsys):
@@ -261,7 +262,7 @@ def test_config_errors_from_the_library_are_value_errors(tmp_path):
     (tmp_path / "file").write_text("x")
     with pytest.raises(RunFolderError, match="not a folder"):
         evolve(EvolveConfig(**SMALL), tmp_path / "file")
-    assert not os.path.exists(tmp_path / "x")
+    assert not (tmp_path / "x").exists()
 
 
 # --- progress bar -----------------------------------------------------------------------
@@ -296,11 +297,13 @@ def test_reproduce_pipeline_ships_ancestor_replicates_and_solutions(tmp_path, mo
     lines = []
     result = reproduce(tmp_path / "out", quick=True, log=lines.append)
     out = tmp_path / "out"
-    names = sorted(os.listdir(out))
+    names = sorted(p.name for p in out.iterdir())
     conditions = ("control", "sigmoid", "squared", "sinusoidal")
-    expected = ["ancestor.json", "history", *sorted([f"{c}.json" for c in conditions] + [f"{c}-r{r}.json" for c in conditions for r in range(1, 6)])]
+    expected = ["ancestor.json", "history",
+                *sorted([f"{c}.json" for c in conditions]
+                        + [f"{c}-r{r}.json" for c in conditions for r in range(1, 6)])]
     assert names == sorted(expected)
-    assert len(os.listdir(out / "history")) == 21
+    assert len(list((out / "history").iterdir())) == 21
     ancestor = load_population(out / "ancestor.json")
     assert (ancestor.meta["seed"], ancestor.meta["generations"], ancestor.meta["from"]) == (
         evolve_module.ANCESTOR_SEED, 3, "random")
@@ -317,7 +320,7 @@ def test_reproduce_pipeline_ships_ancestor_replicates_and_solutions(tmp_path, mo
         assert solution.meta["condition"]["interference"] == evolve_module.CONDITIONS[c].interference
         assert result.solutions[c]["check"]["far"].shape == (12,)
     assert any(line.startswith("total:") for line in lines)
-    assert not os.path.exists(out / ".work")
+    assert not (out / ".work").exists()
     assert set(result.seconds) >= {"ancestor", "total"}
 
 

@@ -8,7 +8,6 @@ checkpoint-rewriting code wrote (a census is being computed with it); runs check
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 import textwrap
@@ -64,16 +63,16 @@ def test_the_checkpoint_does_not_grow_with_the_run(tmp_path):
 
     def watch(stats, _state):  # the hook runs before its own generation's checkpoint: see the last one
         if stats.generation - 1 in (20, 40, 150):
-            sizes[stats.generation - 1] = os.path.getsize(tmp_path / "run" / "checkpoint.json")
+            sizes[stats.generation - 1] = (tmp_path / "run" / "checkpoint.json").stat().st_size
 
     evolve(CONFIG, tmp_path / "run", hook=watch, checkpoint_every=10)
-    sizes[160] = os.path.getsize(tmp_path / "run" / "checkpoint.json")
+    sizes[160] = (tmp_path / "run" / "checkpoint.json").stat().st_size
     assert max(sizes.values()) < 1.2 * min(sizes.values()), sizes  # state only, no history
 
 
 def test_an_old_format_checkpoint_resumes_to_the_files_of_an_uninterrupted_run(tmp_path):
     write_old_checkpoint(tmp_path / "old", 70)
-    record, state, history = read_checkpoint(tmp_path / "old")
+    _record, state, history = read_checkpoint(tmp_path / "old")
     assert state.generation == 70
     assert len(history) == 70
     evolve(CONFIG, tmp_path / "old", resume=True, checkpoint_every=50)
@@ -134,9 +133,9 @@ def test_a_history_shorter_than_its_checkpoint_is_refused_with_one_line(tmp_path
     evolve(CONFIG, folder, hook=stop, checkpoint_every=50)
     lines = read(folder, "history.csv").splitlines(keepends=True)
     (folder / "history.csv").write_bytes(b"".join(lines[:30]))
-    with pytest.raises(RunFolderError, match="history.csv.*29 generations.*60"):
+    with pytest.raises(RunFolderError, match=r"history.csv.*29 generations.*60"):
         evolve(CONFIG, folder, resume=True)
-    assert not os.path.exists(folder / "population.json")
+    assert not (folder / "population.json").exists()
 
 
 def test_resuming_a_finished_run_rewrites_the_same_files(tmp_path):

@@ -18,7 +18,7 @@ FORM = dict(interference="squared", lam=0.5, duration=2, generations=5, seed=3, 
 
 
 @pytest.fixture(autouse=True)
-def home(tmp_path, monkeypatch, store):  # noqa: F811 - `store` (test_pages) makes the data folders
+def home(tmp_path, monkeypatch, store):  # `store` (conftest) makes the data folders
     monkeypatch.setenv("SELFCAUSE_HOME", str(tmp_path / "home"))
     evolve._STORES.clear()
     yield tmp_path / "home"

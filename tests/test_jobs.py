@@ -8,6 +8,7 @@ import re
 import signal
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from jobs_helpers import (
@@ -161,7 +162,7 @@ def test_a_start_population_of_the_wrong_size_is_refused(home, tmp_path):
     path = tmp_path / "start.json"
     save_population(path, Population(tuple(random_genome(s) for s in range(4))))
     store = JobStore(home)
-    with pytest.raises(JobError, match="start population.*4 genomes"):
+    with pytest.raises(JobError, match=r"start population.*4 genomes"):
         store.submit(JobSpec(generations=5, seed=1, start=str(path), **SMALL))
     job_id = store.submit(JobSpec(generations=5, seed=1, start=str(path),
                                   **dict(SMALL, population_size=4)))
@@ -236,7 +237,7 @@ def test_worker_exits_when_its_parent_is_gone(home):
             os.kill(pid, 0)
         except ProcessLookupError:
             return True
-        with open(f"/proc/{pid}/stat") as fh:
+        with Path(f"/proc/{pid}/stat").open() as fh:
             return fh.read().split()[2] == "Z"
 
     wait_for(gone, timeout=30)

@@ -111,7 +111,8 @@ def test_no_row_of_the_store_holds_a_pickle(home):
     rows = _rows(home)
     assert len(rows) >= 3
     for key, raw, mode, value in rows:
-        assert raw == 1 and isinstance(key, str), key  # keys are plain text
+        assert raw == 1, key
+        assert isinstance(key, str), key  # keys are plain text
         assert mode != 4, key  # diskcache's MODE_PICKLE
         assert not value.startswith(b"\x80"), key  # a pickle's protocol header
         json.loads(value)
@@ -138,7 +139,8 @@ def test_a_pickle_planted_in_the_store_is_refused_not_run(home, tmp_path):
     listing = subprocess.run([sys.executable, "-m", "selfcause.cli", "jobs", "list", "--home", str(home)],
                              capture_output=True, text=True, timeout=60)
     assert not marker.exists()
-    assert listing.returncode == 2 and len(listing.stderr.strip().splitlines()) == 1, listing.stderr
+    assert listing.returncode == 2, listing.stderr
+    assert len(listing.stderr.strip().splitlines()) == 1, listing.stderr
     assert "refusing to decode it" in listing.stderr
     with pytest.raises(ValueError, match="refusing to decode it"):
         JobStore(home).list()
@@ -233,7 +235,7 @@ def _old_store(home):
 
 
 def test_a_queue_written_by_the_pickling_version_is_rewritten_as_json(home):
-    record, rows = _old_store(home)
+    _record, rows = _old_store(home)
     store = JobStore(home)
     assert store.get("job-0001")["state"] == "done"
     assert store.progress("job-0001") == rows
@@ -241,7 +243,9 @@ def test_a_queue_written_by_the_pickling_version_is_rewritten_as_json(home):
     assert store.submit(JobSpec(generations=5, seed=1, **SMALL)) == "job-0002"
     store.close()
     for key, raw, mode, value in _rows(home):
-        assert raw == 1 and mode != 4 and not value.startswith(b"\x80"), key
+        assert raw == 1, key
+        assert mode != 4, key
+        assert not value.startswith(b"\x80"), key
     assert list((home / "jobs").glob("queue.pickled-*"))  # the old store is kept aside
 
 
@@ -260,7 +264,8 @@ def test_an_old_queue_holding_more_than_plain_data_is_refused_and_left_alone(hom
     old.close()
     result = subprocess.run([sys.executable, "-m", "selfcause.cli", "jobs", "list", "--home", str(home)],
                             capture_output=True, text=True, timeout=60)
-    assert result.returncode == 2 and len(result.stderr.strip().splitlines()) == 1, result.stderr
+    assert result.returncode == 2, result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1, result.stderr
     assert "not plain data" in result.stderr
     assert not marker.exists()
     assert not list((home / "jobs").glob("queue.pickled-*"))

@@ -9,10 +9,11 @@
 
 from __future__ import annotations
 
-import os
 import sys
+from pathlib import Path
 
 from ..ga import MUTATION
+from ..paths import absolute
 from .common import (
     UsageError,
     add_condition_args,
@@ -102,7 +103,7 @@ def _expected(args) -> dict:
         from ..genome import load_population
         from ..run_folder import population_digest
 
-        expect["from"] = os.path.basename(args.start)
+        expect["from"] = Path(args.start).name
         expect["from_sha256"] = population_digest(*load_population(args.start).arrays())
     return expect
 
@@ -111,12 +112,12 @@ def cmd_evolve(args) -> None:
     from ..evolve import EvolveConfig, checkpoint_generation, continue_run, evolve, read_checkpoint
 
     both = args.dir is not None and args.out is not None
-    if both and os.path.abspath(args.dir) != os.path.abspath(args.out):
+    if both and absolute(args.dir) != absolute(args.out):
         raise UsageError(f"DIR {args.dir} and --out {args.out}: name the run folder once")
     out = args.out if args.out is not None else args.dir
     if out is None:
         raise UsageError("--out: give the run folder (--out DIR, or DIR)")
-    if args.start is not None and not os.path.isfile(args.start):
+    if args.start is not None and not Path(args.start).is_file():
         raise UsageError(f"--from: {args.start}: no such file")
     if args.resume:
         total = args.generations if args.generations is not None else read_checkpoint(out)[0]["generations"]
@@ -142,7 +143,7 @@ def cmd_evolve(args) -> None:
             bar.close()
     best = result.population.meta["fitness"][0]
     done = len(result.history)
-    print(f"wrote {os.path.join(out, 'population.json')}, best.json and history.csv: "
+    print(f"wrote {Path(out) / 'population.json'}, best.json and history.csv: "
           f"{done} generations, best clock fitness {best:.4f} ({result.seconds:.1f} s)")
 
 
@@ -156,7 +157,7 @@ def cmd_reproduce(args) -> None:
         out = default_reproduce_dir()
         if out is None:
             raise UsageError("--out: no data/populations folder beside the package; give --out DIR")
-    if os.path.exists(out) and not os.path.isdir(out):
+    if Path(out).exists() and not Path(out).is_dir():
         raise UsageError(f"--out: {out} is not a folder")
     kind = "quick" if args.quick else "full"
     print(f"reproduce ({kind}) into {out}", flush=True)

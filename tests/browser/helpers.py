@@ -113,7 +113,7 @@ WINDOW = (1280, 800)
 """The session browser's viewport (benchmarks/chromium.py): :func:`viewport` puts it back."""
 
 
-class viewport:  # noqa: N801 (used as ``with viewport(br, 768, 1024):``)
+class viewport:  # lower case: used as ``with viewport(br, 768, 1024):``
     """The browser's viewport this many CSS pixels wide and tall for the with block, then 1280×800 again."""
 
     def __init__(self, br, width: int, height: int):

@@ -55,7 +55,8 @@ def test_every_figure_has_a_png_and_an_svg_download(sbr, path):
     open_page(sbr, path)
     found = wait_for_figures(sbr, at_least=PAGES[path])
     for fig in found["plots"]:
-        assert PNG_TITLE in fig["buttons"] and SVG_TITLE in fig["buttons"], (path, fig["id"], fig["buttons"])
+        assert PNG_TITLE in fig["buttons"], (path, fig["id"], fig["buttons"])
+        assert SVG_TITLE in fig["buttons"], (path, fig["id"], fig["buttons"])
 
 
 def _downloaded(folder: Path, name: str):

@@ -61,7 +61,9 @@ def installed(tmp_path_factory):
     env.pop("XDG_DATA_HOME", None)
 
     before = _run([str(python), "-c", "import selfcause"], cwd=outside, env=env)
-    assert before.returncode != 0 and "No module named 'selfcause'" in before.stderr, \
+    assert before.returncode != 0, \
+        "the clone's selfcause is importable in the fresh environment: the test would prove nothing"
+    assert "No module named 'selfcause'" in before.stderr, \
         "the clone's selfcause is importable in the fresh environment: the test would prove nothing"
 
     pip = _run([str(python), "-m", "pip", "install", "--quiet", "--no-deps", "--no-index", str(wheel)],
