@@ -6,6 +6,7 @@ and the tests can call these directly.
 
 from __future__ import annotations
 
+import contextlib
 import math
 from dataclasses import dataclass, replace
 
@@ -334,10 +335,8 @@ def raw_query(solution, interference, lam, duration, mode, x, y, focus, t, psi="
     params["t"] = num_text(t)
     if interference == "custom":
         params["psi"] = psi
-    try:
+    with contextlib.suppress(ValueError, LookupError):  # the page says what is wrong; the URL keeps the rest
         params.update(Extras.from_controls(*extra_values).query())
-    except (ValueError, LookupError):
-        pass  # the page says what is wrong; the URL keeps the rest
     return query_string(params)
 
 

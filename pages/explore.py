@@ -32,6 +32,7 @@ Under the arena, each light's orbit type over the last half of the run
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import re
 
@@ -79,10 +80,8 @@ def _solution_options(library, current: str | None = None):
     options = [{"label": s.name if s.source == "shipped" else f"{s.name} ({s.source})", "value": s.id}
                for s in library.solutions()]
     if current and current not in {o["value"] for o in options}:
-        try:
+        with contextlib.suppress(LookupError):
             options.append({"label": library.get(current).name, "value": current})
-        except LookupError:
-            pass
     return options
 
 

@@ -46,24 +46,24 @@ __all__ = [
     "ARENA_ROBOT_TRACE",
     "LIGHT_COLOURS",
     "arena_figure",
+    "arena_robot_trace",
+    "arena_trajectory_trace",
     "decimation",
     "genome_figure",
     "interference_curves",
     "interference_figure",
     "light_colour",
     "neuron_label",
+    "pose_table",
     "raincloud",
     "robot_figure",
-    "robot_pose",
-    "arena_robot_trace",
-    "arena_trajectory_trace",
-    "pose_table",
     "robot_path",
+    "robot_pose",
     "robot_shapes",
-    "trajectory_style",
     "sample_at",
     "sigmoid_threshold_shapes",
     "timeseries_figure",
+    "trajectory_style",
 ]
 
 ARENA_ROBOT_TRACE = -1
@@ -104,7 +104,7 @@ def _outward(points: np.ndarray) -> list[str]:
              "bottom center", "bottom right")
     angle = np.arctan2(points[:, 1], points[:, 0])
     angle[np.hypot(points[:, 0], points[:, 1]) < 1e-9] = np.pi / 2
-    return [names[int(round(a / (np.pi / 4))) % 8] for a in angle]
+    return [names[round(a / (np.pi / 4)) % 8] for a in angle]
 
 
 ARENA_HALF = 6.0
@@ -171,7 +171,7 @@ def pose_table(run, step: float = 0.05) -> dict:
     "y", "alpha" as base64 of little-endian float32, light-major}. The samples are recorded ones."""
     import base64
 
-    stride = max(1, int(round(step / _sample_dt(run))))
+    stride = max(1, round(step / _sample_dt(run)))
     k = np.arange(0, run.t.size, stride)
 
     def pack(values) -> str:
@@ -293,7 +293,7 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
     """
     index = decimation(run.t.size, max_points)
     time = _f32(run.t[index])
-    col = lambda name: _f32(run.column(name)[light, index])  # noqa: E731
+    col = lambda name: _f32(run.column(name)[light, index])
     rows = [("left<br>sensor", "y"), ("right<br>sensor", "y2"), ("motor", "y3"), ("neuron", "y4")]
     domains = [(0.79, 1.0), (0.555, 0.765), (0.32, 0.53), (0.0, 0.295)]
     traces: list[dict] = []

@@ -43,7 +43,7 @@ def test_an_uploaded_population_is_picked_marked_and_downloads_whole(tmp_path):
     assert parse_population_text(data["content"]) == population
 
 
-def test_a_second_upload_of_the_same_file_names_the_entry_and_stores_nothing(tmp_path, store):  
+def test_a_second_upload_of_the_same_file_names_the_entry_and_stores_nothing(tmp_path, store):
     content, _ = _population_bytes(tmp_path)
     first = library_page.upload(upload_contents(content), "up.json")
     again = library_page.upload(upload_contents(content), "up again.json")

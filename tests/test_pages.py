@@ -45,10 +45,11 @@ def test_explore_layout_reads_the_url():
     assert find(page, "ex-duration").value == 20.0
     assert find(page, "ex-lights").value == "one"
     assert (find(page, "ex-light-x").value, find(page, "ex-light-y").value) == (1.0, -2.0)
-    assert find(page, "ex-focus").value == 1 and find(page, "ex-time").value == 5.0
+    assert find(page, "ex-focus").value == 1
+    assert find(page, "ex-time").value == 5.0
 
 
-@pytest.mark.parametrize("query, fragment", [
+@pytest.mark.parametrize(("query", "fragment"), [
     ({"lam": "1.5"}, "lam: must be between 0 and 1"),
     ({"duration": "0"}, "duration: must be > 0 and <= 200"),
     ({"duration": "5000"}, "duration: must be > 0 and <= 200"),
@@ -62,7 +63,8 @@ def test_explore_layout_reads_the_url():
 def test_bad_url_values_show_a_message_and_fall_back(query, fragment):
     page = explore.layout(**query)
     shown = text_of(find(page, "ex-url-message"))
-    assert fragment in shown and "using" in shown
+    assert fragment in shown
+    assert "using" in shown
     defaults, _ = state.from_query({})
     got, _ = state.from_query(query)
     assert got == defaults
@@ -73,7 +75,8 @@ def test_state_round_trips_through_the_url():
     query = wanted.to_query()
     parsed = dict(pair.split("=") for pair in query.lstrip("?").split("&"))
     got, problems = state.from_query(parsed)
-    assert problems == [] and got == wanted
+    assert problems == []
+    assert got == wanted
 
 
 def test_update_view_draws_12_trajectories_and_their_time_series():
@@ -82,13 +85,16 @@ def test_update_view_draws_12_trajectories_and_their_time_series():
     assert msg is None
     assert sum(1 for t in arena.data if t.type == "scatter" and t.mode == "lines") == 12
     assert series.layout.xaxis.title.text == "time (model units)"
-    assert [o["value"] for o in out["focus_options"]] == list(range(1, 13)) and out["focus"] == 12
+    assert [o["value"] for o in out["focus_options"]] == list(range(1, 13))
+    assert out["focus"] == 12
     assert out["time_max"] == 20.0  # the time slider's max
     assert out["query"].startswith("?solution=ancestor&interference=none&lam=0&duration=20&lights=clock")
     assert "Light 12 at (0, 3)" in text_of(out["series_title"])
     assert len(arena.layout.shapes) == 12  # the robot on each light, moved in the page by the time slider
     poses = out["poses"]
-    assert poses["lights"] == 12 and poses["n"] == 401 and poses["dt"] == pytest.approx(0.05)
+    assert poses["lights"] == 12
+    assert poses["n"] == 401
+    assert poses["dt"] == pytest.approx(0.05)
 
 
 def test_changing_lambda_or_the_function_changes_the_trajectories():
@@ -99,10 +105,11 @@ def test_changing_lambda_or_the_function_changes_the_trajectories():
     base = first_line(*CLOCK)
     with_lam = first_line("ancestor", "squared", 0.5, 20.0, "clock", 1.5, 1.5, 12)
     with_sine = first_line("ancestor", "sinusoidal", 0.5, 20.0, "clock", 1.5, 1.5, 12)
-    assert not np.allclose(base, with_lam) and not np.allclose(with_lam, with_sine)
+    assert not np.allclose(base, with_lam)
+    assert not np.allclose(with_lam, with_sine)
 
 
-@pytest.mark.parametrize("values, fragment", [
+@pytest.mark.parametrize(("values", "fragment"), [
     (["ancestor", "none", 1.5, 20.0, "clock", 0, 0, 12], "lam: must be between 0 and 1"),
     (["ancestor", "none", None, 20.0, "clock", 0, 0, 12], "lam: enter a number"),
     (["ancestor", "none", 0.0, 0, "clock", 0, 0, 12], "duration: must be > 0"),
@@ -117,7 +124,8 @@ def test_changing_lambda_or_the_function_changes_the_trajectories():
 ])
 def test_bad_values_are_refused_with_a_visible_message(values, fragment):
     out = explore.update_view(*values, 0.0)
-    assert out["arena"] is no_update and out["series"] is no_update
+    assert out["arena"] is no_update
+    assert out["series"] is no_update
     assert fragment in text_of(out["message"])
     assert "message-error" in out["message"].className
 
@@ -136,7 +144,8 @@ def test_one_light_and_the_arena_click():
     assert (x, y, mode) == (1.23, -2.0, "one")
     out = explore.update_view("ancestor", "none", 0.0, 20.0, mode, x, y, 12, 0.0)
     lights = next(t for t in out["arena"].data if t.name == "light")
-    assert list(lights.x) == [1.23] and list(lights.y) == [-2.0]
+    assert list(lights.x) == [1.23]
+    assert list(lights.y) == [-2.0]
     assert out["focus"] == 1  # focus falls back to the only light
     assert explore.place_light({"points": [{"x": float("nan"), "y": 0}]}) == (no_update,) * 3
     assert explore.place_light(None) == (no_update,) * 3
@@ -152,7 +161,8 @@ def test_picking_a_solution_sets_its_evolution_condition_in_the_same_request(mon
     assert (out["interference"], out["lam"]) == ("squared", 0.5)
     assert out["query"].startswith("?solution=squared&interference=squared&lam=0.5")
     out = explore.update_view("nope", "none", 0.0, 20.0, "clock", 1.5, 1.5, 12, 0.0)
-    assert out["interference"] is no_update and "no solution called 'nope'" in text_of(out["message"])
+    assert out["interference"] is no_update
+    assert "no solution called 'nope'" in text_of(out["message"])
 
 
 def test_a_focus_change_patches_only_the_arena_line_widths(monkeypatch):
@@ -193,11 +203,13 @@ def test_lesions_and_probes_change_the_run_and_are_in_the_url():
     assert "neuron=3&clamp=0&clamp_from=5&probe=left,square,2,1,1" in probed["query"]
     assert "neuron 3 clamped to 0 from t = 5" in text_of(probed["summary"])
     got, problems = state.from_query(dict(p.split("=") for p in probed["query"][1:].split("&")))
-    assert problems == [] and got.extras.neuron == 3 and got.extras.probe.kind == "square"
+    assert problems == []
+    assert got.extras.neuron == 3
+    assert got.extras.probe.kind == "square"
     assert intact["query"] == explore.update_view(*CLOCK, 0.0)["query"]  # no extras: the old URL
 
 
-@pytest.mark.parametrize("extras, fragment", [
+@pytest.mark.parametrize(("extras", "fragment"), [
     (["blind"], "lesion: unknown 'blind'"),
     ([[], "12", "mean", 0], "neuron: expected a neuron 0..9"),
     ([[], "none", "mean", 0, "square", "left", 30, 1, 1], "probe onset: 30 is not before the end"),
@@ -206,17 +218,21 @@ def test_lesions_and_probes_change_the_run_and_are_in_the_url():
 def test_bad_lesions_and_probes_are_refused_with_a_message(extras, fragment):
     extras = extras + _no_extras()[len(extras):]
     out = explore.update_view(*CLOCK, 0.0, "", *extras)
-    assert out["arena"] is no_update and fragment in text_of(out["message"])
+    assert out["arena"] is no_update
+    assert fragment in text_of(out["message"])
 
 
 def test_url_lesions_and_probe_restore_the_controls():
     page = explore.layout(lesions="environment-left", probe="right,spike,4,0.5,1", neuron="9", clamp="mean",
                           clamp_from="2")
     assert find(page, "ex-lesions").value == ["environment-left"]
-    assert find(page, "ex-probe-kind").value == "spike" and find(page, "ex-probe-onset").value == 4
-    assert find(page, "ex-neuron").value == "9" and find(page, "ex-clamp-from").value == 2
+    assert find(page, "ex-probe-kind").value == "spike"
+    assert find(page, "ex-probe-onset").value == 4
+    assert find(page, "ex-neuron").value == "9"
+    assert find(page, "ex-clamp-from").value == 2
     assert find(page, "ex-extras").open is True
-    assert explore.layout().children and find(explore.layout(), "ex-extras").open is False
+    assert explore.layout().children
+    assert find(explore.layout(), "ex-extras").open is False
     _, problems = state.from_query({"probe": "up,spike,1,1,1", "lesions": "blind"})
     assert len(problems) == 2
 
@@ -236,7 +252,8 @@ def test_the_arena_keeps_its_axes_and_hovers_the_robot_position():
     assert list(clock.layout.xaxis.range) == list(one.layout.xaxis.range) == [-6, 6]
     assert list(clock.layout.yaxis.range) == [-6, 6]
     line = next(t for t in one.data if t.name == "light 1")
-    assert "robot at (%{x:.2f}, %{y:.2f})" in line.hovertemplate and len(line.customdata) == len(line.x)
+    assert "robot at (%{x:.2f}, %{y:.2f})" in line.hovertemplate
+    assert len(line.customdata) == len(line.x)
     far = explore.update_view(*short, "one", 15, 0, 1, 0.0)["arena"]
     assert far.layout.xaxis.range[1] >= 15.6  # a far light: the view grows to hold it
 
@@ -244,13 +261,15 @@ def test_the_arena_keeps_its_axes_and_hovers_the_robot_position():
 def test_download_gives_every_sample_as_csv_or_parquet(monkeypatch):
     monkeypatch.setattr(explore.dash, "ctx", type("Ctx", (), {"triggered_id": "ex-download-csv"})())
     data, msg = explore.download(1, None, "ancestor", "none", 0.0, 2.0, "clock", 0, 0, 12)
-    assert msg is no_update and data["filename"] == "explore-ancestor-none-lam0-T2-clock.csv"
+    assert msg is no_update
+    assert data["filename"] == "explore-ancestor-none-lam0-T2-clock.csv"
     header, *rows = data["content"].strip().splitlines()
     assert header.split(",")[:6] == ["light", "light_x", "light_y", "t", "x", "y"]
     assert len(rows) == 12 * 201
     monkeypatch.setattr(explore.dash, "ctx", type("Ctx", (), {"triggered_id": "ex-download-parquet"})())
     data, _ = explore.download(None, 1, "ancestor", "none", 0.0, 2.0, "one", 1, 1, 1)
-    assert data["filename"].endswith(".parquet") and data["base64"] is True
+    assert data["filename"].endswith(".parquet")
+    assert data["base64"] is True
     assert data["filename"] == "explore-ancestor-none-lam0-T2-light1_1.parquet"
     monkeypatch.setattr(explore.dash, "ctx", type("Ctx", (), {"triggered_id": "ex-download-csv"})())
     data, _ = explore.download(1, None, "ancestor", "custom", 0.5, 2.0, "one", -1.5, 2, 1, "m*m",
@@ -264,10 +283,12 @@ def test_download_gives_every_sample_as_csv_or_parquet(monkeypatch):
 def test_upload_on_explore_stores_and_selects(store):
     genome_text = json.dumps(random_genome(5).to_json_dict()).encode()
     options, value, msg = explore.upload(upload_contents(genome_text), "mine.json")
-    assert value.startswith("uploaded-") and value in [o["value"] for o in options]
+    assert value.startswith("uploaded-")
+    assert value in [o["value"] for o in options]
     assert "Stored mine.json" in text_of(msg)
     options, value, msg = explore.upload(upload_contents(b'{"format": "selfcause.genome/1"}'), "bad.json")
-    assert value is no_update and "bad.json: missing field 'tau'" in text_of(msg)
+    assert value is no_update
+    assert "bad.json: missing field 'tau'" in text_of(msg)
 
 
 # --- Library -------------------------------------------------------------------------
@@ -276,7 +297,9 @@ def test_upload_on_explore_stores_and_selects(store):
 def test_library_lists_every_solution_with_links():
     page = library_page.layout()
     table = text_of(find(page, "lib-table"))
-    assert "ancestor" in table and "squared, λ = 0.5, T = 20" in table and "2.000" in table
+    assert "ancestor" in table
+    assert "squared, λ = 0.5, T = 20" in table
+    assert "2.000" in table
     assert find(page, "lib-solution").value == "ancestor"
     note = library_page.layout(solution="nope")
     assert "no such solution" in text_of(note)
@@ -286,8 +309,10 @@ def test_show_genome_and_download():
     out = library_page.show_genome("squared")
     fig, details, msg = out["figure"], out["details"], out["message"]
     href, query = out["explore_href"], out["query"]
-    assert fig.data[0].type == "heatmap" and msg is None
-    assert href == "/explore?solution=squared&interference=squared&lam=0.5" and query == "?solution=squared"
+    assert fig.data[0].type == "heatmap"
+    assert msg is None
+    assert href == "/explore?solution=squared&interference=squared&lam=0.5"
+    assert query == "?solution=squared"
     assert "squared, λ = 0.5, T = 20" in text_of(details)
     data, _ = library_page.download_genome(1, "squared")
     assert data["filename"] == "squared.json"  # a shipped population downloads whole
@@ -300,9 +325,11 @@ def test_a_bad_upload_names_the_problem_and_stores_nothing(store):
     bad = json.dumps({"format": "selfcause.genome/1", "tau": [1] * 10, "bias": [0] * 10,
                       "weights": [[9] * 10] * 10}).encode()
     out = library_page.upload(upload_contents(bad), "bad.json")
-    assert out["table"] is no_update and out["value"] is no_update
+    assert out["table"] is no_update
+    assert out["value"] is no_update
     text = text_of(out["message"])
-    assert text.startswith("Not stored: bad.json: weights[0]") and "input neuron" in text
+    assert text.startswith("Not stored: bad.json: weights[0]")
+    assert "input neuron" in text
     assert not store.exists() or not list(store.glob("*-*.json"))
     assert "no file content" in text_of(library_page.upload("garbage", "x.json")["message"])
 
@@ -311,7 +338,8 @@ def test_a_good_upload_persists(store):
     text = json.dumps(random_genome(6).to_json_dict()).encode()
     out = library_page.upload(upload_contents(text), "keep.json")
     value = out["value"]
-    assert (store / f"{value}.json").is_file() and "keep" in text_of(out["table"])
+    assert (store / f"{value}.json").is_file()
+    assert "keep" in text_of(out["table"])
     again = library_page.layout()  # a fresh page load reads the store from disk
     assert value in text_of(find(again, "lib-table"))
 
@@ -322,17 +350,20 @@ def test_a_good_upload_persists(store):
 def test_model_page_has_equations_and_a_live_psi_plot():
     page = model.layout()
     markdown = [c for c in page.children[-1].children[0].children if type(c).__name__ == "Markdown"]
-    assert len(markdown) == 3 and all(m.mathjax for m in markdown)
+    assert len(markdown) == 3
+    assert all(m.mathjax for m in markdown)
     assert find(page, "mo-explore").href == "/explore"
     assert any("\\tau_i" in m.children for m in markdown)
     out = model.update_psi(0.3, 0.1)
     fig, msg, query = out["figure"], out["message"], out["query"]
-    assert msg is None and query == "?lam=0.3&s=0.1"
+    assert msg is None
+    assert query == "?lam=0.3&s=0.1"
     squared = next(t for t in fig.data if t.name == "squared")
     assert np.allclose(squared.y, 0.3 * np.asarray(squared.x) ** 2 + 0.7 * 0.1)
     out = model.update_psi(None, 0.1)
     fig, msg = out["figure"], out["message"]
-    assert fig is no_update and "between 0 and 1" in text_of(msg)
+    assert fig is no_update
+    assert "between 0 and 1" in text_of(msg)
     assert "must be a number between 0 and 1" in text_of(model.layout(lam="2"))
 
 
@@ -351,10 +382,11 @@ def test_a_layout_that_fails_shows_a_message(monkeypatch):
 
     monkeypatch.setattr(state, "from_query", broken)
     page = explore.layout(lam="0.5")
-    assert "could not be shown" in text_of(page) and "Permission denied" in text_of(page)
+    assert "could not be shown" in text_of(page)
+    assert "Permission denied" in text_of(page)
 
 
-@pytest.mark.parametrize("page, query, words", [
+@pytest.mark.parametrize(("page", "query", "words"), [
     ("explore", {"duration": "1e-9"}, "duration"),
     ("probes", {"duration": "1e-9"}, "duration"),
     ("rainclouds", {"t0": "0", "t1": "1e-9"}, "t1"),
@@ -366,4 +398,5 @@ def test_a_duration_shorter_than_one_step_is_refused_by_the_url_check(page, quer
     parse = {"explore": state.from_query, "probes": ast.probes_from_query,
              "rainclouds": ast.rainclouds_from_query}[page]
     _, problems = parse(query)
-    assert problems and any(words in p and "0.01" in p for p in problems), problems
+    assert problems
+    assert any(words in p and "0.01" in p for p in problems), problems

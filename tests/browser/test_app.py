@@ -53,9 +53,11 @@ def test_explore_opens_on_the_ancestors_12_clock_trajectories(br):
                      what="12 trajectories within 5 s")
     assert [t["name"] for t in lines] == [f"light {h}" for h in range(1, 13)]
     lights = trace(br, "ex-arena", "light")
-    assert lights["n"] == 12 and lights["y"][11] == pytest.approx(3.0)  # light 12 at (0, 3)
+    assert lights["n"] == 12
+    assert lights["y"][11] == pytest.approx(3.0)
     wait_for(lambda: query(br).get("solution") == "ancestor", what="the state in the URL")
-    assert query(br)["lights"] == "clock" and query(br)["lam"] == "0"
+    assert query(br)["lights"] == "clock"
+    assert query(br)["lam"] == "0"
     assert console_errors(br) == []
 
 
@@ -85,7 +87,8 @@ def test_clicking_the_arena_moves_the_light(br):
     assert light["x"][0] == pytest.approx(x0 + 0.75 * (x1 - x0), abs=0.03 * (x1 - x0))  # where it was clicked
     assert float(br.find_element("#ex-light-x").get_attribute("value")) == pytest.approx(light["x"][0])
     assert br.find_element("#ex-lights input[value=one]").is_selected()
-    assert "light" in query(br) and "lights" not in query(br)
+    assert "light" in query(br)
+    assert "lights" not in query(br)
     assert console_errors(br) == []
 
 
@@ -109,7 +112,8 @@ def test_a_url_with_parameters_opens_that_exact_view(br):
 def test_bad_values_show_messages_and_never_break_the_page(br):
     open_page(br, "/explore?lam=1.5&duration=0")
     warning = br.wait_for_element_by_css_selector("#ex-url-message .message-warning")
-    assert "lam: must be between 0 and 1" in warning.text and "duration: must be > 0" in warning.text
+    assert "lam: must be between 0 and 1" in warning.text
+    assert "duration: must be > 0" in warning.text
     wait_for(lambda: len(trajectories(br)) == 12, what="the default view")
     set_number(br, "#ex-duration", 500)
     error = br.wait_for_element_by_css_selector("#ex-message .message-error")
@@ -155,7 +159,8 @@ def test_a_good_upload_is_listed_and_can_be_explored(br, app_dirs, upload_genome
     br.driver.find_element(By.CSS_SELECTOR, "#lib-upload input[type=file]").send_keys(str(upload_genome_file))
     message = br.wait_for_element_by_css_selector("#lib-upload-message .message-info")
     new_id = message.text.split(" as ")[-1].rstrip(".")
-    assert new_id.startswith("uploaded-") and (app_dirs["home"] / "library" / f"{new_id}.json").is_file()
+    assert new_id.startswith("uploaded-")
+    assert (app_dirs["home"] / "library" / f"{new_id}.json").is_file()
     wait_for(lambda: new_id in br.find_element("#lib-table").text, what="the new row")
     row = next(r for r in br.find_element("#lib-table").find_elements(By.CSS_SELECTOR, "tbody tr")
                if new_id in r.text)
@@ -165,7 +170,7 @@ def test_a_good_upload_is_listed_and_can_be_explored(br, app_dirs, upload_genome
     assert console_errors(br) == []
 
 
-@pytest.mark.parametrize("name, size, words", [
+@pytest.mark.parametrize(("name", "size", "words"), [
     ("genome.txt", 200, "genome.txt is not a .json file"),  # the browser used to drop it silently
     ("huge.json", 6_000_000, "file too large"),  # over the 5 MB limit, under the request cap
     ("enormous.json", 30_000_000, "file too large"),  # over the request cap: refused unread
@@ -179,5 +184,6 @@ def test_an_upload_refused_for_its_name_or_size_says_so(br, tmp_path, app_dirs, 
     br.wait_for_element_by_css_selector("#lib-table")
     br.driver.find_element(By.CSS_SELECTOR, "#lib-upload input[type=file]").send_keys(str(path))
     message = br.wait_for_element_by_css_selector("#lib-upload-message .message-error", timeout=60)
-    assert "Not stored" in message.text and words in message.text
+    assert "Not stored" in message.text
+    assert words in message.text
     assert sorted(store.glob("uploaded-*.json")) == before  # nothing stored

@@ -104,5 +104,6 @@ def test_every_f_says_its_lights_and_t(br):
     open_explore(br, "/explore?duration=20")
     wait_for(lambda: "evolved: F =" in text(br, "#ex-solution-info"), what="the evolved F")
     assert "(12 clock lights, T = 10)" in text(br, "#ex-solution-info")
-    assert "This run: mean F =" in text(br, "#ex-summary") and "over 12 clock lights, T = 20" in text(
+    assert "This run: mean F =" in text(br, "#ex-summary")
+    assert "over 12 clock lights, T = 20" in text(
         br, "#ex-summary")
