@@ -21,7 +21,19 @@
         return 'selfcause' + (id ? '-' + id : '');
     }
 
+    // One button object for every figure and every redraw: Plotly.react compares the new config
+    // with the old one key by key, and a new button (a new click function) each time would make it
+    // throw the figure away and draw it again from scratch on every update.
+    let theSvgButton = null;
+
     function svgButton(Plotly) {
+        if (theSvgButton === null) {
+            theSvgButton = makeSvgButton(Plotly);
+        }
+        return theSvgButton;
+    }
+
+    function makeSvgButton(Plotly) {
         return {
             name: 'selfcause-svg',
             title: 'Download plot as SVG',

@@ -145,7 +145,7 @@ def census_tables(home: str | os.PathLike | None = None) -> dict[str, Path]:
 
 def census_solution(solution_id: str, library):
     """The library Solution for ``census.KEY.ROW``: row ROW (0-based) of census KEY's table."""
-    from .library import Solution, _checked_condition
+    from .solutions import Solution, _checked_condition
 
     parts = solution_id.split(".")
     if len(parts) != 3 or not parts[2].isdigit():
