@@ -14,7 +14,7 @@ from dash import dcc, html
 from selfcause import figures
 from selfcause.analysis import ORBIT_LABELS, ORBIT_MEANINGS, orbit_rule
 from selfcause.library import Library, Solution, cached_trace, clear_run_cache  # noqa: F401 (re-exported)
-from selfcause.params import INTERFERENCE_KINDS
+from selfcause.params import INTERFERENCE_KINDS, NEURON_ROLES
 from selfcause.sim import LESIONS, Condition
 
 from ._common import graph_config, message
@@ -166,6 +166,26 @@ def label(text, *children, hint=None, **kwargs):
         html.Label(text, className="control-label"), *children,
         html.Div(hint, className="hint") if hint else None,
     ])
+
+
+NEURON_OPTIONS = [{"label": "none", "value": "none"}] + [
+    {"label": f"{i} ({NEURON_ROLES.get(i, 'interneuron')})", "value": str(i)} for i in range(10)]
+"""The neuron picker's choices: none, or a neuron by number and role."""
+
+
+def neuron_clamp_control(ids, neuron, clamp, clamp_from, hint):
+    """The 'clamp a neuron's output' control (neuron, to its mean or 0, from t), as Explore and Lesions
+    show it; ``ids`` is the page's Ids (``neuron``, ``clamp``, ``clamp_from``)."""
+    return label("Clamp a neuron's output σ(y + β)", dcc.Dropdown(
+        id=ids.neuron, options=NEURON_OPTIONS, clearable=False, searchable=False,
+        value="none" if neuron is None else str(neuron)),
+        dcc.RadioItems(id=ids.clamp, value=clamp, className="radio", inline=True,
+                       options=[{"label": " to its mean ", "value": "mean"},
+                                {"label": " to 0", "value": "0"}]),
+        html.Div(["from t = ", dcc.Input(
+            id=ids.clamp_from, type="number", value=clamp_from, min=0, step="any",
+            debounce=True, className="number-input")]),
+        hint=hint)
 
 
 def analysis_layout(url, url_message_id: str, problems: list[str], controls: list, main: list):

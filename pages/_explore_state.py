@@ -28,7 +28,6 @@ LIGHT_MODES = ("clock", "one")
 DEFAULT_SOLUTION = "ancestor"
 NO_PROBE = "none"
 """The probe-kind control's value for 'no probe' (the URL leaves ``probe`` out)."""
-NEURON_ROLES = {0: "left input", 1: "right input", 8: "left motor", 9: "right motor"}
 
 
 @dataclass(frozen=True)

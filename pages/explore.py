@@ -46,7 +46,14 @@ from selfcause.params import INTERFERENCE_KINDS
 from selfcause.sim import LESIONS, PROBE_KINDS
 
 from . import _explore_state as st
-from ._analysis_common import LESION_NAMES, label, orbit_chips, orbit_key, orbit_rule_box
+from ._analysis_common import (
+    LESION_NAMES,
+    label,
+    neuron_clamp_control,
+    orbit_chips,
+    orbit_key,
+    orbit_rule_box,
+)
 from ._common import graph_config, message, problem_text, safe_layout
 from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged, upload_callback
 
@@ -70,8 +77,6 @@ EXTRA_CONTROLS = (ID.lesions, ID.neuron, ID.clamp, ID.clamp_from, ID.probe_kind,
 ARENA_POINTS, SERIES_POINTS = 800, 1000
 """Points drawn per line (the downloads have every sample): at T = 50 the arena's are 0.06 time units
 apart (under 0.12 length units, a few pixels), the time series' over two per pixel of its width."""
-NEURON_OPTIONS = [{"label": "none", "value": "none"}] + [
-    {"label": f"{i} ({st.NEURON_ROLES.get(i, 'interneuron')})", "value": str(i)} for i in range(10)]
 PROBE_OPTIONS = [{"label": "none", "value": st.NO_PROBE}] + [{"label": k, "value": k} for k in PROBE_KINDS]
 
 
@@ -196,16 +201,8 @@ def _extras_box(extras: st.Extras):
             id=ID.lesions, className="checklist", value=[x for x in LESIONS if x in extras.lesions],
             options=[{"label": f" {LESION_NAMES[x]}", "value": x} for x in LESIONS]),
             hint="no X interference: ψ = 0 on that sensor; blind: s = 0 there"),
-        label("Clamp a neuron's output σ(y + β)", dcc.Dropdown(
-            id=ID.neuron, options=NEURON_OPTIONS, clearable=False, searchable=False,
-            value="none" if extras.neuron is None else str(extras.neuron)),
-            dcc.RadioItems(id=ID.clamp, value=extras.clamp, className="radio", inline=True,
-                           options=[{"label": " to its mean ", "value": "mean"},
-                                    {"label": " to 0", "value": "0"}]),
-            html.Div(["from t = ", dcc.Input(
-                id=ID.clamp_from, type="number", value=extras.clamp_from, min=0, step="any",
-                debounce=True, className="number-input")]),
-            hint="its mean over the intact run of each light"),
+        neuron_clamp_control(ID, extras.neuron, extras.clamp, extras.clamp_from,
+                             hint="its mean over the intact run of each light"),
         html.Fieldset(className="probe-box", children=[
             html.Legend("Probe stimulus p(t)"),
             dcc.Dropdown(id=ID.probe_kind, options=PROBE_OPTIONS, clearable=False, searchable=False,

@@ -54,10 +54,14 @@ URL = UrlSync("le")
 CONTROLS = (ID.solution, ID.lesions, ID.duration, ID.threshold, ID.interference, ID.lam,
             ID.neuron, ID.clamp, ID.clamp_from)
 LIGHT_OPTIONS = [{"label": f"clock light {h}", "value": h} for h in range(1, 13)]
-NEURON_ROLES = {0: "left input", 1: "right input", 8: "left motor", 9: "right motor"}
-NEURON_OPTIONS = [{"label": "none", "value": "none"}] + [
-    {"label": f"{i} ({NEURON_ROLES.get(i, 'interneuron')})", "value": str(i)} for i in range(10)]
 DURATION_MARKS = {10: "10", 200: "200", 500: "500", 1000: "1000"}
+
+
+def _intact_and_lesioned(class_name, heading, intact, lesioned, height):
+    """Two figures side by side, intact then lesioned, each under its title: (title id, graph id) each."""
+    return html.Div(className=class_name, children=[
+        html.Div(children=[heading(id=title, children=words), ui.graph(graph, height)])
+        for (title, graph), words in ((intact, "Intact"), (lesioned, "Lesioned"))])
 
 
 @safe_layout
@@ -70,15 +74,8 @@ def layout(**query):
             id=ID.lesions, className="checklist", value=[x for x in LESIONS if x in state.lesions],
             options=[{"label": f" {ui.LESION_NAMES[x]}", "value": x} for x in LESIONS]),
             hint="no X interference: ψ = 0 on that sensor; blind: s = 0 there"),
-        ui.label("Clamp a neuron's output σ(y + β)", dcc.Dropdown(
-            id=ID.neuron, options=NEURON_OPTIONS, clearable=False, searchable=False,
-            value="none" if state.neuron is None else str(state.neuron)),
-            dcc.RadioItems(id=ID.clamp, value=state.clamp, className="radio", inline=True,
-                           options=[{"label": " to its mean ", "value": "mean"},
-                                    {"label": " to 0", "value": "0"}]),
-            html.Div(["from t = ", dcc.Input(
-                id=ID.clamp_from, type="number", value=state.clamp_from, min=0, step="any",
-                debounce=True, className="number-input")]),
+        ui.neuron_clamp_control(
+            ID, state.neuron, state.clamp, state.clamp_from,
             hint="its mean over the intact run of each light; combines with the lesions above"),
         ui.label("Duration T (time units)", dcc.Slider(
             id=ID.duration, min=st.LE_MIN_SLIDER, max=st.LE_MAX_T, step=1, value=state.duration,
@@ -96,21 +93,13 @@ def layout(**query):
     ], main=[
         html.Div(id=ID.message),
         html.Div(id=ID.condition, className="summary"),
-        html.Div(className="pair", children=[
-            html.Div(children=[html.H3(id=ID.intact_title, children="Intact"),
-                               ui.graph(ID.intact, 470)]),
-            html.Div(children=[html.H3(id=ID.lesioned_title, children="Lesioned"),
-                               ui.graph(ID.lesioned, 470)]),
-        ]),
+        _intact_and_lesioned("pair", html.H3, (ID.intact_title, ID.intact), (ID.lesioned_title, ID.lesioned),
+                             470),
         html.Div(id=ID.key, className="key"),
         html.H3(id=ID.series_title, children="Time series"),
         html.Div(id=ID.shares, className="summary threshold-shares"),
-        html.Div(className="series-pair", children=[
-            html.Div(children=[html.H4(id=ID.series_intact_title, children="Intact"),
-                               ui.graph(ID.series_intact, 600)]),
-            html.Div(children=[html.H4(id=ID.series_lesioned_title, children="Lesioned"),
-                               ui.graph(ID.series_lesioned, 600)]),
-        ]),
+        _intact_and_lesioned("series-pair", html.H4, (ID.series_intact_title, ID.series_intact),
+                             (ID.series_lesioned_title, ID.series_lesioned), 600),
         html.Div(className="key", children=(
             "Rows: each sensor's light s (solid), interference ψ (dotted) and mixed input s′; the motors "
             "m_L, m_R and their sum; the neurons' outputs σ(y + β). The dotted vertical line is t = T; "

@@ -84,3 +84,7 @@ def interference_code(kind: str) -> int:
 def n_updates(duration: float, dt: float = DT) -> int:
     """K = round(T/Δt): the number of Euler updates of a trial of duration T."""
     return round(duration / dt)
+
+
+NEURON_ROLES = {0: "left input", 1: "right input", 8: "left motor", 9: "right motor"}
+"""What each neuron (0..9, as in the trajectory columns) is wired to; the others are interneurons."""

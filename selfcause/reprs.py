@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from .checked import real_or_none as _number
+from .params import NEURON_ROLES as _ROLES
 
 HTML_ROWS = 12
 """The most rows an HTML table shows (a population lists its best members)."""
@@ -83,7 +84,6 @@ def _table(caption: str, header: list[str], rows: list[list[Any]], note: str = "
             f"<tbody>{body}</tbody></table>{foot}</div>")
 
 
-_ROLES = {0: "left input", 1: "right input", 8: "left motor", 9: "right motor"}
 
 
 def genome_html(genome) -> str:
