@@ -11,10 +11,11 @@ interference function, the focused light, the time cursor t, the duration T and 
 
 Measured in the page: the change starts at the timestamp of the first input event after the
 benchmark arms its listeners (the key or pointer press that commits the change) and ends at the
-last ``plotly_afterplot`` of the two graphs (arena and time series) once they have been quiet for
-``--quiet-ms`` with no ``_dash-update-component`` request in flight. "server ms" is the summed
-duration of the ``_dash-update-component`` requests the change made (from the page's resource
-timings: the server's work plus loopback), "requests" their number. Every kind is changed twice
+last ``plotly_afterplot`` or change of a drawn path (the time cursor moves shapes without a
+replot) of the two graphs (arena and time series), once they have been quiet for ``--quiet-ms``
+with no ``_dash-update-component`` request in flight. "server ms" is the summed duration of the
+``_dash-update-component`` requests the change made (from the page's resource timings: the
+server's work plus loopback), "requests" their number. Every kind is changed twice
 first, unmeasured (Numba compiles, first-time code paths, the browser's caches). Repeats alternate
 between two values, so from the third the server's run cache holds the simulation. Run it alone:
 anything else on the machine skews it.
@@ -57,6 +58,9 @@ for (const id of ids) {
     if (!gd || !gd.on || !gd._fullData) { return false; }
     if (!gd.__benchHooked) {
         gd.on('plotly_afterplot', () => log.events.push([id, performance.now()]));
+        // the time cursor moves shapes' SVG paths itself (assets/shapes.js), with no plotly event
+        new MutationObserver(() => log.events.push([id, performance.now()])).observe(
+            gd, {subtree: true, attributes: true, attributeFilter: ['d']});
         gd.__benchHooked = true;
     }
 }

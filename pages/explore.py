@@ -64,7 +64,8 @@ ID = Ids("ex", "solution", "interference", "lam", "duration", "lights", "light_x
          "view", "url_message", "solution_info", "upload", "upload_message", "psi", "download_csv",
          "download_parquet", "download", "message", "arena", "play", "time", "interval", "key", "summary",
          "orbits", "series_title", "timeseries", "extras", "lesions", "neuron", "clamp", "clamp_from",
-         "probe_kind", "probe_side", "probe_onset", "probe_duration", "probe_amplitude", "poses")
+         "probe_kind", "probe_side", "probe_onset", "probe_duration", "probe_amplitude", "poses",
+         "click")
 
 LOADING_OVERLAY = {"visibility": "visible", "opacity": 0.6}
 """While a recompute runs (longer than 300 ms), the old figure stays visible, dimmed, under a spinner."""
@@ -74,9 +75,6 @@ CONTROLS = (ID.solution, ID.interference, ID.lam, ID.duration, ID.lights, ID.lig
 EXTRA_CONTROLS = (ID.lesions, ID.neuron, ID.clamp, ID.clamp_from, ID.probe_kind, ID.probe_side,
                   ID.probe_onset, ID.probe_duration, ID.probe_amplitude)
 """The lesion and probe controls, in the order of st.Extras.from_controls."""
-ARENA_POINTS, SERIES_POINTS = 800, 1000
-"""Points drawn per line (the downloads have every sample): at T = 50 the arena's are 0.06 time units
-apart (under 0.12 length units, a few pixels), the time series' over two per pixel of its width."""
 PROBE_OPTIONS = [{"label": "none", "value": st.NO_PROBE}] + [{"label": k, "value": k} for k in PROBE_KINDS]
 
 
@@ -100,7 +98,7 @@ def layout(**query):
     library = default_library()
     state, problems = st.from_query(query)
     return html.Div(className="explore", children=[
-        dcc.Store(id=ID.view), dcc.Store(id=ID.poses),
+        dcc.Store(id=ID.view), dcc.Store(id=ID.poses), dcc.Store(id=ID.click),
         *URL.components(),
         html.Div(id=ID.url_message, children=message(problems, "warning")),
         html.Div(className="explore-grid", children=[
@@ -230,21 +228,29 @@ def _evolved_condition(solution) -> dict:
         return {}
 
 
-@callback(
+# A click on the arena puts one light at the clicked point: assets/arena_click.js turns the click
+# into the point (in arena units) and stores it in ID.click; here it becomes the one light's x and
+# y, in the page (the change of the three makes one request, update_view's). Plotly's click events
+# come only from a trace under the pointer, so an invisible grid trace gave them before; drawing it
+# took about as long as the rest of the arena.
+clientside_callback(
+    f"""
+    function(point) {{
+        const nu = window.dash_clientside.no_update, limit = {st.ARENA_LIMIT!r};
+        if (!point || !Number.isFinite(point.x) || !Number.isFinite(point.y)
+                || Math.abs(point.x) > limit || Math.abs(point.y) > limit) {{
+            return [nu, nu, nu];
+        }}
+        const round = (v) => Math.round(v * 100) / 100 + 0;
+        return [round(point.x), round(point.y), 'one'];
+    }}
+    """,
     Output(ID.light_x, "value"),
     Output(ID.light_y, "value"),
     Output(ID.lights, "value"),
-    Input(ID.arena, "clickData"),
+    Input(ID.click, "data"),
     prevent_initial_call=True,
 )
-def place_light(click):
-    """A click on the arena puts one light at the clicked point."""
-    try:
-        point = click["points"][0]
-        x, y = st.check_light(point["x"], point["y"])
-    except Exception:
-        return no_update, no_update, no_update
-    return round(x, 2), round(y, 2), "one"
 
 
 VIEW = outputs(arena=(ID.arena, "figure"), series=(ID.timeseries, "figure"),
@@ -296,23 +302,58 @@ def update_view(solution, interference, lam, duration, mode, x, y, focus, t, psi
                              extras=extras)
         s, run = view.state, view.run
         data = _view_data(view)
-        series = figures.timeseries_figure(run, view.focus_index, genome=view.genome, t=s.t,
-                                           max_points=SERIES_POINTS)
+        # lines thinned for drawing to a fraction of a pixel (selfcause.thinning); the downloads
+        # have every sample
+        series = figures.timeseries_figure(run, view.focus_index, genome=view.genome, t=s.t, as_dict=True)
         if trigger == ID.focus and previous and _same_run(previous, data):
             arena = _refocus(view)
         else:
             arena = figures.arena_figure(run, star_time=view.solution.evolution_duration, t=s.t,
-                                         focus=view.focus_index, clickable=True, robot_shapes_=True,
-                                         max_points=ARENA_POINTS)
+                                         focus=view.focus_index, robot_shapes_=True, dragmode="zoom",
+                                         as_dict=True)
     except Exception as exc:
         return unchanged(VIEW, message=message(problem_text(exc)), view=None, query=query, **chosen)
-    return {"arena": arena, "series": series, "message": None, "focus_options": _focus_options(s.mode),
-            "focus": s.focus, "time_max": s.duration, "time_marks": _time_marks(view), "time": s.t,
-            "view": data, "query": s.to_query(),
-            "series_title": _series_title(view), "summary": _summary(view),
-            "solution_info": _solution_info(view.solution), "key": _key(view),
-            "orbits": _orbits(view), "poses": figures.pose_table(run),
-            **unchanged(("interference", "lam", "psi"), **chosen)}
+    out = {"arena": arena, "series": series, "message": None, "view": data, "query": s.to_query(),
+           "summary": _summary(view),
+           # a control is set only when its value changes (a focus or time clamped to the run):
+           # setting the time slider runs the time cursor's callback, which would move what these
+           # figures already show
+           "focus": no_update if _same_number(focus, s.focus) else s.focus,
+           "time": no_update if _same_number(t, s.t) else s.t,
+           **unchanged(("interference", "lam", "psi"), **chosen)}
+    # the rest only when what they show changed: each one the browser need not redraw is time saved
+    for name, make in (("focus_options", lambda: _focus_options(s.mode)),
+                       ("time_max", lambda: s.duration), ("time_marks", lambda: _time_marks(view)),
+                       ("series_title", lambda: _series_title(view)),
+                       ("solution_info", lambda: _solution_info(view.solution)), ("key", lambda: _key(view)),
+                       ("orbits", lambda: _orbits(view)), ("poses", lambda: figures.pose_table(run))):
+        out[name] = no_update if _shows_the_same(name, previous, data) else make()
+    return out
+
+
+SHOWN_FROM = {
+    "focus_options": ("mode",), "time_max": ("duration",), "time_marks": ("duration", "solution"),
+    "series_title": ("mode", "x", "y", "focus"), "solution_info": ("solution",),
+    "key": ("duration", "solution"),
+}
+"""What each of update_view's slower outputs is made from, of the view data; orbits and poses are
+made from the run (everything but the focused light)."""
+
+
+def _shows_the_same(name: str, previous, data: dict) -> bool:
+    """Whether output ``name`` for view ``data`` is what the last view (``previous``) sent."""
+    if not isinstance(previous, dict):
+        return False
+    keys = SHOWN_FROM.get(name) or [k for k in data if k != "focus"]
+    return all(k in previous and previous[k] == data[k] for k in keys)
+
+
+def _same_number(value, number: float) -> bool:
+    """Whether a control's value (a number, a numeric string, None) is ``number``."""
+    try:
+        return float(value) == number
+    except (TypeError, ValueError):
+        return False
 
 
 def _same_run(previous: dict, data: dict) -> bool:
@@ -327,12 +368,12 @@ def _refocus(view):
     """A Patch of the arena drawn for the same run: the focused light's line thick, the others thin,
     and the robot where the time slider says (a Patch redraws the figure the page holds)."""
     arena = Patch()
-    first = figures.arena_trajectory_trace(clickable=True)
-    for i in range(len(view.run.labels)):
+    for i in range(len(view.run.labels)):  # light i's trajectory is trace i
         style = figures.trajectory_style(i, view.focus_index)
-        arena["data"][first + i]["line"]["width"] = style["width"]
-        arena["data"][first + i]["opacity"] = style["opacity"]
-    arena["layout"]["shapes"] = figures.robot_shapes(view.run, view.state.t)
+        arena["data"][i]["line"]["width"] = style["width"]
+        arena["data"][i]["opacity"] = style["opacity"]
+    for i, robot in enumerate(figures.robot_shapes(view.run, view.state.t)):  # shapes 0..n-1
+        arena["layout"]["shapes"][i] = robot
     return arena
 
 
@@ -398,15 +439,18 @@ def _summary(view):
             f"distance at T = {run.final_distance[i]:.2f}.{extras}")
 
 
-# The time slider moves the robot along its path and the cursor along the time series in the page:
-# no request, and no figure resent (Patches of the robot's shapes and the cursor line, from the poses
-# the last view sent); the URL's t follows.
+# The time slider moves the robot along its path and the cursor along the time series in the page,
+# from the poses the last view sent: no request, no figure resent, no trace redrawn. Plotly has no
+# call that moves a shape without recomputing every trace (a relayout or a new figure for dcc.Graph,
+# even a Patch of one shape, took 60-100 ms per graph), so moveShape (assets/shapes.js) sets the
+# drawn shape's SVG path and the shape in the figure the graph holds; a later redraw then draws it
+# where it is. Without that script's hooks, Plotly.relayout does it, slowly. The URL's t follows.
 clientside_callback(
     """
     function(t, poses, search) {
         const nu = window.dash_clientside.no_update;
         t = Number(t);
-        if (!poses || !Number.isFinite(t) || !(poses.n > 0)) { return [nu, nu, nu]; }
+        if (!poses || !Number.isFinite(t) || !(poses.n > 0)) { return nu; }
         const k = Math.max(0, Math.min(poses.n - 1, Math.round(t / poses.dt)));
         if (!poses.columns) {
             const decode = (b64) => {
@@ -415,31 +459,26 @@ clientside_callback(
             };
             poses.columns = {x: decode(poses.x), y: decode(poses.y), alpha: decode(poses.alpha)};
         }
-        const c = poses.columns;
-        if (c.x.length !== poses.lights * poses.n) { return [nu, nu, nu]; }
-        const patch = (edits) => ({__dash_patch_update: '__dash_patch_update', operations: edits.map(
-            ([location, value]) => ({operation: 'Assign', location: location, params: {value: value}}))});
-        const edits = [];
-        for (let i = 0; i < poses.lights; i++) {
-            const j = i * poses.n + k, x = c.x[j], y = c.y[j], co = Math.cos(c.alpha[j]),
-                  si = Math.sin(c.alpha[j]);
-            edits.push([['layout', 'shapes', i, 'path'], 'M' + poses.triangle.map(
-                ([u, v]) => (x + co * u - si * v).toFixed(4) + ',' + (y + si * u + co * v).toFixed(4))
-                .join('L') + 'Z']);
+        const c = poses.columns, shapes = window.selfcauseShapes;
+        if (shapes && c.x.length === poses.lights * poses.n) {
+            const robots = {};
+            for (let i = 0; i < poses.lights; i++) {
+                const j = i * poses.n + k, x = c.x[j], y = c.y[j], co = Math.cos(c.alpha[j]),
+                      si = Math.sin(c.alpha[j]);
+                robots[i] = {path: 'M' + poses.triangle.map(
+                    ([u, v]) => (x + co * u - si * v).toFixed(4) + ',' + (y + si * u + co * v).toFixed(4))
+                    .join('L') + 'Z'};
+            }
+            shapes.move('ex-arena', robots);
+            const at = k * poses.dt;
+            shapes.move('ex-timeseries', {0: {x0: at, x1: at}});
         }
-        const at = k * poses.dt;
-        const cursor = patch([[['layout', 'shapes', 0, 'x0'], at], [['layout', 'shapes', 0, 'x1'], at]]);
-        let query = nu;
-        if (typeof search === 'string') {
-            const text = String(Math.round(t * 1e6) / 1e6);
-            query = /[?&]t=/.test(search) ? search.replace(/([?&])t=[^&]*/, '$1t=' + text)
-                                          : search + (search ? '&' : '?') + 't=' + text;
-        }
-        return [patch(edits), cursor, query];
+        if (typeof search !== 'string') { return nu; }
+        const text = String(Math.round(t * 1e6) / 1e6);
+        return /[?&]t=/.test(search) ? search.replace(/([?&])t=[^&]*/, '$1t=' + text)
+                                     : search + (search ? '&' : '?') + 't=' + text;
     }
     """,
-    Output(ID.arena, "figure", allow_duplicate=True),
-    Output(ID.timeseries, "figure", allow_duplicate=True),
     Output(URL.store, "data", allow_duplicate=True),
     Input(ID.time, "value"),
     State(ID.poses, "data"),

@@ -2,8 +2,7 @@
 
 * :func:`arena_figure`: every trajectory with facing triangles, a star at the end
   of the evolution trial, the lights as circles in their trajectory's colour,
-  the robot at time t, equal axis scales (the paper's Figure 1); optionally an
-  invisible grid layer whose clicks report a point (to place a light).
+  the robot at time t, equal axis scales (the paper's Figure 1).
 * :func:`timeseries_figure`: one light's sensors (environment s, interference ψ,
   mixed input s′), motors (m_L, m_R and the net m_L + m_R) and neuron outputs
   σ(y + β), with a time cursor (the paper's Figures 2, 3, 7, 10, 12).
@@ -41,14 +40,14 @@ from .figures_style import (
     neuron_label,
 )
 from .params import N_NEURONS
+from .thinning import simplify, simplify_scaled
 
 __all__ = [
     "ARENA_ROBOT_TRACE",
     "LIGHT_COLOURS",
     "arena_figure",
-    "arena_robot_trace",
-    "arena_trajectory_trace",
     "decimation",
+    "facing_triangles",
     "genome_figure",
     "interference_curves",
     "interference_figure",
@@ -126,17 +125,6 @@ def _arena_bounds(xs: list, ys: list, pad: float = 0.6) -> tuple[float, float, f
     return -half, half, -half, half
 
 
-def arena_trajectory_trace(clickable: bool = False) -> int:
-    """The index of light 0's trajectory line in :func:`arena_figure` (after the click layer, if any)."""
-    return 1 if clickable else 0
-
-
-def arena_robot_trace(run, *, star_time: float | None = 10.0, clickable: bool = False) -> int:
-    """The index of the robot-at-time-t trace (the last) in :func:`arena_figure` of these arguments."""
-    star = star_time is not None and star_time <= run.t[-1] + 1e-9
-    return arena_trajectory_trace(clickable) + len(run.labels) + 1 + int(star) + 1
-
-
 def trajectory_style(i: int, focus: int | None) -> dict:
     """Line width and opacity of light i's trajectory: thick and opaque when it is the focused one."""
     wide = focus is not None and i == focus
@@ -146,6 +134,24 @@ def trajectory_style(i: int, focus: int | None) -> dict:
 ROBOT_TRIANGLE = ((0.34, 0.0), (-0.22, 0.22), (-0.22, -0.22))
 """The robot drawn as a shape: a triangle pointing along its facing, in model units (body frame,
 forward along +x; the body's radius is 0.25), so it keeps its size in the arena when zoomed."""
+
+
+FACING_TRIANGLE = ((0.12, 0.0), (-0.08, 0.1), (-0.08, -0.1))
+"""A facing triangle along a trajectory, in model units (body frame, forward along +x), in an arena
+view of half-side :data:`ARENA_HALF`; a larger view scales it up to keep its size on screen."""
+
+
+def facing_triangles(x, y, alpha, scale: float = 1.0) -> str:
+    """The SVG path of one filled triangle per pose: :data:`FACING_TRIANGLE` (× ``scale``) turned
+    to α at (x, y). A light's triangles are one layout shape: drawn as one marker each they were
+    480 SVG elements for the 12 clock lights, and as one trace per light 12 more traces; either way
+    most of the arena's drawing time."""
+    x, y, alpha = (np.asarray(v, dtype=float).ravel() for v in (x, y, alpha))
+    u, v = (np.array([p[i] for p in FACING_TRIANGLE]) * scale for i in (0, 1))
+    c, s = np.cos(alpha)[:, None], np.sin(alpha)[:, None]
+    px, py = x[:, None] + c * u - s * v, y[:, None] + s * u + c * v
+    corners = np.stack([px, py], axis=2).ravel().tolist()  # x0, y0, x1, y1, x2, y2 of each
+    return ("M%.3f,%.3fL%.3f,%.3fL%.3f,%.3fZ" * x.size) % tuple(corners)
 
 
 def robot_path(x: float, y: float, alpha: float) -> str:
@@ -182,9 +188,20 @@ def pose_table(run, step: float = 0.05) -> dict:
             "x": pack(run.column("x")), "y": pack(run.column("y")), "alpha": pack(run.column("alpha"))}
 
 
+ARENA_TOLERANCE = 1 / 2000
+"""How far (a fraction of the arena view's side) a drawn trajectory may stray from the recorded
+one: a third of a pixel on a 600-pixel arena (:func:`selfcause.thinning.simplify`)."""
+SERIES_PIXELS = (600, 140)
+"""A time series plot's width and one of its rows' height, in pixels, about as drawn on a page: the
+lines are thinned to stay within SERIES_TOLERANCE pixels of every sample on a plot of that size."""
+SERIES_TOLERANCE = 0.25
+MOTOR_RANGE = (-2.05, 2.05)
+"""The time series' motor row's y range."""
+
+
 def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: int | None = None,
-                 clickable: bool = False, max_points: int = 1500, n_triangles: int = 40,
-                 robot_shapes_: bool = False) -> go.Figure:
+                 tolerance: float = ARENA_TOLERANCE, n_triangles: int = 40, robot_shapes_: bool = False,
+                 dragmode: str = "pan", as_dict: bool = False) -> go.Figure | dict:
     """The trajectories of a run in the arena (the paper's Figure 1), without a legend.
 
     Each light and its trajectory share a colour and the light is labelled
@@ -195,32 +212,23 @@ def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: 
     duration, where a star marks each trajectory (none if the run is shorter,
     or None). t: where the robot is drawn (the last trace, see
     :data:`ARENA_ROBOT_TRACE`). focus: index of a light to draw thicker.
-    clickable: add an invisible grid (the first trace) whose click events give
-    a point of the arena. robot_shapes_: draw the robot as layout shapes (:func:`robot_shapes`)
-    instead of the last trace, for a page that moves it with a relayout. Lines are thinned to about
-    ``max_points`` per light; about ``n_triangles`` facing triangles are drawn along each.
+    Traces: light i's trajectory is trace i, then the star, the lights and the robot; the facing
+    triangles are layout shapes. robot_shapes_: draw the robot as layout shapes 0..n-1
+    (:func:`robot_shapes`) instead of the last trace, for a page that moves them. Each line keeps the
+    samples it needs to stay within ``tolerance`` (a fraction of the view's side) of all of them;
+    about ``n_triangles`` facing triangles are drawn along each.
+    dragmode: what a drag does (Explore zooms; its clicks place a light, assets/arena_click.js).
+    as_dict: the figure as the dict plotly.js draws, not a Figure (faster, for a page).
     """
     xs, ys, alpha = run.column("x"), run.column("y"), run.column("alpha")
     n_lights, n_samples = xs.shape
     colours = [light_colour(h) for h in run.labels]
-    index = decimation(n_samples, max_points)
     x0, x1, y0, y1 = _arena_bounds([xs, run.lights[:, 0]], [ys, run.lights[:, 1]])
     traces: list[dict] = []
 
-    if clickable:
-        step = max(0.1, math.ceil(round((x1 - x0) / 120 * 10, 6)) / 10)  # at most ~120 cells a side
-        gx = np.round(np.arange(math.floor(x0 / step) * step, x1 + step, step), 2)
-        gy = np.round(np.arange(math.floor(y0 / step) * step, y1 + step, step), 2)
-        traces.append({
-            "type": "heatmap", "x": gx.tolist(), "y": gy.tolist(),
-            "z": np.zeros((gy.size, gx.size), dtype=np.int8),
-            "colorscale": [[0, "rgba(0,0,0,0)"], [1, "rgba(0,0,0,0)"]], "showscale": False,
-            "hovertemplate": "(%{x:.1f}, %{y:.1f})<br>click to put the light here<extra></extra>",
-            "name": "click layer", "showlegend": False,
-        })
-
     for i in range(n_lights):
         style = trajectory_style(i, focus)
+        index = simplify(xs[i], ys[i], tolerance * (x1 - x0))
         traces.append({
             "type": "scatter", "mode": "lines", "x": _f32(xs[i, index]), "y": _f32(ys[i, index]),
             "customdata": _f32(run.t[index]),
@@ -231,15 +239,15 @@ def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: 
                              f"{run.labels[i]}</extra>",
         })
 
-    # Facing triangles, every `every` samples, one trace for all lights.
+    # Facing triangles every `every` samples: one shape per light, under the lines, the size they
+    # have on screen kept as the view grows.
     every = max(1, round((n_samples - 1) / max(1, n_triangles)))
     k = np.arange(every, n_samples, every)
-    traces.append({
-        "type": "scatter", "mode": "markers", "x": _f32(xs[:, k].ravel()), "y": _f32(ys[:, k].ravel()),
-        "marker": {"symbol": "triangle-up", "size": 9, "angle": _f32(_marker_angle(alpha[:, k]).ravel()),
-                   "color": np.repeat(colours, k.size).tolist(), "line": {"width": 0}},
-        "name": "facing", "showlegend": True, "hoverinfo": "skip",
-    })
+    scale = (x1 - x0) / (2 * ARENA_HALF)
+    facing = [{"type": "path", "xref": "x", "yref": "y", "layer": "below", "fillcolor": colours[i],
+               "line": {"width": 0}, "name": f"facing, light {run.labels[i]}",
+               "path": facing_triangles(xs[i, k], ys[i, k], alpha[i, k], scale)}
+              for i in range(n_lights) if k.size]
 
     if star_time is not None and star_time <= run.t[-1] + 1e-9:
         ks = sample_at(run, star_time)
@@ -271,17 +279,17 @@ def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: 
         "xaxis": _axis("x", range=[x0, x1], constrain="domain", zeroline=False),
         "yaxis": _axis("y", range=[y0, y1], scaleanchor="x", scaleratio=1, constrain="domain",
                        zeroline=False),
-        "hovermode": "closest", "dragmode": "pan" if not clickable else "zoom", "uirevision": "arena",
+        "hovermode": "closest", "dragmode": dragmode, "uirevision": "arena",
         "plot_bgcolor": "#ffffff", "paper_bgcolor": "#ffffff",
         "clickmode": "event",
     }
-    if robot_shapes_:
-        layout["shapes"] = robot_shapes(run, t)
-    return _figure(traces, layout)
+    # the robots (if drawn as shapes) first: shape i is light i's, for the page that moves them
+    layout["shapes"] = (robot_shapes(run, t) if robot_shapes_ else []) + facing
+    return _figure(traces, layout, as_dict)
 
 
 def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
-                      max_points: int = 2500) -> go.Figure:
+                      max_points: int = 300, as_dict: bool = False) -> go.Figure | dict:
     """One light's sensorimotor time series (the paper's Figures 2, 3, 7, 10, 12).
 
     Rows, top to bottom: the left sensor and the right sensor (environmental
@@ -290,7 +298,28 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
     (the states y_i if no genome is given). A dotted vertical line (layout shape
     0) marks time ``t``; under the sigmoid interference, dashed lines on the motor row mark
     |m| = p, its threshold (:func:`sigmoid_threshold_shapes`).
+
+    Each line keeps the samples it needs to stay within :data:`SERIES_TOLERANCE` pixels of all of
+    them on a plot of :data:`SERIES_PIXELS`; the neuron heatmap has about ``max_points`` columns.
+    as_dict: the figure as the dict plotly.js draws, not a Figure (faster, for a page).
     """
+    t_end = float(run.t[-1])
+    x_pixel = (t_end or 1.0) / SERIES_PIXELS[0]
+
+    def line(values, y_span):
+        """x and y of a line trace: the samples of ``values`` (a full-length array) it needs."""
+        values = np.asarray(values, dtype=float)
+        keep = simplify_scaled(run.t, values, x_pixel, y_span / SERIES_PIXELS[1], SERIES_TOLERANCE)
+        return {"x": _f32(run.t[keep]), "y": _f32(values[keep])}
+
+    def full(name):
+        return run.column(name)[light]
+
+    def span(*names):
+        values = np.concatenate([full(n) for n in names])
+        values = values[np.isfinite(values)]
+        return float(np.ptp(values)) if values.size else 1.0
+
     index = decimation(run.t.size, max_points)
     time = _f32(run.t[index])
     col = lambda name: _f32(run.column(name)[light, index])
@@ -299,21 +328,23 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
     traces: list[dict] = []
     for row, side in ((0, "left"), (1, "right")):
         axis = rows[row][1]
+        row_span = span(f"env_{side}", f"psi_{side}", f"input_{side}")
         for key, label, dash, width in (("env", "s (environment)", "solid", 2.5),
                                         ("psi", "ψ (interference)", "dot", 2),
                                         ("input", "s′ (mixed input)", "solid", 1.5)):
             traces.append({
-                "type": "scatter", "mode": "lines", "x": time, "y": col(f"{key}_{side}"), "yaxis": axis,
+                "type": "scatter", "mode": "lines", **line(full(f"{key}_{side}"), row_span), "yaxis": axis,
                 "xaxis": "x", "name": label, "legendgroup": key, "showlegend": row == 0,
                 "line": {"color": SENSOR_COLOURS[key], "dash": dash, "width": width},
                 "hovertemplate": f"{side} {label}: %{{y:.3f}}<extra>t = %{{x:.2f}}</extra>",
             })
-    m_l, m_r = col("motor_left"), col("motor_right")
+    m_l, m_r = full("motor_left"), full("motor_right")
     for values, label, key, width in ((m_l + m_r, "m<sub>L</sub> + m<sub>R</sub> (net)", "net", 3),
                                       (m_l, "m<sub>L</sub> (left motor)", "left", 2),
                                       (m_r, "m<sub>R</sub> (right motor)", "right", 2)):
         traces.append({
-            "type": "scatter", "mode": "lines", "x": time, "y": values, "yaxis": "y3", "xaxis": "x",
+            "type": "scatter", "mode": "lines", **line(values, MOTOR_RANGE[1] - MOTOR_RANGE[0]),
+            "yaxis": "y3", "xaxis": "x",
             "name": label, "line": {"color": MOTOR_COLOURS[key], "width": width},
             "hovertemplate": f"{label}: %{{y:.3f}}<extra>t = %{{x:.2f}}</extra>",
         })
@@ -333,7 +364,6 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
         "hovertemplate": "neuron %{y}: %{z:.3f}<extra>t = %{x:.2f}</extra>",
     })
 
-    t_end = float(run.t[-1])
     layout = {
         "template": "plotly_white", "font": FONT,
         "margin": {"l": 80, "r": 10, "t": 80, "b": 55},
@@ -347,14 +377,14 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
     layout["shapes"] += sigmoid_threshold_shapes(run.condition, "y3")
     # Every range explicit: moving the cursor (a relayout of shape 0) then recomputes no autorange.
     y_extra = {"y": {"range": _padded(traces[0:3])}, "y2": {"range": _padded(traces[3:6])},
-               "y3": {"range": [-2.05, 2.05]}, "y4": {"range": [N_NEURONS + 0.5, 0.5]}}
+               "y3": {"range": list(MOTOR_RANGE)}, "y4": {"range": [N_NEURONS + 0.5, 0.5]}}
     for (title, axis), domain in zip(rows, domains, strict=True):
         name = "yaxis" + axis[1:]
         layout[name] = _axis(title, domain=list(domain), anchor="x", **y_extra[axis])
         layout[name]["title"]["font"] = {"size": 15}
     layout["yaxis4"].update(
         tickvals=[1, 2, 9, 10], ticktext=["1 L in", "2 R in", "9 L mot", "10 R mot"], tickfont={"size": 12})
-    return _figure(traces, layout)
+    return _figure(traces, layout, as_dict)
 
 
 def sigmoid_threshold_shapes(condition, yref: str = "y") -> list[dict]:

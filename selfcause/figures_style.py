@@ -6,6 +6,7 @@ other set) the same colour in every figure.
 
 from __future__ import annotations
 
+import base64
 import math
 
 import numpy as np
@@ -35,8 +36,41 @@ _VALIDATE = False
 """Check every property against plotly's schema when building (slow; the tests switch it on)."""
 
 
-def _figure(traces: list[dict], layout: dict) -> go.Figure:
-    return go.Figure(data=traces, layout=layout, _validate=_VALIDATE)
+def _figure(traces: list[dict], layout: dict, as_dict: bool = False) -> go.Figure | dict:
+    """The Figure of these traces and layout; or, ``as_dict``, the dict plotly.js draws (what the
+    Figure's JSON says, arrays as base64 typed arrays), built without the Figure, which costs a page
+    that redraws at every change about a third of its time on the server (copying every property
+    twice on the way to JSON)."""
+    if _VALIDATE or not as_dict:
+        figure = go.Figure(data=traces, layout=layout, _validate=_VALIDATE)
+        if not as_dict:
+            return figure
+    return {"data": [_typed_arrays(t) for t in traces], "layout": _typed_arrays(layout)}
+
+
+_TYPED = {"float32": "f4", "float64": "f8", "int8": "i1", "int16": "i2", "int32": "i4", "uint8": "u1",
+          "uint16": "u2", "uint32": "u4"}
+"""NumPy dtypes plotly.js reads as typed arrays ({"dtype", "bdata"[, "shape"]}), by their codes."""
+
+
+def _typed_arrays(value):
+    """``value`` with every NumPy array in it (in dicts and lists, at any depth) as a plotly.js typed
+    array, or a list if its dtype has none; other values as they are."""
+    if isinstance(value, dict):
+        return {k: _typed_arrays(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_typed_arrays(v) for v in value]
+    if isinstance(value, np.ndarray):
+        code = _TYPED.get(str(value.dtype))
+        if code is None or value.size == 0:
+            return value.tolist()
+        spec = {"dtype": code, "bdata": base64.b64encode(np.ascontiguousarray(value)).decode("ascii")}
+        if value.ndim > 1:
+            spec["shape"] = ", ".join(str(n) for n in value.shape)
+        return spec
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
 
 
 def _f32(values) -> np.ndarray:

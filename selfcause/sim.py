@@ -249,6 +249,9 @@ def warm_up() -> None:
     simulate(genome, [(1.0, 1.0)], Condition(duration=0.02, probes=probe))
     trace(genome, [(1.0, 1.0)], Condition(duration=0.02), record_every=1)
     fitness_table(Population((genome,)), [(1.0, 1.0)], Condition(duration=0.02))
+    from .thinning import simplify  # the figures' line thinning (a kernel too)
+
+    simplify(np.arange(3.0), np.zeros(3), 0.1)
 
 
 __all__: Sequence[str] = (

@@ -48,3 +48,40 @@ def upload_contents(data: bytes) -> str:
     import base64
 
     return "data:application/json;base64," + base64.b64encode(data).decode()
+
+
+_DTYPES = {"f4": "<f4", "f8": "<f8", "i1": "i1", "i2": "<i2", "i4": "<i4", "u1": "u1", "u2": "<u2",
+           "u4": "<u4"}
+
+
+def _decoded(value):
+    """``value`` with every plotly.js typed array in it ({"dtype", "bdata"[, "shape"]}) as a NumPy array."""
+    import base64
+
+    import numpy as np
+
+    if isinstance(value, dict):
+        if set(value) <= {"dtype", "bdata", "shape"} and "bdata" in value:
+            array = np.frombuffer(base64.b64decode(value["bdata"]), dtype=_DTYPES[value["dtype"]])
+            if "shape" in value:
+                array = array.reshape([int(n) for n in value["shape"].split(",")])
+            return array
+        return {k: _decoded(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_decoded(v) for v in value]
+    return value
+
+
+def figure_of(value):
+    """A page's figure output as a plotly Figure (pages send figures as the dicts plotly.js draws);
+    anything else (a Patch, no_update, a Figure) as it is."""
+    import plotly.graph_objects as go
+
+    if isinstance(value, dict) and "data" in value and "layout" in value:
+        return go.Figure(_decoded(value))
+    return value
+
+
+def with_figures(out: dict, *names: str) -> dict:
+    """A callback's outputs with its figure outputs ``names`` as Figures (:func:`figure_of`)."""
+    return {k: figure_of(v) if k in names else v for k, v in out.items()}

@@ -354,8 +354,8 @@ def test_removing_the_squared_solutions_left_interference_loses_half_the_lights(
     assert title_b == "No left interference: 6 of 12 lights reached"
     assert len(_lines(intact)) == 12
     assert len(_lines(lesioned)) == 12
-    a, b = np.asarray(_lines(intact)[11].x), np.asarray(_lines(lesioned)[11].x)
-    assert not np.allclose(a[-50:], b[-50:])
+    a, b = _lines(intact)[11], _lines(lesioned)[11]  # light 12 ends elsewhere (a line keeps its last sample)
+    assert not np.allclose([a.x[-1], a.y[-1]], [b.x[-1], b.y[-1]])
     assert "squared in squared, λ = 0.5 (its evolution condition), T = 20" in note
     assert query == ("?solution=squared&lesions=interference-left&duration=20&threshold=0.5&interference=own"
                      "&light=1")

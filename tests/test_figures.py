@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -78,16 +79,36 @@ def test_star_marks_the_end_of_the_evolution_trial(run, genome):
                    if t.type == "scatter" and t.mode == "markers")
 
 
+def _triangles(path: str) -> np.ndarray:
+    """A facing shape's triangles as an array (triangle, corner, x/y)."""
+    parts = [p for p in path.split("Z") if p]
+    return np.array([[[float(v) for v in c.split(",")] for c in p[1:].split("L")] for p in parts])
+
+
 def test_facing_triangles_point_along_alpha(run):
     fig = figures.arena_figure(run, n_triangles=20)
-    facing = by_name(fig, "facing")
-    assert facing.marker.symbol == "triangle-up"
-    n = len(facing.x)
-    assert 12 * 15 <= n <= 12 * 25
-    # the robot starts facing +y (α = π/2): plotly angle 0 is "up"
-    alpha = run.column("alpha")
+    facing = [s for s in fig.layout.shapes if s.name and s.name.startswith("facing")]
+    assert [s.name for s in facing] == [f"facing, light {h}" for h in run.labels]  # one shape per light
+    assert {s.layer for s in facing} == {"below"}
+    assert facing[0].fillcolor == figures.light_colour(run.labels[0])
     every = max(1, round((run.t.size - 1) / 20))
-    assert facing.marker.angle[0] == pytest.approx(90 - math.degrees(alpha[0, every]), abs=1e-3)
+    k = np.arange(every, run.t.size, every)
+    triangles = _triangles(facing[0].path)
+    assert 15 <= len(triangles) <= 25
+    assert len(triangles) == k.size
+    x, y, alpha = (run.column(c)[0, k] for c in ("x", "y", "alpha"))
+    # the tip (corner 0) lies ahead of the pose along its facing α; the base corners behind it
+    tip = triangles[:, 0] - np.column_stack([x, y])
+    assert np.allclose(np.arctan2(tip[:, 1], tip[:, 0]), np.arctan2(np.sin(alpha), np.cos(alpha)), atol=0.02)
+    x0, x1 = fig.layout.xaxis.range  # a view larger than ±ARENA_HALF draws them larger
+    scale = (x1 - x0) / (2 * figures.ARENA_HALF)
+    assert np.allclose(np.hypot(tip[:, 0], tip[:, 1]), scale * figures.FACING_TRIANGLE[0][0], atol=2e-3)
+
+
+def test_facing_triangles_keep_their_size_on_screen_as_the_view_grows():
+    small = _triangles(figures.facing_triangles([0.0], [0.0], [0.0]))
+    large = _triangles(figures.facing_triangles([0.0], [0.0], [0.0], scale=2.0))
+    assert np.allclose(large, 2 * small)
 
 
 def test_robot_trace_is_last_and_follows_time(run):
@@ -104,16 +125,38 @@ def test_robot_trace_is_last_and_follows_time(run):
     assert figures.sample_at(run, 1e9) == run.t.size - 1
 
 
-def test_clickable_arena_has_an_invisible_grid_first(run):
-    fig = figures.arena_figure(run, clickable=True)
-    grid = fig.data[0]
-    assert grid.type == "heatmap"
-    assert grid.showscale is False
-    assert all(c == "rgba(0,0,0,0)" for _, c in grid.colorscale)
-    assert grid.x[0] <= fig.layout.xaxis.range[0] + 0.2
-    assert grid.x[-1] >= fig.layout.xaxis.range[1] - 0.2
-    assert len(grid.x) <= 130
-    assert len(grid.y) <= 130
+def test_arena_lines_stay_within_their_tolerance_of_every_sample(run):
+    fig = figures.arena_figure(run)
+    (x0, x1), line = fig.layout.xaxis.range, by_name(fig, "light 5")
+    assert len(line.x) < run.t.size / 5  # thinned for drawing
+    # every recorded sample lies within the tolerance of the drawn polyline
+    xs, ys = run.column("x")[4], run.column("y")[4]
+    px, py = np.asarray(line.x, dtype=float), np.asarray(line.y, dtype=float)
+    assert _distance_to_polyline(xs, ys, px, py).max() <= figures.ARENA_TOLERANCE * (x1 - x0) + 1e-5
+    # each point's hover time is its sample's
+    k = np.rint(np.asarray(line.customdata, dtype=float) / (run.t[1] - run.t[0])).astype(int)
+    assert np.allclose(px, xs[k], atol=1e-5)
+    assert np.allclose(line.customdata, run.t[k], atol=1e-5)
+
+
+def _distance_to_polyline(xs, ys, px, py):
+    """The distance of each point (xs, ys) to the polyline through (px, py)."""
+    ax, ay, bx, by = px[:-1], py[:-1], px[1:], py[1:]
+    dx, dy = bx - ax, by - ay
+    length2 = np.where(dx * dx + dy * dy > 0, dx * dx + dy * dy, 1.0)
+    u = np.clip(((xs[:, None] - ax) * dx + (ys[:, None] - ay) * dy) / length2, 0, 1)
+    return np.hypot(xs[:, None] - (ax + u * dx), ys[:, None] - (ay + u * dy)).min(axis=1)
+
+
+def test_a_figure_as_a_dict_is_what_its_figure_sends(run, genome):
+    """The dict a page sends is the Figure's JSON as Dash sends it: same traces, layout and numbers."""
+    from plotly.io.json import to_json_plotly  # what Dash serialises a callback's outputs with
+
+    for build in (lambda **o: figures.arena_figure(run, t=3.0, focus=2, robot_shapes_=True, **o),
+                  lambda **o: figures.timeseries_figure(run, 3, genome=genome, t=2.0, **o)):
+        as_figure = json.loads(to_json_plotly(build()))
+        as_dict = json.loads(to_json_plotly(build(as_dict=True)))
+        assert as_dict == as_figure
 
 
 def test_decimation_keeps_the_ends():
@@ -124,24 +167,32 @@ def test_decimation_keeps_the_ends():
     assert list(figures.decimation(3, 1500)) == [0, 1, 2]
 
 
+def _samples(run, trace) -> np.ndarray:
+    """The recorded sample of each point of a thinned line (its x is that sample's time)."""
+    k = np.rint(np.asarray(trace.x, dtype=float) / (run.t[1] - run.t[0])).astype(int)
+    assert np.allclose(trace.x, run.t[k], atol=1e-5)
+    return k
+
+
 def test_timeseries_rows_hold_the_recorded_columns(run, genome):
     light = 11
     fig = figures.timeseries_figure(run, light, genome=genome, t=4.0, max_points=10_000)
     env = [t for t in fig.data if t.name == "s (environment)"]
     assert [t.yaxis for t in env] == ["y", "y2"]
-    assert np.allclose(env[0].y, run.column("env_left")[light], atol=1e-5)
-    assert np.allclose(env[1].y, run.column("env_right")[light], atol=1e-5)
+    assert np.allclose(env[0].y, run.column("env_left")[light, _samples(run, env[0])], atol=1e-5)
+    assert np.allclose(env[1].y, run.column("env_right")[light, _samples(run, env[1])], atol=1e-5)
     psi = [t for t in fig.data if t.name == "ψ (interference)"]
-    assert np.allclose(psi[1].y, run.column("psi_right")[light], atol=1e-5)
+    assert np.allclose(psi[1].y, run.column("psi_right")[light, _samples(run, psi[1])], atol=1e-5)
     mixed = [t for t in fig.data if t.name == "s′ (mixed input)"]
     lam = run.condition.lam
     expected = lam * run.column("psi_left")[light] + (1 - lam) * run.column("env_left")[light]
-    assert np.allclose(mixed[0].y, expected, atol=1e-5)
+    assert np.allclose(mixed[0].y, expected[_samples(run, mixed[0])], atol=1e-5)
     net = next(t for t in fig.data if "net" in t.name)
-    assert np.allclose(net.y, run.column("motor_left")[light] + run.column("motor_right")[light], atol=1e-5)
+    both = run.column("motor_left")[light] + run.column("motor_right")[light]
+    assert np.allclose(net.y, both[_samples(run, net)], atol=1e-5)
     neurons = next(t for t in fig.data if t.type == "heatmap")
     expected = 1 / (1 + np.exp(-(run.column("n3")[light] + genome.bias[3])))
-    assert np.allclose(np.asarray(neurons.z)[3], expected, atol=1e-5)
+    assert np.allclose(np.asarray(neurons.z)[3], expected, atol=1e-5)  # max_points above the samples
     assert fig.layout.xaxis.title.text == "time (model units)"
     assert fig.layout.shapes[0].x0 == 4.0
     assert fig.layout.shapes[0].yref == "paper"
@@ -171,9 +222,31 @@ def test_raincloud_titles_say_what_is_plotted():
         "ψ(m<sub>L</sub>) under each<br>solution's own function"
 
 
-def test_timeseries_is_thinned_for_long_runs(run):
+def test_timeseries_lines_are_thinned_to_a_fraction_of_a_pixel(run):
     fig = figures.timeseries_figure(run, 0, max_points=500)
-    assert all(len(t.x) <= 502 for t in fig.data)
+    assert len(next(t for t in fig.data if t.type == "heatmap").x) <= 502
+    width, height = figures.SERIES_PIXELS
+    for trace in (t for t in fig.data if t.type == "scatter"):
+        assert len(trace.x) < run.t.size / 3, trace.name  # far fewer points than samples
+        # every sample within the tolerance of the line, on a plot of SERIES_PIXELS
+        axis = fig.layout["yaxis" + trace.yaxis[1:]]
+        y_span = 4.1 if trace.yaxis == "y3" else np.ptp(axis.range) / 1.1  # _padded adds 10 %
+        column = _full_column(run, trace)
+        k = _samples(run, trace)
+        scale_x, scale_y = width / run.t[-1], height / y_span
+        error = _distance_to_polyline(run.t * scale_x, column * scale_y, run.t[k] * scale_x,
+                                      np.asarray(trace.y, dtype=float) * scale_y)
+        assert error.max() <= figures.SERIES_TOLERANCE + 1e-3, trace.name
+
+
+def _full_column(run, trace) -> np.ndarray:
+    side = "left" if trace.yaxis == "y" else "right"
+    names = {"s (environment)": f"env_{side}", "ψ (interference)": f"psi_{side}",
+             "s′ (mixed input)": f"input_{side}"}
+    if trace.name in names:
+        return run.column(names[trace.name])[0]
+    left, right = run.column("motor_left")[0], run.column("motor_right")[0]
+    return {"left": left, "right": right}.get(trace.name.split("(")[1].split()[0], left + right)
 
 
 def test_interference_curves_are_the_models():
@@ -239,7 +312,7 @@ def test_every_figure_passes_plotly_validation(monkeypatch, run, genome):
     """Built fast without validation in the app; here every property is checked against plotly's schema."""
     monkeypatch.setattr(figures_style, "_VALIDATE", True)
     built = [
-        figures.arena_figure(run, clickable=True, focus=3, t=2.0),
+        figures.arena_figure(run, focus=3, t=2.0, robot_shapes_=True),
         figures.timeseries_figure(run, 2, genome=genome),
         figures.timeseries_figure(run, 2),
         figures.interference_figure(0.5, 0.2),

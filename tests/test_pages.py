@@ -14,13 +14,19 @@ import numpy as np
 import pytest
 from conftest import served_genome as random_genome  # the served solutions
 from dash import Patch, no_update
-from pages_app import _app, find, text_of, upload_contents
+from pages_app import _app, find, text_of, upload_contents, with_figures
 
 ROOT = Path(__file__).resolve().parent.parent
 
 pytestmark = pytest.mark.usefixtures("store")  # every test: its own shipped folder and user store
 
 explore, library_page, model, state = _app()
+
+
+def update_view(*values):
+    """Explore's main callback, its figures as Figures."""
+    return with_figures(explore.update_view(*values), "arena", "series")
+
 
 CLOCK = ["ancestor", "none", 0.0, 20.0, "clock", 1.5, 1.5, 12]
 
@@ -80,17 +86,22 @@ def test_state_round_trips_through_the_url():
 
 
 def test_update_view_draws_12_trajectories_and_their_time_series():
-    out = explore.update_view(*CLOCK, 10.0)
+    out = update_view(*CLOCK, 10.0)
     arena, series, msg = out["arena"], out["series"], out["message"]
     assert msg is None
     assert sum(1 for t in arena.data if t.type == "scatter" and t.mode == "lines") == 12
     assert series.layout.xaxis.title.text == "time (model units)"
     assert [o["value"] for o in out["focus_options"]] == list(range(1, 13))
-    assert out["focus"] == 12
+    assert out["focus"] is no_update  # already light 12: a control is set only when it must change
+    assert out["time"] is no_update
     assert out["time_max"] == 20.0  # the time slider's max
     assert out["query"].startswith("?solution=ancestor&interference=none&lam=0&duration=20&lights=clock")
     assert "Light 12 at (0, 3)" in text_of(out["series_title"])
-    assert len(arena.layout.shapes) == 12  # the robot on each light, moved in the page by the time slider
+    robots, facing = arena.layout.shapes[:12], arena.layout.shapes[12:]
+    assert [r.fillcolor for r in robots] == [explore.figures.light_colour(h) for h in range(1, 13)]
+    assert {r.layer for r in robots} == {"above"}  # the robot on each light, moved in the page by t
+    assert len(facing) == 12
+    assert all(f.name.startswith("facing") for f in facing)
     poses = out["poses"]
     assert poses["lights"] == 12
     assert poses["n"] == 401
@@ -99,14 +110,18 @@ def test_update_view_draws_12_trajectories_and_their_time_series():
 
 def test_changing_lambda_or_the_function_changes_the_trajectories():
     def first_line(*values):
-        arena = explore.update_view(*values, 0.0)["arena"]
+        arena = update_view(*values, 0.0)["arena"]
         return np.asarray(next(t for t in arena.data if t.name == "light 1").x)
+
+    def same(a, b):
+        return a.shape == b.shape and np.allclose(a, b)
 
     base = first_line(*CLOCK)
     with_lam = first_line("ancestor", "squared", 0.5, 20.0, "clock", 1.5, 1.5, 12)
     with_sine = first_line("ancestor", "sinusoidal", 0.5, 20.0, "clock", 1.5, 1.5, 12)
-    assert not np.allclose(base, with_lam)
-    assert not np.allclose(with_lam, with_sine)
+    assert same(base, first_line(*CLOCK))
+    assert not same(base, with_lam)
+    assert not same(with_lam, with_sine)
 
 
 @pytest.mark.parametrize(("values", "fragment"), [
@@ -123,7 +138,7 @@ def test_changing_lambda_or_the_function_changes_the_trajectories():
     ([None, "none", 0.0, 20.0, "clock", 0, 0, 12], "solution: pick one"),
 ])
 def test_bad_values_are_refused_with_a_visible_message(values, fragment):
-    out = explore.update_view(*values, 0.0)
+    out = update_view(*values, 0.0)
     assert out["arena"] is no_update
     assert out["series"] is no_update
     assert fragment in text_of(out["message"])
@@ -135,20 +150,17 @@ def test_an_unexpected_error_is_a_message_not_an_exception(monkeypatch):
         raise RuntimeError("kaput")
 
     monkeypatch.setattr(explore.figures, "arena_figure", boom)
-    out = explore.update_view(*CLOCK, 0.0)
+    out = update_view(*CLOCK, 0.0)
     assert "Internal error (RuntimeError: kaput)" in text_of(out["message"])
 
 
-def test_one_light_and_the_arena_click():
-    x, y, mode = explore.place_light({"points": [{"x": 1.234, "y": -2.0, "curveNumber": 0}]})
-    assert (x, y, mode) == (1.23, -2.0, "one")
-    out = explore.update_view("ancestor", "none", 0.0, 20.0, mode, x, y, 12, 0.0)
+def test_one_light():
+    out = update_view("ancestor", "none", 0.0, 20.0, "one", 1.23, -2.0, 12, 0.0)
     lights = next(t for t in out["arena"].data if t.name == "light")
     assert list(lights.x) == [1.23]
     assert list(lights.y) == [-2.0]
     assert out["focus"] == 1  # focus falls back to the only light
-    assert explore.place_light({"points": [{"x": float("nan"), "y": 0}]}) == (no_update,) * 3
-    assert explore.place_light(None) == (no_update,) * 3
+    assert [o["value"] for o in out["focus_options"]] == [1]
 
 
 def _triggered_by(monkeypatch, component_id):
@@ -157,29 +169,33 @@ def _triggered_by(monkeypatch, component_id):
 
 def test_picking_a_solution_sets_its_evolution_condition_in_the_same_request(monkeypatch):
     _triggered_by(monkeypatch, "ex-solution")
-    out = explore.update_view("squared", "none", 0.0, 20.0, "clock", 1.5, 1.5, 12, 0.0)
+    out = update_view("squared", "none", 0.0, 20.0, "clock", 1.5, 1.5, 12, 0.0)
     assert (out["interference"], out["lam"]) == ("squared", 0.5)
     assert out["query"].startswith("?solution=squared&interference=squared&lam=0.5")
-    out = explore.update_view("nope", "none", 0.0, 20.0, "clock", 1.5, 1.5, 12, 0.0)
+    out = update_view("nope", "none", 0.0, 20.0, "clock", 1.5, 1.5, 12, 0.0)
     assert out["interference"] is no_update
     assert "no solution called 'nope'" in text_of(out["message"])
 
 
 def test_a_focus_change_patches_only_the_arena_line_widths(monkeypatch):
-    first = explore.update_view(*CLOCK, 5.0)
+    first = update_view(*CLOCK, 5.0)
     _triggered_by(monkeypatch, "ex-focus")
     values = list(CLOCK)
     values[7] = 3
-    out = explore.update_view(*values, 5.0, "", *_no_extras(), first["view"])
+    out = update_view(*values, 5.0, "", *_no_extras(), first["view"])
     assert isinstance(out["arena"], Patch)
     operations = out["arena"].to_plotly_json()["operations"]
     sets = {tuple(op["location"]): op["params"]["value"] for op in operations}
-    full = explore.update_view(*values, 5.0)["arena"]
+    full = update_view(*values, 5.0)["arena"]
     for i, t in enumerate(full.data):
         if t.type == "scatter" and t.mode == "lines":  # the Patch gives the lines the full figure's widths
             assert sets[("data", i, "line", "width")] == t.line.width
-    assert sets[("data", 3, "line", "width")] == 3.5  # light 3, after the click layer
-    assert len(sets[("layout", "shapes")]) == 12  # and the robot where the slider is
+    assert sets[("data", 2, "line", "width")] == 3.5  # light 3's trajectory is trace 2
+    robots = [sets[("layout", "shapes", i)] for i in range(12)]  # and the robot where the slider is
+    assert robots == [s.to_plotly_json() for s in full.layout.shapes[:12]]
+    assert ("layout", "shapes", 12) not in sets  # the facing triangles stay
+    assert out["poses"] is no_update  # the same run: the page keeps its poses
+    assert out["orbits"] is no_update
     assert "Light 3 at" in text_of(out["series_title"])
 
 
@@ -188,8 +204,8 @@ def _no_extras():
 
 
 def test_lesions_and_probes_change_the_run_and_are_in_the_url():
-    intact = explore.update_view(*CLOCK, 0.0, "", *_no_extras())
-    blind = explore.update_view(*CLOCK, 0.0, "", ["environment-left"], "none", "mean", 0, "none", "right",
+    intact = update_view(*CLOCK, 0.0, "", *_no_extras())
+    blind = update_view(*CLOCK, 0.0, "", ["environment-left"], "none", "mean", 0, "none", "right",
                                 8, 0.5, 1)
     assert blind["message"] is None
     left_env = next(t for t in blind["series"].data if t.name == "s (environment)" and t.yaxis == "y")
@@ -199,14 +215,14 @@ def test_lesions_and_probes_change_the_run_and_are_in_the_url():
     assert not np.allclose(before, after)
     assert "lesions=environment-left" in blind["query"]
     assert "left sensor blind to the light" in text_of(blind["summary"])
-    probed = explore.update_view(*CLOCK, 0.0, "", [], "3", "0", 5, "square", "left", 2, 1, 1)
+    probed = update_view(*CLOCK, 0.0, "", [], "3", "0", 5, "square", "left", 2, 1, 1)
     assert "neuron=3&clamp=0&clamp_from=5&probe=left,square,2,1,1" in probed["query"]
     assert "neuron 3 clamped to 0 from t = 5" in text_of(probed["summary"])
     got, problems = state.from_query(dict(p.split("=") for p in probed["query"][1:].split("&")))
     assert problems == []
     assert got.extras.neuron == 3
     assert got.extras.probe.kind == "square"
-    assert intact["query"] == explore.update_view(*CLOCK, 0.0)["query"]  # no extras: the old URL
+    assert intact["query"] == update_view(*CLOCK, 0.0)["query"]  # no extras: the old URL
 
 
 @pytest.mark.parametrize(("extras", "fragment"), [
@@ -217,7 +233,7 @@ def test_lesions_and_probes_change_the_run_and_are_in_the_url():
 ])
 def test_bad_lesions_and_probes_are_refused_with_a_message(extras, fragment):
     extras = extras + _no_extras()[len(extras):]
-    out = explore.update_view(*CLOCK, 0.0, "", *extras)
+    out = update_view(*CLOCK, 0.0, "", *extras)
     assert out["arena"] is no_update
     assert fragment in text_of(out["message"])
 
@@ -238,23 +254,23 @@ def test_url_lesions_and_probe_restore_the_controls():
 
 
 def test_every_f_names_its_lights_and_t():
-    out = explore.update_view(*CLOCK, 0.0)
+    out = update_view(*CLOCK, 0.0)
     assert re.search(r"evolved: F = \d\.\d{3} \(12 clock lights, T = 10\)", out["solution_info"])
     assert re.match(r"This run: mean F = \d+\.\d{3} over 12 clock lights, T = 20", text_of(out["summary"]))
-    one = explore.update_view("ancestor", "none", 0.0, 20.0, "one", 1, 1, 1, 0.0)
+    one = update_view("ancestor", "none", 0.0, 20.0, "one", 1, 1, 1, 0.0)
     assert "over 1 light, T = 20" in text_of(one["summary"])
 
 
 def test_the_arena_keeps_its_axes_and_hovers_the_robot_position():
     short = ["ancestor", "none", 0.0, 0.5]  # the robot moves at most 1 length unit: all within the view
-    clock = explore.update_view(*short, "clock", 1.5, 1.5, 12, 0.0)["arena"]
-    one = explore.update_view(*short, "one", 1.2, 0.8, 1, 0.0)["arena"]
+    clock = update_view(*short, "clock", 1.5, 1.5, 12, 0.0)["arena"]
+    one = update_view(*short, "one", 1.2, 0.8, 1, 0.0)["arena"]
     assert list(clock.layout.xaxis.range) == list(one.layout.xaxis.range) == [-6, 6]
     assert list(clock.layout.yaxis.range) == [-6, 6]
     line = next(t for t in one.data if t.name == "light 1")
     assert "robot at (%{x:.2f}, %{y:.2f})" in line.hovertemplate
     assert len(line.customdata) == len(line.x)
-    far = explore.update_view(*short, "one", 15, 0, 1, 0.0)["arena"]
+    far = update_view(*short, "one", 15, 0, 1, 0.0)["arena"]
     assert far.layout.xaxis.range[1] >= 15.6  # a far light: the view grows to hold it
 
 
@@ -400,3 +416,25 @@ def test_a_duration_shorter_than_one_step_is_refused_by_the_url_check(page, quer
     _, problems = parse(query)
     assert problems
     assert any(words in p and "0.01" in p for p in problems), problems
+
+
+def test_outputs_whose_content_did_not_change_are_not_resent():
+    """A λ change resends the figures, the run's orbits and poses, not the controls it leaves alone."""
+    first = update_view(*CLOCK, 5.0, "", *_no_extras(), None)
+    values = list(CLOCK)
+    values[2] = 0.5
+    out = update_view(*values, 5.0, "", *_no_extras(), first["view"])
+    for name in ("focus_options", "time_max", "time_marks", "series_title", "solution_info", "key"):
+        assert out[name] is no_update, name
+    assert out["poses"] is not no_update
+    assert out["orbits"] is not no_update
+    assert out["arena"].data
+    values[3] = 30.0  # a new duration: the time slider's end and marks, and the key, follow
+    longer = update_view(*values, 5.0, "", *_no_extras(), out["view"])
+    assert longer["time_max"] == 30.0
+    assert longer["time_marks"] is not no_update
+    assert "every 0.75 time units" in "".join(longer["key"])
+    assert longer["focus_options"] is no_update
+    values[3] = 4.0  # shorter than the slider's time: the slider is moved to the run's end
+    shorter = update_view(*values, 5.0, "", *_no_extras(), longer["view"])
+    assert shorter["time"] == 4.0

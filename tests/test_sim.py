@@ -121,18 +121,19 @@ def test_bad_lights_are_refused():
 
 
 def test_warm_up_compiles_everything_a_user_click_needs():
-    """After warm_up, simulating, tracing and scoring real genomes compile nothing new."""
+    """After warm_up, simulating, tracing, scoring real genomes and drawing a run compile nothing new."""
     import subprocess
     import sys
 
     code = """
-from selfcause import sim, kernels
+from selfcause import figures, sim, kernels, thinning
 from selfcause.evolve import condition_score
 from selfcause.ga import random_state, step
 from selfcause.genome import Genome, Population
 import numpy as np
 sim.warm_up()
-before = (len(kernels._record_kernel.signatures), len(kernels._run_blocks.signatures))
+before = (len(kernels._record_kernel.signatures), len(kernels._run_blocks.signatures),
+          len(thinning._keep.signatures))
 w = np.zeros((10, 10)); w[8, 3] = 1.0
 g = Genome.from_arrays(np.full(10, 0.5), np.zeros(10), w)
 sim.simulate(g, "clock", interference="squared", lam=0.5, duration=0.5)
@@ -141,7 +142,10 @@ sim.simulate(g, [(1.0, -2.0)], interference="sigmoid", lam=0.5, duration=0.5, re
 sim.trace(g, "clock", interference="sinusoidal", lam=0.5, duration=0.5)
 sim.evaluate(Population((g, g)), "clock", duration=0.5)
 step(random_state(1, 10), condition_score(sim.Condition(duration=0.5)))
-after = (len(kernels._record_kernel.signatures), len(kernels._run_blocks.signatures))
+run = sim.simulate(g, "clock", duration=0.5)
+figures.arena_figure(run, as_dict=True); figures.timeseries_figure(run, 0, as_dict=True)
+after = (len(kernels._record_kernel.signatures), len(kernels._run_blocks.signatures),
+         len(thinning._keep.signatures))
 print(before == after, before, after)
 """
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

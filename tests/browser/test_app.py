@@ -33,6 +33,29 @@ def robot_paths(br):
     """The robot's triangles on Explore's arena (layout shapes the time slider moves in the page)."""
     return br.driver.execute_script(ROBOT_JS)
 
+
+DRAWN_JS = """
+const drawn = (id) => {
+    const gd = document.querySelector('#' + id + ' .js-plotly-plot');
+    const path = gd && gd.querySelector('.shapelayer path[data-index="0"]');
+    return path ? {d: path.getAttribute('d'), gd: gd} : null;
+};
+const robot = drawn('ex-arena'), cursor = drawn('ex-timeseries');
+if (!robot || !cursor) { return null; }
+const xa = cursor.gd._fullLayout.xaxis, ra = robot.gd._fullLayout.xaxis, rya = robot.gd._fullLayout.yaxis;
+const first = robot.d.match(/M([-0-9.]+),([-0-9.]+)/);
+const cursorX = Number(cursor.d.match(/M([-0-9.]+)/)[1]);
+return {robot: robot.d, cursor: cursor.d, cursorAt: xa.p2d(cursorX - xa._offset),
+        robotAt: [ra.p2d(Number(first[1]) - ra._offset), rya.p2d(Number(first[2]) - rya._offset)]};
+"""
+
+
+def drawn_shapes(br):
+    """What the page shows of the robot on light 1 and the time cursor: the SVG paths plotly drew
+    (or the time slider moved), the cursor's time and the robot triangle's first corner, read
+    back through the drawn axes."""
+    return br.driver.execute_script(DRAWN_JS)
+
 def test_every_page_loads_without_console_errors(br):
     open_page(br, "/")
     br.wait_for_element_by_css_selector("mjx-container", timeout=15)  # MathJax typeset the equations
@@ -127,11 +150,23 @@ def test_bad_values_show_messages_and_never_break_the_page(br):
 def test_the_time_slider_moves_the_robot_and_the_cursor(br):
     open_explore(br, "/explore?duration=20&t=0")
     start = robot_paths(br)
-    assert len(start) == 12
+    assert len(start) == 24  # 12 robots, then 12 lights' facing triangles
+    drawn = wait_for(lambda: drawn_shapes(br), what="the drawn robot and cursor")
+    assert drawn["cursorAt"] == pytest.approx(0, abs=0.1)
     set_number(br, "#ex-time input[type=number]", 15)
     wait_for(lambda: plot(br, "ex-timeseries")["shapes"][0]["x0"] == 15, what="the cursor at t = 15")
     wait_for(lambda: robot_paths(br) != start, what="the robot to move")
+    assert robot_paths(br)[12:] == start[12:]  # the facing triangles stay
     wait_for(lambda: query(br)["t"] == "15", what="the URL's t")
+    moved = drawn_shapes(br)  # what is on screen moved too, to where the figure says
+    assert moved["cursorAt"] == pytest.approx(15, abs=0.1)
+    corner = [float(v) for v in robot_paths(br)[0][1:].split("L")[0].split(",")]
+    assert moved["robotAt"] == pytest.approx(corner, abs=0.05)
+    assert moved["robot"] != drawn["robot"]
+    choose(br, "ex-focus", "light 3")  # a redraw from the server keeps the robot at the slider's time
+    wait_for(lambda: "Light 3" in br.find_element("#ex-series-title").text, what="light 3's time series")
+    wait_for(lambda: drawn_shapes(br)["cursorAt"] == pytest.approx(15, abs=0.1), what="the cursor kept")
+    assert drawn_shapes(br)["robotAt"] == pytest.approx(corner, abs=0.05)
     br.find_element("#ex-play").click()
     wait_for(lambda: plot(br, "ex-timeseries")["shapes"][0]["x0"] != 15, what="play to advance time")
     br.find_element("#ex-play").click()

@@ -3,6 +3,7 @@ keeps its axes when the lights change and its hover gives the robot's position; 
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 from selenium.webdriver.common.action_chains import ActionChains
 from selenium.webdriver.common.by import By
@@ -70,18 +71,22 @@ def test_a_lesion_blinds_the_left_sensor_changes_the_paths_and_survives_a_reload
 def test_a_probe_from_the_url_shows_in_the_left_sensor_from_its_onset(br):
     open_page(br, "/explore?duration=20")
     wait_for(lambda: left_trace(br, "s′ (mixed input)"), timeout=20, what="the time series")
-    _, plain = left_trace(br, "s′ (mixed input)")
+    plain_times, plain = left_trace(br, "s′ (mixed input)")
     open_page(br, "/explore?duration=20&probe=left,square,5,2,1")
     wait_for(lambda: "square probe on the left sensor at t = 5" in text(br, "#ex-summary"), timeout=20,
              what="the probe in the summary")
     wait_for(lambda: left_trace(br, "s′ (mixed input)") and left_trace(br, "s′ (mixed input)")[1] != plain,
              what="the probed trace")
     times, probed = left_trace(br, "s′ (mixed input)")
-    for t, a, b in zip(times, plain, probed, strict=True):
-        if t < 5 - 1e-6:
-            assert a == b  # nothing before the onset
-        elif 5.1 < t < 6.9:
-            assert b > a + 0.5  # the square probe, A = 1, in the sensor's input while it lasts
+    # each line is thinned for drawing (its own points, within a fraction of a pixel of every
+    # sample): the plain run is read at the probed line's points along its own polyline
+    plain_at = np.interp(times, plain_times, plain)
+    during = [(a, b) for t, a, b in zip(times, plain_at, probed, strict=True) if 5.1 < t < 6.9]
+    before = [(a, b) for t, a, b in zip(times, plain_at, probed, strict=True) if t < 5 - 0.05]
+    assert during
+    assert before
+    assert all(abs(a - b) < 0.01 for a, b in before)  # nothing before the onset
+    assert all(b > a + 0.5 for a, b in during)  # the square probe, A = 1, while it lasts
     assert query(br)["probe"] == "left,square,5,2,1"
     assert br.driver.find_element(By.CSS_SELECTOR, "#ex-extras").get_attribute("open") is not None
 

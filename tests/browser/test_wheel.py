@@ -124,6 +124,6 @@ def test_serve_shows_the_explore_page_with_the_ancestors_12_trajectories(install
         browser.driver.get(url + "/explore")
         lines = wait_for(lambda: len(trajectories(browser)) == 12 and trajectories(browser), timeout=60,
                          what="the ancestor's 12 trajectories")
-        assert all(line["n"] > 100 for line in lines)
+        assert all(line["n"] >= 20 for line in lines)  # thinned for drawing: tens of points, not a stub
     log = (installed["work"] / "serve.log").read_text()
     assert "Traceback" not in log, log[-3000:]

@@ -1,0 +1,76 @@
+"""Lines thinned for drawing keep every sample within their tolerance (selfcause.thinning)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from selfcause.thinning import simplify, simplify_scaled
+
+
+def _distance_to_polyline(xs, ys, px, py):
+    """Each point's distance to the polyline through (px, py), by brute force."""
+    ax, ay, bx, by = px[:-1], py[:-1], px[1:], py[1:]
+    dx, dy = bx - ax, by - ay
+    length2 = np.where(dx * dx + dy * dy > 0, dx * dx + dy * dy, 1.0)
+    u = np.clip(((xs[:, None] - ax) * dx + (ys[:, None] - ay) * dy) / length2, 0, 1)
+    return np.hypot(xs[:, None] - (ax + u * dx), ys[:, None] - (ay + u * dy)).min(axis=1)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_every_sample_lies_within_the_tolerance_of_the_thinned_line(seed):
+    rng = np.random.default_rng(seed)  # a random walk that turns, doubles back and dawdles
+    steps = rng.normal(size=(3000, 2)) * rng.choice([0.001, 0.05], size=(3000, 1))
+    x, y = np.cumsum(steps, axis=0).T
+    for tolerance in (0.002, 0.02, 0.2):
+        keep = simplify(x, y, tolerance)
+        assert keep[0] == 0
+        assert keep[-1] == x.size - 1
+        assert np.all(np.diff(keep) > 0)
+        assert _distance_to_polyline(x, y, x[keep], y[keep]).max() <= tolerance + 1e-12
+    assert simplify(x, y, 0.2).size < simplify(x, y, 0.002).size < x.size
+
+
+def test_a_path_that_runs_out_past_its_chord_and_back_is_kept():
+    # out along +x, far back past the start, then to the end: every point is on the chord's line,
+    # but the turn points are far from the chord as a segment
+    x = np.array([0.0, 1.0, 2.0, 3.0, 2.0, 1.0, 0.0, -1.0, -2.0, -1.0, 0.0, 0.5])
+    y = np.zeros_like(x)
+    keep = simplify(x, y, 0.01)
+    assert {3, 8} <= set(keep.tolist())
+    assert _distance_to_polyline(x, y, x[keep], y[keep]).max() <= 0.01
+
+
+def test_a_straight_line_keeps_its_ends_and_a_sine_its_turns():
+    t = np.linspace(0, 1, 1001)
+    assert simplify(t, 2 * t + 1, 1e-9).tolist() == [0, 1000]
+    x = np.linspace(0, 4 * np.pi, 4001)
+    keep = simplify(x, np.sin(x), 1e-3)
+    peaks = [np.argmin(np.abs(x - v)) for v in (np.pi / 2, 3 * np.pi / 2, 5 * np.pi / 2, 7 * np.pi / 2)]
+    assert all(np.min(np.abs(keep - p)) <= 40 for p in peaks)  # a point near every crest and trough
+
+
+def test_gaps_stay_gaps():
+    x = np.arange(10.0)
+    y = np.zeros(10)
+    y[4] = np.nan
+    keep = simplify(x, y, 0.1).tolist()
+    assert keep == [0, 3, 4, 5, 9]  # each finite run with its ends, and the gap itself
+
+
+def test_scaled_tolerance_is_in_pixels_of_each_axis():
+    t = np.linspace(0, 50, 5001)
+    y = 0.01 * np.sin(t)  # a wiggle 0.02 high: on a 100-pixel row of span 0.02 it is all there
+    fine = simplify_scaled(t, y, 50 / 600, 0.02 / 100, 0.25)
+    coarse = simplify_scaled(t, y, 50 / 600, 10.0 / 100, 0.25)  # on a row of span 10 it is flat
+    assert fine.size > 50
+    assert coarse.tolist() == [0, 5000]
+
+
+def test_bad_input_is_refused_with_a_message():
+    with pytest.raises(ValueError, match="x and y must be 1-d and alike"):
+        simplify(np.zeros(3), np.zeros(4), 0.1)
+    with pytest.raises(ValueError, match="tolerance must be at least 0"):
+        simplify(np.zeros(3), np.zeros(3), -1)
+    assert simplify(np.zeros(0), np.zeros(0), 0.1).tolist() == []
+    assert simplify(np.zeros(1), np.zeros(1), 0.1).tolist() == [0]
