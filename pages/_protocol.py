@@ -299,21 +299,35 @@ def frame_download(prefix: str, states: list, make_frame: Callable):
 # --- the upload of a genome or population file --------------------------------------------------------
 
 
-def upload_callback(upload_id: str, targets: list, message_id: str, stored: Callable, refused: str = ""):
-    """A dcc.Upload ``upload_id``: the file is checked, stored in the library, and ``stored(library,
-    new_id, filename)`` gives the values of ``targets`` (Outputs); ``message_id`` says what happened.
+def upload_note(library, outcome, filename: str | None):
+    """What storing an upload did, in one message: stored (its size, name and id) or already there."""
+    solution = library.get(outcome.id)
+    if outcome.added:
+        size = "1 genome" if solution.members == 1 else f"{solution.members} genomes"
+        return message(f"Stored {filename} ({size}, named {solution.name}) as {solution.id}.", "info")
+    return message(f"{filename} is already in the library as {solution.name} "
+                   f"({solution.source}, {solution.id}); nothing stored.", "warning")
 
-    A refused file changes nothing but the message (``refused`` + the problem). Returns the
-    callback function: ``upload(contents, filename) -> (*targets' values, message)``.
+
+def upload_callback(upload_id: str, targets: list, message_id: str, stored: Callable, refused: str = ""):
+    """A dcc.Upload ``upload_id``: the file is checked, stored in the library (or found there: the
+    same genomes), and ``stored(library, id, filename)`` gives the values of ``targets`` (Outputs);
+    ``message_id`` says what happened (:func:`upload_note`).
+
+    A refused file changes nothing but the message (``refused`` + the problem). The upload's
+    contents are emptied after, so the same file dropped again is seen again. Returns the callback
+    function: ``upload(contents, filename) -> (*targets' values, message, contents)``.
     """
-    @callback(*targets, Output(message_id, "children"), Input(upload_id, "contents"),
-              State(upload_id, "filename"), prevent_initial_call=True)
+    @callback(*targets, Output(message_id, "children"), Output(upload_id, "contents"),
+              Input(upload_id, "contents"), State(upload_id, "filename"), prevent_initial_call=True)
     def upload(contents, filename):
+        if contents is None:
+            return (*(no_update,) * len(targets), no_update, no_update)
         try:
             library = default_library()
-            new_id = library.add_upload(decode_upload(contents, filename), filename or "<upload>")
-            return (*stored(library, new_id, filename), message(f"Stored {filename} as {new_id}.", "info"))
+            outcome = library.store_upload(decode_upload(contents, filename), filename or "<upload>")
+            return (*stored(library, outcome.id, filename), upload_note(library, outcome, filename), None)
         except Exception as exc:
-            return (*(no_update,) * len(targets), message(refused + problem_text(exc)))
+            return (*(no_update,) * len(targets), message(refused + problem_text(exc)), None)
 
     return upload

@@ -17,17 +17,21 @@ import dash
 from dash import Input, Output, State, callback, clientside_callback, dcc, html, no_update
 
 from selfcause import figures
+from selfcause.checked import finite
 from selfcause.library import default_library
+from selfcause.params import INTERFERENCE_KINDS
+from selfcause.solutions import DEFAULT_EVOLUTION_DURATION
 
 from ._common import decode_upload, first, graph_config, message, problem_text, query_string, safe_layout
-from ._protocol import Ids, UrlSync, download_callback, outputs
+from ._protocol import Ids, UrlSync, download_callback, outputs, upload_note
 
 dash.register_page(__name__, path="/library", name="Library", title="selfcause: Library", order=9)
 
 # Every element id of the page, for its layout and its callbacks (ID.x is "lib-x").
 ID = Ids("lib", "table_inner", "problems", "table", "upload", "upload_message", "solution",
          "download_button", "download", "explore_link", "message", "details", "genome",
-         "rename_name", "rename", "delete", "edit", "scrolled", "notice")
+         "rename_name", "rename", "delete", "confirm_delete", "edit", "scrolled", "notice",
+         "cond_interference", "cond_lam", "cond_duration", "set_condition")
 
 URL = UrlSync("lib")
 
@@ -124,7 +128,23 @@ def layout(**query):
             dcc.Input(id=ID.rename_name, type="text", value="", className="text-input lib-name-input",
                       maxLength=80, placeholder="a new name", debounce=False),
             html.Button("Rename", id=ID.rename, className="button"),
-            html.Button("Delete from the library", id=ID.delete, className="button lib-delete"),
+            # the browser asks first: a deletion removes the entry's file and cannot be undone
+            dcc.ConfirmDialogProvider(
+                id=ID.confirm_delete, message="Delete this solution from the library?",
+                children=html.Button("Delete from the library", id=ID.delete, className="button lib-delete")),
+            # a genome that came without its evolution condition gets one here (or a wrong one mended)
+            html.Div(className="lib-condition", children=[
+                html.Span("Evolved under", className="control-label"),
+                dcc.Dropdown(id=ID.cond_interference, clearable=False, searchable=False, value="none",
+                             className="lib-cond-kind", options=[{"label": k, "value": k}
+                                                                 for k in INTERFERENCE_KINDS]),
+                html.Label("λ", htmlFor=ID.cond_lam),
+                dcc.Input(id=ID.cond_lam, type="number", value=0, min=0, max=1, step="any",
+                          className="number-input"),
+                html.Label("T", htmlFor=ID.cond_duration),
+                dcc.Input(id=ID.cond_duration, type="number", value=10, step="any", className="number-input"),
+                html.Button("Set the condition", id=ID.set_condition, className="button"),
+            ]),
         ]),
         html.Div(id=ID.message),
         html.Div(className="viewer", children=[
@@ -165,7 +185,9 @@ SHOWN = outputs(figure=(ID.genome, "figure"), details=(ID.details, "children"),
                 explore_href=(ID.explore_link, "href"), message=(ID.message, "children", True),
                 query=URL.output(), table=(ID.table, "children", True),
                 download_label=(ID.download_button, "children"), edit_hidden=(ID.edit, "hidden"),
-                rename_value=(ID.rename_name, "value"), notice=(ID.notice, "data", True))
+                rename_value=(ID.rename_name, "value"), notice=(ID.notice, "data", True),
+                confirm=(ID.confirm_delete, "message"), cond_interference=(ID.cond_interference, "value"),
+                cond_lam=(ID.cond_lam, "value"), cond_duration=(ID.cond_duration, "value"))
 
 
 @callback(output=SHOWN, inputs=[Input(ID.solution, "value")], state=[State(ID.notice, "data")],
@@ -183,11 +205,29 @@ def show_genome(solution_id, notice=None):
                 "explore_href": _explore_href(solution), "message": note,
                 "query": query_string({"solution": solution.id}),
                 "table": solutions_table(library, solution.id), "download_label": _download_label(solution),
-                "edit_hidden": solution.source == "shipped", "rename_value": solution.name, "notice": None}
+                "edit_hidden": solution.source == "shipped", "rename_value": solution.name, "notice": None,
+                "confirm": _delete_question(solution), **_condition_values(solution)}
     except Exception as exc:
         return {"figure": no_update, "details": None, "explore_href": no_update,
                 "message": message(problem_text(exc)), "query": no_update, "table": no_update,
-                "download_label": no_update, "edit_hidden": True, "rename_value": no_update, "notice": None}
+                "download_label": no_update, "edit_hidden": True, "rename_value": no_update, "notice": None,
+                "confirm": no_update, "cond_interference": no_update, "cond_lam": no_update,
+                "cond_duration": no_update}
+
+
+def _condition_values(solution) -> dict:
+    """The condition form's values: the solution's recorded condition, or none, λ 0, T 10."""
+    c = solution.condition or {}
+    kind = c.get("interference", "none")
+    return {"cond_interference": kind if kind in INTERFERENCE_KINDS else "none", "cond_lam": c.get("lam", 0),
+            "cond_duration": c.get("duration", DEFAULT_EVOLUTION_DURATION)}
+
+
+def _delete_question(solution) -> str:
+    """What the browser asks before a deletion (a plain-text dialog)."""
+    size = "its genome" if solution.members == 1 else f"its {solution.members} genomes"
+    return (f"Delete {solution.name} ({solution.id}) from the library? Its file and {size} are removed; "
+            "this cannot be undone.")
 
 
 # The selected row scrolled into view within the table's box (after the table is drawn).
@@ -238,15 +278,8 @@ def upload(contents, filename):
     try:
         library = default_library()
         outcome = library.store_upload(decode_upload(contents, filename), filename or "<upload>")
-        solution = library.get(outcome.id)
-        if outcome.added:
-            size = "1 genome" if solution.members == 1 else f"{solution.members} genomes"
-            note = message(f"Stored {filename} ({size}, named {solution.name}) as {solution.id}.", "info")
-        else:
-            note = message(f"{filename} is already in the library as {solution.name} "
-                           f"({solution.source}, {solution.id}); nothing stored.", "warning")
         return {"table": solutions_table(library, outcome.id), "options": _options(library.solutions()),
-                "value": outcome.id, "message": note, "contents": None}
+                "value": outcome.id, "message": upload_note(library, outcome, filename), "contents": None}
     except Exception as exc:
         return {"table": no_update, "options": no_update, "value": no_update,
                 "message": message("Not stored: " + problem_text(exc)), "contents": None}
@@ -255,7 +288,7 @@ def upload(contents, filename):
 EDITED = outputs(table=(ID.table, "children", True), options=(ID.solution, "options", True),
                  value=(ID.solution, "value", True), message=(ID.message, "children", True),
                  details=(ID.details, "children", True), upload_message=(ID.upload_message, "children", True),
-                 notice=(ID.notice, "data", True))
+                 notice=(ID.notice, "data", True), confirm=(ID.confirm_delete, "message", True))
 
 
 @callback(output=EDITED, inputs=[Input(ID.rename, "n_clicks"), Input(ID.rename_name, "n_submit")],
@@ -267,17 +300,41 @@ def rename(_n, _submit, solution_id, name):
         solution = library.rename(solution_id, name)
         return {"table": solutions_table(library, solution.id), "options": _options(library.solutions()),
                 "value": no_update, "message": message(f"Renamed {solution.id} to {solution.name}.", "info"),
-                "details": solution_details(solution), "upload_message": None, "notice": no_update}
+                "details": solution_details(solution), "upload_message": None, "notice": no_update,
+                "confirm": _delete_question(solution)}
     except Exception as exc:
         return {"table": no_update, "options": no_update, "value": no_update,
                 "message": message("Not renamed: " + problem_text(exc)), "details": no_update,
-                "upload_message": no_update, "notice": no_update}
+                "upload_message": no_update, "notice": no_update, "confirm": no_update}
 
 
-@callback(output=EDITED, inputs=[Input(ID.delete, "n_clicks")], state=[State(ID.solution, "value")],
-          prevent_initial_call=True)
+CONDITIONED = outputs(table=(ID.table, "children", True), message=(ID.message, "children", True),
+                      details=(ID.details, "children", True), explore_href=(ID.explore_link, "href", True))
+
+
+@callback(output=CONDITIONED, inputs=[Input(ID.set_condition, "n_clicks")],
+          state=[State(ID.solution, "value"), State(ID.cond_interference, "value"),
+                 State(ID.cond_lam, "value"), State(ID.cond_duration, "value")], prevent_initial_call=True)
+def set_condition(_n, solution_id, interference, lam, duration):
+    """The solution shown gets the condition it was evolved under (user solutions only; a bad value
+    is refused): Explore and the analysis pages then open it in that condition, at its T."""
+    try:
+        library = default_library()
+        solution = library.set_condition(solution_id, interference, finite("lam", lam),
+                                         finite("duration", duration))
+        text = f"{solution.name} is now recorded as evolved under {solution.condition_text()}."
+        return {"table": solutions_table(library, solution.id), "message": message(text, "info"),
+                "details": solution_details(solution), "explore_href": _explore_href(solution)}
+    except Exception as exc:
+        return {"table": no_update, "message": message("Condition not set: " + problem_text(exc)),
+                "details": no_update, "explore_href": no_update}
+
+
+@callback(output=EDITED, inputs=[Input(ID.confirm_delete, "submit_n_clicks")],
+          state=[State(ID.solution, "value")], prevent_initial_call=True)
 def delete(_n, solution_id):
-    """The solution shown leaves the library (its file is deleted; shipped ones cannot be)."""
+    """The solution shown leaves the library, once the browser's "OK" confirms it (its file is
+    deleted; shipped ones cannot be)."""
     try:
         library = default_library()
         solution = library.get(solution_id)
@@ -287,8 +344,8 @@ def delete(_n, solution_id):
         text = f"Deleted {solution.name} ({solution.id}) from the library."
         return {"table": solutions_table(library, chosen), "options": _options(library.solutions()),
                 "value": chosen, "message": message(text, "info"), "details": no_update,
-                "upload_message": None, "notice": {"for": chosen, "text": text}}
+                "upload_message": None, "notice": {"for": chosen, "text": text}, "confirm": no_update}
     except Exception as exc:
         return {"table": no_update, "options": no_update, "value": no_update,
                 "message": message("Not deleted: " + problem_text(exc)), "details": no_update,
-                "upload_message": no_update, "notice": no_update}
+                "upload_message": no_update, "notice": no_update, "confirm": no_update}

@@ -489,25 +489,39 @@ class Library:
         """Give a user solution a new name (in the index and in its file); shipped ones keep theirs.
         Returns the renamed solution; a bad name is a one-line ValueError."""
         label = _clean_name(name)
-        solution = self._user_solution(solution_id, "renamed")
+        return self._rewrite(self._user_solution(solution_id, "renamed"), name=label)
+
+    def set_condition(self, solution_id: str, interference: str, lam: float, duration: float,
+                      psi: str = "") -> Solution:
+        """Record the condition a user solution was evolved under (in the index and in its file), for
+        a genome that came without one: its pages then open it in that condition, and T is the
+        evolution trial's. Returns the solution; a bad value is a one-line ValueError."""
+        from .sim import Condition  # imported here: numba loads on first use only
+
+        solution = self._user_solution(solution_id, "given a condition")
+        condition = Condition(interference=interference, lam=lam, duration=duration, psi=psi or "").record()
+        return self._rewrite(solution, condition=condition)
+
+    def _rewrite(self, solution: Solution, **changes) -> Solution:
+        """A user solution's index record and its file's copy of it, with these fields changed."""
+        record = {**solution.to_record(), **changes}
+        record.pop("file", None)
         with self._store_lock():
             path = Path(solution.path)
             content = load_population(path)
             if solution.kind == "population":
                 meta = dict(content.meta)
-                meta["library"] = {**(meta.get("library") or {}), **solution.to_record(), "name": label}
-                meta["library"].pop("file", None)
+                meta["library"] = {**(meta.get("library") or {}), **record}
                 save_population(path, Population(list(content), meta=meta))
             else:
                 genome = content[0]
                 meta = dict(genome.meta)
-                meta["library"] = {**(meta.get("library") or {}), **solution.to_record(), "name": label}
-                meta["library"].pop("file", None)
-                save_genome(path, Genome.from_arrays(genome.tau, genome.bias, genome.weights, name=label,
-                                                     meta=meta))
+                meta["library"] = {**(meta.get("library") or {}), **record}
+                save_genome(path, Genome.from_arrays(genome.tau, genome.bias, genome.weights,
+                                                     name=changes.get("name", genome.name), meta=meta))
             records = self._read_index() or self._rebuild_locked()
-            self._write_index([dict(r, name=label) if r.get("id") == solution_id else r for r in records])
-        return self.get(solution_id)
+            self._write_index([dict(r, **changes) if r.get("id") == solution.id else r for r in records])
+        return self.get(solution.id)
 
     def remove(self, solution_id: str) -> None:
         """Delete a user solution (shipped ones cannot be removed)."""

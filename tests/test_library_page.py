@@ -10,6 +10,7 @@ from dash import no_update
 from pages_app import _app, find, text_of, upload_contents
 
 from selfcause.genome import Population, parse_population_text, save_population
+from selfcause.library import default_library
 
 pytestmark = pytest.mark.usefixtures("store")  # every test: its own shipped folder and user store
 
@@ -59,8 +60,12 @@ def test_rename_and_delete_from_the_page(tmp_path):
     sid = library_page.upload(upload_contents(content), "up.json")["value"]
     out = library_page.rename(1, None, sid, "  Maya's squared  ")
     assert "Renamed" in text_of(out["message"])
+    assert out["confirm"].startswith(f"Delete Maya's squared ({sid})")  # the question says the new name
     assert "Maya's squared" in text_of(out["table"])
     assert {"label": f"Maya's squared ({sid})", "value": sid} in out["options"]
+    question = library_page.show_genome(sid)["confirm"]  # what the browser asks before deleting
+    assert question.startswith(f"Delete Maya's squared ({sid}) from the library? Its file and its ")
+    assert question.endswith("this cannot be undone.")
     refused = library_page.rename(1, None, sid, " ")
     assert "Not renamed: name: give a name" in text_of(refused["message"])
     assert refused["table"] is no_update
@@ -96,3 +101,28 @@ def test_a_genome_without_a_condition_says_so(tmp_path):
     assert "set the condition" in text_of(shown["details"])
     assert "explore (condition unknown)" in text_of(out["table"])
     assert shown["download_label"] == "Download the genome"
+
+
+def test_a_genome_without_a_condition_is_given_one_on_the_page():
+    bare = random_genome(4)
+    sid = library_page.upload(upload_contents(json.dumps(bare.to_json_dict()).encode()), "bare.json")["value"]
+    shown = library_page.show_genome(sid)
+    assert (shown["cond_interference"], shown["cond_lam"], shown["cond_duration"]) == ("none", 0, 10.0)
+    assert "unknown" in text_of(shown["table"])
+    refused = library_page.set_condition(1, sid, "squared", 1.5, 20)
+    assert "Condition not set: lam: must be between 0 and 1, got 1.5" in text_of(refused["message"])
+    assert default_library().get(sid).condition is None  # nothing written
+    out = library_page.set_condition(1, sid, "squared", 0.5, 20)
+    assert "now recorded as evolved under squared, λ = 0.5, T = 20" in text_of(out["message"])
+    assert out["explore_href"] == f"/explore?solution={sid}&interference=squared&lam=0.5"
+    solution = default_library().get(sid)
+    assert solution.condition == {"interference": "squared", "lam": 0.5, "duration": 20.0}
+    assert solution.evolution_duration == 20.0
+    again = library_page.show_genome(sid)  # the form shows what is recorded
+    assert (again["cond_interference"], again["cond_lam"], again["cond_duration"]) == ("squared", 0.5, 20.0)
+    from selfcause.library import Library  # a new instance: nothing cached
+
+    fresh = Library(default_library().data_dir, default_library().home)  # kept in the file and index
+    assert fresh.get(sid).condition["interference"] == "squared"
+    assert fresh.genome(sid).tau.tolist() == bare.tau.tolist()
+    assert "shipped" in text_of(library_page.set_condition(1, "squared", "none", 0, 10)["message"])

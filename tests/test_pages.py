@@ -298,11 +298,17 @@ def test_download_gives_every_sample_as_csv_or_parquet(monkeypatch):
 
 def test_upload_on_explore_stores_and_selects(store):
     genome_text = json.dumps(random_genome(5).to_json_dict()).encode()
-    options, value, msg = explore.upload(upload_contents(genome_text), "mine.json")
+    options, value, msg, contents = explore.upload(upload_contents(genome_text), "mine.json")
     assert value.startswith("uploaded-")
     assert value in [o["value"] for o in options]
-    assert "Stored mine.json" in text_of(msg)
-    options, value, msg = explore.upload(upload_contents(b'{"format": "selfcause.genome/1"}'), "bad.json")
+    assert "Stored mine.json (1 genome" in text_of(msg)
+    assert contents is None  # emptied: the same file dropped again is seen again
+    options, again, msg, _ = explore.upload(upload_contents(genome_text), "mine again.json")
+    assert again == value  # the same genome: the entry it is already in, nothing stored
+    assert "mine again.json is already in the library as" in text_of(msg)
+    assert "nothing stored" in text_of(msg)
+    assert [o["value"] for o in options].count(value) == 1
+    options, value, msg, _ = explore.upload(upload_contents(b'{"format": "selfcause.genome/1"}'), "bad.json")
     assert value is no_update
     assert "bad.json: missing field 'tau'" in text_of(msg)
 

@@ -89,7 +89,15 @@ def test_a_population_round_trip_duplicate_rename_and_delete(br, app_dirs, tmp_p
     wait_for(lambda: "Maya's squared" in br.find_element("#lib-table").text, what="the new name in the table")
     assert library.get(sid).name == "Maya's squared"
 
+    click(br, "#lib-delete")  # the browser asks first; "Cancel" keeps it
+    dialog = wait_for(lambda: _alert(br), what="the browser's question")
+    assert f"Delete Maya's squared ({sid}) from the library?" in dialog.text
+    assert "cannot be undone" in dialog.text
+    dialog.dismiss()
+    assert (app_dirs["home"] / "library" / f"{sid}.json").exists()
+    assert "Deleted" not in text(br, "#lib-message")
     click(br, "#lib-delete")
+    wait_for(lambda: _alert(br), what="the browser's question again").accept()
     wait_for(lambda: "Deleted Maya's squared" in text(br, "#lib-message"), what="the delete message")
     wait_for(lambda: sid not in br.find_element("#lib-table").text, what="the row gone")
     assert not (app_dirs["home"] / "library" / f"{sid}.json").exists()
@@ -100,3 +108,15 @@ def test_a_population_round_trip_duplicate_rename_and_delete(br, app_dirs, tmp_p
     assert console_errors(br) == []
     for filler in fillers:
         library.remove(filler)
+
+
+def _alert(br):
+    """The browser's open confirm dialog, or None."""
+    from selenium.common.exceptions import NoAlertPresentException
+
+    try:
+        alert = br.driver.switch_to.alert
+        _ = alert.text
+        return alert
+    except NoAlertPresentException:
+        return None
