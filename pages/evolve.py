@@ -108,10 +108,23 @@ def _when(stamp) -> str:
     return datetime.datetime.fromtimestamp(stamp).strftime("%H:%M:%S")
 
 
-def explore_href(record) -> str | None:
-    """The Explore view of a finished job's best genome, in the condition it was evolved under."""
-    solution = (record["result"] or {}).get("solution_id")
-    if not solution:
+def _result_id(record) -> str | None:
+    return (record.get("result") or {}).get("solution_id")
+
+
+def _deleted_results(records) -> set[str]:
+    """The ids of the jobs' results that are no longer in the library (deleted on the Library page)."""
+    results = {sid for sid in map(_result_id, records) if sid}
+    if not results:
+        return set()
+    return results - {s.id for s in default_library().solutions()}
+
+
+def explore_href(record, deleted: set[str] = frozenset()) -> str | None:
+    """The Explore view of a finished job's best genome, in the condition it was evolved under; None
+    before it is done, or when that genome was deleted from the library (id in ``deleted``)."""
+    solution = _result_id(record)
+    if not solution or solution in deleted:
         return None
     spec = record["spec"]
     duration = min(max(spec["duration"], 50.0), 200.0)  # long enough to see the orbit; Explore's limit
@@ -120,16 +133,20 @@ def explore_href(record) -> str | None:
                                       "psi": spec.get("psi") or None})
 
 
-def jobs_table(records, selected=None) -> html.Table:
-    """The queue, newest first: one row per job, the selected one highlighted."""
+def jobs_table(records, selected=None, deleted: set[str] = frozenset()) -> html.Table:
+    """The queue, newest first: one row per job, the selected one highlighted; a result deleted
+    from the library says so instead of linking to it."""
     head = html.Thead(html.Tr([html.Th(h) for h in ("job", "state", "condition", "progress",
                                                     "best F on its generation's 4 lights",
                                                     "seed", "submitted", "")]))
     rows = []
     for r in reversed(records):
         spec = r["spec"]
-        href = explore_href(r)
+        href = explore_href(r, deleted)
         links = [dcc.Link("explore ›", href=href, className="explore-link nowrap")] if href else []
+        if _result_id(r) in deleted:
+            links = [html.Span("result deleted", className="hint nowrap",
+                               title=f"{_result_id(r)} was deleted from the library")]
         rows.append(html.Tr(className="selected" if r["id"] == selected else None, children=[
             html.Td(dcc.Link(r["id"], href=f"/evolve?job={r['id']}", className="solution-link mono nowrap")),
             html.Td(r["state"] + (" (cancelling)" if r["cancel"] and r["state"] == "running" else ""),
@@ -183,7 +200,8 @@ def layout(**query):
                 html.Div(id=ID.table, className="table-box"),
                 html.Div(className="job-head", children=[
                     html.H2(id=ID.job_title, children="Fitness"),
-                    html.Button("Cancel this job", id=ID.cancel, className="button", disabled=True),
+                    html.Button("Cancel this job", id=ID.cancel, className="button", disabled=True,
+                                hidden=True),
                     dcc.Link("Open the result on Explore ›", id=ID.explore, href="/explore",
                              className="cta", style={"display": "none"}),
                 ]),
@@ -253,7 +271,8 @@ def submit(_n, interference, lam, duration, generations, seed, start, size, psi=
 
 REFRESHED = outputs(table=(ID.table, "children"), curve=(ID.curve, "figure"),
                     title=(ID.job_title, "children"), details=(ID.job_details, "children"),
-                    cancel_disabled=(ID.cancel, "disabled"), explore_href=(ID.explore, "href"),
+                    cancel_disabled=(ID.cancel, "disabled"), cancel_hidden=(ID.cancel, "hidden"),
+                    explore_href=(ID.explore, "href"),
                     explore_style=(ID.explore, "style"), message=(ID.job_message, "children"),
                     query=URL.output(), shown=(ID.shown, "data"), best=(ID.best, "figure"),
                     best_caption=(ID.best_caption, "children"), continue_hidden=(ID.continue_box, "hidden"))
@@ -276,16 +295,18 @@ def refresh(_tick, selected, shown=None):
         unknown = selected if selected and selected not in ids else None
         if selected not in ids:
             selected = None if unknown else (ids[-1] if ids else None)
-        seen = _signature(records, selected, unknown)
+        deleted = _deleted_results(records)
+        seen = _signature(records, selected, unknown, deleted)
         if seen == shown:
             return unchanged(REFRESHED)
-        table = jobs_table(records, selected)
+        table = jobs_table(records, selected, deleted)
         if selected is None:
             note = message(f"No job {unknown!r} in the queue; pick one from the table.") if unknown else None
             query = query_string({"job": unknown}) if unknown else ""
             return {"table": table, "curve": empty_figure(EMPTY_CURVE_TEXT), "title": "Fitness",
                     "details": None,
-                    "cancel_disabled": True, "explore_href": "/explore", "explore_style": {"display": "none"},
+                    "cancel_disabled": True, "cancel_hidden": True, "explore_href": "/explore",
+                    "explore_style": {"display": "none"},
                     "message": note, "query": query, "shown": seen, "best": empty_figure(EMPTY_BEST_TEXT),
                     "best_caption": None, "continue_hidden": True}
         record = store().get(selected)
@@ -299,12 +320,15 @@ def refresh(_tick, selected, shown=None):
                    + (f"; resumed {record['resumed']}×" if record["resumed"] else "")
                    + (f"; continued {record['extended']}×" if record.get("extended") else ""))
         error = message(f"Failed: {record['error']}") if record["state"] == "failed" else None
-        link = explore_href(record)
+        if _result_id(record) in deleted:
+            error = message(f"Its result, {_result_id(record)}, was deleted from the library.", "warning")
+        link = explore_href(record, deleted)
         style = {} if link else {"display": "none"}
         link = link or "/explore"
         can_cancel = record["state"] in ("queued", "running") and not record["cancel"]
         return {"table": table, "curve": figure, "title": f"Fitness of {selected}", "details": details,
-                "cancel_disabled": not can_cancel, "explore_href": link, "explore_style": style,
+                "cancel_disabled": not can_cancel, "cancel_hidden": False, "explore_href": link,
+                "explore_style": style,
                 "message": error, "query": query_string({"job": selected}), "shown": seen,
                 "best": best, "best_caption": caption, "continue_hidden": record["state"] != "done"}
     except Exception as exc:
@@ -351,12 +375,12 @@ def best_view(record: dict, posted: dict | None) -> tuple:
     return figure, caption
 
 
-def _signature(records, selected, unknown) -> str:
+def _signature(records, selected, unknown, deleted=frozenset()) -> str:
     """A digest of everything the page shows (heartbeats aside), to send nothing when it has not changed."""
     visible = [{k: v for k, v in r.items() if k not in ("heartbeat", "worker")} for r in records]
     posted = store().best_genome(selected) if selected else None
     best = posted and posted.get("generation")
-    text = json.dumps([visible, selected, unknown, best], sort_keys=True, default=str)
+    text = json.dumps([visible, selected, unknown, best, sorted(deleted)], sort_keys=True, default=str)
     return hashlib.sha1(text.encode()).hexdigest()
 
 

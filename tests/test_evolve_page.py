@@ -228,3 +228,35 @@ def test_a_done_job_can_be_continued_from_the_page(home):
     assert again["spec"]["generations"] == 25
     assert "only a finished" in _text(evolve.extend(1, "job-0001", None, 20))
     assert "Not continued: more generations" in _text(evolve.extend(1, "job-0001", None, None))
+
+
+def test_a_result_deleted_from_the_library_is_said_not_linked(home):
+    from conftest import served_genome
+
+    from selfcause.library import default_library
+
+    kept = default_library().add_solution(served_genome(2), "evolved", "job-0001",
+                                          condition={"interference": "squared", "lam": 0.5})
+    evolve.submit(1, *FORM.values())
+    queue = JobStore(home)
+    record = queue.get("job-0001")
+    record.update(state="done", generation=5, result={"solution_id": kept, "clock_fitness": 2.0})
+    queue._put(record)
+    queue.close()
+    shown = evolve.refresh(0, "job-0001", None)
+    assert shown["explore_href"].startswith(f"/explore?solution={kept}")
+    assert shown["explore_style"] == {}
+    assert "explore ›" in str(shown["table"])
+    default_library().remove(kept)
+    gone = evolve.refresh(1, "job-0001", shown["shown"])  # the deletion alone changes what is shown
+    assert gone["explore_style"] == {"display": "none"}
+    assert f"Its result, {kept}, was deleted from the library." in _text(gone["message"])
+    assert "result deleted" in _text(gone["table"])
+    assert "explore ›" not in _text(gone["table"])
+
+
+def test_an_empty_queue_offers_no_cancel_button(home):
+    out = evolve.refresh(0, None, None)
+    assert out["cancel_hidden"] is True
+    evolve.submit(1, *FORM.values())
+    assert evolve.refresh(1, "job-0001", None)["cancel_hidden"] is False
