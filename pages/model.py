@@ -129,10 +129,14 @@ def layout(**query):
         *URL.components(),
         message(problems, "warning"),
         html.Div(className="model-grid", children=[
-            html.Div(className="model-text", children=[
+            # three blocks: beside the figures on a wide screen; on a narrow one the figures come
+            # after the introduction, before the equations of the sensors and the network
+            html.Div(className="model-text model-intro", children=[
                 dcc.Markdown(_fmt(INTRO), mathjax=True),
                 dcc.Link("Explore the ancestor's 12 trajectories ›", href="/explore", id=ID.explore,
                          className="button cta"),
+            ]),
+            html.Div(className="model-text model-details", children=[
                 dcc.Markdown(_fmt(SENSORS), mathjax=True),
                 dcc.Markdown(_fmt(CTRNN), mathjax=True),
             ]),
