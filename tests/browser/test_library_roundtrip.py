@@ -1,5 +1,6 @@
 """The Library in headless Chromium: a population's round trip (upload, download the same file), a second
-upload of it, rename, delete, and the new row picked and scrolled into view."""
+upload of it, rename, a new evolution condition, delete (asked first), and the new row picked and
+scrolled into view."""
 
 from __future__ import annotations
 
@@ -88,6 +89,16 @@ def test_a_population_round_trip_duplicate_rename_and_delete(br, app_dirs, tmp_p
     wait_for(lambda: "Renamed" in text(br, "#lib-message"), what="the rename message")
     wait_for(lambda: "Maya's squared" in br.find_element("#lib-table").text, what="the new name in the table")
     assert library.get(sid).name == "Maya's squared"
+
+    assert br.find_element("#lib-cond-duration").get_attribute("value") == "20"  # the recorded condition
+    duration = br.find_element("#lib-cond-duration")
+    duration.send_keys(Keys.CONTROL, "a")
+    duration.send_keys("30")
+    click(br, "#lib-set-condition")
+    wait_for(lambda: "now recorded as evolved under squared, λ = 0.5, T = 30" in text(br, "#lib-message"),
+             what="the condition message")
+    wait_for(lambda: "squared, λ = 0.5, T = 30" in br.find_element("#lib-table").text, what="T = 30 listed")
+    assert library.get(sid).evolution_duration == 30.0
 
     click(br, "#lib-delete")  # the browser asks first; "Cancel" keeps it
     dialog = wait_for(lambda: _alert(br), what="the browser's question")
