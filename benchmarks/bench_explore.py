@@ -22,8 +22,8 @@ import time
 from pathlib import Path
 
 import numpy as np
-import plotly.io as pio
 from checkout import ROOT  # first, before selfcause: this checkout's code
+from plotly.io.json import to_json_plotly
 
 from selfcause import figures
 from selfcause.genome import Genome, load_genome
@@ -60,11 +60,13 @@ def main(argv: list[str] | None = None) -> int:
         t0 = time.perf_counter()
         run = simulate(genome, "clock", cond)
         t1 = time.perf_counter()
-        arena = figures.arena_figure(run, star_time=10.0, t=10.0, focus=11, clickable=True)
+        # as the page builds them (pages/explore.py): dicts, the robot as shapes
+        arena = figures.arena_figure(run, star_time=10.0, t=10.0, focus=11, robot_shapes_=True,
+                                     dragmode="zoom", as_dict=True)
         t2 = time.perf_counter()
-        series = figures.timeseries_figure(run, 11, genome=genome, t=10.0)
+        series = figures.timeseries_figure(run, 11, genome=genome, t=10.0, as_dict=True)
         t3 = time.perf_counter()
-        payload = pio.to_json(arena, validate=False) + pio.to_json(series, validate=False)
+        payload = to_json_plotly(arena) + to_json_plotly(series)  # what Dash sends them with
         t4 = time.perf_counter()
         if i < 2:  # the first calls warm plotly's caches
             continue
