@@ -371,7 +371,11 @@ def test_a_good_upload_persists(store):
 
 def test_model_page_has_equations_and_a_live_psi_plot():
     page = model.layout()
-    markdown = [c for c in page.children[-1].children[0].children if type(c).__name__ == "Markdown"]
+    grid = page.children[-1]
+    blocks = {c.className: c for c in grid.children}  # introduction, figures, then the equations
+    assert list(blocks) == ["model-text model-intro", "model-text model-details", "model-figures"]
+    markdown = [c for name in ("model-text model-intro", "model-text model-details")
+                for c in blocks[name].children if type(c).__name__ == "Markdown"]
     assert len(markdown) == 3
     assert all(m.mathjax for m in markdown)
     assert find(page, "mo-explore").href == "/explore"

@@ -119,3 +119,26 @@ def test_enter_in_a_text_box_applies_it(sbr):
     box.send_keys("m**2 / 2", Keys.ENTER)
     wait_for(lambda: query(sbr).get("psi") == "m**2 / 2", timeout=30, what="psi in the URL after Enter")
     assert _focused(sbr, box)
+
+
+ORDER_JS = """
+const top = (selector) => document.querySelector(selector).getBoundingClientRect().top;
+const nav = Array.from(document.querySelectorAll('.nav-link'))
+    .map(a => Math.round(a.getBoundingClientRect().top));
+return {intro: top('.model-intro'), figures: top('.model-figures'), details: top('.model-details'),
+        navRows: new Set(nav).size};
+"""
+
+
+@pytest.mark.parametrize("size", [(1280, 800), (768, 1024)], ids=["1280x800", "768x1024"])
+def test_the_model_pages_figures_come_before_its_equations_on_a_narrow_screen(sbr, size):
+    with viewport(sbr, *size):
+        open_page(sbr, "/")
+        wait_for_figures(sbr, at_least=2)
+        where = sbr.driver.execute_script(ORDER_JS)
+        assert where["navRows"] == 1  # the ten links on one row (the brand above them at 768 px)
+        if size[0] >= 1200:  # beside the text
+            assert where["figures"] == pytest.approx(where["intro"], abs=40)
+            assert where["details"] > where["intro"]
+        else:  # after the introduction, before the sensors' and the network's equations
+            assert where["intro"] < where["figures"] < where["details"]
