@@ -18,7 +18,8 @@ with no ``_dash-update-component`` request in flight. "server ms" is the summed 
 server's work plus loopback), "requests" their number. Every kind is changed twice
 first, unmeasured (Numba compiles, first-time code paths, the browser's caches). Repeats alternate
 between two values, so from the third the server's run cache holds the simulation. Run it alone:
-anything else on the machine skews it.
+anything else on the machine skews it. The last line times the same fixed work in the page and in
+Python before and after the changes: the machine's speed varies, and the table's figures with it.
 """
 
 from __future__ import annotations
@@ -188,16 +189,41 @@ def change(driver, how: str, selector: str, value: str, quiet_ms: float, timeout
     return status
 
 
+REFERENCE_JS = """
+let x = 0;
+const start = performance.now();
+for (let i = 1; i < 20000000; i++) { x += Math.sqrt(i) % 3; }
+return [performance.now() - start, x];
+"""
+
+
+def reference_ms(driver=None) -> float:
+    """The same fixed work each time, in ms (median of 5): in the browser's page with a driver,
+    else in this Python. It says how fast the machine is right now: on this shared 2-core machine
+    it varies by tens of percent from one hour to the next, and every figure of the table with it."""
+    times = []
+    for _ in range(5):
+        if driver is not None:
+            times.append(driver.execute_script(REFERENCE_JS)[0])
+        else:
+            start = time.perf_counter()
+            sum(i * i % 7 for i in range(1_000_000))
+            times.append(1e3 * (time.perf_counter() - start))
+    return statistics.median(times)
+
+
 def p90(values: list[float]) -> float:
     ordered = sorted(values)
     return ordered[max(0, math.ceil(0.9 * len(ordered)) - 1)]
 
 
-def measure(url: str, reps: int, quiet_ms: float, timeout: float) -> list[tuple[str, list[dict]]]:
+def measure(url: str, reps: int, quiet_ms: float, timeout: float) -> tuple[list, dict]:
+    """Each kind of change's measurements, and the machine's reference times before and after."""
     with headless_chromium() as br:
         driver = br.driver
         driver.get(url + PAGE)
         _until(lambda: driver.execute_script(DRAWN_JS), 120, "Explore's 12 trajectories")
+        reference = {"browser": reference_ms(driver), "python": reference_ms()}
         for _kind, how, selector, values in CHANGES:  # warm-up: each kind to both values
             for value in values:
                 change(driver, how, selector, value, quiet_ms, timeout)
@@ -207,7 +233,9 @@ def measure(url: str, reps: int, quiet_ms: float, timeout: float) -> list[tuple[
             if reps % 2:  # back to where the warm-up left it (the second value) for the next kind
                 change(driver, how, selector, values[1], quiet_ms, timeout)
             results.append((kind, runs))
-    return results
+        reference = {"browser": (reference["browser"], reference_ms(driver)),
+                     "python": (reference["python"], reference_ms())}
+    return results, reference
 
 
 def main() -> None:
@@ -221,11 +249,11 @@ def main() -> None:
         parser.error("--reps: at least 1")
     if args.url:
         url = args.url.rstrip("/")
-        results = measure(url, args.reps, args.quiet_ms, args.timeout)
+        results, reference = measure(url, args.reps, args.quiet_ms, args.timeout)
     else:
         with (tempfile.TemporaryDirectory() as folder,
               running_app(Path(folder), "--no-worker", startup=180) as (url, _app)):
-            results = measure(url, args.reps, args.quiet_ms, args.timeout)
+            results, reference = measure(url, args.reps, args.quiet_ms, args.timeout)
     print(f"Explore in headless Chromium {WINDOW[0]}×{WINDOW[1]}, {url}{PAGE}: change to figures redrawn "
           f"(quiet {args.quiet_ms:g} ms); load average {os.getloadavg()[0]:.2f}")
     print(f"{'kind of change':<24} {'median ms':>9} {'p90 ms':>8} {'n':>4} {'server ms':>9} {'requests':>8}")
@@ -239,6 +267,9 @@ def main() -> None:
               f"{requests:8g}")
     if early:
         print(f"note: {early} redraws came before a change's first input event (not counted)")
+    (b0, b1), (p0, p1) = reference["browser"], reference["python"]
+    print(f"machine reference (the same fixed work, before and after): browser {b0:.0f} and {b1:.0f} ms, "
+          f"Python {p0:.0f} and {p1:.0f} ms; larger means a slower machine, and slower figures above")
 
 
 if __name__ == "__main__":
