@@ -100,8 +100,15 @@ def click(br, selector):
 
 
 def text(br, selector):
-    found = br.driver.find_elements(By.CSS_SELECTOR, selector)
-    return found[0].text if found else ""
+    """The element's text; "" when there is none, or when the page redraws it while it is read
+    (a stale element: the waits that call this then read it again)."""
+    from selenium.common.exceptions import StaleElementReferenceException
+
+    try:
+        found = br.driver.find_elements(By.CSS_SELECTOR, selector)
+        return found[0].text if found else ""
+    except StaleElementReferenceException:
+        return ""
 
 
 def query(br):

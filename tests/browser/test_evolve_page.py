@@ -81,8 +81,7 @@ def test_bad_values_are_refused_on_the_page(br):
 
 def test_an_empty_chart_says_what_will_appear_and_a_finished_run_can_be_continued(br):
     open_page(br, "/evolve?job=job-9999")
-    wait_for(lambda: "appear here when a run starts" in br.find_element("#evo-curve").text,
-             what="the empty chart's note")
+    wait_for(lambda: "appear here when a run starts" in text(br, "#evo-curve"), what="the empty chart's note")
     open_page(br, "/evolve")
     set_number(br, "#evo-duration", 2)
     set_number(br, "#evo-generations", 30)
