@@ -141,24 +141,29 @@ FACING_TRIANGLE = ((0.12, 0.0), (-0.08, 0.1), (-0.08, -0.1))
 view of half-side :data:`ARENA_HALF`; a larger view scales it up to keep its size on screen."""
 
 
-def facing_triangles(x, y, alpha, scale: float = 1.0) -> str:
-    """The SVG path of one filled triangle per pose: :data:`FACING_TRIANGLE` (× ``scale``) turned
-    to α at (x, y). A light's triangles are one layout shape: drawn as one marker each they were
-    480 SVG elements for the 12 clock lights, and as one trace per light 12 more traces; either way
-    most of the arena's drawing time."""
+def triangles_path(x, y, alpha, triangle, scale: float = 1.0, digits: int = 3) -> str:
+    """The SVG path of one filled ``triangle`` (three body-frame corners, forward along +x) per
+    pose, × ``scale``, turned to α at (x, y), its numbers with ``digits`` decimals."""
     x, y, alpha = (np.asarray(v, dtype=float).ravel() for v in (x, y, alpha))
-    u, v = (np.array([p[i] for p in FACING_TRIANGLE]) * scale for i in (0, 1))
+    u, v = (np.array([p[i] for p in triangle]) * scale for i in (0, 1))
     c, s = np.cos(alpha)[:, None], np.sin(alpha)[:, None]
     px, py = x[:, None] + c * u - s * v, y[:, None] + s * u + c * v
     corners = np.stack([px, py], axis=2).ravel().tolist()  # x0, y0, x1, y1, x2, y2 of each
-    return ("M%.3f,%.3fL%.3f,%.3fL%.3f,%.3fZ" * x.size) % tuple(corners)
+    number = f"%.{digits}f"
+    return (f"M{number},{number}L{number},{number}L{number},{number}Z" * x.size) % tuple(corners)
+
+
+def facing_triangles(x, y, alpha, scale: float = 1.0) -> str:
+    """The SVG path of one filled :data:`FACING_TRIANGLE` (× ``scale``) per pose. A light's
+    triangles are one layout shape: drawn as one marker each they were 480 SVG elements for the
+    12 clock lights, and as one trace per light 12 more traces; either way most of the arena's
+    drawing time."""
+    return triangles_path(x, y, alpha, FACING_TRIANGLE, scale)
 
 
 def robot_path(x: float, y: float, alpha: float) -> str:
     """The SVG path of the robot's triangle at (x, y) facing α (:data:`ROBOT_TRIANGLE`)."""
-    c, s = math.cos(alpha), math.sin(alpha)
-    points = [(x + c * u - s * v, y + s * u + c * v) for u, v in ROBOT_TRIANGLE]
-    return "M" + "L".join(f"{px:.4f},{py:.4f}" for px, py in points) + "Z"
+    return triangles_path([x], [y], [alpha], ROBOT_TRIANGLE, digits=4)
 
 
 def robot_shapes(run, t: float) -> list[dict]:

@@ -11,6 +11,17 @@ from selfcause.genome import Genome
 from selfcause.params import BIAS_BOUNDS, INPUT_NEURONS, TAU_BOUNDS, WEIGHT_BOUNDS
 
 
+def distance_to_polyline(xs, ys, px, py) -> np.ndarray:
+    """Each point (xs, ys)'s distance to the polyline through (px, py), by brute force (to check
+    lines thinned for drawing against every sample)."""
+    xs, ys, px, py = (np.asarray(v, dtype=float) for v in (xs, ys, px, py))
+    ax, ay, bx, by = px[:-1], py[:-1], px[1:], py[1:]
+    dx, dy = bx - ax, by - ay
+    length2 = np.where(dx * dx + dy * dy > 0, dx * dx + dy * dy, 1.0)
+    u = np.clip(((xs[:, None] - ax) * dx + (ys[:, None] - ay) * dy) / length2, 0, 1)
+    return np.hypot(xs[:, None] - (ax + u * dx), ys[:, None] - (ay + u * dy)).min(axis=1)
+
+
 def random_genome(seed: int, name: str | None = "random-{seed}", *, centred: bool = False) -> Genome:
     """A valid genome fixed by its seed (input rows zero), named ``name`` with the seed filled in (or None).
 

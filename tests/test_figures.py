@@ -8,6 +8,7 @@ import math
 import numpy as np
 import plotly.graph_objects as go
 import pytest
+from conftest import distance_to_polyline
 
 from selfcause import figures, figures_style
 from selfcause.genome import Genome
@@ -132,20 +133,11 @@ def test_arena_lines_stay_within_their_tolerance_of_every_sample(run):
     # every recorded sample lies within the tolerance of the drawn polyline
     xs, ys = run.column("x")[4], run.column("y")[4]
     px, py = np.asarray(line.x, dtype=float), np.asarray(line.y, dtype=float)
-    assert _distance_to_polyline(xs, ys, px, py).max() <= figures.ARENA_TOLERANCE * (x1 - x0) + 1e-5
+    assert distance_to_polyline(xs, ys, px, py).max() <= figures.ARENA_TOLERANCE * (x1 - x0) + 1e-5
     # each point's hover time is its sample's
     k = np.rint(np.asarray(line.customdata, dtype=float) / (run.t[1] - run.t[0])).astype(int)
     assert np.allclose(px, xs[k], atol=1e-5)
     assert np.allclose(line.customdata, run.t[k], atol=1e-5)
-
-
-def _distance_to_polyline(xs, ys, px, py):
-    """The distance of each point (xs, ys) to the polyline through (px, py)."""
-    ax, ay, bx, by = px[:-1], py[:-1], px[1:], py[1:]
-    dx, dy = bx - ax, by - ay
-    length2 = np.where(dx * dx + dy * dy > 0, dx * dx + dy * dy, 1.0)
-    u = np.clip(((xs[:, None] - ax) * dx + (ys[:, None] - ay) * dy) / length2, 0, 1)
-    return np.hypot(xs[:, None] - (ax + u * dx), ys[:, None] - (ay + u * dy)).min(axis=1)
 
 
 def test_a_figure_as_a_dict_is_what_its_figure_sends(run, genome):
@@ -234,7 +226,7 @@ def test_timeseries_lines_are_thinned_to_a_fraction_of_a_pixel(run):
         column = _full_column(run, trace)
         k = _samples(run, trace)
         scale_x, scale_y = width / run.t[-1], height / y_span
-        error = _distance_to_polyline(run.t * scale_x, column * scale_y, run.t[k] * scale_x,
+        error = distance_to_polyline(run.t * scale_x, column * scale_y, run.t[k] * scale_x,
                                       np.asarray(trace.y, dtype=float) * scale_y)
         assert error.max() <= figures.SERIES_TOLERANCE + 1e-3, trace.name
 

@@ -4,17 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import distance_to_polyline
 
 from selfcause.thinning import simplify, simplify_scaled
-
-
-def _distance_to_polyline(xs, ys, px, py):
-    """Each point's distance to the polyline through (px, py), by brute force."""
-    ax, ay, bx, by = px[:-1], py[:-1], px[1:], py[1:]
-    dx, dy = bx - ax, by - ay
-    length2 = np.where(dx * dx + dy * dy > 0, dx * dx + dy * dy, 1.0)
-    u = np.clip(((xs[:, None] - ax) * dx + (ys[:, None] - ay) * dy) / length2, 0, 1)
-    return np.hypot(xs[:, None] - (ax + u * dx), ys[:, None] - (ay + u * dy)).min(axis=1)
 
 
 @pytest.mark.parametrize("seed", range(6))
@@ -27,7 +19,7 @@ def test_every_sample_lies_within_the_tolerance_of_the_thinned_line(seed):
         assert keep[0] == 0
         assert keep[-1] == x.size - 1
         assert np.all(np.diff(keep) > 0)
-        assert _distance_to_polyline(x, y, x[keep], y[keep]).max() <= tolerance + 1e-12
+        assert distance_to_polyline(x, y, x[keep], y[keep]).max() <= tolerance + 1e-12
     assert simplify(x, y, 0.2).size < simplify(x, y, 0.002).size < x.size
 
 
@@ -38,7 +30,7 @@ def test_a_path_that_runs_out_past_its_chord_and_back_is_kept():
     y = np.zeros_like(x)
     keep = simplify(x, y, 0.01)
     assert {3, 8} <= set(keep.tolist())
-    assert _distance_to_polyline(x, y, x[keep], y[keep]).max() <= 0.01
+    assert distance_to_polyline(x, y, x[keep], y[keep]).max() <= 0.01
 
 
 def test_a_straight_line_keeps_its_ends_and_a_sine_its_turns():
