@@ -129,6 +129,7 @@ class Library:
         self._files: dict[str, tuple[tuple, Any]] = {}  # path -> (stat key, Population | Genome)
         self.problems: list[str] = []
         """One line per shipped file that could not be read at the last listing."""
+        self._shipped_cache: tuple | None = None  # (the folders' listings, their Solutions, problems)
 
     def __repr__(self) -> str:
         return f"Library(data_dir={str(self.data_dir)!r}, home={str(self.home)!r})"
@@ -152,16 +153,31 @@ class Library:
 
     # --- shipped ------------------------------------------------------------------
 
+    @staticmethod
+    def _listing(folder: Path) -> tuple:
+        """The shipped files of ``folder``: (name, mtime_ns, size) of each ``*.json``, by name."""
+        try:
+            with os.scandir(folder) as entries:
+                files = [(e.name, e.stat().st_mtime_ns, e.stat().st_size) for e in entries
+                         if e.name.endswith(".json") and not e.name.startswith(".") and e.is_file()]
+        except OSError:
+            return ()
+        return tuple(sorted(files))
+
     def _shipped(self) -> list[Solution]:
+        # Explore asks for a solution two or three times per change; building the list (about 35
+        # files' Solutions) took 2-3 ms each time. It is rebuilt when a folder's files change.
+        folders = (self.data_dir, self.exhibits_dir)
+        key = (self._listing(self.data_dir), self._listing(self.exhibits_dir), folders)
+        with self._lock:
+            if self._shipped_cache is not None and self._shipped_cache[0] == key:
+                self.problems = list(self._shipped_cache[2])
+                return list(self._shipped_cache[1])
         problems, found = [], []
-        for folder, exhibit in ((self.data_dir, False), (self.exhibits_dir, True)):
-            try:
-                paths = sorted(folder.glob("*.json"))
-            except OSError:
-                paths = []
-            for path in paths:
-                if path.name.startswith("."):
-                    continue
+        for (folder, exhibit), listing in zip(((self.data_dir, False), (self.exhibits_dir, True)), key[:2],
+                                              strict=True):
+            for name, _mtime, _size in listing:
+                path = folder / name
                 try:
                     population = self._cached(path, load_population)
                 except GenomeFileError as exc:
@@ -171,8 +187,11 @@ class Library:
                             else self._shipped_solution(path, population))
                 found.append((_shipped_order(solution, exhibit), solution))
         found.sort(key=lambda pair: pair[0])
-        self.problems = problems
-        return [solution for _, solution in found]
+        solutions = [solution for _, solution in found]
+        with self._lock:
+            self.problems = problems
+            self._shipped_cache = (key, solutions, list(problems))
+        return list(solutions)
 
     def _exhibit(self, path: Path, population: Population) -> Solution:
         """A census exhibit (data/census/exhibits), named for its label: "sigmoid avoids-left (seed 7)"."""

@@ -93,6 +93,22 @@ def test_a_bad_shipped_file_is_skipped_and_reported(lib, data_dir):
     assert "broken.json" in lib.problems[0]
 
 
+def test_the_shipped_list_follows_its_files_between_listings(lib, data_dir):
+    """The list is kept between calls (Explore asks for it several times per change) but a file
+    added, rewritten or removed is seen at the next call."""
+    first = lib.solutions()
+    assert lib.solutions() == first
+    write_population(data_dir / "beta.json", "squared", 0.3, 20.0, seed=40)
+    assert "beta" in [s.id for s in lib.solutions()]
+    before = lib.get("zeta").condition
+    write_population(data_dir / "zeta.json", "squared", 0.25, 20.0, seed=20, size=4)
+    assert lib.get("zeta").condition != before and lib.get("zeta").condition["lam"] == 0.25
+    (data_dir / "beta.json").unlink()
+    assert "beta" not in [s.id for s in lib.solutions()]
+    (data_dir / "ancestor.json").write_text("{ not json")
+    assert "ancestor" not in [s.id for s in lib.solutions()] and lib.problems
+
+
 def test_unknown_id_is_a_lookup_error_with_one_line():
     with pytest.raises(LookupError, match="no solution called 'nope'"):
         Library("/nonexistent", "/nonexistent-home").get("nope")
