@@ -36,20 +36,28 @@ def _keep(x, y, tolerance):
         a, b = stack[top, 0], stack[top, 1]
         if b - a < 2:
             continue
-        dx, dy = x[b] - x[a], y[b] - y[a]
+        ax, ay = x[a], y[a]
+        dx, dy = x[b] - ax, y[b] - ay
         length2 = dx * dx + dy * dy
+        # Distances to the chord as a segment, not as a line: a path that runs out past an end of
+        # its chord and back (the robot reversing) is not near the chord. Each is compared times
+        # length2 (one chord for the whole span), which needs no division per sample.
+        scale = length2 if length2 > 0.0 else 1.0
         worst, at = -1.0, -1
         for i in range(a + 1, b):
-            px, py = x[i] - x[a], y[i] - y[a]
-            # squared distance to the chord as a segment, not as a line: a path that runs out
-            # past an end of its chord and back (the robot reversing) is not near the chord
-            u = (px * dx + py * dy) / length2 if length2 > 0.0 else 0.0
-            u = min(1.0, max(0.0, u))
-            ex, ey = px - u * dx, py - u * dy
-            d2 = ex * ex + ey * ey
-            if d2 > worst:
-                worst, at = d2, i
-        if worst > limit:
+            px, py = x[i] - ax, y[i] - ay
+            along = px * dx + py * dy
+            if along <= 0.0:  # nearest the chord's start (or the chord is a point)
+                d = (px * px + py * py) * scale
+            elif along >= length2:  # nearest its end
+                ex, ey = px - dx, py - dy
+                d = (ex * ex + ey * ey) * scale
+            else:  # nearest a point inside it: |cross|² / length2, times length2
+                cross = px * dy - py * dx
+                d = cross * cross
+            if d > worst:
+                worst, at = d, i
+        if worst > limit * scale:
             keep[at] = True
             stack[top, 0], stack[top, 1] = a, at
             stack[top + 1, 0], stack[top + 1, 1] = at, b
