@@ -116,9 +116,10 @@ same size share their axes (switching lights or a condition does not make them j
 def _arena_bounds(xs: list, ys: list, pad: float = 0.6) -> tuple[float, float, float, float]:
     """A square view centred on the start: ±ARENA_HALF, or the next ARENA_STEP that holds the data
     with room (``pad``) for the markers and labels, which have a size on screen, not in data units."""
-    x = np.concatenate([np.ravel(a) for a in xs])
-    y = np.concatenate([np.ravel(a) for a in ys])
-    reach = float(np.nanmax(np.abs(np.concatenate([x, y])))) if x.size else 0.0
+    # the farthest |coordinate|, array by array: the concatenation of every sample took 2 ms
+    reaches = [max(-float(np.nanmin(a)), float(np.nanmax(a)))
+               for a in (*xs, *ys) if np.size(a) and not np.isnan(a).all()]
+    reach = max(reaches) if reaches else 0.0
     need = reach + pad + 0.06 * reach
     half = ARENA_HALF if need <= ARENA_HALF else ARENA_HALF + ARENA_STEP * math.ceil(
         (need - ARENA_HALF) / ARENA_STEP)
@@ -325,7 +326,10 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
         values = values[np.isfinite(values)]
         return float(np.ptp(values)) if values.size else 1.0
 
-    index = decimation(run.t.size, max_points)
+    # Evenly spaced columns (the last sample is not added at the end, as decimation does): plotly
+    # then draws the heatmap as an image of one pixel per cell, scaled by the browser, instead of
+    # filling a canvas of the plot's size cell by cell (10 ms of each redraw).
+    index = np.arange(0, run.t.size, max(1, math.ceil(run.t.size / max(1, max_points))))
     time = _f32(run.t[index])
     col = lambda name: _f32(run.column(name)[light, index])
     rows = [("left<br>sensor", "y"), ("right<br>sensor", "y2"), ("motor", "y3"), ("neuron", "y4")]

@@ -214,6 +214,19 @@ def test_raincloud_titles_say_what_is_plotted():
         "ψ(m<sub>L</sub>) under each<br>solution's own function"
 
 
+def test_timeseries_heatmap_columns_are_evenly_spaced_and_cover_the_run(run):
+    """Evenly spaced columns let plotly draw the heatmap as one image pixel per cell (its "fast"
+    drawing, spacing equal within 1 %) rather than cell by cell; they still cover the whole run."""
+    for n_points in (300, 500, 77):
+        heat = next(t for t in figures.timeseries_figure(run, 0, max_points=n_points).data
+                    if t.type == "heatmap")
+        x = np.asarray(heat.x, dtype=float)
+        steps = np.diff(x)
+        assert len(x) <= n_points + 1 and np.all(np.abs(steps - steps.mean()) <= steps.mean() / 100)
+        assert x[0] == 0.0 and run.t[-1] - x[-1] < steps.mean()  # the last column reaches the end
+        assert np.asarray(heat.z).shape == (10, len(x))
+
+
 def test_timeseries_lines_are_thinned_to_a_fraction_of_a_pixel(run):
     fig = figures.timeseries_figure(run, 0, max_points=500)
     assert len(next(t for t in fig.data if t.type == "heatmap").x) <= 502
