@@ -222,8 +222,10 @@ def test_timeseries_heatmap_columns_are_evenly_spaced_and_cover_the_run(run):
                     if t.type == "heatmap")
         x = np.asarray(heat.x, dtype=float)
         steps = np.diff(x)
-        assert len(x) <= n_points + 1 and np.all(np.abs(steps - steps.mean()) <= steps.mean() / 100)
-        assert x[0] == 0.0 and run.t[-1] - x[-1] < steps.mean()  # the last column reaches the end
+        assert len(x) <= n_points + 1
+        assert np.all(np.abs(steps - steps.mean()) <= steps.mean() / 100)
+        assert x[0] == 0.0
+        assert run.t[-1] - x[-1] < steps.mean()
         assert np.asarray(heat.z).shape == (10, len(x))
 
 

@@ -102,11 +102,13 @@ def test_the_shipped_list_follows_its_files_between_listings(lib, data_dir):
     assert "beta" in [s.id for s in lib.solutions()]
     before = lib.get("zeta").condition
     write_population(data_dir / "zeta.json", "squared", 0.25, 20.0, seed=20, size=4)
-    assert lib.get("zeta").condition != before and lib.get("zeta").condition["lam"] == 0.25
+    assert lib.get("zeta").condition != before
+    assert lib.get("zeta").condition["lam"] == 0.25
     (data_dir / "beta.json").unlink()
     assert "beta" not in [s.id for s in lib.solutions()]
     (data_dir / "ancestor.json").write_text("{ not json")
-    assert "ancestor" not in [s.id for s in lib.solutions()] and lib.problems
+    assert "ancestor" not in [s.id for s in lib.solutions()]
+    assert lib.problems
 
 
 def test_unknown_id_is_a_lookup_error_with_one_line():
