@@ -453,11 +453,12 @@ clientside_callback(
         if (!poses || !Number.isFinite(t) || !(poses.n > 0)) { return nu; }
         const k = Math.max(0, Math.min(poses.n - 1, Math.round(t / poses.dt)));
         if (!poses.columns) {
-            const decode = (b64) => {
+            const decode = (b64, unit) => {  // little-endian int16 in units of `unit`
                 const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
-                return new Float32Array(bytes.buffer);
+                return Float64Array.from(new Int16Array(bytes.buffer), (v) => v * unit);
             };
-            poses.columns = {x: decode(poses.x), y: decode(poses.y), alpha: decode(poses.alpha)};
+            poses.columns = {x: decode(poses.x, poses.xy_step), y: decode(poses.y, poses.xy_step),
+                             alpha: decode(poses.alpha, poses.alpha_step)};
         }
         const c = poses.columns, shapes = window.selfcauseShapes;
         if (shapes && c.x.length === poses.lights * poses.n) {

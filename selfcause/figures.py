@@ -180,18 +180,31 @@ def robot_shapes(run, t: float) -> list[dict]:
 def pose_table(run, step: float = 0.05) -> dict:
     """The robot's x, y and facing α on every light every ``step`` time units, for the page to move
     the robot itself: {"dt", "n" (times), "lights", "triangle" (:data:`ROBOT_TRIANGLE`), and "x",
-    "y", "alpha" as base64 of little-endian float32, light-major}. The samples are recorded ones."""
+    "y", "alpha" as base64 of little-endian int16, light-major, in units of "xy_step" and
+    "alpha_step"}. The samples are recorded ones; α is wrapped to [-π, π].
+
+    int16, not float32: half the bytes of the page's largest reply (about 110 kB instead of 220 kB
+    for 12 lights at T = 50, a few ms of every change), and the robot is still placed to well under
+    a pixel (a step of at most 1/32767 of the farthest coordinate; 0.0001 rad).
+    """
     import base64
 
     stride = max(1, round(step / _sample_dt(run)))
     k = np.arange(0, run.t.size, stride)
+    x, y = (np.nan_to_num(run.column(name)[:, k]) for name in ("x", "y"))
+    alpha = np.angle(np.exp(1j * np.nan_to_num(run.column("alpha")[:, k])))
+    reach = float(max(np.abs(x).max(initial=0.0), np.abs(y).max(initial=0.0)))
+    xy_step = max(reach, 1e-3) / 32767
+    alpha_step = np.pi / 32767
 
-    def pack(values) -> str:
-        return base64.b64encode(np.ascontiguousarray(values[:, k], dtype="<f4").tobytes()).decode()
+    def pack(values, unit) -> str:
+        quantised = np.clip(np.rint(values / unit), -32767, 32767).astype("<i2")
+        return base64.b64encode(np.ascontiguousarray(quantised).tobytes()).decode()
 
     return {"dt": float(run.t[k[1]] - run.t[0]) if k.size > 1 else step, "n": int(k.size),
             "lights": len(run.labels), "triangle": [list(p) for p in ROBOT_TRIANGLE],
-            "x": pack(run.column("x")), "y": pack(run.column("y")), "alpha": pack(run.column("alpha"))}
+            "xy_step": xy_step, "alpha_step": alpha_step,
+            "x": pack(x, xy_step), "y": pack(y, xy_step), "alpha": pack(alpha, alpha_step)}
 
 
 ARENA_TOLERANCE = 1 / 2000

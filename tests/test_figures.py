@@ -214,6 +214,30 @@ def test_raincloud_titles_say_what_is_plotted():
         "ψ(m<sub>L</sub>) under each<br>solution's own function"
 
 
+def test_pose_table_places_the_robot_as_the_run_does(run):
+    """The page moves the robot from these poses: int16 in steps small enough to be exact on screen."""
+    import base64
+
+    table = figures.pose_table(run)
+    stride = round(0.05 / (run.t[1] - run.t[0]))
+    k = np.arange(0, run.t.size, stride)
+    assert table["n"] == k.size
+    assert table["lights"] == len(run.labels)
+    assert table["dt"] == pytest.approx(0.05)
+
+    def decoded(name, unit):
+        values = np.frombuffer(base64.b64decode(table[name]), dtype="<i2") * table[unit]
+        return values.reshape(table["lights"], table["n"])
+
+    reach = max(np.abs(run.column("x")).max(), np.abs(run.column("y")).max())
+    assert table["xy_step"] <= reach / 32000
+    for name in ("x", "y"):
+        assert np.abs(decoded(name, "xy_step") - run.column(name)[:, k]).max() <= table["xy_step"] / 2 + 1e-9
+    turn = decoded("alpha", "alpha_step") - run.column("alpha")[:, k]
+    assert np.abs(np.angle(np.exp(1j * turn))).max() < 1e-4  # the same facing, modulo a full turn
+    assert len(base64.b64decode(table["x"])) == 2 * table["lights"] * table["n"]
+
+
 def test_timeseries_heatmap_columns_are_evenly_spaced_and_cover_the_run(run):
     """Evenly spaced columns let plotly draw the heatmap as one image pixel per cell (its "fast"
     drawing, spacing equal within 1 %) rather than cell by cell; they still cover the whole run."""
