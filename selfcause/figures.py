@@ -32,6 +32,7 @@ from .figures_style import (
     LIGHT_COLOURS,
     MOTOR_COLOURS,
     SENSOR_COLOURS,
+    PlainArray,
     _axis,
     _f32,
     _figure,
@@ -237,7 +238,9 @@ def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: 
     samples it needs to stay within ``tolerance`` (a fraction of the view's side) of all of them;
     about ``n_triangles`` facing triangles are drawn along each.
     dragmode: what a drag does (Explore zooms; its clicks place a light, assets/arena_click.js).
-    as_dict: the figure as the dict plotly.js draws, not a Figure (faster, for a page).
+    as_dict: the figure as the dict plotly.js draws, not a Figure (faster, for a page); its arrays
+    go as JSON lists (:class:`~selfcause.figures_style.PlainArray`), so a Patch that only restyles
+    the lines (a new focus) makes plotly redraw none of them.
     """
     xs, ys, alpha = run.column("x"), run.column("y"), run.column("alpha")
     n_lights, n_samples = xs.shape
@@ -249,8 +252,9 @@ def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: 
         style = trajectory_style(i, focus)
         index = simplify(xs[i], ys[i], tolerance * (x1 - x0))
         traces.append({
-            "type": "scatter", "mode": "lines", "x": _f32(xs[i, index]), "y": _f32(ys[i, index]),
-            "customdata": _f32(run.t[index]),
+            # lists, not typed arrays: a Patch that only restyles the lines then redraws none
+            "type": "scatter", "mode": "lines", "x": PlainArray(xs[i, index], 5),
+            "y": PlainArray(ys[i, index], 5), "customdata": PlainArray(run.t[index], 3),
             "line": {"color": colours[i], "width": style["width"]}, "opacity": style["opacity"],
             "name": f"light {run.labels[i]}", "legendgroup": f"light {run.labels[i]}",
             "showlegend": False,
@@ -271,13 +275,15 @@ def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: 
     if star_time is not None and star_time <= run.t[-1] + 1e-9:
         ks = sample_at(run, star_time)
         traces.append({
-            "type": "scatter", "mode": "markers", "x": xs[:, ks], "y": ys[:, ks],
+            "type": "scatter", "mode": "markers", "x": PlainArray(xs[:, ks], 5),
+            "y": PlainArray(ys[:, ks], 5),
             "marker": {"symbol": "star", "size": 17, "color": colours, "line": {"width": 1, "color": "#000"}},
             "name": f"t = {star_time:g} (evolution T)", "showlegend": True, "hoverinfo": "skip",
         })
 
     traces.append({
-        "type": "scatter", "mode": "markers+text", "x": run.lights[:, 0], "y": run.lights[:, 1],
+        "type": "scatter", "mode": "markers+text", "x": PlainArray(run.lights[:, 0], 5),
+        "y": PlainArray(run.lights[:, 1], 5),
         "marker": {"symbol": "circle", "size": 20, "color": colours, "line": {"width": 1.5, "color": "#000"}},
         "text": [str(h) for h in run.labels], "textposition": _outward(run.lights),
         "textfont": {"size": 16, "color": colours},

@@ -36,16 +36,38 @@ _VALIDATE = False
 """Check every property against plotly's schema when building (slow; the tests switch it on)."""
 
 
+class PlainArray:
+    """An array a figure dict sends as a JSON list of numbers, not as a typed array (see
+    :func:`_figure`). plotly.js decodes a typed array anew at every redraw, so it always finds the
+    data changed and redraws everything; a list keeps its identity in the page across a Patch of the
+    figure, so a Patch that only restyles (Explore's focused light) redraws no line: about 10 ms
+    instead of 30-40. Rounded to ``decimals`` so the JSON stays short."""
+
+    __slots__ = ("values",)
+
+    def __init__(self, values, decimals: int):
+        self.values = np.round(np.asarray(values, dtype=np.float64), decimals)
+
+
 def _figure(traces: list[dict], layout: dict, as_dict: bool = False) -> go.Figure | dict:
     """The Figure of these traces and layout; or, ``as_dict``, the dict plotly.js draws (what the
-    Figure's JSON says, arrays as base64 typed arrays), built without the Figure, which costs a page
-    that redraws at every change about a third of its time on the server (copying every property
-    twice on the way to JSON)."""
+    Figure's JSON says, arrays as base64 typed arrays, a :class:`PlainArray` as a list), built
+    without the Figure, which costs a page that redraws at every change about a third of its time
+    on the server (copying every property twice on the way to JSON)."""
     if _VALIDATE or not as_dict:
-        figure = go.Figure(data=traces, layout=layout, _validate=_VALIDATE)
+        figure = go.Figure(data=_unwrapped(traces), layout=_unwrapped(layout), _validate=_VALIDATE)
         if not as_dict:
             return figure
     return {"data": [_typed_arrays(t) for t in traces], "layout": _typed_arrays(layout)}
+
+
+def _unwrapped(value):
+    """``value`` with every :class:`PlainArray` in it as its NumPy array."""
+    if isinstance(value, dict):
+        return {k: _unwrapped(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_unwrapped(v) for v in value]
+    return value.values if isinstance(value, PlainArray) else value
 
 
 _TYPED = {"float32": "f4", "float64": "f8", "int8": "i1", "int16": "i2", "int32": "i4", "uint8": "u1",
@@ -55,11 +77,14 @@ _TYPED = {"float32": "f4", "float64": "f8", "int8": "i1", "int16": "i2", "int32"
 
 def _typed_arrays(value):
     """``value`` with every NumPy array in it (in dicts and lists, at any depth) as a plotly.js typed
-    array, or a list if its dtype has none; other values as they are."""
+    array, or a list if its dtype has none; a :class:`PlainArray` as its NumPy array (a list in the
+    JSON); other values as they are."""
     if isinstance(value, dict):
         return {k: _typed_arrays(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
         return [_typed_arrays(v) for v in value]
+    if isinstance(value, PlainArray):  # NumPy: Dash's JSON encoder writes it as a list
+        return value.values
     if isinstance(value, np.ndarray):
         code = _TYPED.get(str(value.dtype))
         if code is None or value.size == 0:

@@ -71,8 +71,8 @@ def test_star_marks_the_end_of_the_evolution_trial(run, genome):
     star = by_name(fig, "t = 10 (evolution T)")
     k = round(10.0 / DEFAULT_PARAMS.dt)
     assert run.t[k] == pytest.approx(10.0)
-    assert np.allclose(star.x, run.column("x")[:, k])
-    assert np.allclose(star.y, run.column("y")[:, k])
+    assert np.allclose(star.x, run.column("x")[:, k], atol=1e-5)
+    assert np.allclose(star.y, run.column("y")[:, k], atol=1e-5)
     assert star.marker.symbol == "star"
     # a run shorter than the evolution trial has no star
     short = simulate(genome, "clock", Condition("none", 0.0, 5.0))
@@ -146,9 +146,37 @@ def test_a_figure_as_a_dict_is_what_its_figure_sends(run, genome):
 
     for build in (lambda **o: figures.arena_figure(run, t=3.0, focus=2, robot_shapes_=True, **o),
                   lambda **o: figures.timeseries_figure(run, 3, genome=genome, t=2.0, **o)):
-        as_figure = json.loads(to_json_plotly(build()))
-        as_dict = json.loads(to_json_plotly(build(as_dict=True)))
+        as_figure = _numbers(json.loads(to_json_plotly(build())))
+        as_dict = _numbers(json.loads(to_json_plotly(build(as_dict=True))))
         assert as_dict == as_figure
+
+
+def test_the_arena_sends_its_data_as_lists_so_a_restyle_keeps_it(run):
+    """plotly.js decodes a typed array anew at each redraw and then finds the data changed; the
+    arena's arrays go as JSON lists, which a Patch of the figure leaves as they are in the page."""
+    from plotly.io.json import to_json_plotly
+
+    sent = json.loads(to_json_plotly(figures.arena_figure(run, robot_shapes_=True, as_dict=True)))
+    assert "bdata" not in json.dumps(sent)
+    line = sent["data"][0]
+    assert isinstance(line["x"], list)
+    assert len(line["x"]) == len(line["y"]) == len(line["customdata"]) > 10
+    assert all(len(repr(v)) <= 9 for v in line["x"])  # rounded: short numbers in the JSON
+
+
+def _numbers(value):
+    """A figure's JSON with every array as a list of its numbers, whether it was sent as a typed
+    array or (a PlainArray) as a list."""
+    from pages_app import _decoded
+
+    def listed(v):
+        if isinstance(v, np.ndarray):
+            return v.tolist()
+        if isinstance(v, dict):
+            return {k: listed(x) for k, x in v.items()}
+        return [listed(x) for x in v] if isinstance(v, list) else v
+
+    return listed(_decoded(value))
 
 
 def test_decimation_keeps_the_ends():

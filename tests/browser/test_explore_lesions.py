@@ -9,6 +9,7 @@ from selenium.webdriver.common.action_chains import ActionChains
 from selenium.webdriver.common.by import By
 
 from .helpers import (
+    choose,
     click,
     console_errors,
     open_explore,
@@ -103,6 +104,36 @@ def test_the_arena_keeps_its_axes_and_hovers_the_robot_position(br):
                                                                        "#ex-arena .hovertext")],
                      what="a hover label")
     assert any("robot at (" in t and "t = 0." in t for t in label), label
+
+
+MARK_JS = """
+const gd = document.querySelector('#ex-arena .js-plotly-plot');
+window.__arenaCalc = gd.calcdata;
+return gd._fullData.filter(t => t.mode === 'lines').map(t => t.line.width);
+"""
+
+RESTYLED_JS = """
+const gd = document.querySelector('#ex-arena .js-plotly-plot');
+return {same: gd.calcdata === window.__arenaCalc,
+        widths: gd._fullData.filter(t => t.mode === 'lines').map(t => t.line.width)};
+"""
+
+
+def test_a_new_focus_restyles_the_arena_without_redrawing_its_lines(br):
+    """Picking another light only thickens its line: the arena's data is kept (plotly computes
+    nothing again: its calcdata is the same object), so the change costs a restyle, not a redraw."""
+    open_explore(br, "/explore?duration=20&focus=12")
+    widths = br.driver.execute_script(MARK_JS)
+    assert widths.index(max(widths)) == 11
+    choose(br, "ex-focus", "light 3")
+    wait_for(lambda: "Light 3" in text(br, "#ex-series-title"), what="light 3's time series")
+    after = wait_for(lambda: (lambda r: r if r["widths"].index(max(r["widths"])) == 2 else None)(
+        br.driver.execute_script(RESTYLED_JS)), what="light 3's line thick")
+    assert after["same"]
+    assert sorted(after["widths"]) == sorted(widths)
+    choose(br, "ex-interference", "sinusoidal")  # a new run is a new drawing
+    wait_for(lambda: not br.driver.execute_script(RESTYLED_JS)["same"], what="the arena redrawn")
+    assert console_errors(br) == []
 
 
 def test_every_f_says_its_lights_and_t(br):
