@@ -41,7 +41,7 @@ from .figures_style import (
     neuron_label,
 )
 from .params import N_NEURONS
-from .thinning import simplify, simplify_scaled
+from .thinning import simplify_rows, simplify_scaled_rows
 
 __all__ = [
     "ARENA_ROBOT_TRACE",
@@ -248,9 +248,9 @@ def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: 
     x0, x1, y0, y1 = _arena_bounds([xs, run.lights[:, 0]], [ys, run.lights[:, 1]])
     traces: list[dict] = []
 
-    for i in range(n_lights):
+    kept = simplify_rows(xs, ys, tolerance * (x1 - x0))  # the lines in parallel
+    for i, index in enumerate(kept):
         style = trajectory_style(i, focus)
-        index = simplify(xs[i], ys[i], tolerance * (x1 - x0))
         traces.append({
             # lists, not typed arrays: a Patch that only restyles the lines then redraws none
             "type": "scatter", "mode": "lines", "x": PlainArray(xs[i, index], 5),
@@ -331,12 +331,6 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
     t_end = float(run.t[-1])
     x_pixel = (t_end or 1.0) / SERIES_PIXELS[0]
 
-    def line(values, y_span):
-        """x and y of a line trace: the samples of ``values`` (a full-length array) it needs."""
-        values = np.asarray(values, dtype=float)
-        keep = simplify_scaled(run.t, values, x_pixel, y_span / SERIES_PIXELS[1], SERIES_TOLERANCE)
-        return {"x": _f32(run.t[keep]), "y": _f32(values[keep])}
-
     def full(name):
         return run.column(name)[light]
 
@@ -353,25 +347,29 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
     col = lambda name: _f32(run.column(name)[light, index])
     rows = [("left<br>sensor", "y"), ("right<br>sensor", "y2"), ("motor", "y3"), ("neuron", "y4")]
     domains = [(0.79, 1.0), (0.555, 0.765), (0.32, 0.53), (0.0, 0.295)]
+    m_l, m_r = full("motor_left"), full("motor_right")
+    # (values, their row's span) of the nine lines, top to bottom, thinned together (in parallel)
+    sensors = [(full(f"{key}_{side}"), span(f"env_{side}", f"psi_{side}", f"input_{side}"))
+               for side in ("left", "right") for key in ("env", "psi", "input")]
+    motors = [(values, MOTOR_RANGE[1] - MOTOR_RANGE[0]) for values in (m_l + m_r, m_l, m_r)]
+    lines = iter(_thinned_lines(run.t, sensors + motors, x_pixel))
     traces: list[dict] = []
     for row, side in ((0, "left"), (1, "right")):
         axis = rows[row][1]
-        row_span = span(f"env_{side}", f"psi_{side}", f"input_{side}")
         for key, label, dash, width in (("env", "s (environment)", "solid", 2.5),
                                         ("psi", "ψ (interference)", "dot", 2),
                                         ("input", "s′ (mixed input)", "solid", 1.5)):
             traces.append({
-                "type": "scatter", "mode": "lines", **line(full(f"{key}_{side}"), row_span), "yaxis": axis,
+                "type": "scatter", "mode": "lines", **next(lines), "yaxis": axis,
                 "xaxis": "x", "name": label, "legendgroup": key, "showlegend": row == 0,
                 "line": {"color": SENSOR_COLOURS[key], "dash": dash, "width": width},
                 "hovertemplate": f"{side} {label}: %{{y:.3f}}<extra>t = %{{x:.2f}}</extra>",
             })
-    m_l, m_r = full("motor_left"), full("motor_right")
-    for values, label, key, width in ((m_l + m_r, "m<sub>L</sub> + m<sub>R</sub> (net)", "net", 3),
-                                      (m_l, "m<sub>L</sub> (left motor)", "left", 2),
-                                      (m_r, "m<sub>R</sub> (right motor)", "right", 2)):
+    for label, key, width in (("m<sub>L</sub> + m<sub>R</sub> (net)", "net", 3),
+                              ("m<sub>L</sub> (left motor)", "left", 2),
+                              ("m<sub>R</sub> (right motor)", "right", 2)):
         traces.append({
-            "type": "scatter", "mode": "lines", **line(values, MOTOR_RANGE[1] - MOTOR_RANGE[0]),
+            "type": "scatter", "mode": "lines", **next(lines),
             "yaxis": "y3", "xaxis": "x",
             "name": label, "line": {"color": MOTOR_COLOURS[key], "width": width},
             "hovertemplate": f"{label}: %{{y:.3f}}<extra>t = %{{x:.2f}}</extra>",
@@ -413,6 +411,16 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
     layout["yaxis4"].update(
         tickvals=[1, 2, 9, 10], ticktext=["1 L in", "2 R in", "9 L mot", "10 R mot"], tickfont={"size": 12})
     return _figure(traces, layout, as_dict)
+
+
+def _thinned_lines(t, lines, x_pixel: float) -> list[dict]:
+    """{"x", "y"} of each time-series line (``lines``: (values over ``t``, the span of its row)),
+    keeping the samples it needs to stay within SERIES_TOLERANCE pixels of all of them on a plot
+    of SERIES_PIXELS (the lines in parallel)."""
+    values = np.stack([np.asarray(v, dtype=np.float64) for v, _ in lines])
+    y_pixels = [y_span / SERIES_PIXELS[1] for _, y_span in lines]
+    kept = simplify_scaled_rows(t, values, x_pixel, y_pixels, SERIES_TOLERANCE)
+    return [{"x": _f32(t[keep]), "y": _f32(row[keep])} for row, keep in zip(values, kept, strict=True)]
 
 
 def sigmoid_threshold_shapes(condition, yref: str = "y") -> list[dict]:

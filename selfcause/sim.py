@@ -249,9 +249,10 @@ def warm_up() -> None:
     simulate(genome, [(1.0, 1.0)], Condition(duration=0.02, probes=probe))
     trace(genome, [(1.0, 1.0)], Condition(duration=0.02), record_every=1)
     fitness_table(Population((genome,)), [(1.0, 1.0)], Condition(duration=0.02))
-    from .thinning import simplify  # the figures' line thinning (a kernel too)
+    from .thinning import simplify, simplify_rows  # the figures' line thinning (kernels too)
 
     simplify(np.arange(3.0), np.zeros(3), 0.1)
+    simplify_rows(np.arange(6.0).reshape(2, 3), np.zeros((2, 3)), 0.1)
 
 
 __all__: Sequence[str] = (

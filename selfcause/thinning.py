@@ -13,9 +13,9 @@ keep every sample.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
-__all__ = ["simplify", "simplify_scaled"]
+__all__ = ["simplify", "simplify_rows", "simplify_scaled", "simplify_scaled_rows"]
 
 
 @njit(cache=True)
@@ -65,6 +65,34 @@ def _keep(x, y, tolerance):
     return keep
 
 
+@njit(cache=True, parallel=True, nogil=True)
+def _keep_rows(x, y, tolerance):
+    """_keep of each row of x and y, the rows spread over the cores (a page thins 12 to 21 lines per
+    change, about 0.25 ms each)."""
+    keep = np.zeros(x.shape, dtype=np.bool_)
+    for row in prange(x.shape[0]):
+        keep[row] = _keep(x[row], y[row], tolerance[row])
+    return keep
+
+
+def simplify_rows(x, y, tolerance) -> list[np.ndarray]:
+    """:func:`simplify` of each row of the 2-d arrays x and y (``tolerance``: one for all, or one per
+    row), in parallel; rows that are not all finite go through :func:`simplify` one by one."""
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    y = np.ascontiguousarray(y, dtype=np.float64)
+    if x.shape != y.shape or x.ndim != 2:
+        raise ValueError(f"simplify_rows: x and y must be 2-d and alike, got {x.shape} and {y.shape}")
+    tolerance = np.broadcast_to(np.asarray(tolerance, dtype=np.float64), (x.shape[0],)).copy()
+    if not np.all(tolerance >= 0):
+        raise ValueError(f"simplify_rows: tolerances must be at least 0, got {tolerance.tolist()!r}")
+    finite = np.isfinite(x).all(axis=1) & np.isfinite(y).all(axis=1)
+    if x.shape[1] == 0:
+        return [np.zeros(0, dtype=np.int64) for _ in range(x.shape[0])]
+    keep = _keep_rows(x, y, tolerance) if finite.any() else None
+    return [np.flatnonzero(keep[row]) if finite[row] else simplify(x[row], y[row], tolerance[row])
+            for row in range(x.shape[0])]
+
+
 def simplify(x, y, tolerance: float) -> np.ndarray:
     """Indices (ascending, first and last included) of the samples of the line (x, y) to draw so
     that every sample lies within ``tolerance`` of the drawn polyline (in x and y's own units).
@@ -85,12 +113,26 @@ def simplify(x, y, tolerance: float) -> np.ndarray:
     return np.flatnonzero(keep)
 
 
+def _pixel(size) -> float:
+    """A pixel's size in data units; one that is zero or not finite counts as 1."""
+    return float(size) if size and np.isfinite(size) and size > 0 else 1.0
+
+
 def simplify_scaled(x, y, x_pixel: float, y_pixel: float, tolerance: float) -> np.ndarray:
     """:func:`simplify` on a plot whose pixel is ``x_pixel`` wide and ``y_pixel`` high (in x's
     and y's units), with ``tolerance`` in pixels: for a line on axes of different units (time
     against a signal). A pixel size that is zero or not finite counts as 1."""
-    def unit(v):
-        return float(v) if v and np.isfinite(v) and v > 0 else 1.0
+    return simplify(np.asarray(x, dtype=np.float64) / _pixel(x_pixel),
+                    np.asarray(y, dtype=np.float64) / _pixel(y_pixel), tolerance)
 
-    return simplify(np.asarray(x, dtype=np.float64) / unit(x_pixel),
-                    np.asarray(y, dtype=np.float64) / unit(y_pixel), tolerance)
+
+def simplify_scaled_rows(x, ys, x_pixel: float, y_pixels, tolerance: float) -> list[np.ndarray]:
+    """:func:`simplify_scaled` of several lines over the same ``x`` (the rows of ``ys``, each with
+    its own pixel height in ``y_pixels``), in parallel (:func:`simplify_rows`)."""
+    ys = np.asarray(ys, dtype=np.float64)
+    heights = np.array([_pixel(v) for v in np.ravel(y_pixels)])
+    if ys.ndim != 2 or heights.size != ys.shape[0]:
+        raise ValueError(f"simplify_scaled_rows: one pixel height per row, got {heights.size} for "
+                         f"{ys.shape}")
+    x = np.broadcast_to(np.asarray(x, dtype=np.float64) / _pixel(x_pixel), ys.shape)
+    return simplify_rows(x, ys / heights[:, None], tolerance)

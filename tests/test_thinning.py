@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from conftest import distance_to_polyline
 
-from selfcause.thinning import simplify, simplify_scaled
+from selfcause.thinning import simplify, simplify_rows, simplify_scaled, simplify_scaled_rows
 
 
 @pytest.mark.parametrize("seed", range(6))
@@ -66,3 +66,31 @@ def test_bad_input_is_refused_with_a_message():
         simplify(np.zeros(3), np.zeros(3), -1)
     assert simplify(np.zeros(0), np.zeros(0), 0.1).tolist() == []
     assert simplify(np.zeros(1), np.zeros(1), 0.1).tolist() == [0]
+
+
+def test_rows_thinned_together_are_thinned_as_one_by_one():
+    rng = np.random.default_rng(4)
+    x = np.cumsum(rng.normal(size=(5, 2000)), axis=1)
+    y = np.cumsum(rng.normal(size=(5, 2000)), axis=1)
+    y[2, 700:705] = np.nan  # a gap: that row alone goes the slow way
+    tolerances = [0.1, 0.5, 0.5, 2.0, 0.0]
+    together = simplify_rows(x, y, tolerances)
+    assert len(together) == 5
+    for row, kept in enumerate(together):
+        assert np.array_equal(kept, simplify(x[row], y[row], tolerances[row]))
+    assert all(np.array_equal(a, b) for a, b in zip(simplify_rows(x, y, 0.5),
+                                                     [simplify(x[r], y[r], 0.5) for r in range(5)],
+                                                     strict=True))
+    t = np.linspace(0, 50, 2000)
+    scaled = simplify_scaled_rows(t, y[[0, 1]], 0.1, [0.02, 0.0], 0.25)
+    assert np.array_equal(scaled[0], simplify_scaled(t, y[0], 0.1, 0.02, 0.25))
+    assert np.array_equal(scaled[1], simplify_scaled(t, y[1], 0.1, 0.0, 0.25))  # 0 counts as 1
+
+
+def test_bad_rows_are_refused_with_a_message():
+    with pytest.raises(ValueError, match="2-d and alike"):
+        simplify_rows(np.zeros(3), np.zeros(3), 0.1)
+    with pytest.raises(ValueError, match="at least 0"):
+        simplify_rows(np.zeros((2, 3)), np.zeros((2, 3)), [0.1, -1.0])
+    with pytest.raises(ValueError, match="one pixel height per row"):
+        simplify_scaled_rows(np.zeros(3), np.zeros((2, 3)), 1.0, [1.0], 0.25)
