@@ -117,10 +117,9 @@ same size share their axes (switching lights or a condition does not make them j
 def _arena_bounds(xs: list, ys: list, pad: float = 0.6) -> tuple[float, float, float, float]:
     """A square view centred on the start: ±ARENA_HALF, or the next ARENA_STEP that holds the data
     with room (``pad``) for the markers and labels, which have a size on screen, not in data units."""
-    # the farthest |coordinate|, array by array: the concatenation of every sample took 2 ms
-    reaches = [max(-float(np.nanmin(a)), float(np.nanmax(a)))
-               for a in (*xs, *ys) if np.size(a) and not np.isnan(a).all()]
-    reach = max(reaches) if reaches else 0.0
+    # the farthest |coordinate| (NaN ignored), array by array: concatenating every sample took 2 ms
+    reach = max((float(np.fmax.reduce(np.abs(np.asarray(a, dtype=float)), axis=None, initial=0.0))
+                 for a in (*xs, *ys)), default=0.0)
     need = reach + pad + 0.06 * reach
     half = ARENA_HALF if need <= ARENA_HALF else ARENA_HALF + ARENA_STEP * math.ceil(
         (need - ARENA_HALF) / ARENA_STEP)
@@ -242,7 +241,9 @@ def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: 
     go as JSON lists (:class:`~selfcause.figures_style.PlainArray`), so a Patch that only restyles
     the lines (a new focus) makes plotly redraw none of them.
     """
-    xs, ys, alpha = run.column("x"), run.column("y"), run.column("alpha")
+    # contiguous copies: the columns are strided views of the run, slow to scan more than once
+    xs, ys = np.ascontiguousarray(run.column("x")), np.ascontiguousarray(run.column("y"))
+    alpha = run.column("alpha")
     n_lights, n_samples = xs.shape
     colours = [light_colour(h) for h in run.labels]
     x0, x1, y0, y1 = _arena_bounds([xs, run.lights[:, 0]], [ys, run.lights[:, 1]])
