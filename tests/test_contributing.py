@@ -34,3 +34,17 @@ def test_the_one_place_table_names_modules_that_define_what_it_says():
     assert hasattr(atomic, "write_bytes_atomic")
     assert hasattr(paths, "home_dir")
     assert hasattr(run_folder, "read_checkpoint")
+
+
+def test_every_selfcause_name_it_cites_exists():
+    """`module.Name` of a selfcause module (as `figures_style.PlainArray`) names something real."""
+    import importlib
+    import pkgutil
+
+    import selfcause
+
+    modules = {m.name for m in pkgutil.iter_modules(selfcause.__path__)}
+    cited = [(m, n) for m, n in re.findall(r"`(\w+)\.(\w+)`", TEXT) if m in modules]
+    assert ("figures_style", "PlainArray") in cited
+    for module, name in cited:
+        assert hasattr(importlib.import_module(f"selfcause.{module}"), name), f"{module}.{name}"
