@@ -192,7 +192,7 @@ def pose_table(run, step: float = 0.05) -> dict:
     stride = max(1, round(step / _sample_dt(run)))
     k = np.arange(0, run.t.size, stride)
     x, y = (np.nan_to_num(run.column(name)[:, k]) for name in ("x", "y"))
-    alpha = np.angle(np.exp(1j * np.nan_to_num(run.column("alpha")[:, k])))
+    alpha = np.remainder(np.nan_to_num(run.column("alpha")[:, k]) + np.pi, 2 * np.pi) - np.pi
     reach = float(max(np.abs(x).max(initial=0.0), np.abs(y).max(initial=0.0)))
     xy_step = max(reach, 1e-3) / 32767
     alpha_step = np.pi / 32767
@@ -350,7 +350,8 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
     domains = [(0.79, 1.0), (0.555, 0.765), (0.32, 0.53), (0.0, 0.295)]
     m_l, m_r = full("motor_left"), full("motor_right")
     # (values, their row's span) of the nine lines, top to bottom, thinned together (in parallel)
-    sensors = [(full(f"{key}_{side}"), span(f"env_{side}", f"psi_{side}", f"input_{side}"))
+    row_spans = {side: span(f"env_{side}", f"psi_{side}", f"input_{side}") for side in ("left", "right")}
+    sensors = [(full(f"{key}_{side}"), row_spans[side])
                for side in ("left", "right") for key in ("env", "psi", "input")]
     motors = [(values, MOTOR_RANGE[1] - MOTOR_RANGE[0]) for values in (m_l + m_r, m_l, m_r)]
     lines = iter(_thinned_lines(run.t, sensors + motors, x_pixel))

@@ -158,8 +158,9 @@ class Library:
         """The shipped files of ``folder``: (name, mtime_ns, size) of each ``*.json``, by name."""
         try:
             with os.scandir(folder) as entries:
-                files = [(e.name, e.stat().st_mtime_ns, e.stat().st_size) for e in entries
-                         if e.name.endswith(".json") and not e.name.startswith(".") and e.is_file()]
+                files = [(e.name, st.st_mtime_ns, st.st_size) for e in entries
+                         if e.name.endswith(".json") and not e.name.startswith(".") and e.is_file()
+                         for st in (e.stat(),)]
         except OSError:
             return ()
         return tuple(sorted(files))
@@ -167,15 +168,15 @@ class Library:
     def _shipped(self) -> list[Solution]:
         # Explore asks for a solution two or three times per change; building the list (about 35
         # files' Solutions) took 2-3 ms each time. It is rebuilt when a folder's files change.
-        folders = (self.data_dir, self.exhibits_dir)
-        key = (self._listing(self.data_dir), self._listing(self.exhibits_dir), folders)
+        folders = ((self.data_dir, False), (self.exhibits_dir, True))
+        listings = tuple(self._listing(folder) for folder, _ in folders)
+        key = (folders, listings)
         with self._lock:
             if self._shipped_cache is not None and self._shipped_cache[0] == key:
                 self.problems = list(self._shipped_cache[2])
                 return list(self._shipped_cache[1])
         problems, found = [], []
-        for (folder, exhibit), listing in zip(((self.data_dir, False), (self.exhibits_dir, True)), key[:2],
-                                              strict=True):
+        for (folder, exhibit), listing in zip(folders, listings, strict=True):
             for name, _mtime, _size in listing:
                 path = folder / name
                 try:

@@ -88,8 +88,9 @@ def simplify_rows(x, y, tolerance) -> list[np.ndarray]:
     finite = np.isfinite(x).all(axis=1) & np.isfinite(y).all(axis=1)
     if x.shape[1] == 0:
         return [np.zeros(0, dtype=np.int64) for _ in range(x.shape[0])]
-    keep = _keep_rows(x, y, tolerance) if finite.any() else None
-    return [np.flatnonzero(keep[row]) if finite[row] else simplify(x[row], y[row], tolerance[row])
+    # the finite rows in parallel, each other one (its gaps kept) through simplify
+    kept = iter(_keep_rows(x[finite], y[finite], tolerance[finite]) if finite.any() else ())
+    return [np.flatnonzero(next(kept)) if finite[row] else simplify(x[row], y[row], tolerance[row])
             for row in range(x.shape[0])]
 
 
