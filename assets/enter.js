@@ -2,7 +2,7 @@
  *
  * dcc.Input boxes with debounce=True already apply on Enter (and the others as they are typed).
  * A Dash 4 dcc.Slider's own number box applies only when it loses focus (its onBlur), so Enter in
- * one does what leaving it does, and gives the focus back to the box so typing can go on.
+ * one does what leaving it does, and the box keeps the focus so typing can go on.
  */
 (function () {
     'use strict';
@@ -13,7 +13,9 @@
             return;
         }
         event.preventDefault();
-        box.blur();   // the slider's own commit: snaps to its step and bounds, sets its value
-        box.focus();
+        // the slider's own commit (it snaps to its step and bounds, sets its value) is its React
+        // onBlur, which React runs for a focusout event: sent alone, the box keeps the focus, and
+        // the browser does not restyle the page twice (a blur and a focus) before the request
+        box.dispatchEvent(new FocusEvent('focusout', {bubbles: true, relatedTarget: null}));
     }, true);
 }());

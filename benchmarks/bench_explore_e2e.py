@@ -7,7 +7,8 @@ solutions) unless ``--url`` names one already running, and drives headless Chrom
 on Explore with the 12 clock lights at T = 50 (``/explore?lights=clock&duration=50``). Each kind of
 change is made as a user makes it (a value typed and committed with Enter and Tab, an option picked
 from a dropdown), alternating between two values so that every change is real: λ, the
-interference function, the focused light, the time cursor t, the duration T and the solution.
+interference function, the focused light, the time cursor t, the duration T and the solution;
+then λ typed to values it has not had (a new simulation each time).
 
 Measured in the page: the change starts at the timestamp of the first input event after the
 benchmark arms its listeners (the key or pointer press that commits the change) and ends at the
@@ -17,7 +18,8 @@ with no ``_dash-update-component`` request in flight. "server ms" is the summed 
 ``_dash-update-component`` requests the change made (from the page's resource timings: the
 server's work plus loopback), "requests" their number. Every kind is changed twice
 first, unmeasured (Numba compiles, first-time code paths, the browser's caches). Repeats alternate
-between two values, so from the third the server's run cache holds the simulation. Run it alone:
+between two values, so from the third the server's run cache holds the simulation (and what the
+figures draw of it); the last kind's λ values are new each time, so its runs are simulated. Run it alone:
 anything else on the machine skews it. The last line times the same fixed work in the page and in
 Python before and after the changes: the machine's speed varies, and the table's figures with it.
 """
@@ -46,7 +48,19 @@ CHANGES = (
     ("time cursor t", "type", "#ex-time input[type=number]", ("20", "35")),
     ("duration T", "type", "#ex-duration", ("40", "50")),
     ("solution", "pick", "#ex-solution", ("squared", "ancestor")),
+    # last, so that it leaves the other kinds' runs as their warm-up left them
+    ("λ (typed, new values)", "type", "#ex-lam input[type=number]", "new"),
 )
+NEW_LAMS = tuple(f"{k / 100:.2f}" for k in (*range(60, 100), *range(1, 30), *range(31, 50), *range(51, 60)))
+"""λ values the last kind types, none twice and neither of the λ kind's two: each change is a new
+run (simulated, nothing cached), as when a class moves λ through values it has not seen yet."""
+
+
+def values_of(values, reps: int) -> tuple[list, list]:
+    """The values a kind of change is set to while warming up, and then while measured."""
+    if values == "new":
+        return list(NEW_LAMS[:2]), list(NEW_LAMS[2:2 + reps])
+    return list(values), [values[rep % 2] for rep in range(reps)]
 
 # Listeners, installed once per page: afterplot events of the graphs, the first input event after
 # arming (its timeStamp is on the performance.now() clock), and the Dash requests in flight.
@@ -225,13 +239,14 @@ def measure(url: str, reps: int, quiet_ms: float, timeout: float) -> tuple[list,
         _until(lambda: driver.execute_script(DRAWN_JS), 120, "Explore's 12 trajectories")
         reference = {"browser": reference_ms(driver), "python": reference_ms()}
         for _kind, how, selector, values in CHANGES:  # warm-up: each kind to both values
-            for value in values:
+            for value in values_of(values, reps)[0]:
                 change(driver, how, selector, value, quiet_ms, timeout)
         results = []
         for kind, how, selector, values in CHANGES:
-            runs = [change(driver, how, selector, values[rep % 2], quiet_ms, timeout) for rep in range(reps)]
-            if reps % 2:  # back to where the warm-up left it (the second value) for the next kind
-                change(driver, how, selector, values[1], quiet_ms, timeout)
+            warm, measured = values_of(values, reps)
+            runs = [change(driver, how, selector, value, quiet_ms, timeout) for value in measured]
+            if measured[-1] != warm[-1]:  # back to where the warm-up left it, for the next kind
+                change(driver, how, selector, warm[-1], quiet_ms, timeout)
             results.append((kind, runs))
         reference = {"browser": (reference["browser"], reference_ms(driver)),
                      "python": (reference["python"], reference_ms())}
@@ -245,8 +260,8 @@ def main() -> None:
     parser.add_argument("--quiet-ms", type=float, default=300.0)
     parser.add_argument("--timeout", type=float, default=60.0, help="seconds one change may take")
     args = parser.parse_args()
-    if args.reps < 1:
-        parser.error("--reps: at least 1")
+    if not 1 <= args.reps <= len(NEW_LAMS) - 2:
+        parser.error(f"--reps: 1 to {len(NEW_LAMS) - 2}")
     if args.url:
         url = args.url.rstrip("/")
         results, reference = measure(url, args.reps, args.quiet_ms, args.timeout)

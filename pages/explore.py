@@ -42,6 +42,7 @@ from dash import Input, Output, Patch, State, callback, clientside_callback, dcc
 from selfcause import figures
 from selfcause.analysis import orbit_types
 from selfcause.library import default_library
+from selfcause.run_cache import derived
 from selfcause.params import INTERFERENCE_KINDS
 from selfcause.sim import LESIONS, PROBE_KINDS
 
@@ -254,13 +255,18 @@ clientside_callback(
 
 
 VIEW = outputs(arena=(ID.arena, "figure"), series=(ID.timeseries, "figure"),
-               message=(ID.message, "children"), focus_options=(ID.focus, "options"),
-               focus=(ID.focus, "value"), time_max=(ID.time, "max"), time_marks=(ID.time, "marks"),
+               message=(ID.message, "children"), focus=(ID.focus, "value"),
                time=(ID.time, "value"), view=(ID.view, "data"), query=URL.output(),
-               series_title=(ID.series_title, "children"), summary=(ID.summary, "children"),
-               solution_info=(ID.solution_info, "children"), key=(ID.key, "children"),
-               orbits=(ID.orbits, "children"), interference=(ID.interference, "value"),
+               summary=(ID.summary, "children"), interference=(ID.interference, "value"),
                lam=(ID.lam, "value"), psi=(ID.psi, "value"), poses=(ID.poses, "data"))
+SHOWN = {"focus_options": (ID.focus, "options"), "time_max": (ID.time, "max"),
+         "time_marks": (ID.time, "marks"), "series_title": (ID.series_title, "children"),
+         "solution_info": (ID.solution_info, "children"), "key": (ID.key, "children"),
+         "orbits": (ID.orbits, "children")}
+"""What view_outputs also gives, which the callback sends by dash.set_props, not as outputs: Dash
+marks each output of a callback as loading while its request is out, and renders each one again
+when it is back, whether it changed or not (about 5 ms of every change for these seven, which only
+show what the view is). Sent only when what they show changed (SHOWN_FROM)."""
 
 
 def _triggered():
@@ -276,8 +282,19 @@ def _triggered():
     inputs=[*(Input(c, "value") for c in CONTROLS), State(ID.time, "value"), Input(ID.psi, "value"),
             *(Input(c, "value") for c in EXTRA_CONTROLS), State(ID.view, "data")],
 )
-def update_view(solution, interference, lam, duration, mode, x, y, focus, t, psi="", *extra_values):
-    """Controls -> checked view -> (cached) run -> figures, in one request per change.
+def update_view(*values):
+    """The page's one callback for a change: :func:`view_outputs`, the SHOWN values by set_props."""
+    out = view_outputs(*values)
+    for name, (component, prop) in SHOWN.items():
+        value = out.pop(name, no_update)
+        if value is not no_update:
+            dash.set_props(component, {prop: value})
+    return out
+
+
+def view_outputs(solution, interference, lam, duration, mode, x, y, focus, t, psi="", *extra_values):
+    """Controls -> checked view -> (cached) run -> figures, in one request per change: the VIEW
+    outputs and the SHOWN values, by name.
 
     extra_values: the lesion and probe controls (EXTRA_CONTROLS), then the last view's data. Picking
     a solution also sets the interference, λ (and ψ) it was evolved with, when known. A change of
@@ -312,7 +329,8 @@ def update_view(solution, interference, lam, duration, mode, x, y, focus, t, psi
                                          focus=view.focus_index, robot_shapes_=True, dragmode="zoom",
                                          as_dict=True)
     except Exception as exc:
-        return unchanged(VIEW, message=message(problem_text(exc)), view=None, query=query, **chosen)
+        return unchanged([*VIEW, *SHOWN], message=message(problem_text(exc)), view=None, query=query,
+                         **chosen)
     out = {"arena": arena, "series": series, "message": None, "view": data, "query": s.to_query(),
            "summary": _summary(view),
            # a control is set only when its value changes (a focus or time clamped to the run):
@@ -380,7 +398,9 @@ def _refocus(view):
 def _orbits(view):
     """Each light's orbit type over the last half of the run (selfcause.analysis.classify_orbit)."""
     run = view.run
-    return orbit_chips(run.labels, orbit_types(run), f"Orbit type (t ≥ {view.state.duration / 2:g}):")
+    title = f"Orbit type (t ≥ {view.state.duration / 2:g}):"
+    # remembered with the (cached) run: drawing it again (λ set back) recomputes none of it
+    return derived(run, ("orbit chips", title), lambda: orbit_chips(run.labels, orbit_types(run), title))
 
 
 def _key(view):

@@ -41,6 +41,7 @@ from .figures_style import (
     neuron_label,
 )
 from .params import N_NEURONS
+from .run_cache import derived
 from .thinning import simplify_rows, simplify_scaled_rows
 
 __all__ = [
@@ -48,6 +49,8 @@ __all__ = [
     "LIGHT_COLOURS",
     "arena_figure",
     "decimation",
+    "facing_image",
+    "facing_paths",
     "facing_triangles",
     "genome_figure",
     "interference_curves",
@@ -156,10 +159,43 @@ def triangles_path(x, y, alpha, triangle, scale: float = 1.0, digits: int = 3) -
 
 def facing_triangles(x, y, alpha, scale: float = 1.0) -> str:
     """The SVG path of one filled :data:`FACING_TRIANGLE` (× ``scale``) per pose. A light's
-    triangles are one layout shape: drawn as one marker each they were 480 SVG elements for the
-    12 clock lights, and as one trace per light 12 more traces; either way most of the arena's
-    drawing time."""
+    triangles are one path of the arena's :func:`facing_image`: drawn as one marker each they were
+    480 SVG elements for the 12 clock lights, as one trace per light 12 more traces, and as one
+    layout shape per light a third of each redraw."""
     return triangles_path(x, y, alpha, FACING_TRIANGLE, scale)
+
+
+def facing_image(paths: list[str], colours: list[str], bounds) -> dict:
+    """The facing triangles of every light as one layout image over the arena's view ``bounds``
+    (x0, x1, y0, y1): an SVG of one filled path per light (``paths`` in data units, from
+    :func:`facing_triangles`, each in its ``colours``), stretched over the view, under the lines.
+    As layout shapes they cost plotly a third of each arena redraw (12 ms of 32 for the 12 clock
+    lights: it reparses every number of a shape's path to place it); an image is only placed. Zoomed,
+    the browser draws the SVG again at the new size, so the triangles stay sharp."""
+    import base64
+
+    x0, x1, y0, y1 = (float(v) for v in bounds)
+    body = "".join(f'<path fill="{c}" d="{d}"/>' for d, c in zip(paths, colours, strict=True))
+    # y up in the data, down in SVG: the view box is the view flipped, and so are the paths
+    svg = (f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="{x0!r} {-y1!r} {x1 - x0!r} {y1 - y0!r}" '
+           f'preserveAspectRatio="none"><g transform="scale(1,-1)">{body}</g></svg>')
+    return {"source": "data:image/svg+xml;base64," + base64.b64encode(svg.encode()).decode("ascii"),
+            "name": "facing triangles", "xref": "x", "yref": "y", "x": x0, "y": y1, "sizex": x1 - x0,
+            "sizey": y1 - y0, "sizing": "stretch", "xanchor": "left", "yanchor": "top", "layer": "below"}
+
+
+def facing_paths(figure) -> list[tuple[str, str]]:
+    """(colour, SVG path) of each light's facing triangles in an arena figure (a Figure or its
+    dict), read back from its :func:`facing_image`; [] if it has none."""
+    import base64
+    import re
+
+    layout = figure["layout"] if isinstance(figure, dict) else figure.layout.to_plotly_json()
+    for image in layout.get("images") or []:
+        if image.get("name") == "facing triangles":
+            svg = base64.b64decode(image["source"].split(",", 1)[1]).decode()
+            return re.findall(r'<path fill="([^"]+)" d="([^"]+)"/>', svg)
+    return []
 
 
 def robot_path(x: float, y: float, alpha: float) -> str:
@@ -187,6 +223,11 @@ def pose_table(run, step: float = 0.05) -> dict:
     for 12 lights at T = 50, a few ms of every change), and the robot is still placed to well under
     a pixel (a step of at most 1/32767 of the farthest coordinate; 0.0001 rad).
     """
+    table = derived(run, ("poses", float(step)), lambda: _pose_table(run, step))
+    return {**table, "triangle": [list(p) for p in ROBOT_TRIANGLE]}  # the one list in it: a new one
+
+
+def _pose_table(run, step: float) -> dict:
     import base64
 
     stride = max(1, round(step / _sample_dt(run)))
@@ -202,8 +243,7 @@ def pose_table(run, step: float = 0.05) -> dict:
         return base64.b64encode(np.ascontiguousarray(quantised).tobytes()).decode()
 
     return {"dt": float(run.t[k[1]] - run.t[0]) if k.size > 1 else step, "n": int(k.size),
-            "lights": len(run.labels), "triangle": [list(p) for p in ROBOT_TRIANGLE],
-            "xy_step": xy_step, "alpha_step": alpha_step,
+            "lights": len(run.labels), "xy_step": xy_step, "alpha_step": alpha_step,
             "x": pack(x, xy_step), "y": pack(y, xy_step), "alpha": pack(alpha, alpha_step)}
 
 
@@ -232,7 +272,7 @@ def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: 
     or None). t: where the robot is drawn (the last trace, see
     :data:`ARENA_ROBOT_TRACE`). focus: index of a light to draw thicker.
     Traces: light i's trajectory is trace i, then the star, the lights and the robot; the facing
-    triangles are layout shapes. robot_shapes_: draw the robot as layout shapes 0..n-1
+    triangles are one layout image (:func:`facing_image`, :func:`facing_paths` reads it back). robot_shapes_: draw the robot as layout shapes 0..n-1
     (:func:`robot_shapes`) instead of the last trace, for a page that moves them. Each line keeps the
     samples it needs to stay within ``tolerance`` (a fraction of the view's side) of all of them;
     about ``n_triangles`` facing triangles are drawn along each.
@@ -241,37 +281,22 @@ def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: 
     go as JSON lists (:class:`~selfcause.figures_style.PlainArray`), so a Patch that only restyles
     the lines (a new focus) makes plotly redraw none of them.
     """
-    # contiguous copies: the columns are strided views of the run, slow to scan more than once
-    xs, ys = np.ascontiguousarray(run.column("x")), np.ascontiguousarray(run.column("y"))
-    alpha = run.column("alpha")
-    n_lights, n_samples = xs.shape
+    drawn = _arena_lines(run, tolerance, n_triangles)
+    xs, ys = drawn["x"], drawn["y"]
     colours = [light_colour(h) for h in run.labels]
-    x0, x1, y0, y1 = _arena_bounds([xs, run.lights[:, 0]], [ys, run.lights[:, 1]])
+    x0, x1, y0, y1 = drawn["bounds"]
     traces: list[dict] = []
-
-    kept = simplify_rows(xs, ys, tolerance * (x1 - x0))  # the lines in parallel
-    for i, index in enumerate(kept):
+    for i, (x, y, t_drawn) in enumerate(drawn["lines"]):
         style = trajectory_style(i, focus)
         traces.append({
             # lists, not typed arrays: a Patch that only restyles the lines then redraws none
-            "type": "scatter", "mode": "lines", "x": PlainArray(xs[i, index], 5),
-            "y": PlainArray(ys[i, index], 5), "customdata": PlainArray(run.t[index], 3),
+            "type": "scatter", "mode": "lines", "x": x, "y": y, "customdata": t_drawn,
             "line": {"color": colours[i], "width": style["width"]}, "opacity": style["opacity"],
             "name": f"light {run.labels[i]}", "legendgroup": f"light {run.labels[i]}",
             "showlegend": False,
             "hovertemplate": "robot at (%{x:.2f}, %{y:.2f})<br>t = %{customdata:.2f}<extra>light "
                              f"{run.labels[i]}</extra>",
         })
-
-    # Facing triangles every `every` samples: one shape per light, under the lines, the size they
-    # have on screen kept as the view grows.
-    every = max(1, round((n_samples - 1) / max(1, n_triangles)))
-    k = np.arange(every, n_samples, every)
-    scale = (x1 - x0) / (2 * ARENA_HALF)
-    facing = [{"type": "path", "xref": "x", "yref": "y", "layer": "below", "fillcolor": colours[i],
-               "line": {"width": 0}, "name": f"facing, light {run.labels[i]}",
-               "path": facing_triangles(xs[i, k], ys[i, k], alpha[i, k], scale)}
-              for i in range(n_lights) if k.size]
 
     if star_time is not None and star_time <= run.t[-1] + 1e-9:
         ks = sample_at(run, star_time)
@@ -310,8 +335,37 @@ def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: 
         "clickmode": "event",
     }
     # the robots (if drawn as shapes) first: shape i is light i's, for the page that moves them
-    layout["shapes"] = (robot_shapes(run, t) if robot_shapes_ else []) + facing
+    layout["shapes"] = robot_shapes(run, t) if robot_shapes_ else []
+    layout["images"] = [dict(drawn["facing"])] if drawn["facing"] else []  # a copy: the run keeps its own
     return _figure(traces, layout, as_dict)
+
+
+def _arena_lines(run, tolerance: float, n_triangles: int) -> dict:
+    """What the arena draws of a run whatever the focus and the time, remembered with the run
+    (:func:`selfcause.run_cache.derived`): its view (bounds), each light's line (the samples it
+    needs to stay within ``tolerance`` of the view's side; x, y and t as
+    :class:`~selfcause.figures_style.PlainArray`), its facing triangles (:func:`facing_image`), and contiguous
+    copies of x and y (n_lights, n_samples)."""
+    def make():
+        # contiguous copies: the columns are strided views of the run, slow to scan more than once
+        xs, ys = np.ascontiguousarray(run.column("x")), np.ascontiguousarray(run.column("y"))
+        xs.flags.writeable = ys.flags.writeable = False  # shared by every figure of this run
+        alpha = run.column("alpha")
+        n_lights, n_samples = xs.shape
+        x0, x1, y0, y1 = _arena_bounds([xs, run.lights[:, 0]], [ys, run.lights[:, 1]])
+        kept = simplify_rows(xs, ys, tolerance * (x1 - x0))  # the lines in parallel
+        lines = [(PlainArray(xs[i, index], 5), PlainArray(ys[i, index], 5), PlainArray(run.t[index], 3))
+                 for i, index in enumerate(kept)]
+        # Facing triangles every `every` samples: one shape per light, under the lines, the size
+        # they have on screen kept as the view grows.
+        every = max(1, round((n_samples - 1) / max(1, n_triangles)))
+        k = np.arange(every, n_samples, every)
+        scale = (x1 - x0) / (2 * ARENA_HALF)
+        facing = facing_image([facing_triangles(xs[i, k], ys[i, k], alpha[i, k], scale) for i in range(n_lights)],
+                              [light_colour(h) for h in run.labels], (x0, x1, y0, y1)) if k.size else None
+        return {"x": xs, "y": ys, "bounds": (x0, x1, y0, y1), "lines": lines, "facing": facing}
+
+    return derived(run, ("arena lines", float(tolerance), int(n_triangles)), make)
 
 
 def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
@@ -348,13 +402,17 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
     col = lambda name: _f32(run.column(name)[light, index])
     rows = [("left<br>sensor", "y"), ("right<br>sensor", "y2"), ("motor", "y3"), ("neuron", "y4")]
     domains = [(0.79, 1.0), (0.555, 0.765), (0.32, 0.53), (0.0, 0.295)]
-    m_l, m_r = full("motor_left"), full("motor_right")
-    # (values, their row's span) of the nine lines, top to bottom, thinned together (in parallel)
-    row_spans = {side: span(f"env_{side}", f"psi_{side}", f"input_{side}") for side in ("left", "right")}
-    sensors = [(full(f"{key}_{side}"), row_spans[side])
-               for side in ("left", "right") for key in ("env", "psi", "input")]
-    motors = [(values, MOTOR_RANGE[1] - MOTOR_RANGE[0]) for values in (m_l + m_r, m_l, m_r)]
-    lines = iter(_thinned_lines(run.t, sensors + motors, x_pixel))
+    def thinned():
+        m_l, m_r = full("motor_left"), full("motor_right")
+        # (values, their row's span) of the nine lines, top to bottom, thinned together (in parallel)
+        row_spans = {side: span(f"env_{side}", f"psi_{side}", f"input_{side}") for side in ("left", "right")}
+        sensors = [(full(f"{key}_{side}"), row_spans[side])
+                   for side in ("left", "right") for key in ("env", "psi", "input")]
+        motors = [(values, MOTOR_RANGE[1] - MOTOR_RANGE[0]) for values in (m_l + m_r, m_l, m_r)]
+        return _thinned_lines(run.t, sensors + motors, x_pixel)
+
+    # the same for every redraw of this light of this run: remembered with the run
+    lines = iter(derived(run, ("series lines", int(light)), thinned))
     traces: list[dict] = []
     for row, side in ((0, "left"), (1, "right")):
         axis = rows[row][1]
@@ -422,7 +480,10 @@ def _thinned_lines(t, lines, x_pixel: float) -> list[dict]:
     values = np.stack([np.asarray(v, dtype=np.float64) for v, _ in lines])
     y_pixels = [y_span / SERIES_PIXELS[1] for _, y_span in lines]
     kept = simplify_scaled_rows(t, values, x_pixel, y_pixels, SERIES_TOLERANCE)
-    return [{"x": _f32(t[keep]), "y": _f32(row[keep])} for row, keep in zip(values, kept, strict=True)]
+    lines = [{"x": _f32(t[keep]), "y": _f32(row[keep])} for row, keep in zip(values, kept, strict=True)]
+    for line in lines:  # shared by every figure of this run (run_cache.derived)
+        line["x"].flags.writeable = line["y"].flags.writeable = False
+    return lines
 
 
 def sigmoid_threshold_shapes(condition, yref: str = "y") -> list[dict]:

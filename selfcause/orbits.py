@@ -50,26 +50,40 @@ def classify_orbit(speed: np.ndarray, distance: np.ndarray) -> int:
     distance = np.asarray(distance, dtype=float)
     if speed.shape != distance.shape or speed.ndim != 1 or speed.size < 2:
         raise ValueError("speed and distance: two 1-D arrays of the same length (at least 2)")
-    start = int(speed.size * (1 - ORBIT_WINDOW_FRACTION))
-    speed, distance = speed[start:], distance[start:]
-    if distance.mean() >= ORBIT_NEAR:
-        return 0
-    forward = float(np.mean(speed > 0))
-    backward = float(np.mean(speed < 0))
-    if forward >= ORBIT_TYPE2_FORWARD:
-        return 2
-    if backward >= ORBIT_TYPE2_FORWARD:
-        return 3
-    if forward >= ORBIT_TYPE1_MIN and backward >= ORBIT_TYPE1_MIN:
-        return 1
-    return 0
+    start = _window_start(speed.size)
+    return int(_classify_windows(speed[None, start:], distance[None, start:])[0])
+
+
+def _window_start(n_samples: int) -> int:
+    """The first sample of the orbit window of a run of ``n_samples``."""
+    return int(n_samples * (1 - ORBIT_WINDOW_FRACTION))
+
+
+def _classify_windows(speed: np.ndarray, distance: np.ndarray) -> np.ndarray:
+    """classify_orbit's rule on each row of (n, samples) arrays that hold the orbit window alone."""
+    forward = np.mean(speed > 0, axis=1)
+    backward = np.mean(speed < 0, axis=1)
+    # the rule's tests in reverse order of precedence, so that the first that holds is the last set
+    types = np.where((forward >= ORBIT_TYPE1_MIN) & (backward >= ORBIT_TYPE1_MIN), 1, 0)
+    types[backward >= ORBIT_TYPE2_FORWARD] = 3
+    types[forward >= ORBIT_TYPE2_FORWARD] = 2
+    types[distance.mean(axis=1) >= ORBIT_NEAR] = 0
+    return types
 
 
 def orbit_types(run: Trajectories) -> np.ndarray:
     """(n_lights,) orbit type (0, 1, 2, 3) of every trajectory of a run."""
-    speed = run.column("motor_left") + run.column("motor_right")
-    distance = run.distance()
-    return np.array([classify_orbit(speed[i], distance[i]) for i in range(speed.shape[0])])
+    n_samples = run.t.size
+    if n_samples < 2:
+        raise ValueError("speed and distance: two 1-D arrays of the same length (at least 2)")
+    # the window alone, as contiguous copies: the columns are strided views of the whole run, and
+    # the page redraws the orbit types at every change (3 ms for the whole run, 12 lights, T = 50)
+    window = slice(_window_start(n_samples), None)
+    x, y = (np.ascontiguousarray(run.column(name)[:, window]) for name in ("x", "y"))
+    speed = np.ascontiguousarray(run.column("motor_left")[:, window]) + run.column("motor_right")[:, window]
+    dx, dy = x - run.lights[:, :1], y - run.lights[:, 1:]
+    distance = np.sqrt(dx * dx + dy * dy)  # np.hypot guards against overflow, ten times slower
+    return _classify_windows(speed, distance)
 
 
 def orbit_rule() -> list[str]:

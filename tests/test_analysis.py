@@ -104,6 +104,19 @@ def test_orbit_types_of_a_run_have_one_class_per_light():
     assert set(types) <= set(ORBIT_LABELS)
 
 
+def test_orbit_types_of_a_run_are_classify_orbit_of_each_light():
+    """orbit_types reads only the window, for speed: the same classes as the whole rows give."""
+    from selfcause.library import default_library
+
+    library = default_library()
+    for name, interference in (("ancestor", "none"), ("squared", "squared"), ("sigmoid", "sigmoid")):
+        run = simulate(library.genome(name), "clock", interference=interference, lam=0.5,
+                       duration=13.37)
+        speed = run.column("motor_left") + run.column("motor_right")
+        expected = [classify_orbit(speed[i], run.distance()[i]) for i in range(12)]
+        assert orbit_types(run).tolist() == expected
+
+
 def test_motor_samples_pool_the_window_and_square_on_request():
     run = simulate(random_genome(3), "clock", interference="squared", lam=0.5, duration=6)
     plain = motor_samples(run, window=(2, 5))

@@ -634,11 +634,11 @@ def test_the_live_notes_state_what_the_shipped_solutions_do():
 
 
 def test_explore_shows_the_orbit_type_of_every_light():
-    out = explore.update_view("sigmoid", "sigmoid", 0.5, 50.0, "clock", 1.5, 1.5, 12, 10.0)
+    out = explore.view_outputs("sigmoid", "sigmoid", 0.5, 50.0, "clock", 1.5, 1.5, 12, 10.0)
     chips = text_of(out["orbits"])
     assert chips.startswith("Orbit type (t ≥ 25):")
     assert chips.count("T1") == 12
-    out = explore.update_view("ancestor", "none", 0.0, 50.0, "clock", 1.5, 1.5, 12, 10.0)
+    out = explore.view_outputs("ancestor", "none", 0.0, 50.0, "clock", 1.5, 1.5, 12, 10.0)
     assert text_of(out["orbits"]).count(" B") == 12
     assert "circling backwards" in text_of(explore.layout())
 

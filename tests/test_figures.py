@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import base64
 import json
 import math
+import re
 
 import numpy as np
 import plotly.graph_objects as go
@@ -88,13 +90,26 @@ def _triangles(path: str) -> np.ndarray:
 
 def test_facing_triangles_point_along_alpha(run):
     fig = figures.arena_figure(run, n_triangles=20)
-    facing = [s for s in fig.layout.shapes if s.name and s.name.startswith("facing")]
-    assert [s.name for s in facing] == [f"facing, light {h}" for h in run.labels]  # one shape per light
-    assert {s.layer for s in facing} == {"below"}
-    assert facing[0].fillcolor == figures.light_colour(run.labels[0])
+    assert not fig.layout.shapes  # one image, not shapes: plotly places it without parsing it
+    (image,) = fig.layout.images
+    assert (image.layer, image.xref, image.yref, image.sizing) == ("below", "x", "y", "stretch")
+    x0, x1 = fig.layout.xaxis.range  # it covers the view, its top left corner at (x0, y1)
+    y0, y1 = fig.layout.yaxis.range
+    assert (image.x, image.y, image.sizex, image.sizey) == (x0, y1, x1 - x0, y1 - y0)
+    facing = figures.facing_paths(fig)
+    assert [colour for colour, _ in facing] == [figures.light_colour(h) for h in run.labels]  # a path per light
+    assert figures.facing_paths(figures.arena_figure(run, n_triangles=20, as_dict=True)) == facing
     every = max(1, round((run.t.size - 1) / 20))
     k = np.arange(every, run.t.size, every)
-    triangles = _triangles(facing[0].path)
+    triangles = _triangles(facing[0][1])
+    # the SVG's view box is the view with y flipped (the paths flipped too), so a point of the data
+    # lands where plotly's axes put it: (x - x0) / width across, (y1 - y) / height down
+    svg = base64.b64decode(image.source.split(",", 1)[1]).decode()
+    box = [float(v) for v in re.search(r'viewBox="([^"]+)"', svg).group(1).split()]
+    assert 'transform="scale(1,-1)"' in svg and 'preserveAspectRatio="none"' in svg
+    px, py = triangles[0, 0]
+    assert (px - box[0]) / box[2] == pytest.approx((px - x0) / (x1 - x0))
+    assert (-py - box[1]) / box[3] == pytest.approx((y1 - py) / (y1 - y0))
     assert 15 <= len(triangles) <= 25
     assert len(triangles) == k.size
     x, y, alpha = (run.column(c)[0, k] for c in ("x", "y", "alpha"))

@@ -355,6 +355,39 @@ def test_the_run_cache_is_bounded(monkeypatch, lib):
     assert len(run_cache._RUNS) == 2
 
 
+def test_what_is_derived_from_a_run_is_remembered_with_it_and_goes_with_it(lib):
+    import gc
+
+    from selfcause import figures
+
+    library_module.clear_run_cache()
+    genome = lib.genome("squared")
+    run = cached_simulate(genome, "clock", Condition("squared", 0.5, 3.0))
+    calls = []
+    assert run_cache.derived(run, "k", lambda: calls.append(1) or 7) == 7
+    assert run_cache.derived(run, "k", lambda: calls.append(1) or 8) == 7
+    assert calls == [1]
+    # figures of the same run share their lines, and they cannot be changed in place
+    first = figures.arena_figure(run, focus=0, t=1.0, as_dict=True)
+    again = figures.arena_figure(run, focus=3, t=2.5, as_dict=True)
+    assert again["data"][0]["x"] is first["data"][0]["x"]
+    assert again["data"][0]["line"]["width"] != first["data"][0]["line"]["width"]  # the focus still counts
+    with pytest.raises(ValueError, match="read-only"):
+        first["data"][0]["x"][0] = 99.0
+    # another run (λ changed) has lines of its own, equal to the lines drawn without any memory
+    other = cached_simulate(genome, "clock", Condition("squared", 0.25, 3.0))
+    fresh = figures.arena_figure(other, as_dict=True)
+    run_cache._DERIVED.pop(id(other))
+    np.testing.assert_array_equal(fresh["data"][5]["y"], figures.arena_figure(other, as_dict=True)["data"][5]["y"])
+    assert fresh["layout"]["shapes"] == figures.arena_figure(other, as_dict=True)["layout"]["shapes"]
+    # the memory goes with the run
+    key = id(run)
+    library_module.clear_run_cache()
+    del run, first, again
+    gc.collect()
+    assert key not in run_cache._DERIVED
+
+
 def test_library_and_figures_never_import_dash():
     code = "import sys, selfcause.library, selfcause.figures; sys.exit('dash' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0

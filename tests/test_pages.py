@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import re
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +26,7 @@ explore, library_page, model, state = _app()
 
 def update_view(*values):
     """Explore's main callback, its figures as Figures."""
-    return with_figures(explore.update_view(*values), "arena", "series")
+    return with_figures(explore.view_outputs(*values), "arena", "series")
 
 
 CLOCK = ["ancestor", "none", 0.0, 20.0, "clock", 1.5, 1.5, 12]
@@ -85,6 +86,28 @@ def test_state_round_trips_through_the_url():
     assert got == wanted
 
 
+def test_the_callback_sends_what_only_shows_the_view_by_set_props(monkeypatch):
+    """Seven values that only show what the view is go by dash.set_props (no loading state, no
+    rerender when unchanged); the callback returns the rest, the same as view_outputs gives."""
+    import plotly.utils
+
+    sent = {}
+    monkeypatch.setattr(explore.dash, "set_props",
+                        lambda component, props: sent.setdefault(component, {}).update(props))
+    as_json = partial(json.dumps, cls=plotly.utils.PlotlyJSONEncoder, sort_keys=True)
+    out = explore.update_view(*CLOCK, 10.0)
+    full = explore.view_outputs(*CLOCK, 10.0)
+    assert set(out) == set(explore.VIEW) and not set(out) & set(explore.SHOWN)
+    assert as_json(out) == as_json({k: v for k, v in full.items() if k in explore.VIEW})
+    assert len(explore.SHOWN) == 7
+    for name, (component, prop) in explore.SHOWN.items():
+        assert as_json(sent[component][prop]) == as_json(full[name]), name
+    # a change that shows the same (a new focus) sends none of those that did not change
+    sent.clear()
+    explore.update_view(*CLOCK[:-1], 3, 10.0, "", *_no_extras(), full["view"])
+    assert set(sent) == {explore.ID.series_title}
+
+
 def test_update_view_draws_12_trajectories_and_their_time_series():
     out = update_view(*CLOCK, 10.0)
     arena, series, msg = out["arena"], out["series"], out["message"]
@@ -97,11 +120,10 @@ def test_update_view_draws_12_trajectories_and_their_time_series():
     assert out["time_max"] == 20.0  # the time slider's max
     assert out["query"].startswith("?solution=ancestor&interference=none&lam=0&duration=20&lights=clock")
     assert "Light 12 at (0, 3)" in text_of(out["series_title"])
-    robots, facing = arena.layout.shapes[:12], arena.layout.shapes[12:]
+    robots = arena.layout.shapes
     assert [r.fillcolor for r in robots] == [explore.figures.light_colour(h) for h in range(1, 13)]
     assert {r.layer for r in robots} == {"above"}  # the robot on each light, moved in the page by t
-    assert len(facing) == 12
-    assert all(f.name.startswith("facing") for f in facing)
+    assert len(explore.figures.facing_paths(arena)) == 12  # the facing triangles: one image
     poses = out["poses"]
     assert poses["lights"] == 12
     assert poses["n"] == 401
@@ -193,7 +215,7 @@ def test_a_focus_change_patches_only_the_arena_line_widths(monkeypatch):
     assert sets[("data", 2, "line", "width")] == 3.5  # light 3's trajectory is trace 2
     robots = [sets[("layout", "shapes", i)] for i in range(12)]  # and the robot where the slider is
     assert robots == [s.to_plotly_json() for s in full.layout.shapes[:12]]
-    assert ("layout", "shapes", 12) not in sets  # the facing triangles stay
+    assert not any(op[:2] == ("layout", "images") for op in sets)  # the facing triangles stay
     assert out["poses"] is no_update  # the same run: the page keeps its poses
     assert out["orbits"] is no_update
     assert "Light 3 at" in text_of(out["series_title"])

@@ -29,6 +29,17 @@ return gd && gd.layout ? (gd.layout.shapes || []).map(s => s.path) : [];
 """
 
 
+FACING_JS = """
+const gd = document.querySelector('#ex-arena .js-plotly-plot');
+const image = gd && gd.querySelector('.layer-subplot .imagelayer image');
+const plot = gd && gd.querySelector('.nsewdrag');
+if (!image || !plot) { return null; }
+const box = (e) => { const r = e.getBoundingClientRect(); return [r.left, r.top, r.width, r.height]; };
+return {source: gd.layout.images[0].source, href: image.getAttribute('href'), image: box(image),
+        plot: box(plot)};
+"""
+
+
 def robot_paths(br):
     """The robot's triangles on Explore's arena (layout shapes the time slider moves in the page)."""
     return br.driver.execute_script(ROBOT_JS)
@@ -150,13 +161,16 @@ def test_bad_values_show_messages_and_never_break_the_page(br):
 def test_the_time_slider_moves_the_robot_and_the_cursor(br):
     open_explore(br, "/explore?duration=20&t=0")
     start = robot_paths(br)
-    assert len(start) == 24  # 12 robots, then 12 lights' facing triangles
+    assert len(start) == 12  # 12 robots (the facing triangles are an image)
+    facing = wait_for(lambda: br.driver.execute_script(FACING_JS), what="the facing triangles' image")
+    assert facing["href"] == facing["source"]  # drawn under the lines, over the whole plot area
+    assert facing["image"] == pytest.approx(facing["plot"], abs=1.5)
     drawn = wait_for(lambda: drawn_shapes(br), what="the drawn robot and cursor")
     assert drawn["cursorAt"] == pytest.approx(0, abs=0.1)
     set_number(br, "#ex-time input[type=number]", 15)
     wait_for(lambda: plot(br, "ex-timeseries")["shapes"][0]["x0"] == 15, what="the cursor at t = 15")
     wait_for(lambda: robot_paths(br) != start, what="the robot to move")
-    assert robot_paths(br)[12:] == start[12:]  # the facing triangles stay
+    assert br.driver.execute_script(FACING_JS)["source"] == facing["source"]  # the facing triangles stay
     wait_for(lambda: query(br)["t"] == "15", what="the URL's t")
     moved = drawn_shapes(br)  # what is on screen moved too, to where the figure says
     assert moved["cursorAt"] == pytest.approx(15, abs=0.1)

@@ -112,6 +112,18 @@ def test_enter_in_a_sliders_box_applies_the_value(sbr, path, slider, key, value,
     assert console_errors(sbr) == []
 
 
+def test_enter_applies_again_without_leaving_the_box(sbr):
+    """Enter commits without a real blur (assets/enter.js): the next value typed still applies."""
+    open_page(sbr, "/explore?lam=0&interference=squared&duration=20")
+    wait_for(lambda: plot(sbr, "ex-arena") and plot(sbr, "ex-arena")["traces"], timeout=60, what="the arena")
+    box = _slider_box(sbr, "ex-lam")
+    for value in ("0.5", "0.25", "0.5"):
+        _type_and_enter(sbr, box, value)
+        wait_for(lambda v=value: query(sbr).get("lam") == v, timeout=30, what=f"lam={value} in the URL")
+        assert _focused(sbr, box)
+    assert console_errors(sbr) == []
+
+
 def test_enter_in_a_text_box_applies_it(sbr):
     open_page(sbr, "/")
     wait_for(lambda: plot(sbr, "mo-psi"), what="the interference figure")
