@@ -272,7 +272,8 @@ def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: 
     or None). t: where the robot is drawn (the last trace, see
     :data:`ARENA_ROBOT_TRACE`). focus: index of a light to draw thicker.
     Traces: light i's trajectory is trace i, then the star, the lights and the robot; the facing
-    triangles are one layout image (:func:`facing_image`, :func:`facing_paths` reads it back). robot_shapes_: draw the robot as layout shapes 0..n-1
+    triangles are one layout image (:func:`facing_image`; :func:`facing_paths` reads it back).
+    robot_shapes_: draw the robot as layout shapes 0..n-1
     (:func:`robot_shapes`) instead of the last trace, for a page that moves them. Each line keeps the
     samples it needs to stay within ``tolerance`` (a fraction of the view's side) of all of them;
     about ``n_triangles`` facing triangles are drawn along each.
@@ -361,8 +362,9 @@ def _arena_lines(run, tolerance: float, n_triangles: int) -> dict:
         every = max(1, round((n_samples - 1) / max(1, n_triangles)))
         k = np.arange(every, n_samples, every)
         scale = (x1 - x0) / (2 * ARENA_HALF)
-        facing = facing_image([facing_triangles(xs[i, k], ys[i, k], alpha[i, k], scale) for i in range(n_lights)],
-                              [light_colour(h) for h in run.labels], (x0, x1, y0, y1)) if k.size else None
+        paths = [facing_triangles(xs[i, k], ys[i, k], alpha[i, k], scale) for i in range(n_lights)]
+        colours = [light_colour(h) for h in run.labels]
+        facing = facing_image(paths, colours, (x0, x1, y0, y1)) if k.size else None
         return {"x": xs, "y": ys, "bounds": (x0, x1, y0, y1), "lines": lines, "facing": facing}
 
     return derived(run, ("arena lines", float(tolerance), int(n_triangles)), make)

@@ -97,7 +97,8 @@ def test_facing_triangles_point_along_alpha(run):
     y0, y1 = fig.layout.yaxis.range
     assert (image.x, image.y, image.sizex, image.sizey) == (x0, y1, x1 - x0, y1 - y0)
     facing = figures.facing_paths(fig)
-    assert [colour for colour, _ in facing] == [figures.light_colour(h) for h in run.labels]  # a path per light
+    # a path per light, in its colour
+    assert [colour for colour, _ in facing] == [figures.light_colour(h) for h in run.labels]
     assert figures.facing_paths(figures.arena_figure(run, n_triangles=20, as_dict=True)) == facing
     every = max(1, round((run.t.size - 1) / 20))
     k = np.arange(every, run.t.size, every)
@@ -106,7 +107,8 @@ def test_facing_triangles_point_along_alpha(run):
     # lands where plotly's axes put it: (x - x0) / width across, (y1 - y) / height down
     svg = base64.b64decode(image.source.split(",", 1)[1]).decode()
     box = [float(v) for v in re.search(r'viewBox="([^"]+)"', svg).group(1).split()]
-    assert 'transform="scale(1,-1)"' in svg and 'preserveAspectRatio="none"' in svg
+    assert 'transform="scale(1,-1)"' in svg
+    assert 'preserveAspectRatio="none"' in svg
     px, py = triangles[0, 0]
     assert (px - box[0]) / box[2] == pytest.approx((px - x0) / (x1 - x0))
     assert (-py - box[1]) / box[3] == pytest.approx((y1 - py) / (y1 - y0))

@@ -378,8 +378,9 @@ def test_what_is_derived_from_a_run_is_remembered_with_it_and_goes_with_it(lib):
     other = cached_simulate(genome, "clock", Condition("squared", 0.25, 3.0))
     fresh = figures.arena_figure(other, as_dict=True)
     run_cache._DERIVED.pop(id(other))
-    np.testing.assert_array_equal(fresh["data"][5]["y"], figures.arena_figure(other, as_dict=True)["data"][5]["y"])
-    assert fresh["layout"]["shapes"] == figures.arena_figure(other, as_dict=True)["layout"]["shapes"]
+    remade = figures.arena_figure(other, as_dict=True)
+    np.testing.assert_array_equal(fresh["data"][5]["y"], remade["data"][5]["y"])
+    assert fresh["layout"]["images"] == remade["layout"]["images"]
     # the memory goes with the run
     key = id(run)
     library_module.clear_run_cache()

@@ -97,7 +97,8 @@ def test_the_callback_sends_what_only_shows_the_view_by_set_props(monkeypatch):
     as_json = partial(json.dumps, cls=plotly.utils.PlotlyJSONEncoder, sort_keys=True)
     out = explore.update_view(*CLOCK, 10.0)
     full = explore.view_outputs(*CLOCK, 10.0)
-    assert set(out) == set(explore.VIEW) and not set(out) & set(explore.SHOWN)
+    assert set(out) == set(explore.VIEW)
+    assert not set(out) & set(explore.SHOWN)
     assert as_json(out) == as_json({k: v for k, v in full.items() if k in explore.VIEW})
     assert len(explore.SHOWN) == 7
     for name, (component, prop) in explore.SHOWN.items():
