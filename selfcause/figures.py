@@ -19,7 +19,9 @@ in the model's (arbitrary) unit, in which the robot's radius is 0.25.
 
 from __future__ import annotations
 
+import base64
 import math
+import re
 
 import numpy as np
 import plotly.graph_objects as go
@@ -172,8 +174,6 @@ def facing_image(paths: list[str], colours: list[str], bounds) -> dict:
     As layout shapes they cost plotly a third of each arena redraw (12 ms of 32 for the 12 clock
     lights: it reparses every number of a shape's path to place it); an image is only placed. Zoomed,
     the browser draws the SVG again at the new size, so the triangles stay sharp."""
-    import base64
-
     x0, x1, y0, y1 = (float(v) for v in bounds)
     body = "".join(f'<path fill="{c}" d="{d}"/>' for d, c in zip(paths, colours, strict=True))
     # y up in the data, down in SVG: the view box is the view flipped, and so are the paths
@@ -187,9 +187,6 @@ def facing_image(paths: list[str], colours: list[str], bounds) -> dict:
 def facing_paths(figure) -> list[tuple[str, str]]:
     """(colour, SVG path) of each light's facing triangles in an arena figure (a Figure or its
     dict), read back from its :func:`facing_image`; [] if it has none."""
-    import base64
-    import re
-
     layout = figure["layout"] if isinstance(figure, dict) else figure.layout.to_plotly_json()
     for image in layout.get("images") or []:
         if image.get("name") == "facing triangles":
@@ -228,8 +225,6 @@ def pose_table(run, step: float = 0.05) -> dict:
 
 
 def _pose_table(run, step: float) -> dict:
-    import base64
-
     stride = max(1, round(step / _sample_dt(run)))
     k = np.arange(0, run.t.size, stride)
     x, y = (np.nan_to_num(run.column(name)[:, k]) for name in ("x", "y"))
@@ -357,8 +352,8 @@ def _arena_lines(run, tolerance: float, n_triangles: int) -> dict:
         kept = simplify_rows(xs, ys, tolerance * (x1 - x0))  # the lines in parallel
         lines = [(PlainArray(xs[i, index], 5), PlainArray(ys[i, index], 5), PlainArray(run.t[index], 3))
                  for i, index in enumerate(kept)]
-        # Facing triangles every `every` samples: one shape per light, under the lines, the size
-        # they have on screen kept as the view grows.
+        # Facing triangles every `every` samples: one path per light in one image under the lines,
+        # the size they have on screen kept as the view grows.
         every = max(1, round((n_samples - 1) / max(1, n_triangles)))
         k = np.arange(every, n_samples, every)
         scale = (x1 - x0) / (2 * ARENA_HALF)
@@ -396,10 +391,10 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
         values = values[np.isfinite(values)]
         return float(np.ptp(values)) if values.size else 1.0
 
-    # Evenly spaced columns (the last sample is not added at the end, as decimation does): plotly
-    # then draws the heatmap as an image of one pixel per cell, scaled by the browser, instead of
-    # filling a canvas of the plot's size cell by cell (10 ms of each redraw).
-    index = np.arange(0, run.t.size, max(1, math.ceil(run.t.size / max(1, max_points))))
+    # Evenly spaced columns (the last sample not added at the end): plotly then draws the heatmap
+    # as an image of one pixel per cell, scaled by the browser, instead of filling a canvas of the
+    # plot's size cell by cell (10 ms of each redraw).
+    index = decimation(run.t.size, max_points, last=False)
     time = _f32(run.t[index])
     col = lambda name: _f32(run.column(name)[light, index])
     rows = [("left<br>sensor", "y"), ("right<br>sensor", "y2"), ("motor", "y3"), ("neuron", "y4")]

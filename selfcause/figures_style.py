@@ -115,11 +115,12 @@ def neuron_label(i: int) -> str:
     return f"{i + 1}{roles.get(i, '')}"
 
 
-def decimation(n_samples: int, max_points: int) -> np.ndarray:
-    """Indices of at most about ``max_points`` evenly spaced samples, first and last included."""
+def decimation(n_samples: int, max_points: int, last: bool = True) -> np.ndarray:
+    """Indices of at most about ``max_points`` evenly spaced samples, the first included, and the
+    last too (``last``, which breaks the even spacing at the end)."""
     step = max(1, math.ceil(n_samples / max(1, max_points)))
     index = np.arange(0, n_samples, step)
-    if index[-1] != n_samples - 1:
+    if last and index[-1] != n_samples - 1:
         index = np.append(index, n_samples - 1)
     return index
 

@@ -76,14 +76,11 @@ def orbit_types(run: Trajectories) -> np.ndarray:
     n_samples = run.t.size
     if n_samples < 2:
         raise ValueError("speed and distance: two 1-D arrays of the same length (at least 2)")
-    # the window alone, as contiguous copies: the columns are strided views of the whole run, and
-    # the page redraws the orbit types at every change (3 ms for the whole run, 12 lights, T = 50)
+    # the window alone: the page redraws the orbit types of every new run (3 ms for the whole of
+    # one, 12 lights at T = 50)
     window = slice(_window_start(n_samples), None)
-    x, y = (np.ascontiguousarray(run.column(name)[:, window]) for name in ("x", "y"))
-    speed = np.ascontiguousarray(run.column("motor_left")[:, window]) + run.column("motor_right")[:, window]
-    dx, dy = x - run.lights[:, :1], y - run.lights[:, 1:]
-    distance = np.sqrt(dx * dx + dy * dy)  # np.hypot guards against overflow, ten times slower
-    return _classify_windows(speed, distance)
+    speed = run.column("motor_left")[:, window] + run.column("motor_right")[:, window]
+    return _classify_windows(speed, run.distance(window))
 
 
 def orbit_rule() -> list[str]:

@@ -98,9 +98,11 @@ class Trajectories:
         """Distance from the robot's centre to each light after the last update."""
         return np.hypot(self.final[:, 0] - self.lights[:, 0], self.final[:, 1] - self.lights[:, 1])
 
-    def distance(self) -> np.ndarray:
-        """(n_lights, n_samples) distance from the robot's centre to its light."""
-        return np.hypot(self.column("x") - self.lights[:, :1], self.column("y") - self.lights[:, 1:])
+    def distance(self, samples: slice = slice(None)) -> np.ndarray:
+        """(n_lights, n_samples) distance from the robot's centre to its light (of ``samples``
+        alone, given a slice of them)."""
+        return np.hypot(self.column("x")[:, samples] - self.lights[:, :1],
+                        self.column("y")[:, samples] - self.lights[:, 1:])
 
     def to_frame(self):
         """A pandas DataFrame: light, light_x, light_y, then every recorded column."""
