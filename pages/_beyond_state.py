@@ -12,7 +12,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from selfcause.analysis import REACH_THRESHOLD, neuron_lesion_table, replay_table, robustness, run_summary
+from selfcause.analysis import (
+    REACH_THRESHOLD,
+    mean_reading,
+    neuron_lesion_table,
+    replay_table,
+    robustness,
+    run_summary,
+)
 from selfcause.library import Library, Solution, cached_simulate, default_library
 from selfcause.psi import check as check_psi
 from selfcause.sim import SIDES, Condition, Replay, Trajectories
@@ -33,7 +40,7 @@ from ._protocol import parse_query
 
 VIEWS = ("replay", "neurons", "robustness")
 """The page's views: the reafference test, a table of single-neuron lesions, λ robustness curves."""
-MODES = ("own", "yoked", "delayed")
+MODES = ("own", "yoked", "delayed", "mean", "constant")
 BY_MAX_T = 200.0
 """Longest run on the Beyond page (the record kernel runs every replay and clamp)."""
 SAMPLES = 5000
@@ -50,6 +57,8 @@ class BeyondState:
     sides: tuple = SIDES
     yoked: str = "+6"
     delay: float = 0.5
+    constant: float = 0.5
+    """The value V of a constant replay (ψ = V for the whole trial)."""
     duration: float = 20.0
     interference: str = OWN
     lam: float = DEFAULT_LAM
@@ -72,6 +81,8 @@ class BeyondState:
                 params["yoked"] = self.yoked
             if self.mode == "delayed":
                 params["delay"] = num_text(self.delay)
+            if self.mode == "constant":
+                params["constant"] = num_text(self.constant)
         elif self.view == "neurons":
             params["clamp"] = self.clamp
         else:
@@ -81,13 +92,15 @@ class BeyondState:
 
     def replays(self) -> tuple:
         """The Replay objects of the chosen replay, one per chosen side."""
-        how = {"own": "own", "yoked": f"yoked:{self.yoked}", "delayed": f"delayed:{self.delay:g}"}[self.mode]
+        how = {"own": "own", "yoked": f"yoked:{self.yoked}", "delayed": f"delayed:{self.delay:g}",
+               "mean": "mean", "constant": f"constant:{self.constant:g}"}[self.mode]
         return tuple(Replay.parse(f"{side},{how}") for side in self.sides)
 
 
 def replay_words(state: BeyondState) -> str:
     """'yoked +6, both sides', 'delayed 0.5, left', 'own, right'."""
-    how = {"own": "own", "yoked": f"yoked {state.yoked}", "delayed": f"delayed {state.delay:g}"}[state.mode]
+    how = {"own": "own", "yoked": f"yoked {state.yoked}", "delayed": f"delayed {state.delay:g}",
+           "mean": "its mean", "constant": f"constant {state.constant:g}"}[state.mode]
     return f"{how}, {'both sides' if len(state.sides) == 2 else state.sides[0]}"
 
 
@@ -99,7 +112,7 @@ def check_view(value) -> str:
 
 def check_mode(value) -> str:
     if value not in MODES:
-        raise ValueError(f"mode: expected own, yoked or delayed, got {str(value)[:40]!r}")
+        raise ValueError(f"mode: expected own, yoked, delayed, mean or constant, got {str(value)[:40]!r}")
     return str(value)
 
 
@@ -132,6 +145,10 @@ def check_yoked(value) -> str:
 
 def check_delay(value) -> float:
     return number("delay", value, 0.0, 10.0, lo_open=True)
+
+
+def check_constant(value) -> float:
+    return number("constant", value, 0.0, 1.0)
 
 
 def check_duration(value) -> float:
@@ -167,7 +184,8 @@ def beyond_from_query(query: dict, library: Library | None = None) -> tuple[Beyo
     library = library or default_library()
     base = BeyondState(solution=pick_solution(library, "squared"), solutions=default_solutions(library))
     checks = {"view": check_view, "solution": lambda raw: library.get(raw).id, "mode": check_mode,
-              "sides": check_sides, "yoked": check_yoked, "delay": check_delay, "duration": check_duration,
+              "sides": check_sides, "yoked": check_yoked, "delay": check_delay,
+              "constant": check_constant, "duration": check_duration,
               "interference": check_interference, "lam": _lam, "clamp": check_clamp,
               "solutions": lambda raw: check_solutions(library, raw), "psi": check_psi}
     return parse_query(query, base, checks)
@@ -185,15 +203,20 @@ class ReplayView:
     def condition(self) -> Condition:
         return self.intact.condition
 
+    @property
+    def reading(self) -> str:
+        """'Needs only its mean?', read from the table (:func:`selfcause.analysis.mean_reading`)."""
+        return mean_reading(self.rows[:-1])
+
 
 def _state(view, solution, mode, sides, yoked, delay, duration, interference, lam, clamp,
-           psi="") -> BeyondState:
+           psi="", constant=0.5) -> BeyondState:
     interference = check_interference(interference)
     weight = float(lam) if interference != OWN and lam not in (None, "") else DEFAULT_LAM
     psi = check_psi(psi) if interference == "custom" else ""
     return BeyondState(check_view(view), solution, check_mode(mode), check_sides(sides), check_yoked(yoked),
-                       check_delay(delay), check_duration(duration), interference, weight, check_clamp(clamp),
-                       psi=psi)
+                       check_delay(delay), check_constant(constant), check_duration(duration), interference,
+                       weight, check_clamp(clamp), psi=psi)
 
 
 def every(condition: Condition) -> int:
@@ -201,11 +224,12 @@ def every(condition: Condition) -> int:
 
 
 def build_replay(solution, mode, sides, yoked, delay, duration, interference, lam, clamp="mean",
-                 library: Library | None = None, psi: str = "") -> ReplayView:
+                 library: Library | None = None, psi: str = "", constant=0.5) -> ReplayView:
     """The solution on the 12 clock lights, intact and with the chosen replay, and the table of replays."""
     library = library or default_library()
     chosen = get_solution(library, solution)
-    state = _state("replay", chosen.id, mode, sides, yoked, delay, duration, interference, lam, clamp, psi)
+    state = _state("replay", chosen.id, mode, sides, yoked, delay, duration, interference, lam, clamp, psi,
+                   constant)
     intact = condition_for(chosen, state.interference, lam, state.duration, psi=state.psi)
     replayed = intact.with_(replays=state.replays())
     genome, thin = library.genome(chosen), every(intact)

@@ -13,7 +13,7 @@ from dataclasses import dataclass, replace
 from selfcause.library import Library, Solution, cached_simulate, default_library
 from selfcause.params import DT, INTERFERENCE_KINDS
 from selfcause.psi import check as check_psi
-from selfcause.sim import PROBE_KINDS, SIDES, Condition, Probe, Trajectories
+from selfcause.sim import PROBE_KINDS, SIDES, Condition, Probe, Replay, Trajectories
 
 from ._analysis_common import lesion_text, lesion_words, parse_lesions
 from ._analysis_state import DEFAULT_PROBE, check_clamp, check_clamp_from, check_neuron  # noqa: F401
@@ -28,15 +28,23 @@ LIGHT_MODES = ("clock", "one")
 DEFAULT_SOLUTION = "ancestor"
 NO_PROBE = "none"
 """The probe-kind control's value for 'no probe' (the URL leaves ``probe`` out)."""
+NO_REPLAY = "none"
+"""The replay control's value for 'ψ from the motors' (the URL leaves ``replay`` out)."""
+REPLAY_CHOICES = ("own", "yoked", "delayed", "mean", "constant")
+"""Explore's replays of ψ (selfcause.sim.Replay): yoked to the opposite light (+6); delayed by δ and
+constant V take the value box."""
+DEFAULT_REPLAY_VALUE = 0.5
 
 
 @dataclass(frozen=True)
 class Extras:
-    """What Explore adds to a trial beyond the paper's condition: lesions, a clamped neuron, a probe.
+    """What Explore adds to a trial beyond the paper's condition: lesions, a clamped neuron, a probe
+    and a replay of ψ.
 
     The controls, in this order: lesions (a list of sim.LESIONS ids), neuron (0..9 or "none"), clamp
-    ("mean" or "0"), clamp_from (the time the clamp starts), and the probe: kind ("none" or one of
-    sim.PROBE_KINDS), side, onset, duration d, amplitude A.
+    ("mean" or "0"), clamp_from (the time the clamp starts), the probe: kind ("none" or one of
+    sim.PROBE_KINDS), side, onset, duration d, amplitude A; and the replay: mode ("none" or one of
+    REPLAY_CHOICES), its sides, and its value (δ of a delayed replay, V of a constant one).
     """
 
     lesions: frozenset = frozenset()
@@ -44,10 +52,14 @@ class Extras:
     clamp: str = "mean"
     clamp_from: float = 0.0
     probe: Probe | None = None
+    replay: str = NO_REPLAY
+    replay_sides: tuple = SIDES
+    replay_value: float = DEFAULT_REPLAY_VALUE
 
     @classmethod
     def from_controls(cls, lesions=(), neuron="none", clamp="mean", clamp_from=0.0, kind=NO_PROBE,
-                      side="right", onset=None, duration=None, amplitude=None) -> Extras:
+                      side="right", onset=None, duration=None, amplitude=None, replay=NO_REPLAY,
+                      replay_sides=SIDES, replay_value=DEFAULT_REPLAY_VALUE) -> Extras:
         """The checked extras (a one-line ValueError naming the bad value)."""
         neuron = check_neuron(neuron)
         clamp = check_clamp(clamp if clamp is not None else "mean")
@@ -60,7 +72,17 @@ class Extras:
                 raise ValueError(f"probe side: expected left or right, got {side!r}")
             probe = Probe(side, kind, number("probe onset", onset), number("probe duration", duration),
                           number("probe amplitude", amplitude))
-        return cls(parse_lesions(lesions), neuron, clamp, start if neuron is not None else 0.0, probe)
+        mode, sides, value = check_replay(replay, replay_sides, replay_value)
+        return cls(parse_lesions(lesions), neuron, clamp, start if neuron is not None else 0.0, probe,
+                   mode, sides, value)
+
+    def replays(self) -> tuple:
+        """The Condition's Replay objects (none unless a replay is chosen)."""
+        if self.replay == NO_REPLAY:
+            return ()
+        how = {"own": "own", "yoked": "yoked:+6", "delayed": f"delayed:{self.replay_value:g}",
+               "mean": "mean", "constant": f"constant:{self.replay_value:g}"}[self.replay]
+        return tuple(Replay.parse(f"{side},{how}") for side in self.replay_sides)
 
     def condition_lesions(self) -> frozenset:
         """The Condition's lesions: the sensor lesions and 'neuron:I=mean|0[@T]' for a clamp."""
@@ -71,7 +93,8 @@ class Extras:
 
     @property
     def any(self) -> bool:
-        return bool(self.lesions) or self.neuron is not None or self.probe is not None
+        return (bool(self.lesions) or self.neuron is not None or self.probe is not None
+                or self.replay != NO_REPLAY)
 
     def query(self) -> dict:
         """The URL parameters (none for an intact run without a probe: old URLs stay as they were)."""
@@ -83,6 +106,10 @@ class Extras:
                            "clamp_from": num_text(self.clamp_from) if self.clamp_from else None})
         if self.probe is not None:
             params["probe"] = probe_text(self.probe)
+        if self.replay != NO_REPLAY:
+            params["replay"] = replay_url_text(self.replay, self.replay_value)
+            if self.replay_sides != SIDES:
+                params["replay_sides"] = ",".join(self.replay_sides)
         return params
 
     def words(self) -> str:
@@ -96,6 +123,12 @@ class Extras:
             p = self.probe
             parts.append(f"{p.kind} probe on the {p.side} sensor at t = {p.onset:g} "
                          f"(d = {p.duration:g}, A = {p.amplitude:g})")
+        if self.replay != NO_REPLAY:
+            how = {"own": "its own recording", "yoked": "the opposite light's recording",
+                   "delayed": f"its own recording {self.replay_value:g} late", "mean": "its mean",
+                   "constant": f"the constant {self.replay_value:g}"}[self.replay]
+            where = "both sides" if len(self.replay_sides) == 2 else f"{self.replay_sides[0]} side"
+            parts.append(f"ψ replaced by {how} ({where})")
         return " + ".join(parts) or "intact"
 
     def file_part(self) -> str:
@@ -107,7 +140,50 @@ class Extras:
                                                                  else ""))
         if self.probe is not None:
             parts.append("probe-" + probe_text(self.probe).replace(",", "-"))
+        if self.replay != NO_REPLAY:
+            sides = "" if len(self.replay_sides) == 2 else f"-{self.replay_sides[0]}"
+            parts.append(f"replay-{replay_url_text(self.replay, self.replay_value)}{sides}"
+                         .replace(":", "-").replace("+", ""))
         return "".join(f"-{p}" for p in parts)
+
+
+def replay_url_text(mode: str, value: float) -> str:
+    """The URL's ``replay``: own, yoked:+6, delayed:DT, mean or constant:V."""
+    if mode in ("delayed", "constant"):
+        return f"{mode}:{value:g}"
+    return "yoked:+6" if mode == "yoked" else mode
+
+
+def check_replay(mode, sides, value) -> tuple[str, tuple, float]:
+    """(mode, sides, value) of Explore's replay control, checked (a one-line ValueError)."""
+    mode = NO_REPLAY if mode in (None, "") else str(mode)
+    if mode != NO_REPLAY and mode not in REPLAY_CHOICES:
+        raise ValueError(f"replay: expected none or one of {', '.join(REPLAY_CHOICES)}, got {mode[:40]!r}")
+    items = sides.split(",") if isinstance(sides, str) else list(sides or ())
+    bad = [x for x in items if x not in SIDES]
+    if bad:
+        raise ValueError(f"replay sides: expected left and/or right, got {str(bad[0])[:40]!r}")
+    picked = tuple(x for x in SIDES if x in items)
+    if mode == NO_REPLAY:
+        return mode, SIDES, DEFAULT_REPLAY_VALUE
+    if not picked:
+        raise ValueError("replay sides: replay at least one side (or choose no replay)")
+    number_ = DEFAULT_REPLAY_VALUE if value in (None, "") else finite("replay value", value)
+    if mode == "constant" and not 0.0 <= number_ <= 1.0:
+        raise ValueError(f"replay value: a constant ψ lies in [0, 1], got {number_:g}")
+    if mode == "delayed" and not 0.0 < number_ <= 10.0:
+        raise ValueError(f"replay value: a delay δ must be > 0 and <= 10, got {number_:g}")
+    return mode, picked, number_ if mode in ("delayed", "constant") else DEFAULT_REPLAY_VALUE
+
+
+def _replay_from_url(raw: str) -> dict:
+    mode, _, arg = str(raw).partition(":")
+    if mode == "yoked" and arg not in ("", "+6"):
+        raise ValueError("replay: Explore yokes to the opposite light only (yoked:+6)")
+    if mode in ("own", "mean") and arg:
+        raise ValueError(f"replay: {mode} takes no value")
+    picked, _, value = check_replay(mode, SIDES, arg or None)
+    return {"replay": picked, "replay_value": value}
 
 
 def probe_text(probe: Probe) -> str:
@@ -244,7 +320,10 @@ def from_query(query: dict, library: Library | None = None) -> tuple[ExploreStat
                        ("neuron", lambda raw: extra(neuron=check_neuron(raw))),
                        ("clamp", lambda raw: extra(clamp=check_clamp(raw))),
                        ("clamp_from", lambda raw: extra(clamp_from=check_clamp_from(raw))),
-                       ("probe", probe)):
+                       ("probe", probe),
+                       ("replay", lambda raw: extra(**_replay_from_url(raw))),
+                       ("replay_sides", lambda raw: extra(replay_sides=check_replay(
+                           state.extras.replay, raw, state.extras.replay_value)[1]))):
         take(key, parse)
     if state.extras.neuron is None and state.extras.clamp_from:
         state = replace(state, extras=replace(state.extras, clamp_from=0.0))
@@ -302,7 +381,8 @@ def build_view(solution, interference, lam, duration, mode, x, y, focus, t=0.0,
     condition = Condition(interference=interference, lam=lam, duration=check_duration(duration),
                           psi=(psi or "") if interference == "custom" else "",
                           lesions=extras.condition_lesions(),
-                          probes=(extras.probe,) if extras.probe is not None else ())
+                          probes=(extras.probe,) if extras.probe is not None else (),
+                          replays=extras.replays())
     if extras.probe is not None and extras.probe.onset >= condition.duration:
         raise ValueError(f"probe onset: {extras.probe.onset:g} is not before the end of the run "
                          f"(T = {condition.duration:g})")

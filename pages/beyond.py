@@ -12,10 +12,11 @@ solution      a library id                                                    sq
 interference  ``own`` (the solution's evolution condition) or a function      own
 lam           λ of that function (ignored with ``own``)                       0.5
 duration      trial duration T, 1 ≤ T ≤ 200                                   20
-mode          replay: ``own``, ``yoked`` or ``delayed``                       yoked
+mode          replay: ``own``, ``yoked``, ``delayed``, ``mean`` or ``constant``   yoked
 sides         replayed sides: ``left,right``, ``left`` or ``right``           left,right
 yoked         ``+K`` (the light K further on, 1..11) or a light 1..12         +6
 delay         the delay δ of a delayed replay (time units, 0 < δ ≤ 10)        0.5
+constant      the value V of a constant replay (ψ = V, 0 ≤ V ≤ 1)             0.5
 clamp         neurons view: clamp each neuron to its ``mean`` output or ``0``  mean
 solutions     robustness view: comma-separated library ids, one curve each  the paper's five
 ============  ==============================================================  ==========
@@ -43,7 +44,8 @@ dash.register_page(__name__, path="/beyond", name="Beyond", title="selfcause: be
 ID = Ids("by", "view", "solution", "interference", "lam", "duration", "mode", "sides", "yoked", "delay",
          "clamp", "solutions", "url_message", "solution_control", "solutions_control", "replay_controls",
          "neuron_controls", "message", "condition", "arenas", "intact_title", "intact", "replayed_title",
-         "replayed", "robustness", "robustness_graph", "table", "explain", "counts", "psi")
+         "replayed", "robustness", "robustness_graph", "table", "explain", "counts", "psi", "constant",
+         "reading")
 
 URL = UrlSync("by")
 CONTROLS = (ID.view, ID.solution, ID.interference, ID.lam, ID.duration, ID.mode, ID.sides,
@@ -78,7 +80,9 @@ def layout(**query):
                 id=ID.mode, value=state.mode, className="radio",
                 options=[{"label": " own (the same light's: a check)", "value": "own"},
                          {"label": " yoked (another light's)", "value": "yoked"},
-                         {"label": " delayed (its own, δ late)", "value": "delayed"}])),
+                         {"label": " delayed (its own, δ late)", "value": "delayed"},
+                         {"label": " mean (its own mean ψ, held constant)", "value": "mean"},
+                         {"label": " constant (ψ = V)", "value": "constant"}])),
             ui.label("Sides", dcc.Checklist(
                 id=ID.sides, value=list(state.sides), className="checklist",
                 options=[{"label": " left", "value": "left"},
@@ -87,6 +91,8 @@ def layout(**query):
                                               clearable=False, searchable=False)),
             ui.label("Delay δ", dcc.Input(id=ID.delay, type="number", value=state.delay, step="any",
                                           debounce=True, className="number-input")),
+            ui.label("Constant V", dcc.Input(id=ID.constant, type="number", value=state.constant, min=0,
+                                             max=1, step="any", debounce=True, className="number-input")),
         ]),
         html.Div(id=ID.neuron_controls, hidden=state.view != "neurons", children=[
             ui.label("Clamp each neuron's output σ(y + β) to", dcc.RadioItems(
@@ -106,6 +112,7 @@ def layout(**query):
         html.Div(id=ID.robustness, hidden=state.view != "robustness",
                  children=ui.graph(ID.robustness_graph, 460)),
         html.Div(id=ID.table, className="table-scroll"),
+        html.P(id=ID.reading, className="reading"),
         html.Div(id=ID.explain, className="key"),
     ])
 
@@ -114,9 +121,11 @@ REPLAY_TEXT = ("Replays feed each sensor ψ(t) from a recording of the same solu
                "its own motor: s' = λψ_recorded(t) + (1 − λ)s. Own replays the same light's recording and "
                "must reproduce the intact run exactly. Yoked gives every light the recording of the light "
                "six places on (the opposite clock light): the same kind of stimulation, no longer caused "
-               "by this robot's movement. Delayed gives its own recording δ time units late. A controller "
-               "that needs its interference to be its own fails yoked and delayed replays; one that avoids"
-               " or ignores it does not care.")
+               "by this robot's movement. Delayed gives its own recording δ time units late. Mean gives "
+               "each light a constant, the mean of its own recording over the trial, and removed gives "
+               "ψ = 0. A controller that needs its interference to be its own fails yoked and delayed "
+               "replays; one that avoids or ignores it does not care; one that passes the mean replay "
+               "needs only how much interference there is on average, not how it changes.")
 NEURON_TEXT = ("Each row clamps one neuron's output σ(y + β), the signal it sends to the others, to a "
                "constant for the whole run (neurons 0 and 1 are the inputs, 8 and 9 the motors: a motor's "
                "own command o(y) still follows its state). Lights whose neuron clamp keeps them reached do"
@@ -150,7 +159,7 @@ def _rows_table(rows, first):
 SHOWN = outputs(
     intact=(ID.intact, "figure"), replayed=(ID.replayed, "figure"),
     intact_title=(ID.intact_title, "children"), replayed_title=(ID.replayed_title, "children"),
-    table=(ID.table, "children"), explain=(ID.explain, "children"),
+    table=(ID.table, "children"), explain=(ID.explain, "children"), reading=(ID.reading, "children"),
     condition=(ID.condition, "children"), message=(ID.message, "children"),
     query=URL.output(), lam_disabled=(ID.lam, "disabled"),
     arenas_style=(ID.arenas, "style"), replay_hidden=(ID.replay_controls, "hidden"),
@@ -159,9 +168,10 @@ SHOWN = outputs(
     solutions_hidden=(ID.solutions_control, "hidden"))
 
 
-@callback(output=SHOWN, inputs=[*(Input(c, "value") for c in CONTROLS), Input(ID.psi, "value")])
+@callback(output=SHOWN, inputs=[*(Input(c, "value") for c in CONTROLS), Input(ID.psi, "value"),
+                                Input(ID.constant, "value")])
 def update(view, solution, interference, lam, duration, mode, sides, yoked, delay, clamp, solutions=(),
-           psi=""):
+           psi="", constant=0.5):
     """Controls -> checked state -> runs (cached) -> two arenas and a counts table, or the neuron table."""
     disabled = interference == st.OWN
     # the pair's grid (a class) would override a hidden attribute, so a style hides it
@@ -181,6 +191,7 @@ def update(view, solution, interference, lam, duration, mode, sides, yoked, dela
             tab = ui.table(["solution", "best λ", "its fitness", "most lights reached", "at λ"], rows,
                            id=ID.counts)
             return unchanged(SHOWN, **shown, table=tab, explain=ROBUSTNESS_TEXT, condition=note, message=None,
+                             reading=None,
                              query=v.state.to_query(), lam_disabled=True,
                              robustness=robustness_figure(v.curves))
         if view == "neurons":
@@ -190,8 +201,10 @@ def update(view, solution, interference, lam, duration, mode, sides, yoked, dela
             note = (f"{v.solution.id} in {ui.condition_words(v.condition)}, T = {v.state.duration:g}, each "
                     f"neuron clamped to {'its mean output' if v.state.clamp == 'mean' else '0'}.")
             return unchanged(SHOWN, **shown, table=_rows_table(rows, "neuron"), explain=NEURON_TEXT,
-                             condition=note, message=None, query=v.state.to_query(), lam_disabled=disabled)
-        v = st.build_replay(solution, mode, sides, yoked, delay, duration, interference, lam, clamp, psi=psi)
+                             condition=note, message=None, query=v.state.to_query(), lam_disabled=disabled,
+                             reading=None)
+        v = st.build_replay(solution, mode, sides, yoked, delay, duration, interference, lam, clamp, psi=psi,
+                            constant=0.5 if constant in (None, "") else constant)
         star = v.solution.evolution_duration
         intact, replayed = (figures.arena_figure(run, star_time=star, t=v.state.duration)
                             for run in (v.intact, v.replayed))
@@ -203,7 +216,7 @@ def update(view, solution, interference, lam, duration, mode, sides, yoked, dela
             intact_title=f"Intact: {v.rows[0]['reached']} of {v.rows[0]['lights']} lights reached",
             replayed_title=f"{chosen['replay']}: {chosen['reached']} of {chosen['lights']} reached",
             table=_rows_table(v.rows, "replay"), explain=REPLAY_TEXT, condition=note, message=None,
-            query=v.state.to_query(), lam_disabled=disabled)
+            query=v.state.to_query(), lam_disabled=disabled, reading=v.reading)
     except Exception as exc:
         raw = query_string({"view": view, "solution": solution, "mode": mode, "duration": duration})
         return unchanged(SHOWN, **shown, message=message(problem_text(exc)), query=raw, lam_disabled=disabled)

@@ -66,7 +66,7 @@ ID = Ids("ex", "solution", "interference", "lam", "duration", "lights", "light_x
          "download_parquet", "download", "message", "arena", "play", "time", "interval", "key", "summary",
          "orbits", "series_title", "timeseries", "extras", "lesions", "neuron", "clamp", "clamp_from",
          "probe_kind", "probe_side", "probe_onset", "probe_duration", "probe_amplitude", "poses",
-         "click")
+         "click", "replay_mode", "replay_sides", "replay_value")
 
 LOADING_OVERLAY = {"visibility": "visible", "opacity": 0.6}
 """While a recompute runs (longer than 300 ms), the old figure stays visible, dimmed, under a spinner."""
@@ -74,8 +74,15 @@ URL = UrlSync("ex")
 CONTROLS = (ID.solution, ID.interference, ID.lam, ID.duration, ID.lights, ID.light_x,
             ID.light_y, ID.focus)
 EXTRA_CONTROLS = (ID.lesions, ID.neuron, ID.clamp, ID.clamp_from, ID.probe_kind, ID.probe_side,
-                  ID.probe_onset, ID.probe_duration, ID.probe_amplitude)
-"""The lesion and probe controls, in the order of st.Extras.from_controls."""
+                  ID.probe_onset, ID.probe_duration, ID.probe_amplitude, ID.replay_mode, ID.replay_sides,
+                  ID.replay_value)
+"""The lesion, probe and replay controls, in the order of st.Extras.from_controls."""
+REPLAY_OPTIONS = [{"label": "none: ψ from the motors", "value": st.NO_REPLAY},
+                  {"label": "own recording (a check)", "value": "own"},
+                  {"label": "the opposite light's (yoked +6)", "value": "yoked"},
+                  {"label": "its own, δ late (delayed)", "value": "delayed"},
+                  {"label": "its mean over the trial", "value": "mean"},
+                  {"label": "a constant V", "value": "constant"}]
 PROBE_OPTIONS = [{"label": "none", "value": st.NO_PROBE}] + [{"label": k, "value": k} for k in PROBE_KINDS]
 
 
@@ -195,7 +202,7 @@ def _extras_box(extras: st.Extras):
     """Lesions, a clamped neuron and a probe stimulus: folded away until used (open when the URL has some)."""
     probe = extras.probe or st.DEFAULT_PROBE
     return html.Details(id=ID.extras, className="explore-extras", open=extras.any, children=[
-        html.Summary("Lesions and probes"),
+        html.Summary("Lesions, probes and replays"),
         label("Lesions", dcc.Checklist(
             id=ID.lesions, className="checklist", value=[x for x in LESIONS if x in extras.lesions],
             options=[{"label": f" {LESION_NAMES[x]}", "value": x} for x in LESIONS]),
@@ -217,6 +224,19 @@ def _extras_box(extras: st.Extras):
             html.Div("added to that sensor's environmental stimulation s; spike A·e^(−u/d); plateau: "
                      "a ramp over d to A; spike-and-plateau jumps to A and relaxes to A/2; square: A "
                      "for d (u = t − onset)", className="hint"),
+        ]),
+        html.Fieldset(className="probe-box", children=[
+            html.Legend("Replay ψ(t)"),
+            dcc.Dropdown(id=ID.replay_mode, options=REPLAY_OPTIONS, clearable=False, searchable=False,
+                         value=extras.replay),
+            dcc.Checklist(id=ID.replay_sides, value=list(extras.replay_sides), className="checklist inline",
+                          options=[{"label": " left", "value": "left"},
+                                   {"label": " right", "value": "right"}]),
+            html.Div(className="probe-numbers", children=[
+                _number_box(ID.replay_value, extras.replay_value, "δ or V")]),
+            html.Div("ψ taken from a recording of the run without replays instead of from the motor; "
+                     "mean: each light's own mean ψ, held constant (does it need only the mean?)",
+                     className="hint"),
         ]),
     ])
 

@@ -18,14 +18,37 @@ YOKED_OFFSET = 6
 
 
 def replay_conditions(condition: Condition, delays=REPLAY_DELAYS, offset: int = YOKED_OFFSET) -> dict:
-    """{name: condition} for the reafference test, both sides replayed: intact, own, yoked, delayed δ."""
+    """{name: condition} for the reafference test, both sides replayed: intact, own, yoked, delayed δ,
+    mean (each light's own mean ψ, a constant) and removed (ψ = 0, the interference lesion)."""
     def both(mode, **kw):
         return condition.with_(replays=(Replay("left", mode, **kw), Replay("right", mode, **kw)))
 
     out = {"intact": condition, "own": both("own"), f"yoked +{offset}": both("yoked", offset=offset)}
     for delay in delays:
         out[f"delayed {delay:g}"] = both("delayed", delay=delay)
+    out["mean"] = both("mean")
+    out["removed"] = both("constant", value=0.0)
     return out
+
+
+def mean_reading(rows: list[dict], enough: int = 10) -> str:
+    """'Needs only its mean?' read from a :func:`replay_table`: the mean replay against intact and removed.
+
+    The mean is enough when the mean replay still reaches ``enough`` lights (the census's
+    needs-interference threshold, 10 of 12 on the clock); it stands in for ψ when, besides, removing ψ
+    loses lights the mean keeps.
+    """
+    by = {r["replay"]: r for r in rows}
+    intact, mean, removed = by["intact"], by["mean"], by["removed"]
+    n = intact["lights"]
+    counts = (f"with ψ replaced by its mean on both sides it reaches {mean['reached']} of {n} lights "
+              f"(intact {intact['reached']}, ψ removed {removed['reached']})")
+    if mean["reached"] >= min(enough, n) and removed["reached"] < mean["reached"]:
+        return f"Needs only its mean: yes. {counts[0].upper()}{counts[1:]}: a constant does what its ψ does."
+    if mean["reached"] >= min(enough, n):
+        return f"Needs only its mean: it does not need ψ at all. {counts[0].upper()}{counts[1:]}."
+    return (f"Needs only its mean: no. {counts[0].upper()}{counts[1:]}: it uses how its ψ changes, "
+            f"not only how much there is.")
 
 
 def run_summary(run: Trajectories, threshold: float = REACH_THRESHOLD) -> dict:
@@ -36,7 +59,7 @@ def run_summary(run: Trajectories, threshold: float = REACH_THRESHOLD) -> dict:
 
 def replay_table(genome, condition: Condition, lights="clock", delays=REPLAY_DELAYS,
                  offset: int = YOKED_OFFSET, threshold: float = REACH_THRESHOLD) -> list[dict]:
-    """One row per replay (intact, own, yoked, delayed δ): lights reached and mean fitness.
+    """One row per replay (intact, own, yoked, delayed δ, mean, removed): lights reached and mean fitness.
 
     A controller that needs its interference to be its own should fail the yoked and
     delayed replays; one that avoids or ignores interference should not care.

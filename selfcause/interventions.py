@@ -7,6 +7,7 @@ condition's replays and neuron lesions into the record kernel's arrays, from the
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,7 +20,9 @@ LESIONS = ("interference-left", "interference-right", "environment-left", "envir
 
 PROBE_KINDS = ("spike", "plateau", "spike-and-plateau", "square")
 SIDES = ("left", "right")
-REPLAY_MODES = ("own", "yoked", "delayed")
+REPLAY_MODES = ("own", "yoked", "delayed", "mean", "constant")
+"""own, yoked:LIGHT|+K and delayed:DT replay a recording of ψ(t); mean replays its mean over the
+trial and constant:V the value V, each a constant for the whole trial."""
 NEURON_LESION = "neuron:"
 """Prefix of a neuron lesion, 'neuron:I=mean' or 'neuron:I=VALUE', optionally '@T' (from time T on)."""
 
@@ -71,7 +74,10 @@ class Replay:
     recording of light `light`'s trial (same stimulation, not caused by this robot's
     movement), or with `offset` k > 0 ('yoked:+k'), each light takes the recording of the
     light k places further on (cyclically: on the clock, +6 is the opposite light);
-    delayed: the own recording shifted by `delay` (ψ'(t) = ψ(max(0, t − δ))).
+    delayed: the own recording shifted by `delay` (ψ'(t) = ψ(max(0, t − δ)));
+    mean: the mean of the light's own recording over its K + 1 samples, as a constant for
+    the whole trial (does the controller need only the mean of its interference?);
+    constant: `value` (in [0, 1], the range of every ψ) for the whole trial.
     The recording is the run in the same condition without replays and neuron lesions.
     """
 
@@ -80,16 +86,22 @@ class Replay:
     light: int = 0
     delay: float = 0.0
     offset: int = 0
+    value: float = 0.0
 
     def __post_init__(self):
         if self.side not in SIDES:
             raise ValueError(f"replay side: expected left or right, got {self.side!r}")
         if self.mode not in REPLAY_MODES:
-            raise ValueError(f"replay: expected own, yoked:LIGHT or delayed:DT, got {self.mode!r}")
+            raise ValueError(f"replay: expected own, yoked:LIGHT, delayed:DT, mean or constant:V, "
+                             f"got {str(self.mode)[:40]!r}")
         delay = finite("replay delay", self.delay)
         if self.mode == "delayed" and not delay > 0:
             raise ValueError(f"replay delay: must be > 0, got {delay:g}")
         object.__setattr__(self, "delay", delay)
+        value = finite("replay constant", self.value)
+        if self.mode == "constant" and not 0.0 <= value <= 1.0:
+            raise ValueError(f"replay constant: ψ lies in [0, 1], got {value:g}")
+        object.__setattr__(self, "value", value)
         object.__setattr__(self, "light", int(self.light))
         object.__setattr__(self, "offset", int(self.offset))
         if self.mode == "yoked" and (self.light < 1) == (self.offset < 1):
@@ -97,13 +109,21 @@ class Replay:
 
     @classmethod
     def parse(cls, text: str) -> Replay:
-        """From 'SIDE,own', 'SIDE,yoked:LIGHT' or 'SIDE,delayed:DT', e.g. 'left,delayed:0.5'."""
+        """From 'SIDE,own', 'SIDE,yoked:LIGHT', 'SIDE,delayed:DT', 'SIDE,mean' or 'SIDE,constant:V',
+        e.g. 'left,delayed:0.5'."""
         side, comma, how = (part.strip() for part in text.partition(","))
         if not comma:
-            raise ValueError(f"replay: expected SIDE,own|yoked:LIGHT|delayed:DT, got {text!r}")
-        mode, _, arg = how.partition(":")
-        if mode == "own":
+            raise ValueError(f"replay: expected SIDE,own|yoked:LIGHT|delayed:DT|mean|constant:V, "
+                             f"got {text[:60]!r}")
+        mode, colon, arg = how.partition(":")
+        if mode in ("own", "mean"):
+            if colon:
+                raise ValueError(f"replay {text[:60]!r}: {mode} takes no value")
             return cls(side, mode)
+        if mode == "constant":
+            if not colon:
+                raise ValueError(f"replay {text[:60]!r}: give the value, e.g. constant:0.3")
+            return cls(side, mode, value=finite(f"replay {text[:60]!r}: constant", arg))
         if mode == "yoked":
             try:
                 if arg.startswith("+"):
@@ -121,7 +141,14 @@ class Replay:
             return f"{self.side},yoked:" + (f"+{self.offset}" if self.offset else f"{self.light}")
         if self.mode == "delayed":
             return f"{self.side},delayed:{self.delay:g}"
-        return f"{self.side},own"
+        if self.mode == "constant":
+            return f"{self.side},constant:{self.value:g}"
+        return f"{self.side},{self.mode}"
+
+    @property
+    def needs_recording(self) -> bool:
+        """Whether this replay reads the run without replays (constant:V does not)."""
+        return self.mode != "constant"
 
 
 
@@ -178,6 +205,12 @@ class Probe:
 
 
 
+def trial_means(psi: np.ndarray) -> np.ndarray:
+    """(n_lights,) each row's mean over its K + 1 samples, correctly rounded (math.fsum), so the
+    constant a mean replay feeds the kernel is the same number on every CPU."""
+    return np.array([math.fsum(row) / row.size for row in np.asarray(psi, dtype=float)])
+
+
 def kernel_extras(cond, psi_of: np.ndarray, mean_output: np.ndarray, labels) -> dict:
     """The record kernel's replay and clamp arrays for cond's replays and neuron lesions.
 
@@ -195,6 +228,10 @@ def kernel_extras(cond, psi_of: np.ndarray, mean_output: np.ndarray, labels) -> 
                 replay[:, side] = psi
             elif r.mode == "yoked" and r.offset:
                 replay[:, side] = psi[(np.arange(n_lights) + r.offset) % n_lights]
+            elif r.mode == "mean":
+                replay[:, side] = trial_means(psi)[:, None]
+            elif r.mode == "constant":
+                replay[:, side] = r.value
             elif r.mode == "yoked":
                 if r.light not in labels:
                     raise ValueError(f"replay yoked: no light {r.light} here (lights "

@@ -162,8 +162,13 @@ def _read_source(genome: Genome, xy, cond: Condition) -> tuple[np.ndarray, np.nd
 
 
 def _replay_and_clamps(genome: Genome, xy, labels, cond: Condition) -> dict:
-    """The record kernel's replay and clamp arrays, read from the run without them."""
-    psi_of, mean_output = _read_source(genome, xy, cond.without_extensions())
+    """The record kernel's replay and clamp arrays, read from the run without them (a run that
+    only holds constant:V replays needs no such run)."""
+    if cond.neuron_lesions() or any(r.needs_recording for r in cond.replays):
+        psi_of, mean_output = _read_source(genome, xy, cond.without_extensions())
+    else:
+        psi_of = np.zeros((2, xy.shape[0], cond.n_steps + 1))
+        mean_output = np.zeros((xy.shape[0], N_NEURONS))
     return kernel_extras(cond, psi_of, mean_output, labels)
 
 

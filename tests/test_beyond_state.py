@@ -26,6 +26,7 @@ def test_a_url_round_trips(library):
 @pytest.mark.parametrize(("key", "value"), [("view", "x"), ("mode", "echo"), ("sides", "up"),
                                             ("yoked", "+12"), ("yoked", "13"), ("delay", "0"),
                                             ("duration", "500"), ("clamp", "1"), ("lam", "2"),
+                                            ("constant", "2"),
                                             ("solution", "nobody")])
 def test_bad_url_values_fall_back_with_one_message_each(library, key, value):
     state, problems = st.beyond_from_query({key: value}, library)
@@ -38,9 +39,30 @@ def test_build_replay_reproduces_intact_with_own_and_counts_every_replay(library
     view = st.build_replay("squared", "own", ["left", "right"], "+6", 0.5, 20, "own", 0.5, library=library)
     assert view.replayed.final.tolist() == view.intact.final.tolist()
     assert [r["replay"] for r in view.rows] == ["intact", "own", "yoked +6", "delayed 0.1", "delayed 0.5",
-                                               "delayed 1", "Replayed: own, both sides"]
+                                               "delayed 1", "mean", "removed", "Replayed: own, both sides"]
     with pytest.raises(ValueError, match="sides"):
         st.build_replay("squared", "own", [], "+6", 0.5, 20, "own", 0.5, library=library)
+
+
+def test_a_mean_replay_on_the_page_reads_whether_the_mean_is_enough(library):
+    """The shipped squared solution needs only its interference's mean (12 of 12 with the mean, 3 with
+    ψ removed); the shipped sigmoid one does not (2 of 12 with the mean)."""
+    view = st.build_replay("squared", "mean", ["left", "right"], "+6", 0.5, 20, "own", 0.5, library=library)
+    rows = {r["replay"]: r["reached"] for r in view.rows}
+    assert rows["mean"] == rows["Replayed: its mean, both sides"] == 12
+    assert rows["removed"] == 3
+    assert view.reading.startswith("Needs only its mean: yes.")
+    assert "mode=mean" in view.state.to_query()
+    sigmoid = st.build_replay("sigmoid", "constant", ["left"], "+6", 0.5, 10, "own", 0.5, library=library,
+                              constant=0.25)
+    assert sigmoid.reading.startswith("Needs only its mean: no.")
+    assert "constant=0.25" in sigmoid.state.to_query()
+    assert sigmoid.replayed.column("psi_left").min() == sigmoid.replayed.column("psi_left").max() == 0.25
+    state, problems = st.beyond_from_query({"mode": "constant", "constant": "0.25"}, library)
+    assert (state.mode, state.constant, problems) == ("constant", 0.25, [])
+    with pytest.raises(ValueError, match="constant"):
+        st.build_replay("squared", "constant", ["left"], "+6", 0.5, 20, "own", 0.5, library=library,
+                        constant=1.5)
 
 
 def test_build_neurons_has_a_row_per_neuron(library):

@@ -223,7 +223,13 @@ def test_a_focus_change_patches_only_the_arena_line_widths(monkeypatch):
 
 
 def _no_extras():
-    return [[], "none", "mean", 0, "none", "right", 8, 0.5, 1]
+    """The lesion, probe and replay controls (explore.EXTRA_CONTROLS) with nothing chosen."""
+    return [[], "none", "mean", 0, "none", "right", 8, 0.5, 1, "none", ["left", "right"], 0.5]
+
+
+def _no_probe():
+    """The lesion and probe controls with nothing chosen (the replay controls follow)."""
+    return _no_extras()[:9]
 
 
 def test_lesions_and_probes_change_the_run_and_are_in_the_url():
@@ -274,6 +280,42 @@ def test_url_lesions_and_probe_restore_the_controls():
     assert find(explore.layout(), "ex-extras").open is False
     _, problems = state.from_query({"probe": "up,spike,1,1,1", "lesions": "blind"})
     assert len(problems) == 2
+
+
+def test_a_replay_of_psi_changes_the_run_and_is_in_the_url():
+    """Explore's replay of ψ: the mean replay holds each light's own mean ψ for the whole run."""
+    squared = ["squared", "squared", 0.5, 20.0, "clock", 1.5, 1.5, 12]
+    intact = update_view(*squared, 0.0, "", *_no_extras())
+    mean = update_view(*squared, 0.0, "", *_no_probe(), "mean", ["left"], None)
+    assert mean["message"] is None
+    assert "replay=mean&replay_sides=left" in mean["query"]
+    assert "ψ replaced by its mean (left side)" in text_of(mean["summary"])
+    psi = [t for t in mean["series"].data if t.name == "ψ (interference)"]
+    assert np.ptp(np.asarray(psi[0].y, dtype=float)) == 0  # the left ψ: one constant
+    assert np.ptp(np.asarray(psi[1].y, dtype=float)) > 0.01  # the right ψ still follows its motor
+    before = next(t for t in intact["arena"].data if t.name == "light 12").x
+    after = next(t for t in mean["arena"].data if t.name == "light 12").x
+    assert not np.allclose(before, after)
+    got, problems = state.from_query(dict(p.split("=") for p in mean["query"][1:].split("&")))
+    assert problems == []
+    assert got.extras.replays()[0].text() == "left,mean"
+    constant = update_view(*squared, 0.0, "", *_no_probe(), "constant", ["left", "right"], 0.25)
+    assert "replay=constant%3A0.25" in constant["query"]
+    page = explore.layout(replay="delayed:0.3", replay_sides="right")
+    assert find(page, "ex-replay-mode").value == "delayed"
+    assert find(page, "ex-replay-value").value == 0.3
+    assert find(page, "ex-replay-sides").value == ["right"]
+
+
+@pytest.mark.parametrize(("replay", "fragment"), [
+    (["constant", ["left"], 1.5], "replay value: a constant ψ lies in [0, 1]"),
+    (["mean", [], None], "replay sides: replay at least one side"),
+    (["echo", ["left"], None], "replay: expected none or one of"),
+])
+def test_bad_replays_are_refused_with_a_message(replay, fragment):
+    out = update_view(*CLOCK, 0.0, "", *_no_probe(), *replay)
+    assert out["arena"] is no_update
+    assert fragment in text_of(out["message"])
 
 
 def test_every_f_names_its_lights_and_t():

@@ -62,6 +62,58 @@ def test_yoked_and_delayed_replays_match_the_reference(kind, how):
     assert np.abs(run.column("psi_left")[0] - own_psi).max() > 1e-3  # a different stimulation
 
 
+@pytest.mark.parametrize("kind", ["sigmoid", "squared", "sinusoidal"])
+def test_mean_and_constant_replays_match_the_reference(kind):
+    """mean: each light's own ψ averaged over its K + 1 samples, held for the whole trial; constant:V: V."""
+    genome = random_genome(37)
+    lights = [LIGHT, (-2.0, 1.0)]
+    cond = Condition(kind, 0.5, 4.0, replays=(Replay.parse("left,mean"), Replay.parse("right,constant:0.3")))
+    run = simulate(genome, lights, cond)
+    for i, light in enumerate(lights):
+        own = reference_trajectory(genome.tau.tolist(), genome.bias.tolist(), genome.weights.tolist(), light,
+                                   kind, 0.5, 4.0)
+        mean = sum(own["psi_left"]) / len(own["psi_left"])
+        ref = reference_trajectory(genome.tau.tolist(), genome.bias.tolist(), genome.weights.tolist(), light,
+                                   kind, 0.5, 4.0, replay={"left": [mean] * 401, "right": [0.3] * 401})
+        for name in kernels.RECORD_COLUMNS:
+            np.testing.assert_allclose(run.column(name)[i], ref[name], rtol=0, atol=1e-7, err_msg=name)
+        assert np.all(run.column("psi_left")[i] == run.column("psi_left")[i][0])
+        assert run.column("psi_left")[i][0] == pytest.approx(mean, abs=1e-12)
+        assert np.all(run.column("psi_right")[i] == 0.3)
+    means = run.column("psi_left")[:, 0]
+    assert abs(means[0] - means[1]) > 1e-6  # each light its own mean
+
+
+def test_a_mean_replay_is_the_mean_of_its_own_light_under_the_conditions_lesions():
+    genome = random_genome(38)
+    cond = Condition("squared", 0.5, 3.0, lesions=frozenset({"environment-right"}))
+    source = simulate(genome, "clock", cond)
+    run = simulate(genome, "clock", cond.with_(replays=(Replay.parse("right,mean"),)))
+    np.testing.assert_allclose(run.column("psi_right")[:, 0], source.column("psi_right").mean(axis=1),
+                               rtol=0, atol=1e-14)
+    np.testing.assert_array_equal(run.column("env_right"), 0.0)
+    lesioned = simulate(genome, "clock", cond.with_(lesions=cond.lesions | {"interference-right"},
+                                                     replays=(Replay.parse("right,mean"),)))
+    assert np.all(lesioned.column("psi_right") == 0)
+
+
+def test_constant_zero_is_the_interference_lesion():
+    genome = random_genome(39)
+    cond = Condition("sinusoidal", 0.5, 3.0)
+    zero = simulate(genome, "clock", cond.with_(replays=(Replay.parse("left,constant:0"),)))
+    lesion = simulate(genome, "clock", cond.with_(lesions=frozenset({"interference-left"})))
+    np.testing.assert_array_equal(zero.data, lesion.data)
+
+
+@pytest.mark.parametrize(("text", "words"), [
+    ("left,mean:2", "takes no value"), ("left,constant", "give the value"), ("left,constant:1.5", "[0, 1]"),
+    ("left,constant:-0.1", "[0, 1]"), ("left,constant:nan", "finite"), ("left,average", "mean or constant:V"),
+])
+def test_bad_mean_and_constant_replays_are_refused(text, words):
+    with pytest.raises(ValueError, match=re.escape(words)):
+        Replay.parse(text)
+
+
 def test_an_interference_lesion_still_zeroes_a_replayed_side():
     genome = random_genome(33)
     cond = Condition("squared", 0.5, 3.0, lesions=frozenset({"interference-left"}),
@@ -117,7 +169,8 @@ def test_bad_neuron_lesions_are_refused(text, words):
 def test_lesion_and_replay_texts_round_trip():
     for text in ("neuron:0=mean", "neuron:9=0.25@5"):
         assert NeuronLesion.parse(text).text() == text
-    for text in ("left,own", "right,yoked:4", "left,yoked:+6", "right,delayed:0.1"):
+    for text in ("left,own", "right,yoked:4", "left,yoked:+6", "right,delayed:0.1", "left,mean",
+                 "right,constant:0.25"):
         assert Replay.parse(text).text() == text
     with pytest.raises(ValueError, match="one replay per side"):
         Condition(replays=(Replay("left", "own"), Replay("left", "delayed", delay=1)))
@@ -140,7 +193,8 @@ def test_replay_and_neuron_tables_on_the_shipped_squared_solution():
     genome = load_genome("data/populations/squared.json")
     cond = Condition("squared", 0.5, 20.0)
     rows = {r["replay"]: r for r in replay_table(genome, cond)}
-    assert list(rows) == ["intact", "own", "yoked +6", "delayed 0.1", "delayed 0.5", "delayed 1"]
+    assert list(rows) == ["intact", "own", "yoked +6", "delayed 0.1", "delayed 0.5", "delayed 1", "mean",
+                          "removed"]
     assert {**rows["own"], "replay": "intact"} == rows["intact"]
     assert rows["intact"]["reached"] == 12
     assert rows["yoked +6"]["reached"] < rows["intact"]["reached"]
@@ -162,3 +216,19 @@ def test_cli_simulate_with_replay_and_neuron_lesions(tmp_path, genome_file):
     assert (frame["psi_left"] == 0).all()
     # the recording is the run without replays and neuron lesions: here, with interference-left
     np.testing.assert_array_equal(frame["psi_right"].to_numpy()[30:], intact["psi_right"].to_numpy()[:-30])
+
+
+def test_cli_simulate_with_mean_and_constant_replays(tmp_path, genome_file, capsys):
+    args = ["simulate", "--genome", str(genome_file), "--light", "1,2", "--interference", "squared",
+            "--lam", "0.5", "--duration", "2", "--out"]
+    assert main([*args, str(tmp_path / "intact.csv")]) == 0
+    assert main([*args, str(tmp_path / "mean.csv"), "--replay", "left,mean", "--replay",
+                 "right,constant:0.2"]) == 0
+    frame, intact = pd.read_csv(tmp_path / "mean.csv"), pd.read_csv(tmp_path / "intact.csv")
+    assert frame["psi_left"].nunique() == 1
+    assert frame["psi_left"].iloc[0] == pytest.approx(intact["psi_left"].mean(), abs=1e-12)
+    assert (frame["psi_right"] == 0.2).all()
+    capsys.readouterr()
+    assert main([*args, str(tmp_path / "bad.csv"), "--replay", "left,constant:7"]) == 2
+    assert capsys.readouterr().err.strip().endswith("replay constant: ψ lies in [0, 1], got 7")
+    assert not (tmp_path / "bad.csv").exists()

@@ -31,10 +31,12 @@ def register(sub) -> None:
                           + ", ".join(LESION_CHOICES) + "; or clamp neuron I's output sigma(y + beta): "
                           "neuron:I=mean (its mean over the intact run), neuron:I=VALUE (0..1), "
                           "optionally @T to clamp from time T on (repeatable, any combination)")
-    sim.add_argument("--replay", action="append", default=[], metavar="SIDE,own|yoked:LIGHT|delayed:DT",
+    sim.add_argument("--replay", action="append", default=[],
+                     metavar="SIDE,own|yoked:LIGHT|delayed:DT|mean|constant:V",
                      help="take that sensor's psi(t) from a recording of the run without replays: own "
                           "(the same light's), yoked:LIGHT (light LIGHT's; yoked:+K the light K places "
-                          "further on), delayed:DT (its own, DT time units late); once per side")
+                          "further on), delayed:DT (its own, DT time units late), mean (its own mean "
+                          "over the trial, held constant), or the constant V in [0, 1]; once per side")
     sim.add_argument("--probe", action="append", default=[], metavar="SIDE,KIND,ONSET,DURATION,AMPLITUDE",
                      help="add a probe stimulus to a sensor, e.g. right,spike-and-plateau,8,0.5,1; "
                           "KIND is spike, plateau, spike-and-plateau or square (repeatable)")

@@ -43,6 +43,21 @@ def test_replay_controls_change_the_run_and_the_url(sbr):
     wait_for(lambda: "delayed 1" in text(sbr, "#by-replayed-title"), timeout=20, what="the same view")
 
 
+def test_mean_and_constant_replays_and_the_mean_reading(sbr):
+    open_page(sbr, "/beyond?solution=squared&mode=mean")
+    wait_for(lambda: "its mean" in text(sbr, "#by-replayed-title"), timeout=20, what="the mean replay")
+    table = counts(sbr)
+    assert table["mean"] == "12 of 12"  # the squared solution needs only the mean of its ψ
+    assert table["removed"] == "3 of 12"
+    assert text(sbr, "#by-reading").startswith("Needs only its mean: yes.")
+    click(sbr, "#by-mode input[value='constant']")
+    set_number(sbr, "#by-constant", 0.2)
+    wait_for(lambda: query(sbr).get("constant") == "0.2", timeout=20, what="the constant in the URL")
+    wait_for(lambda: "constant 0.2" in text(sbr, "#by-replayed-title"), timeout=20, what="the constant title")
+    assert query(sbr)["mode"] == "constant"
+    assert console_errors(sbr) == []
+
+
 def test_neuron_view_lists_every_single_neuron_lesion(sbr):
     open_page(sbr, "/beyond?view=neurons&solution=squared&clamp=0")
     wait_for(lambda: len(counts(sbr)) == 11, timeout=30, what="11 rows")

@@ -49,6 +49,25 @@ def line_12(br):
     return next(t for t in trajectories(br) if t["name"] == "light 12")
 
 
+def test_a_mean_replay_holds_the_left_psi_constant_and_lives_in_the_url(br):
+    open_explore(br, "/explore?solution=squared&interference=squared&lam=0.5&duration=20")
+    wait_for(lambda: left_trace(br, "ψ (interference)"), what="the left ψ")
+    assert np.ptp(left_trace(br, "ψ (interference)")[1]) > 0.01
+    before = line_12(br)["x"]
+    click(br, "#ex-extras summary")
+    choose(br, "ex-replay-mode", "its mean over the trial")
+    wait_for(lambda: query(br).get("replay") == "mean", timeout=20, what="the replay in the URL")
+    wait_for(lambda: np.ptp(left_trace(br, "ψ (interference)")[1]) == 0, timeout=20,
+             what="the left ψ to be one constant")
+    assert line_12(br)["x"] != before
+    assert "ψ replaced by its mean (both sides)" in text(br, "#ex-summary")
+    br.driver.get(br.driver.current_url)  # the URL reproduces the view
+    wait_for(lambda: (left_trace(br, "ψ (interference)")
+                      and np.ptp(left_trace(br, "ψ (interference)")[1]) == 0),
+             timeout=20, what="the same view after a reload")
+    assert console_errors(br) == []
+
+
 def test_a_lesion_blinds_the_left_sensor_changes_the_paths_and_survives_a_reload(br):
     open_explore(br, "/explore?duration=20")
     wait_for(lambda: left_environment(br) and max(left_environment(br)) > 0, what="the left sensor's light")
