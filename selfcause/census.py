@@ -14,6 +14,9 @@ and labelled by these rules (README.md, "What evolution finds"):
 * ``needs-interference-left`` / ``-right``: reaches at least 10 of the 12 clock
   lights intact and at most 6 with that side's interference removed (at the
   evolution T);
+* ``needs-only-mean-left`` / ``-right``: needs-interference-SIDE holds, and with that side's
+  ψ replaced by its own mean over the trial (a constant per light) the run still reaches at
+  least 10 of 12 lights (at the evolution T);
 * ``raised-input-biases``: β₀ and β₁ each at least 1.0 above the ancestor's
   (member 0 of the population the run started from);
 * ``two-orbit-types``: at least 2 lights in each of two different orbit classes
@@ -29,6 +32,8 @@ import os
 import re
 from pathlib import Path
 
+import numpy as np
+
 from .genome import Genome, Population, save_population
 from .orbits import ORBIT_CLASSES
 
@@ -36,6 +41,8 @@ __all__ = [
     "AVOID_SHARE",
     "BIAS_RISE",
     "CENSUS_COLUMNS",
+    "MEAN_COLUMNS",
+    "MEAN_ENOUGH",
     "NEEDS_INTACT",
     "NEEDS_LESIONED",
     "ORBIT_COLUMNS",
@@ -72,6 +79,8 @@ NEEDS_INTACT = 10
 """needs-interference-SIDE: at least this many of 12 lights reached intact ..."""
 NEEDS_LESIONED = 6
 """... and at most this many with that side's interference removed."""
+MEAN_ENOUGH = 10
+"""needs-only-mean-SIDE: with that side's ψ replaced by its mean, at least this many of 12 lights."""
 BIAS_RISE = 1.0
 """raised-input-biases: β₀ and β₁ each at least this far above the ancestor's."""
 TWO_ORBIT_LIGHTS = 2
@@ -82,6 +91,8 @@ LABELS = (
     "avoids-right",
     "needs-interference-left",
     "needs-interference-right",
+    "needs-only-mean-left",
+    "needs-only-mean-right",
     "raised-input-biases",
     "two-orbit-types",
 )
@@ -89,6 +100,23 @@ LABELS = (
 
 ORBIT_COLUMNS = ("orbit_none", "orbit_type1", "orbit_type2", "orbit_backwards")
 """Lights per orbit class 0, 1, 2, 3 (:data:`selfcause.analysis.ORBIT_LABELS`)."""
+
+MEAN_COLUMNS = (
+    "reached_mean_left",
+    "reached_mean_right",
+    "bias_shift_0",
+    "bias_shift_1",
+    "expected_shift_0",
+    "expected_shift_1",
+    "crossings_left",
+    "crossings_right",
+    "ancestor_below_threshold_left",
+    "ancestor_below_threshold_right",
+    "ancestor_crossings_left",
+    "ancestor_crossings_right",
+)
+"""The columns that test whether a run needs only its interference's mean, and the ancestors' orbit
+profiles (after the older columns; see :data:`CENSUS_COLUMNS`)."""
 
 CENSUS_COLUMNS = (
     "condition",
@@ -117,11 +145,23 @@ CENSUS_COLUMNS = (
     "run",
     "ancestor_bias_0",
     "ancestor_bias_1",
+    *MEAN_COLUMNS,
 )
 """The census table's columns, in order. ``run`` is the run folder's name (``SWEEP/RUN`` in a
 sweep); ``ancestor_bias_0``/``_1`` are the ancestor's β₀, β₁ (empty for a run from random), so
 the raised-input-biases rule can be checked from the table alone. ``psi`` is the expression of a
-custom ψ(m) (empty for a built-in interference function)."""
+custom ψ(m) (empty for a built-in interference function).
+
+Then what tests whether a run needs only the mean of its interference: ``reached_mean_SIDE``
+(lights reached at the evolution T with that side's ψ replaced by its mean, the other side
+intact); ``bias_shift_i`` = β_i − the ancestor's β_i; ``expected_shift_i`` = −λ·ω_I·⟨ψ⟩ of that
+side (i = 0 left, 1 right; ⟨ψ⟩ over every sample of the evolution trial on the 12 clock lights,
+intact): the shift of the input bias that would cancel the mean interference the input neuron
+receives. ``crossings_SIDE``: crossings of |m| = 0.5 per time unit over 20 ≤ t ≤ 50 (mean over the
+lights), in the run's own condition; ``ancestor_*``: the ancestor's orbit profile, its member 0's
+share of samples with |m| < 0.5 and crossings per time unit on each side over 20 ≤ t ≤ 50 in the
+ancestral condition (none, λ 0). The ``ancestor_*`` and ``bias_shift_*`` columns are empty for a run
+from random. Tables written before these columns read with them empty (:func:`read_census`)."""
 
 
 class CensusError(ValueError):
@@ -148,9 +188,11 @@ def labels_for(measures, ancestor_bias: tuple[float, float] | None) -> list[str]
     for side in ("left", "right"):
         if getattr(m, f"below_threshold_{side}") >= AVOID_SHARE:
             out.append(f"avoids-{side}")
-    for side in ("left", "right"):
-        if m.reached >= NEEDS_INTACT and getattr(m, f"reached_without_{side}") <= NEEDS_LESIONED:
-            out.append(f"needs-interference-{side}")
+    needs = {side: m.reached >= NEEDS_INTACT and getattr(m, f"reached_without_{side}") <= NEEDS_LESIONED
+             for side in ("left", "right")}
+    out.extend(f"needs-interference-{side}" for side in ("left", "right") if needs[side])
+    out.extend(f"needs-only-mean-{side}" for side in ("left", "right")
+               if needs[side] and getattr(m, f"reached_mean_{side}") >= MEAN_ENOUGH)
     if (
         ancestor_bias is not None
         and m.bias_0 >= ancestor_bias[0] + BIAS_RISE
@@ -200,7 +242,8 @@ def read_census(path: str | os.PathLike):
                 path,
                 dtype={"labels": str},
                 keep_default_na=False,
-                na_values={"fitness": [""], "ancestor_bias_0": [""], "ancestor_bias_1": [""]},
+                na_values={"fitness": [""], "ancestor_bias_0": [""], "ancestor_bias_1": [""],
+                           **{column: [""] for column in MEAN_COLUMNS}},
             )
         )
     except (OSError, ValueError) as exc:
@@ -208,6 +251,9 @@ def read_census(path: str | os.PathLike):
     if "psi" not in frame.columns and "duration" in frame.columns:  # a table written before custom ψ
         frame.insert(list(frame.columns).index("duration") + 1, "psi", "")
     frame["psi"] = frame["psi"].fillna("").astype(str) if "psi" in frame.columns else ""
+    for column in MEAN_COLUMNS:  # a table written before the mean-replay columns
+        if column not in frame.columns:
+            frame[column] = np.nan
     missing = [c for c in CENSUS_COLUMNS if c not in frame.columns]
     if missing:
         raise CensusError(f"{path}: not a census table (no column {missing[0]!r})")

@@ -10,8 +10,9 @@ from pathlib import Path
 
 from .census import ORBIT_COLUMNS, CensusError, condition_name, labels_for, natural_key, row_condition
 from .genome import Genome, load_genome, load_population
+from .params import DEFAULT_PARAMS
 from .sim import Condition
-from .strategies import strategy_measures
+from .strategies import motor_profile, strategy_measures
 
 
 def find_runs(paths: Iterable[str | os.PathLike]) -> tuple[list[Path], list[Path]]:
@@ -82,26 +83,33 @@ def _run_settings(run: Path, best: Genome) -> dict:
 
 
 class _Ancestors:
-    """Ancestor populations, looked up by the digest of their arrays (what a run's checkpoint records)."""
+    """Ancestor populations, looked up by the digest of their arrays (what a run's checkpoint records).
+
+    Each entry is (name, member 0's input biases β₀ β₁, member 0's orbit profile): what the rows of
+    the ancestor's descendants record of it.
+    """
 
     def __init__(self, paths: Iterable[str | os.PathLike]):
         from .evolve import population_digest
 
-        self.by_digest: dict[str, tuple[str, tuple[float, float]]] = {}
-        self.by_file: dict[str, tuple[str, tuple[float, float]]] = {}
+        self.by_digest: dict[str, tuple] = {}
+        self.by_file: dict[str, tuple] = {}
+        self.by_name: dict[str, tuple] = {}
         for path in paths:
             try:
                 population = load_population(path)
             except (OSError, ValueError) as exc:
                 raise CensusError(f"--ancestor: {exc}") from None
             name = str(population.meta.get("name") or Path(path).stem)
-            entry = (name, (float(population[0].bias[0]), float(population[0].bias[1])))
+            first = population[0]
+            entry = (name, (float(first.bias[0]), float(first.bias[1])), motor_profile(first))
             self.by_digest[population_digest(*population.arrays())] = entry
             self.by_file.setdefault(Path(os.fsdecode(path)).name, entry)
+            self.by_name.setdefault(name, entry)
 
-    def lookup(self, run: Path, settings: dict) -> tuple[str, tuple[float, float] | None]:
+    def lookup(self, run: Path, settings: dict) -> tuple:
         if settings.get("from") in (None, "random"):
-            return "random", None
+            return "random", None, None
         digest = settings.get("from_sha256")
         if digest in self.by_digest:
             return self.by_digest[digest]
@@ -111,6 +119,20 @@ class _Ancestors:
             f"{run}: started from {settings.get('from')}, which matches no --ancestor "
             f"file (give the population it started from)"
         )
+
+
+def mean_columns(m, condition: Condition, ancestor_bias, profile) -> dict:
+    """The census's :data:`~selfcause.census.MEAN_COLUMNS` of a row, from its measures, condition and
+    ancestor (None for a run from random)."""
+    gain = condition.lam * DEFAULT_PARAMS.input_weight
+    out = {"reached_mean_left": m.reached_mean_left, "reached_mean_right": m.reached_mean_right,
+           "bias_shift_0": None if ancestor_bias is None else m.bias_0 - ancestor_bias[0],
+           "bias_shift_1": None if ancestor_bias is None else m.bias_1 - ancestor_bias[1],
+           "expected_shift_0": -gain * m.trial_psi_left, "expected_shift_1": -gain * m.trial_psi_right,
+           "crossings_left": m.crossings_left, "crossings_right": m.crossings_right}
+    for name in ("below_threshold_left", "below_threshold_right", "crossings_left", "crossings_right"):
+        out[f"ancestor_{name}"] = None if profile is None else getattr(profile, name)
+    return out
 
 
 def census_rows(
@@ -131,37 +153,45 @@ def census_rows(
         s = _run_settings(run, best)
         found.append((run, best, s, *lookup.lookup(run, s)))
     rows, genomes = [], []
-    for i, (run, best, s, ancestor, ancestor_bias) in enumerate(found):
-        psi = s.get("psi") or ""
-        condition = Condition(s["interference"], float(s["lam"]), float(s["duration"]), psi=psi)
-        m = strategy_measures(best, condition)
+    for i, (run, best, s, ancestor, ancestor_bias, profile) in enumerate(found):
         where = genome_file(i, run) if genome_file else (str(run / "best.json"), 0)
-        row = {
-            "condition": condition_name(s["interference"], s["lam"], condition.psi),
-            **row_condition(s),
-            "psi": condition.psi,
-            "generations": int(s["generations"]),
-            "mutation": float(s["mutation"]),
-            "seed": int(s["seed"]),
-            "ancestor": ancestor,
-            "genome_file": where[0],
-            "genome_index": int(where[1]),
-            "fitness": m.fitness,
-            "reached": m.reached,
-            "reached_without_left": m.reached_without_left,
-            "reached_without_right": m.reached_without_right,
-            "below_threshold_left": m.below_threshold_left,
-            "below_threshold_right": m.below_threshold_right,
-            "psi_left": m.psi_left,
-            "psi_right": m.psi_right,
-            "bias_0": m.bias_0,
-            "bias_1": m.bias_1,
-            "labels": ";".join(labels_for(m, ancestor_bias)),
-            **dict(zip(ORBIT_COLUMNS, m.orbits, strict=True)),
-            "run": run_label(run),
-            "ancestor_bias_0": None if ancestor_bias is None else ancestor_bias[0],
-            "ancestor_bias_1": None if ancestor_bias is None else ancestor_bias[1],
-        }
-        rows.append(row)
+        rows.append(measured_row(best, s, run_label(run), (ancestor, ancestor_bias, profile), where))
         genomes.append(best)
     return rows, genomes
+
+
+def measured_row(best: Genome, s: dict, run: str, ancestor: tuple, where: tuple[str, int]) -> dict:
+    """One census row: ``best`` measured in the condition of the run's settings ``s`` (interference, lam,
+    duration, psi, generations, mutation, seed), named ``run``; ``ancestor`` is (name, β₀ β₁ of its
+    member 0 or None, its orbit profile or None), ``where`` the row's (genome_file, genome_index)."""
+    name, ancestor_bias, profile = ancestor
+    psi = s.get("psi") or ""
+    condition = Condition(s["interference"], float(s["lam"]), float(s["duration"]), psi=psi)
+    m = strategy_measures(best, condition)
+    return {
+        "condition": condition_name(s["interference"], s["lam"], condition.psi),
+        **row_condition(s),
+        "psi": condition.psi,
+        "generations": int(s["generations"]),
+        "mutation": float(s["mutation"]),
+        "seed": int(s["seed"]),
+        "ancestor": name,
+        "genome_file": where[0],
+        "genome_index": int(where[1]),
+        "fitness": m.fitness,
+        "reached": m.reached,
+        "reached_without_left": m.reached_without_left,
+        "reached_without_right": m.reached_without_right,
+        "below_threshold_left": m.below_threshold_left,
+        "below_threshold_right": m.below_threshold_right,
+        "psi_left": m.psi_left,
+        "psi_right": m.psi_right,
+        "bias_0": m.bias_0,
+        "bias_1": m.bias_1,
+        "labels": ";".join(labels_for(m, ancestor_bias)),
+        **dict(zip(ORBIT_COLUMNS, m.orbits, strict=True)),
+        "run": run,
+        "ancestor_bias_0": None if ancestor_bias is None else ancestor_bias[0],
+        "ancestor_bias_1": None if ancestor_bias is None else ancestor_bias[1],
+        **mean_columns(m, condition, ancestor_bias, profile),
+    }

@@ -1,8 +1,10 @@
 """Strategy measures: what one evolved genome does in its own condition (the census's columns).
 
 strategy_measures(genome, condition) runs the genome intact, without each side's
-interference and to t = 50, and returns a StrategyMeasures; the functions it
-is made of read one measure from one run.
+interference, with each side's ψ replaced by its mean, and to t = 50, and returns a
+StrategyMeasures; motor_profile(genome) is an ancestor's orbit profile (how often its motors
+sit below the sigmoid's threshold, and how often they cross it); the functions they are made
+of read one measure from one run.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import numpy as np
 from .orbits import ORBIT_CLASSES as ORBIT_CLASSES
 from .orbits import orbit_types
 from .params import DEFAULT_PARAMS
-from .sim import Condition, Trajectories, simulate
+from .sim import Condition, Replay, Trajectories, simulate
 from .windows import RAINCLOUD_WINDOW, REACH_THRESHOLD, samples_within
 
 STRATEGY_WINDOW = RAINCLOUD_WINDOW
@@ -45,6 +47,28 @@ class StrategyMeasures:
     orbits: tuple[int, int, int, int]
     bias_0: float
     bias_1: float
+    reached_mean_left: int = 0
+    """Lights reached (at the condition's T) with the left ψ replaced by its mean over the trial."""
+    reached_mean_right: int = 0
+    trial_psi_left: float = 0.0
+    """Mean ψ on the left over the whole evolution trial (every sample, 12 clock lights, intact)."""
+    trial_psi_right: float = 0.0
+    crossings_left: float = 0.0
+    """Crossings of |m| = 0.5 by the left motor per time unit over :data:`STRATEGY_WINDOW` (mean over
+    the lights)."""
+    crossings_right: float = 0.0
+
+
+@dataclass(frozen=True)
+class MotorProfile:
+    """An ancestor's orbit profile: per side, the share of 20 ≤ t ≤ 50 samples with |m| < 0.5
+    (pooled over the 12 clock lights) and the crossings of |m| = 0.5 per time unit (mean over lights),
+    in the condition it evolved in (none, λ 0 for the paper's ancestor)."""
+
+    below_threshold_left: float
+    below_threshold_right: float
+    crossings_left: float
+    crossings_right: float
 
 
 def lights_reached(run: Trajectories, threshold: float = REACH_THRESHOLD) -> int:
@@ -66,6 +90,30 @@ def mean_psi(run: Trajectories, side: str, window=STRATEGY_WINDOW) -> float:
     return float(run.column(f"psi_{side}")[:, mask].mean())
 
 
+def threshold_crossings(run: Trajectories, side: str, window=STRATEGY_WINDOW,
+                        threshold: float = THRESHOLD) -> float:
+    """Crossings of |m| = threshold by ``side``'s motor per time unit within ``window``, mean over lights.
+
+    A crossing is a change of the sign of |m| − threshold between two consecutive samples (a sample
+    exactly at the threshold counts as above it).
+    """
+    mask = samples_within(run, window)
+    above = np.abs(run.column(f"motor_{side}")[:, mask]) >= threshold
+    changes = np.count_nonzero(above[:, 1:] != above[:, :-1], axis=1)
+    span = float(run.t[mask][-1] - run.t[mask][0])
+    return float(changes.mean() / span) if span > 0 else 0.0
+
+
+def motor_profile(genome, condition: Condition | None = None) -> MotorProfile:
+    """The orbit profile of ``genome`` on the 12 clock lights to t = 50 in ``condition`` (default: the
+    paper's ancestral condition, none with λ 0); see :class:`MotorProfile`."""
+    base = (condition or Condition("none", 0.0)).with_(lesions=frozenset(), probes=(), replays=(),
+                                                       duration=STRATEGY_WINDOW[1])
+    run = simulate(genome, "clock", base)
+    return MotorProfile(below_threshold_share(run, "left"), below_threshold_share(run, "right"),
+                        threshold_crossings(run, "left"), threshold_crossings(run, "right"))
+
+
 def orbit_counts(run: Trajectories) -> tuple[int, int, int, int]:
     """Lights of a run in each orbit class, in the order (no orbit, Type 1, Type 2, circling backwards)."""
     types = orbit_types(run)
@@ -75,14 +123,17 @@ def orbit_counts(run: Trajectories) -> tuple[int, int, int, int]:
 def strategy_measures(genome, condition: Condition) -> StrategyMeasures:
     """Every census measure of ``genome`` in ``condition`` (its own: the one it evolved in).
 
-    Three runs on the 12 clock lights at the condition's T (intact, without the
-    left interference, without the right) give the lights reached; one intact run
-    to t = 50 gives the motor shares, mean ψ and orbit classes.
+    Five runs on the 12 clock lights at the condition's T (intact, without the
+    left interference, without the right, and with each side's ψ replaced by its
+    mean) give the lights reached and the mean ψ over the trial; one intact run
+    to t = 50 gives the motor shares and crossings, mean ψ and orbit classes.
     """
-    base = condition.with_(lesions=frozenset(), probes=())
+    base = condition.with_(lesions=frozenset(), probes=(), replays=())
     intact = simulate(genome, "clock", base)
     no_left = simulate(genome, "clock", base.with_(lesions=frozenset({"interference-left"})))
     no_right = simulate(genome, "clock", base.with_(lesions=frozenset({"interference-right"})))
+    mean_left = simulate(genome, "clock", base.with_(replays=(Replay("left", "mean"),)))
+    mean_right = simulate(genome, "clock", base.with_(replays=(Replay("right", "mean"),)))
     long = simulate(genome, "clock", base.with_(duration=STRATEGY_WINDOW[1]))
     bias = np.asarray(genome.bias, dtype=float)
     return StrategyMeasures(
@@ -91,4 +142,8 @@ def strategy_measures(genome, condition: Condition) -> StrategyMeasures:
         below_threshold_left=below_threshold_share(long, "left"),
         below_threshold_right=below_threshold_share(long, "right"),
         psi_left=mean_psi(long, "left"), psi_right=mean_psi(long, "right"),
-        orbits=orbit_counts(long), bias_0=float(bias[0]), bias_1=float(bias[1]))
+        orbits=orbit_counts(long), bias_0=float(bias[0]), bias_1=float(bias[1]),
+        reached_mean_left=lights_reached(mean_left), reached_mean_right=lights_reached(mean_right),
+        trial_psi_left=float(intact.column("psi_left").mean()),
+        trial_psi_right=float(intact.column("psi_right").mean()),
+        crossings_left=threshold_crossings(long, "left"), crossings_right=threshold_crossings(long, "right"))

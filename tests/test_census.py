@@ -12,6 +12,7 @@ import pytest
 
 from selfcause.census import (
     CENSUS_COLUMNS,
+    LABELS,
     census_rows,
     label_counts,
     labels_for,
@@ -22,7 +23,7 @@ from selfcause.evolve import EvolveConfig, evolve
 from selfcause.genome import Genome, load_genome, load_population
 from selfcause.kernels import RECORD_COLUMNS
 from selfcause.library import Library
-from selfcause.sim import Condition, Trajectories
+from selfcause.sim import Condition, Trajectories, simulate
 from selfcause.strategies import (
     StrategyMeasures,
     below_threshold_share,
@@ -123,7 +124,6 @@ def test_a_genome_with_no_weights_stands_still_and_avoids_on_both_sides():
 
 
 def test_measures_of_the_shipped_squared_solution_match_its_lesion_runs():
-    from selfcause.sim import simulate
 
     genome = load_genome(ROOT / "data" / "populations" / "squared.json")
     condition = Condition("squared", 0.5, 20.0)
@@ -170,6 +170,13 @@ def measures(**changes) -> StrategyMeasures:
         ({"orbits": (0, 2, 0, 10)}, ["two-orbit-types"]),
         ({"orbits": (9, 1, 2, 0)}, []),
         ({"orbits": (2, 10, 0, 0)}, []),  # "no orbit" is not an orbit class
+        ({"reached_without_left": 6, "reached_mean_left": 10},
+         ["needs-interference-left", "needs-only-mean-left"]),
+        ({"reached_without_left": 6, "reached_mean_left": 9}, ["needs-interference-left"]),
+        ({"reached_without_left": 7, "reached_mean_left": 12}, []),  # needs-only-mean needs needs-...
+        ({"reached_without_left": 0, "reached_without_right": 0, "reached_mean_left": 12,
+          "reached_mean_right": 11}, ["needs-interference-left", "needs-interference-right",
+                                      "needs-only-mean-left", "needs-only-mean-right"]),
     ],
 )
 def test_labels_follow_the_readme_rules(changes, expected):
@@ -239,6 +246,7 @@ def test_census_command_classifies_each_run_in_its_own_condition(small_sweep, tm
         assert float(row["below_threshold_left"]) == m.below_threshold_left
         bias = None if row["ancestor"] == "random" else ancestor_bias
         assert row["labels"] == ";".join(labels_for(m, bias))
+        _check_mean_columns(row, best, condition, bias)
     # the exhibits are library solutions, in their own condition
     frame = read_census(out)
     text = report.read_text()
@@ -248,6 +256,34 @@ def test_census_command_classifies_each_run_in_its_own_condition(small_sweep, tm
     assert sorted(p.stem for p in shown.glob("*.json")) == sorted(
         f"{e['condition']}-{e['label']}" for e in exhibits(frame)
     )
+
+
+def _check_mean_columns(row, best, condition, ancestor_bias):
+    """The mean-replay columns recomputed here from their definitions (README, 'What evolution finds')."""
+    from selfcause.sim import Replay
+    from selfcause.strategies import motor_profile
+
+    for side in ("left", "right"):
+        run = simulate(best, "clock", condition.with_(replays=(Replay(side, "mean"),)))
+        assert int(row[f"reached_mean_{side}"]) == int((run.final_distance < 0.5).sum())
+    intact = simulate(best, "clock", condition)
+    for i, side in enumerate(("left", "right")):
+        expected = -condition.lam * 5.0 * intact.column(f"psi_{side}").mean()
+        assert float(row[f"expected_shift_{i}"]) == pytest.approx(expected, abs=1e-12)
+        if ancestor_bias is None:
+            assert row[f"bias_shift_{i}"] == ""
+        else:
+            assert float(row[f"bias_shift_{i}"]) == pytest.approx(best.bias[i] - ancestor_bias[i], abs=1e-12)
+        long = simulate(best, "clock", condition.with_(duration=50.0))
+        motor = np.abs(long.column(f"motor_{side}")[:, 2000:5001]) >= 0.5
+        crossings = np.mean([np.count_nonzero(np.diff(light.astype(int))) for light in motor]) / 30.0
+        assert float(row[f"crossings_{side}"]) == pytest.approx(crossings, abs=1e-12)
+    if ancestor_bias is None:
+        assert row["ancestor_crossings_left"] == ""
+    else:
+        profile = motor_profile(load_genome(ANCESTOR))
+        assert float(row["ancestor_crossings_left"]) == profile.crossings_left
+        assert float(row["ancestor_below_threshold_right"]) == profile.below_threshold_right
 
 
 def test_census_parquet_equals_csv(small_sweep, tmp_path):
@@ -298,7 +334,7 @@ def test_label_counts_list_every_label_for_every_condition(small_sweep):
 
     counts = label_counts(pd.DataFrame(rows))
     assert {c["condition"] for c in counts} == {"ancestor", "sigmoid", "squared"}
-    assert len(counts) == 3 * 6
+    assert len(counts) == 3 * len(LABELS)
     assert all(c["total"] == 1 for c in counts)
 
 
@@ -403,3 +439,29 @@ def test_a_table_written_before_custom_psi_reads_with_an_empty_psi(tmp_path):
     frame = read_census(path)
     assert list(frame.columns) == list(CENSUS_COLUMNS)
     assert set(frame["psi"]) == {""}
+
+
+def test_a_census_recomputed_from_its_own_table_is_the_same_table(small_sweep, tmp_path):
+    """--recompute measures every row again from its genome: a fresh census comes out identical."""
+    first, genomes = tmp_path / "census.csv", tmp_path / "genomes.json"
+    assert run_cli(small_sweep, "--out", first, "--genomes", genomes).returncode == 0
+    again = tmp_path / "again.csv"
+    result = run_cli("--recompute", first, "--out", again)
+    assert result.returncode == 0, result.stderr
+    assert "3 of 3 keeping every column they had" in result.stderr
+    assert again.read_text() == first.read_text()
+    # a table whose row names an ancestor nobody gave: one line, nothing written
+    frame = read_census(first)
+    frame.loc[1, "ancestor"] = "somebody-else"
+    frame.to_csv(tmp_path / "other.csv", index=False)
+    bad = run_cli("--recompute", tmp_path / "other.csv", "--out", tmp_path / "never.csv")
+    assert bad.returncode == 2
+    assert bad.stderr.count("\n") == 1
+    assert "'somebody-else' is none of the --ancestor files" in bad.stderr
+    assert not (tmp_path / "never.csv").exists()
+    frame = read_census(first)
+    frame.loc[0, "genome_file"] = "../../etc/genomes.json"
+    frame.to_csv(tmp_path / "escape.csv", index=False)
+    bad = run_cli("--recompute", tmp_path / "escape.csv", "--out", tmp_path / "never.csv")
+    assert bad.returncode == 2
+    assert "is not inside" in bad.stderr

@@ -12,12 +12,15 @@ import pytest
 
 from selfcause.analysis import orbit_types
 from selfcause.genome import load_genome, load_population
-from selfcause.sim import Condition, simulate
+from selfcause.sim import Condition, Replay, simulate
 
 ROOT = Path(__file__).resolve().parent.parent
 CENSUS = ROOT / "data" / "census"
+MAYBE_EMPTY = ("ancestor_bias_0", "ancestor_bias_1", "bias_shift_0", "bias_shift_1",
+               "ancestor_below_threshold_left", "ancestor_below_threshold_right", "ancestor_crossings_left",
+               "ancestor_crossings_right")
 TABLE = pd.read_csv(CENSUS / "census.csv", dtype={"labels": str}, keep_default_na=False,
-                    na_values={"ancestor_bias_0": [""], "ancestor_bias_1": [""]})
+                    na_values={c: [""] for c in MAYBE_EMPTY})
 
 
 def recompute(row) -> dict:
@@ -42,13 +45,24 @@ def recompute(row) -> dict:
     types = orbit_types(long)
     for code, name in enumerate(("orbit_none", "orbit_type1", "orbit_type2", "orbit_backwards")):
         out[name] = int(np.sum(types == code))
+    # the mean replay, built here light by light as a constant ψ: each light its own mean
+    run = simulate(genome, "clock", own)
+    for i, side in enumerate(("left", "right")):
+        means = run.column(f"psi_{side}").mean(axis=1)
+        ends = [simulate(genome, [light], own.with_(replays=(Replay(side, "constant", value=float(v)),)))
+                .final_distance[0] for light, v in zip(run.lights, means, strict=True)]
+        out[f"reached_mean_{side}"] = int(np.sum(np.array(ends) < 0.5))
+        out[f"expected_shift_{i}"] = -float(row["lam"]) * 5.0 * float(run.column(f"psi_{side}").mean())
+        above = np.abs(long.column(f"motor_{side}")[:, window]) >= 0.5
+        out[f"crossings_{side}"] = float(np.mean(np.sum(above[:, 1:] != above[:, :-1], axis=1)) / 30.0)
     return out
 
 
 def labels(m: dict, ancestor_bias) -> list[str]:
     out = [f"avoids-{s}" for s in ("left", "right") if m[f"below_threshold_{s}"] >= 0.99]
-    out += [f"needs-interference-{s}" for s in ("left", "right")
-            if m["reached"] >= 10 and m[f"reached_without_{s}"] <= 6]
+    needs = [s for s in ("left", "right") if m["reached"] >= 10 and m[f"reached_without_{s}"] <= 6]
+    out += [f"needs-interference-{s}" for s in needs]
+    out += [f"needs-only-mean-{s}" for s in needs if m[f"reached_mean_{s}"] >= 10]
     raised = ancestor_bias is not None and all(m[f"bias_{i}"] >= ancestor_bias[i] + 1.0 for i in (0, 1))
     if raised:
         out.append("raised-input-biases")
@@ -78,6 +92,11 @@ def test_each_row_recomputes_from_its_genome(index):
         assert float(row[key]) == pytest.approx(value, rel=1e-9, abs=1e-12), key
     ancestor = None if row["ancestor"] == "random" else (row["ancestor_bias_0"], row["ancestor_bias_1"])
     assert row["labels"] == ";".join(labels(m, ancestor))
+    for i in (0, 1):
+        if ancestor is None:
+            assert np.isnan(row[f"bias_shift_{i}"])
+        else:
+            assert row[f"bias_shift_{i}"] == pytest.approx(row[f"bias_{i}"] - ancestor[i], abs=1e-12)
 
 
 def test_the_ancestor_biases_are_those_of_the_start_populations():
@@ -87,12 +106,34 @@ def test_the_ancestor_biases_are_those_of_the_start_populations():
     assert np.allclose(from_shipped["ancestor_bias_1"], shipped.bias[1], rtol=0, atol=0)
 
 
+def test_every_row_records_its_ancestors_orbit_profile():
+    """The ancestor's profile: member 0 of its population on the 12 clock lights, none with λ 0,
+    20 ≤ t ≤ 50."""
+    starts = {"ancestor": load_population(ROOT / "data" / "populations" / "ancestor.json")[0]}
+    for row in TABLE[TABLE["condition"] == "ancestor"].itertuples():
+        starts[f"none-lam0-T10-seed{row.seed}"] = load_genome(CENSUS / row.genome_file, int(row.genome_index))
+    for name, genome in starts.items():
+        rows = TABLE[TABLE["ancestor"] == name]
+        if rows.empty:
+            continue
+        run = simulate(genome, "clock", Condition("none", 0.0, 50.0))
+        window = (run.t >= 20 - 1e-9) & (run.t <= 50 + 1e-9)
+        for side in ("left", "right"):
+            motor = np.abs(run.column(f"motor_{side}")[:, window])
+            below = float(np.mean(motor < 0.5))
+            crossings = float(np.mean(np.sum((motor[:, 1:] >= 0.5) != (motor[:, :-1] >= 0.5), axis=1)) / 30)
+            assert np.allclose(rows[f"ancestor_below_threshold_{side}"], below, rtol=0, atol=1e-15), name
+            assert np.allclose(rows[f"ancestor_crossings_{side}"], crossings, rtol=0, atol=1e-12), name
+    assert TABLE[TABLE["ancestor"] == "random"]["ancestor_crossings_left"].isna().all()
+
+
 def test_every_earned_label_has_its_fittest_run_as_an_exhibit():
     files = {p.stem: load_population(p) for p in (CENSUS / "exhibits").glob("*.json")}
     expected = set()
     for condition, part in TABLE.groupby("condition"):
         for label in ("avoids-left", "avoids-right", "needs-interference-left", "needs-interference-right",
-                      "raised-input-biases", "two-orbit-types"):
+                      "needs-only-mean-left", "needs-only-mean-right", "raised-input-biases",
+                      "two-orbit-types"):
             earning = part[part["labels"].map(lambda t, lab=label: lab in t.split(";"))]
             if earning.empty:
                 continue

@@ -1,7 +1,8 @@
 """The `selfcause census` command.
 
 selfcause census RUNS... --out FILE.csv|FILE.parquet [--ancestor POPULATION.json ...]
-                 [--genomes POPULATION.json] [--exhibits DIR]
+                 [--genomes POPULATION.json] [--exhibits DIR] [--findings FILE.md]
+selfcause census --recompute TABLE.csv --out FILE.csv|FILE.parquet [--ancestor ...] [...]
 """
 
 from __future__ import annotations
@@ -25,9 +26,16 @@ def register(sub) -> None:
     )
     p.add_argument(
         "runs",
-        nargs="+",
+        nargs="*",
         metavar="RUN",
         help="a run folder, or a sweep folder whose finished runs/* are all taken",
+    )
+    p.add_argument(
+        "--recompute",
+        metavar="TABLE.csv",
+        help="instead of run folders, measure every row of this census table again from its own genome "
+        "(genome_file beside the table) in its own condition, and say how many rows kept every "
+        "column they had; ancestors evolved in the same census are found by their rows",
     )
     p.add_argument(
         "--out",
@@ -82,22 +90,27 @@ def cmd_census(args) -> None:
     if args.genomes is not None and not args.genomes.endswith(".json"):
         raise UsageError(f"--genomes: expected a .json file, got {args.genomes!r}")
     ancestors = args.ancestor or [str(shipped_data_dir() / "ancestor.json")]
-    runs, unfinished = find_runs(args.runs)
-    if not runs:
-        raise UsageError("no finished run in " + ", ".join(args.runs))
+    if args.recompute is not None:
+        rows, genomes, note = _recomputed(args, ancestors, out_dir)
+    else:
+        if not args.runs:
+            raise UsageError("give run or sweep folders, or --recompute TABLE.csv")
+        runs, unfinished = find_runs(args.runs)
+        if not runs:
+            raise UsageError("no finished run in " + ", ".join(args.runs))
 
-    def where(i, run):
-        if args.genomes is not None:
-            return os.path.relpath(absolute(args.genomes), out_dir), i
-        return os.path.relpath(absolute(run / "best.json"), out_dir), 0
+        def where(i, run):
+            if args.genomes is not None:
+                return os.path.relpath(absolute(args.genomes), out_dir), i
+            return os.path.relpath(absolute(run / "best.json"), out_dir), 0
 
-    rows, genomes = census_rows(runs, ancestors, genome_file=where)
+        rows, genomes = census_rows(runs, ancestors, genome_file=where)
+        note = f" (skipped {len(unfinished)} unfinished)" if unfinished else ""
     if args.genomes is not None:
         write_genomes(genomes, rows, args.genomes)
     write_census(rows, out)
     labelled = sum(bool(r["labels"]) for r in rows)
-    skipped = f" (skipped {len(unfinished)} unfinished)" if unfinished else ""
-    print(f"wrote {out}: {len(rows)} runs{skipped}, {labelled} with at least one label", file=sys.stderr)
+    print(f"wrote {out}: {len(rows)} runs{note}, {labelled} with at least one label", file=sys.stderr)
     if args.exhibits is not None:
         written = write_exhibits(read_census(out), out_dir, args.exhibits)
         print(f"wrote {len(written)} exhibits into {args.exhibits}", file=sys.stderr)
@@ -107,3 +120,23 @@ def cmd_census(args) -> None:
 
         write_text_atomic(args.findings, findings(read_census(out)))
         print(f"wrote {args.findings}", file=sys.stderr)
+
+
+def _recomputed(args, ancestors, out_dir) -> tuple[list, list, str]:
+    """The rows of --recompute's table measured again; genome files are rewritten relative to --out."""
+    from ..census_recompute import recompute_rows
+    from ..paths import absolute
+
+    if args.runs:
+        raise UsageError("--recompute: give the table alone, without run folders")
+    table = absolute(args.recompute)
+    if not table.is_file():
+        raise UsageError(f"--recompute: {args.recompute}: no such file")
+    rows, genomes, same = recompute_rows(table, ancestors)
+    for i, row in enumerate(rows):
+        if args.genomes is not None:
+            row["genome_file"], row["genome_index"] = os.path.relpath(absolute(args.genomes), out_dir), i
+        else:
+            row["genome_file"] = os.path.relpath(table.parent / row["genome_file"], out_dir)
+    kept = f"{same} of {len(rows)} keeping every column they had"
+    return rows, genomes, f" recomputed from {args.recompute}, {kept}"
