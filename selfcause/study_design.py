@@ -71,8 +71,8 @@ SLUG = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
 OPTIMIZERS = ("microbial", "cmaes")
 PROFILE_FIELDS = ("below_threshold_left", "below_threshold_right", "crossings_left", "crossings_right")
 """What a ``choose`` rule can sort ancestors by (:class:`selfcause.strategies.MotorProfile`)."""
-CELL_KEYS = frozenset({"cell", "hypotheses", "interference", "lam", "duration", "generations", "seeds", "from",
-                       "mutation", "optimizer", "psi", "extends", "from_cell", "choose"})
+CELL_KEYS = frozenset({"cell", "hypotheses", "interference", "lam", "duration", "generations", "seeds",
+                       "from", "mutation", "optimizer", "psi", "extends", "from_cell", "choose"})
 DEFAULT_KEYS = CELL_KEYS - {"cell", "hypotheses", "extends", "from_cell", "choose"}
 STUDY_KEYS = frozenset({"name", "title", "reuse"})
 HYPOTHESIS_KEYS = frozenset({"claim", "kind", "label", "condition", "baseline", "treatment", "conditions",
@@ -252,7 +252,8 @@ def _seeds(where: _Where, at, value) -> tuple[int, ...]:
             else:
                 seeds = [int(p) for p in text.split(",") if p.strip()]
         except ValueError:
-            raise where.error(at, f"expected A..B, 'A,B,C' or a list of integers, got {text[:40]!r}") from None
+            raise where.error(at, f"expected A..B, 'A,B,C' or a list of integers, "
+                                  f"got {text[:40]!r}") from None
     else:
         raise where.error(at, f"expected A..B, 'A,B,C' or a list of integers, got {value!r}")
     if not seeds or len(seeds) > MAX_SEEDS:
@@ -389,6 +390,10 @@ def _check_links(where: _Where, cells: dict) -> None:
             target = getattr(cell, name)
             if target is not None and target not in cells:
                 raise where.error(("cells", cell.key, name), f"no cell {target!r} in this study")
+    for cell in cells.values():
+        if cell.from_cell is not None and cells[cell.from_cell].from_cell is not None:
+            raise where.error(("cells", cell.key, "from_cell"), "choose among a cell of fixed runs, not "
+                                                                "among chosen runs' descendants")
     for cell in cells.values():  # no cell may depend on itself, through any chain
         seen, current = {cell.key}, cell
         while (nxt := current.extends or current.from_cell) is not None:
@@ -441,7 +446,8 @@ def load_design(path: str | os.PathLike) -> StudyDesign:
     study = data.get("study", {})
     for name in study:
         if name not in STUDY_KEYS:
-            raise where.error(("study", name), f"unknown setting; expected one of {', '.join(sorted(STUDY_KEYS))}")
+            raise where.error(("study", name), f"unknown setting; expected one of "
+                                               f"{', '.join(sorted(STUDY_KEYS))}")
     name = _slug(where, ("study", "name"), study.get("name", path.stem))
     defaults = data.get("defaults", {})
     for key in defaults:
