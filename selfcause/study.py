@@ -8,9 +8,10 @@
 The design (:mod:`selfcause.study_design`) lists cells, each a set of ``selfcause evolve`` runs. They
 run into ``RUNS/cells/CELL/runs/RUN/`` (``RUNS`` is ``$SELFCAUSE_HOME/studies/NAME`` unless given),
 every one exactly the folder ``selfcause evolve`` writes with the same settings, on a Dask
-LocalCluster or a running scheduler, as a sweep's do (:func:`selfcause.sweep.open_client`). A cell
-runs as soon as what it needs has finished: a cell that extends another's runs when those runs are
-done, a cell started from chosen runs when it can choose them. A run that a ``reuse`` sweep holds
+LocalCluster or a running scheduler, as a sweep's do (:func:`selfcause.sweep.open_client`); the runs
+of a cell that others wait for go first. A cell runs as soon as what it needs has finished: a cell
+that extends another's runs when those runs are done, a cell started from chosen runs when it can
+choose them. A run that a ``reuse`` sweep holds
 already, finished and with the very settings (its checkpoint's record equals the one this run would
 write), is used where it is, not redone. Running the study again resumes it: finished runs are
 skipped, unfinished ones continue from their checkpoints.
@@ -237,15 +238,22 @@ def write_study_file(runs_dir: str, design: StudyDesign) -> None:
     write_bytes_atomic(path, (json.dumps(record, indent=1) + "\n").encode("utf-8"))
 
 
-def _submit(client, run: StudyRun, threads: int, stop: str, token: str):
+def dependents(design: StudyDesign, key: str) -> int:
+    """How many cells wait, directly or through others, for cell ``key``: its runs go first."""
+    direct = [c.key for c in design.cells if _needs(c) == key]
+    return len(direct) + sum(dependents(design, d) for d in direct)
+
+
+def _submit(client, run: StudyRun, threads: int, stop: str, token: str, priority: int = 0):
     from .study_run import extend_one
 
     folder = str(Path(run.folder).parent.parent)
     if run.source is not None:
         return client.submit(extend_one, run.source, folder, run.name, run.spec.generations, threads, stop,
-                             key=f"selfcause-extend-{run.cell}-{run.name}-{token}", pure=False)
+                             key=f"selfcause-extend-{run.cell}-{run.name}-{token}", pure=False,
+                             priority=priority)
     return client.submit(run_one, run.spec, folder, threads, stop,
-                         key=f"selfcause-run-{run.cell}-{run.name}-{token}", pure=False)
+                         key=f"selfcause-run-{run.cell}-{run.name}-{token}", pure=False, priority=priority)
 
 
 def _one_line_failure(run: StudyRun) -> str | None:
@@ -309,7 +317,8 @@ def run_study(design: StudyDesign, out_dir: str | os.PathLike | None = None,
                         say(f"cell {part.key} ({part.label}): {len(part.runs)} runs, {reused} reused, "
                             f"{len(part.runs) - len(todo) - reused} done before, {len(todo)} to run")
                         for run in todo:
-                            future = _submit(client, run, threads_per_worker, stop.name, token)
+                            future = _submit(client, run, threads_per_worker, stop.name, token,
+                                             dependents(design, cell.key))
                             futures[future] = run
                             new.append(future)
                     if finished(cell.key) and cell.from_cell is None:
