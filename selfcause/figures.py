@@ -33,6 +33,7 @@ from .figures_style import (
     FONT,
     LIGHT_COLOURS,
     MOTOR_COLOURS,
+    NO_TEMPLATE,
     SENSOR_COLOURS,
     PlainArray,
     _axis,
@@ -321,7 +322,7 @@ def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: 
         })
 
     layout = {
-        "template": "plotly_white", "font": FONT,
+        "template": NO_TEMPLATE, "font": FONT,
         "margin": {"l": 60, "r": 10, "t": 10, "b": 50}, "showlegend": False,
         "xaxis": _axis("x", range=[x0, x1], constrain="domain", zeroline=False),
         "yaxis": _axis("y", range=[y0, y1], scaleanchor="x", scaleratio=1, constrain="domain",
@@ -448,7 +449,7 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
     })
 
     layout = {
-        "template": "plotly_white", "font": FONT,
+        "template": NO_TEMPLATE, "font": FONT,
         "margin": {"l": 80, "r": 10, "t": 80, "b": 55},
         "xaxis": _axis("time (model units)", range=[0, t_end], anchor="y4"),
         "legend": {"orientation": "h", "x": 0, "y": 1.0, "yanchor": "bottom", "font": {"size": 14},

@@ -11,7 +11,7 @@ import math
 import numpy as np
 import plotly.graph_objects as go
 
-from .figures_style import FONT, _axis, _figure, neuron_label
+from .figures_style import FONT, NO_TEMPLATE, _axis, _figure, neuron_label
 from .params import DEFAULT_PARAMS, N_NEURONS, ModelParams
 
 
@@ -74,7 +74,7 @@ def interference_figure(lam: float = 0.5, s: float = 0.0, params: ModelParams = 
          "name": "s′(t)", "line": {"color": "#1f77b4", "width": 3}, "xaxis": "x2", "yaxis": "y2"},
     ]
     layout = {
-        "template": "plotly_white", "font": FONT, "margin": {"l": 70, "r": 20, "t": 75, "b": 55},
+        "template": NO_TEMPLATE, "font": FONT, "margin": {"l": 70, "r": 20, "t": 75, "b": 55},
         "xaxis": _axis("motor activity m", domain=[0, 0.44], range=[-1, 1]),
         "yaxis": _axis("ψ (dotted), s′ (solid)", range=[-0.05, 1.05]),
         "xaxis2": _axis("time (model units)", domain=[0.56, 1], anchor="y2"),
@@ -129,7 +129,7 @@ def robot_figure(params: ModelParams = DEFAULT_PARAMS) -> go.Figure:
     annotations.append({"x": 0, "y": -r - 0.05, "text": f"radius r = {r:g}", "showarrow": False,
                         "yanchor": "top", "font": {"size": 14}})
     layout = {
-        "template": "plotly_white", "font": FONT, "margin": {"l": 10, "r": 10, "t": 10, "b": 10},
+        "template": NO_TEMPLATE, "font": FONT, "margin": {"l": 10, "r": 10, "t": 10, "b": 10},
         "xaxis": {"range": [-0.75, 0.75], "visible": False},
         "yaxis": {"range": [-0.5, 0.75], "visible": False, "scaleanchor": "x", "scaleratio": 1},
         "shapes": shapes, "annotations": annotations, "showlegend": False, "dragmode": False,
@@ -156,7 +156,7 @@ def genome_figure(genome) -> go.Figure:
     ]
     ticks = {"tickfont": {"size": 13}}
     layout = {
-        "template": "plotly_white", "font": FONT, "showlegend": False,
+        "template": NO_TEMPLATE, "font": FONT, "showlegend": False,
         "margin": {"l": 90, "r": 20, "t": 40, "b": 70},
         "xaxis": _axis("from neuron j", domain=[0, 0.46], tickangle=-45, type="category", **ticks),
         "yaxis": _axis("to neuron i", autorange="reversed", type="category", **ticks),

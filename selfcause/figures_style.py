@@ -32,6 +32,10 @@ SENSOR_COLOURS = {"env": "#1f77b4", "psi": "#ff7f0e", "input": "#000000"}
 MOTOR_COLOURS = {"left": "#9467bd", "right": "#2ca02c", "net": "#888888"}
 FONT = {"size": 16, "family": "Arial, Helvetica, sans-serif", "color": "#111111"}
 _GRID = "#dddddd"
+NO_TEMPLATE: dict = {}
+"""A figure's ``layout.template``: none, the look is set here property by property. Not a template's name:
+plotly.js knows no names (it showed such figures without one), and a name in a figure built
+unvalidated stays a string that plotly.py then fails on when the figure is printed, saved or shown."""
 _VALIDATE = False
 """Check every property against plotly's schema when building (slow; the tests switch it on)."""
 

@@ -6,6 +6,7 @@ import base64
 import json
 import math
 import re
+from pathlib import Path
 
 import numpy as np
 import plotly.graph_objects as go
@@ -396,3 +397,27 @@ def test_every_figure_passes_plotly_validation(monkeypatch, run, genome):
         figures.genome_figure(genome),
     ]
     assert all(isinstance(f, go.Figure) and f.data for f in built)
+
+
+def test_library_figures_print_save_and_show_from_plain_python(tmp_path):
+    """run.plot() and run.plot_timeseries() outside Jupyter: repr, write_html, to_html and show (issue 24)."""
+    import subprocess
+    import sys
+
+    script = (
+        "import plotly.io as pio\n"
+        "from selfcause import load_genome, simulate\n"
+        "run = simulate(load_genome('data/populations/squared.json'), 'clock', interference='squared',\n"
+        "               lam=0.5, duration=5)\n"
+        "for i, fig in enumerate((run.plot(), run.plot_timeseries(11))):\n"
+        f"    fig.write_html(r'{tmp_path}/fig%d.html' % i)\n"
+        "    assert pio.to_html(fig, include_plotlyjs=False).count('Plotly.newPlot') == 1\n"
+        "    assert 'Figure' in repr(fig)\n"
+        "    pio.renderers.default = 'json'\n"
+        "    fig.show()\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300,
+                          cwd=Path(__file__).resolve().parent.parent)
+    assert done.returncode == 0, done.stderr
+    for i in (0, 1):
+        assert (tmp_path / f"fig{i}.html").stat().st_size > 10_000
