@@ -104,20 +104,35 @@ def _closest(part, condition: str) -> str:
     return f"closest: seed {int(r['seed'])}, reaches {int(r['reached'])} of 12"
 
 
-def _claims(frame) -> list[str]:
-    lines = []
+def claim_verdicts(frame) -> list[dict]:
+    """The paper's four claims in a census's rows (pass :func:`main_rows` for the main census): one dict
+    each, {condition, words, k, n, closest} (closest: the run nearest to earning a claim no run
+    reproduced, in words; empty otherwise; n 0 when the table has no runs of that condition)."""
+    out = []
     for condition, labels, words in CLAIMS:
         part = frame[frame["condition"] == condition]
         if part.empty:
-            lines.append(f"- **{words}**: no {condition} runs in this census.")
+            out.append({"condition": condition, "words": words, "k": 0, "n": 0, "closest": ""})
             continue
         if labels == ("reaches-all",):
             k = int((part["reached"] == 12).sum())
         else:
             k = int(sum(_has(t, labels) for t in part["labels"]))
-        verdict = f"reproduced in {k} of {len(part)} runs" if k else f"**not reproduced** (0 of {len(part)})"
-        extra = "" if k else f"; {_closest(part, condition)}"
-        lines.append(f"- **{words}**: {verdict}{extra}.")
+        out.append({"condition": condition, "words": words, "k": k, "n": len(part),
+                    "closest": "" if k else _closest(part, condition)})
+    return out
+
+
+def _claims(frame) -> list[str]:
+    lines = []
+    for c in claim_verdicts(frame):
+        if not c["n"]:
+            lines.append(f"- **{c['words']}**: no {c['condition']} runs in this census.")
+            continue
+        k, n = c["k"], c["n"]
+        verdict = f"reproduced in {k} of {n} runs" if k else f"**not reproduced** (0 of {n})"
+        extra = f"; {c['closest']}" if c["closest"] else ""
+        lines.append(f"- **{c['words']}**: {verdict}{extra}.")
     return lines
 
 
