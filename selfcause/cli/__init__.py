@@ -16,12 +16,12 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import census, evaluate, evolve, jobs, robustness, serve, simulate, study, sweep
+from . import census, evaluate, evolve, jobs, lesson, robustness, serve, simulate, study, sweep
 from .common import Parser, UsageError, add_condition_args, join_negative_values, one_line
 
 __all__ = ["COMMAND_MODULES", "UsageError", "add_condition_args", "build_parser", "main"]
 
-COMMAND_MODULES = (simulate, evaluate, serve, evolve, jobs, sweep, study, census, robustness)
+COMMAND_MODULES = (simulate, evaluate, serve, evolve, jobs, sweep, study, census, robustness, lesson)
 """The subcommands' modules, in the order `selfcause --help` lists their commands."""
 
 
