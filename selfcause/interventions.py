@@ -162,18 +162,20 @@ class Probe:
         return cls(parts[0], parts[1], *parts[2:])
 
     def values(self, t: np.ndarray) -> np.ndarray:
-        """p(t) at the times t."""
+        """p(t) at the times t (e^x is selfcause.elementary's: the same bits on every CPU)."""
+        from .elementary import exp
+
         u = np.asarray(t, dtype=float) - self.onset
         on = u >= 0
         a, d = self.amplitude, self.duration
         if self.kind == "square":
             p = np.where(on & (u < d), a, 0.0)
         elif self.kind == "spike":
-            p = a * np.exp(-np.maximum(u, 0.0) / d)
+            p = a * exp(-np.maximum(u, 0.0) / d)
         elif self.kind == "plateau":
             p = a * np.minimum(1.0, np.maximum(u, 0.0) / d)
         else:
-            p = a * (1.0 + np.exp(-np.maximum(u, 0.0) / d)) / 2.0
+            p = a * (1.0 + exp(-np.maximum(u, 0.0) / d)) / 2.0
         return np.where(on, p, 0.0)
 
 

@@ -6,7 +6,9 @@ most MAX_EXPONENT), unary minus and the functions abs exp log sqrt tanh sin cos 
 max clip(x, lo, hi). Anything else (names, attributes, calls of other things,
 subscripts, lambdas, comprehensions, strings, ...) is refused with one line that
 quotes the offending part. The tree is evaluated by :func:`evaluate`, our own walker
-over numpy arrays. Its values must be finite and within [0, 1] for m in [−1, 1].
+over numpy arrays, whose exp, log, tanh, sin, cos and ** are selfcause.elementary's (the same
+bits on every CPU, unlike numpy's SIMD versions; + − × ÷, abs, sqrt, min, max and clip are
+exact IEEE operations). Its values must be finite and within [0, 1] for m in [−1, 1].
 
 The kernels stay compiled once: ψ is tabulated on a uniform grid over [−1, 1] and
 interpolated linearly (kernels.table_psi). The grid is refined (doubling) until the
@@ -31,10 +33,11 @@ MAX_EXPONENT = 64
 MAX_LENGTH = 400
 """Longest expression accepted (characters)."""
 MAX_NODES = 200
-FUNCTIONS = {"abs": (1, np.abs), "exp": (1, np.exp), "log": (1, np.log), "sqrt": (1, np.sqrt),
-             "tanh": (1, np.tanh), "sin": (1, np.sin), "cos": (1, np.cos), "min": (2, None),
-             "max": (2, None), "clip": (3, None)}
-"""name: (number of arguments (min and max: at least 2), numpy function)."""
+FUNCTIONS = {"abs": 1, "exp": 1, "log": 1, "sqrt": 1, "tanh": 1, "sin": 1, "cos": 1, "min": 2, "max": 2,
+             "clip": 3}
+"""name: number of arguments (min and max: at least 2)."""
+_ELEMENTARY = ("exp", "log", "tanh", "sin", "cos")
+"""The functions selfcause.elementary computes (the others are exact in numpy)."""
 ALLOWED = "numbers, m, + - * / **, abs exp log sqrt tanh sin cos min max clip"
 _BINARY = {ast.Add: np.add, ast.Sub: np.subtract, ast.Mult: np.multiply, ast.Div: np.divide, ast.Pow: None}
 
@@ -96,7 +99,7 @@ def _check(text: str, node: ast.AST, count: list) -> None:
             raise _refuse(text, node, "only calls of abs exp log sqrt tanh sin cos min max clip are allowed")
         if node.keywords or any(isinstance(a, ast.Starred) for a in node.args):
             raise _refuse(text, node, "functions take plain arguments (no keywords, no *)")
-        arity = FUNCTIONS[node.func.id][0]
+        arity = FUNCTIONS[node.func.id]
         name = node.func.id
         if (name in ("min", "max") and len(node.args) < 2) or (name not in ("min", "max")
                                                                 and len(node.args) != arity):
@@ -132,28 +135,38 @@ def parse(text: str) -> ast.Expression:
     return tree
 
 
-def _eval(node: ast.AST, m: np.ndarray) -> np.ndarray:
+def _eval(node: ast.AST, m: np.ndarray, text: str) -> np.ndarray:
+    from . import elementary
+
     if isinstance(node, ast.Constant):
         return np.full_like(m, float(node.value))
     if isinstance(node, ast.Name):  # only m passes the check
         return m
     if isinstance(node, ast.UnaryOp):
-        value = _eval(node.operand, m)
+        value = _eval(node.operand, m, text)
         return -value if isinstance(node.op, ast.USub) else value
     if isinstance(node, ast.BinOp):
-        left = _eval(node.left, m)
+        left = _eval(node.left, m, text)
         if isinstance(node.op, ast.Pow):
-            return np.power(left, _constant_value(node.right))
-        return _BINARY[type(node.op)](left, _eval(node.right, m))
+            return elementary.power(left, _constant_value(node.right))
+        return _BINARY[type(node.op)](left, _eval(node.right, m, text))
     name = node.func.id
-    args = [_eval(a, m) for a in node.args]
+    args = [_eval(a, m, text) for a in node.args]
     if name == "min":
         return functools.reduce(np.minimum, args)
     if name == "max":
         return functools.reduce(np.maximum, args)
     if name == "clip":
         return np.minimum(np.maximum(args[0], args[1]), args[2])
-    return FUNCTIONS[name][1](args[0])
+    if name in ("sin", "cos"):
+        beyond = np.abs(args[0]) > elementary.SINCOS_MAX
+        if beyond.any():
+            raise PsiError(f"psi: {name} of {args[0][beyond][0]:.6g} in {_part(text, node)!r} (at m = "
+                           f"{m[beyond][0]:.6g}): sin and cos take arguments within "
+                           f"±{elementary.SINCOS_MAX:g}")
+    if name in _ELEMENTARY:
+        return elementary.apply(name, args[0])
+    return np.abs(args[0]) if name == "abs" else np.sqrt(args[0])
 
 
 def evaluate(text: str, m) -> np.ndarray:
@@ -161,7 +174,7 @@ def evaluate(text: str, m) -> np.ndarray:
     tree = parse(text)
     m = np.asarray(m, dtype=np.float64)
     with np.errstate(all="ignore"):
-        return np.broadcast_to(_eval(tree.body, m), m.shape).astype(np.float64)
+        return np.broadcast_to(_eval(tree.body, m, text.strip()), m.shape).astype(np.float64)
 
 
 def interpolate(table: np.ndarray, m) -> np.ndarray:

@@ -137,9 +137,14 @@ def simulate(genome: Genome, lights="clock", condition: Condition | None = None,
 
 
 def neuron_outputs(genome: Genome, run: Trajectories) -> np.ndarray:
-    """(n_lights, n_samples, N) outputs σ(y_i + β_i) of a recorded run (from its neuron states)."""
+    """(n_lights, n_samples, N) outputs σ(y_i + β_i) of a recorded run (from its neuron states).
+
+    Their means are what a neuron clamped to 'mean' is held at, so e^x is selfcause.elementary's
+    (the same bits on every CPU; numpy's exp depends on its SIMD level)."""
+    from .elementary import exp
+
     states = np.stack([run.column(f"n{i}") for i in range(N_NEURONS)], axis=2)
-    return 1.0 / (1.0 + np.exp(-(states + genome.bias)))
+    return 1.0 / (1.0 + exp(-(states + genome.bias)))
 
 
 SOURCE_CHUNK_BYTES = 64 * 2**20
@@ -255,6 +260,9 @@ def warm_up() -> None:
 
     simplify(np.arange(3.0), np.zeros(3), 0.1)
     simplify_rows(np.arange(6.0).reshape(2, 3), np.zeros((2, 3)), 0.1)
+    from . import elementary  # a custom ψ's functions, the probes' and the clamps' exp
+
+    elementary.warm_up()
 
 
 __all__: Sequence[str] = (

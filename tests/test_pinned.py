@@ -5,6 +5,14 @@ The digests were computed with main's code at ac71c69, before any of those exten
 census of 150 runs started with that code is resumed with the extended one, so every
 simulated number, fitness and trace of the built-in kinds, lesions and probes must stay
 exactly what it was. A failure here means a kernel change altered existing results.
+
+Two cases were pinned again, once (issue 22): ``probes`` and ``dark``. Their probe waveforms
+were computed with numpy's exp, which numpy dispatches to SIMD code chosen by the CPU (AVX2,
+AVX-512/SVML), so their digests depended on the machine: ac71c69's failed on an AMD EPYC with
+AVX2 and no AVX-512. The waveforms now use selfcause.elementary's exp (the same bits on
+every CPU; tests/test_same_numbers.py checks), whose last bits differ from numpy's. Nothing
+else moved: the built-in kinds without probes, the lesions and the GA never called numpy's
+exp, sin or tanh on a value a kernel reads.
 """
 
 from __future__ import annotations
@@ -39,10 +47,11 @@ CASES = {
     "dark": ("sigmoid.json", Condition("sigmoid", 0.5, 12.0, probes=PROBE, light_on=False)),
 }
 
+# probes and dark: pinned again with selfcause.elementary's exp in the waveform (see above).
 SIMULATE = {'none': '52edf4b0358407e1a2e810e737a91622', 'sigmoid': 'd7812e9fcbe0bc156f4f3dba95061776',
             'squared': '9caef8ba72845bb4468f2d0be59a3d0e', 'sinusoidal': '4742e2523ec2058ca55accd82bb785f7',
-            'lesions': 'd3572df8e465168aa027089201c1f73d', 'probes': '0eaff0b2cf3771d261e52e2a3ff244a6',
-            'dark': '3afa3b98b2f6214e505054d14ac5886d'}
+            'lesions': 'd3572df8e465168aa027089201c1f73d', 'probes': '82fefa2e5977fdee73b74c261b61fd83',
+            'dark': '19007d2019705c4bc387d2ff48669d9c'}
 SCORE = {'none': '3caccc524b0e993e82db9cb75008e2b3', 'sigmoid': '17146e2e20ba532fc5ad2121692d2457',
          'squared': '2e519787a3507fda694396a1a4313caf', 'sinusoidal': 'e71cb3659fd19a8fa96bea3edae02bfe',
          'lesions': '382d7979b6c6974e6c736af5418089bc'}

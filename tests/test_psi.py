@@ -25,9 +25,14 @@ def test_the_tabulated_psi_is_within_1e6_of_the_direct_evaluation(text):
 
 
 def test_the_walker_computes_what_the_expression_says():
+    """Operation for operation, with selfcause.elementary's tanh (numpy's own differs by CPU)."""
+    from selfcause import elementary
+
     m = np.linspace(-1, 1, 11)
+    np.testing.assert_array_equal(evaluate("0.5*(1 + tanh(20*(abs(m) - 0.3)))", m),
+                                  0.5 * (1 + elementary.apply("tanh", 20 * (np.abs(m) - 0.3))))
     np.testing.assert_allclose(evaluate("0.5*(1 + tanh(20*(abs(m) - 0.3)))", m),
-                               0.5 * (1 + np.tanh(20 * (np.abs(m) - 0.3))), rtol=0, atol=0)
+                               0.5 * (1 + np.tanh(20 * (np.abs(m) - 0.3))), rtol=0, atol=4e-16)
     np.testing.assert_allclose(evaluate("clip(m, -0.5, 0.25) + max(m, 0, -1)**3 - min(m, 1)/2", m),
                                np.clip(m, -0.5, 0.25) + np.maximum(m, 0) ** 3 - np.minimum(m, 1) / 2)
 
