@@ -63,29 +63,41 @@ def _tanh_taylor(highest_power: int) -> tuple:
 TANH_SERIES_BELOW = 0.625
 """Below this |x|, tanh is its Taylor series (the next term is under 2e-18 of the value)."""
 TANH_POLY = _tanh_taylor(43)
+_TANH_HIGH, _TANH_LOW = TANH_POLY[:11], TANH_POLY[11:]
+"""TANH_POLY in two tuples: LLVM unrolls (and so vectorises) a Horner loop of 11 steps, not of 21."""
 TANH_TINY = 2.0 ** -28
 """Below this |x|, tanh(x) rounds to x."""
 TANH_ONE_FROM = 22.0
 """From here on tanh(x) rounds to ±1 (1 − tanh 22 ≈ 1.6e-19)."""
 
 
+@njit(cache=True, inline="always")
+def _horner_on(p, x, coefficients):
+    """Horner's rule continued from p: the same operations as one horner() over both tuples."""
+    for k in range(len(coefficients)):
+        p = p * x + coefficients[k]
+    return p
+
+
 @njit(cache=True, inline="always", error_model="numpy")
 def exp_ieee(x):
-    """e^x over the whole double range (NaN stays NaN)."""
-    if x != x:
-        return x
-    if x > EXP_OVERFLOW:
-        return math.inf
-    if x < EXP_UNDERFLOW:
-        return 0.0
-    t = x * LOG2E + SHIFTER
+    """e^x over the whole double range (NaN stays NaN).
+
+    Written without branches (the argument clamped just beyond the range, the answer picked
+    after), so that a loop over an array of them vectorises.
+    """
+    c = min(max(x, EXP_UNDERFLOW - 1.0), EXP_OVERFLOW + 1.0)
+    t = c * LOG2E + SHIFTER
     n = t - SHIFTER
     k = f64_bits(t) - SHIFTER_BITS
-    r = x - n * LN2_HI
+    r = c - n * LN2_HI
     r = r - n * LN2_LO
-    # 2^k as two normal factors, so k from −1075 to 1024 works; exact wherever the result is normal
+    # 2^k as two normal factors, so k from −1076 to 1025 works; exact wherever the result is normal
     half = k >> 1
-    return horner(r, EXP_POLY) * bits_f64((half + 1023) << 52) * bits_f64((k - half + 1023) << 52)
+    y = horner(r, EXP_POLY) * bits_f64((half + 1023) << 52) * bits_f64((k - half + 1023) << 52)
+    y = math.inf if x > EXP_OVERFLOW else y
+    y = 0.0 if x < EXP_UNDERFLOW else y
+    return x if x != x else y
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -140,17 +152,20 @@ def log_ieee(x):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def tanh_ieee(x):
-    """tanh x (odd, so tanh(−0) = −0; NaN stays NaN)."""
-    if x != x:
-        return x
+    """tanh x (odd, so tanh(−0) = −0; NaN stays NaN).
+
+    Both forms are computed and one picked (no branches, so a loop of them vectorises); from
+    TANH_ONE_FROM on, 1 − 2/(e^{2|x|} + 1) is 1 exactly, so |x| is capped there.
+    """
     a = abs(x)
-    if a < TANH_TINY:
-        return x  # tanh x = x − x³/3 rounds to x (and −0 stays −0)
-    if a < TANH_SERIES_BELOW:
-        z = x * x
-        return x + x * z * horner(z, TANH_POLY)
-    r = 1.0 if a >= TANH_ONE_FROM else 1.0 - 2.0 / (exp_ieee(2.0 * a) + 1.0)
-    return r if x > 0.0 else -r
+    z = x * x
+    series = x + x * z * _horner_on(horner(z, _TANH_HIGH), z, _TANH_LOW)
+    e = exp_ieee(2.0 * min(a, TANH_ONE_FROM))
+    away = 1.0 - 2.0 / (e + 1.0)
+    away = away if x > 0.0 else -away
+    r = series if a < TANH_SERIES_BELOW else away
+    r = x if a < TANH_TINY else r  # tanh x = x − x³/3 rounds to x (and −0 stays −0)
+    return x if x != x else r
 
 
 @njit(cache=True, inline="always", error_model="numpy")
