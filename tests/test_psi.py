@@ -11,6 +11,8 @@ from selfcause import kernels
 from selfcause.psi import TOLERANCE, PsiError, evaluate, interpolate, parse, tabulate
 from selfcause.sim import Condition, fitness_table, simulate, trace
 
+BIG_INTEGER = "1" + "0" * 309
+"""An integer literal beyond the largest double (1.8e308): float() of it overflows."""
 GOOD = ["0.5*(1 + tanh(20*(abs(m) - 0.3)))", "abs(m)**2", "1/(1 + exp(-50*(abs(m) - 0.5)))",
         "(sin(8*m) + 1)/2", "clip(abs(m), 0.2, 0.8)", "max(0, min(1, 2*abs(m) - 0.5))**2",
         "sqrt(2 + m)*0.5 - 0.3 + cos(m)*0.25", "log(2 + m)/log(3)", "-(-m)**2 + 1", "0.3"]
@@ -62,8 +64,14 @@ def test_the_walker_computes_what_the_expression_says():
     ("1/m", ["not finite"]),
     ("clip(20*m, 0, 1)", ["too fast"]),
     ("(" * 300 + "m" + ")" * 300, ["psi"]),
-    ("m" + "+m" * 250, ["longer than"]),
-    ("m*0" + "+m*0" * 60, ["too long"]),
+    ("m" + "+m" * 250, ["expression too long (501 characters; at most 400)"]),
+    ("m*0" + "+m*0" * 60, ["expression too large (243 parts; at most 200)"]),
+    ("0.5 + " + "-" * 120 + "m*0", ["nested too deeply (123 levels; at most 100)"]),
+    (BIG_INTEGER + "*m*0 + 0.5", ["number too large: 1000000000", "at most 1.798e+308"]),
+    ("1e400*m*0 + 0.5", ["number too large: 1e400"]),
+    ("abs(m)**1e400", ["number too large: 1e400"]),
+    ("0.5 + 0*m**" + BIG_INTEGER, ["number too large"]),
+    ("0.5 + 0*sin(1e7*m)", ["sin of", "within ±1e+06"]),
 ])
 def test_bad_expressions_are_refused_with_one_line_naming_the_part(text, words):
     with pytest.raises(PsiError) as err:
@@ -212,3 +220,128 @@ def test_a_job_records_its_custom_psi(tmp_path):
             store.submit(JobSpec("custom", 0.5, 1.0, 2, 1, 4, psi="m.real"))
     finally:
         store.close()
+
+
+# --- the cost of an expression is bounded --------------------------------------------------------------
+
+KINKED = "clip(3*abs(m), 0.3, 0.9)"
+"""Kinks off the grid: tabulated within 1e-6 only on the finest grid (2^21 intervals)."""
+
+
+def _padded(text: str, parts: int) -> str:
+    """text plus '+0*m' terms (4 parts each) up to about `parts` parts: the same ψ, a longer walk."""
+    from selfcause.psi import _measure
+
+    count = _measure(parse(text).body)[0]
+    return text + "+0*m" * max(0, (parts - count) // 4)
+
+
+def test_the_finest_grid_shrinks_with_the_length_of_the_expression():
+    from selfcause.psi import MAX_GRID_PARTS, MAX_INTERVALS, finest_intervals
+
+    assert finest_intervals(1) == MAX_INTERVALS
+    assert finest_intervals(16) == MAX_INTERVALS
+    assert finest_intervals(17) == MAX_INTERVALS // 2
+    assert finest_intervals(200) == 2 ** 17
+    assert all(finest_intervals(n) * n <= MAX_GRID_PARTS for n in range(1, 201))
+    assert tabulate(KINKED).size == MAX_INTERVALS + 1  # a short kinked ψ still gets the finest grid
+
+
+def test_a_long_expression_that_needs_a_finer_grid_than_its_size_allows_is_refused_in_one_line(monkeypatch):
+    """The work of a tabulation (parts × points walked, over every grid tried) is bounded by
+    8 × MAX_GRID_PARTS, whatever the expression; one that would need more is refused."""
+    from selfcause import psi
+
+    walked = []
+    real_walk = psi._walk
+
+    def counting(tree, m, text):
+        walked.append(m.size * psi._measure(tree.body)[0])
+        return real_walk(tree, m, text)
+
+    monkeypatch.setattr(psi, "_walk", counting)
+    text = _padded(KINKED, 150)
+    tabulate.cache_clear()
+    with pytest.raises(PsiError) as err:
+        tabulate(text)
+    message = str(err.value)
+    assert "\n" not in message
+    assert "changes too fast" in message
+    assert "on 131072 intervals (the finest grid for an expression of 147 parts)" in message
+    assert sum(walked) <= 8 * psi.MAX_GRID_PARTS
+
+
+def test_a_tabulation_walks_the_grid_in_chunks_so_its_memory_stays_small():
+    """Each level of a right-nested sum holds its left operand while the right one is computed: over
+    the whole grid that was depth × grid numbers (140 MB here); in chunks it is depth × CHUNK."""
+    import tracemalloc
+
+    deep = "0*m+(" * 45 + "clip(abs(m), 0.2, 0.8)" + ")" * 45  # 187 parts, 92 levels, refused on 2^17
+    tabulate.cache_clear()
+    tracemalloc.start()
+    try:
+        with pytest.raises(PsiError, match="on 131072 intervals"):
+            tabulate(deep)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 40 * 2 ** 20, peak
+
+
+def test_a_refused_expression_is_refused_again_without_tabulating_it_again(monkeypatch):
+    from selfcause import psi
+
+    text = _padded(KINKED, 150) + "+0"
+    with pytest.raises(PsiError):
+        psi.check(text)
+    monkeypatch.setattr(psi, "tabulate", lambda *_: pytest.fail("tabulated again"))
+    with pytest.raises(PsiError, match="changes too fast"):
+        psi.check(text)
+
+
+CLI_COMMANDS = [
+    ["simulate", "--genome", "data/populations/squared.json", "--clock", "--lam", "0.5", "--duration", "1",
+     "--out", "{out}/x.csv"],
+    ["evaluate", "--population", "data/populations/squared.json", "--clock", "--lam", "0.5", "--duration",
+     "1", "--out", "{out}/x.json"],
+    ["evolve", "--lam", "0.5", "--duration", "1", "--generations", "1", "--population", "4", "--seed", "1",
+     "--out", "{out}/run"],
+    ["robustness", "--genome", "data/populations/squared.json", "--duration", "1", "--out", "{out}/r.csv"],
+    ["sweep", "--lam", "0.5", "--duration", "1", "--generations", "1", "--seeds", "1",
+     "--out", "{out}/sweep"],
+]
+
+
+@pytest.mark.parametrize("command", CLI_COMMANDS, ids=[c[0] for c in CLI_COMMANDS])
+@pytest.mark.parametrize("literal", [BIG_INTEGER, "1e400"], ids=["integer", "float"])
+def test_every_command_refuses_a_number_too_large_in_one_line(tmp_path, capsys, command, literal):
+    from selfcause.cli import main
+
+    psi = ["--interference", "custom", "--psi", f"{literal}*m*0 + 0.5"]
+    argv = [a.format(out=tmp_path) for a in command] + psi
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert "psi: number too large" in err[0]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_command_exits_2_with_one_line_for_a_number_too_large(tmp_path):
+    import subprocess
+    import sys
+
+    result = subprocess.run([sys.executable, "-m", "selfcause", "simulate", "--genome",
+                             "data/populations/squared.json", "--clock", "--interference", "custom", "--psi",
+                             BIG_INTEGER + "*m*0 + 0.5", "--lam", "0.5", "--duration", "1", "--out",
+                             str(tmp_path / "x.csv")], capture_output=True, text=True)
+    assert result.returncode == 2
+    assert len(result.stderr.strip().splitlines()) == 1, result.stderr
+    assert "psi: number too large: 1000000000" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_a_condition_refuses_a_number_too_large_with_a_value_error():
+    with pytest.raises(ValueError, match="psi: number too large: 1e400"):
+        Condition("custom", 0.5, 1.0, psi="1e400*m*0 + 0.5")
+    with pytest.raises(ValueError, match="psi: number too large: 10000"):
+        Condition("custom", 0.5, 1.0, psi=BIG_INTEGER + "*m*0 + 0.5")
