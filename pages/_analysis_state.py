@@ -25,7 +25,6 @@ from selfcause.analysis import (
 )
 from selfcause.library import DEFAULT_EVOLUTION_DURATION, Library, Solution, cached_simulate, default_library
 from selfcause.params import DT
-from selfcause.psi import check as check_psi
 from selfcause.sim import Condition, Probe, Trajectories
 
 from ._analysis_common import (
@@ -44,7 +43,7 @@ from ._analysis_common import (
     pick_solution,
     query_take,
 )
-from ._common import first, heavy, query_string
+from ._common import checked_psi, first, heavy, query_string
 from ._protocol import parse_query
 
 # --- Rainclouds --------------------------------------------------------------------------------
@@ -331,7 +330,7 @@ def lesions_from_query(query: dict, library: Library | None = None) -> tuple[Les
     return parse_query(query, base, {
         "solution": lambda raw: library.get(raw).id,
         "lesions": lambda raw: check_some_lesions(raw, first(query, "neuron")),
-        "neuron": check_neuron, "clamp": check_clamp, "clamp_from": check_clamp_from, "psi": check_psi,
+        "neuron": check_neuron, "clamp": check_clamp, "clamp_from": check_clamp_from, "psi": checked_psi,
         "duration": check_lesion_duration, "threshold": check_threshold, "interference": check_interference,
         "lam": _lam, "light": check_clock_light})
 

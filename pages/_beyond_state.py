@@ -28,7 +28,7 @@ from ._analysis_common import (
     number,
     pick_solution,
 )
-from ._common import query_string
+from ._common import checked_psi, heavy, query_string
 from ._protocol import parse_query
 
 VIEWS = ("replay", "neurons", "robustness")
@@ -169,7 +169,7 @@ def beyond_from_query(query: dict, library: Library | None = None) -> tuple[Beyo
     checks = {"view": check_view, "solution": lambda raw: library.get(raw).id, "mode": check_mode,
               "sides": check_sides, "yoked": check_yoked, "delay": check_delay, "duration": check_duration,
               "interference": check_interference, "lam": _lam, "clamp": check_clamp,
-              "solutions": lambda raw: check_solutions(library, raw), "psi": check_psi}
+              "solutions": lambda raw: check_solutions(library, raw), "psi": checked_psi}
     return parse_query(query, base, checks)
 
 
@@ -200,6 +200,7 @@ def every(condition: Condition) -> int:
     return max(1, math.ceil(condition.n_steps / SAMPLES))
 
 
+@heavy
 def build_replay(solution, mode, sides, yoked, delay, duration, interference, lam, clamp="mean",
                  library: Library | None = None, psi: str = "") -> ReplayView:
     """The solution on the 12 clock lights, intact and with the chosen replay, and the table of replays."""
@@ -223,6 +224,7 @@ class NeuronView:
     rows: list
 
 
+@heavy
 def build_neurons(solution, duration, interference, lam, clamp, library: Library | None = None,
                   psi: str = "") -> NeuronView:
     """Lights reached and fitness with each single neuron's output clamped (mean or 0)."""
@@ -244,6 +246,7 @@ class RobustnessView:
     """{solution: the Condition it ran in (λ replaced by each of the λ values)}"""
 
 
+@heavy
 def build_robustness(solutions, duration, interference, lam=DEFAULT_LAM,
                      library: Library | None = None, psi: str = "") -> RobustnessView:
     """Fitness and lights reached of each solution for λ = 0, 0.05, ..., 1 (one kernel batch each)."""

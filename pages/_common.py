@@ -102,6 +102,29 @@ def heavy_slot():
         _HEAVY.release()
 
 
+def heavy_slot_if(needed: bool):
+    """:func:`heavy_slot` if ``needed``, else a with block that holds nothing."""
+    return heavy_slot() if needed else contextlib.nullcontext()
+
+
+def checked_psi(text) -> str:
+    """selfcause.psi.check inside a heavy slot: a new ψ's tabulation is heavy work (up to 8 × 2^25
+    parts at points), so the URL parse and the forms that check one hold a slot for it."""
+    from selfcause.psi import check
+
+    with heavy_slot():
+        return check(text)
+
+
+def store_upload(library, contents, filename: str | None):
+    """A dcc.Upload's file checked and stored in ``library`` (its outcome), inside a heavy slot:
+    checking reads a file of up to the upload limit and tabulates the custom ψ its condition may
+    name. The name and size are checked first (:func:`decode_upload`), without a slot."""
+    data = decode_upload(contents, filename)
+    with heavy_slot():
+        return library.store_upload(data, filename or "<upload>")
+
+
 def heavy(build):
     """Run ``build`` (a page's view builder) inside :func:`heavy_slot`."""
 

@@ -12,12 +12,11 @@ from dataclasses import dataclass, replace
 
 from selfcause.library import Library, Solution, cached_simulate, default_library
 from selfcause.params import DT, INTERFERENCE_KINDS
-from selfcause.psi import check as check_psi
 from selfcause.sim import PROBE_KINDS, SIDES, Condition, Probe, Trajectories
 
 from ._analysis_common import lesion_text, lesion_words, parse_lesions
 from ._analysis_state import DEFAULT_PROBE, check_clamp, check_clamp_from, check_neuron  # noqa: F401
-from ._common import first, heavy, query_string
+from ._common import checked_psi, first, heavy, query_string
 from ._protocol import finite, num_text, number, safe_float
 
 APP_MAX_DURATION = 200.0
@@ -206,7 +205,7 @@ def from_query(query: dict, library: Library | None = None) -> tuple[ExploreStat
         return {"interference": raw}
 
     def psi(raw):
-        return {"psi": check_psi(raw)}
+        return {"psi": checked_psi(raw)}
 
     def lam(raw):
         return {"lam": Condition(lam=finite("lam", raw)).lam}

@@ -31,7 +31,7 @@ from dash import Input, Output, State, callback, clientside_callback, dcc, html,
 from selfcause.checked import finite as checked_finite
 from selfcause.library import default_library
 
-from ._common import REPLACE_QUERY_JS, decode_upload, first, message, problem_text, query_string
+from ._common import REPLACE_QUERY_JS, first, message, problem_text, query_string, store_upload
 
 # --- numbers: parsed from a URL or a control, and spelled back ------------------------------------
 
@@ -325,7 +325,7 @@ def upload_callback(upload_id: str, targets: list, message_id: str, stored: Call
             return (*(no_update,) * len(targets), no_update, no_update)
         try:
             library = default_library()
-            outcome = library.store_upload(decode_upload(contents, filename), filename or "<upload>")
+            outcome = store_upload(library, contents, filename)
             return (*stored(library, outcome.id, filename), upload_note(library, outcome, filename), None)
         except Exception as exc:
             return (*(no_update,) * len(targets), message(refused + problem_text(exc)), None)

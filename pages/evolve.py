@@ -27,7 +27,17 @@ from selfcause.jobs import JobSpec, JobStore, default_home
 from selfcause.library import default_library
 from selfcause.params import INTERFERENCE_KINDS
 
-from ._common import first, graph_config, message, problem_text, query_string, safe_layout
+from ._common import (
+    ServerBusy,
+    first,
+    graph_config,
+    heavy_slot,
+    heavy_slot_if,
+    message,
+    problem_text,
+    query_string,
+    safe_layout,
+)
 from ._protocol import Ids, UrlSync, outputs, unchanged, whole
 
 dash.register_page(__name__, path="/evolve", name="Evolve", title="selfcause: Evolve", order=8)
@@ -262,8 +272,10 @@ def _spec_and_start(interference, lam, duration, generations, seed, start, size,
 def submit(_n, interference, lam, duration, generations, seed, start, size, psi=""):
     """Check the form and queue the run; a bad value is refused with a message, nothing queued."""
     try:
-        spec, start_name = _spec_and_start(interference, lam, duration, generations, seed, start, size, psi)
-        job_id = store().submit(spec, start_name)
+        with heavy_slot_if(interference == "custom"):  # checking a new ψ tabulates it
+            spec, start_name = _spec_and_start(interference, lam, duration, generations, seed, start, size,
+                                               psi)
+            job_id = store().submit(spec, start_name)
     except Exception as exc:
         return message(f"Not queued: {problem_text(exc)}"), no_update
     return message(f"Queued {job_id}.", "info"), job_id
@@ -312,7 +324,11 @@ def refresh(_tick, selected, shown=None):
         record = store().get(selected)
         spec = record["spec"]
         figure = curve_figure(store().curve(selected), spec)
-        best, caption = best_view(record, store().best_genome(selected))
+        try:
+            best, caption = best_view(record, store().best_genome(selected))
+        except ServerBusy as exc:  # the rest is shown; `shown` stays, so a later tick draws it
+            best, seen = no_update, no_update
+            caption = f"{exc} The best genome's runs are drawn when a slot is free."
         details = (f"{record['state']}: generation {record['generation']} of {spec['generations']}; "
                    f"{spec['interference']}, λ = {spec['lam']:g}, T = {spec['duration']:g}, "
                    f"seed {spec['seed']}, population {spec['population_size']} from "
@@ -369,7 +385,8 @@ def best_view(record: dict, posted: dict | None) -> tuple:
                    "the run goes.")
     else:
         return empty_figure(EMPTY_BEST_TEXT), None
-    run = cached_simulate(genome, "clock", _condition(spec))
+    with heavy_slot():  # 12 runs as long as the job's T (up to the longest a condition allows)
+        run = cached_simulate(genome, "clock", _condition(spec))
     figure = figures.arena_figure(run, star_time=float(spec["duration"]), t=float(spec["duration"]))
     figure.update_layout(height=420, margin={"l": 40, "r": 10, "t": 10, "b": 40})
     return figure, caption

@@ -22,7 +22,7 @@ from selfcause.library import default_library
 from selfcause.params import INTERFERENCE_KINDS
 from selfcause.solutions import DEFAULT_EVOLUTION_DURATION
 
-from ._common import decode_upload, first, graph_config, message, problem_text, query_string, safe_layout
+from ._common import first, graph_config, message, problem_text, query_string, safe_layout, store_upload
 from ._protocol import Ids, UrlSync, download_callback, outputs, upload_note
 
 dash.register_page(__name__, path="/library", name="Library", title="selfcause: Library", order=9)
@@ -277,7 +277,7 @@ def upload(contents, filename):
         return {**dict.fromkeys(CHANGED, no_update)}
     try:
         library = default_library()
-        outcome = library.store_upload(decode_upload(contents, filename), filename or "<upload>")
+        outcome = store_upload(library, contents, filename)
         return {"table": solutions_table(library, outcome.id), "options": _options(library.solutions()),
                 "value": outcome.id, "message": upload_note(library, outcome, filename), "contents": None}
     except Exception as exc:

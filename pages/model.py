@@ -17,7 +17,7 @@ from dash import Input, callback, dcc, html, no_update
 from selfcause import figures
 from selfcause.params import DEFAULT_PARAMS as P
 
-from ._common import graph_config, message, problem_text, safe_layout
+from ._common import graph_config, heavy_slot_if, message, problem_text, safe_layout
 from ._protocol import Field, Ids, PageState, UrlSync, num_text, outputs, safe_float
 
 dash.register_page(__name__, path="/", name="Model", title="selfcause: the model", order=0)
@@ -112,8 +112,10 @@ class ModelState(PageState):
 # --- compute and render ---------------------------------------------------------------------------
 
 def compute(state: ModelState):
-    """The interference figure (ValueError naming the problem if the user's ψ is not valid)."""
-    return figures.interference_figure(state.lam, state.s, custom=state.psi)
+    """The interference figure (ValueError naming the problem if the user's ψ is not valid); a ψ
+    of the user's is tabulated inside a heavy slot (ServerBusy when none is free)."""
+    with heavy_slot_if(bool(state.psi)):
+        return figures.interference_figure(state.lam, state.s, custom=state.psi)
 
 
 @safe_layout
