@@ -152,7 +152,8 @@ def safe_layout(layout):
         try:
             return layout(**query)
         except Exception as exc:  # the page must render something, whatever went wrong
-            return html.Div([html.H2("This page could not be shown"), message(problem_text(exc))])
+            heading = "Busy" if isinstance(exc, ServerBusy) else "This page could not be shown"
+            return html.Div([html.H2(heading), message(problem_text(exc))])
 
     return wrapper
 

@@ -93,8 +93,11 @@ def _answers(busy: bool, shown: str, tabulated: list, text: str | None = None) -
 
 @pytest.mark.parametrize("page", [explore, lesions, beyond], ids=["explore", "lesions", "beyond"])
 def test_a_url_with_a_new_psi_is_parsed_inside_a_slot(busy, tabulated, page):
+    """Busy: the page says so (reload later), rather than dropping the URL's ψ for the default."""
     text = fresh_psi()
-    _answers(busy, text_of(page.layout(interference="custom", psi=text)), tabulated, text)
+    shown = text_of(page.layout(interference="custom", psi=text))
+    _answers(busy, shown, tabulated, text)
+    assert "could not be shown" not in shown
 
 
 def test_the_model_page_url_psi_is_plotted_inside_a_slot(busy, tabulated):
