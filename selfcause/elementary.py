@@ -5,7 +5,8 @@ clamp) used to be computed with numpy's ``exp``, ``tanh``, ``power``...; numpy d
 to SIMD code chosen by the CPU (AVX2, AVX-512, SVML), whose last bits differ between machines,
 so a run's numbers depended on where it ran. These are plain IEEE-754 double arithmetic compiled
 by Numba without fastmath (so no FMA contraction, no reassociation) and without calls to the C
-library, so every x86-64 (and any IEEE machine) computes the same bits:
+library, so any CPU that performs the IEEE operations as written computes the same bits (checked
+across numpy's and Numba's x86-64 targets by tests/test_same_numbers.py):
 
 * exp: vmath's range reduction and polynomial, extended to the whole double range (inf above
   ln(DBL_MAX), subnormals, then 0, below −708); the same value as ``vmath.vexp`` on [−708, 708].
@@ -13,8 +14,9 @@ library, so every x86-64 (and any IEEE machine) computes the same bits:
 * tanh: its Taylor series below 0.625, 1 − 2/(e^{2|x|} + 1) above (where tanh ≥ 1/2, so the
   subtraction loses nothing), ±1 beyond 22.
 * sin, cos: vmath's ``vsincos`` (for |x| ≤ SINCOS_MAX; the ψ walker refuses larger arguments).
-* x**e: exact repeated multiplication (binary powering) for an integer e with |e| ≤ POW_INT_MAX,
-  e^(e·log x) otherwise; 0**e is 0 (e > 0) or inf (e < 0), a negative base NaN.
+* x**e: repeated multiplication (binary powering; x**2 is exactly x·x, x**n within |n| ulp) for
+  an integer e with |e| ≤ POW_INT_MAX, e^(e·log x) otherwise (within 2 + 2|e·log x| ulp); 0**e is
+  0 (e > 0) or inf (e < 0), a negative base NaN.
 
 tests/test_vmath.py measures each against 40-digit decimal arithmetic.
 """
