@@ -16,7 +16,8 @@ import html
 from .lesson import build_step, step_count
 
 STYLE = """
-body { font-family: Arial, Helvetica, sans-serif; font-size: 18px; line-height: 1.45; color: #111; margin: 0; }
+body { font-family: Arial, Helvetica, sans-serif; font-size: 18px; line-height: 1.45; color: #111;
+  margin: 0; }
 header { background: #13294b; color: #fff; padding: 0.5rem 1rem; display: flex; flex-wrap: wrap; gap: 0.8rem;
   align-items: center; }
 header h1 { font-size: 1.3rem; margin: 0; flex: 1; }

@@ -91,15 +91,16 @@ def test_a_bad_step_in_the_url_says_so_and_shows_the_first(sbr):
 
 def test_the_lesson_file_draws_its_figures_offline_from_file(sbr, tmp_path):
     out = tmp_path / "lesson.html"
-    done = subprocess.run(["selfcause", "lesson", "--out", str(out)], capture_output=True, text=True, timeout=600)
+    done = subprocess.run(["selfcause", "lesson", "--out", str(out)], capture_output=True, text=True,
+                          timeout=600)
     assert done.returncode == 0, done.stderr
     assert f"({step_count()} steps" in done.stderr
     text = out.read_text()
     assert "http://" not in text.split("<script>", 1)[0]  # nothing fetched before plotly.js, which is inside
     driver = sbr.driver
     driver.execute_cdp_cmd("Network.enable", {})
-    driver.execute_cdp_cmd("Network.emulateNetworkConditions", {"offline": True, "latency": 0,
-                                                                "downloadThroughput": -1, "uploadThroughput": -1})
+    offline = {"offline": True, "latency": 0, "downloadThroughput": -1, "uploadThroughput": -1}
+    driver.execute_cdp_cmd("Network.emulateNetworkConditions", offline)
     try:
         driver.get(out.as_uri())
         drawn = 0
@@ -110,8 +111,7 @@ def test_the_lesson_file_draws_its_figures_offline_from_file(sbr, tmp_path):
             drawn += 1
             driver.find_element("css selector", "body").send_keys(Keys.ARROW_RIGHT)
         assert drawn >= 6
-        assert driver.execute_script("return document.querySelectorAll('section details').length") == step_count()
+        guesses = driver.execute_script("return document.querySelectorAll('section details').length")
+        assert guesses == step_count()
     finally:
-        driver.execute_cdp_cmd("Network.emulateNetworkConditions", {"offline": False, "latency": 0,
-                                                                    "downloadThroughput": -1,
-                                                                    "uploadThroughput": -1})
+        driver.execute_cdp_cmd("Network.emulateNetworkConditions", {**offline, "offline": False})
