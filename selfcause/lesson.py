@@ -44,6 +44,12 @@ class Step:
     link: str
     """What the link opens, in words."""
 
+    def __post_init__(self):
+        for name in ("text", "answer"):
+            value = getattr(self, name)
+            if not isinstance(value, tuple) or not all(isinstance(p, str) for p in value):
+                raise TypeError(f"step {self.number}: {name} must be a tuple of paragraphs")
+
 
 def _href(path: str, **query) -> str:
     return path + ("?" + urlencode({k: v for k, v in query.items() if v is not None}) if query else "")
@@ -185,7 +191,7 @@ def _census() -> Step:
     return Step(5, "census", "The census: k of N",
                 ("The census evolves many replicates by the paper's protocol and labels each run's best "
                  "genome by fixed rules. The figure counts the labels in the main census (λ 0.5, 4000 "
-                 "generations, from the shipped ancestor)."),
+                 "generations, from the shipped ancestor).",),
                 f"Of {sig['n']} sigmoid runs, how many keep a motor below the threshold?",
                 (f"Sigmoid avoidance: {sig['k']} of {sig['n']}" + (f" ({sig['closest']})." if sig["closest"]
                                                                   else "."),
@@ -205,7 +211,7 @@ def _lesion() -> Step:
     return Step(6, "lesion", "A lesion: take the interference away",
                 ("A lesion switches one sensor's interference off (ψ = 0 there). If the interference only "
                  "bothered the robot, it should do better without it. The bars count the lights each shipped"
-                 " solution reaches by its evolution T, intact and lesioned."),
+                 " solution reaches by its evolution T, intact and lesioned.",),
                 "Remove the squared solution's left interference: better or worse?",
                 (f"Worse: {sq['no left ψ']} of 12 instead of {sq['intact']} (without the right one: "
                  f"{sq['no right ψ']}). It needs what it cannot avoid, as the paper says.",),
@@ -228,7 +234,7 @@ def _replays() -> Step:
     return Step(7, "replays", "Replays: whose interference, when, and how much?",
                 ("Replays feed a sensor a recording of ψ instead of its motor's: yoked gives it the opposite "
                  "light's recording, delayed its own 0.5 late, and mean its own trial's average, held "
-                 "constant. The bars count lights reached with both sides replayed."),
+                 "constant. The bars count lights reached with both sides replayed.",),
                 "Give the squared robot only the mean of its interference: what happens?",
                 (f"It still reaches {sq['mean ψ']} of 12 (intact {sq['intact']}, no ψ {sq['no ψ']}, yoked "
                  f"{sq['yoked']}). It needs how much interference there is, not how it "
@@ -313,12 +319,12 @@ def _next() -> Step:
     _layout(fig, legend={"orientation": "h", "y": -0.25})
     best = {name: [float(lam) for lam, n in zip(c[0], c[2], strict=True) if n == max(c[2])]
             for name, c in curves.items()}
-    ranges = ", ".join(f"{b[0]:g}-{b[-1]:g}" for b in best.values())
+    ranges = ", ".join(f"{b[0]:g}" if b[0] == b[-1] else f"{b[0]:g}-{b[-1]:g}" for b in best.values())
     return Step(9, "next", "What would you try next?",
                 ("The curves count the lights each solution reaches at every λ from 0 to 1. A solution that"
                  " avoided its interference would lose, as λ grows, only what dimming the light costs.",
-                 "The explorer lets you evolve your own: a new ψ, another λ, another ancestor, longer runs, "
-                 "or CMA-ES instead of the GA."),
+                 "Evolve your own: a new ψ, another λ, another ancestor, longer runs, or CMA-ES instead of "
+                 "the GA."),
                 "What experiment would show whether a controller avoids or uses its interference?",
                 ("Some to try: evolve at λ = 0.95, where no bias can cancel the interference; replay the "
                  "mean on one side only; evolve from an ancestor whose motors cross the threshold. These "

@@ -21,7 +21,7 @@ pytestmark = pytest.mark.browser
 SIZES = [(1280, 800), (1024, 768), (768, 1024)]
 PAGES = {  # path: the figures it shows once drawn (Beyond's robustness figure is hidden in its first view)
     "/": 2, "/explore": 2, "/rainclouds": 1, "/lesions": 2, "/probes": 1, "/paper": 14, "/strategies": 2,
-    "/beyond": 2, "/evolve": 1, "/library": 1,
+    "/beyond": 2, "/evolve": 1, "/library": 1, "/lesson": 1, "/lesson/5?present=1": 1,
 }
 READABLE = 300
 """The narrowest a figure may be, in CSS pixels (a pair of arenas side by side on a 768 px tablet)."""
@@ -148,7 +148,7 @@ def test_the_model_pages_figures_come_before_its_equations_on_a_narrow_screen(sb
         open_page(sbr, "/")
         wait_for_figures(sbr, at_least=2)
         where = sbr.driver.execute_script(ORDER_JS)
-        assert where["navRows"] == 1  # the ten links on one row (the brand above them at 768 px)
+        assert where["navRows"] == 1  # the eleven links on one row (the brand above them at 768 px)
         if size[0] >= 1200:  # beside the text
             assert where["figures"] == pytest.approx(where["intro"], abs=40)
             assert where["details"] > where["intro"]

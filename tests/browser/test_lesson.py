@@ -59,6 +59,7 @@ def test_presenter_mode_shows_each_step_on_one_screen(sbr, size):
         for number in range(1, step_count() + 1):
             open_page(sbr, f"/lesson/{number}?present=1")
             wait_for(lambda: state(sbr)["traces"] > 0, timeout=90, what=f"step {number}'s figure")
+            sbr.driver.execute_script("document.querySelector('.lesson-guess').open = true;")  # revealed
             time.sleep(0.3)
             now = state(sbr)
             assert now["scrollHeight"] <= now["innerHeight"] + 2, f"step {number} scrolls at {size}"
