@@ -24,6 +24,7 @@ import dash
 from dash import Input, Output, State, callback, dash_table, dcc, html, no_update
 
 from selfcause.census import LABELS, condition_order, read_census
+from selfcause.census_checks import shown_rows
 from selfcause.census_exhibits import census_tables
 from selfcause.figures_census import SIDES, label_counts_figure, threshold_scatter
 from selfcause.library import default_library
@@ -179,7 +180,7 @@ def update(census, conditions, label, side):
     try:
         tables = census_tables(default_library().home)
         state = from_values(census, conditions, label, side, tables)
-        frame = read_census(tables[state.census])
+        frame, left_out = shown_rows(read_census(tables[state.census]))  # a damaged row costs only itself
         present = _conditions(frame)
         if set(state.conditions) >= set(present):  # all ticked: the URL need not list them
             state = replace(state, conditions=())
@@ -191,10 +192,16 @@ def update(census, conditions, label, side):
             f"{len(shown)} of {len(frame)} runs shown, from {tables[state.census].name} ({state.census})."
         )
         return {"counts": counts, "scatter": threshold_scatter(shown, state.side),
-                "table": table_rows(state, shown), "summary": summary, "message": None,
-                "query": state.to_query()}
+                "table": table_rows(state, shown), "summary": summary,
+                "message": message(_first_lines(left_out), "warning"), "query": state.to_query()}
     except Exception as exc:
         return unchanged(SHOWN, message=message(problem_text(exc)))
+
+
+def _first_lines(lines: list[str], shown: int = 5) -> list[str]:
+    """The first few of many messages, and how many more there are."""
+    more = [f"... and {len(lines) - shown} more rows left out"] if len(lines) > shown else []
+    return lines[:shown] + more
 
 
 @callback(

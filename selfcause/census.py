@@ -41,6 +41,7 @@ __all__ = [
     "ORBIT_COLUMNS",
     "TWO_ORBIT_LIGHTS",
     "CensusError",
+    "census_frame",
     "census_rows",  # noqa: F822 (census_runs.py, through __getattr__)
     "condition_name",
     "condition_order",
@@ -166,15 +167,22 @@ def labels_for(measures, ancestor_bias: tuple[float, float] | None) -> list[str]
 # --- the table on disk ----------------------------------------------------------------------
 
 
-def write_census(rows: list[dict], out: str | os.PathLike) -> None:
-    """Write the rows as CSV (``.csv``) or Parquet (``.parquet``), atomically, columns in census order."""
+def census_frame(rows: list[dict]):
+    """The rows as the census table's DataFrame (columns in census order, labels '' where none):
+    what :func:`write_census` writes and :func:`read_census` reads back."""
     import pandas as pd
 
+    frame = pd.DataFrame(rows, columns=list(CENSUS_COLUMNS))
+    frame["labels"] = frame["labels"].fillna("")
+    return frame
+
+
+def write_census(rows: list[dict], out: str | os.PathLike) -> None:
+    """Write the rows as CSV (``.csv``) or Parquet (``.parquet``), atomically, columns in census order."""
     from .atomic import write_bytes_atomic
 
     out = os.fsdecode(out)
-    frame = pd.DataFrame(rows, columns=list(CENSUS_COLUMNS))
-    frame["labels"] = frame["labels"].fillna("")
+    frame = census_frame(rows)
     if out.endswith(".csv"):
         write_bytes_atomic(out, frame.to_csv(index=False, float_format=None).encode("utf-8"))
     elif out.endswith(".parquet"):

@@ -4,6 +4,7 @@ measure its best genome in its own condition (the labels' rules and the table ar
 from __future__ import annotations
 
 import json
+import math
 import os
 from collections.abc import Iterable
 from pathlib import Path
@@ -114,35 +115,45 @@ class _Ancestors:
 
 
 def census_rows(
-    runs: Iterable[str | os.PathLike], ancestors: Iterable[str | os.PathLike], *, genome_file=None
+    runs: Iterable[str | os.PathLike], ancestors: Iterable[str | os.PathLike], *, genome_file=None,
+    damaged: list[str] | None = None,
 ) -> tuple[list[dict], list[Genome]]:
     """(one census row per run folder, the runs' best genomes in the same order).
 
-    ``genome_file(i, run)`` gives each row's (genome_file, genome_index);
-    by default the run's best.json, member 0.
+    ``genome_file(i, run)`` gives row i's (genome_file, genome_index); by default the run's
+    best.json, member 0. A damaged run (its best.json unreadable, its settings missing or out of
+    range, its measures failing) is a :class:`CensusError` naming it; with a ``damaged`` list, its
+    one-line message is appended there instead and the run left out. A run whose ancestor is not
+    among ``ancestors`` is always a CensusError (the command, not the run, is wrong).
     """
     lookup = _Ancestors(ancestors)
-    found = []  # every run's genome, settings and ancestor, checked before any simulation
+    found = []  # every run's genome, condition, settings and ancestor, checked before any simulation
     for run in map(Path, runs):
         try:
-            best = load_genome(run / "best.json")
-        except (OSError, ValueError) as exc:
-            raise CensusError(f"{run}: {exc}") from None
-        s = _run_settings(run, best)
-        found.append((run, best, s, *lookup.lookup(run, s)))
+            best, settings, condition = _read_run(run)
+        except CensusError as exc:
+            if damaged is None:
+                raise
+            damaged.append(str(exc))
+            continue
+        found.append((run, best, settings, condition, *lookup.lookup(run, settings)))
     rows, genomes = [], []
-    for i, (run, best, s, ancestor, ancestor_bias) in enumerate(found):
-        psi = s.get("psi") or ""
-        condition = Condition(s["interference"], float(s["lam"]), float(s["duration"]), psi=psi)
-        m = strategy_measures(best, condition)
-        where = genome_file(i, run) if genome_file else (str(run / "best.json"), 0)
+    for run, best, s, condition, ancestor, ancestor_bias in found:
+        try:
+            m = strategy_measures(best, condition)
+        except (ValueError, ArithmeticError) as exc:
+            if damaged is None:
+                raise CensusError(f"{run}: cannot be measured ({exc})") from None
+            damaged.append(f"{run}: cannot be measured ({exc})")
+            continue
+        where = genome_file(len(rows), run) if genome_file else (str(run / "best.json"), 0)
         row = {
             "condition": condition_name(s["interference"], s["lam"], condition.psi),
             **row_condition(s),
             "psi": condition.psi,
-            "generations": int(s["generations"]),
-            "mutation": float(s["mutation"]),
-            "seed": int(s["seed"]),
+            "generations": s["generations"],
+            "mutation": s["mutation"],
+            "seed": s["seed"],
             "ancestor": ancestor,
             "genome_file": where[0],
             "genome_index": int(where[1]),
@@ -165,3 +176,44 @@ def census_rows(
         rows.append(row)
         genomes.append(best)
     return rows, genomes
+
+
+def _read_run(run: Path) -> tuple[Genome, dict, Condition]:
+    """A run folder's best genome, its settings (numbers checked) and its condition, or a CensusError
+    naming what is damaged."""
+    try:
+        best = load_genome(run / "best.json")
+    except (OSError, ValueError) as exc:
+        raise CensusError(f"{run}: {exc}") from None
+    s = _run_settings(run, best)
+    try:
+        checked = {
+            **s,
+            "interference": str(s["interference"]),
+            "lam": _finite(s["lam"], "lam"),
+            "duration": _finite(s["duration"], "duration"),
+            "psi": s.get("psi") or "",
+            "generations": _whole(s["generations"], "generations"),
+            "seed": _whole(s["seed"], "seed"),
+            "mutation": _finite(s["mutation"], "mutation"),
+        }
+        condition = Condition(checked["interference"], checked["lam"], checked["duration"],
+                              psi=checked["psi"])
+    except KeyError as exc:
+        raise CensusError(f"{run}: its settings do not record the run's {exc.args[0]}") from None
+    except (TypeError, ValueError) as exc:
+        raise CensusError(f"{run}: its settings are damaged: {exc}") from None
+    return best, checked, condition
+
+
+def _finite(value, name: str) -> float:
+    number = float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else math.nan
+    if not math.isfinite(number):
+        raise ValueError(f"{name} is {value!r}, not a finite number")
+    return number
+
+
+def _whole(value, name: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not float(value).is_integer():
+        raise ValueError(f"{name} is {value!r}, not a whole number")
+    return int(value)

@@ -306,7 +306,9 @@ def test_census_runs_and_exhibits_open_through_the_library(small_sweep, tmp_path
     home = tmp_path / "home"
     sweep = home / "sweeps" / "mine"
     sweep.mkdir(parents=True)
-    assert run_cli(small_sweep, "--out", sweep / "census.csv").returncode == 0
+    # the sweep's runs lie elsewhere: their genomes go beside the table (a census opens genomes only there)
+    made = run_cli(small_sweep, "--out", sweep / "census.csv", "--genomes", sweep / "genomes.json")
+    assert made.returncode == 0, made.stderr
     data = tmp_path / "data"
     (data / "populations").mkdir(parents=True)
     assert (

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import os
 import sys
+from pathlib import Path
 
 from .common import UsageError
 
@@ -21,7 +22,9 @@ def register(sub) -> None:
         "finished run of a sweep folder) in its own condition: lights reached intact and "
         "without each side's interference, the share of time each motor stays below "
         "|m| = 0.5, mean interference, orbit classes and the input biases, and the labels "
-        "those earn (README.md, 'What evolution finds'). Writes one row per run.",
+        "those earn (README.md, 'What evolution finds'). Writes one row per run. A damaged run "
+        "(unreadable best.json, damaged settings) is named on stderr and left out, the others are "
+        "written, and the exit status is 1.",
     )
     p.add_argument(
         "runs",
@@ -53,7 +56,8 @@ def register(sub) -> None:
         "--exhibits",
         metavar="DIR",
         help="also write, per condition and label, the fittest run earning it as a solution "
-        "file into DIR (replacing DIR's old exhibits)",
+        "file into DIR (replacing DIR's earlier census exhibits; any other file there is left alone, "
+        "and one holding an exhibit's name is refused)",
     )
     p.add_argument(
         "--findings",
@@ -67,7 +71,7 @@ def register(sub) -> None:
 
 def cmd_census(args) -> None:
     from ..census import census_rows, find_runs, read_census, write_census, write_genomes
-    from ..census_exhibits import write_exhibits
+    from ..census_exhibits import plan_exhibits, write_planned
     from ..paths import absolute, shipped_data_dir
 
     out = args.out
@@ -91,15 +95,34 @@ def cmd_census(args) -> None:
             return os.path.relpath(absolute(args.genomes), out_dir), i
         return os.path.relpath(absolute(run / "best.json"), out_dir), 0
 
-    rows, genomes = census_rows(runs, ancestors, genome_file=where)
+    damaged: list[str] = []
+    rows, genomes = census_rows(runs, ancestors, genome_file=where, damaged=damaged)
+    for line in damaged:
+        print(f"selfcause census: damaged run, left out: {line}", file=sys.stderr)
+    if not rows:
+        print(f"selfcause census: no run could be censused ({len(damaged)} damaged); nothing written",
+              file=sys.stderr)
+        raise SystemExit(1)
+    planned = None
+    if args.exhibits is not None:  # its checks first: a refused folder leaves every file unwritten
+        from ..census import census_frame
+
+        planned = plan_exhibits(census_frame(rows), out_dir, args.exhibits, dict(enumerate(genomes)))
     if args.genomes is not None:
         write_genomes(genomes, rows, args.genomes)
     write_census(rows, out)
     labelled = sum(bool(r["labels"]) for r in rows)
     skipped = f" (skipped {len(unfinished)} unfinished)" if unfinished else ""
-    print(f"wrote {out}: {len(rows)} runs{skipped}, {labelled} with at least one label", file=sys.stderr)
-    if args.exhibits is not None:
-        written = write_exhibits(read_census(out), out_dir, args.exhibits)
+    left_out = f", {len(damaged)} damaged left out" if damaged else ""
+    print(f"wrote {out}: {len(rows)} runs{skipped}{left_out}, {labelled} with at least one label",
+          file=sys.stderr)
+    outside = sum(Path(r["genome_file"]).parts[0] == os.pardir for r in rows)
+    if outside:
+        print(f"note: {outside} rows' genome_file lie outside {out_dir}; the app and --exhibits open a "
+              f"census's genomes only beside its table (write it into the sweep folder, or give --genomes "
+              f"FILE beside it)", file=sys.stderr)
+    if planned is not None:
+        written = write_planned(planned, args.exhibits)
         print(f"wrote {len(written)} exhibits into {args.exhibits}", file=sys.stderr)
     if args.findings is not None:
         from ..atomic import write_text_atomic
@@ -107,3 +130,5 @@ def cmd_census(args) -> None:
 
         write_text_atomic(args.findings, findings(read_census(out)))
         print(f"wrote {args.findings}", file=sys.stderr)
+    if damaged:
+        raise SystemExit(1)
