@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import shutil
+import json
 import subprocess
 import sys
 import tomllib
@@ -13,18 +13,33 @@ from selfcause import paths
 
 ROOT = Path(__file__).resolve().parent.parent
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
-CFFCONVERT = shutil.which("cffconvert")
+CFF_SCHEMA = Path(__file__).resolve().parent / "cff" / "schema-1.2.0.json"
+"""The CFF 1.2.0 schema as the Citation File Format publishes it (source, licence: tests/cff/README.md)."""
 
 
-def _validate_cff(path: Path) -> subprocess.CompletedProcess:
-    return subprocess.run([CFFCONVERT, "--validate", "-i", str(path)], capture_output=True, text=True,
-                          timeout=60)
+def _cff_problems(path: Path) -> list[str]:
+    """Every way a CITATION.cff breaks the CFF 1.2.0 schema, one line each (none: it is valid).
+
+    As cffconvert --validate and the format's own tests read it: YAML loaded safely with dates
+    kept as text (the schema wants strings), then the schema's draft-07 validator with its formats.
+    """
+    import jsonschema
+    import yaml
+
+    class Loader(yaml.SafeLoader):
+        """Safe YAML, with timestamps left as the text they are."""
+
+    Loader.add_constructor("tag:yaml.org,2002:timestamp", yaml.SafeLoader.construct_yaml_str)
+    schema = json.loads(CFF_SCHEMA.read_text(encoding="utf-8"))
+    validator = jsonschema.validators.validator_for(schema)
+    validator.check_schema(schema)
+    document = yaml.load(path.read_text(encoding="utf-8"), Loader=Loader)  # a SafeLoader: no object tags
+    errors = validator(schema, format_checker=validator.FORMAT_CHECKER).iter_errors(document)
+    return sorted(f"{'/'.join(map(str, e.absolute_path)) or 'top level'}: {e.message}" for e in errors)
 
 
 def test_citation_cff_is_valid_and_names_the_paper_it_implements():
-    checked = _validate_cff(ROOT / "CITATION.cff")
-    assert checked.returncode == 0, checked.stdout + checked.stderr
-    assert "valid" in checked.stdout
+    assert _cff_problems(ROOT / "CITATION.cff") == []
     text = (ROOT / "CITATION.cff").read_text()
     assert "type: software" in text
     assert "license: MIT" in text
@@ -34,11 +49,39 @@ def test_citation_cff_is_valid_and_names_the_paper_it_implements():
     assert "family-names: Egbert" in text
 
 
-def test_the_citation_check_rejects_a_broken_file(tmp_path):
+def _broken(tmp_path: Path, old: str, new: str) -> Path:
+    text = (ROOT / "CITATION.cff").read_text()
+    assert old in text
     broken = tmp_path / "CITATION.cff"
-    broken.write_text((ROOT / "CITATION.cff").read_text().replace("cff-version: 1.2.0", "cff-version: 1.2.0\n"
-                                                                  "colour: blue"))
-    assert _validate_cff(broken).returncode != 0
+    broken.write_text(text.replace(old, new, 1))
+    return broken
+
+
+def test_the_citation_check_rejects_a_broken_file(tmp_path):
+    unknown_key = _broken(tmp_path, "cff-version: 1.2.0", "cff-version: 1.2.0\ncolour: blue")
+    assert _cff_problems(unknown_key) == ["top level: Additional properties are not allowed ('colour' was "
+                                          "unexpected)"]
+    no_message = _broken(tmp_path, "message: >-", "mesage: >-")
+    assert "top level: 'message' is a required property" in _cff_problems(no_message)
+    not_spdx = _broken(tmp_path, "license: MIT", "license: my own")
+    assert _cff_problems(not_spdx) == ["license: 'my own' is not valid under any of the given schemas"]
+    bad_doi = _broken(tmp_path, "doi: 10.3389/fcomp.2022.896465", "doi: fcomp.2022.896465")
+    assert any(p.startswith("references/0/doi: ") for p in _cff_problems(bad_doi))
+    bad_date = _broken(tmp_path, "license: MIT", "license: MIT\ndate-released: 2022-13-45")
+    assert any(p.startswith("date-released: ") for p in _cff_problems(bad_date))
+
+
+def test_the_test_extras_hold_nothing_below_what_jupyter_needs():
+    """jsonschema >= 4.18 (nbformat, jupyter_events and the OpenAPI tools need 4.x); cffconvert 2.0,
+    which pinned jsonschema 3.2, is gone."""
+    tests = PYPROJECT["project"]["optional-dependencies"]["test"]
+    assert "jsonschema>=4.18" in tests
+    assert not any(r.startswith("cffconvert") for r in tests)
+    pins = dict(line.split("==") for line in (ROOT / ".ci" / "constraints.txt").read_text().splitlines()
+                if line.strip() and not line.startswith("#"))
+    assert "cffconvert" not in pins
+    major, minor = (int(part) for part in pins["jsonschema"].split(".")[:2])
+    assert (major, minor) >= (4, 18)
 
 
 def test_mit_licence_in_spdx_form_with_its_file():
@@ -75,7 +118,7 @@ def test_dependencies_declare_what_is_imported():
     tests = " ".join(PYPROJECT["project"]["optional-dependencies"]["test"])
     assert "dash[testing]" not in tests
     for needed in ("pytest", "selenium", "percy-python-selenium", "beautifulsoup4", "ruff", "nbclient",
-                   "nbformat", "ipykernel", "cffconvert"):
+                   "nbformat", "ipykernel", "jsonschema", "pyyaml"):
         assert needed in tests, needed
 
 
