@@ -13,8 +13,10 @@ Two kinds of solution live here:
   file each under ``$SELFCAUSE_HOME/library`` (default ``var/library`` in the
   repository root), written atomically with :func:`save_genome`, plus an index
   ``index.json`` (written atomically too) that survives restarts. Each genome
-  file also carries its own index record under ``meta["library"]``, so a lost or
-  damaged index is rebuilt from the files.
+  file also carries its own index record under ``meta["library"]``, so an index
+  that disagrees with the files (lost, damaged, emptied, or left behind by a
+  writer killed halfway) is rebuilt from them, and a killed writer's temporary
+  files are removed (:mod:`selfcause.library_index`).
 
     >>> lib = default_library()
     >>> [s.id for s in lib.solutions()]
@@ -38,7 +40,6 @@ import threading
 from pathlib import Path
 from typing import Any
 
-from .atomic import write_text_atomic
 from .genome import (
     Genome,
     GenomeFileError,
@@ -48,6 +49,7 @@ from .genome import (
     save_genome,
     save_population,
 )
+from .library_index import INDEX_FORMAT, StoreIndex, write_index
 from .paths import app_dir, home_dir, shipped_data_dir, source_checkout
 from .run_cache import cached_simulate, cached_trace, clear_run_cache, genome_digest
 from .solutions import (  # the entries this store holds, named here too
@@ -64,11 +66,6 @@ from .solutions import (  # the entries this store holds, named here too
     content_digest,
     file_name,
 )
-
-try:  # POSIX advisory locks: the app and a job worker may add solutions at once.
-    import fcntl
-except ImportError:  # pragma: no cover - not POSIX
-    fcntl = None
 
 __all__ = [
     "DEFAULT_EVOLUTION_DURATION",
@@ -90,8 +87,6 @@ __all__ = [
 
 MAX_UPLOAD_BYTES = 5_000_000
 """Largest upload accepted (a 50-genome population file is about 150 kB)."""
-INDEX_FORMAT = "selfcause.library/1"
-"""The ``format`` tag of the user store's ``index.json``."""
 
 _ID_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,79}$")
 
@@ -130,6 +125,7 @@ class Library:
         self.problems: list[str] = []
         """One line per shipped file that could not be read at the last listing."""
         self._shipped_cache: tuple | None = None  # (the folders' listings, their Solutions, problems)
+        self._index = StoreIndex(self.store_dir, self._lock)
 
     def __repr__(self) -> str:
         return f"Library(data_dir={str(self.data_dir)!r}, home={str(self.home)!r})"
@@ -233,66 +229,16 @@ class Library:
 
     # --- user store -----------------------------------------------------------------
 
-    @contextlib.contextmanager
     def _store_lock(self):
         """Exclusive access to the user store across threads and processes."""
-        self.store_dir.mkdir(parents=True, exist_ok=True)
-        with self._lock:
-            if fcntl is None:  # pragma: no cover
-                yield
-                return
-            with (self.store_dir / "index.lock").open("a+") as handle:
-                fcntl.flock(handle, fcntl.LOCK_EX)
-                try:
-                    yield
-                finally:
-                    fcntl.flock(handle, fcntl.LOCK_UN)
-
-    def _read_index(self) -> list[dict] | None:
-        try:
-            data = json.loads((self.store_dir / "index.json").read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            return None
-        if not isinstance(data, dict) or data.get("format") != INDEX_FORMAT:
-            return None
-        records = data.get("solutions")
-        if not isinstance(records, list) or not all(isinstance(r, dict) for r in records):
-            return None
-        return records
-
-    def _write_index(self, records: list[dict]) -> None:
-        text = json.dumps({"format": INDEX_FORMAT, "solutions": records}, indent=1, allow_nan=False)
-        write_text_atomic(self.store_dir / "index.json", text + "\n")
+        return self._index.locked()
 
     def rebuild_index(self) -> list[dict]:
         """Rebuild ``index.json`` from the genome files of the store (their ``meta["library"]``)."""
-        with self._store_lock():
-            return self._rebuild_locked()
-
-    def _rebuild_locked(self) -> list[dict]:
-        records = []
-        for path in sorted(self.store_dir.glob("*.json")):
-            if path.name == "index.json" or path.name.startswith("."):
-                continue
-            try:
-                population = load_population(path)
-            except GenomeFileError:
-                continue
-            record = population.meta.get("library")
-            if not isinstance(record, dict):  # a genome file keeps its record in the genome's meta
-                record = population[0].meta.get("library") if len(population) == 1 else None
-            if isinstance(record, dict) and record.get("id") == path.stem:
-                records.append(dict(record, file=path.name))
-        records.sort(key=lambda r: (str(r.get("added", "")), r["id"]))
-        self._write_index(records)
-        return records
+        return self._index.rebuild()
 
     def _user(self) -> list[Solution]:
-        records = self._read_index()
-        if records is None:
-            if not self.store_dir.is_dir():
-                return []
-            records = self.rebuild_index()
+        records = self._index.records()
         out = []
         for r in records:
             sid = str(r.get("id", ""))
@@ -422,10 +368,8 @@ class Library:
             raise ValueError(f"solution id: {solution_id!r} is not a valid id")
         digest = content_digest(content)
         with self._store_lock():
+            records = self._index.agreeing_locked()  # a publish repeated after a crash finds its file indexed
             if solution_id is not None and (self.store_dir / f"{solution_id}.json").is_file():
-                records = self._read_index()  # published before; a crash may have left it out of the index
-                if records is None or solution_id not in {r.get("id") for r in records}:
-                    self._rebuild_locked()
                 return solution_id
             sid = solution_id or f"{source}-{secrets.token_hex(4)}"
             while (self.store_dir / f"{sid}.json").exists():  # pragma: no cover - 2^-32
@@ -448,12 +392,8 @@ class Library:
             else:
                 stored = Genome.from_arrays(content.tau, content.bias, content.weights, name=label, meta=meta)
                 save_genome(path, stored)
-            records = self._read_index()
-            if records is None:
-                records = self._rebuild_locked()  # now includes the new file
-            else:
-                records = [r for r in records if r.get("id") != sid] + [dict(record, file=path.name)]
-            self._write_index(records)
+            records = [r for r in records if r.get("id") != sid] + [dict(record, file=path.name)]
+            write_index(self.store_dir, records)
         return sid
 
     def store_upload(self, content: bytes | str, filename: str = "<upload>") -> UploadOutcome:
@@ -527,6 +467,7 @@ class Library:
         record = {**solution.to_record(), **changes}
         record.pop("file", None)
         with self._store_lock():
+            records = self._index.agreeing_locked()
             path = Path(solution.path)
             content = load_population(path)
             if solution.kind == "population":
@@ -539,18 +480,21 @@ class Library:
                 meta["library"] = {**(meta.get("library") or {}), **record}
                 save_genome(path, Genome.from_arrays(genome.tau, genome.bias, genome.weights,
                                                      name=changes.get("name", genome.name), meta=meta))
-            records = self._read_index() or self._rebuild_locked()
-            self._write_index([dict(r, **changes) if r.get("id") == solution.id else r for r in records])
+            # the index holds what the file now carries, as a rebuild from the files would
+            stored = dict(meta["library"], file=path.name)
+            write_index(self.store_dir, [stored if r.get("id") == solution.id else r for r in records])
         return self.get(solution.id)
 
     def remove(self, solution_id: str) -> None:
         """Delete a user solution (shipped ones cannot be removed)."""
         solution = self._user_solution(solution_id, "removed")
         with self._store_lock():
-            records = self._read_index() or []
-            self._write_index([r for r in records if r.get("id") != solution_id])
+            records = self._index.agreeing_locked()
+            # the file first: killed before the index is written, the index disagrees with the files
+            # and is rebuilt without it (the other way round, the rebuild would bring it back)
             with contextlib.suppress(FileNotFoundError):
                 Path(solution.path).unlink()
+            write_index(self.store_dir, [r for r in records if r.get("id") != solution_id])
 
     def export(self, solution: str | Solution) -> tuple[str, str]:
         """(file name, JSON text) of what a download of the solution gives: a population's whole file
