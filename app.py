@@ -64,11 +64,13 @@ def _navbar() -> html.Nav:
     ])
 
 
-def create_app(warm_up: bool = True) -> Dash:
+def create_app(warm_up: bool = True, hosts=None) -> Dash:
     """A new app with every page of ``pages/`` registered (call once per process).
 
     ``warm_up`` compiles Numba's kernels (or loads them from its cache) first,
-    so that no user's first click waits for them.
+    so that no user's first click waits for them. ``hosts`` is the
+    :class:`~selfcause.host_allowlist.HostAllowlist` of the Host headers it answers (default:
+    loopback names and ``$SELFCAUSE_ALLOW_HOSTS``, as under gunicorn).
     """
     if warm_up:
         from selfcause.sim import warm_up as compile_kernels
@@ -87,8 +89,29 @@ def create_app(warm_up: bool = True) -> Dash:
         _navbar(),
         html.Main(dash.page_container, className="page"),
     ])
+    limit_hosts(app, hosts)
     limit_requests(app)
     return app
+
+
+def limit_hosts(app: Dash, hosts=None) -> None:
+    """Answer only requests whose Host header the allowlist allows; any other gets 403 and one line
+    (before anything else reads the request: a DNS-rebinding page must drive nothing)."""
+    import flask
+
+    from selfcause.host_allowlist import HostAllowlist
+
+    hosts = hosts if hosts is not None else HostAllowlist()
+
+    @app.server.before_request
+    def refuse_other_hosts():
+        header = flask.request.headers.get("Host") or flask.request.host
+        if hosts.allows(header):
+            return None
+        response = flask.Response(hosts.refusal(header), status=403, mimetype="text/plain")
+        response.headers["X-Content-Type-Options"] = "nosniff"
+        response.headers["Connection"] = "close"
+        return response
 
 
 def _request_limit() -> int:
@@ -182,6 +205,10 @@ def build_parser(prog: str | None = None) -> argparse.ArgumentParser:
                         help="Dash debug mode: reload on code changes, error pop-ups in the page")
     parser.add_argument("--no-worker", action="store_true",
                         help="do not start the background GA worker (run `selfcause worker` yourself)")
+    parser.add_argument("--allow-host", action="append", default=[], metavar="NAME",
+                        help="also answer requests for this host name (repeatable, comma separated, "
+                             "'*' for any; $SELFCAUSE_ALLOW_HOSTS adds more): by default only localhost, "
+                             "loopback addresses and the --host are answered, a guard against DNS rebinding")
     return parser
 
 
@@ -271,16 +298,23 @@ def start_worker() -> WorkerSupervisor:
 
 
 def main(argv: list[str] | None = None, prog: str | None = None) -> int:
-    """Parse ``argv`` (``--host``, ``--port``, ``--debug``), warm up Numba, serve until interrupted.
+    """Parse ``argv`` (``--host``, ``--port``, ``--allow-host``, ``--debug``), warm up Numba, serve until
+    interrupted.
 
     ``prog`` names the command in ``--help`` (``selfcause serve`` when the CLI calls this).
     """
+    from selfcause.host_allowlist import HostAllowlist
+
     parser = build_parser(prog)
     args = parser.parse_args(argv)
     args.host, args.port = address(args, parser)
+    try:
+        hosts = HostAllowlist(args.host, args.allow_host)
+    except ValueError as exc:
+        parser.error(f"--allow-host: {exc}")
     logging.getLogger("werkzeug").setLevel(logging.WARNING)
     print("selfcause: compiling the simulation kernels (cached after the first time)...", flush=True)
-    app = create_app(warm_up=True)  # warm Numba's cache before the worker loads it
+    app = create_app(warm_up=True, hosts=hosts)  # warm Numba's cache before the worker loads it
     # Under --debug the reloader runs this twice; only its serving child starts a worker.
     if not args.no_worker and (not args.debug or os.environ.get("WERKZEUG_RUN_MAIN") == "true"):
         start_worker()
@@ -296,7 +330,8 @@ def __getattr__(name: str):
 
     Each WSGI worker process builds its own (and warms Numba itself): never gunicorn's
     --preload, which would start Numba's threads in the master before it forks the workers.
-    No GA worker is started here; run ``selfcause worker`` as its own process.
+    No GA worker is started here; run ``selfcause worker`` as its own process. It answers only
+    loopback hosts and those in ``$SELFCAUSE_ALLOW_HOSTS`` (gunicorn's --bind is not known here).
     """
     if name == "server":
         global server

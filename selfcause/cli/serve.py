@@ -1,6 +1,6 @@
 """The `selfcause serve` command: the explorer and its GA worker (the same as `python app.py`).
 
-Its flags are app.py's own (--host, --port, ...): the command takes its arguments unparsed.
+Its flags are app.py's own (--host, --port, --allow-host, ...): the command takes its arguments unparsed.
 """
 
 from __future__ import annotations
