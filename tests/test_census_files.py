@@ -215,8 +215,9 @@ def test_the_lesions_page_shows_a_message_for_a_bad_census_row_and_keeps_working
 
 @pytest.mark.parametrize(("column", "text"), [("seed", "nan"), ("reached", "3.5"), ("fitness", "inf")])
 def test_the_strategies_page_leaves_out_a_bad_census_row_and_shows_the_others(pages, column, text):
-    from pages import strategies
     from pages_app import text_of
+
+    from pages import strategies
 
     _, folder = pages
     sweep_census_row(folder, 0, column, text)
