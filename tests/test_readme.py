@@ -22,7 +22,11 @@ def test_readme_opens_with_two_commands_and_ci_runs_the_second():
     assert ci == [commands[1]]
     assert "pytest" in commands[1]
     assert ".[test]" in commands[1]
-    assert commands[0].startswith("pip install -e .")
+    # both pick their Python with env.sh first: the user's own, or the clone's .venv (PEP 668)
+    assert commands[0] == ". ./env.sh && pip install -e . && python app.py"
+    assert ". ./env.sh && pip install -q -e \".[test]\"" in commands[1]
+    assert (ROOT / "env.sh").is_file()
+    assert "/.venv/" in (ROOT / ".gitignore").read_text().splitlines()
 
 
 def _python_blocks() -> list[str]:

@@ -27,7 +27,7 @@ from .helpers import trajectories, wait_for
 pytestmark = [pytest.mark.browser, pytest.mark.slow]
 
 # What a source distribution of the project holds; the wheel is built from a copy of just that.
-_NOT_SOURCE = shutil.ignore_patterns(".git", "var", "build", "dist", "*.egg-info", "__pycache__",
+_NOT_SOURCE = shutil.ignore_patterns(".git", "var", ".venv", "build", "dist", "*.egg-info", "__pycache__",
                                      ".pytest_cache", ".ruff_cache", "*.nbi", "*.nbc")
 
 
