@@ -84,6 +84,31 @@ def test_the_test_extras_hold_nothing_below_what_jupyter_needs():
     assert (major, minor) >= (4, 18)
 
 
+DEBIAN_12_PYTHON = "3.11.2"
+"""The oldest Python the README's commands meet as a system's python3 (Debian 12's; a venv is made
+from it), so the oldest every pinned version must install on."""
+
+
+def test_every_pin_installed_here_installs_on_debian_12s_python():
+    from importlib import metadata
+
+    from packaging.specifiers import SpecifierSet
+
+    pins = dict(line.split("==") for line in (ROOT / ".ci" / "constraints.txt").read_text().splitlines()
+                if line.strip() and not line.startswith("#"))
+    checked = []
+    for name, version in pins.items():
+        try:
+            found = metadata.distribution(name)
+        except metadata.PackageNotFoundError:
+            continue
+        if found.version == version:  # its metadata is the pinned version's
+            needs = found.metadata.get("Requires-Python") or ""
+            assert SpecifierSet(needs).contains(DEBIAN_12_PYTHON), f"{name}=={version} needs Python {needs}"
+            checked.append(name)
+    assert len(checked) > len(pins) // 2, "most pins should be installed here at their version"
+
+
 def test_mit_licence_in_spdx_form_with_its_file():
     project = PYPROJECT["project"]
     assert project["license"] == "MIT"
