@@ -45,8 +45,8 @@ def system_python(root: Path, *, ensurepip: bool = True, pip: bool = False,
             continue
         (stdlib / entry.name).symlink_to(entry)
     (stdlib / "EXTERNALLY-MANAGED").write_text("[externally-managed]\nError=use apt\n")
-    site = stdlib / "site-packages"
-    site.mkdir()
+    site = site_packages(root / "bin")
+    site.mkdir(parents=True)
     if pip:
         import pip as real_pip
 
@@ -54,6 +54,14 @@ def system_python(root: Path, *, ensurepip: bool = True, pip: bool = False,
     if python_command:
         (root / "bin" / "python").symlink_to("python3")
     return root / "bin"
+
+
+def site_packages(bin_folder: Path) -> Path:
+    """Where that Python's own site finds packages (Debian's: local/lib/python3.X/dist-packages)."""
+    ask = "import site; print(site.getsitepackages()[0])"
+    done = subprocess.run([bin_folder / "python3", "-I", "-c", ask], capture_output=True, text=True,
+                          timeout=60, check=True)
+    return Path(done.stdout.strip())
 
 
 def tools(folder: Path) -> Path:
@@ -136,8 +144,8 @@ def test_an_externally_managed_python_gets_the_clones_own_venv(tmp_path, shell, 
     installed = subprocess.run([venv_python, "-c", "import tinypkg; print(tinypkg.ANSWER)"],
                                capture_output=True, text=True, timeout=60)
     assert installed.stdout.strip() == "42"
-    assert [p.name for p in (system.parent / "lib" / f"python{VERSION}" / "site-packages").iterdir()] == \
-        (["pip"] if python_command else [])  # the system's Python got nothing
+    # the system's Python got nothing
+    assert [p.name for p in site_packages(system).iterdir()] == (["pip"] if python_command else [])
     again = source(shell, here, path)  # a new shell: the venv is found, not made again
     assert again.returncode == 0, again.stderr
     assert values(again)["prefix"] == str(here / ".venv")
@@ -156,8 +164,7 @@ def test_without_ensurepip_the_systems_pip_installs_into_the_venv(tmp_path):
     assert not (here / ".venv" / "lib" / f"python{VERSION}" / "site-packages" / "pip").exists()
     found = sorted(p.name for p in (here / ".venv" / "lib" / f"python{VERSION}" / "site-packages").iterdir())
     assert "tinypkg.py" in found
-    assert sorted(p.name for p in (system.parent / "lib" / f"python{VERSION}" / "site-packages").iterdir()) \
-        == ["pip"]
+    assert [p.name for p in site_packages(system).iterdir()] == ["pip"]  # the system's Python got nothing
 
 
 def test_without_ensurepip_or_pip_it_names_the_package_to_install_and_leaves_nothing(tmp_path):
