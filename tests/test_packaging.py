@@ -23,8 +23,14 @@ def _cff_problems(path: Path) -> list[str]:
     As cffconvert --validate and the format's own tests read it: YAML loaded safely with dates
     kept as text (the schema wants strings), then the schema's draft-07 validator with its formats.
     """
+    from importlib.metadata import version
+
     import jsonschema
     import yaml
+
+    assert tuple(int(part) for part in version("jsonschema").split(".")[:2]) >= (4, 18), (
+        "the test extras' jsonschema (4.18 or later) validates CITATION.cff: "
+        "pip install -e '.[test]' -c .ci/constraints.txt")
 
     class Loader(yaml.SafeLoader):
         """Safe YAML, with timestamps left as the text they are."""
