@@ -188,17 +188,25 @@ _KEY_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]{0,79}$")
 
 
 def census_tables(home: str | os.PathLike | None = None) -> dict[str, Path]:
-    """{key: table path} of every census the app can show: the shipped one, then each sweep's.
+    """{key: table path} of every census the app can show: the shipped one, the shipped studies', then
+    each sweep's.
 
-    A sweep's census is ``$SELFCAUSE_HOME/sweeps/NAME/census.csv`` (or ``.parquet``), key NAME,
-    as ``selfcause census DIR --out DIR/census.csv`` writes it.
+    A shipped study's table is ``data/studies/NAME/study.csv`` (the census rows of its runs, with their
+    cells), key NAME. A sweep's census is ``$SELFCAUSE_HOME/sweeps/NAME/census.csv`` (or
+    ``.parquet``), key NAME, as ``selfcause census DIR --out DIR/census.csv`` writes it.
     """
-    from .paths import home_dir, shipped_census_dir
+    from .paths import home_dir, shipped_census_dir, shipped_studies_dir
 
     tables = {}
     shipped = shipped_census_dir() / "census.csv"
     if shipped.is_file():
         tables[SHIPPED_KEY] = shipped
+    studies = shipped_studies_dir()
+    if studies.is_dir():
+        for folder in sorted(studies.iterdir(), key=lambda p: natural_key(p.name)):
+            if (folder / "study.csv").is_file() and _KEY_PATTERN.match(folder.name) \
+                    and folder.name != SHIPPED_KEY:
+                tables[folder.name] = folder / "study.csv"
     sweeps = Path(home) / "sweeps" if home is not None else home_dir() / "sweeps"
     if sweeps.is_dir():
         for folder in sorted(sweeps.iterdir(), key=lambda p: natural_key(p.name)):
@@ -206,6 +214,7 @@ def census_tables(home: str | os.PathLike | None = None) -> dict[str, Path]:
                 if (
                     (folder / name).is_file()
                     and _KEY_PATTERN.match(folder.name)
+                    and folder.name not in tables
                     and folder.name != SHIPPED_KEY
                 ):
                     tables[folder.name] = folder / name

@@ -59,16 +59,18 @@ def label_counts_figure(frame):
     return _figure(traces, layout)
 
 
-def threshold_scatter(frame, side: str = "larger"):
-    """Fitness (12 clock lights, own condition and T) against the share of time |m| < 0.5, by condition.
+def threshold_scatter(frame, side: str = "larger", by: str = "condition"):
+    """Fitness (12 clock lights, own condition and T) against the share of time |m| < 0.5, one colour
+    per value of the column ``by`` (the condition, or a study's cell, mutation or ancestor).
 
     Each point's customdata is its row number in ``frame``, for click-through. A dashed line marks
     the avoids-SIDE rule (:data:`selfcause.census.AVOID_SHARE`).
     """
     share = below_share(frame, side)
     traces = []
-    for i, condition in enumerate(dict.fromkeys(frame["condition"])):
-        rows = np.flatnonzero((frame["condition"] == condition).to_numpy())
+    for i, level in enumerate(dict.fromkeys(frame[by])):
+        condition = level
+        rows = np.flatnonzero((frame[by] == level).to_numpy())
         part = frame.iloc[rows]
         text = [
             f"{r} (seed {s}, mutation {m:g}, from {a})<br>labels: {lab or 'none'}"
@@ -80,14 +82,14 @@ def threshold_scatter(frame, side: str = "larger"):
             dict(
                 type="scatter",
                 mode="markers",
-                name=condition,
+                name=_level_name(by, condition),
                 x=share[rows].tolist(),
                 y=part["fitness"].astype(float).tolist(),
                 customdata=rows.tolist(),
                 text=text,
                 marker={
                     "size": 11,
-                    "color": solution_colour(condition, i),
+                    "color": solution_colour(str(condition), i),
                     "line": {"width": 1, "color": "#111"},
                 },
                 hovertemplate="%{text}<br>below 0.5: %{x:.1%}<br>fitness %{y:.3f}<extra></extra>",
@@ -102,7 +104,8 @@ def threshold_scatter(frame, side: str = "larger"):
             range=[-0.02, 1.02],
             tickformat=".0%",
         ),
-        yaxis=_axis("fitness F (12 clock lights, own T; lower is better)", type="log"),
+        # one tick a decade: plotly's minor log ticks (2, 5, 20, 50...) crowd on a projector
+        yaxis=_axis("fitness F (12 clock lights, own T; lower is better)", type="log", dtick=1),
         shapes=[
             {
                 "type": "line",
@@ -131,3 +134,38 @@ def threshold_scatter(frame, side: str = "larger"):
         paper_bgcolor="#ffffff",
     )
     return _figure(traces, layout)
+
+
+def _level_name(by: str, value) -> str:
+    if by == "mutation":
+        return f"mutation {float(value):g}"
+    return str(value)
+
+
+def label_share_grid(frame, by: str = "condition", labels=LABELS):
+    """A grid of labels (rows) by the values of ``by`` (columns): each cell says k/N, the runs of that
+    column earning that label, shaded by the share. Readable on a projector however many labels."""
+    levels = list(dict.fromkeys(frame[by]))
+    earned = frame["labels"].map(lambda text: set(filter(None, str(text).split(";"))))
+    z, text = [], []
+    for label in labels:
+        row_z, row_t = [], []
+        for level in levels:
+            mine = earned[frame[by] == level]
+            k, n = int(sum(label in e for e in mine)), len(mine)
+            row_z.append(k / n if n else 0.0)
+            row_t.append(f"{k}/{n}")
+        z.append(row_z)
+        text.append(row_t)
+    names = [_level_name(by, v) for v in levels]
+    trace = dict(type="heatmap", x=names, y=list(labels), z=z, text=text, texttemplate="%{text}",
+                 textfont={"size": 16}, colorscale=[[0, "#ffffff"], [1, "#0b5cad"]], zmin=0, zmax=1,
+                 xgap=2, ygap=2, showscale=False,
+                 hovertemplate="%{y}, %{x}: %{text} runs (%{z:.0%})<extra></extra>")
+    layout = dict(font=FONT, margin={"l": 190, "r": 10, "t": 10, "b": 80}, autosize=True,
+                  height=max(300, 34 * len(labels) + 120),
+                  xaxis=_axis(by if by != "condition" else "", side="bottom", tickangle=0, automargin=True,
+                              showgrid=False),
+                  yaxis=_axis("", autorange="reversed", showgrid=False, tickfont={"size": 15}),
+                  plot_bgcolor="#ffffff", paper_bgcolor="#ffffff")
+    return _figure([trace], layout)

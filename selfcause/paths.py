@@ -66,6 +66,12 @@ def shipped_census_dir() -> Path:
     return shipped_data_dir().parent / "census"
 
 
+def shipped_studies_dir() -> Path:
+    """The shipped studies (``NAME/study.toml``, ``study.csv``, ``genomes.json``, findings): beside the
+    shipped populations, ``data/studies`` (or ``$SELFCAUSE_DATA/../studies``)."""
+    return shipped_data_dir().parent / "studies"
+
+
 def home_dir() -> Path:
     """User state (``library/``, ``jobs/``): ``$SELFCAUSE_HOME``, else ``var/`` in a checkout,
     else the platform's per-user data folder."""
