@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from .folder_lock import folder_lock
 from .ga import GAState, GenerationHook, GenerationStats, Score, random_state, state_from_population, step
 from .ga import stop_requested as _stop_requested
 from .genome import Genome, Population
@@ -40,6 +41,7 @@ from .run_folder import (
     has_checkpoint,
     make_run_folder,
     population_digest,
+    prepare_run_folder,
     read_checkpoint,
     record_condition,
     rewrite_history,
@@ -174,14 +176,19 @@ def evolve(config: EvolveConfig, out_dir: str | os.PathLike, *, resume: bool = F
     out_dir = os.fsdecode(out_dir)
     every = check_count("checkpoint_every", checkpoint_every, 1)
     record, start = _prepare(config)
-    if resume:
-        saved, state, history = read_checkpoint(out_dir)
-        check_same(out_dir, saved, record)
-        rewrite_history(out_dir, history)  # exactly the checkpoint's rows again
-    else:
-        state, history = _initial_state(record, start), []
-        make_run_folder(out_dir, record, state)
-    return _run_loop(out_dir, record, state, history, hook, every, started)
+    if not resume:
+        prepare_run_folder(out_dir)  # created, so that it can be locked
+    elif not Path(out_dir).is_dir():
+        read_checkpoint(out_dir)  # raises: names the missing folder's checkpoint
+    with folder_lock(out_dir):  # one writer: a second process is refused, naming this one
+        if resume:
+            saved, state, history = read_checkpoint(out_dir)
+            check_same(out_dir, saved, record)
+            rewrite_history(out_dir, history)  # exactly the checkpoint's rows again
+        else:
+            state, history = _initial_state(record, start), []
+            make_run_folder(out_dir, record, state)
+        return _run_loop(out_dir, record, state, history, hook, every, started)
 
 
 def _run_loop(out_dir: str, record: dict, state: GAState, history: list, hook, every: int,
@@ -221,13 +228,16 @@ def continue_run(out_dir: str | os.PathLike, generations: int | None = None, *,
     started = time.perf_counter()
     out_dir = os.fsdecode(out_dir)
     every = check_count("checkpoint_every", checkpoint_every, 1)
-    saved, state, history = read_checkpoint(out_dir)
-    record = dict(saved)
-    if generations is not None:
-        record["generations"] = check_count("generations", generations, 1)
-    check_same(out_dir, saved, {**(expect or {}), "generations": record["generations"]})
-    rewrite_history(out_dir, history)  # exactly the checkpoint's rows again
-    return _run_loop(out_dir, record, state, history, hook, every, started)
+    if not Path(out_dir).is_dir():
+        read_checkpoint(out_dir)  # raises: names the missing folder's checkpoint
+    with folder_lock(out_dir):  # one writer: a second process is refused, naming this one
+        saved, state, history = read_checkpoint(out_dir)
+        record = dict(saved)
+        if generations is not None:
+            record["generations"] = check_count("generations", generations, 1)
+        check_same(out_dir, saved, {**(expect or {}), "generations": record["generations"]})
+        rewrite_history(out_dir, history)  # exactly the checkpoint's rows again
+        return _run_loop(out_dir, record, state, history, hook, every, started)
 
 
 # --- names of the modules split from this one -----------------------------------------------

@@ -52,6 +52,7 @@ __all__ = [
     "history_csv",
     "make_run_folder",
     "population_digest",
+    "prepare_run_folder",
     "read_checkpoint",
     "read_json",
     "record_condition",
@@ -123,6 +124,15 @@ def checkpoint_generation(out_dir: str | os.PathLike) -> int:
 def make_run_folder(out_dir: str, record: dict, state: GAState) -> None:
     """Start a new run in ``out_dir`` (created if needed; it must not hold a run): the history's
     header and the first checkpoint."""
+    prepare_run_folder(out_dir)
+    _write_atomic(_in(out_dir, HISTORY_FILE), _history_header())
+    write_checkpoint(out_dir, record, state, [], 0)
+
+
+def prepare_run_folder(out_dir: str) -> None:
+    """``out_dir`` made ready for a new run: created if needed; RunFolderError if it holds a run or
+    cannot be one. (:func:`selfcause.evolve.evolve` calls it before it locks the folder, and again,
+    through :func:`make_run_folder`, once it holds the lock.)"""
     if run_exists(out_dir):
         raise RunFolderError(f"{out_dir}: holds a run already; continue it with --resume "
                              f"or choose another --out")
@@ -134,8 +144,6 @@ def make_run_folder(out_dir: str, record: dict, state: GAState) -> None:
         Path(out_dir).mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise RunFolderError(f"{out_dir}: cannot create the folder ({exc.strerror or exc})") from None
-    _write_atomic(_in(out_dir, HISTORY_FILE), _history_header())
-    write_checkpoint(out_dir, record, state, [], 0)
 
 
 def rewrite_history(out_dir: str, history: list[GenerationStats]) -> None:
