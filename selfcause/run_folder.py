@@ -30,9 +30,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .checkpoint_check import check_checkpoint
 from .ga import HISTORY_FIELDS, GAState, GenerationStats
 from .genome import Genome, Population, save_genome, save_population
 from .genome_files import write_atomic as _write_atomic
+from .regular_file import HISTORY_LIMIT, JSON_LIMIT, read_regular_file
 
 if TYPE_CHECKING:  # sim loads numba; it is imported where a run is scored
     from .sim import Condition
@@ -153,19 +155,19 @@ def rewrite_history(out_dir: str, history: list[GenerationStats]) -> None:
 
 
 def read_json(path: str | os.PathLike, missing: Callable[[], Exception],
-              unreadable: Callable[[Exception], Exception]) -> Any:
+              unreadable: Callable[[Exception], Exception], limit: int = JSON_LIMIT) -> Any:
     """The JSON value in the file ``path``; raises ``missing()`` if there is none, and
-    ``unreadable(exc)`` if it cannot be read or parsed."""
+    ``unreadable(exc)`` if it cannot be read or parsed, or is not a regular file of at most
+    ``limit`` bytes (:func:`selfcause.regular_file.read_regular_file`: a FIFO is never opened)."""
     try:
-        with Path(path).open("rb") as fh:
-            return json.loads(fh.read())
+        return json.loads(read_regular_file(path, limit))
     except FileNotFoundError:
         raise missing() from None
     except OSError as exc:
         if exc.filename is not None:  # as given: Path.open reports it normalised (no "./")
             exc.filename = os.fsdecode(path)
         raise unreadable(exc) from None
-    except ValueError as exc:
+    except (ValueError, RecursionError) as exc:
         raise unreadable(exc) from None
 
 
@@ -194,8 +196,7 @@ def _read_history(out_dir: str, rows: int) -> list[GenerationStats]:
     """The first ``rows`` rows of history.csv (what a checkpoint counts); rows after them are ignored."""
     path = _in(out_dir, HISTORY_FILE)
     try:
-        with Path(path).open("rb") as fh:
-            lines = fh.read().split(b"\n")
+        lines = read_regular_file(path, HISTORY_LIMIT).split(b"\n")
     except OSError as exc:
         raise RunFolderError(f"{path}: cannot read the run's history ({exc.strerror or exc})") from None
     header = ",".join(HISTORY_FIELDS).encode()
@@ -237,7 +238,8 @@ def read_checkpoint(out_dir: str | os.PathLike) -> tuple[dict, GAState, list[Gen
             rows = data["history_rows"]
             if isinstance(rows, bool) or not isinstance(rows, int) or rows != state.generation:
                 raise ValueError(f"history_rows {rows!r} for generation {state.generation}")
-    except (KeyError, TypeError, ValueError) as exc:
+        check_checkpoint(record, state)  # as strictly as a genome file: names the field at fault
+    except (KeyError, TypeError, ValueError, OverflowError) as exc:
         raise RunFolderError(f"{path}: damaged checkpoint ({exc})") from None
     if data["format"] == CHECKPOINT_FORMAT:
         history = _read_history(out_dir, rows)
