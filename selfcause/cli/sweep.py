@@ -2,8 +2,8 @@
 
     selfcause sweep --interference KIND[,KIND...] --lam L[,L...] --duration T|paper
                     --generations G --seeds A..B|A,B,C [--from POPULATION.json] --out DIR
-                    [--mutation SD] [--scheduler ADDRESS] [--workers N] [--threads-per-worker K]
-                    [--resume]
+                    [--mutation SD] [--scheduler ADDRESS [--tls-ca-file F --tls-cert F --tls-key F]]
+                    [--workers N] [--threads-per-worker K] [--resume]
 """
 
 from __future__ import annotations
@@ -45,7 +45,13 @@ def register(sub) -> None:
     sw.add_argument("--out", required=True, metavar="DIR",
                     help="the sweep's folder (on a filesystem every worker shares)")
     sw.add_argument("--scheduler", metavar="ADDRESS",
-                    help="a running Dask scheduler, e.g. tcp://HOST:8786 (default: start a LocalCluster)")
+                    help="a running Dask scheduler, e.g. tls://HOST:8786 (default: start a LocalCluster, "
+                         "secured by TLS with a certificate made for it)")
+    for flag, what in (("--tls-ca-file", "the certificate authority"), ("--tls-cert", "this client's "
+                       "certificate"), ("--tls-key", "this client's private key")):
+        sw.add_argument(flag, metavar="FILE",
+                        help=f"with --scheduler tls://...: {what} (PEM), as `dask scheduler` and `dask "
+                             f"worker` take it (default: Dask's distributed.comm.tls configuration)")
     sw.add_argument("--workers", type=int_at_least(1), metavar="N",
                     help="LocalCluster worker processes (default: cores / threads per worker)")
     sw.add_argument("--threads-per-worker", type=int_at_least(1), default=1, metavar="K",
@@ -74,6 +80,19 @@ def _lams(text: str) -> tuple:
         raise SweepError(f"--lam: expected numbers separated by commas, got {text!r}") from None
 
 
+def _security(args):
+    """The TLS files of --tls-*, for --scheduler only (a LocalCluster makes its own certificate)."""
+    from ..sweep_cluster import TLS_FLAGS, tls_security
+
+    files = (args.tls_ca_file, args.tls_cert, args.tls_key)
+    given = [flag for flag, value in zip(TLS_FLAGS, files, strict=True) if value is not None]
+    if not given:
+        return None
+    if args.scheduler is None:
+        raise UsageError(f"{given[0]}: give it with --scheduler (a LocalCluster makes its own certificate)")
+    return tls_security(*files)
+
+
 def cmd_sweep(args) -> None:
     from ..sweep import Grid, SweepError, SweepInterrupted, parse_list, parse_seeds, sweep
 
@@ -87,12 +106,13 @@ def cmd_sweep(args) -> None:
         bar.start(info)
 
     try:
+        security = _security(args)
         grid = Grid(kinds=parse_list(args.interference), lams=_lams(args.lam),
                     duration=_duration(args.duration), generations=args.generations,
                     seeds=parse_seeds(args.seeds), mutation=args.mutation, start=args.start,
                     psi=args.psi)
         result = sweep(grid, args.out, scheduler=args.scheduler, workers=args.workers,
-                       threads_per_worker=args.threads_per_worker, resume=args.resume,
+                       threads_per_worker=args.threads_per_worker, resume=args.resume, security=security,
                        on_start=started, on_run=bar.run_ended)
     except SweepError as exc:
         raise UsageError(str(exc)) from None
