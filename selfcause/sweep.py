@@ -23,29 +23,39 @@ Two grids are the same sweep when kinds, lams and seeds hold the same values (in
 duration, generations and mutation are equal, and the start files have the same file name
 and sha256 (the folder may differ: a moved file is the same start).
 
-Worker processes of the LocalCluster this starts are spawned, never forked:
-Dask's ``distributed.worker.multiprocessing-method`` is forced to ``spawn``
-while the cluster lives, because a process that has run Numba's OpenMP kernels
-cannot fork safely, and this process warms Numba's cache before starting them.
+The cluster (a LocalCluster of spawned worker processes, or a running scheduler), and the TLS
+that keeps every other process out of it, are :mod:`selfcause.sweep_cluster`.
 """
 
 from __future__ import annotations
 
 import contextlib
 import json
-import logging
 import math
 import os
 import time
 import uuid
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 from .atomic import replace_atomically, write_bytes_atomic
+from .folder_lock import folder_lock
 from .paths import absolute
+from .regular_file import HISTORY_LIMIT, SMALL_JSON_LIMIT, read_regular_file
+from .sweep_cluster import dashboard_link, open_client
 from .sweep_grid import PAPER_DURATION, Grid, SweepError, check_grid, parse_list, parse_seeds
-from .sweep_run import RUNS, STATUS, SweepRun, read_status, run_dir, run_one, write_status
+from .sweep_run import (
+    RUNS,
+    STATUS,
+    SweepRun,
+    one_line,
+    read_finished,
+    read_status,
+    run_dir,
+    run_one,
+    write_status,
+)
 
 SWEEP_FORMAT = "selfcause.sweep/1"
 SWEEP_FILE = "sweep.json"
@@ -53,8 +63,8 @@ SUMMARY_COLUMNS = ("run", "interference", "lam", "duration", "seed", "generation
                    "best_fitness", "median_fitness", "status", "seconds", "error")
 STOP_WAIT_SECONDS = 30.0
 """After Ctrl+C, how long to wait for running tasks to checkpoint before closing the cluster."""
-CONNECT_TIMEOUT = 5.0
-"""Seconds to wait for a --scheduler before giving up (an unreachable one fails fast)."""
+RESUBMIT_LIMIT = 3
+"""How many more times a run is submitted whose workers all died before it started (KilledWorker)."""
 
 
 # --- the folder -----------------------------------------------------------------------
@@ -90,7 +100,7 @@ def check_folder(out_dir: str, grid: Grid, resume: bool) -> None:
     from .run_folder import read_json
 
     saved = read_json(path, lambda: SweepError(f"--resume: {out_dir} has no {SWEEP_FILE} to resume"),
-                      lambda exc: SweepError(f"--resume: {path}: cannot read it ({exc})"))
+                      lambda exc: SweepError(f"--resume: {path}: cannot read it ({exc})"), SMALL_JSON_LIMIT)
     if not isinstance(saved, dict) or saved.get("format") != SWEEP_FORMAT \
             or not isinstance(saved.get("grid"), dict):
         raise SweepError(f"--resume: {path}: not a {SWEEP_FORMAT} file")
@@ -122,6 +132,7 @@ def write_sweep_file(out_dir: str, grid: Grid) -> None:
 
 def summary_row(out_dir: str, spec: SweepRun) -> dict:
     """The summary's row for one run, read from its folder and status file."""
+    from .genome import GenomeFileError
     from .run_folder import BEST_FILE, HISTORY_FILE, POPULATION_FILE
 
     folder = Path(run_dir(out_dir, spec.name))
@@ -132,21 +143,22 @@ def summary_row(out_dir: str, spec: SweepRun) -> dict:
     status = read_status(out_dir, spec.name) or {}
     if status.get("seconds") is not None:
         row["seconds"] = status["seconds"]
-    if (folder / BEST_FILE).is_file():
+    if (folder / BEST_FILE).exists() or (folder / POPULATION_FILE).exists():
         try:
-            meta = json.loads((folder / POPULATION_FILE).read_bytes())  # the metadata sits beside "genomes"
+            meta, _ = read_finished(folder)
             fitness = sorted(float(f) for f in meta["fitness"])
             row.update(status="done", generations_done=int(meta["generations"]), best_fitness=fitness[0],
                        median_fitness=_median(fitness))
             return row
-        except (OSError, ValueError, KeyError, TypeError, IndexError) as exc:
-            row.update(status="failed", error=f"{POPULATION_FILE}: cannot read it ({exc})")
+        except FileNotFoundError:
+            pass  # one of the two is missing: --resume writes both from the checkpoint
+        except (OSError, GenomeFileError, KeyError, TypeError, ValueError, IndexError) as exc:
+            row.update(status="failed", error=f"{' '.join(str(exc).split())}; --resume writes it again "
+                                               f"from the run's checkpoint")
             return row
-    try:
-        with (folder / HISTORY_FILE).open("rb") as fh:
-            row["generations_done"] = max(0, sum(1 for _ in fh) - 1)
-    except OSError:
-        pass
+    with contextlib.suppress(OSError):  # no history (yet), or not a file selfcause wrote
+        lines = read_regular_file(folder / HISTORY_FILE, HISTORY_LIMIT).count(b"\n")
+        row["generations_done"] = max(0, lines - 1)
     if status.get("status") == "failed":
         row.update(status="failed", error=status.get("error") or "")
     elif status.get("status") == "stopped":
@@ -168,57 +180,6 @@ def write_summary(out_dir: str, rows: list[dict]) -> None:
                        lambda tmp: frame.to_parquet(tmp, index=False))
     replace_atomically(Path(out_dir) / "summary.csv",
                        lambda tmp: frame.to_csv(tmp, index=False, float_format="%.17g"))
-
-
-# --- the cluster --------------------------------------------------------------------------
-
-
-@contextlib.contextmanager
-def open_client(scheduler: str | None = None, workers: int | None = None,
-                threads_per_worker: int = 1) -> Iterator:
-    """A distributed Client: to ``scheduler``, or to a LocalCluster of ``workers`` spawned processes.
-
-    Each local worker runs one task at a time with NUMBA_NUM_THREADS = threads_per_worker in
-    its environment; ``workers`` defaults to cores // threads_per_worker.
-    """
-    import dask
-    from distributed import Client, LocalCluster
-
-    if scheduler is not None:
-        try:
-            client = Client(scheduler, timeout=CONNECT_TIMEOUT, set_as_default=False)
-        except Exception as exc:  # OSError, TimeoutError, ValueError for a bad address...
-            reason = " ".join(str(exc).split()) or type(exc).__name__
-            raise SweepError(f"--scheduler: cannot reach {scheduler} ({reason})") from None
-        with client:
-            yield client
-        return
-    if workers is None:
-        workers = max(1, (os.cpu_count() or 1) // threads_per_worker)
-    from .sim import warm_up
-
-    warm_up()  # fill Numba's cache once, so the workers load it instead of all compiling at once
-    with (dask.config.set({"distributed.worker.multiprocessing-method": "spawn"}),
-          LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                       dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
-                       preload=["selfcause.sweep_run"],
-                       env={"NUMBA_NUM_THREADS": str(threads_per_worker)}) as cluster,
-          Client(cluster, set_as_default=False) as client):
-        yield client
-
-
-def dashboard_link(client, local: bool) -> str | None:
-    """The scheduler's dashboard address, if it serves one (its pages need bokeh: the [cluster] extra)."""
-    import importlib.util
-
-    if local and importlib.util.find_spec("bokeh") is None:
-        return None
-    try:
-        if "dashboard" not in client.scheduler_info().get("services", {}):
-            return None
-        return client.dashboard_link
-    except Exception:
-        return None
 
 
 # --- the sweep -----------------------------------------------------------------------------
@@ -248,20 +209,21 @@ def _is_count(value) -> bool:
 
 
 def sweep(grid: Grid, out_dir: str | os.PathLike, *, scheduler: str | None = None, workers: int | None = None,
-          threads_per_worker: int = 1, resume: bool = False,
+          threads_per_worker: int = 1, resume: bool = False, security=None,
           on_start: Callable[[dict], None] | None = None,
           on_run: Callable[[dict, list[dict]], None] | None = None) -> SweepResult:
     """Run every run of ``grid`` into ``out_dir`` on Dask; see the module docstring.
 
-    Bad input raises :class:`SweepError` before anything is written. A run that
-    raises is recorded as failed (summary and status file) and the others go
-    on. KeyboardInterrupt asks every running task to stop at its next check
-    (they checkpoint), rewrites the summary and raises :class:`SweepInterrupted`.
+    Bad input raises :class:`SweepError` before anything is written, and a folder another process
+    is sweeping :class:`selfcause.folder_lock.FolderInUse` (this process holds the folder's lock
+    while it sweeps). A run that raises is recorded as failed (summary and status file) and the
+    others go on; a run charged with its workers' deaths (KilledWorker) before it ever started is
+    submitted again instead (:data:`RESUBMIT_LIMIT` times). KeyboardInterrupt asks every running
+    task to stop at its next check (they checkpoint), rewrites the summary and raises
+    :class:`SweepInterrupted`. ``security`` secures the cluster (:func:`selfcause.sweep_cluster.open_client`).
     ``on_start(info)`` gets {"total", "todo", "dashboard", "scheduler"}; ``on_run(row, rows)``
     is called as each run ends.
     """
-    from distributed import Event, as_completed
-
     started = time.perf_counter()
     out_dir = str(absolute(os.fsdecode(out_dir)))
     if not _is_count(threads_per_worker):
@@ -270,8 +232,13 @@ def sweep(grid: Grid, out_dir: str | os.PathLike, *, scheduler: str | None = Non
         raise SweepError(f"--workers: expected an integer >= 1, got {workers!r}")
     grid = check_grid(grid)
     check_folder(out_dir, grid, resume)
-    specs = grid.runs()
-    with open_client(scheduler, workers, threads_per_worker) as client:
+    with contextlib.ExitStack() as held:
+        try:  # one sweep per folder, until this one ends (a folder this made and left empty goes)
+            held.enter_context(folder_lock(out_dir, create=True))
+        except OSError as exc:
+            raise SweepError(f"--out: cannot create {out_dir} ({exc.strerror or exc})") from None
+        check_folder(out_dir, grid, resume)  # again, now that no other sweep can start here
+        client = held.enter_context(open_client(scheduler, workers, threads_per_worker, security))
         try:
             (Path(out_dir) / RUNS).mkdir(parents=True, exist_ok=True)
             (Path(out_dir) / STATUS).mkdir(parents=True, exist_ok=True)
@@ -279,48 +246,76 @@ def sweep(grid: Grid, out_dir: str | os.PathLike, *, scheduler: str | None = Non
             raise SweepError(f"--out: cannot create {out_dir} ({exc.strerror or exc})") from None
         if not resume:
             write_sweep_file(out_dir, grid)
+        rows = _run_all(client, grid.runs(), out_dir, resume, threads_per_worker, started,
+                        {"scheduler": scheduler, "on_start": on_start, "on_run": on_run})
+    return SweepResult(out_dir, tuple(rows.values()), time.perf_counter() - started)
+
+
+def _run_all(client, specs: list[SweepRun], out_dir: str, resume: bool, threads: int, started: float,
+             hooks: dict) -> dict[str, dict]:
+    """Submit every unfinished run, record each as it ends; the summary's rows by run name."""
+    from distributed import Event, KilledWorker, as_completed
+
+    rows = {spec.name: summary_row(out_dir, spec) for spec in specs}
+    write_summary(out_dir, list(rows.values()))
+    todo = [spec for spec in specs if rows[spec.name]["status"] != "done"]
+    if hooks["on_start"] is not None:
+        hooks["on_start"]({"total": len(specs), "todo": len(todo), "scheduler": client.scheduler.address,
+                           "dashboard": dashboard_link(client, local=hooks["scheduler"] is None)})
+    token = uuid.uuid4().hex[:8]
+    stop = Event(f"selfcause-sweep-stop-{token}", client=client)
+    futures: dict = {}  # future -> (spec, its attempt's number)
+
+    def submit(spec: SweepRun, attempt: int = 1):
+        key = f"selfcause-run-{spec.name}-{token}-{attempt}"
+        future = client.submit(run_one, spec, out_dir, threads, stop.name, f"{key}-started", key=key,
+                               pure=False)
+        futures[future] = (spec, attempt)
+        return future
+
+    def finished(future):
+        spec, attempt = futures[future]
+        try:
+            outcome = future.result()
+        except KilledWorker as exc:
+            began = Event(f"{future.key}-started", client=client)
+            ran = began.is_set()
+            began.clear()  # the scheduler forgets it
+            if not ran and attempt <= RESUBMIT_LIMIT:
+                pending.add(submit(spec, attempt + 1))  # another run's worker died: run it still
+                return
+            spent = (read_status(out_dir, spec.name) or {}).get("seconds")
+            reason = one_line(exc) if ran else (
+                f"KilledWorker: its workers died {attempt} times before it could start; --resume runs it")
+            write_status(out_dir, spec.name, "failed", spent, reason)
+            outcome = None
+        except Exception as exc:  # the task never returned: a lost scheduler...
+            spent = (read_status(out_dir, spec.name) or {}).get("seconds")
+            write_status(out_dir, spec.name, "failed", spent, one_line(exc))
+            outcome = None
+        rows[spec.name] = summary_row(out_dir, spec)
+        if outcome and outcome.get("busy") and rows[spec.name]["status"] != "done":
+            rows[spec.name].update(status="failed", error=outcome["error"])  # its folder is another's
+        write_summary(out_dir, list(rows.values()))
+        if hooks["on_run"] is not None:
+            hooks["on_run"](rows[spec.name], list(rows.values()))
+
+    pending = as_completed([submit(spec) for spec in todo], loop=client.loop)
+    try:
+        for future in pending:
+            finished(future)
+    except KeyboardInterrupt:
+        stop.set()  # every task checkpoints and returns at its next check; queued ones do nothing
+        deadline = time.monotonic() + STOP_WAIT_SECONDS
+        for future in futures:
+            with contextlib.suppress(Exception):
+                future.result(timeout=max(0.1, deadline - time.monotonic()))
+        client.cancel(list(futures))
         rows = {spec.name: summary_row(out_dir, spec) for spec in specs}
         write_summary(out_dir, list(rows.values()))
-        todo = [spec for spec in specs if rows[spec.name]["status"] != "done"]
-        if on_start is not None:
-            on_start({"total": len(specs), "todo": len(todo), "scheduler": client.scheduler.address,
-                      "dashboard": dashboard_link(client, local=scheduler is None)})
-        token = uuid.uuid4().hex[:8]
-        stop = Event(f"selfcause-sweep-stop-{token}", client=client)
-        futures = {client.submit(run_one, spec, out_dir, threads_per_worker, stop.name,
-                                 key=f"selfcause-run-{spec.name}-{token}", pure=False): spec
-                   for spec in todo}
-
-        def finished(future):
-            spec = futures[future]
-            try:
-                future.result()
-            except Exception as exc:  # the task never returned: KilledWorker, a lost scheduler...
-                from .sweep_run import one_line
-
-                spent = (read_status(out_dir, spec.name) or {}).get("seconds")
-                write_status(out_dir, spec.name, "failed", spent, one_line(exc))
-            rows[spec.name] = summary_row(out_dir, spec)
-            write_summary(out_dir, list(rows.values()))
-            if on_run is not None:
-                on_run(rows[spec.name], list(rows.values()))
-
-        pending = as_completed(list(futures), loop=client.loop)
-        try:
-            for future in pending:
-                finished(future)
-        except KeyboardInterrupt:
-            stop.set()  # every task checkpoints and returns at its next check; queued ones do nothing
-            deadline = time.monotonic() + STOP_WAIT_SECONDS
-            for future in futures:
-                with contextlib.suppress(Exception):
-                    future.result(timeout=max(0.1, deadline - time.monotonic()))
-            client.cancel(list(futures))
-            rows = {spec.name: summary_row(out_dir, spec) for spec in specs}
-            write_summary(out_dir, list(rows.values()))
-            raise SweepInterrupted(SweepResult(out_dir, tuple(rows.values()),
-                                               time.perf_counter() - started)) from None
-    return SweepResult(out_dir, tuple(rows.values()), time.perf_counter() - started)
+        raise SweepInterrupted(SweepResult(out_dir, tuple(rows.values()),
+                                           time.perf_counter() - started)) from None
+    return rows
 
 
 __all__ = [

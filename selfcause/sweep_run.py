@@ -66,9 +66,11 @@ def status_path(sweep_dir: str, name: str) -> str:
 
 def read_status(sweep_dir: str, name: str) -> dict | None:
     """The run's status file as {"status": "done"|"failed"|"stopped", "seconds", "error"}, or None."""
+    from .regular_file import SMALL_JSON_LIMIT, read_regular_file
+
     try:
-        data = json.loads(Path(status_path(sweep_dir, name)).read_bytes())
-    except (OSError, ValueError):
+        data = json.loads(read_regular_file(status_path(sweep_dir, name), SMALL_JSON_LIMIT))
+    except (OSError, ValueError, RecursionError):
         return None
     if not isinstance(data, dict) or not isinstance(data.get("status"), str):
         return None
@@ -155,22 +157,73 @@ def _remove_stale_temporaries(folder: str) -> None:
         path.unlink()
 
 
-def run_one(spec: SweepRun, sweep_dir: str, threads: int = 1, stop_event: str | None = None) -> dict:
+def read_finished(folder: str | os.PathLike) -> tuple[dict, dict]:
+    """The metadata of a finished run's population.json and best.json, both read back whole and
+    checked as genome files are; OSError or GenomeFileError (naming the file) if either is missing
+    or damaged."""
+    from .genome import parse_genome_text, parse_population_text
+    from .regular_file import JSON_LIMIT, read_regular_file
+    from .run_folder import BEST_FILE, POPULATION_FILE
+
+    metas = []
+    for name, parse in ((POPULATION_FILE, parse_population_text), (BEST_FILE, parse_genome_text)):
+        try:
+            text = read_regular_file(Path(folder) / name, JSON_LIMIT)
+        except FileNotFoundError:
+            raise
+        except OSError as exc:
+            raise OSError(f"{name}: cannot read it ({exc.strerror or exc})") from None
+        metas.append(parse(text, name).meta)
+    return metas[0], metas[1]
+
+
+def finished_files(folder: str | os.PathLike) -> tuple[dict, dict] | None:
+    """:func:`read_finished`, or None if the run has not finished or its result files are damaged
+    (a resume then writes them again from the run's final checkpoint)."""
+    from .genome import GenomeFileError
+
+    try:
+        return read_finished(folder)
+    except (OSError, GenomeFileError):
+        return None
+
+
+def run_one(spec: SweepRun, sweep_dir: str, threads: int = 1, stop_event: str | None = None,
+            started_event: str | None = None) -> dict:
     """Run (or continue from its checkpoint) one run of a sweep; the Dask task.
 
-    A run whose best.json exists is finished: returned as done without work.
-    Otherwise :func:`selfcause.evolve.evolve` runs it, with resume=True when its
-    folder holds a checkpoint (so a task rescheduled after its worker was
-    killed continues where the last checkpoint left it). Never raises for a
-    run's own error: the error is written to the status file and returned.
+    A run whose population.json and best.json read back whole is finished: returned as done
+    without work. Otherwise :func:`selfcause.evolve.evolve` runs it, with resume=True when its
+    folder holds a checkpoint (so a task rescheduled after its worker was killed continues where
+    the last checkpoint left it, and a finished run whose result files are damaged or missing
+    writes them again, the very bytes, from its final checkpoint). The task holds the run folder's
+    lock throughout (:mod:`selfcause.folder_lock`); a folder another process writes is left alone,
+    nothing written, and returned as failed with ``busy`` set. ``started_event`` names a Dask Event
+    set just before the run starts, so the sweep can tell a run that died from one that never ran.
+    Never raises for a run's own error: the error is written to the status file and returned.
     """
-    use_numba_threads(threads)
-    from .evolve import evolve
-    from .run_folder import BEST_FILE, has_checkpoint
+    from .folder_lock import FolderInUse, folder_lock
 
     name, folder = spec.name, run_dir(sweep_dir, spec.name)
-    if (Path(folder) / BEST_FILE).is_file():
+    if finished_files(folder) is not None:
         return {"name": name, "status": "done", "skipped": True}
+    hook = _StopWhenSet(stop_event) if stop_event else None
+    if hook is not None and hook.stopped():  # queued when the sweep was stopped: leave it untouched
+        return {"name": name, "status": "stopped", "skipped": True}
+    use_numba_threads(threads)
+    try:
+        with folder_lock(folder, f"a sweep's run {name} (a Dask task)", create=True):
+            return _attempt(spec, sweep_dir, folder, hook, started_event)
+    except FolderInUse as exc:
+        return {"name": name, "status": "failed", "busy": True, "error": one_line(exc), "skipped": True}
+
+
+def _attempt(spec: SweepRun, sweep_dir: str, folder: str, hook, started_event: str | None) -> dict:
+    """One attempt at the run, its folder locked: evolve (or resume) it and write its status file."""
+    from .evolve import evolve
+    from .run_folder import has_checkpoint
+
+    name = spec.name
     before = read_status(sweep_dir, name)
     spent = (before or {}).get("seconds") or 0.0
     started = time.perf_counter()
@@ -179,12 +232,13 @@ def run_one(spec: SweepRun, sweep_dir: str, threads: int = 1, stop_event: str | 
         if spec.start is not None and spec.start_sha256 is not None \
                 and _file_sha256(spec.start) != spec.start_sha256:
             raise ValueError(f"{spec.start}: the start population changed since the sweep began")
-        hook = _StopWhenSet(stop_event) if stop_event else None
-        if hook is not None and hook.stopped():  # queued when the sweep was stopped: leave it untouched
-            return {"name": name, "status": "stopped", "skipped": True}
         resume = has_checkpoint(folder)
         if resume:
             _remove_stale_temporaries(folder)
+        if started_event:
+            from distributed import Event
+
+            Event(started_event).set()
         result = evolve(spec.config(), folder, resume=resume, hook=hook)
         status, generation = ("done" if result.completed else "stopped"), result.generation
     except Exception as exc:  # a run's failure is recorded; the sweep goes on

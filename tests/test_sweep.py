@@ -22,10 +22,25 @@ import _sweep_probes
 import pandas as pd
 import psutil
 import pytest
+from sweep_helpers import (
+    LAM,
+    NAMES,
+    TIMEOUT,
+    G,
+    T,
+    assert_same_runs,
+    evolve_command,
+    history_rows,
+    listing,
+    make_references,
+    make_start,
+    make_tls_files,
+    sweep_command,
+    wait_until,
+)
 
 from selfcause.cli.progress import RunsBar
 from selfcause.evolve import EvolveConfig, evolve
-from selfcause.genome import Population, load_population, save_population
 from selfcause.sweep import (
     SUMMARY_COLUMNS,
     SWEEP_FORMAT,
@@ -38,81 +53,19 @@ from selfcause.sweep import (
 
 pytestmark = pytest.mark.slow
 
-RUN_FILES = ("population.json", "history.csv", "best.json", "checkpoint.json")
-KINDS, LAM, T, G, SEEDS = ("none", "sigmoid"), "0.5", "4", 500, (1, 2)
-NAMES = [f"{kind}-lam0.5-T4-s{seed}" for seed in SEEDS for kind in KINDS]
-TIMEOUT = 240
-
-
 @pytest.fixture(scope="module")
 def start(tmp_path_factory):
-    """A 10-member start population (the ancestor's first ten), so each run takes a second or two."""
-    ancestor = load_population(Path(__file__).parent.parent / "data" / "populations" / "ancestor.json")
-    path = tmp_path_factory.mktemp("start") / "ancestor10.json"
-    save_population(path, Population(ancestor.genomes[:10], {"name": "ancestor10"}))
-    return str(path)
-
-
-def evolve_command(kind, seed, out, start=None, duration=T, generations=G, lam=LAM):
-    command = ["selfcause", "evolve", "--interference", kind, "--lam", lam, "--duration", duration,
-               "--generations", str(generations), "--seed", str(seed), "--out", str(out)]
-    return command + (["--from", start] if start else [])
+    return make_start(tmp_path_factory)
 
 
 @pytest.fixture(scope="module")
 def references(start, tmp_path_factory):
-    """The four runs of the test grid made by `selfcause evolve` itself, two at a time.
-
-    One Numba thread each, so two at once do not oversubscribe two cores (a run's files do not
-    depend on its thread count: the sweep's single-threaded runs are compared with these)."""
-    root = tmp_path_factory.mktemp("evolve")
-    commands = [evolve_command(kind, seed, root / f"{kind}-lam0.5-T4-s{seed}", start)
-                for seed in SEEDS for kind in KINDS]
-    for pair in (commands[:2], commands[2:]):
-        processes = [subprocess.Popen(c, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                                      env={**os.environ, "NUMBA_NUM_THREADS": "1"}) for c in pair]
-        for p in processes:
-            _, stderr = p.communicate(timeout=TIMEOUT)
-            assert p.returncode == 0, stderr
-    return root
+    return make_references(start, tmp_path_factory)
 
 
-def sweep_command(out, start, *extra, kinds="none,sigmoid", seeds="1,2"):
-    return ["selfcause", "sweep", "--interference", kinds, "--lam", LAM, "--duration", T,
-            "--generations", str(G), "--seeds", seeds, "--from", start, "--out", str(out), *extra]
-
-
-def listing(folder):
-    return sorted(p.name for p in Path(folder).iterdir())
-
-
-def assert_same_runs(sweep_dir, references, names=NAMES):
-    for name in names:
-        ours, theirs = Path(sweep_dir) / "runs" / name, Path(references) / name
-        assert listing(ours) == listing(theirs) == sorted(RUN_FILES), name
-        for file in RUN_FILES:
-            assert (ours / file).read_bytes() == (theirs / file).read_bytes(), \
-                f"{name}/{file} differs from selfcause evolve's"
-
-
-def history_rows(sweep_dir, name) -> int:
-    try:
-        with (Path(sweep_dir) / "runs" / name / "history.csv").open() as fh:
-            return sum(1 for _ in fh) - 1
-    except OSError:
-        return 0
-
-
-def wait_until(predicate, what, timeout=TIMEOUT, process=None):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        if process is not None and process.poll() is not None:
-            raise AssertionError(f"the sweep ended ({process.returncode}) before {what}")
-        time.sleep(0.02)
-    raise AssertionError(f"timed out waiting for {what}")
+@pytest.fixture(scope="module")
+def tls(tmp_path_factory):
+    return make_tls_files(tmp_path_factory.mktemp("tls"))
 
 
 # --- the sweep is a set of evolve runs ---------------------------------------------------
@@ -187,11 +140,12 @@ def test_a_custom_psi_sweep_equals_evolve_with_that_psi(tmp_path, start):
 # --- faults -------------------------------------------------------------------------------
 
 
-def test_a_worker_sigkilled_mid_run_is_rescheduled_and_the_sweep_ends_identical(tmp_path, start, references):
+def test_a_worker_sigkilled_mid_run_is_rescheduled_and_the_sweep_ends_identical(tmp_path, start, references,
+                                                                                 tls):
     out = tmp_path / "sweep"
-    with open_client(workers=2) as client:
-        sweep = subprocess.Popen(sweep_command(out, start, "--scheduler", client.scheduler.address),
-                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    with open_client(workers=2, security=tls.security) as client:
+        command = sweep_command(out, start, "--scheduler", client.scheduler.address, *tls.flags)
+        sweep = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
             def running_with_checkpoints():
                 for worker, keys in client.processing().items():
@@ -336,6 +290,11 @@ def _closed_port() -> int:
     ({"--duration": "0"}, "--duration"),
     ({"--from": "missing.json"}, "no such file"),
     ({"--scheduler": "tcp://127.0.0.1:{port}"}, "cannot reach"),
+    ({"--scheduler": "tls://127.0.0.1:{port}"}, "takes TLS connections; give --tls-ca-file"),
+    ({"--tls-cert": "cert.pem"}, "--tls-cert: give it with --scheduler"),
+    ({"--scheduler": "tls://127.0.0.1:{port}", "--tls-ca-file": "ca.pem"}, "--tls-cert: give --tls-ca-file"),
+    ({"--scheduler": "tls://127.0.0.1:{port}", "--tls-ca-file": "no.pem", "--tls-cert": "no.pem",
+      "--tls-key": "no.pem"}, "--tls-ca-file: no.pem: cannot read it"),
     ({"--resume": None}, "no sweep.json"),
     ({"--interference": "none,custom"}, "give the function with --psi"),
     ({"--psi": "abs(m)"}, "--psi: give it with --interference custom"),
