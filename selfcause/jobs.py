@@ -6,7 +6,8 @@ records and their progress, ``runs/<job id>/`` holds each run's start
 population, GA checkpoints and results. The app, `selfcause jobs ...` and any
 number of `selfcause worker` processes share it.
 
-States: queued → running → done | failed | cancelled. A running job whose
+States: queued → running → done | failed | cancelled; a failed or cancelled job can be queued
+again (:meth:`JobStore.retry`), a done one continued (:meth:`JobStore.extend`). A running job whose
 worker dies (SIGKILL, a crash, the app stopped) goes back to queued and the
 next worker resumes it from its last GA checkpoint; the GA's resume is exact,
 so it ends as if it had never been interrupted.
@@ -30,7 +31,9 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from .folder_lock import holder_of
 from .paths import home_dir as default_home
+from .queue_errors import JobError, check_writable, guard_store, store_error
 from .runspec import DEFAULT_POPULATION_SIZE, MAX_GENERATIONS, MAX_POPULATION, RunSpec, RunSpecError
 
 STATES = ("queued", "running", "done", "failed", "cancelled")
@@ -44,10 +47,6 @@ STALE_AFTER = 120.0
 CURVE_POINTS = 2000
 """The most progress rows the thinned curve (what the Evolve page draws) keeps, whatever the run's length."""
 _JOB_FOLDER = re.compile(r"^job-(\d+)$")
-
-
-class JobError(ValueError):
-    """A refused submission or an unknown job: one line, naming the field."""
 
 
 _REQUIRED = ("interference", "lam", "duration", "generations", "seed")
@@ -95,8 +94,13 @@ class JobSpec(RunSpec):
             raise JobError(f"job: {exc}") from None
 
 
+@guard_store
 class JobStore:
-    """The queue: job records and progress in a diskcache database, run folders beside it."""
+    """The queue: job records and progress in a diskcache database, run folders beside it.
+
+    Its methods raise :class:`selfcause.queue_errors.StoreUnavailable` (a JobError: one line)
+    when the store is full, read-only, busy or damaged, never SQLite's own exceptions.
+    """
 
     def __init__(self, home: str | os.PathLike | None = None):
         import diskcache
@@ -106,19 +110,20 @@ class JobStore:
         self.root = Path(home) if home is not None else default_home()
         self.root = self.root / "jobs"
         self.runs = self.root / "runs"
-        self.runs.mkdir(parents=True, exist_ok=True)
-        queue = self.root / "queue"
+        self.queue = queue = self.root / "queue"
 
         def open_cache(directory):
             return diskcache.Cache(str(directory), timeout=60, disk=JSONOnlyDisk)
 
         try:
+            self.runs.mkdir(parents=True, exist_ok=True)
+            check_writable(queue)  # before SQLite maps a read-only file (SIGBUS, not an error)
             if holds_pickles(queue):  # a queue an earlier selfcause wrote: rewrite it as JSON, once
                 with _exclusive(self.root / "queue.migrate.lock"):
                     migrate_pickled_store(queue, open_cache)
             self.cache = open_cache(queue)
-        except sqlite3.DatabaseError as exc:
-            raise damaged_store(queue, exc) from None
+        except (sqlite3.Error, OSError, diskcache.Timeout) as exc:
+            raise store_error(queue, exc) from None
 
     def close(self) -> None:
         self.cache.close()
@@ -225,6 +230,22 @@ class JobStore:
             self._put(record)
         return record
 
+    def retry(self, job_id: str) -> dict:
+        """Queue a failed or cancelled job again (after a full disk, a damaged file mended...): a
+        worker resumes it from its run folder's last checkpoint, so it ends with the very files of a
+        run never stopped (one that never checkpointed starts afresh). Returns the record."""
+        with self.cache.transact():
+            record = self.get(job_id)
+            if record["state"] not in ("failed", "cancelled"):
+                hint = "; a done job is continued with `selfcause jobs continue`" \
+                    if record["state"] == "done" else ""
+                raise JobError(f"{job_id}: only a failed or cancelled job can be retried; it is "
+                               f"{record['state']}{hint}")
+            record.update(state="queued", finished=None, error=None, cancel=False, worker=None,
+                          retried=int(record.get("retried", 0)) + 1)
+            self._put(record)
+        return record
+
     def best_genome(self, job_id: str) -> dict | None:
         """The running job's current best genome, as its worker last posted it:
         ``{"generation", "fitness", "genome": genome-file dict}``, or None before the first."""
@@ -263,8 +284,9 @@ class JobStore:
             for record in self.list():
                 if record["state"] != "running":
                     continue
-                if _worker_alive(record["worker"], record["heartbeat"], now):
-                    continue
+                if _worker_alive(record["worker"], record["heartbeat"], now) \
+                        or holder_of(self.run_dir(record["id"]) / "ga") is not None:
+                    continue  # alive, or its run folder is still locked (a quiet worker elsewhere)
                 self._release(record)
                 requeued.append(record["id"])
         return requeued
@@ -387,12 +409,6 @@ class _exclusive:
 
         fcntl.flock(self.handle, fcntl.LOCK_UN)
         self.handle.close()
-
-
-def damaged_store(where: Path, exc: BaseException) -> JobError:
-    """The one line a damaged queue database gives (the run folders beside it are untouched)."""
-    return JobError(f"{where}: the job queue database is damaged ({' '.join(str(exc).split())}); "
-                    f"move that folder aside to start an empty queue (run folders are kept)")
 
 
 class Curve:

@@ -19,6 +19,7 @@ import time
 from pathlib import Path
 
 from .jobs import Curve, JobError, JobSpec, JobStore, worker_identity
+from .queue_errors import StoreUnavailable
 
 __all__ = ["HEARTBEAT_EVERY", "Worker", "run_job_evolution", "serve"]
 
@@ -38,6 +39,19 @@ def run_job_evolution(spec: JobSpec, out_dir: str | os.PathLike, *, resume: bool
                           start=None if spec.start in (None, "random") else spec.start)
     return evolve(config, out_dir, resume=resume, hook=hook,
                   checkpoint_every=CHECKPOINT_EVERY if checkpoint_every is None else checkpoint_every)
+
+
+def _clear(folder: Path) -> None:
+    """Remove everything in ``folder`` but its lock file (which this process holds)."""
+    from .folder_lock import LOCK_FILE
+
+    for path in folder.iterdir():
+        if path.name == LOCK_FILE:
+            continue
+        if path.is_dir() and not path.is_symlink():
+            shutil.rmtree(path)
+        else:
+            path.unlink()
 
 
 def _one_line(exc: BaseException) -> str:
@@ -109,26 +123,42 @@ class Worker:
 
     def run_job(self, record: dict) -> None:
         """Run one claimed job. Whatever goes wrong with it (a damaged checkpoint, a bad spec, a
-        full disk) ends it as failed with a one-line reason; the worker goes on with the queue."""
+        full disk under its run folder, its folder in another process's hands) ends it as failed
+        with a one-line reason; the worker goes on with the queue. If the store itself cannot be
+        written (:class:`StoreUnavailable`: full, read-only), the worker stops with that one line
+        instead, and the job, still marked running by a worker that is gone, is requeued by the
+        next worker and resumes from its last checkpoint."""
         job_id = record["id"]
         try:
-            self._run_claimed(record)
-        except Exception as exc:
-            self.store.finish(job_id, self.identity, "failed", error=_one_line(exc))
+            try:
+                self._run_claimed(record)
+            except StoreUnavailable:
+                raise
+            except Exception as exc:
+                self.store.finish(job_id, self.identity, "failed", error=_one_line(exc))
+        except StoreUnavailable as exc:
+            raise StoreUnavailable(f"{exc} ({job_id} resumes from its last checkpoint when a worker "
+                                   f"next runs)") from None
 
     def _run_claimed(self, record: dict) -> None:
+        """The job's run, its folder locked for the whole time (one writer: a second is refused)."""
+        from .folder_lock import folder_lock
+
+        job_id = record["id"]
+        out_dir = self.store.run_dir(job_id) / "ga"
+        with folder_lock(out_dir, f"selfcause worker, {job_id}", create=True):
+            self._run_locked(record, out_dir)
+
+    def _run_locked(self, record: dict, out_dir: Path) -> None:
         from .run_folder import has_checkpoint, read_checkpoint
 
         job_id = record["id"]
         spec = JobSpec.from_dict(record["spec"])
-        run_dir = self.store.run_dir(job_id)
-        out_dir = run_dir / "ga"
         resume = has_checkpoint(out_dir)
         if resume:  # the checkpoint's history is what the store's progress must say
             rows = [_row(s) for s in read_checkpoint(out_dir)[2]]
         else:
-            if out_dir.exists():
-                shutil.rmtree(out_dir)  # this job's own output from before its first checkpoint
+            _clear(out_dir)  # this job's own output from before its first checkpoint
             rows = []
         curve = Curve(rows)
         self.store.set_progress(job_id, rows, curve.rows())
@@ -172,10 +202,12 @@ class Worker:
         entry: the second publish finds it and adds nothing.
         """
         job_id = record["id"]
-        from .genome import load_population
+        from .genome import parse_population_text
         from .library import Library
+        from .regular_file import JSON_LIMIT, read_regular_file
 
-        population = load_population(out_dir / "population.json")
+        path = out_dir / "population.json"
+        population = parse_population_text(read_regular_file(path, JSON_LIMIT), str(path))
         provenance = {"job": job_id, "interference": spec.interference, "lam": spec.lam,
                       "duration": spec.duration, "generations": spec.generations, "seed": spec.seed,
                       "population_size": spec.population_size,
@@ -202,11 +234,11 @@ class Worker:
 def serve(home=None, threads: int | None = None, once: bool = False, parent_pid: int | None = None,
           poll: float = 0.5) -> int:
     """Run a worker in this process until SIGTERM/SIGINT (or, with once, until the queue is empty)."""
+    store = JobStore(home)  # first: a store that cannot be used is one line, before numba loads
     if threads is not None:
         import numba
 
         numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
-    store = JobStore(home)
     worker = Worker(store, poll=poll, parent_pid=parent_pid)
     previous = {sig: signal.signal(sig, worker.stop) for sig in (signal.SIGTERM, signal.SIGINT)}
     try:

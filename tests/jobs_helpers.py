@@ -1,11 +1,17 @@
 """What the job-queue tests share: a real `selfcause worker` process, the store as each command opens
-it, the small job they run, and the run it must equal when nothing stops it."""
+it, the small job they run, the run it must equal when nothing stops it, and full and read-only
+disks to run them on."""
 
 from __future__ import annotations
 
+import contextlib
+import os
+import resource
+import stat
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 from selfcause.evolve import EvolveConfig, evolve
 from selfcause.jobs import JobSpec, JobStore
@@ -64,3 +70,60 @@ def uninterrupted(tmp_path, spec: JobSpec):
                         generations=spec.generations, seed=spec.seed, population_size=spec.population_size),
            out)
     return out
+
+
+# --- full and read-only disks ----------------------------------------------------------------
+
+AS_ROOT = os.geteuid() == 0
+"""Root (as CI runs) mounts real file systems for the disk tests; anyone else gets the same fault
+another real way: a file-size limit on the process, permissions, or a refused write."""
+ADVICE = ("aside", "delete", "remove", "move ")
+"""Words no message about the store may hold: the queue holds every job, so it is never to be discarded."""
+
+
+def selfcause_command(home, *args, limits=None, timeout=300):
+    """`selfcause ARGS --home HOME` in its own process, under the resource ``limits`` if given."""
+    def apply():
+        for which, value in (limits or {}).items():
+            resource.setrlimit(which, (value, value))
+
+    return subprocess.run([sys.executable, "-m", "selfcause.cli", *args, "--home", str(home)],
+                          capture_output=True, text=True, timeout=timeout,
+                          preexec_fn=apply if limits else None)
+
+
+@contextlib.contextmanager
+def tmpfs(folder: Path, size: str):
+    """A tmpfs of ``size`` mounted at ``folder`` (root only); yields a function that resizes it."""
+    folder.mkdir(parents=True, exist_ok=True)
+    subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(folder)], check=True)
+
+    def resize(new_size: str) -> None:
+        subprocess.run(["mount", "-o", f"remount,size={new_size}", str(folder)], check=True)
+
+    try:
+        yield resize
+    finally:
+        subprocess.run(["umount", "-l", str(folder)], check=False)
+
+
+@contextlib.contextmanager
+def read_only(folder: Path):
+    """``folder`` and everything in it read-only for the block: a read-only bind mount as root (whom
+    permissions do not stop), the write permissions taken away otherwise."""
+    if AS_ROOT:
+        subprocess.run(["mount", "--bind", str(folder), str(folder)], check=True)
+        try:
+            subprocess.run(["mount", "-o", "remount,bind,ro", str(folder)], check=True)
+            yield
+        finally:
+            subprocess.run(["umount", "-l", str(folder)], check=False)
+        return
+    modes = {path: path.stat().st_mode for path in [folder, *folder.rglob("*")]}
+    for path, mode in modes.items():
+        path.chmod(stat.S_IMODE(mode) & ~0o222)
+    try:
+        yield
+    finally:
+        for path, mode in modes.items():
+            path.chmod(stat.S_IMODE(mode))

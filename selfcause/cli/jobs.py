@@ -1,4 +1,4 @@
-"""`selfcause jobs submit|list|show|cancel|continue` and `selfcause worker`: the background GA queue."""
+"""`selfcause jobs submit|list|show|cancel|continue|retry` and `selfcause worker`: the background GA queue."""
 
 from __future__ import annotations
 
@@ -17,8 +17,8 @@ def _home_flag(p: argparse.ArgumentParser) -> None:
 
 
 def register(sub) -> None:
-    """Add the jobs (submit, list, show, cancel) and worker subparsers to ``sub``."""
-    jobs = sub.add_parser("jobs", help="submit, list, show and cancel background GA runs",
+    """Add the jobs (submit, list, show, cancel, continue, retry) and worker subparsers to ``sub``."""
+    jobs = sub.add_parser("jobs", help="submit, list, show, cancel, continue and retry background GA runs",
                           description="The background GA queue shared by the app, this command and "
                                       "every `selfcause worker`.")
     jobs_sub = jobs.add_subparsers(dest="jobs_command", metavar="ACTION", required=True,
@@ -57,6 +57,12 @@ def register(sub) -> None:
     more.add_argument("job_id", metavar="ID")
     more.add_argument("--generations", required=True, type=int, metavar="N", help="generations to add")
     _home_flag(more)
+    retry = jobs_sub.add_parser("retry", help="queue a failed or cancelled job again",
+                                description="Queue a failed or cancelled job again (once what stopped it "
+                                            "is mended): a worker resumes it from its last checkpoint, to "
+                                            "the same files as a run never stopped.")
+    retry.add_argument("job_id", metavar="ID")
+    _home_flag(retry)
 
     worker = sub.add_parser("worker", help="run queued GA jobs until stopped",
                             description="Run queued GA jobs one at a time until SIGTERM or Ctrl+C. "
@@ -107,6 +113,9 @@ def cmd_jobs(args) -> None:
         elif args.jobs_command == "cancel":
             record = store.cancel(args.job_id)
             print(f"{record['id']}: {'cancelling' if record['state'] == 'running' else record['state']}")
+        elif args.jobs_command == "retry":
+            record = store.retry(args.job_id)
+            print(f"{record['id']}: queued again; a worker resumes it from its last checkpoint")
         elif args.jobs_command == "continue":
             record = store.extend(args.job_id, args.generations)
             print(f"{record['id']}: queued to continue to {record['spec']['generations']} generations")
