@@ -36,7 +36,7 @@ dash.register_page(__name__, path="/evolve", name="Evolve", title="selfcause: Ev
 ID = Ids("evo", "table_inner", "selected", "shown", "poll", "interference", "psi", "lam", "duration",
          "generations", "seed", "start", "size", "submit", "submit_message", "table", "job_title", "cancel",
          "explore", "job_message", "curve", "job_details", "continue_box", "more", "extend", "best",
-         "best_caption")
+         "best_caption", "retry")
 
 URL = UrlSync("evo")
 POLL_MS = 1000
@@ -202,6 +202,7 @@ def layout(**query):
                     html.H2(id=ID.job_title, children="Fitness"),
                     html.Button("Cancel this job", id=ID.cancel, className="button", disabled=True,
                                 hidden=True),
+                    html.Button("Retry this job", id=ID.retry, className="button", hidden=True),
                     dcc.Link("Open the result on Explore ›", id=ID.explore, href="/explore",
                              className="cta", style={"display": "none"}),
                 ]),
@@ -275,7 +276,8 @@ REFRESHED = outputs(table=(ID.table, "children"), curve=(ID.curve, "figure"),
                     explore_href=(ID.explore, "href"),
                     explore_style=(ID.explore, "style"), message=(ID.job_message, "children"),
                     query=URL.output(), shown=(ID.shown, "data"), best=(ID.best, "figure"),
-                    best_caption=(ID.best_caption, "children"), continue_hidden=(ID.continue_box, "hidden"))
+                    best_caption=(ID.best_caption, "children"), continue_hidden=(ID.continue_box, "hidden"),
+                    retry_hidden=(ID.retry, "hidden"))
 
 
 @callback(
@@ -308,7 +310,7 @@ def refresh(_tick, selected, shown=None):
                     "cancel_disabled": True, "cancel_hidden": True, "explore_href": "/explore",
                     "explore_style": {"display": "none"},
                     "message": note, "query": query, "shown": seen, "best": empty_figure(EMPTY_BEST_TEXT),
-                    "best_caption": None, "continue_hidden": True}
+                    "best_caption": None, "continue_hidden": True, "retry_hidden": True}
         record = store().get(selected)
         spec = record["spec"]
         figure = curve_figure(store().curve(selected), spec)
@@ -330,7 +332,8 @@ def refresh(_tick, selected, shown=None):
                 "cancel_disabled": not can_cancel, "cancel_hidden": False, "explore_href": link,
                 "explore_style": style,
                 "message": error, "query": query_string({"job": selected}), "shown": seen,
-                "best": best, "best_caption": caption, "continue_hidden": record["state"] != "done"}
+                "best": best, "best_caption": caption, "continue_hidden": record["state"] != "done",
+                "retry_hidden": record["state"] not in ("failed", "cancelled")}
     except Exception as exc:
         return unchanged(REFRESHED, message=message(problem_text(exc)))
 
@@ -423,3 +426,22 @@ def extend(_n, selected, query, more):
         return message(f"{job_id} continues to {record['spec']['generations']:,} generations.", "info")
     except Exception as exc:
         return message(f"Not continued: {problem_text(exc)}")
+
+
+@callback(
+    Output(ID.job_message, "children", allow_duplicate=True),
+    Input(ID.retry, "n_clicks"),
+    State(ID.selected, "data"),
+    State(URL.store, "data"),
+    prevent_initial_call=True,
+)
+def retry(_n, selected, query):
+    """Queue the failed or cancelled job shown again (a worker resumes it from its last checkpoint)."""
+    job_id = selected or (query or "").removeprefix("?job=") or None
+    try:
+        if not job_id:
+            raise ValueError("retry: no job selected")
+        store().retry(job_id)
+        return message(f"{job_id} is queued again; it resumes from its last checkpoint.", "info")
+    except Exception as exc:
+        return message(f"Not retried: {problem_text(exc)}")

@@ -230,6 +230,27 @@ def test_a_done_job_can_be_continued_from_the_page(home):
     assert "Not continued: more generations" in _text(evolve.extend(1, "job-0001", None, None))
 
 
+def test_a_failed_job_can_be_retried_from_the_page(home):
+    evolve.submit(1, *FORM.values())
+    assert evolve.refresh(0, "job-0001", None)["retry_hidden"] is True  # queued: nothing to retry
+    assert "Not retried: job-0001: only a failed or cancelled job" in _text(evolve.retry(1, "job-0001", None))
+    queue = JobStore(home)
+    record = queue.get("job-0001")
+    record.update(state="failed", error="job-0001/ga/checkpoint.json: cannot write: No space left on device")
+    queue._put(record)
+    queue.close()
+    shown = evolve.refresh(0, "job-0001", None)
+    assert shown["retry_hidden"] is False
+    assert "No space left on device" in _text(shown["message"])
+    note = evolve.retry(1, None, "?job=job-0001")
+    assert "job-0001 is queued again" in _text(note)
+    queue = JobStore(home)
+    again = queue.get("job-0001")
+    queue.close()
+    assert again["state"] == "queued"
+    assert again["error"] is None
+
+
 def test_a_result_deleted_from_the_library_is_said_not_linked(home):
     from conftest import served_genome
 
