@@ -170,7 +170,9 @@ def evolve(config: EvolveConfig, out_dir: str | os.PathLike, *, resume: bool = F
     returning False or raising :class:`selfcause.ga.StopEvolution` stops the run
     there, after writing a checkpoint, and the result has completed=False.
     Any other exception (KeyboardInterrupt included) leaves the last periodic
-    checkpoint, from which a resume also continues exactly.
+    checkpoint, from which a resume also continues exactly. The folder is locked
+    while the run goes (:mod:`selfcause.folder_lock`): if another process writes
+    it, :class:`selfcause.folder_lock.FolderInUse` names that process.
     """
     started = time.perf_counter()
     out_dir = os.fsdecode(out_dir)

@@ -129,3 +129,27 @@ def test_a_history_that_is_a_fifo_is_refused_not_waited_on(stopped, tmp_path):
     (folder / "history.csv").unlink()
     os.mkfifo(folder / "history.csv")
     one_line(resume(folder, timeout=100), "history.csv", "FIFO")
+
+
+# --- a finished run's damaged result files -----------------------------------------------------------
+
+
+@pytest.mark.parametrize("damage", ["cut short", "missing", "not a genome", "fifo"])
+def test_evolve_resume_rewrites_a_finished_runs_damaged_results_byte_for_byte(tmp_path, damage):
+    straight, folder = tmp_path / "straight", tmp_path / "run"
+    for out in (straight, folder):
+        evolve(EvolveConfig(**SMALL), out)
+    population, best = folder / "population.json", folder / "best.json"
+    if damage == "cut short":
+        population.write_bytes(population.read_bytes()[:300])
+    elif damage == "missing":
+        population.unlink()
+        best.unlink()
+    elif damage == "not a genome":
+        best.write_text('{"format": "selfcause.genome/1"}')
+    else:
+        population.unlink()
+        os.mkfifo(population)
+    done = resume(folder)
+    assert done.returncode == 0, done.stderr
+    assert files(folder) == files(straight)
