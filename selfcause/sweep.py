@@ -246,12 +246,12 @@ def sweep(grid: Grid, out_dir: str | os.PathLike, *, scheduler: str | None = Non
             raise SweepError(f"--out: cannot create {out_dir} ({exc.strerror or exc})") from None
         if not resume:
             write_sweep_file(out_dir, grid)
-        rows = _run_all(client, grid.runs(), out_dir, resume, threads_per_worker, started,
+        rows = _run_all(client, grid.runs(), out_dir, threads_per_worker, started,
                         {"scheduler": scheduler, "on_start": on_start, "on_run": on_run})
     return SweepResult(out_dir, tuple(rows.values()), time.perf_counter() - started)
 
 
-def _run_all(client, specs: list[SweepRun], out_dir: str, resume: bool, threads: int, started: float,
+def _run_all(client, specs: list[SweepRun], out_dir: str, threads: int, started: float,
              hooks: dict) -> dict[str, dict]:
     """Submit every unfinished run, record each as it ends; the summary's rows by run name."""
     from distributed import Event, KilledWorker, as_completed
