@@ -23,9 +23,9 @@ from ._common import first, query_string
 ANY = "any"
 VIEWS = ("story", "census", "why")
 """The paper's claims against the census; the census's charts and table; the study of why."""
-CENSUS_GROUPS = {"main": "the main census (from the shipped ancestor, the default mutation)",
+CENSUS_GROUPS = {"main": "main (the shipped ancestor, mutation 0.04)",
                  "mutation": "sigmoid by mutation size", "ancestors": "sigmoid by ancestor",
-                 "all": "every run of the census"}
+                 "all": "every run"}
 STUDY_ALL = "all"
 FILTERS = ("seed", "mutation", "lam", "generations", "ancestor", "reached")
 """The table's filters: seed, mutation, λ, generations (equal to a plain number), ancestor (a name),
@@ -102,12 +102,12 @@ def is_study(frame) -> bool:
 def groups(frame, census: str) -> dict[str, str]:
     """{group: what it is} of a table: the census's studies, or a study's cells (the study selector)."""
     if is_study(frame):
-        out = {STUDY_ALL: "every cell of the study"}
+        out = {STUDY_ALL: "every cell"}
         for key, part in frame.groupby("cell_key", sort=False):
             out[f"cell:{key}"] = f"{part['cell'].iloc[0]} ({part['condition'].iloc[0]})"
         return out
     if census != "shipped":
-        return {STUDY_ALL: "every run of this census"}
+        return {STUDY_ALL: "every run"}
     return dict(CENSUS_GROUPS)
 
 

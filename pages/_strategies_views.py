@@ -55,9 +55,9 @@ def story(tables: dict):
             html.Thead(html.Tr([html.Th(h) for h in ("the paper's claim", "main census", "95 % interval",
                                                        "", "closest run, where none earns it")])),
             html.Tbody(rows)])),
-        html.P(["What the runs that need their interference need of it: with each side's ψ replaced by its "
-                "mean, " + "; ".join(mean_rows) + " still reach 10 or more of 12 lights (needs-only-mean, of "
-                "the runs labelled needs-interference). ",
+        html.P(["Needs only the mean? Of the runs that need their interference, these still reach 10 or more "
+                "of 12 lights with that side's ψ replaced by its mean (needs-only-mean): "
+                + "; ".join(mean_rows) + ". ",
                 dcc.Link("The census's charts and runs ›", href="/strategies?view=census", className="cta")]),
     ]
     if STUDY in tables:

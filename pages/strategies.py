@@ -71,7 +71,7 @@ def study_options(tables: dict) -> list[dict]:
         except ValueError:
             continue
         for group, words in st.groups(frame, key).items():
-            prefix = "shipped census" if key == "shipped" else key
+            prefix = "census" if key == "shipped" else key
             out.append({"label": f"{prefix}: {words}", "value": f"{key}|{group}"})
     return out
 

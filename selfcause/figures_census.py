@@ -8,6 +8,8 @@ from .census import AVOID_SHARE, LABELS, label_counts
 from .figures_analysis import solution_colour
 from .figures_style import FONT, _axis, _figure
 
+LOG_TICKS = tuple(m * 10.0 ** e for e in range(-3, 4) for m in (1, 2, 5))
+"""The fitness axis' ticks: 1, 2 and 5 of every decade from 0.001 to 5000."""
 SIDES = {"left": "left motor", "right": "right motor", "larger": "the more avoiding motor"}
 """Which below-threshold share the scatter plots: one side, or the larger of the two."""
 
@@ -104,8 +106,10 @@ def threshold_scatter(frame, side: str = "larger", by: str = "condition"):
             range=[-0.02, 1.02],
             tickformat=".0%",
         ),
-        # one tick a decade: plotly's minor log ticks (2, 5, 20, 50...) crowd on a projector
-        yaxis=_axis("fitness F (12 clock lights, own T; lower is better)", type="log", dtick=1),
+        # ticks at 1, 2, 5 of each decade, labelled plainly: plotly's own log ticks (2, 3, ..., 9 of every
+        # decade, their labels shrunk) crowd on a projector
+        yaxis=_axis("fitness F (12 clock lights, own T; lower is better)", type="log",
+                    tickvals=LOG_TICKS, ticktext=[f"{v:g}" for v in LOG_TICKS]),
         shapes=[
             {
                 "type": "line",
@@ -142,6 +146,20 @@ def _level_name(by: str, value) -> str:
     return str(value)
 
 
+def _wrapped(name: str, width: int = 14) -> str:
+    """A column name broken at its hyphens, spaces or '=' into lines of about ``width`` characters
+    (plotly draws long tick labels over each other)."""
+    import re
+
+    lines, line = [], ""
+    for part in re.findall(r"[^-\s=]+[-\s=]?", name):
+        if line and len(line) + len(part) > width:
+            lines.append(line)
+            line = ""
+        line += part
+    return "<br>".join([*lines, line] if line else lines)
+
+
 def label_share_grid(frame, by: str = "condition", labels=LABELS):
     """A grid of labels (rows) by the values of ``by`` (columns): each cell says k/N, the runs of that
     column earning that label, shaded by the share. Readable on a projector however many labels."""
@@ -157,14 +175,15 @@ def label_share_grid(frame, by: str = "condition", labels=LABELS):
             row_t.append(f"{k}/{n}")
         z.append(row_z)
         text.append(row_t)
-    names = [_level_name(by, v) for v in levels]
+    names = [_wrapped(_level_name(by, v)) for v in levels]
     trace = dict(type="heatmap", x=names, y=list(labels), z=z, text=text, texttemplate="%{text}",
                  textfont={"size": 16}, colorscale=[[0, "#ffffff"], [1, "#0b5cad"]], zmin=0, zmax=1,
                  xgap=2, ygap=2, showscale=False,
                  hovertemplate="%{y}, %{x}: %{text} runs (%{z:.0%})<extra></extra>")
-    layout = dict(font=FONT, margin={"l": 190, "r": 10, "t": 10, "b": 80}, autosize=True,
+    rows = max(name.count("<br>") for name in names) + 1
+    layout = dict(font=FONT, margin={"l": 190, "r": 10, "t": 20 + 20 * rows, "b": 10}, autosize=True,
                   height=max(300, 34 * len(labels) + 120),
-                  xaxis=_axis(by if by != "condition" else "", side="bottom", tickangle=0, automargin=True,
+                  xaxis=_axis(by if by != "condition" else "", side="top", tickangle=0, automargin=True,
                               showgrid=False),
                   yaxis=_axis("", autorange="reversed", showgrid=False, tickfont={"size": 15}),
                   plot_bgcolor="#ffffff", paper_bgcolor="#ffffff")

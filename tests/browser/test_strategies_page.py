@@ -1,21 +1,26 @@
-"""The Strategies page in headless Chromium, on the shipped census (``sbr``, see conftest)."""
+"""The Strategies page in headless Chromium, on the shipped census (``sbr``, see conftest): the paper's
+claims against the main census, the study selector, filters of plain numbers that drive the charts,
+the table and the URL, and a click through to Explore."""
 
 from __future__ import annotations
 
 import pytest
 from selenium.webdriver.common.by import By
+from selenium.webdriver.common.keys import Keys
 
-from selfcause.census import read_census
+from selfcause.census import LABELS, read_census
+from selfcause.census_report import claim_verdicts, main_rows
 from selfcause.paths import shipped_census_dir as default_census_dir
 
 from .helpers import console_errors, open_page, query, wait_for
 
 pytestmark = pytest.mark.browser
 
-BARS_JS = """
+GRID_JS = """
 const gd = document.querySelector('#st-counts .js-plotly-plot');
 if (!gd || !gd._fullData || !gd._fullData.length) { return null; }
-return gd._fullData.map(t => ({name: t.name, y: Array.from(t.y).map(Number), x: Array.from(t.x)}));
+const t = gd._fullData[0];
+return {x: Array.from(t.x), y: Array.from(t.y), text: t.text.map(r => Array.from(r))};
 """
 POINTS_JS = """
 const gd = document.querySelector('#st-scatter .js-plotly-plot');
@@ -24,66 +29,99 @@ return gd._fullData.reduce((n, t) => n + (t.x ? t.x.length : 0), 0);
 """
 
 
-def table_conditions(br):
-    cells = br.driver.find_elements(By.CSS_SELECTOR, "#st-table td[data-dash-column='condition']")
+def column(br, name):
+    cells = br.driver.find_elements(By.CSS_SELECTOR, f"#st-table td[data-dash-column='{name}']")
     return [c.text for c in cells]
 
 
-def table_labels(br):
-    return [
-        c.text for c in br.driver.find_elements(By.CSS_SELECTOR, "#st-table td[data-dash-column='labels']")
-    ]
+def counts_of(rows):
+    return {(c, lab): f"{sum(lab in str(t).split(';') for t in part['labels'])}/{len(part)}"
+            for c, part in rows.groupby("condition") for lab in LABELS}
 
 
-def test_the_page_shows_the_shipped_census_counts_scatter_and_table(sbr):
-    frame = read_census(default_census_dir() / "census.csv")
+def grid_counts(grid):
+    return {(x.replace("<br>", ""), y): grid["text"][i][j] for i, y in enumerate(grid["y"])
+            for j, x in enumerate(grid["x"])}
+
+
+def test_the_page_starts_with_the_papers_claims_against_the_main_census(sbr):
+    main = main_rows(read_census(default_census_dir() / "census.csv"))
     open_page(sbr, "/strategies")
-    bars = wait_for(lambda: sbr.driver.execute_script(BARS_JS), timeout=20, what="the label-count bars")
-    # one bar trace per condition; each bar is the number of that condition's rows earning the label
-    for trace in bars:
-        condition = trace["name"].split(" (N = ")[0]
-        part = frame[frame["condition"] == condition]
-        assert trace["name"] == f"{condition} (N = {len(part)})"
-        for label, count in zip(trace["x"], trace["y"], strict=True):
-            assert count == sum(label in str(text).split(";") for text in part["labels"])
-    wait_for(lambda: sbr.driver.execute_script(POINTS_JS) == len(frame), what="one point per run")
-    wait_for(lambda: len(table_conditions(sbr)) == min(25, len(frame)), what="the table's first page")
+    wait_for(lambda: sbr.driver.find_elements(By.CSS_SELECTOR, ".st-claims tbody tr"), what="the claims")
+    rows = [[td.text for td in tr.find_elements(By.CSS_SELECTOR, "td")]
+            for tr in sbr.driver.find_elements(By.CSS_SELECTOR, ".st-claims tbody tr")]
+    expected = claim_verdicts(main)
+    assert [r[0] for r in rows] == [c["words"] for c in expected]
+    assert [r[1] for r in rows] == [f"{c['k']} of {c['n']}" for c in expected]
+    assert [r[3] for r in rows] == ["reproduced" if c["k"] else "not reproduced" for c in expected]
     assert console_errors(sbr) == []
 
 
-def test_a_label_filter_and_conditions_come_from_and_go_to_the_url(sbr):
+def test_the_census_view_counts_the_main_census_as_the_readme_does(sbr):
+    main = main_rows(read_census(default_census_dir() / "census.csv"))
+    open_page(sbr, "/strategies?view=census")
+    grid = wait_for(lambda: sbr.driver.execute_script(GRID_JS), timeout=30, what="the label grid")
+    assert grid_counts(grid) == counts_of(main)
+    wait_for(lambda: sbr.driver.execute_script(POINTS_JS) == len(main), what="one point per run")
+    wait_for(lambda: len(column(sbr, "condition")) == min(20, len(main)), what="the table's first page")
+    assert console_errors(sbr) == []
+
+
+def test_a_plain_number_filter_drives_the_charts_the_table_and_the_url(sbr):
     frame = read_census(default_census_dir() / "census.csv")
-    label = next(
-        lab
-        for lab in ("needs-interference-left", "needs-interference-right", "two-orbit-types")
-        if frame["labels"].str.contains(lab).any()
-    )
-    earning = frame[frame["labels"].map(lambda t: label in t.split(";"))]
-    open_page(sbr, f"/strategies?label={label}")
-    wait_for(lambda: len(table_labels(sbr)) == min(25, len(earning)), what="only the runs earning the label")
-    assert all(label in text.split() for text in table_labels(sbr))
+    main = main_rows(frame)
+    open_page(sbr, "/strategies?view=census")
+    wait_for(lambda: sbr.driver.execute_script(GRID_JS), timeout=30, what="the label grid")
+    box = sbr.driver.find_element(By.CSS_SELECTOR, "#st-seed")
+    box.send_keys("17", Keys.ENTER)
+    wait_for(lambda: query(sbr).get("seed") == "17", what="seed=17 in the URL")
+    seventeen = main[main["seed"] == 17]
+    wait_for(lambda: set(column(sbr, "seed")) == {"17"}, what="only seed 17 in the table")
+    assert len(column(sbr, "seed")) == len(seventeen)
+    wait_for(lambda: sbr.driver.execute_script(POINTS_JS) == len(seventeen), what="the scatter filtered")
+    assert grid_counts(sbr.driver.execute_script(GRID_JS)) == counts_of(seventeen)
+    sbr.driver.get(sbr.driver.current_url)  # the URL reproduces the view
+    wait_for(lambda: set(column(sbr, "seed")) == {"17"}, what="the same rows after a reload")
+
+
+def test_the_study_selector_shows_the_mutation_study_by_mutation(sbr):
+    frame = read_census(default_census_dir() / "census.csv")
+    open_page(sbr, "/strategies?view=census&group=mutation")
+    grid = wait_for(lambda: sbr.driver.execute_script(GRID_JS), timeout=30, what="the label grid")
+    assert [x.replace("<br>", "") for x in grid["x"]] == ["mutation 0.01", "mutation 0.02", "mutation 0.04"]
+    sigmoid = frame[(frame["condition"] == "sigmoid") & (frame["ancestor"] == "ancestor")]
+    assert sum(int(t.split("/")[1]) for t in grid["text"][0]) == len(sigmoid)
+    assert query(sbr)["group"] == "mutation"
+
+
+def test_a_label_filter_and_conditions_come_from_and_go_to_the_url(sbr):
+    main = main_rows(read_census(default_census_dir() / "census.csv"))
+    label = "needs-interference-left"
+    earning = main[main["labels"].map(lambda t: label in t.split(";"))]
+    open_page(sbr, f"/strategies?view=census&label={label}")
+    wait_for(lambda: len(column(sbr, "labels")) == min(20, len(earning)), what="only the runs earning it")
+    assert all(label in text.split() for text in column(sbr, "labels"))
     condition = earning["condition"].iloc[0]
-    # untick every other condition: the URL lists what is left
     for box in sbr.driver.find_elements(By.CSS_SELECTOR, "#st-conditions input"):
         if box.get_attribute("value") != condition and box.is_selected():
             sbr.driver.execute_script("arguments[0].click();", box)
     wait_for(lambda: query(sbr).get("conditions") == condition, what="conditions in the URL")
-    wait_for(lambda: set(table_conditions(sbr)) == {condition}, what="only that condition in the table")
+    wait_for(lambda: set(column(sbr, "condition")) == {condition}, what="only that condition in the table")
     assert query(sbr)["label"] == label
 
 
 def test_a_bad_url_value_gets_a_message_and_the_default(sbr):
-    open_page(sbr, "/strategies?side=sideways&label=nonsense")
+    open_page(sbr, "/strategies?view=census&side=sideways&seed=x")
     message = sbr.wait_for_element_by_css_selector("#st-url-message .message").text
     assert "side" in message
-    assert "label" in message
-    wait_for(lambda: sbr.driver.execute_script(BARS_JS), what="the page still drawn")
+    assert "seed" in message
+    wait_for(lambda: sbr.driver.execute_script(GRID_JS), what="the page still drawn")
 
 
 def test_a_click_on_a_table_row_opens_that_run_on_explore_in_its_own_condition(sbr):
     frame = read_census(default_census_dir() / "census.csv")
-    open_page(sbr, "/strategies")
-    wait_for(lambda: table_conditions(sbr), what="the table")
+    open_page(sbr, "/strategies?view=census")
+    wait_for(lambda: column(sbr, "condition"), what="the table")
     cell = sbr.driver.find_elements(By.CSS_SELECTOR, "#st-table td[data-dash-column='seed']")[0]
     sbr.driver.execute_script("arguments[0].scrollIntoView({block: 'center'});", cell)
     cell.click()
@@ -92,8 +130,5 @@ def test_a_click_on_a_table_row_opens_that_run_on_explore_in_its_own_condition(s
     row = frame.iloc[int(q["solution"].rsplit(".", 1)[1])]
     assert q["solution"].startswith("census.shipped.")
     assert (q["interference"], float(q["lam"])) == (row["interference"], float(row["lam"]))
-    shown = sbr.wait_for_element_by_css_selector("#ex-solution").text
-    wait_for(
-        lambda: row["run"] in sbr.driver.find_element(By.CSS_SELECTOR, "#ex-solution").text,
-        what=f"the run's name in the solution picker (shown: {shown!r})",
-    )
+    wait_for(lambda: row["run"] in sbr.driver.find_element(By.CSS_SELECTOR, "#ex-solution").text,
+             what="the run's name in the solution picker")
