@@ -1,0 +1,147 @@
+"""Every page's first load and a switch to it, in a real browser.
+
+    python benchmarks/bench_page_load.py [--reps 3] [--url http://127.0.0.1:8050]
+
+Starts the real app (``python app.py --no-worker``, a temporary $SELFCAUSE_HOME, the shipped
+solutions) unless ``--url`` names one already running, and drives headless Chromium at 1280×800.
+For each page, in the navbar's order:
+
+* **first load**: the browser's cache cleared, the page's URL opened; from the navigation's start
+  to the moment the page is *shown* (its layout rendered: the page's own content in
+  ``#_pages_content``), and to the moment it is *complete* (every figure on it drawn, nothing
+  loading, no ``_dash-update-component`` request in flight for 300 ms);
+* **switch**: from another page (Model), a click on the page's navbar link; from the click to shown
+  and to complete.
+
+"First" is the first visit of this app process to the page (``--reps 1``) or, with more reps, each
+rep with the cache cleared again: the server keeps what it computed (the run cache, the Paper
+figures' cache), as it does for a class whose students open the same pages. Run it alone: anything
+else on the machine skews it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+from chromium import headless_chromium
+from running_app import ROOT, running_app
+
+PAGES = ("/", "/lesson", "/explore", "/rainclouds", "/lesions", "/probes", "/paper", "/strategies", "/beyond",
+         "/evolve", "/library")
+
+ARM_JS = """
+window.__benchRequests = 0;
+if (!window.__benchFetch) {
+  window.__benchFetch = window.fetch;
+  window.fetch = function () {
+    const url = String(arguments[0] && arguments[0].url || arguments[0]);
+    const mine = url.indexOf('_dash-update-component') >= 0;
+    if (mine) { window.__benchRequests += 1; }
+    return window.__benchFetch.apply(this, arguments).finally(function () {
+      if (mine) { window.__benchRequests -= 1; }
+    });
+  };
+}
+"""
+STATE_JS = """
+const content = document.querySelector('#_pages_content');
+const shown = !!(content && content.children.length && content.textContent.trim().length > 20
+                 && !content.querySelector('._dash-loading'));
+const plots = Array.from(document.querySelectorAll('#_pages_content .js-plotly-plot'))
+  .filter(p => p.getClientRects().length > 0);
+const drawn = plots.every(p => p._fullData && p._fullLayout);
+const loading = !!document.querySelector('[data-dash-is-loading="true"], ._dash-loading-callback');
+return {now: performance.now(), shown: shown, complete: shown && drawn && !loading
+        && (window.__benchRequests || 0) === 0, figures: plots.length};
+"""
+
+
+def _wait(driver, start_ms: float, timeout: float = 120.0) -> tuple[float, float, int]:
+    """(ms to shown, ms to complete, figures) measured in the page from ``start_ms`` (performance.now)."""
+    shown = complete = None
+    quiet_since = None
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        state = driver.execute_script(STATE_JS)
+        if state["shown"] and shown is None:
+            shown = state["now"] - start_ms
+        if state["complete"]:
+            quiet_since = quiet_since or state["now"]
+            if state["now"] - quiet_since >= 300:
+                complete = quiet_since - start_ms
+                return shown, complete, state["figures"]
+        else:
+            quiet_since = None
+        time.sleep(0.02)
+    raise TimeoutError("the page did not finish loading")
+
+
+def first_load(br, base: str, path: str) -> tuple[float, float, int]:
+    driver = br.driver
+    driver.get("about:blank")
+    driver.execute_cdp_cmd("Network.enable", {})
+    driver.execute_cdp_cmd("Network.clearBrowserCache", {})
+    driver.get(base + path)
+    driver.execute_script(ARM_JS)  # requests still to come are counted (the layout's first ones may be over)
+    return _wait(driver, 0.0)  # performance.now() counts from the navigation's start
+
+
+def switch(br, base: str, path: str) -> tuple[float, float, int]:
+    driver = br.driver
+    driver.get(base + "/")
+    _wait(driver, 0.0)
+    driver.execute_script(ARM_JS)
+    link = driver.find_element("css selector", f".nav-link[href='{path}']")
+    start = driver.execute_script("return performance.now();")
+    link.click()
+    return _wait(driver, start)
+
+
+def measure(base: str, reps: int) -> list[dict]:
+    rows = []
+    with headless_chromium() as br:
+        for path in PAGES:
+            loads = [first_load(br, base, path) for _ in range(reps)]
+            switches = [switch(br, base, path) for _ in range(reps)] if path != "/" else []
+            rows.append({"page": path, "figures": loads[0][2],
+                         "first_shown": [r[0] for r in loads], "first_complete": [r[1] for r in loads],
+                         "switch_shown": [r[0] for r in switches],
+                         "switch_complete": [r[1] for r in switches]})
+    return rows
+
+
+def _ms(values) -> str:
+    if not values:
+        return "-"
+    if len(values) == 1:
+        return f"{values[0]:.0f}"
+    return f"{values[0]:.0f} / {statistics.median(values[1:]):.0f}"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--reps", type=int, default=3, help="loads of each page (the first is the first)")
+    parser.add_argument("--url", help="an app already running (default: start one)")
+    args = parser.parse_args()
+    if args.url:
+        rows = measure(args.url.rstrip("/"), args.reps)
+    else:
+        with tempfile.TemporaryDirectory() as home, \
+                running_app(Path(home), "--no-worker", data=ROOT / "data" / "populations") as (url, _):
+            rows = measure(url, args.reps)
+    print("ms, from the navigation (first load, cache cleared) or the navbar click (switch) to the page "
+          "shown and to every figure drawn; with --reps > 1: first / median of the others")
+    print()
+    print("| page | figures | first load: shown | first load: complete | switch: shown | switch: complete |")
+    print("|---|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['page']} | {r['figures']} | {_ms(r['first_shown'])} | {_ms(r['first_complete'])} | "
+              f"{_ms(r['switch_shown'])} | {_ms(r['switch_complete'])} |")
+
+
+if __name__ == "__main__":
+    main()
