@@ -137,6 +137,11 @@ def layout(**query):
                 dcc.Markdown(_fmt(INTRO), mathjax=True),
                 dcc.Link("Explore the ancestor's 12 trajectories ›", href="/explore", id=ID.explore,
                          className="button cta"),
+                html.P(["What does evolution find, against what the paper claimed? ",
+                        dcc.Link("Strategies: the paper against the census ›", href="/strategies",
+                                 id="md-strategies"),
+                        " · ", dcc.Link("A guided lesson ›", href="/lesson", id="md-lesson")],
+                       className="model-more"),
             ]),
             html.Div(className="model-text model-details", children=[
                 dcc.Markdown(_fmt(SENSORS), mathjax=True),

@@ -80,6 +80,11 @@ def layout(**query):
         note,
         html.H2("The paper's figures, reproduced live"),
         html.P(INTRO, className="paper-intro"),
+        html.P(["These are the fittest of five runs per condition, as the paper shows them. What many runs "
+                "find, by fixed rules, and which of the paper's claims they reproduce: ",
+                dcc.Link("Strategies: the paper against the census ›", href="/strategies",
+                         id="pf-strategies")],
+               className="paper-intro"),
         html.Div(["Jump to figure ", contents], className="paper-nav"),
         *(_card(f) for f in paper.FIGURES),
     ])
