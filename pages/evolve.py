@@ -36,7 +36,7 @@ dash.register_page(__name__, path="/evolve", name="Evolve", title="selfcause: Ev
 ID = Ids("evo", "table_inner", "selected", "shown", "poll", "interference", "psi", "lam", "duration",
          "generations", "seed", "start", "size", "submit", "submit_message", "table", "job_title", "cancel",
          "explore", "job_message", "curve", "job_details", "continue_box", "more", "extend", "best",
-         "best_caption")
+         "best_caption", "optimizer")
 
 URL = UrlSync("evo")
 POLL_MS = 1000
@@ -192,6 +192,11 @@ def layout(**query):
                        "uploaded or evolved"),
                 _field("population size", _number(ID.size, 50, min=2, step=2),
                        "even; ignored when starting from a population"),
+                _field("optimizer", dcc.Dropdown(id=ID.optimizer, value="microbial", clearable=False,
+                                                 options=[{"label": "microbial GA (the paper's)",
+                                                           "value": "microbial"},
+                                                          {"label": "CMA-ES", "value": "cmaes"}]),
+                       "CMA-ES: same scoring, from the start's best genome; see the README"),
                 html.Button("Submit", id=ID.submit, className="cta"),
                 html.Div(id=ID.submit_message),
             ]),
@@ -227,12 +232,14 @@ def layout(**query):
     ])
 
 
-def spec_from_form(interference, lam, duration, generations, seed, start, size, psi="") -> JobSpec:
+def spec_from_form(interference, lam, duration, generations, seed, start, size, psi="",
+                   optimizer="microbial") -> JobSpec:
     """The form's values as a checked JobSpec (ValueError with a one-line message if not)."""
-    return _spec_and_start(interference, lam, duration, generations, seed, start, size, psi)[0]
+    return _spec_and_start(interference, lam, duration, generations, seed, start, size, psi, optimizer)[0]
 
 
-def _spec_and_start(interference, lam, duration, generations, seed, start, size, psi="") -> tuple:
+def _spec_and_start(interference, lam, duration, generations, seed, start, size, psi="",
+                    optimizer="microbial") -> tuple:
     """(JobSpec, the start population's library name or None)."""
     if lam is None or duration is None:
         raise ValueError("lam and duration: give a number for each")
@@ -246,7 +253,7 @@ def _spec_and_start(interference, lam, duration, generations, seed, start, size,
         path, population_size = solution.path, solution.members
     spec = JobSpec(interference, float(lam), float(duration), whole("generations", generations),
                    whole("seed", seed), population_size, None, path,
-                   (psi or "").strip() if interference == "custom" else "")
+                   (psi or "").strip() if interference == "custom" else "", optimizer or "microbial")
     return spec, name
 
 
@@ -256,13 +263,14 @@ def _spec_and_start(interference, lam, duration, generations, seed, start, size,
     Input(ID.submit, "n_clicks"),
     State(ID.interference, "value"), State(ID.lam, "value"), State(ID.duration, "value"),
     State(ID.generations, "value"), State(ID.seed, "value"), State(ID.start, "value"),
-    State(ID.size, "value"), State(ID.psi, "value"),
+    State(ID.size, "value"), State(ID.psi, "value"), State(ID.optimizer, "value"),
     prevent_initial_call=True,
 )
-def submit(_n, interference, lam, duration, generations, seed, start, size, psi=""):
+def submit(_n, interference, lam, duration, generations, seed, start, size, psi="", optimizer="microbial"):
     """Check the form and queue the run; a bad value is refused with a message, nothing queued."""
     try:
-        spec, start_name = _spec_and_start(interference, lam, duration, generations, seed, start, size, psi)
+        spec, start_name = _spec_and_start(interference, lam, duration, generations, seed, start, size, psi,
+                                           optimizer)
         job_id = store().submit(spec, start_name)
     except Exception as exc:
         return message(f"Not queued: {problem_text(exc)}"), no_update
@@ -317,6 +325,7 @@ def refresh(_tick, selected, shown=None):
                    f"{spec['interference']}, λ = {spec['lam']:g}, T = {spec['duration']:g}, "
                    f"seed {spec['seed']}, population {spec['population_size']} from "
                    f"{spec.get('start_name') or spec['start']}"
+                   + (", CMA-ES" if spec.get("optimizer") == "cmaes" else "")
                    + (f"; resumed {record['resumed']}×" if record["resumed"] else "")
                    + (f"; continued {record['extended']}×" if record.get("extended") else ""))
         error = message(f"Failed: {record['error']}") if record["state"] == "failed" else None

@@ -1,4 +1,4 @@
-"""The evolution loop: one GA run in a run folder, checkpointed and resumable.
+"""The evolution loop: one run (the microbial GA, or CMA-ES) in a run folder, checkpointed and resumable.
 
     >>> from selfcause.evolve import EvolveConfig, evolve
     >>> config = EvolveConfig(interference="sigmoid", lam=0.5, duration=10, generations=2000,
@@ -99,7 +99,8 @@ class EvolveConfig(RunSpec):
     def run_name(self) -> str:
         if self.name is not None:
             return self.name
-        return f"{self.interference}-lam{float(self.lam):g}-T{float(self.duration):g}-seed{self.seed}"
+        return (f"{self.interference}-lam{float(self.lam):g}-T{float(self.duration):g}-seed{self.seed}"
+                + ("-cmaes" if self.optimizer == "cmaes" else ""))
 
 
 def _prepare(config: EvolveConfig) -> tuple[dict, Population | None]:
@@ -116,10 +117,18 @@ def _prepare(config: EvolveConfig) -> tuple[dict, Population | None]:
     }
     if condition.psi:  # only for a custom ψ, so the records of built-in runs are unchanged
         record["psi"] = condition.psi
+    if run.optimizer != "microbial":  # only for CMA-ES, so the records of GA runs are unchanged
+        record["optimizer"] = run.optimizer
     return record, start
 
 
 def _initial_state(record: dict, start: Population | None) -> GAState:
+    if record.get("optimizer") == "cmaes":
+        from .cmaes import cma_state_from_population, random_cma_state
+
+        if start is None:
+            return random_cma_state(record["seed"], record["population_size"], record["mutation"])
+        return cma_state_from_population(start, record["seed"], record["mutation"])
     if start is None:
         return random_state(record["seed"], record["population_size"])
     return state_from_population(start, record["seed"])
@@ -176,7 +185,7 @@ def evolve(config: EvolveConfig, out_dir: str | os.PathLike, *, resume: bool = F
     record, start = _prepare(config)
     if resume:
         saved, state, history = read_checkpoint(out_dir)
-        check_same(out_dir, saved, record)
+        check_same(out_dir, saved, {"optimizer": "microbial", **record})
         rewrite_history(out_dir, history)  # exactly the checkpoint's rows again
     else:
         state, history = _initial_state(record, start), []
@@ -188,7 +197,7 @@ def _run_loop(out_dir: str, record: dict, state: GAState, history: list, hook, e
               started: float) -> EvolveResult:
     """Step the run to ``record["generations"]``, checkpointing; finish it (population.json, best.json)."""
     score = condition_score(record_condition(record))
-    generations, mutation = record["generations"], record["mutation"]
+    generations, advance = record["generations"], _step_of(record)
     written = len(history)  # rows in history.csv
 
     def result(completed, population=None, best=None):
@@ -196,7 +205,7 @@ def _run_loop(out_dir: str, record: dict, state: GAState, history: list, hook, e
                             time.perf_counter() - started, record)
 
     while state.generation < generations:
-        stats = step(state, score, mutation)
+        stats = advance(state, score)
         history.append(stats)
         stop = _stop_requested(hook, stats, state)
         if stop or state.generation % every == 0 or state.generation == generations:
@@ -205,6 +214,15 @@ def _run_loop(out_dir: str, record: dict, state: GAState, history: list, hook, e
             return result(False)
     population, best = finish_run(out_dir, record, state)
     return result(True, population, best)
+
+
+def _step_of(record: dict):
+    """step(state, score) of the record's optimizer: the GA's with the run's mutation, or CMA-ES's."""
+    if record.get("optimizer") == "cmaes":
+        from .cmaes import step as cmaes_step
+
+        return cmaes_step
+    return functools.partial(step, mutation=record["mutation"])
 
 
 def continue_run(out_dir: str | os.PathLike, generations: int | None = None, *,

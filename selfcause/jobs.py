@@ -173,6 +173,8 @@ class JobStore:
             stored = asdict(spec)
             if not spec.psi:  # job records of built-in conditions stay as they were
                 del stored["psi"]
+            if spec.optimizer == "microbial":  # and so do the records of GA jobs
+                del stored["optimizer"]
             if spec.start != "random":
                 try:
                     shutil.copyfile(spec.start, run_dir / "start.json")

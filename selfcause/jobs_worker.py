@@ -35,7 +35,8 @@ def run_job_evolution(spec: JobSpec, out_dir: str | os.PathLike, *, resume: bool
     config = EvolveConfig(interference=spec.interference, lam=spec.lam, duration=spec.duration,
                           generations=spec.generations, seed=spec.seed, population_size=spec.population_size,
                           mutation=spec.mutation, psi=getattr(spec, "psi", ""),
-                          start=None if spec.start in (None, "random") else spec.start)
+                          start=None if spec.start in (None, "random") else spec.start,
+                          optimizer=getattr(spec, "optimizer", "microbial"))
     return evolve(config, out_dir, resume=resume, hook=hook,
                   checkpoint_every=CHECKPOINT_EVERY if checkpoint_every is None else checkpoint_every)
 
@@ -183,11 +184,15 @@ class Worker:
         condition = {"interference": spec.interference, "lam": spec.lam, "duration": spec.duration}
         if spec.psi:
             provenance["psi"] = condition["psi"] = spec.psi
+        if spec.optimizer != "microbial":
+            provenance["optimizer"] = spec.optimizer
         fitness = population.meta.get("fitness") or [None]
         library = Library(home=self.store.root.parent)
         uid = record.get("uid") or f"{int(record['submitted'] * 1e6):x}"
         solution_id = f"evolved-{job_id}-{uid}"
         name = f"{job_id} {spec.interference} λ={spec.lam:g}"
+        if spec.optimizer == "cmaes":
+            name += " CMA-ES"
         if record.get("extended"):
             solution_id += f"-g{spec.generations}"
             name += f" ({spec.generations:,} generations)"

@@ -4,7 +4,8 @@ A run folder holds:
 
 * ``checkpoint.json`` (``selfcause.checkpoint/2``): the run's settings (its *record*, see
   :func:`selfcause.evolve.run_record`) and the GA state (population arrays as JSON floats, which
-  read back exactly, the generator's ``bit_generator.state`` and the generation count), so its
+  read back exactly, the generator's ``bit_generator.state`` and the generation count; for a
+  record with ``"optimizer": "cmaes"``, CMA-ES's state, :class:`selfcause.cmaes.CMAState`), so its
   size does not grow with the run. ``selfcause.checkpoint/1`` files (the whole history inside)
   still resume.
 * ``history.csv``: one row per generation (:data:`selfcause.ga.HISTORY_FIELDS`). Each checkpoint
@@ -222,7 +223,7 @@ def read_checkpoint(out_dir: str | os.PathLike) -> tuple[dict, GAState, list[Gen
         raise RunFolderError(f"{path}: not a {CHECKPOINT_FORMAT} file")
     try:
         record = dict(data["config"])
-        state = GAState.from_json_dict(data["state"])
+        state = _state_from_json(record, data["state"])
         if data["format"] == OLD_CHECKPOINT_FORMAT:
             history = [GenerationStats(int(r[0]), *map(float, r[1:])) for r in data["history"]]
         else:
@@ -239,10 +240,22 @@ def read_checkpoint(out_dir: str | os.PathLike) -> tuple[dict, GAState, list[Gen
     return record, state, history
 
 
+def _state_from_json(record: dict, d: dict):
+    """The optimizer's state a checkpoint holds: the GA's, or CMA-ES's for a record naming it."""
+    optimizer = record.get("optimizer", "microbial")
+    if optimizer == "cmaes":
+        from .cmaes import CMAState
+
+        return CMAState.from_json_dict(d)
+    if optimizer != "microbial":
+        raise ValueError(f"unknown optimizer {optimizer!r}")
+    return GAState.from_json_dict(d)
+
+
 _FLAG_OF = {"interference": "--interference", "lam": "--lam", "duration": "--duration",
             "generations": "--generations", "seed": "--seed", "population_size": "--population-size",
             "mutation": "--mutation", "from": "--from", "from_sha256": "--from (contents)", "name": "name",
-            "psi": "--psi"}
+            "psi": "--psi", "optimizer": "--optimizer"}
 
 
 def check_same(out_dir: str, saved: dict, record: dict) -> None:
@@ -258,9 +271,10 @@ def check_same(out_dir: str, saved: dict, record: dict) -> None:
             raise RunFolderError(
                 f"{out_dir}: the checkpoint's run has --generations {saved[key]}, not {record[key]}; "
                 f"resume with --generations {saved[key]}, or more to extend it")
-        if saved.get(key) != record[key]:
+        old = saved.get(key, "microbial") if key == "optimizer" else saved.get(key)  # GA records omit it
+        if old != record[key]:
             raise RunFolderError(
-                f"{out_dir}: the checkpoint's run has {_FLAG_OF.get(key, key)} {_show(saved.get(key))}, "
+                f"{out_dir}: the checkpoint's run has {_FLAG_OF.get(key, key)} {_show(old)}, "
                 f"not {_show(record[key])}; resume with the settings of the original run")
 
 
@@ -301,6 +315,7 @@ def _provenance(record: dict) -> dict:
         "mutation": record["mutation"],
         "population_size": record["population_size"],
         "from": record["from"],
+        **({"optimizer": record["optimizer"]} if "optimizer" in record else {}),
     }
 
 

@@ -7,8 +7,9 @@
 
 A run is its condition (interference ψ, λ, the trial duration T and, for a custom ψ, its
 expression), its length in generations, its seed, its population size, the mutation σ of the GA
-and its start: a population file, or None for a random start. :class:`RunSpec` holds these and
-:meth:`RunSpec.checked` is their only check; what each front end adds is built on it:
+(CMA-ES's σ0), its start (a population file, or None for a random start) and its optimizer: the
+paper's microbial GA (:mod:`selfcause.ga`) or CMA-ES (:mod:`selfcause.cmaes`). :class:`RunSpec`
+holds these and :meth:`RunSpec.checked` is their only check; what each front end adds is built on it:
 
 * ``selfcause.evolve.EvolveConfig`` (a RunSpec and the name of its output genomes);
 * ``selfcause.jobs.JobSpec`` (a RunSpec the job queue keeps: start "random" or a file, the
@@ -42,6 +43,7 @@ __all__ = [
     "MAX_GENERATIONS",
     "MAX_POPULATION",
     "MUTATION",
+    "OPTIMIZERS",
     "CheckedRun",
     "RunSpec",
     "RunSpecError",
@@ -60,6 +62,10 @@ MAX_GENERATIONS = 1_000_000
 MAX_POPULATION = 1000
 """The largest population the job queue (and ``selfcause evolve --population-size``) takes."""
 CUSTOM_KIND = "custom"
+OPTIMIZERS = ("microbial", "cmaes")
+"""The optimizers a run can use: the paper's microbial GA (the default) and CMA-ES."""
+CMAES_MIN_POPULATION = 4
+"""The fewest candidates a generation CMA-ES takes (cma needs 3, and μ = P/2 of them)."""
 """The interference of a user's ψ(m), given by its expression (``psi``)."""
 
 _LABELS = {"population_size": "population size", "start": "", "condition": ""}
@@ -122,6 +128,8 @@ class CheckedRun(NamedTuple):
     """The start population's path, or None for a random start."""
     population: Population | None
     """The start population (None for a random start)."""
+    optimizer: str = "microbial"
+    """One of :data:`OPTIMIZERS`."""
 
 
 @dataclass(frozen=True)
@@ -132,7 +140,9 @@ class RunSpec:
     None for a random start. With a start file, population_size None means the file's size (and
     any other value must match it); without one it means :data:`DEFAULT_POPULATION_SIZE`.
     mutation is the σ of the mutation noise as a fraction of each gene's range (None: the
-    default, :data:`MUTATION`). psi is the expression of ψ(m) when interference is 'custom'.
+    default, :data:`MUTATION`; with CMA-ES, its initial step size σ0 in the same units). psi is the
+    expression of ψ(m) when interference is 'custom'. optimizer is 'microbial' (the paper's GA) or
+    'cmaes' (CMA-ES, :mod:`selfcause.cmaes`).
     """
 
     interference: str = "none"
@@ -145,6 +155,8 @@ class RunSpec:
     start: str | os.PathLike | None = None
     psi: str = ""
     """The expression of ψ(m) when interference is 'custom' (recorded as "psi" in every file)."""
+    optimizer: str = "microbial"
+    """'microbial' or 'cmaes' (recorded as "optimizer" in the files of CMA-ES runs only)."""
 
     def condition(self) -> Condition:
         """The checked Condition the population is scored in."""
@@ -171,14 +183,18 @@ class RunSpec:
             condition = self.condition()
         except ValueError as exc:
             raise RunSpecError("condition", str(exc)) from None
+        if self.optimizer not in OPTIMIZERS:
+            raise RunSpecError("optimizer", f"unknown optimizer {self.optimizer!r}; choose "
+                                            f"{' or '.join(OPTIMIZERS)}")
         generations = check_count("generations", self.generations, 1, max_generations)
         seed = check_count("seed", self.seed, 0)
         mutation = check_mutation(MUTATION if self.mutation is None else self.mutation)
         start = self.start_file()
         if start is None:
             size = DEFAULT_POPULATION_SIZE if self.population_size is None else self.population_size
-            return CheckedRun(condition, generations, seed, check_population_size(size, max_population),
-                              mutation, None, None)
+            size = self._check_optimizer_size("population_size", check_population_size(size, max_population),
+                                              f"got {size}")
+            return CheckedRun(condition, generations, seed, size, mutation, None, None, self.optimizer)
         if self.population_size is not None:
             check_population_size(self.population_size, max_population)
         if population is None:
@@ -198,4 +214,11 @@ class RunSpec:
             raise RunSpecError("start", f"{start}: has {members} members; the GA pairs members, so it "
                                         f"needs an even number" + ("" if max_population is None else
                                                                    f" from 2 to {max_population}")) from None
-        return CheckedRun(condition, generations, seed, size, mutation, start, population)
+        size = self._check_optimizer_size("start", size, f"{start} holds {size} genomes")
+        return CheckedRun(condition, generations, seed, size, mutation, start, population, self.optimizer)
+
+    def _check_optimizer_size(self, field: str, size: int, got: str) -> int:
+        if self.optimizer == "cmaes" and size < CMAES_MIN_POPULATION:
+            raise RunSpecError(field, f"{got}; CMA-ES needs at least {CMAES_MIN_POPULATION} candidates "
+                                      f"a generation")
+        return size

@@ -17,10 +17,11 @@ folder also holds ``sweep.json`` (the grid, :func:`Grid.to_json`),
     {"format": "selfcause.sweep/1", "version": "<selfcause version>",
      "grid": {"kinds": ["none", "sigmoid"], "lams": [0.5], "duration": "paper" | T,
               "generations": G, "seeds": [1, 2, ...], "mutation": 0.04,
-              "from": "/abs/path/start.json" | null, "from_sha256": "<sha256 of its bytes>" | null}}
+              "from": "/abs/path/start.json" | null, "from_sha256": "<sha256 of its bytes>" | null,
+              "optimizer": "cmaes" (CMA-ES grids only)}}
 
 Two grids are the same sweep when kinds, lams and seeds hold the same values (in any order),
-duration, generations and mutation are equal, and the start files have the same file name
+duration, generations, mutation and optimizer are equal, and the start files have the same file name
 and sha256 (the folder may differ: a moved file is the same start).
 
 Worker processes of the LocalCluster this starts are spawned, never forked:
@@ -70,9 +71,11 @@ def _same_grid(saved: dict, grid: dict) -> bool:
         d = g.get("duration")
         g["duration"] = d if d == "paper" else float(d) if isinstance(d, (int, float)) else d
         g["from"] = None if g.get("from") is None else Path(g["from"]).name
+        g["optimizer"] = g.get("optimizer", "microbial")  # GA grids omit it
         return g
 
-    keys = ("kinds", "lams", "duration", "generations", "seeds", "mutation", "from", "from_sha256", "psi")
+    keys = ("kinds", "lams", "duration", "generations", "seeds", "mutation", "from", "from_sha256", "psi",
+            "optimizer")
     a, b = canonical(saved), canonical(grid)
     return all(a.get(k) == b.get(k) for k in keys)
 
@@ -106,7 +109,7 @@ def check_folder(out_dir: str, grid: Grid, resume: bool) -> None:
 def _describe(g: dict) -> str:
     return (f"kinds {g.get('kinds')}, lams {g.get('lams')}, duration {g.get('duration')}, "
             f"generations {g.get('generations')}, seeds {g.get('seeds')}, mutation {g.get('mutation')}, "
-            f"from {g.get('from')}")
+            f"from {g.get('from')}" + (f", optimizer {g['optimizer']}" if "optimizer" in g else ""))
 
 
 def write_sweep_file(out_dir: str, grid: Grid) -> None:

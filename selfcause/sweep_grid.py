@@ -56,6 +56,8 @@ class Grid:
     """A start population file, or None for random starts."""
     psi: str = ""
     """The expression of ψ(m) for the kind ``custom`` (selfcause.psi); empty without it."""
+    optimizer: str = "microbial"
+    """Every run's optimizer: 'microbial' or 'cmaes' (whose run names end in ``-cmaes``)."""
 
     def duration_of(self, kind: str) -> float:
         return PAPER_DURATION[kind] if self.duration == "paper" else float(self.duration)
@@ -68,6 +70,8 @@ class Grid:
                 "from": start, "from_sha256": None if start is None else file_sha256(start)}
         if self.psi:  # only with a custom ψ, so the sweep.json of built-in grids is unchanged
             grid["psi"] = self.psi
+        if self.optimizer != "microbial":  # only for CMA-ES, so the sweep.json of GA grids is unchanged
+            grid["optimizer"] = self.optimizer
         return grid
 
     def runs(self) -> list[SweepRun]:
@@ -75,7 +79,8 @@ class Grid:
         start = None if self.start is None else os.fsdecode(self.start)
         digest = None if start is None else file_sha256(start)
         return [SweepRun(kind, lam, self.duration_of(kind), self.generations, seed, mutation=self.mutation,
-                         start=start, psi=self.psi if kind == CUSTOM_KIND else "", start_sha256=digest)
+                         start=start, psi=self.psi if kind == CUSTOM_KIND else "", start_sha256=digest,
+                         optimizer=self.optimizer)
                 for seed in self.seeds for kind in self.kinds for lam in self.lams]
 
 
@@ -102,7 +107,8 @@ def parse_list(text: str) -> tuple[str, ...]:
 
 
 _FLAG_OF = {"interference": "--interference", "condition": "--duration", "generations": "--generations",
-            "seed": "--seeds", "mutation": "--mutation", "start": "--from", "population_size": "--from"}
+            "seed": "--seeds", "mutation": "--mutation", "start": "--from", "population_size": "--from",
+            "optimizer": "--optimizer"}
 """The flag that sets a RunSpecError's field (kinds and λ are checked as lists first, so a
 Condition's own message can only be about the duration)."""
 
@@ -153,7 +159,7 @@ def check_grid(grid: Grid) -> Grid:
         raise SweepError(f"--from: {start}: no such file")
     checked = Grid(kinds, tuple(sorted(set(lams))), grid.duration if grid.duration == "paper"
                    else float(grid.duration), grid.generations, tuple(int(s) for s in seeds), mutation,
-                   start, psi)
+                   start, psi, grid.optimizer)
     runs = checked.runs()
     population = None  # the start file's, read by the first run's check
     for run in runs:

@@ -43,7 +43,7 @@ class SweepRun(RunSpec):
 
     @property
     def name(self) -> str:
-        return run_name(self.interference, self.lam, self.duration, self.seed)
+        return run_name(self.interference, self.lam, self.duration, self.seed, self.optimizer)
 
     def config(self):
         from .evolve import EvolveConfig
@@ -51,9 +51,10 @@ class SweepRun(RunSpec):
         return EvolveConfig(**{f.name: getattr(self, f.name) for f in fields(RunSpec)})
 
 
-def run_name(interference: str, lam: float, duration: float, seed: int) -> str:
-    """The run folder's name, e.g. ``sigmoid-lam0.5-T10-s3``."""
-    return f"{interference}-lam{float(lam):g}-T{float(duration):g}-s{seed}"
+def run_name(interference: str, lam: float, duration: float, seed: int, optimizer: str = "microbial") -> str:
+    """The run folder's name, e.g. ``sigmoid-lam0.5-T10-s3`` (``sigmoid-lam0.5-T10-s3-cmaes`` for CMA-ES)."""
+    suffix = "" if optimizer == "microbial" else f"-{optimizer}"
+    return f"{interference}-lam{float(lam):g}-T{float(duration):g}-s{seed}{suffix}"
 
 
 def run_dir(sweep_dir: str, name: str) -> str:

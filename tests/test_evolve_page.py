@@ -49,6 +49,20 @@ def test_submitting_the_form_queues_the_run(home):
     assert record["spec"]["population_size"] == 10
 
 
+def test_the_optimizer_dropdown_is_kept_in_the_job_record_and_shown(home):
+    evolve.submit(1, *dict(FORM, psi="", optimizer="cmaes").values())
+    evolve.submit(1, *FORM.values())
+    queue = JobStore(home)
+    cmaes, ga = queue.get("job-0001")["spec"], queue.get("job-0002")["spec"]
+    queue.close()
+    assert cmaes["optimizer"] == "cmaes"
+    assert "optimizer" not in ga  # GA job records as they were
+    assert "CMA-ES" in evolve.refresh(0, "job-0001")["details"]
+    assert "CMA-ES" not in evolve.refresh(0, "job-0002")["details"]
+    note, _ = evolve.submit(1, *dict(FORM, psi="", optimizer="nelder-mead").values())
+    assert "Not queued: optimizer: unknown optimizer 'nelder-mead'" in _text(note)
+
+
 def test_starting_from_a_shipped_population_uses_its_file_and_size(home):
     form = dict(FORM, start="ancestor", size=50)
     evolve.submit(1, *form.values())

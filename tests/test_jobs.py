@@ -285,6 +285,30 @@ def test_a_done_job_continued_for_more_generations_equals_the_longer_run(home, t
     assert library.get(before).members == 12  # the earlier result stays
 
 
+def test_a_cmaes_job_runs_in_the_real_worker_and_continues_as_the_longer_run(home, tmp_path):
+    """The queue keeps the optimizer in the job's record (GA records stay as they were), the worker
+    runs CMA-ES, and continuing a done job gives the files of the longer CMA-ES run."""
+    from selfcause import cli
+    from selfcause.evolve import EvolveConfig, evolve
+
+    cmaes, ga = submit(home, JobSpec(generations=20, seed=2, optimizer="cmaes", **SMALL),
+                       JobSpec(generations=2, seed=2, **SMALL))
+    assert "optimizer" not in state_of(home, ga)["spec"]
+    assert state_of(home, cmaes)["spec"]["optimizer"] == "cmaes"
+    assert start_worker(home, "--once").wait(timeout=180) == 0, worker_logs(home)
+    record = state_of(home, cmaes)
+    assert record["state"] == "done", record["error"]
+    assert "optimizer cmaes" in Library(home=home).get(record["result"]["solution_id"]).provenance
+    assert cli.main(["jobs", "continue", cmaes, "--generations", "10", "--home", str(home)]) == 0
+    assert start_worker(home, "--once").wait(timeout=180) == 0, worker_logs(home)
+    assert state_of(home, cmaes)["state"] == "done"
+    straight = tmp_path / "straight"
+    evolve(EvolveConfig(generations=30, seed=2, optimizer="cmaes", **SMALL), straight)
+    run = home / "jobs" / "runs" / cmaes / "ga"
+    for name in RUN_FILES:
+        assert (run / name).read_bytes() == (straight / name).read_bytes(), name
+
+
 def test_a_running_job_posts_its_current_best_genome(home):
     from selfcause.genome import Genome
 

@@ -184,6 +184,28 @@ def test_a_custom_psi_sweep_equals_evolve_with_that_psi(tmp_path, start):
     assert best["provenance"]["condition"]["psi"] == psi
 
 
+def test_a_cmaes_grid_runs_on_dask_as_evolve_runs_named_with_cmaes(tmp_path, start):
+    """Grid(..., optimizer="cmaes") through the Python API, as a study builds it: each run is the
+    CMA-ES evolve run of the same settings, file for file, in a folder named with -cmaes."""
+    from selfcause.sweep import sweep
+
+    out, ref = tmp_path / "sweep", tmp_path / "ref"
+    grid = Grid(kinds=("sigmoid",), lams=(0.5,), duration=4.0, generations=15, seeds=(1, 2), start=start,
+                optimizer="cmaes")
+    result = sweep(grid, out, workers=1)
+    assert result.count("done") == 2
+    names = ["sigmoid-lam0.5-T4-s1-cmaes", "sigmoid-lam0.5-T4-s2-cmaes"]
+    assert [row["run"] for row in result.rows] == names
+    for seed, name in zip((1, 2), names, strict=True):
+        evolve(EvolveConfig("sigmoid", 0.5, 4.0, 15, seed, start=start, optimizer="cmaes"), ref / name)
+    assert_same_runs(out, ref, names)
+    assert json.loads((out / "sweep.json").read_text())["grid"]["optimizer"] == "cmaes"
+    microbial = Grid(kinds=("sigmoid",), lams=(0.5,), duration=4.0, generations=15, seeds=(1, 2), start=start)
+    with pytest.raises(SweepError, match=r"holds another sweep's grid.*optimizer cmaes"):
+        sweep(microbial, out, workers=1, resume=True)
+    assert "optimizer" not in check_grid(microbial).to_json()  # GA grids' sweep.json is unchanged
+
+
 # --- faults -------------------------------------------------------------------------------
 
 
@@ -341,6 +363,7 @@ def _closed_port() -> int:
     ({"--psi": "abs(m)"}, "--psi: give it with --interference custom"),
     ({"--interference": "custom", "--psi": "__import__('os')"}, "psi:"),
     ({"--interference": "custom", "--psi": "m.real"}, "psi:"),
+    ({"--optimizer": "ga"}, "--optimizer"),
 ])
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, start, change, words):
     flags = {"--interference": "none,sigmoid", "--lam": LAM, "--duration": T, "--generations": "10",
@@ -397,6 +420,10 @@ def test_seed_specs_and_the_papers_durations():
     assert len(names) == 16
     with pytest.raises(SweepError, match="same run name"):
         check_grid(Grid(("none",), (0.5, 0.5000000001), 10.0, 10, (1,)))
+    cmaes = check_grid(Grid(("sigmoid",), (0.5,), "paper", 10, (3,), optimizer="cmaes"))
+    assert [spec.name for spec in cmaes.runs()] == ["sigmoid-lam0.5-T10-s3-cmaes"]
+    with pytest.raises(SweepError, match="--optimizer: unknown optimizer 'ga'"):
+        check_grid(Grid(("none",), (0.5,), 10.0, 10, (1,), optimizer="ga"))
 
 
 class _Terminal(io.StringIO):

@@ -80,6 +80,16 @@ def add_condition_args(p: argparse.ArgumentParser, duration_help: str) -> None:
     p.add_argument("--duration", required=True, type=float, metavar="T", help=duration_help)
 
 
+def add_optimizer_arg(p: argparse.ArgumentParser, default: str | None = "microbial") -> None:
+    """--optimizer microbial|cmaes, as evolve, sweep and jobs submit spell it."""
+    from ..runspec import OPTIMIZERS
+
+    p.add_argument("--optimizer", choices=OPTIMIZERS, default=default, metavar="microbial|cmaes",
+                   help="microbial: the paper's GA (default); cmaes: CMA-ES (the cma package) on the same "
+                        "scoring, P candidates a generation from the start genome (member 0 of --from), "
+                        "step size --mutation; see the README")
+
+
 def add_lights_and_condition_args(p: argparse.ArgumentParser) -> None:
     """--light X,Y (repeatable) or --clock, then the condition flags: a run on chosen lights."""
     where = p.add_mutually_exclusive_group(required=True)

@@ -2,7 +2,7 @@
 
     selfcause evolve --interference KIND --lam L --duration T --generations G --seed S
                      [--population-size P] [--from POPULATION.json] [--mutation SD]
-                     [--checkpoint-every N] --out DIR [--resume]
+                     [--optimizer microbial|cmaes] [--checkpoint-every N] --out DIR [--resume]
     selfcause evolve DIR --resume [--generations N]      (the run's own settings; a larger N extends it)
     selfcause reproduce [--quick] [--out DIR]
 """
@@ -17,6 +17,7 @@ from ..paths import absolute
 from .common import (
     UsageError,
     add_condition_args,
+    add_optimizer_arg,
     default_population_size,
     fraction,
     help_later,
@@ -29,10 +30,11 @@ from .progress import ProgressBar
 def register(sub) -> None:
     """Add the evolve and reproduce subparsers to ``sub``."""
     ev = sub.add_parser(
-        "evolve", help="evolve a population with the microbial GA",
+        "evolve", help="evolve a population with the microbial GA (or CMA-ES)",
         description="Evolve a population with the paper's microbial GA (four square lights a "
                     "generation, tournaments of two, the loser replaced by a mutated copy of the "
-                    "winner). One seed fixes the run. Writes DIR/population.json (best first by mean "
+                    "winner), or with --optimizer cmaes with CMA-ES on the same scoring. One seed "
+                    "fixes the run. Writes DIR/population.json (best first by mean "
                     "fitness on the 12 clock lights in the run's condition), DIR/best.json and "
                     "DIR/history.csv, and a checkpoint that --resume continues exactly.")
     add_condition_args(ev, "trial duration in time units (the paper uses 10, or 20 for squared and "
@@ -55,7 +57,9 @@ def register(sub) -> None:
                     help="start from this population file instead of a random population")
     ev.add_argument("--mutation", type=fraction, default=None, metavar="SD",
                     help="mutation noise: standard deviation as a fraction of each gene's range "
-                         f"(default {MUTATION:g})")
+                         f"(default {MUTATION:g}); with --optimizer cmaes, CMA-ES's initial step size "
+                         "sigma0 in the same units")
+    add_optimizer_arg(ev, default=None)
     ev.add_argument("--checkpoint-every", type=int_at_least(1), default=50, metavar="N",
                     help="write DIR/checkpoint.json every N generations (default 50)")
     ev.add_argument("--out", metavar="DIR",
@@ -91,7 +95,7 @@ def _expected(args) -> dict:
     if args.interference is not None:
         expect["interference"] = args.interference
     for key, kind in (("lam", float), ("duration", float), ("seed", int), ("population_size", int),
-                      ("mutation", float)):
+                      ("mutation", float), ("optimizer", str)):
         if getattr(args, key) is not None:
             expect[key] = kind(getattr(args, key))
     if args.psi:
@@ -135,7 +139,7 @@ def cmd_evolve(args) -> None:
                               generations=args.generations, seed=args.seed,
                               population_size=args.population_size,
                               mutation=MUTATION if args.mutation is None else args.mutation, start=args.start,
-                              psi=args.psi)
+                              psi=args.psi, optimizer=args.optimizer or "microbial")
         bar = ProgressBar(args.generations)
         try:
             result = evolve(config, out, resume=False, hook=bar, checkpoint_every=args.checkpoint_every)

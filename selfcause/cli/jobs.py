@@ -7,7 +7,7 @@ import os
 import sys
 import time
 
-from .common import Parser, add_condition_args, default_population_size, help_later
+from .common import Parser, add_condition_args, add_optimizer_arg, default_population_size, help_later
 
 
 def _home_flag(p: argparse.ArgumentParser) -> None:
@@ -34,7 +34,9 @@ def register(sub) -> None:
     submit.add_argument("--from", dest="start", metavar="POPULATION.json", default=None,
                         help="start from this population (copied into the job) instead of random")
     submit.add_argument("--mutation", type=float, default=None, metavar="SD",
-                        help="mutation s.d. as a fraction of each gene's range (default: the GA's)")
+                        help="mutation s.d. as a fraction of each gene's range (default: the GA's); "
+                             "CMA-ES's sigma0 with --optimizer cmaes")
+    add_optimizer_arg(submit)
     _home_flag(submit)
 
     listing = jobs_sub.add_parser("list", help="every job with its state and progress")
@@ -86,7 +88,7 @@ def cmd_jobs(args) -> None:
 
                     size = len(load_population(args.start))
             spec = JobSpec(args.interference, args.lam, args.duration, args.generations, args.seed,
-                           size, args.mutation, args.start or "random", args.psi)
+                           size, args.mutation, args.start or "random", args.psi, args.optimizer)
             print(store.submit(spec))
         elif args.jobs_command == "list" and args.json:
             print(dumps(store.list()))
@@ -140,7 +142,8 @@ def readable(record: dict, progress: list, run_dir) -> str:
         ("state", state),
         ("condition", f"{spec['interference']}, λ = {spec['lam']:g}, T = {spec['duration']:g}"),
         ("generations", f"{record['generation']} of {spec['generations']} (seed {spec['seed']}, "
-                        f"population {spec['population_size']}, from {start}{mutation})"),
+                        f"population {spec['population_size']}, from {start}{mutation}"
+                        + (", CMA-ES" if spec.get("optimizer") == "cmaes" else "") + ")"),
         ("best", "-" if record["best"] is None else f"{record['best']:.6g} (lower is better)"),
         ("submitted", _when(record["submitted"])),
     ]

@@ -2,8 +2,8 @@
 
     selfcause sweep --interference KIND[,KIND...] --lam L[,L...] --duration T|paper
                     --generations G --seeds A..B|A,B,C [--from POPULATION.json] --out DIR
-                    [--mutation SD] [--scheduler ADDRESS] [--workers N] [--threads-per-worker K]
-                    [--resume]
+                    [--mutation SD] [--optimizer microbial|cmaes] [--scheduler ADDRESS] [--workers N]
+                    [--threads-per-worker K] [--resume]
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 from ..ga import MUTATION
-from .common import UsageError, fraction, int_at_least
+from .common import UsageError, add_optimizer_arg, fraction, int_at_least
 from .progress import RunsBar
 
 
@@ -21,7 +21,8 @@ def register(sub) -> None:
     sw = sub.add_parser(
         "sweep", help="many GA runs (interference x lambda x seed) on Dask, locally or on a cluster",
         description="Run every combination of --interference, --lam and --seeds as one `selfcause "
-                    "evolve` run into DIR/runs/<kind>-lam<L>-T<T>-s<seed>/ (the same files), on a "
+                    "evolve` run into DIR/runs/<kind>-lam<L>-T<T>-s<seed>/ (-cmaes appended with "
+                    "--optimizer cmaes; the same files), on a "
                     "Dask LocalCluster or a running Dask scheduler. DIR/summary.csv and "
                     "DIR/summary.parquet hold one row per run; Ctrl+C stops with every checkpoint "
                     "kept, and --resume continues. Exit status 1 if a run failed.")
@@ -41,7 +42,9 @@ def register(sub) -> None:
     sw.add_argument("--from", dest="start", metavar="POPULATION.json",
                     help="start every run from this population (default: a random start)")
     sw.add_argument("--mutation", type=fraction, default=MUTATION, metavar="SD",
-                    help=f"mutation noise as a fraction of each gene's range (default {MUTATION:g})")
+                    help=f"mutation noise as a fraction of each gene's range (default {MUTATION:g}); "
+                         "CMA-ES's sigma0 with --optimizer cmaes")
+    add_optimizer_arg(sw)
     sw.add_argument("--out", required=True, metavar="DIR",
                     help="the sweep's folder (on a filesystem every worker shares)")
     sw.add_argument("--scheduler", metavar="ADDRESS",
@@ -90,7 +93,7 @@ def cmd_sweep(args) -> None:
         grid = Grid(kinds=parse_list(args.interference), lams=_lams(args.lam),
                     duration=_duration(args.duration), generations=args.generations,
                     seeds=parse_seeds(args.seeds), mutation=args.mutation, start=args.start,
-                    psi=args.psi)
+                    psi=args.psi, optimizer=args.optimizer)
         result = sweep(grid, args.out, scheduler=args.scheduler, workers=args.workers,
                        threads_per_worker=args.threads_per_worker, resume=args.resume,
                        on_start=started, on_run=bar.run_ended)
