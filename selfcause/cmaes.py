@@ -49,8 +49,10 @@ counters, cma's per-coordinate scaling (``sigma_vec``) and its linear re-paramet
 has made one (above condition 1e12), and the last generation's best P − 1 candidates. Floats are
 written by Python's shortest repr, so they read back exactly, and the size does not grow with the
 run: cma's growing histories (best and median fitness, best-so-far) feed only its termination
-criteria and its results, never the update, and are not kept. A resumed run is, bit for bit, the
-run never stopped. The population of a run (:meth:`CMAState.arrays`, what population.json holds
+criteria and its results, never the update, and are not kept. After every generation the kept
+arrays are put in the memory layout a restore gives them (C order: BLAS rounds a Fortran-ordered
+eigenbasis, as LAPACK returns it, differently), so a resumed run is, bit for bit, the run never
+stopped. The population of a run (:meth:`CMAState.arrays`, what population.json holds
 sorted by clock fitness) is the distribution mean, mapped into the bounds as cma maps every
 candidate, then those P − 1 candidates.
 
@@ -60,8 +62,8 @@ differently. Measured here (an AMD EPYC, numpy 2.4 with OpenBLAS 0.3.31, 300 gen
 alone): OpenBLAS's Haswell and Zen kernels gave identical bits; SandyBridge, Nehalem and Prescott
 kernels each other bits; and with the Haswell kernels 1 and 2 threads gave different bits. So
 every generation runs cma with one BLAS thread (threadpoolctl), and a run is exact on one machine
-and on machines whose OpenBLAS picks the same kernels; elsewhere it drifts from its last bits on
-(the microbial GA does not depend on BLAS).
+and on machines whose numpy and OpenBLAS builds pick the same kernels; elsewhere it drifts from
+its last bits on (the microbial GA does not depend on BLAS).
 """
 
 from __future__ import annotations
