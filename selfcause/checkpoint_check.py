@@ -69,7 +69,7 @@ def check_record(record: Any) -> None:
     spec = RunSpec(interference=record["interference"], lam=record["lam"], duration=record["duration"],
                    generations=record["generations"], seed=record["seed"],
                    population_size=record["population_size"], mutation=record["mutation"],
-                   start=None, psi=record.get("psi", ""))
+                   start=None, psi=record.get("psi", ""), optimizer=record.get("optimizer", "microbial"))
     try:
         spec.checked()
     except RunSpecError as exc:
