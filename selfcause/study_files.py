@@ -8,7 +8,9 @@
   and label; ``findings.md``: :func:`selfcause.study_report.findings_markdown`;
 * ``findings.png`` and ``findings.svg``: :func:`selfcause.figures_study.study_figure`;
 * ``exhibits/``: for every cell with an avoider that reaches at least 10 of 12 lights, the fittest such
-  run, as a named solution file (``{cell key}-avoids.json``); the library lists them first.
+  run, as a named solution file (``{cell key}-avoids.json``); the library lists them first;
+* ``cells.csv``: each cell's runs, reused runs, generations and the seconds its runs took
+  (:data:`CELL_COLUMNS`).
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import os
 from pathlib import Path
 
 from .atomic import write_bytes_atomic, write_text_atomic
-from .census import CENSUS_COLUMNS, read_census, write_genomes
+from .census import CENSUS_COLUMNS, condition_name, read_census, write_genomes
 from .study_findings import FINDINGS_COLUMNS, findings_rows, has_label
 
 STUDY_COLUMNS = ("cell", "optimizer", "hypotheses", "cell_key", "group", *CENSUS_COLUMNS)
@@ -66,7 +68,33 @@ def write_study_outputs(design, cells, rows: list[dict], out_dir: str, runs_dir:
     write_text_atomic(out / "findings.md", findings_markdown(design, frame, census))
     write_figure(design, frame, census, out)
     write_study_exhibits(frame, genomes, out)
+    write_bytes_atomic(out / "cells.csv", _csv(pd.DataFrame(cell_rows(cells), columns=list(CELL_COLUMNS))))
 
+
+CELL_COLUMNS = ("cell_key", "cell", "condition", "optimizer", "group", "runs", "reused", "generations",
+                "seconds")
+"""cells.csv: one row per cell: its runs, how many were reused from a sweep, their generations and the
+wall seconds their runs took, summed over runs (each run on one core: the CPU time the cell cost;
+an extension counts only its own generations, a reused run what its sweep recorded)."""
+
+
+def cell_rows(cells) -> list[dict]:
+    """:data:`CELL_COLUMNS` of every cell, from its runs' status files."""
+    from .sweep_run import read_status
+
+    out = []
+    for part in cells:
+        seconds = 0.0
+        for run in part.runs:
+            status = read_status(str(Path(run.folder).parent.parent), run.name) or {}
+            seconds += float(status.get("seconds") or 0.0)
+        spec = part.spec
+        out.append({"cell_key": part.key, "cell": part.label,
+                    "condition": condition_name(spec.interference, spec.lam, spec.psi),
+                    "optimizer": spec.optimizer,
+                    "group": part.group, "runs": len(part.runs), "reused": sum(r.reused for r in part.runs),
+                    "generations": spec.generations, "seconds": round(seconds, 1)})
+    return out
 
 def _run_label(folder: str) -> str:
     from .census_runs import run_label

@@ -141,6 +141,10 @@ def test_every_cell_runs_and_every_run_is_censused_with_its_cell(tiny):
     genomes = load_population(root / "design" / "genomes.json")
     assert len(genomes) == len(rows)
     assert "cell base (lam=0.5): 2 runs, 1 reused, 0 done before, 1 to run" in first.stdout
+    cells = {r["cell_key"]: r for r in rows_of(root / "design" / "cells.csv")}
+    assert set(cells) == set(keys)
+    assert (cells["base"]["runs"], cells["base"]["reused"], cells["longer"]["generations"]) == ("2", "1", "5")
+    assert all(float(r["seconds"]) > 0 for r in cells.values())
 
 
 def test_a_run_a_reuse_sweep_holds_is_used_where_it_is(tiny):
