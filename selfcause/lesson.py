@@ -178,20 +178,21 @@ def _papers_answer() -> Step:
 
 
 def _census() -> Step:
-    from .census import read_census
+    from .census import condition_order, read_census
     from .census_report import claim_verdicts, main_rows
-    from .figures_census import label_counts_figure
+    from .figures_census import label_share_grid
     from .paths import shipped_census_dir
 
     main = main_rows(read_census(shipped_census_dir() / "census.csv"))
     claims = {c["condition"]: c for c in claim_verdicts(main)}
-    fig = label_counts_figure(main)
+    ordered = main.iloc[sorted(range(len(main)), key=lambda i: condition_order(main["condition"].iloc[i]))]
+    fig = label_share_grid(ordered)
     fig.update_layout(height=440)
     sig, sq, sin = claims["sigmoid"], claims["squared"], claims["sinusoidal"]
     return Step(5, "census", "The census: k of N",
                 ("The census evolves many replicates by the paper's protocol and labels each run's best "
-                 "genome by fixed rules. The figure counts the labels in the main census (λ 0.5, 4000 "
-                 "generations, from the shipped ancestor).",),
+                 "genome by fixed rules. Each cell counts the runs of a condition earning a label in the "
+                 "main census (λ 0.5, 4000 generations, from the shipped ancestor).",),
                 f"Of {sig['n']} sigmoid runs, how many keep a motor below the threshold?",
                 (f"Sigmoid avoidance: {sig['k']} of {sig['n']}" + (f" ({sig['closest']})." if sig["closest"]
                                                                   else "."),
