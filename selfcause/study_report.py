@@ -71,4 +71,31 @@ def findings_markdown(design, frame, census=None) -> str:
     return "\n".join(out) + "\n"
 
 
-__all__ = ["FINDING_LABELS", "findings_markdown", "rule_words"]
+def readme_summary(design, frame, census=None) -> str:
+    """The README's summary of a study: one bullet per hypothesis, its verdict and the shares behind it
+    (k of N with 95 % intervals), from the same :func:`verdicts` as findings.md."""
+    out = []
+    for v in verdicts(design, frame, census):
+        head = f"- **{v['key']}, {v['verdict']}.** {v['claim']}"
+        if v["kind"] == "mean":
+            parts = []
+            for condition, entry in v["conditions"].items():
+                for source, (a, b, _, verdict) in entry.items():
+                    parts.append(f"{condition} ({source}): needs only its mean in {_pct(a)} of the runs that "
+                                 f"need their interference, input bias moved ≥ half of what cancels the mean "
+                                 f"in {_pct(b)}: {verdict}")
+            out.append(head + " " + "; ".join(parts) + ".")
+            continue
+        levels = "; ".join(f"{cell}: {_pct(label)}, reaches-10 {_pct(reach)}"
+                           for cell, label, reach in v["levels"])
+        out.append(f"{head} {v['label']} ({v['condition']}) in the baseline {_pct(v['baseline'])}, in the "
+                   f"treatment {_pct(v['treatment'])}. By cell: {levels}.")
+    avoiders = [r for r in findings_rows(frame) if r["label"] == "avoids-and-reaches-10" and r["k"]]
+    out.append("- " + ("Avoiders that reach at least 10 of 12 lights: " + ", ".join(
+        f"{r['cell']} ({r['condition']}, {r['k']} of {r['n']})" for r in avoiders) + "; the fittest of each "
+        "is a study exhibit, listed first in the library." if avoiders else
+        "No cell evolved an avoider that reaches at least 10 of 12 lights."))
+    return "\n".join(out) + "\n"
+
+
+__all__ = ["FINDING_LABELS", "findings_markdown", "readme_summary", "rule_words"]
