@@ -164,7 +164,7 @@ class Library:
     def _shipped(self) -> list[Solution]:
         # Explore asks for a solution two or three times per change; building the list (about 35
         # files' Solutions) took 2-3 ms each time. It is rebuilt when a folder's files change.
-        folders = ((self.data_dir, False), (self.exhibits_dir, True))
+        folders = ((self.data_dir, False), (self.exhibits_dir, True), *self._study_exhibits())
         listings = tuple(self._listing(folder) for folder, _ in folders)
         key = (folders, listings)
         with self._lock:
@@ -182,7 +182,8 @@ class Library:
                     continue
                 solution = (self._exhibit(path, population) if exhibit
                             else self._shipped_solution(path, population))
-                found.append((_shipped_order(solution, exhibit), solution))
+                teaching = exhibit and population.meta.get("study_exhibit") is True
+                found.append(((-1, solution.id) if teaching else _shipped_order(solution, exhibit), solution))
         found.sort(key=lambda pair: pair[0])
         solutions = [solution for _, solution in found]
         with self._lock:
@@ -190,11 +191,22 @@ class Library:
             self._shipped_cache = (key, solutions, list(problems))
         return list(solutions)
 
+    def _study_exhibits(self) -> tuple:
+        """The shipped studies' exhibits folders (``data/studies/NAME/exhibits``): an avoider that reaches
+        10 or more of 12 lights, if a study evolved one, listed first for teaching."""
+        studies = self.data_dir.parent / "studies"
+        try:
+            return tuple((p / "exhibits", True) for p in sorted(studies.iterdir())
+                         if (p / "exhibits").is_dir())
+        except OSError:
+            return ()
+
     def _exhibit(self, path: Path, population: Population) -> Solution:
         """A census exhibit (data/census/exhibits), named for its label: "sigmoid avoids-left (seed 7)"."""
         meta = population.meta
         solution = self._shipped_solution(path, population)
-        bits = [str(meta.get("experiment") or "census exhibit"), f"census/exhibits/{path.name}"]
+        bits = [str(meta.get("experiment") or "census exhibit"),
+                f"{path.parent.parent.name}/exhibits/{path.name}"]
         for key in ("run", "seed", "generations", "mutation"):
             if key in meta:
                 bits.append(f"{key} {meta[key]}")

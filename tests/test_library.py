@@ -392,3 +392,25 @@ def test_what_is_derived_from_a_run_is_remembered_with_it_and_goes_with_it(lib):
 def test_library_and_figures_never_import_dash():
     code = "import sys, selfcause.library, selfcause.figures; sys.exit('dash' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
+
+
+def test_a_study_exhibit_is_listed_first_for_teaching(tmp_path):
+    """A study's avoider that reaches 10 or more lights (data/studies/NAME/exhibits) comes before all."""
+    import shutil
+
+    from selfcause.genome import Population, load_population, save_population
+    from selfcause.library import Library
+
+    root = tmp_path / "data"
+    shutil.copytree("data/populations", root / "populations")
+    (root / "studies" / "mine" / "exhibits").mkdir(parents=True)
+    genome = load_population("data/populations/sigmoid.json")[0]
+    meta = {"name": "sigmoid avoids-left, lam=0.95 (seed 3)", "study_exhibit": True, "teaching": True,
+            "experiment": "study exhibit", "fitness": [1.0],
+            "condition": {"interference": "sigmoid", "lam": 0.95, "duration": 10.0}}
+    save_population(root / "studies" / "mine" / "exhibits" / "sigmoid-lam0.95-avoids.json",
+                    Population([genome], meta))
+    solutions = Library(root / "populations", tmp_path / "home").solutions()
+    assert solutions[0].name == "sigmoid avoids-left, lam=0.95 (seed 3)"
+    assert "mine/exhibits/sigmoid-lam0.95-avoids.json" in solutions[0].provenance
+    assert solutions[1].id == "ancestor"
