@@ -52,10 +52,22 @@ def finite(name: str, value) -> float:
 
 def number(name: str, value, lo: float | None = None, hi: float | None = None, *,
            lo_open: bool = False) -> float:
-    """A finite float within [lo, hi] (or (lo, hi] with lo_open), else a one-line ValueError."""
+    """A finite float within [lo, hi] (or (lo, hi] with lo_open), else a one-line ValueError.
+
+    Nothing typed (None: a number box holding no number) is refused with the range it wants.
+    """
     if value is None or value == "":
-        raise ValueError(f"{name}: enter a number")
+        raise ValueError(f"{name}: enter a number{range_words(lo, hi, lo_open)}")
     return checked_finite(name, value, lo, hi, lo_open=lo_open, clip=40)
+
+
+def range_words(lo: float | None = None, hi: float | None = None, lo_open: bool = False) -> str:
+    """`` between 0 and 1``, `` > 0 and <= 200``, `` >= 0`` (with its leading space), or ``""``."""
+    if lo is not None and hi is not None:
+        return f" > {lo:g} and <= {hi:g}" if lo_open else f" between {lo:g} and {hi:g}"
+    if lo is not None:
+        return f" > {lo:g}" if lo_open else f" >= {lo:g}"
+    return f" <= {hi:g}" if hi is not None else ""
 
 
 def safe_float(value, default: float) -> float:
@@ -67,13 +79,20 @@ def safe_float(value, default: float) -> float:
     return x if math.isfinite(x) else default
 
 
-def whole(name: str, value) -> int:
-    """A whole number (``3`` or ``3.0``), else a one-line ValueError naming ``name``."""
-    if value is None or isinstance(value, bool):
-        raise ValueError(f"{name}: give a whole number")
-    if float(value) != int(value):
-        raise ValueError(f"{name}: must be a whole number, got {value}")
-    return int(value)
+def whole(name: str, value, lo: int | None = None, hi: int | None = None) -> int:
+    """A whole number (``3`` or ``3.0``) within [lo, hi] when given, else a one-line ValueError naming
+    ``name`` and the range (``generations: must be a whole number from 1 to 1,000,000, got 0``)."""
+    wanted = (f" from {lo:,} to {hi:,}" if lo is not None and hi is not None
+              else f" >= {lo:,}" if lo is not None else f" <= {hi:,}" if hi is not None else "")
+    if value is None or value == "" or isinstance(value, bool):
+        raise ValueError(f"{name}: enter a whole number{wanted}")
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: must be a whole number{wanted}, got {str(value)[:40]!r}") from None
+    if not math.isfinite(x) or x != int(x) or (lo is not None and x < lo) or (hi is not None and x > hi):
+        raise ValueError(f"{name}: must be a whole number{wanted}, got {value}")
+    return int(x)
 
 
 # --- URL values, one check each -------------------------------------------------------------------

@@ -38,6 +38,7 @@ from ._common import (
     query_string,
     safe_layout,
 )
+from ._evolve_form import MAX_DURATION, MAX_GENERATIONS, MAX_POPULATION, FormProblems, form_numbers
 from ._protocol import Ids, UrlSync, outputs, unchanged, whole
 
 dash.register_page(__name__, path="/evolve", name="Evolve", title="selfcause: Evolve", order=8)
@@ -108,8 +109,10 @@ def _field(label, control, hint=None):
                                                    html.Div(hint, className="hint") if hint else None])
 
 
-def _number(id_, value, **extra):
-    return dcc.Input(id=id_, type="number", value=value, className="number-input", debounce=True, **extra)
+def _number(id_, value):
+    """A number box without min, max or step: the browser would hand Dash None for a value outside
+    them, and the message could not say what was typed."""
+    return dcc.Input(id=id_, type="number", value=value, className="number-input", debounce=True, step="any")
 
 
 def _when(stamp) -> str:
@@ -192,16 +195,16 @@ def layout(**query):
                 _field("your ψ(m) (for custom)", dcc.Input(
                     id=ID.psi, type="text", value="", className="text-input", debounce=True,
                     placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))")),
-                _field("λ (0..1)", _number(ID.lam, 0.5, min=0, max=1, step="any")),
-                _field("trial duration T", _number(ID.duration, 10, min=0.01, step="any")),
-                _field("generations", _number(ID.generations, 200, min=1, step=1)),
-                _field("seed", _number(ID.seed, 1, min=0, step=1), "one seed fixes the whole run"),
+                _field("λ (0..1)", _number(ID.lam, 0.5)),
+                _field("trial duration T", _number(ID.duration, 10), f"0 < T ≤ {MAX_DURATION:g}"),
+                _field("generations", _number(ID.generations, 200), f"1 to {MAX_GENERATIONS:,}"),
+                _field("seed", _number(ID.seed, 1), "a whole number ≥ 0; one seed fixes the whole run"),
                 _field("start from", dcc.Dropdown(id=ID.start, options=start_options(), value="random",
                                                   clearable=False),
                        "any library population: shipped (the paper's ancestral-population protocol), "
                        "uploaded or evolved"),
-                _field("population size", _number(ID.size, 50, min=2, step=2),
-                       "even; ignored when starting from a population"),
+                _field("population size", _number(ID.size, 50),
+                       f"even, 2 to {MAX_POPULATION:,}; ignored when starting from a population"),
                 html.Button("Submit", id=ID.submit, className="cta"),
                 html.Div(id=ID.submit_message),
             ]),
@@ -218,7 +221,7 @@ def layout(**query):
                 html.Div(id=ID.job_message),
                 html.Div(id=ID.continue_box, className="evo-continue", hidden=True, children=[
                     html.Label("Continue this run for", htmlFor=ID.more),
-                    _number(ID.more, 200, min=1, step=1),
+                    _number(ID.more, 200),
                     html.Span("more generations"),
                     html.Button("Continue", id=ID.extend, className="button"),
                 ]),
@@ -244,9 +247,8 @@ def spec_from_form(interference, lam, duration, generations, seed, start, size, 
 
 def _spec_and_start(interference, lam, duration, generations, seed, start, size, psi="") -> tuple:
     """(JobSpec, the start population's library name or None)."""
-    if lam is None or duration is None:
-        raise ValueError("lam and duration: give a number for each")
-    path, population_size, name = "random", whole("population size", size), None
+    numbers = form_numbers(lam, duration, generations, seed, size, random_start=start == "random")
+    path, population_size, name = "random", numbers["size"], None
     if start != "random":
         solution = default_library().get(start)
         if not _startable(solution):
@@ -254,9 +256,8 @@ def _spec_and_start(interference, lam, duration, generations, seed, start, size,
                              "population of an even number of genomes")
         name = solution.name if solution.name == solution.id else f"{solution.name} ({solution.id})"
         path, population_size = solution.path, solution.members
-    spec = JobSpec(interference, float(lam), float(duration), whole("generations", generations),
-                   whole("seed", seed), population_size, None, path,
-                   (psi or "").strip() if interference == "custom" else "")
+    spec = JobSpec(interference, numbers["lam"], numbers["duration"], numbers["generations"], numbers["seed"],
+                   population_size, None, path, (psi or "").strip() if interference == "custom" else "")
     return spec, name
 
 
@@ -276,6 +277,8 @@ def submit(_n, interference, lam, duration, generations, seed, start, size, psi=
             spec, start_name = _spec_and_start(interference, lam, duration, generations, seed, start, size,
                                                psi)
             job_id = store().submit(spec, start_name)
+    except FormProblems as exc:  # every bad field at once, each its own line
+        return message([f"Not queued: {line}" for line in exc.lines]), no_update
     except Exception as exc:
         return message(f"Not queued: {problem_text(exc)}"), no_update
     return message(f"Queued {job_id}.", "info"), job_id
@@ -343,7 +346,9 @@ def refresh(_tick, selected, shown=None):
         link = link or "/explore"
         can_cancel = record["state"] in ("queued", "running") and not record["cancel"]
         return {"table": table, "curve": figure, "title": f"Fitness of {selected}", "details": details,
-                "cancel_disabled": not can_cancel, "cancel_hidden": False, "explore_href": link,
+                # a finished job (done, failed, cancelled) offers no Cancel; one being cancelled shows it off
+                "cancel_disabled": not can_cancel,
+                "cancel_hidden": record["state"] not in ("queued", "running"), "explore_href": link,
                 "explore_style": style,
                 "message": error, "query": query_string({"job": selected}), "shown": seen,
                 "best": best, "best_caption": caption, "continue_hidden": record["state"] != "done"}
@@ -436,7 +441,7 @@ def extend(_n, selected, query, more):
     try:
         if not job_id:
             raise ValueError("continue: no job selected")
-        record = store().extend(job_id, whole("more generations", more))
+        record = store().extend(job_id, whole("more generations", more, 1, MAX_GENERATIONS))
         return message(f"{job_id} continues to {record['spec']['generations']:,} generations.", "info")
     except Exception as exc:
         return message(f"Not continued: {problem_text(exc)}")

@@ -62,7 +62,7 @@ def test_starting_from_a_shipped_population_uses_its_file_and_size(home):
 @pytest.mark.parametrize(("changes", "words"), [
     ({"interference": "cubic"}, "interference"), ({"lam": 1.5}, "lam"), ({"lam": None}, "lam"),
     ({"generations": 0}, "generations"), ({"generations": 2.5}, "generations"),
-    ({"size": 7}, "population_size"), ({"duration": 0}, "duration"), ({"start": "nowhere"}, "nowhere"),
+    ({"size": 7}, "population size"), ({"duration": 0}, "duration"), ({"start": "nowhere"}, "nowhere"),
 ])
 def test_bad_submissions_get_a_message_and_nothing_is_queued(home, changes, words):
     note, selected = evolve.submit(1, *dict(FORM, **changes).values())
@@ -260,3 +260,40 @@ def test_an_empty_queue_offers_no_cancel_button(home):
     assert out["cancel_hidden"] is True
     evolve.submit(1, *FORM.values())
     assert evolve.refresh(1, "job-0001", None)["cancel_hidden"] is False
+
+
+@pytest.mark.parametrize(("changes", "lines"), [
+    ({"generations": 0}, ["generations: must be a whole number from 1 to 1,000,000, got 0"]),
+    ({"generations": None}, ["generations: enter a whole number from 1 to 1,000,000"]),
+    ({"duration": -3}, ["duration: must be > 0 and <= 10000, got -3"]),
+    ({"duration": None}, ["duration: enter a number > 0 and <= 10000"]),
+    ({"lam": 1.5}, ["lam: must be >= 0 and <= 1, got 1.5"]),
+    ({"seed": -1}, ["seed: must be a whole number >= 0, got -1"]),
+    ({"size": 7}, ["population size: must be even (members are paired), got 7"]),
+    ({"lam": None, "duration": -3, "generations": 2.5, "seed": None, "size": 0},
+     ["lam: enter a number between 0 and 1", "duration: must be > 0 and <= 10000, got -3",
+      "generations: must be a whole number from 1 to 1,000,000, got 2.5",
+      "seed: enter a whole number >= 0", "population size: must be a whole number from 2 to 1,000, got 0"]),
+], ids=["generations-0", "generations-empty", "T-negative", "T-empty", "lambda", "seed", "size-odd",
+        "five-at-once"])
+def test_each_bad_field_gets_its_own_message_with_its_range(home, changes, lines):
+    """Each bad field is named with the range it takes, on a line of its own; nothing is queued."""
+    note, selected = evolve.submit(1, *dict(FORM, **changes).values())
+    assert [_text(line) for line in note.children] == [f"Not queued: {line}" for line in lines]
+    assert selected is evolve.no_update
+    queue = JobStore(home)
+    assert queue.list() == []
+    queue.close()
+
+
+@pytest.mark.parametrize("state", ["done", "failed", "cancelled"])
+def test_a_finished_job_offers_no_cancel(home, state):
+    evolve.submit(1, *FORM.values())
+    queue = JobStore(home)
+    record = queue.get("job-0001")
+    record.update(state=state, generation=5)
+    queue._put(record)
+    queue.close()
+    shown = evolve.refresh(0, "job-0001", None)
+    assert shown["cancel_hidden"] is True
+    assert shown["cancel_disabled"] is True

@@ -79,6 +79,22 @@ def test_bad_values_are_refused_on_the_page(br):
     assert console_errors(br) == []
 
 
+def test_each_bad_number_typed_is_named_with_its_range(br):
+    """What the browser hands the page is what was typed (no min or max on the boxes), so each bad
+    field gets its own line: generations 0 is not 'give a whole number', T -3 not 'give a number'."""
+    open_page(br, "/evolve")
+    set_number(br, "#evo-generations", 0)
+    set_number(br, "#evo-duration", -3)
+    set_number(br, "#evo-seed", 2.5)
+    br.find_element("#evo-submit").click()
+    wait_for(lambda: "Not queued" in text(br, "#evo-submit-message"), what="the refusal")
+    lines = text(br, "#evo-submit-message").splitlines()
+    assert lines == ["Not queued: duration: must be > 0 and <= 10000, got -3",
+                     "Not queued: generations: must be a whole number from 1 to 1,000,000, got 0",
+                     "Not queued: seed: must be a whole number >= 0, got 2.5"]
+    assert console_errors(br) == []
+
+
 def test_an_empty_chart_says_what_will_appear_and_a_finished_run_can_be_continued(br):
     open_page(br, "/evolve?job=job-9999")
     wait_for(lambda: "appear here when a run starts" in text(br, "#evo-curve"), what="the empty chart's note")
@@ -93,6 +109,7 @@ def test_an_empty_chart_says_what_will_appear_and_a_finished_run_can_be_continue
              what="the run done")
     box = br.find_element("#evo-continue-box")
     wait_for(box.is_displayed, what="the continue controls")
+    assert not br.find_element("#evo-cancel").is_displayed()  # a finished job offers no Cancel
     wait_for(lambda: len(best_lines(br)) == 12 and "final best genome" in text(br, "#evo-best-caption"),
              what="the final best genome's runs")
     set_number(br, "#evo-more", 20)
