@@ -2,7 +2,9 @@
  *
  * dcc.Input boxes with debounce=True already apply on Enter (and the others as they are typed).
  * A Dash 4 dcc.Slider's own number box applies only when it loses focus (its onBlur), so Enter in
- * one does what leaving it does, and the box keeps the focus so typing can go on.
+ * one does what leaving it does, and the box keeps the focus so typing can go on. (That box clamps
+ * what is typed to the slider's range, so the pages' sliders have it off and a dcc.Input beside
+ * them instead, pages/_slider.py; this is for any slider that keeps its own.)
  */
 (function () {
     'use strict';

@@ -19,6 +19,7 @@ from selfcause.sim import LESIONS, Condition
 
 from ._common import graph_config, message
 from ._protocol import num_text, number, query_take, send_frame  # noqa: F401 (re-exported)
+from ._slider import SliderBox
 
 OWN = "own"
 """The condition-control value meaning 'each solution in its own evolution condition'."""
@@ -130,8 +131,24 @@ def condition_words(condition: Condition) -> str:
     return f"{condition.interference}, λ = {condition.lam:g}"
 
 
+_LAM_SLIDERS: dict[str, SliderBox] = {}
+
+
+def lam_slider(prefix: str) -> SliderBox:
+    """The λ box ``{prefix}-lam`` (what the page's callback reads) and its slider ``{prefix}-lam-slider``.
+
+    Made once per page, at the page's import (it registers its callbacks), before
+    :func:`condition_controls` lays it out.
+    """
+    if prefix not in _LAM_SLIDERS:
+        _LAM_SLIDERS[prefix] = SliderBox(f"{prefix}-lam", lo=0, hi=1, step=0.01,
+                                         marks={0: "0", 0.5: "0.5", 1: "1"})
+    return _LAM_SLIDERS[prefix]
+
+
 def condition_controls(prefix: str, interference: str, lam: float, psi: str | None = None) -> list:
-    """The "run in" dropdown (own, or a chosen function) and its λ slider, ids {prefix}-interference, -lam.
+    """The "run in" dropdown (own, or a chosen function) and its λ slider, ids {prefix}-interference, -lam
+    (the page made the slider at import with :func:`lam_slider`).
 
     With psi (a string), also a custom ψ(m): a "custom" choice and a text box {prefix}-psi.
     """
@@ -145,9 +162,8 @@ def condition_controls(prefix: str, interference: str, lam: float, psi: str | No
             options=[{"label": "its own evolution condition", "value": OWN}]
                     + [{"label": figures.INTERFERENCE_NAMES[k], "value": k} for k in kinds])),
         *custom,
-        label("λ (when a function is chosen)", dcc.Slider(
-            id=f"{prefix}-lam", min=0, max=1, step=0.01, value=lam, marks={0: "0", 0.5: "0.5", 1: "1"},
-            updatemode="mouseup", disabled=interference == OWN)),
+        label("λ (when a function is chosen)",
+              _LAM_SLIDERS[prefix].components(lam, disabled=interference == OWN), hint="0 ≤ λ ≤ 1"),
     ]
 
 
@@ -183,7 +199,7 @@ def neuron_clamp_control(ids, neuron, clamp, clamp_from, hint):
                        options=[{"label": " to its mean ", "value": "mean"},
                                 {"label": " to 0", "value": "0"}]),
         html.Div(["from t = ", dcc.Input(
-            id=ids.clamp_from, type="number", value=clamp_from, min=0, step="any",
+            id=ids.clamp_from, type="number", value=clamp_from, step="any",
             debounce=True, className="number-input")]),
         hint=hint)
 

@@ -6,7 +6,6 @@ and the tests can call these directly.
 
 from __future__ import annotations
 
-import contextlib
 import math
 from dataclasses import dataclass, replace
 
@@ -399,23 +398,6 @@ def build_view(solution, interference, lam, duration, mode, x, y, focus, t=0.0,
                          focus=focus, t=min(max(t, 0.0), condition.duration), psi=condition.psi,
                          extras=extras)
     return View(state, chosen, condition, run, labels.index(focus), library)
-
-
-def raw_query(solution, interference, lam, duration, mode, x, y, focus, t, psi="", extra_values=()) -> str:
-    """The URL query of the controls' values as they are (even if some are not valid)."""
-    params = {"solution": solution, "interference": interference, "lam": num_text(lam),
-              "duration": num_text(duration)}
-    if mode == "one":
-        params["light"] = f"{num_text(x) or ''},{num_text(y) or ''}"
-    else:
-        params["lights"] = "clock"
-    params["focus"] = focus
-    params["t"] = num_text(t)
-    if interference == "custom":
-        params["psi"] = psi
-    with contextlib.suppress(ValueError, LookupError):  # the page says what is wrong; the URL keeps the rest
-        params.update(Extras.from_controls(*extra_values).query())
-    return query_string(params)
 
 
 INTERFERENCE_OPTIONS = list(INTERFERENCE_KINDS)

@@ -258,8 +258,11 @@ class UrlSync:
         self.store, self.sink = f"{prefix}-query", f"{prefix}-query-sink"
         clientside_callback(REPLACE_QUERY_JS, Output(self.sink, "children"), Input(self.store, "data"))
 
-    def components(self) -> list:
-        return [dcc.Store(id=self.store), html.Div(id=self.sink, hidden=True)]
+    def components(self, query: str | None = None) -> list:
+        """The store and the sink; ``query``, the state the layout shows, goes into the address bar
+        at once (a page whose first callback does not run writes what it shows: a URL value it
+        refused is replaced by the one shown)."""
+        return [dcc.Store(id=self.store, data=query), html.Div(id=self.sink, hidden=True)]
 
     def output(self, allow_duplicate: bool = False) -> tuple:
         """The target for :func:`outputs`: ``query=url.output()``."""

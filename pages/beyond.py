@@ -35,7 +35,7 @@ from selfcause.library import default_library
 
 from . import _analysis_common as ui
 from . import _beyond_state as st
-from ._common import message, problem_text, query_string, safe_layout
+from ._common import message, problem_text, safe_layout
 from ._protocol import Ids, UrlSync, outputs, unchanged
 
 dash.register_page(__name__, path="/beyond", name="Beyond", title="selfcause: beyond the paper", order=7)
@@ -48,6 +48,8 @@ ID = Ids("by", "view", "solution", "interference", "lam", "duration", "mode", "s
          "reading")
 
 URL = UrlSync("by")
+LAM = ui.lam_slider("by")
+"""λ of a chosen function: the box ID.lam, its slider LAM.slider."""
 CONTROLS = (ID.view, ID.solution, ID.interference, ID.lam, ID.duration, ID.mode, ID.sides,
             ID.yoked, ID.delay, ID.clamp, ID.solutions)
 YOKED_OPTIONS = ([{"label": "the opposite light (+6)", "value": "+6"},
@@ -73,8 +75,8 @@ def layout(**query):
             hidden=state.view != "robustness"),
         *ui.condition_controls("by", state.interference, state.lam, psi=state.psi),
         ui.label("Duration T (time units)", dcc.Input(
-            id=ID.duration, type="number", value=state.duration, min=1, max=st.BY_MAX_T, step="any",
-            debounce=True, className="number-input")),
+            id=ID.duration, type="number", value=state.duration, step="any", debounce=True,
+            className="number-input"), hint=f"1 ≤ T ≤ {st.BY_MAX_T:g}"),
         html.Div(id=ID.replay_controls, hidden=state.view != "replay", children=[
             ui.label("Replay ψ(t) from a recording", dcc.RadioItems(
                 id=ID.mode, value=state.mode, className="radio",
@@ -90,9 +92,9 @@ def layout(**query):
             ui.label("Yoked to", dcc.Dropdown(id=ID.yoked, options=YOKED_OPTIONS, value=state.yoked,
                                               clearable=False, searchable=False)),
             ui.label("Delay δ", dcc.Input(id=ID.delay, type="number", value=state.delay, step="any",
-                                          debounce=True, className="number-input")),
-            ui.label("Constant V", dcc.Input(id=ID.constant, type="number", value=state.constant, min=0,
-                                             max=1, step="any", debounce=True, className="number-input")),
+                                          debounce=True, className="number-input"), hint="0 < δ ≤ 10"),
+            ui.label("Constant V", dcc.Input(id=ID.constant, type="number", value=state.constant, step="any",
+                                             debounce=True, className="number-input"), hint="0 ≤ V ≤ 1"),
         ]),
         html.Div(id=ID.neuron_controls, hidden=state.view != "neurons", children=[
             ui.label("Clamp each neuron's output σ(y + β) to", dcc.RadioItems(
@@ -217,6 +219,6 @@ def update(view, solution, interference, lam, duration, mode, sides, yoked, dela
             replayed_title=f"{chosen['replay']}: {chosen['reached']} of {chosen['lights']} reached",
             table=_rows_table(v.rows, "replay"), explain=REPLAY_TEXT, condition=note, message=None,
             query=v.state.to_query(), lam_disabled=disabled, reading=v.reading)
-    except Exception as exc:
-        raw = query_string({"view": view, "solution": solution, "mode": mode, "duration": duration})
-        return unchanged(SHOWN, **shown, message=message(problem_text(exc)), query=raw, lam_disabled=disabled)
+    except Exception as exc:  # refused: the view shown stays (its figures, table and controls), and so
+        # does the URL that says what it is
+        return unchanged(SHOWN, message=message(problem_text(exc)), lam_disabled=disabled)

@@ -57,6 +57,7 @@ from ._analysis_common import (
 )
 from ._common import graph_config, message, problem_text, safe_layout
 from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged, upload_callback
+from ._slider import SliderBox
 
 dash.register_page(__name__, path="/explore", name="Explore", title="selfcause: Explore", order=1)
 
@@ -66,11 +67,15 @@ ID = Ids("ex", "solution", "interference", "lam", "duration", "lights", "light_x
          "download_parquet", "download", "message", "arena", "play", "time", "interval", "key", "summary",
          "orbits", "series_title", "timeseries", "extras", "lesions", "neuron", "clamp", "clamp_from",
          "probe_kind", "probe_side", "probe_onset", "probe_duration", "probe_amplitude", "poses",
-         "click", "replay_mode", "replay_sides", "replay_value")
+         "click", "replay_mode", "replay_sides", "replay_value", "time_message")
 
 LOADING_OVERLAY = {"visibility": "visible", "opacity": 0.6}
 """While a recompute runs (longer than 300 ms), the old figure stays visible, dimmed, under a spinner."""
 URL = UrlSync("ex")
+LAM = SliderBox(ID.lam, lo=0, hi=1, step=0.01, marks={0: "0", 0.5: "0.5", 1: "1"})
+"""λ: the number box is ID.lam (what the callbacks read), its slider ID.lam + '-slider'."""
+TIME = SliderBox(ID.time, lo=0, hi=st.APP_MAX_DURATION, step=0.05, updatemode="drag")
+"""The time of the robot and the cursor: the box is ID.time, its slider (max: the run's T) TIME.slider."""
 CONTROLS = (ID.solution, ID.interference, ID.lam, ID.duration, ID.lights, ID.light_x,
             ID.light_y, ID.focus)
 EXTRA_CONTROLS = (ID.lesions, ID.neuron, ID.clamp, ID.clamp_from, ID.probe_kind, ID.probe_side,
@@ -127,9 +132,7 @@ def layout(**query):
                 label("Your ψ(m) (for custom)", dcc.Input(
                     id=ID.psi, type="text", value=state.psi, debounce=True, className="text-input",
                     placeholder="e.g. 0.5*(1 + tanh(20*(abs(m) - 0.3)))")),
-                label("λ (weight of interference)", dcc.Slider(
-                    id=ID.lam, min=0, max=1, step=0.01, value=state.lam,
-                    marks={0: "0", 0.5: "0.5", 1: "1"}, updatemode="mouseup")),
+                label("λ (weight of interference)", LAM.components(state.lam), hint="0 ≤ λ ≤ 1"),
                 label("Duration T (time units)", dcc.Input(
                     id=ID.duration, type="number", value=state.duration, step="any", debounce=True,
                     className="number-input"),
@@ -167,11 +170,11 @@ def layout(**query):
                                                                   "yaxis": {"visible": False}}})),
                 html.Div(className="time-row", children=[
                     html.Button("▶ Play", id=ID.play, className="button play", n_clicks=0),
-                    html.Div(className="time-slider", children=dcc.Slider(
-                        id=ID.time, min=0, max=state.duration, step=0.05, value=state.t,
-                        marks=None, updatemode="drag")),
+                    html.Div(className="time-slider", children=TIME.components(state.t, hi=state.duration,
+                                                                               marks=None)),
                     dcc.Interval(id=ID.interval, interval=200, disabled=True),
                 ]),
+                html.Div(id=ID.time_message),
                 html.Div(id=ID.key, className="key"),
                 html.Div(id=ID.summary, className="summary"),
                 html.Div(id=ID.orbits),
@@ -279,8 +282,8 @@ VIEW = outputs(arena=(ID.arena, "figure"), series=(ID.timeseries, "figure"),
                time=(ID.time, "value"), view=(ID.view, "data"), query=URL.output(),
                summary=(ID.summary, "children"), interference=(ID.interference, "value"),
                lam=(ID.lam, "value"), psi=(ID.psi, "value"), poses=(ID.poses, "data"))
-SHOWN = {"focus_options": (ID.focus, "options"), "time_max": (ID.time, "max"),
-         "time_marks": (ID.time, "marks"), "series_title": (ID.series_title, "children"),
+SHOWN = {"focus_options": (ID.focus, "options"), "time_max": (TIME.slider, "max"),
+         "time_marks": (TIME.slider, "marks"), "series_title": (ID.series_title, "children"),
          "solution_info": (ID.solution_info, "children"), "key": (ID.key, "children"),
          "orbits": (ID.orbits, "children")}
 """What view_outputs also gives, which the callback sends by dash.set_props, not as outputs: Dash
@@ -332,7 +335,6 @@ def view_outputs(solution, interference, lam, duration, mode, x, y, focus, t, ps
                 chosen["psi"] = evolved["psi"]
         interference, lam = chosen.get("interference", interference), chosen.get("lam", lam)
         psi = chosen.get("psi", psi)
-    query = st.raw_query(solution, interference, lam, duration, mode, x, y, focus, t, psi, extra_values)
     try:
         extras = st.Extras.from_controls(*extra_values)
         view = st.build_view(solution, interference, lam, duration, mode, x, y, focus, t, psi=psi,
@@ -348,9 +350,8 @@ def view_outputs(solution, interference, lam, duration, mode, x, y, focus, t, ps
             arena = figures.arena_figure(run, star_time=view.solution.evolution_duration, t=s.t,
                                          focus=view.focus_index, robot_shapes_=True, dragmode="zoom",
                                          as_dict=True)
-    except Exception as exc:
-        return unchanged([*VIEW, *SHOWN], message=message(problem_text(exc)), view=None, query=query,
-                         **chosen)
+    except Exception as exc:  # refused: the figures stay, and so does the URL that says what they show
+        return unchanged([*VIEW, *SHOWN], message=message(problem_text(exc)), view=None, **chosen)
     out = {"arena": arena, "series": series, "message": None, "view": data, "query": s.to_query(),
            "summary": _summary(view),
            # a control is set only when its value changes (a focus or time clamped to the run):
@@ -487,10 +488,16 @@ def _summary(view):
 # where it is. Without that script's hooks, Plotly.relayout does it, slowly. The URL's t follows.
 clientside_callback(
     """
-    function(t, poses, search) {
+    function(typed, poses, search, end) {
         const nu = window.dash_clientside.no_update;
-        t = Number(t);
-        if (!poses || !Number.isFinite(t) || !(poses.n > 0)) { return nu; }
+        const t = (typed === null || typed === undefined || typed === '') ? NaN : Number(typed);
+        if (!poses || !(poses.n > 0)) { return [nu, nu]; }
+        if (!Number.isFinite(t) || t < 0 || t > end + 1e-9) {  // refused: the robot, cursor and URL stay
+            const text = Number.isFinite(t) ? `t: must be between 0 and ${end}, got ${t}`
+                                            : `t: enter a number between 0 and ${end}`;
+            return [nu, {namespace: 'dash_html_components', type: 'Div',
+                         props: {className: 'message message-error', role: 'alert', children: text}}];
+        }
         const k = Math.max(0, Math.min(poses.n - 1, Math.round(t / poses.dt)));
         if (!poses.columns) {
             const decode = (b64, unit) => {  // little-endian int16 in units of `unit`
@@ -514,16 +521,18 @@ clientside_callback(
             const at = k * poses.dt;
             shapes.move('ex-timeseries', {0: {x0: at, x1: at}});
         }
-        if (typeof search !== 'string') { return nu; }
+        if (typeof search !== 'string') { return [nu, null]; }
         const text = String(Math.round(t * 1e6) / 1e6);
-        return /[?&]t=/.test(search) ? search.replace(/([?&])t=[^&]*/, '$1t=' + text)
-                                     : search + (search ? '&' : '?') + 't=' + text;
+        return [/[?&]t=/.test(search) ? search.replace(/([?&])t=[^&]*/, '$1t=' + text)
+                                      : search + (search ? '&' : '?') + 't=' + text, null];
     }
     """,
     Output(URL.store, "data", allow_duplicate=True),
+    Output(ID.time_message, "children"),
     Input(ID.time, "value"),
     State(ID.poses, "data"),
     State(URL.store, "data"),
+    State(TIME.slider, "max"),
     prevent_initial_call=True,
 )
 
@@ -553,8 +562,8 @@ clientside_callback(
     """,
     Output(ID.time, "value", allow_duplicate=True),
     Input(ID.interval, "n_intervals"),
-    State(ID.time, "value"),
-    State(ID.time, "max"),
+    State(TIME.slider, "value"),
+    State(TIME.slider, "max"),
     prevent_initial_call=True,
 )
 

@@ -39,8 +39,9 @@ from selfcause.sim import LESIONS
 
 from . import _analysis_common as ui
 from . import _analysis_state as st
-from ._common import message, problem_text, query_string, safe_layout
+from ._common import message, problem_text, safe_layout
 from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged
+from ._slider import SliderBox
 
 dash.register_page(__name__, path="/lesions", name="Lesions", title="selfcause: Lesions", order=3)
 
@@ -51,10 +52,14 @@ ID = Ids("le", "solution", "lesions", "duration", "threshold", "interference", "
          "series_lesioned", "series_intact_title", "series_lesioned_title", "shares")
 
 URL = UrlSync("le")
+LAM = ui.lam_slider("le")
+"""λ of a chosen function: the box ID.lam, its slider LAM.slider."""
 CONTROLS = (ID.solution, ID.lesions, ID.duration, ID.threshold, ID.interference, ID.lam,
             ID.neuron, ID.clamp, ID.clamp_from)
 LIGHT_OPTIONS = [{"label": f"clock light {h}", "value": h} for h in range(1, 13)]
 DURATION_MARKS = {10: "10", 200: "200", 500: "500", 1000: "1000"}
+DURATION = SliderBox(ID.duration, lo=st.LE_MIN_SLIDER, hi=st.LE_MAX_T, step=1, marks=DURATION_MARKS)
+"""T: the box ID.duration (what the callback reads), its slider DURATION.slider."""
 
 
 def _intact_and_lesioned(class_name, heading, intact, lesioned, height):
@@ -77,11 +82,9 @@ def layout(**query):
         ui.neuron_clamp_control(
             ID, state.neuron, state.clamp, state.clamp_from,
             hint="its mean over the intact run of each light; combines with the lesions above"),
-        ui.label("Duration T (time units)", dcc.Slider(
-            id=ID.duration, min=st.LE_MIN_SLIDER, max=st.LE_MAX_T, step=1, value=state.duration,
-            marks=DURATION_MARKS, updatemode="mouseup"),
-            hint="starts at the solution's evolution T; up to 1000: long runs show the orbit that each "
-                 "trajectory settles into"),
+        ui.label("Duration T (time units)", DURATION.components(state.duration),
+            hint=f"{st.LE_MIN_SLIDER:g} ≤ T ≤ {st.LE_MAX_T:g}; starts at the solution's evolution T; "
+                 "long runs show the orbit that each trajectory settles into"),
         ui.label("Time series of", dcc.Dropdown(
             id=ID.light, options=LIGHT_OPTIONS, value=state.light, clearable=False, searchable=False),
             hint="its sensors, motors and neurons, intact and lesioned, under the arenas"),
@@ -219,11 +222,8 @@ def update(solution, lesions, duration, threshold, interference, lam, neuron="no
         return {"intact": arenas[0], "lesioned": arenas[1], "intact_title": titles[0],
                 "lesioned_title": titles[1], "table": _table(view), "key": _key(view), "condition": note,
                 "message": None, "query": s.to_query(), "lam_disabled": disabled, **_series(view)}
-    except Exception as exc:
-        raw = query_string({"solution": solution, "lesions": ",".join(lesions or []) or "intact",
-                            "duration": duration, "threshold": threshold, "interference": interference,
-                            "light": light})
-        return unchanged(SHOWN, message=message(problem_text(exc)), query=raw, lam_disabled=disabled)
+    except Exception as exc:  # refused: the figures stay, and so does the URL that says what they show
+        return unchanged(SHOWN, message=message(problem_text(exc)), lam_disabled=disabled)
 
 
 @callback(Output(ID.duration, "value"), Input(ID.solution, "value"), prevent_initial_call=True)

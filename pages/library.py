@@ -17,13 +17,12 @@ import dash
 from dash import Input, Output, State, callback, clientside_callback, dcc, html, no_update
 
 from selfcause import figures
-from selfcause.checked import finite
 from selfcause.library import default_library
 from selfcause.params import INTERFERENCE_KINDS
 from selfcause.solutions import DEFAULT_EVOLUTION_DURATION
 
 from ._common import first, graph_config, message, problem_text, query_string, safe_layout, store_upload
-from ._protocol import Ids, UrlSync, download_callback, outputs, upload_note
+from ._protocol import Ids, UrlSync, download_callback, number, outputs, upload_note
 
 dash.register_page(__name__, path="/library", name="Library", title="selfcause: Library", order=9)
 
@@ -139,8 +138,7 @@ def layout(**query):
                              className="lib-cond-kind", options=[{"label": k, "value": k}
                                                                  for k in INTERFERENCE_KINDS]),
                 html.Label("λ", htmlFor=ID.cond_lam),
-                dcc.Input(id=ID.cond_lam, type="number", value=0, min=0, max=1, step="any",
-                          className="number-input"),
+                dcc.Input(id=ID.cond_lam, type="number", value=0, step="any", className="number-input"),
                 html.Label("T", htmlFor=ID.cond_duration),
                 dcc.Input(id=ID.cond_duration, type="number", value=10, step="any", className="number-input"),
                 html.Button("Set the condition", id=ID.set_condition, className="button"),
@@ -320,8 +318,9 @@ def set_condition(_n, solution_id, interference, lam, duration):
     is refused): Explore and the analysis pages then open it in that condition, at its T."""
     try:
         library = default_library()
-        solution = library.set_condition(solution_id, interference, finite("lam", lam),
-                                         finite("duration", duration))
+        # nothing typed is refused here; a number out of range by the condition's own check
+        solution = library.set_condition(solution_id, interference, number("lam", lam),
+                                         number("duration", duration))
         text = f"{solution.name} is now recorded as evolved under {solution.condition_text()}."
         return {"table": solutions_table(library, solution.id), "message": message(text, "info"),
                 "details": solution_details(solution), "explore_href": _explore_href(solution)}

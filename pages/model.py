@@ -18,13 +18,17 @@ from selfcause import figures
 from selfcause.params import DEFAULT_PARAMS as P
 
 from ._common import graph_config, heavy_slot_if, message, problem_text, safe_layout
-from ._protocol import Field, Ids, PageState, UrlSync, num_text, outputs, safe_float
+from ._protocol import Field, Ids, PageState, UrlSync, num_text, number, outputs, safe_float
+from ._slider import SliderBox
 
 dash.register_page(__name__, path="/", name="Model", title="selfcause: the model", order=0)
 
 # --- ids: every element id of the page, used by the layout and the callbacks ------------------------
 ID = Ids("mo", "explore", "robot", "lam", "s", "custom", "message", "psi")
 URL = UrlSync("mo")
+MARKS = {0: "0", 0.5: "0.5", 1: "1"}
+LAM = SliderBox(ID.lam, lo=0, hi=1, step=0.01, marks=MARKS)
+S = SliderBox(ID.s, lo=0, hi=1, step=0.01, marks=MARKS)
 
 INTRO = r"""
 ## The robot and its self-caused stimuli
@@ -104,9 +108,8 @@ class ModelState(PageState):
 
     @classmethod
     def from_controls(cls, lam, s, psi=""):
-        if lam is None or s is None or not (0 <= lam <= 1 and 0 <= s <= 1):
-            raise ValueError(f"λ and s must be numbers between 0 and 1, got λ = {lam}, s = {s}")
-        return cls(lam=lam, s=s, psi=(psi or "").strip())
+        """The checked state (a one-line ValueError naming the value out of 0..1)."""
+        return cls(lam=number("lam", lam, 0.0, 1.0), s=number("s", s, 0.0, 1.0), psi=(psi or "").strip())
 
 
 # --- compute and render ---------------------------------------------------------------------------
@@ -128,7 +131,7 @@ def layout(**query):
         state = state.replace(psi="")
         figure = compute(state)
     return html.Div(className="model", children=[
-        *URL.components(),
+        *URL.components(state.to_query()),
         message(problems, "warning"),
         html.Div(className="model-grid", children=[
             # three blocks: beside the figures on a wide screen; on a narrow one the figures come
@@ -151,13 +154,11 @@ def layout(**query):
                 html.Div(className="psi-controls", children=[
                     html.Div(className="control", children=[
                         html.Label("λ, weight of interference", className="control-label"),
-                        dcc.Slider(id=ID.lam, min=0, max=1, step=0.01, value=state.lam,
-                                   marks={0: "0", 0.5: "0.5", 1: "1"}),
+                        LAM.components(state.lam),
                     ]),
                     html.Div(className="control", children=[
                         html.Label("s, environmental stimulation", className="control-label"),
-                        dcc.Slider(id=ID.s, min=0, max=1, step=0.01, value=state.s,
-                                   marks={0: "0", 0.5: "0.5", 1: "1"}),
+                        S.components(state.s),
                     ]),
                 ]),
                 html.Div(className="control", children=[

@@ -35,7 +35,7 @@ from selfcause.sim import LESIONS, PROBE_KINDS
 
 from . import _analysis_common as ui
 from . import _analysis_state as st
-from ._common import message, problem_text, query_string, safe_layout
+from ._common import message, problem_text, safe_layout
 from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged
 
 dash.register_page(__name__, path="/probes", name="Probes", title="selfcause: Probes", order=4)
@@ -46,6 +46,8 @@ ID = Ids("pr", "solution", "light", "side", "kind", "onset", "probe_duration", "
          "table", "response")
 
 URL = UrlSync("pr")
+LAM = ui.lam_slider("pr")
+"""λ of a chosen function: the box ID.lam, its slider LAM.slider."""
 CONTROLS = (ID.solution, ID.light, ID.side, ID.kind, ID.onset, ID.probe_duration, ID.amplitude,
             ID.a, ID.b, ID.duration, ID.interference, ID.lam)
 CONDITION_OPTIONS = ([{"label": f" {ui.LESION_NAMES[x]}", "value": x} for x in LESIONS]
@@ -142,12 +144,8 @@ def update(solution, light, side, kind, onset, probe_duration, amplitude, a, b, 
                  " (m: motor activity; time in model units)")
         return {"figure": fig, "table": _response_table(view), "table_title": title, "condition": _note(view),
                 "message": None, "query": s.to_query(), "lam_disabled": disabled}
-    except Exception as exc:
-        raw = query_string({"solution": solution, "light": light,
-                            "probe": ",".join(str(v) for v in (side, kind, onset, probe_duration, amplitude)),
-                            "a": ",".join(a or []) or "intact", "b": ",".join(b or []) or "intact",
-                            "duration": duration, "interference": interference})
-        return unchanged(SHOWN, message=message(problem_text(exc)), query=raw, lam_disabled=disabled)
+    except Exception as exc:  # refused: the figure stays, and so does the URL that says what it shows
+        return unchanged(SHOWN, message=message(problem_text(exc)), lam_disabled=disabled)
 
 
 @callback(Output(ID.duration, "value"), Input(ID.solution, "value"), prevent_initial_call=True)

@@ -35,7 +35,7 @@ from selfcause.library import default_library
 
 from . import _analysis_common as ui
 from . import _analysis_state as st
-from ._common import heavy_slot, message, problem_text, query_string, safe_layout
+from ._common import heavy_slot, message, problem_text, safe_layout
 from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged
 
 dash.register_page(__name__, path="/rainclouds", name="Rainclouds", title="selfcause: Rainclouds", order=2)
@@ -45,6 +45,8 @@ ID = Ids("rc", "solutions", "t0", "t1", "psi", "interference", "lam", "url_messa
          "conditions", "graph", "table", "stats", "shares")
 
 URL = UrlSync("rc")
+LAM = ui.lam_slider("rc")
+"""λ of a chosen function: the box ID.lam, its slider LAM.slider."""
 CONTROLS = (ID.solutions, ID.t0, ID.t1, ID.psi, ID.interference, ID.lam)
 MOTOR_NAMES = {"motor_left": "left m_L", "motor_right": "right m_R"}
 
@@ -140,10 +142,8 @@ def update(solutions, t0, t1, psi, interference, lam):
             return {"figure": fig, "table": _stats_table(view), "conditions": _conditions_note(view),
                     "message": None, "query": view.state.to_query(), "lam_disabled": disabled,
                     "shares": _shares(view)}
-    except Exception as exc:
-        raw = query_string({"solutions": ",".join(solutions or []), "t0": t0, "t1": t1, "psi": psi,
-                            "interference": interference})
-        return unchanged(SHOWN, message=message(problem_text(exc)), query=raw, lam_disabled=disabled)
+    except Exception as exc:  # refused: the figure stays, and so does the URL that says what it shows
+        return unchanged(SHOWN, message=message(problem_text(exc)), lam_disabled=disabled)
 
 
 def _frame(solutions, t0, t1, psi, interference, lam):

@@ -249,7 +249,7 @@ def test_lesions_layout_defaults_and_url():
     assert find(page, "le-solution").value == "sigmoid"
     assert find(page, "le-lesions").value == ["interference-right", "environment-left"]
     assert (find(page, "le-duration").value, find(page, "le-threshold").value) == (1000.0, 0.3)
-    assert find(page, "le-duration").max >= 1000
+    assert find(page, "le-duration-slider").max >= 1000
     assert find(page, "le-light").value == 7
 
 

@@ -74,7 +74,7 @@ def test_a_lesion_changes_the_trajectories_and_the_counts(sbr):
     click(sbr, "#le-lesions input[value='interference-right']")
     wait_for(lambda: "3 of 12" in text(sbr, "#le-lesioned-title"), what="3 of 12 with both removed")
     assert query(sbr)["lesions"] == "interference-left,interference-right"
-    set_number(sbr, "#le-duration input[type=number]", 1000)
+    set_number(sbr, "#le-duration", 1000)
     wait_for(lambda: query(sbr).get("duration") == "1000", timeout=15, what="T = 1000")
     wait_for(lambda: "t ≥ 500" in text(sbr, "#le-key"), what="the long-run orbit types")
     assert console_errors(sbr) == []
@@ -130,7 +130,7 @@ def test_paper_links_open_their_views_with_the_values_in_the_controls(sbr):
     assert checked(sbr, "le-lesions", "interference-left")
     assert checked(sbr, "le-lesions", "interference-right")
     assert not checked(sbr, "le-lesions", "environment-left")
-    assert sbr.find_element("#le-duration input[type=number]").get_attribute("value") == "20"
+    assert sbr.find_element("#le-duration").get_attribute("value") == "20"
     assert query(sbr) == {"solution": "squared", "lesions": "interference-left,interference-right",
                           "duration": "20", "threshold": "0.5", "interference": "own", "light": "1"}
 

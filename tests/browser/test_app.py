@@ -98,7 +98,7 @@ def test_explore_opens_on_the_ancestors_12_clock_trajectories(br):
 def test_changing_lambda_or_interference_changes_the_trajectories(br):
     open_explore(br, "/explore?interference=squared&lam=0&duration=20")
     before = trace(br, "ex-arena", "light 12")["x"]
-    set_number(br, "#ex-lam input[type=number]", 0.5)
+    set_number(br, "#ex-lam", 0.5)
     wait_for(lambda: trace(br, "ex-arena", "light 12")["x"] != before, what="new trajectories after λ")
     assert query(br)["lam"] == "0.5"
     after_lam = trace(br, "ex-arena", "light 12")["x"]
@@ -133,9 +133,9 @@ def test_a_url_with_parameters_opens_that_exact_view(br):
     assert (light["x"][0], light["y"][0]) == (1.0, -2.0)
     assert "squared" in br.find_element("#ex-solution").text
     assert "sigmoid" in br.find_element("#ex-interference").text
-    assert br.find_element("#ex-lam input[type=number]").get_attribute("value") == "0.3"
+    assert br.find_element("#ex-lam").get_attribute("value") == "0.3"
     assert br.find_element("#ex-duration").get_attribute("value") == "20"
-    assert br.find_element("#ex-time input[type=number]").get_attribute("value") == "5"
+    assert br.find_element("#ex-time").get_attribute("value") == "5"
     wait_for(lambda: plot(br, "ex-timeseries") and plot(br, "ex-timeseries")["shapes"][0]["x0"] == 5,
              what="the time cursor at t = 5")
     assert query(br) == {"solution": "squared", "interference": "sigmoid", "lam": "0.3", "duration": "20",
@@ -167,7 +167,7 @@ def test_the_time_slider_moves_the_robot_and_the_cursor(br):
     assert facing["image"] == pytest.approx(facing["plot"], abs=1.5)
     drawn = wait_for(lambda: drawn_shapes(br), what="the drawn robot and cursor")
     assert drawn["cursorAt"] == pytest.approx(0, abs=0.1)
-    set_number(br, "#ex-time input[type=number]", 15)
+    set_number(br, "#ex-time", 15)
     wait_for(lambda: plot(br, "ex-timeseries")["shapes"][0]["x0"] == 15, what="the cursor at t = 15")
     wait_for(lambda: robot_paths(br) != start, what="the robot to move")
     assert br.driver.execute_script(FACING_JS)["source"] == facing["source"]  # the facing triangles stay

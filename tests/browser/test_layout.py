@@ -79,8 +79,9 @@ def test_a_paper_figure_downloads_as_png_and_svg(sbr):
     assert text.count("<path") > 50
 
 
-def _slider_box(br, slider_id):
-    return br.wait_for_element_by_css_selector(f"#{slider_id} input.dash-range-slider-input")
+def _slider_box(br, box_id):
+    """The number box beside a slider (pages/_slider.py): the input the page reads."""
+    return br.wait_for_element_by_css_selector(f"input#{box_id}")
 
 
 def _type_and_enter(br, box, value):
@@ -113,7 +114,7 @@ def test_enter_in_a_sliders_box_applies_the_value(sbr, path, slider, key, value,
 
 
 def test_enter_applies_again_without_leaving_the_box(sbr):
-    """Enter commits without a real blur (assets/enter.js): the next value typed still applies."""
+    """Enter applies the typed value and the box keeps the focus: the next value typed still applies."""
     open_page(sbr, "/explore?lam=0&interference=squared&duration=20")
     wait_for(lambda: plot(sbr, "ex-arena") and plot(sbr, "ex-arena")["traces"], timeout=60, what="the arena")
     box = _slider_box(sbr, "ex-lam")
