@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import atexit
+import errno
 import logging
 import os
 import signal
@@ -158,6 +159,16 @@ class _OneLineParser(argparse.ArgumentParser):
         print(f"{self.prog}: error: {message}", file=sys.stderr)
         raise SystemExit(2)
 
+    def parse_args(self, args=None, namespace=None):
+        """argparse's, after a misspelled flag is named with the closest one (``--prot``: ``--port``)."""
+        from selfcause.cli.common import UsageError, check_spelling
+
+        try:
+            check_spelling(self, list(sys.argv[1:] if args is None else args), self.prog)
+        except UsageError as exc:
+            self.error(str(exc))
+        return super().parse_args(args, namespace)
+
 
 def _port(text: str) -> int:
     try:
@@ -195,6 +206,26 @@ def address(args: argparse.Namespace, parser: argparse.ArgumentParser) -> tuple[
     except ValueError:
         parser.error(f"$PORT: expected a port number, got {os.environ['PORT']!r}")
     return host, port
+
+
+def check_port_free(host: str, port: int) -> str | None:
+    """Why the app could not listen on (host, port), or None if it can: a socket is bound there and
+    closed again, the way the server binds its own (SO_REUSEADDR: a port in TIME_WAIT is free)."""
+    import socket
+
+    try:
+        family, kind, proto, _, where = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)[0]
+    except OSError as exc:
+        return f"--host: cannot listen on {host!r} ({exc.strerror or exc})"
+    with socket.socket(family, kind, proto) as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            probe.bind(where)
+        except OSError as exc:
+            if exc.errno == errno.EADDRINUSE:
+                return f"port {port} on {host} is in use (another app?); choose another with --port"
+            return f"cannot listen on {host}:{port} ({exc.strerror or exc})"
+    return None
 
 
 WORKER_THREADS = os.cpu_count() or 1
@@ -278,6 +309,12 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     parser = build_parser(prog)
     args = parser.parse_args(argv)
     args.host, args.port = address(args, parser)
+    # before the kernels compile and before 'open http://...' is printed; under --debug the
+    # reloader's serving child finds the port held by its parent, which checked it
+    if os.environ.get("WERKZEUG_RUN_MAIN") != "true":
+        busy = check_port_free(args.host, args.port)
+        if busy:
+            parser.error(busy)
     logging.getLogger("werkzeug").setLevel(logging.WARNING)
     print("selfcause: compiling the simulation kernels (cached after the first time)...", flush=True)
     app = create_app(warm_up=True)  # warm Numba's cache before the worker loads it

@@ -276,7 +276,8 @@ def send_frame(frame, name: str, parquet: bool):
     """dcc.send_data_frame of a DataFrame as ``name.csv`` or ``name.parquet``."""
     if parquet:
         return dcc.send_data_frame(frame.to_parquet, name + ".parquet", index=False)
-    return dcc.send_data_frame(frame.to_csv, name + ".csv", index=False, float_format="%.10g")
+    # floats as their shortest repr that reads back exactly (every digit the data has, none more)
+    return dcc.send_data_frame(frame.to_csv, name + ".csv", index=False)
 
 
 def download_callback(download, message_target, inputs: list, states: list, make: Callable,

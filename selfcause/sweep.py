@@ -167,7 +167,7 @@ def write_summary(out_dir: str, rows: list[dict]) -> None:
     replace_atomically(Path(out_dir) / "summary.parquet",
                        lambda tmp: frame.to_parquet(tmp, index=False))
     replace_atomically(Path(out_dir) / "summary.csv",
-                       lambda tmp: frame.to_csv(tmp, index=False, float_format="%.17g"))
+                       lambda tmp: frame.to_csv(tmp, index=False))  # floats: the shortest exact repr
 
 
 # --- the cluster --------------------------------------------------------------------------

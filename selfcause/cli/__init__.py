@@ -16,8 +16,9 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .. import __version__
 from . import census, evaluate, evolve, jobs, lesson, robustness, serve, simulate, study, sweep
-from .common import Parser, UsageError, add_condition_args, join_negative_values, one_line
+from .common import Parser, UsageError, add_condition_args, check_spelling, join_negative_values, one_line
 
 __all__ = ["COMMAND_MODULES", "UsageError", "add_condition_args", "build_parser", "main"]
 
@@ -31,6 +32,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Simulate and evolve the light-seeking robot of Garner & Egbert (2022), "
                     "whose own motors leak into its light sensors.",
         epilog="Run 'selfcause COMMAND --help' for the flags of a command.")
+    parser.add_argument("--version", action="version", version=f"selfcause {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     for module in COMMAND_MODULES:
         module.register(sub)
@@ -48,7 +50,9 @@ def main(argv: list[str] | None = None) -> int:
             command = f"selfcause {argv[0]}"
             chosen.get_default("handler")(argv[1:])
             return 0
-        args = parser.parse_args(join_negative_values(argv))
+        argv = join_negative_values(argv)
+        check_spelling(parser, argv)
+        args = parser.parse_args(argv)
         if args.command is None:
             parser.print_help()
             return 2

@@ -63,6 +63,57 @@ def join_negative_values(argv: list[str]) -> list[str]:
     return out
 
 
+# --- misspelled commands and flags ----------------------------------------------------------
+
+
+def _subcommands(parser: argparse.ArgumentParser) -> dict:
+    """{name: parser} of the parser's subcommands ({} if it has none)."""
+    for action in parser._actions:  # argparse keeps them there; it has no public accessor
+        if isinstance(action, argparse._SubParsersAction):
+            return action.choices
+    return {}
+
+
+def _closest(word: str, choices) -> str | None:
+    import difflib
+
+    found = difflib.get_close_matches(word, sorted(choices), n=1, cutoff=0.6)
+    return found[0] if found else None
+
+
+def check_spelling(parser: argparse.ArgumentParser, argv: list[str], prog: str = "selfcause") -> None:
+    """A UsageError naming the first unknown command or flag of ``argv``, with the closest known one
+    (difflib): ``unknown flag --lamda; did you mean --lam?``. argparse would report a misspelled flag
+    only after the required ones it then misses, and a command as a list of every choice.
+
+    A flag may be abbreviated as argparse allows (a prefix of exactly one flag); values that start
+    with a dash (``--light -1.5,2``) are not flags.
+    """
+    tokens = iter(argv)
+    for token in tokens:
+        if token == "--":  # everything after it is a value
+            return
+        if not token.startswith("-"):
+            commands = _subcommands(parser)
+            if not commands:
+                continue
+            if token not in commands:
+                best = _closest(token, commands)
+                hint = f"did you mean {best}?" if best else f"see {prog} --help"
+                raise UsageError(f"unknown command {token}; {hint}")
+            parser, prog = commands[token], f"{prog} {token}"
+            continue
+        if not token.startswith("--"):
+            continue
+        name = token.split("=", 1)[0]
+        flags = [f for action in parser._actions for f in action.option_strings if f.startswith("--")]
+        if name in flags or len([f for f in flags if f.startswith(name)]) == 1:
+            continue
+        best = _closest(name, flags)
+        hint = f"did you mean {best}?" if best else f"see {prog} --help"
+        raise UsageError(f"unknown flag {name}; {hint}")
+
+
 # --- flags -------------------------------------------------------------------------------
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..params import INTERFERENCE_KINDS
-from .common import UsageError, atomic_write
+from .common import UsageError, atomic_write, said
 
 DEFAULT_DURATION = 20.0
 """T when neither --duration nor the genome file's condition gives one."""
@@ -78,6 +78,13 @@ def cmd_robustness(args) -> None:
         else:
             import pandas as pd
 
-            pd.DataFrame(rows).to_csv(tmp, index=False, float_format="%.17g")
+            # floats as their shortest repr that reads back exactly: lam 0.8, not 0.80000000000000004
+            pd.DataFrame(rows).to_csv(tmp, index=False)
 
     atomic_write(args.out, write)
+    durations = sorted({row["duration"] for row in rows})
+    at = (f"T = {durations[0]:g}" if len(durations) == 1
+          else f"T = {', '.join(f'{d:g}' for d in durations)} (each file's own)")
+    said(f"selfcause robustness: wrote {args.out} ({len(rows)} rows: {len(args.genome)} genome"
+         f"{'s' if len(args.genome) != 1 else ''} x {len(rows) // len(args.genome)} lam values, "
+         f"12 clock lights, {at})")

@@ -97,7 +97,8 @@ def cmd_simulate(args) -> None:
     run = simulate(genome, where, condition)
     frame = run.to_frame()
     if ext == ".csv":
-        atomic_write(args.out, lambda tmp: frame.to_csv(tmp, index=False, float_format="%.17g"))
+        # floats as their shortest repr that reads back exactly (0.07, not 0.070000000000000007)
+        atomic_write(args.out, lambda tmp: frame.to_csv(tmp, index=False))
     else:
         atomic_write(args.out, lambda tmp: frame.to_parquet(tmp, index=False))
     n_lights = len(run.lights)
