@@ -14,10 +14,11 @@ from dash import dcc, html
 from selfcause import figures
 from selfcause.analysis import ORBIT_LABELS, ORBIT_MEANINGS, orbit_rule
 from selfcause.library import Library, Solution, cached_trace, clear_run_cache  # noqa: F401 (re-exported)
-from selfcause.params import INTERFERENCE_KINDS, NEURON_ROLES
+from selfcause.params import INTERFERENCE_KINDS
 from selfcause.sim import LESIONS, Condition
 
 from ._common import graph_config, message
+from ._neurons import NEURON_OPTIONS
 from ._protocol import num_text, number, query_take, send_frame  # noqa: F401 (re-exported)
 from ._slider import SliderBox
 
@@ -182,11 +183,6 @@ def label(text, *children, hint=None, **kwargs):
         html.Label(text, className="control-label"), *children,
         html.Div(hint, className="hint") if hint else None,
     ])
-
-
-NEURON_OPTIONS = [{"label": "none", "value": "none"}] + [
-    {"label": f"{i} ({NEURON_ROLES.get(i, 'interneuron')})", "value": str(i)} for i in range(10)]
-"""The neuron picker's choices: none, or a neuron by number and role."""
 
 
 def neuron_clamp_control(ids, neuron, clamp, clamp_from, hint):

@@ -44,6 +44,7 @@ from ._analysis_common import (
     query_take,
 )
 from ._common import checked_psi, first, heavy, query_string
+from ._neurons import NEURON_KEY, OLD_NEURON_KEY, check_neuron, check_paper_neuron
 from ._protocol import parse_query
 
 # --- Rainclouds --------------------------------------------------------------------------------
@@ -250,7 +251,7 @@ class LesionState:
         if self.interference != OWN:
             params["lam"] = num_text(self.lam)
         if self.neuron is not None:
-            params.update({"neuron": str(self.neuron), "clamp": self.clamp,
+            params.update({NEURON_KEY: str(self.neuron + 1), "clamp": self.clamp,
                            "clamp_from": num_text(self.clamp_from)})
         if self.interference == "custom":
             params["psi"] = self.psi
@@ -277,19 +278,6 @@ def check_some_lesions(value, neuron=None) -> frozenset:
     if not lesions and neuron is None:
         raise ValueError("lesions: pick at least one lesion (or a neuron) to compare with the intact run")
     return lesions
-
-
-def check_neuron(value) -> int | None:
-    """A neuron number 0..9, or None for 'no neuron lesion' ('' or 'none')."""
-    if value is None or str(value) in ("", "none"):
-        return None
-    try:
-        neuron = int(str(value))
-    except ValueError:
-        raise ValueError(f"neuron: expected a neuron 0..9 or none, got {str(value)[:40]!r}") from None
-    if not 0 <= neuron <= 9:
-        raise ValueError(f"neuron: expected a neuron 0..9 or none, got {neuron}")
-    return neuron
 
 
 def check_clamp(value) -> str:
@@ -327,12 +315,16 @@ def lesions_from_query(query: dict, library: Library | None = None) -> tuple[Les
     chosen = solution_default(library, query, "squared")
     base = LesionState(solution=pick_solution(library, "squared"),
                        duration=own_duration(chosen, LE_MIN_SLIDER, LE_MAX_T))
-    return parse_query(query, base, {
+    clamped = first(query, NEURON_KEY) or first(query, OLD_NEURON_KEY)
+    state, problems = parse_query(query, base, {
         "solution": lambda raw: library.get(raw).id,
-        "lesions": lambda raw: check_some_lesions(raw, first(query, "neuron")),
-        "neuron": check_neuron, "clamp": check_clamp, "clamp_from": check_clamp_from, "psi": checked_psi,
-        "duration": check_lesion_duration, "threshold": check_threshold, "interference": check_interference,
-        "lam": _lam, "light": check_clock_light})
+        "lesions": lambda raw: check_some_lesions(raw, clamped),
+        OLD_NEURON_KEY: check_neuron, "clamp": check_clamp, "clamp_from": check_clamp_from,
+        "psi": checked_psi, "duration": check_lesion_duration, "threshold": check_threshold,
+        "interference": check_interference, "lam": _lam, "light": check_clock_light})
+    # the paper's numbering, which wins over the old key's index
+    neuron = query_take(query, problems, NEURON_KEY, check_paper_neuron, state.neuron)
+    return replace(state, neuron=neuron), problems
 
 
 @dataclass(frozen=True)

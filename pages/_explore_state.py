@@ -14,8 +14,9 @@ from selfcause.params import DT, INTERFERENCE_KINDS
 from selfcause.sim import PROBE_KINDS, SIDES, Condition, Probe, Replay, Trajectories
 
 from ._analysis_common import lesion_text, lesion_words, parse_lesions
-from ._analysis_state import DEFAULT_PROBE, check_clamp, check_clamp_from, check_neuron  # noqa: F401
+from ._analysis_state import DEFAULT_PROBE, check_clamp, check_clamp_from  # noqa: F401
 from ._common import checked_psi, first, heavy, query_string
+from ._neurons import NEURON_KEY, OLD_NEURON_KEY, check_neuron, check_paper_neuron, neuron_words
 from ._protocol import finite, num_text, number, safe_float
 
 APP_MAX_DURATION = 200.0
@@ -100,7 +101,7 @@ class Extras:
         if self.lesions:
             params["lesions"] = lesion_text(self.lesions)
         if self.neuron is not None:
-            params.update({"neuron": str(self.neuron), "clamp": self.clamp,
+            params.update({NEURON_KEY: str(self.neuron + 1), "clamp": self.clamp,
                            "clamp_from": num_text(self.clamp_from) if self.clamp_from else None})
         if self.probe is not None:
             params["probe"] = probe_text(self.probe)
@@ -111,11 +112,12 @@ class Extras:
         return params
 
     def words(self) -> str:
-        """``left sensor blind to the light + neuron 3 clamped to its mean from t = 5 + probe ...``."""
+        """``left sensor blind to the light + neuron 4 clamped to its mean from t = 5 + probe ...`` (neurons
+        numbered as the paper does, 1..10)."""
         parts = [lesion_words(self.lesions)] if self.lesions else []
         if self.neuron is not None:
             to = "its mean" if self.clamp == "mean" else "0"
-            parts.append(f"neuron {self.neuron} clamped to {to}"
+            parts.append(f"{neuron_words(self.neuron)} clamped to {to}"
                          + (f" from t = {self.clamp_from:g}" if self.clamp_from else ""))
         if self.probe is not None:
             p = self.probe
@@ -130,12 +132,13 @@ class Extras:
         return " + ".join(parts) or "intact"
 
     def file_part(self) -> str:
-        """The extras in a file name: ``-environment-left-neuron3mean-probe-right-spike-8-0.5-1``."""
+        """The extras in a file name: ``-environment-left-neuron4mean-probe-right-spike-8-0.5-1`` (the
+        paper's neuron 4; its state is the file's column n3)."""
         parts = [x for x in ("interference-left", "interference-right", "environment-left",
                              "environment-right") if x in self.lesions]
         if self.neuron is not None:
-            parts.append(f"neuron{self.neuron}{self.clamp}" + (f"from{self.clamp_from:g}" if self.clamp_from
-                                                                 else ""))
+            start = f"from{self.clamp_from:g}" if self.clamp_from else ""
+            parts.append(f"neuron{self.neuron + 1}{self.clamp}{start}")
         if self.probe is not None:
             parts.append("probe-" + probe_text(self.probe).replace(",", "-"))
         if self.replay != NO_REPLAY:
@@ -315,7 +318,8 @@ def from_query(query: dict, library: Library | None = None) -> tuple[ExploreStat
                        ("duration", duration), ("lights", lights), ("light", light), ("focus", focus),
                        ("t", time), ("psi", psi),
                        ("lesions", lambda raw: extra(lesions=parse_lesions(raw))),
-                       ("neuron", lambda raw: extra(neuron=check_neuron(raw))),
+                       (OLD_NEURON_KEY, lambda raw: extra(neuron=check_neuron(raw))),
+                       (NEURON_KEY, lambda raw: extra(neuron=check_paper_neuron(raw))),  # wins: read later
                        ("clamp", lambda raw: extra(clamp=check_clamp(raw))),
                        ("clamp_from", lambda raw: extra(clamp_from=check_clamp_from(raw))),
                        ("probe", probe),

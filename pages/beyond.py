@@ -36,6 +36,7 @@ from selfcause.library import default_library
 from . import _analysis_common as ui
 from . import _beyond_state as st
 from ._common import message, problem_text, safe_layout
+from ._neurons import NEURON_OPTIONS
 from ._protocol import Ids, UrlSync, outputs, unchanged
 
 dash.register_page(__name__, path="/beyond", name="Beyond", title="selfcause: beyond the paper", order=7)
@@ -129,10 +130,14 @@ REPLAY_TEXT = ("Replays feed each sensor ψ(t) from a recording of the same solu
                "replays; one that avoids or ignores it does not care; one that passes the mean replay "
                "needs only how much interference there is on average, not how it changes.")
 NEURON_TEXT = ("Each row clamps one neuron's output σ(y + β), the signal it sends to the others, to a "
-               "constant for the whole run (neurons 0 and 1 are the inputs, 8 and 9 the motors: a motor's "
+               "constant for the whole run (neurons 1 and 2 are the inputs, 9 and 10 the motors: a motor's "
                "own command o(y) still follows its state). Lights whose neuron clamp keeps them reached do"
                " not need that neuron's variation; a drop shows which interneurons carry the light "
                "seeking.")
+
+
+NEURON_NAMES = {int(o["value"]): o["label"] for o in NEURON_OPTIONS if o["value"] != "none"}
+"""The neuron table's rows, as the picker names them: '2 (right input)', '5 (interneuron)'."""
 
 
 ROBUSTNESS_TEXT = ("Each curve is one solution run on the 12 clock lights at λ = 0, 0.05, ..., 1 (all 21 "
@@ -198,8 +203,8 @@ def update(view, solution, interference, lam, duration, mode, sides, yoked, dela
                              robustness=robustness_figure(v.curves))
         if view == "neurons":
             v = st.build_neurons(solution, duration, interference, lam, clamp, psi=psi)
-            rows = [{**r, "neuron": "intact" if r["neuron"] == "intact" else f"{r['neuron']} clamped"}
-                    for r in v.rows]
+            rows = [{**r, "neuron": r["neuron"] if r["neuron"] == "intact"
+                     else f"{NEURON_NAMES[r['neuron']]} clamped"} for r in v.rows]
             note = (f"{v.solution.id} in {ui.condition_words(v.condition)}, T = {v.state.duration:g}, each "
                     f"neuron clamped to {'its mean output' if v.state.clamp == 'mean' else '0'}.")
             return unchanged(SHOWN, **shown, table=_rows_table(rows, "neuron"), explain=NEURON_TEXT,

@@ -17,7 +17,9 @@ focus         the light whose time series is shown (1..12, or 1)     12
 t             the time of the robot marker and the cursor            10
 lesions       comma separated: interference-left, interference-right, (intact)
               environment-left, environment-right (as on Lesions)
-neuron        a neuron 0..9 whose output σ(y + β) is clamped          none
+clamp_neuron  a neuron 1..10 (the paper's) whose output σ(y + β) is    none
+              clamped (an older URL's ``neuron=I``, the index 0..9,
+              is read)
 clamp         its clamp: ``mean`` (over the intact run) or ``0``      mean
 clamp_from    the time the clamp starts                              0
 probe         SIDE,KIND,ONSET,DURATION,AMPLITUDE (as on Probes), a    (none)

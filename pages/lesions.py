@@ -13,8 +13,9 @@ duration      trial duration T, 10 ≤ T ≤ 1000 (runs use the trace kernel)  t
 threshold     a light is reached if the distance at T is below this        0.5
 interference  ``own`` (the solution's evolution condition) or a function   own
 lam           λ of that function (ignored with ``own``)                    0.5
-neuron        a neuron 0..9 whose output σ(y + β) is clamped (beyond the   none
-              paper; runs use the record kernel then)
+clamp_neuron  a neuron 1..10 (the paper's numbering) whose output σ(y + β)  none
+              is clamped (beyond the paper; runs use the record kernel
+              then); an older URL's ``neuron=I`` (the index 0..9) is read
 clamp         its clamp: ``mean`` (its mean over the intact run) or ``0``  mean
 clamp_from    the time the clamp starts                                    0
 light         the clock light 1..12 whose intact and lesioned time series  1
@@ -40,6 +41,7 @@ from selfcause.sim import LESIONS
 from . import _analysis_common as ui
 from . import _analysis_state as st
 from ._common import message, problem_text, safe_layout
+from ._neurons import neuron_words
 from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged
 from ._slider import SliderBox
 
@@ -118,7 +120,7 @@ def _words(state) -> str:
     parts = [] if not state.lesions else [ui.lesion_words(state.lesions)]
     if state.neuron is not None:
         to = "its mean" if state.clamp == "mean" else "0"
-        parts.append(f"neuron {state.neuron} clamped to {to}"
+        parts.append(f"{neuron_words(state.neuron)} clamped to {to}"
                      + (f" from t = {state.clamp_from:g}" if state.clamp_from else ""))
     return " + ".join(parts) or "intact"
 
@@ -242,9 +244,10 @@ def _frame(solution, lesions, duration, threshold, interference, lam, neuron="no
                             clamp_from, psi=psi)
     frame = runs_frame({"intact": view.comparison.intact, "lesioned": view.comparison.lesioned})
     s = view.state
-    lesioned = "+".join(sorted(s.lesions | s.neuron_lesion()))
-    for char in ":=@":
-        lesioned = lesioned.replace(char, "-")
+    parts = sorted(s.lesions)
+    if s.neuron is not None:  # the paper's number, as the page names it: neuron4-mean-from5
+        parts.append(f"neuron{s.neuron + 1}-{s.clamp}" + (f"-from{s.clamp_from:g}" if s.clamp_from else ""))
+    lesioned = "+".join(parts)
     return frame, f"selfcause-lesions-{s.solution}-{lesioned}-T{s.duration:g}"
 
 

@@ -73,7 +73,8 @@ def neuron_lesion_table(genome, condition: Condition, value="mean", onset: float
     """Lights reached and mean fitness intact and with each single neuron's output clamped.
 
     value: 'mean' (its mean over the intact run of each light) or a number in [0, 1];
-    clamped from time onset on, on top of the condition's own lesions.
+    clamped from time onset on, on top of the condition's own lesions. A row's ``neuron`` is the index
+    0..9 (``neuron:I`` lesions, columns n0..n9): the paper's neuron ``neuron`` + 1.
     """
     rows = [{"neuron": "intact", **run_summary(simulate(genome, lights, condition, record_every=100),
                                               threshold)}]

@@ -144,8 +144,8 @@ def genome_figure(genome) -> go.Figure:
     traces = [
         {"type": "heatmap", "z": w, "x": labels, "y": labels, "zmin": -5, "zmax": 5, "zmid": 0,
          "colorscale": "RdBu", "reversescale": True, "xaxis": "x", "yaxis": "y",
-         "colorbar": {"title": {"text": "ω"}, "x": 0.5, "len": 1.0, "thickness": 14},
-         "text": np.round(w, 1).astype(str), "texttemplate": "%{text}", "textfont": {"size": 11},
+         "colorbar": {"title": {"text": "ω"}, "x": 0.46, "xanchor": "left", "len": 1.0, "thickness": 14},
+         "text": np.round(w, 1).astype(str), "texttemplate": "%{text}", "textfont": {"size": 12},
          "hovertemplate": "from %{x} to %{y}: %{z:.3f}<extra></extra>", "name": "weights"},
         {"type": "bar", "x": np.asarray(genome.tau), "y": labels, "orientation": "h", "xaxis": "x2",
          "yaxis": "y2", "marker": {"color": "#1f77b4"}, "name": "τ",
@@ -155,15 +155,18 @@ def genome_figure(genome) -> go.Figure:
          "hovertemplate": "β of %{y}: %{x:.3f}<extra></extra>"},
     ]
     ticks = {"tickfont": {"size": 13}}
+    # τ and β are read along the heatmap's rows: each chart names its rows too, by number alone
+    numbers = {"tickvals": labels, "ticktext": [str(i + 1) for i in range(N_NEURONS)],
+               "tickfont": {"size": 13}, "autorange": "reversed", "type": "category"}
     layout = {
         "template": NO_TEMPLATE, "font": FONT, "showlegend": False,
         "margin": {"l": 90, "r": 20, "t": 40, "b": 70},
-        "xaxis": _axis("from neuron j", domain=[0, 0.46], tickangle=-45, type="category", **ticks),
+        "xaxis": _axis("from neuron j", domain=[0, 0.44], tickangle=-45, type="category", **ticks),
         "yaxis": _axis("to neuron i", autorange="reversed", type="category", **ticks),
-        "xaxis2": _axis("time constant τ", domain=[0.58, 0.77], anchor="y2", range=[0, 3]),
-        "yaxis2": _axis("", anchor="x2", autorange="reversed", showticklabels=False, type="category"),
-        "xaxis3": _axis("bias β", domain=[0.81, 1.0], anchor="y3", range=[-5, 5]),
-        "yaxis3": _axis("", anchor="x3", autorange="reversed", showticklabels=False, type="category"),
+        "xaxis2": _axis("time constant τ", domain=[0.6, 0.78], anchor="y2", range=[0, 3]),
+        "yaxis2": {**_axis("", anchor="x2"), **numbers},
+        "xaxis3": _axis("bias β", domain=[0.85, 1.0], anchor="y3", range=[-5, 5]),
+        "yaxis3": {**_axis("", anchor="x3"), **numbers},
     }
     return _figure(traces, layout)
 

@@ -31,7 +31,8 @@ NEURON_LESION = "neuron:"
 @dataclass(frozen=True)
 class NeuronLesion:
     """Neuron `neuron`'s output σ(y + β) held at `value` (a number in [0, 1], or 'mean': its mean
-    over the intact run of the same light) from time `onset` on."""
+    over the intact run of the same light) from time `onset` on. `neuron` is the index 0..9 the files
+    use (the trajectory columns n0..n9): the paper's neuron `neuron` + 1."""
 
     neuron: int
     value: object
@@ -47,9 +48,11 @@ class NeuronLesion:
         try:
             neuron = int(index)
         except ValueError:
-            raise ValueError(f"lesion {text!r}: neuron number must be 0..9, got {index!r}") from None
+            raise ValueError(f"lesion {text!r}: neuron index must be 0..9 (the paper's neurons 1..10), "
+                             f"got {index!r}") from None
         if not 0 <= neuron < N_NEURONS:
-            raise ValueError(f"lesion {text!r}: neuron number must be 0..9, got {neuron}")
+            raise ValueError(f"lesion {text!r}: neuron index must be 0..9 (the paper's neurons 1..10), "
+                             f"got {neuron}")
         if value.strip() != "mean":
             value = finite(f"lesion {text!r}: value", value)
             if not 0.0 <= value <= 1.0:

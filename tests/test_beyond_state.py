@@ -82,7 +82,7 @@ def test_lesions_page_clamps_a_neuron_alone_or_with_other_lesions():
     assert int(view.comparison.reached_lesioned.sum()) == 0  # neuron 4 carries the squared solution
     both = las.build_lesions("squared", ["interference-left"], 20, 0.5, "own", 0.5, "6", "mean", 5)
     assert both.lesioned_condition.lesions == frozenset({"interference-left", "neuron:6=mean@5"})
-    assert "neuron=6" in both.state.to_query()
+    assert "clamp_neuron=7" in both.state.to_query()  # index 6: the paper's neuron 7
     assert "clamp_from=5" in both.state.to_query()
     state, problems = las.lesions_from_query({"lesions": "intact", "neuron": "6", "clamp": "mean",
                                               "clamp_from": "5"})
@@ -92,7 +92,7 @@ def test_lesions_page_clamps_a_neuron_alone_or_with_other_lesions():
     _, problems = las.lesions_from_query({"neuron": "12", "clamp": "half"})
     assert len(problems) == 2
     out = page.update("squared", [], 20, 0.5, "own", 0.5, "4", "0", 0)
-    assert out["lesioned_title"] == "Neuron 4 clamped to 0: 0 of 12 lights reached"
+    assert out["lesioned_title"] == "Neuron 5 clamped to 0: 0 of 12 lights reached"  # index 4: the paper's 5
     assert out["message"] is None
     out = page.update("squared", [], 20, 0.5, "own", 0.5, "none", "mean", 0)
     assert "pick at least one lesion (or a neuron)" in str(out["message"])

@@ -245,8 +245,9 @@ def test_lesions_and_probes_change_the_run_and_are_in_the_url():
     assert "lesions=environment-left" in blind["query"]
     assert "left sensor blind to the light" in text_of(blind["summary"])
     probed = update_view(*CLOCK, 0.0, "", [], "3", "0", 5, "square", "left", 2, 1, 1)
-    assert "neuron=3&clamp=0&clamp_from=5&probe=left,square,2,1,1" in probed["query"]
-    assert "neuron 3 clamped to 0 from t = 5" in text_of(probed["summary"])
+    # the URL and the words number neurons as the paper does: index 3 is neuron 4
+    assert "clamp_neuron=4&clamp=0&clamp_from=5&probe=left,square,2,1,1" in probed["query"]
+    assert "neuron 4 clamped to 0 from t = 5" in text_of(probed["summary"])
     got, problems = state.from_query(dict(p.split("=") for p in probed["query"][1:].split("&")))
     assert problems == []
     assert got.extras.neuron == 3
@@ -256,7 +257,7 @@ def test_lesions_and_probes_change_the_run_and_are_in_the_url():
 
 @pytest.mark.parametrize(("extras", "fragment"), [
     (["blind"], "lesion: unknown 'blind'"),
-    ([[], "12", "mean", 0], "neuron: expected a neuron 0..9"),
+    ([[], "12", "mean", 0], "neuron: expected a neuron index 0..9 (the files' numbering"),
     ([[], "none", "mean", 0, "square", "left", 30, 1, 1], "probe onset: 30 is not before the end"),
     ([[], "none", "mean", 0, "square", "left", 2, 0, 1], "probe duration: must be > 0"),
 ])
@@ -356,7 +357,7 @@ def test_download_gives_every_sample_as_csv_or_parquet(monkeypatch):
     data, _ = explore.download(1, None, "ancestor", "custom", 0.5, 2.0, "one", -1.5, 2, 1, "m*m",
                                ["environment-left"], "3", "mean", 1, "spike", "right", 1, 0.5, 1)
     assert re.fullmatch(r"explore-ancestor-custom-[0-9a-f]{8}-lam0.5-T2-light-1.5_2-environment-left-"
-                        r"neuron3meanfrom1-probe-right-spike-1-0.5-1\.csv", data["filename"])
+                        r"neuron4meanfrom1-probe-right-spike-1-0.5-1\.csv", data["filename"])  # the paper's 4
     _, msg = explore.download(1, None, "ancestor", "none", 7.0, 2.0, "clock", 0, 0, 12)
     assert "lam: must be between 0 and 1" in text_of(msg)
 

@@ -28,7 +28,8 @@ def register(sub) -> None:
     add_lights_and_condition_args(sim)
     sim.add_argument("--lesion", action="append", default=[], metavar="LESION",
                      help="switch off one side's interference or environment: "
-                          + ", ".join(LESION_CHOICES) + "; or clamp neuron I's output sigma(y + beta): "
+                          + ", ".join(LESION_CHOICES) + "; or clamp neuron I's output sigma(y + beta), "
+                          "I the index 0..9 as in the files (the paper's neuron I+1; columns n0..n9): "
                           "neuron:I=mean (its mean over the intact run), neuron:I=VALUE (0..1), "
                           "optionally @T to clamp from time T on (repeatable, any combination)")
     sim.add_argument("--replay", action="append", default=[],

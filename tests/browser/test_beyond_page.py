@@ -63,8 +63,9 @@ def test_neuron_view_lists_every_single_neuron_lesion(sbr):
     wait_for(lambda: len(counts(sbr)) == 11, timeout=30, what="11 rows")
     table = counts(sbr)
     assert table["intact"] == "12 of 12"
-    assert table["6 clamped"] == "12 of 12"
-    assert table["4 clamped"] == "0 of 12"
+    assert table["7 (interneuron) clamped"] == "12 of 12"  # the paper's numbers: index 6 is neuron 7
+    assert table["5 (interneuron) clamped"] == "0 of 12"
+    assert table["2 (right input) clamped"] == "0 of 12"
     assert not sbr.driver.find_element(By.ID, "by-arenas").is_displayed()
     assert query(sbr)["clamp"] == "0"
 
@@ -79,13 +80,17 @@ def test_bad_url_values_show_a_message_and_fall_back(sbr):
 
 
 def test_the_lesions_page_neuron_picker_clamps_a_neuron(sbr):
+    """Neurons numbered 1..10 as the paper does; an older URL's neuron=6 (the index) still opens neuron 7."""
     open_page(sbr, "/lesions?solution=squared&lesions=intact&neuron=6&clamp=0&duration=20")
-    wait_for(lambda: "Neuron 6 clamped to 0: 12 of 12" in text(sbr, "#le-lesioned-title"), timeout=20,
-             what="neuron 6 clamped")
-    choose(sbr, "le-neuron", "4 (interneuron)")
-    wait_for(lambda: "Neuron 4 clamped to 0: 0 of 12" in text(sbr, "#le-lesioned-title"), timeout=20,
-             what="neuron 4 clamped")
-    assert query(sbr)["neuron"] == "4"
+    wait_for(lambda: "Neuron 7 clamped to 0: 12 of 12" in text(sbr, "#le-lesioned-title"), timeout=20,
+             what="neuron 7 clamped")
+    assert "7 (interneuron)" in text(sbr, "#le-neuron")
+    wait_for(lambda: query(sbr).get("clamp_neuron") == "7", what="the URL in the paper's numbering")
+    assert "neuron" not in query(sbr)
+    choose(sbr, "le-neuron", "5 (interneuron)")
+    wait_for(lambda: "Neuron 5 clamped to 0: 0 of 12" in text(sbr, "#le-lesioned-title"), timeout=20,
+             what="neuron 5 clamped")
+    assert query(sbr)["clamp_neuron"] == "5"
     assert query(sbr)["clamp"] == "0"
     intact, lesioned = traces(sbr, "le-intact"), traces(sbr, "le-lesioned")
     assert intact["light 12"]["x"][-1] != lesioned["light 12"]["x"][-1]
