@@ -129,18 +129,30 @@ def _title(run_name, reached, n):
     return f"{run_name}: {int(reached.sum())} of {n} lights reached"
 
 
+LIGHTS_PER_TABLE = 6
+"""The per-light table comes in halves (lights 1-6, 7-12), which sit side by side on a wide screen and
+one under the other on a narrow one: all twelve fit 768 px without a sideways scroll."""
+
+
 def _table(view):
     """Per light: the distance at T (✓ reached) and the orbit type, intact and lesioned."""
     c = view.comparison
-    rows = []
-    for name, run, reached, types in (("intact", c.intact, c.reached_intact, view.intact_types),
-                                      ("lesioned", c.lesioned, c.reached_lesioned, view.lesioned_types)):
-        rows.append(html.Tr([html.Th(f"{name}: distance")] + [
-            html.Td(f"{d:.2f}{' ✓' if r else ''}", className="num" + (" reached" if r else ""))
-            for d, r in zip(run.final_distance, reached, strict=True)]))
-        rows.append(html.Tr([html.Th(f"{name}: orbit")] + [html.Td(ui.orbit_cell(t)) for t in types]))
-    head = html.Thead(html.Tr([html.Th("light")] + [html.Th(h) for h in ui.light_header(c.intact.labels)]))
-    return html.Table([head, html.Tbody(rows)], className="table lights-table", id=ID.lights_table)
+    runs = (("intact", c.intact, c.reached_intact, view.intact_types),
+            ("lesioned", c.lesioned, c.reached_lesioned, view.lesioned_types))
+    halves = []
+    for first in range(0, len(c.intact.labels), LIGHTS_PER_TABLE):
+        part = slice(first, first + LIGHTS_PER_TABLE)
+        rows = []
+        for name, run, reached, types in runs:
+            rows.append(html.Tr([html.Th(f"{name}: distance")] + [
+                html.Td(f"{d:.2f}{' ✓' if r else ''}", className="num" + (" reached" if r else ""))
+                for d, r in zip(run.final_distance[part], reached[part], strict=True)]))
+            rows.append(html.Tr([html.Th(f"{name}: orbit")]
+                                + [html.Td(ui.orbit_cell(t)) for t in types[part]]))
+        labels = ui.light_header(c.intact.labels[part])
+        head = html.Thead(html.Tr([html.Th("light")] + [html.Th(h) for h in labels]))
+        halves.append(html.Table([head, html.Tbody(rows)], className="table lights-table"))
+    return html.Div(halves, className="lights-tables", id=ID.lights_table)
 
 
 def _key(view):

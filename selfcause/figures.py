@@ -466,8 +466,9 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
         name = "yaxis" + axis[1:]
         layout[name] = _axis(title, domain=list(domain), anchor="x", **y_extra[axis])
         layout[name]["title"]["font"] = {"size": 15}
-    layout["yaxis4"].update(
-        tickvals=[1, 2, 9, 10], ticktext=["1 L in", "2 R in", "9 L mot", "10 R mot"], tickfont={"size": 12})
+    # every row named, as the paper numbers the neurons (1..10; the interneurons by number alone)
+    layout["yaxis4"].update(tickvals=list(range(1, N_NEURONS + 1)), tickfont={"size": 12},
+                            ticktext=["1 L in", "2 R in", *map(str, range(3, 9)), "9 L mot", "10 R mot"])
     return _figure(traces, layout, as_dict)
 
 

@@ -14,7 +14,7 @@ import numpy as np
 from plotly.subplots import make_subplots
 
 from .analysis import box_stats, density
-from .figures_style import FONT, _axis, _f32, _figure, decimation
+from .figures_style import FONT, _axis, _f32, _figure, decimation, log_ticks
 
 SOLUTION_COLOURS = {"ancestor": "#444444", "control": "#1f77b4", "sigmoid": "#d62728",
                     "squared": "#2ca02c", "sinusoidal": "#9467bd"}
@@ -198,10 +198,6 @@ def probe_figure(runs: dict, genome, light: int = 0, *, max_points: int = 3000) 
     return fig
 
 
-_LOG_TICKS = [m * 10.0 ** e for e in range(-3, 5) for m in (1, 2, 5)]
-"""1-2-5 ticks with their values written out (plotly's own log labels drop the magnitude)."""
-
-
 def fitness_figure(rows: list[dict], generations: int | None = None) -> object:
     """Best and median fitness by generation (lower is better), from a job's progress rows."""
     gen = [r["generation"] for r in rows]
@@ -212,8 +208,8 @@ def fitness_figure(rows: list[dict], generations: int | None = None) -> object:
     layout = {"font": FONT, "plot_bgcolor": "white", "paper_bgcolor": "white", "height": 420,
               "margin": {"l": 70, "r": 20, "t": 30, "b": 60},
               "xaxis": _axis("generation", range=[0, generations] if generations else None),
-              "yaxis": _axis("fitness F (lower is better)", type="log", tickvals=_LOG_TICKS,
-                             ticktext=[f"{v:g}" for v in _LOG_TICKS]),
+              "yaxis": _axis("fitness F (lower is better)", type="log",
+                             **log_ticks([r[k] for r in rows for k in ("best", "median")])),
               "legend": {"orientation": "h", "y": 1.08, "font": {"size": 15}}}
     return _figure(traces, layout)
 
@@ -230,7 +226,8 @@ def robustness_figure(curves: dict, n_lights: int = 12) -> object:
         fig.add_scatter(x=x, y=[int(v) for v in reached], mode="lines+markers", name=name, legendgroup=name,
                         showlegend=False, line={"color": colour, "width": 2}, row=1, col=2)
     fig.update_xaxes(**_axis("λ"), range=[-0.02, 1.02])
-    fig.update_yaxes(**_axis("F"), type="log", row=1, col=1)
+    fig.update_yaxes(**_axis("F"), type="log", row=1, col=1,
+                     **log_ticks([v for _, fitness, _ in curves.values() for v in fitness]))
     fig.update_yaxes(**_axis("of " + str(n_lights)), range=[-0.5, n_lights + 0.5], dtick=2, row=1, col=2)
     fig.update_layout(margin={"l": 60, "r": 20, "t": 40, "b": 50}, plot_bgcolor="white", font=FONT,
                       legend={"orientation": "h", "y": -0.2})

@@ -129,6 +129,29 @@ def decimation(n_samples: int, max_points: int, last: bool = True) -> np.ndarray
     return index
 
 
+def log_ticks(values, max_ticks: int = 7) -> dict:
+    """``tickvals`` and ``ticktext`` of a log axis over ``values``: 1-2-5 per decade, else 1-3, else the
+    powers of ten (every second, third... if still too many), the first that puts at most ``max_ticks``
+    within the values' range, each written out (``0.3``, ``100``). Plotly's own log labels add small
+    2s and 5s without their magnitude, which crowd and cannot be read on a projector."""
+    data = np.asarray([v for v in np.ravel(np.asarray(values, dtype=float)) if np.isfinite(v) and v > 0])
+    if data.size == 0:
+        return {}
+    lo, hi = float(data.min()), float(data.max())
+    decades = range(math.floor(math.log10(lo)), math.ceil(math.log10(hi)) + 1)
+    for mantissas in ((1, 2, 5), (1, 3), (1,)):
+        ticks = [m * 10.0 ** e for e in decades for m in mantissas if lo <= m * 10.0 ** e <= hi]
+        if len(ticks) <= max_ticks:
+            break
+    else:
+        every = math.ceil(len(ticks) / max_ticks)
+        ticks = ticks[::every]
+    if len(ticks) < 2:  # a narrow range: its two ends, rounded to two digits
+        ticks = sorted({float(f"{lo:.2g}"), float(f"{hi:.2g}")} | set(ticks))
+    ticks = [float(f"{t:.6g}") for t in ticks]
+    return {"tickvals": ticks, "ticktext": [f"{t:g}" for t in ticks]}
+
+
 def _axis(title: str, **extra) -> dict:
     return {"title": {"text": title, "font": FONT}, "tickfont": {"size": 14}, "gridcolor": _GRID,
             "zerolinecolor": "#bbbbbb", "showline": True, "linecolor": "#444444", "mirror": True, **extra}
