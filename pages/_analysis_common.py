@@ -14,11 +14,13 @@ from dash import dcc, html
 from selfcause import figures
 from selfcause.analysis import ORBIT_LABELS, ORBIT_MEANINGS, orbit_rule
 from selfcause.library import Library, Solution, cached_trace, clear_run_cache  # noqa: F401 (re-exported)
-from selfcause.params import INTERFERENCE_KINDS, NEURON_ROLES
+from selfcause.params import INTERFERENCE_KINDS
 from selfcause.sim import LESIONS, Condition
 
 from ._common import graph_config, message
+from ._neurons import NEURON_OPTIONS
 from ._protocol import num_text, number, query_take, send_frame  # noqa: F401 (re-exported)
+from ._slider import SliderBox
 
 OWN = "own"
 """The condition-control value meaning 'each solution in its own evolution condition'."""
@@ -130,8 +132,24 @@ def condition_words(condition: Condition) -> str:
     return f"{condition.interference}, λ = {condition.lam:g}"
 
 
+_LAM_SLIDERS: dict[str, SliderBox] = {}
+
+
+def lam_slider(prefix: str) -> SliderBox:
+    """The λ box ``{prefix}-lam`` (what the page's callback reads) and its slider ``{prefix}-lam-slider``.
+
+    Made once per page, at the page's import (it registers its callbacks), before
+    :func:`condition_controls` lays it out.
+    """
+    if prefix not in _LAM_SLIDERS:
+        _LAM_SLIDERS[prefix] = SliderBox(f"{prefix}-lam", lo=0, hi=1, step=0.01,
+                                         marks={0: "0", 0.5: "0.5", 1: "1"})
+    return _LAM_SLIDERS[prefix]
+
+
 def condition_controls(prefix: str, interference: str, lam: float, psi: str | None = None) -> list:
-    """The "run in" dropdown (own, or a chosen function) and its λ slider, ids {prefix}-interference, -lam.
+    """The "run in" dropdown (own, or a chosen function) and its λ slider, ids {prefix}-interference, -lam
+    (the page made the slider at import with :func:`lam_slider`).
 
     With psi (a string), also a custom ψ(m): a "custom" choice and a text box {prefix}-psi.
     """
@@ -145,9 +163,8 @@ def condition_controls(prefix: str, interference: str, lam: float, psi: str | No
             options=[{"label": "its own evolution condition", "value": OWN}]
                     + [{"label": figures.INTERFERENCE_NAMES[k], "value": k} for k in kinds])),
         *custom,
-        label("λ (when a function is chosen)", dcc.Slider(
-            id=f"{prefix}-lam", min=0, max=1, step=0.01, value=lam, marks={0: "0", 0.5: "0.5", 1: "1"},
-            updatemode="mouseup", disabled=interference == OWN)),
+        label("λ (when a function is chosen)",
+              _LAM_SLIDERS[prefix].components(lam, disabled=interference == OWN), hint="0 ≤ λ ≤ 1"),
     ]
 
 
@@ -168,11 +185,6 @@ def label(text, *children, hint=None, **kwargs):
     ])
 
 
-NEURON_OPTIONS = [{"label": "none", "value": "none"}] + [
-    {"label": f"{i} ({NEURON_ROLES.get(i, 'interneuron')})", "value": str(i)} for i in range(10)]
-"""The neuron picker's choices: none, or a neuron by number and role."""
-
-
 def neuron_clamp_control(ids, neuron, clamp, clamp_from, hint):
     """The 'clamp a neuron's output' control (neuron, to its mean or 0, from t), as Explore and Lesions
     show it; ``ids`` is the page's Ids (``neuron``, ``clamp``, ``clamp_from``)."""
@@ -183,7 +195,7 @@ def neuron_clamp_control(ids, neuron, clamp, clamp_from, hint):
                        options=[{"label": " to its mean ", "value": "mean"},
                                 {"label": " to 0", "value": "0"}]),
         html.Div(["from t = ", dcc.Input(
-            id=ids.clamp_from, type="number", value=clamp_from, min=0, step="any",
+            id=ids.clamp_from, type="number", value=clamp_from, step="any",
             debounce=True, className="number-input")]),
         hint=hint)
 

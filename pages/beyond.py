@@ -35,7 +35,8 @@ from selfcause.library import default_library
 
 from . import _analysis_common as ui
 from . import _beyond_state as st
-from ._common import message, problem_text, query_string, safe_layout
+from ._common import message, problem_text, safe_layout
+from ._neurons import NEURON_OPTIONS
 from ._protocol import Ids, UrlSync, outputs, unchanged
 
 dash.register_page(__name__, path="/beyond", name="Beyond", title="selfcause: beyond the paper", order=7)
@@ -48,6 +49,8 @@ ID = Ids("by", "view", "solution", "interference", "lam", "duration", "mode", "s
          "reading")
 
 URL = UrlSync("by")
+LAM = ui.lam_slider("by")
+"""λ of a chosen function: the box ID.lam, its slider LAM.slider."""
 CONTROLS = (ID.view, ID.solution, ID.interference, ID.lam, ID.duration, ID.mode, ID.sides,
             ID.yoked, ID.delay, ID.clamp, ID.solutions)
 YOKED_OPTIONS = ([{"label": "the opposite light (+6)", "value": "+6"},
@@ -73,8 +76,8 @@ def layout(**query):
             hidden=state.view != "robustness"),
         *ui.condition_controls("by", state.interference, state.lam, psi=state.psi),
         ui.label("Duration T (time units)", dcc.Input(
-            id=ID.duration, type="number", value=state.duration, min=1, max=st.BY_MAX_T, step="any",
-            debounce=True, className="number-input")),
+            id=ID.duration, type="number", value=state.duration, step="any", debounce=True,
+            className="number-input"), hint=f"1 ≤ T ≤ {st.BY_MAX_T:g}"),
         html.Div(id=ID.replay_controls, hidden=state.view != "replay", children=[
             ui.label("Replay ψ(t) from a recording", dcc.RadioItems(
                 id=ID.mode, value=state.mode, className="radio",
@@ -90,9 +93,9 @@ def layout(**query):
             ui.label("Yoked to", dcc.Dropdown(id=ID.yoked, options=YOKED_OPTIONS, value=state.yoked,
                                               clearable=False, searchable=False)),
             ui.label("Delay δ", dcc.Input(id=ID.delay, type="number", value=state.delay, step="any",
-                                          debounce=True, className="number-input")),
-            ui.label("Constant V", dcc.Input(id=ID.constant, type="number", value=state.constant, min=0,
-                                             max=1, step="any", debounce=True, className="number-input")),
+                                          debounce=True, className="number-input"), hint="0 < δ ≤ 10"),
+            ui.label("Constant V", dcc.Input(id=ID.constant, type="number", value=state.constant, step="any",
+                                             debounce=True, className="number-input"), hint="0 ≤ V ≤ 1"),
         ]),
         html.Div(id=ID.neuron_controls, hidden=state.view != "neurons", children=[
             ui.label("Clamp each neuron's output σ(y + β) to", dcc.RadioItems(
@@ -127,10 +130,14 @@ REPLAY_TEXT = ("Replays feed each sensor ψ(t) from a recording of the same solu
                "replays; one that avoids or ignores it does not care; one that passes the mean replay "
                "needs only how much interference there is on average, not how it changes.")
 NEURON_TEXT = ("Each row clamps one neuron's output σ(y + β), the signal it sends to the others, to a "
-               "constant for the whole run (neurons 0 and 1 are the inputs, 8 and 9 the motors: a motor's "
+               "constant for the whole run (neurons 1 and 2 are the inputs, 9 and 10 the motors: a motor's "
                "own command o(y) still follows its state). Lights whose neuron clamp keeps them reached do"
                " not need that neuron's variation; a drop shows which interneurons carry the light "
                "seeking.")
+
+
+NEURON_NAMES = {int(o["value"]): o["label"] for o in NEURON_OPTIONS if o["value"] != "none"}
+"""The neuron table's rows, as the picker names them: '2 (right input)', '5 (interneuron)'."""
 
 
 ROBUSTNESS_TEXT = ("Each curve is one solution run on the 12 clock lights at λ = 0, 0.05, ..., 1 (all 21 "
@@ -196,8 +203,8 @@ def update(view, solution, interference, lam, duration, mode, sides, yoked, dela
                              robustness=robustness_figure(v.curves))
         if view == "neurons":
             v = st.build_neurons(solution, duration, interference, lam, clamp, psi=psi)
-            rows = [{**r, "neuron": "intact" if r["neuron"] == "intact" else f"{r['neuron']} clamped"}
-                    for r in v.rows]
+            rows = [{**r, "neuron": r["neuron"] if r["neuron"] == "intact"
+                     else f"{NEURON_NAMES[r['neuron']]} clamped"} for r in v.rows]
             note = (f"{v.solution.id} in {ui.condition_words(v.condition)}, T = {v.state.duration:g}, each "
                     f"neuron clamped to {'its mean output' if v.state.clamp == 'mean' else '0'}.")
             return unchanged(SHOWN, **shown, table=_rows_table(rows, "neuron"), explain=NEURON_TEXT,
@@ -217,6 +224,6 @@ def update(view, solution, interference, lam, duration, mode, sides, yoked, dela
             replayed_title=f"{chosen['replay']}: {chosen['reached']} of {chosen['lights']} reached",
             table=_rows_table(v.rows, "replay"), explain=REPLAY_TEXT, condition=note, message=None,
             query=v.state.to_query(), lam_disabled=disabled, reading=v.reading)
-    except Exception as exc:
-        raw = query_string({"view": view, "solution": solution, "mode": mode, "duration": duration})
-        return unchanged(SHOWN, **shown, message=message(problem_text(exc)), query=raw, lam_disabled=disabled)
+    except Exception as exc:  # refused: the view shown stays (its figures, table and controls), and so
+        # does the URL that says what it is
+        return unchanged(SHOWN, message=message(problem_text(exc)), lam_disabled=disabled)

@@ -13,8 +13,9 @@ duration      trial duration T, 10 ≤ T ≤ 1000 (runs use the trace kernel)  t
 threshold     a light is reached if the distance at T is below this        0.5
 interference  ``own`` (the solution's evolution condition) or a function   own
 lam           λ of that function (ignored with ``own``)                    0.5
-neuron        a neuron 0..9 whose output σ(y + β) is clamped (beyond the   none
-              paper; runs use the record kernel then)
+clamp_neuron  a neuron 1..10 (the paper's numbering) whose output σ(y + β)  none
+              is clamped (beyond the paper; runs use the record kernel
+              then); an older URL's ``neuron=I`` (the index 0..9) is read
 clamp         its clamp: ``mean`` (its mean over the intact run) or ``0``  mean
 clamp_from    the time the clamp starts                                    0
 light         the clock light 1..12 whose intact and lesioned time series  1
@@ -39,8 +40,10 @@ from selfcause.sim import LESIONS
 
 from . import _analysis_common as ui
 from . import _analysis_state as st
-from ._common import message, problem_text, query_string, safe_layout
+from ._common import message, problem_text, safe_layout
+from ._neurons import neuron_words
 from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged
+from ._slider import SliderBox
 
 dash.register_page(__name__, path="/lesions", name="Lesions", title="selfcause: Lesions", order=3)
 
@@ -51,10 +54,14 @@ ID = Ids("le", "solution", "lesions", "duration", "threshold", "interference", "
          "series_lesioned", "series_intact_title", "series_lesioned_title", "shares")
 
 URL = UrlSync("le")
+LAM = ui.lam_slider("le")
+"""λ of a chosen function: the box ID.lam, its slider LAM.slider."""
 CONTROLS = (ID.solution, ID.lesions, ID.duration, ID.threshold, ID.interference, ID.lam,
             ID.neuron, ID.clamp, ID.clamp_from)
 LIGHT_OPTIONS = [{"label": f"clock light {h}", "value": h} for h in range(1, 13)]
 DURATION_MARKS = {10: "10", 200: "200", 500: "500", 1000: "1000"}
+DURATION = SliderBox(ID.duration, lo=st.LE_MIN_SLIDER, hi=st.LE_MAX_T, step=1, marks=DURATION_MARKS)
+"""T: the box ID.duration (what the callback reads), its slider DURATION.slider."""
 
 
 def _intact_and_lesioned(class_name, heading, intact, lesioned, height):
@@ -77,11 +84,9 @@ def layout(**query):
         ui.neuron_clamp_control(
             ID, state.neuron, state.clamp, state.clamp_from,
             hint="its mean over the intact run of each light; combines with the lesions above"),
-        ui.label("Duration T (time units)", dcc.Slider(
-            id=ID.duration, min=st.LE_MIN_SLIDER, max=st.LE_MAX_T, step=1, value=state.duration,
-            marks=DURATION_MARKS, updatemode="mouseup"),
-            hint="starts at the solution's evolution T; up to 1000: long runs show the orbit that each "
-                 "trajectory settles into"),
+        ui.label("Duration T (time units)", DURATION.components(state.duration),
+            hint=f"{st.LE_MIN_SLIDER:g} ≤ T ≤ {st.LE_MAX_T:g}; starts at the solution's evolution T; "
+                 "long runs show the orbit that each trajectory settles into"),
         ui.label("Time series of", dcc.Dropdown(
             id=ID.light, options=LIGHT_OPTIONS, value=state.light, clearable=False, searchable=False),
             hint="its sensors, motors and neurons, intact and lesioned, under the arenas"),
@@ -115,7 +120,7 @@ def _words(state) -> str:
     parts = [] if not state.lesions else [ui.lesion_words(state.lesions)]
     if state.neuron is not None:
         to = "its mean" if state.clamp == "mean" else "0"
-        parts.append(f"neuron {state.neuron} clamped to {to}"
+        parts.append(f"{neuron_words(state.neuron)} clamped to {to}"
                      + (f" from t = {state.clamp_from:g}" if state.clamp_from else ""))
     return " + ".join(parts) or "intact"
 
@@ -124,18 +129,30 @@ def _title(run_name, reached, n):
     return f"{run_name}: {int(reached.sum())} of {n} lights reached"
 
 
+LIGHTS_PER_TABLE = 6
+"""The per-light table comes in halves (lights 1-6, 7-12), which sit side by side on a wide screen and
+one under the other on a narrow one: all twelve fit 768 px without a sideways scroll."""
+
+
 def _table(view):
     """Per light: the distance at T (✓ reached) and the orbit type, intact and lesioned."""
     c = view.comparison
-    rows = []
-    for name, run, reached, types in (("intact", c.intact, c.reached_intact, view.intact_types),
-                                      ("lesioned", c.lesioned, c.reached_lesioned, view.lesioned_types)):
-        rows.append(html.Tr([html.Th(f"{name}: distance")] + [
-            html.Td(f"{d:.2f}{' ✓' if r else ''}", className="num" + (" reached" if r else ""))
-            for d, r in zip(run.final_distance, reached, strict=True)]))
-        rows.append(html.Tr([html.Th(f"{name}: orbit")] + [html.Td(ui.orbit_cell(t)) for t in types]))
-    head = html.Thead(html.Tr([html.Th("light")] + [html.Th(h) for h in ui.light_header(c.intact.labels)]))
-    return html.Table([head, html.Tbody(rows)], className="table lights-table", id=ID.lights_table)
+    runs = (("intact", c.intact, c.reached_intact, view.intact_types),
+            ("lesioned", c.lesioned, c.reached_lesioned, view.lesioned_types))
+    halves = []
+    for first in range(0, len(c.intact.labels), LIGHTS_PER_TABLE):
+        part = slice(first, first + LIGHTS_PER_TABLE)
+        rows = []
+        for name, run, reached, types in runs:
+            rows.append(html.Tr([html.Th(f"{name}: distance")] + [
+                html.Td(f"{d:.2f}{' ✓' if r else ''}", className="num" + (" reached" if r else ""))
+                for d, r in zip(run.final_distance[part], reached[part], strict=True)]))
+            rows.append(html.Tr([html.Th(f"{name}: orbit")]
+                                + [html.Td(ui.orbit_cell(t)) for t in types[part]]))
+        labels = ui.light_header(c.intact.labels[part])
+        head = html.Thead(html.Tr([html.Th("light")] + [html.Th(h) for h in labels]))
+        halves.append(html.Table([head, html.Tbody(rows)], className="table lights-table"))
+    return html.Div(halves, className="lights-tables", id=ID.lights_table)
 
 
 def _key(view):
@@ -219,11 +236,8 @@ def update(solution, lesions, duration, threshold, interference, lam, neuron="no
         return {"intact": arenas[0], "lesioned": arenas[1], "intact_title": titles[0],
                 "lesioned_title": titles[1], "table": _table(view), "key": _key(view), "condition": note,
                 "message": None, "query": s.to_query(), "lam_disabled": disabled, **_series(view)}
-    except Exception as exc:
-        raw = query_string({"solution": solution, "lesions": ",".join(lesions or []) or "intact",
-                            "duration": duration, "threshold": threshold, "interference": interference,
-                            "light": light})
-        return unchanged(SHOWN, message=message(problem_text(exc)), query=raw, lam_disabled=disabled)
+    except Exception as exc:  # refused: the figures stay, and so does the URL that says what they show
+        return unchanged(SHOWN, message=message(problem_text(exc)), lam_disabled=disabled)
 
 
 @callback(Output(ID.duration, "value"), Input(ID.solution, "value"), prevent_initial_call=True)
@@ -242,9 +256,10 @@ def _frame(solution, lesions, duration, threshold, interference, lam, neuron="no
                             clamp_from, psi=psi)
     frame = runs_frame({"intact": view.comparison.intact, "lesioned": view.comparison.lesioned})
     s = view.state
-    lesioned = "+".join(sorted(s.lesions | s.neuron_lesion()))
-    for char in ":=@":
-        lesioned = lesioned.replace(char, "-")
+    parts = sorted(s.lesions)
+    if s.neuron is not None:  # the paper's number, as the page names it: neuron4-mean-from5
+        parts.append(f"neuron{s.neuron + 1}-{s.clamp}" + (f"-from{s.clamp_from:g}" if s.clamp_from else ""))
+    lesioned = "+".join(parts)
     return frame, f"selfcause-lesions-{s.solution}-{lesioned}-T{s.duration:g}"
 
 
