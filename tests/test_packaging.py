@@ -189,7 +189,7 @@ def test_app_server_is_a_wsgi_app_serving_the_pages(tmp_path):
     lines = result.stdout.splitlines()
     assert lines[:3] == ["/ 200", "/explore 200", "/assets/style.css 200"]
     assert lines[3] == str(sorted(["/", "/evolve", "/explore", "/lesions", "/library", "/paper", "/probes",
-                                   "/rainclouds", "/strategies", "/beyond"]))
+                                   "/rainclouds", "/strategies", "/beyond", "/lesson"]))
 
 
 def test_ci_installs_every_declared_dependency_at_a_tested_version():
