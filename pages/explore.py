@@ -349,9 +349,9 @@ def view_outputs(solution, interference, lam, duration, mode, x, y, focus, t, ps
         if trigger == ID.focus and previous and _same_run(previous, data):
             arena = _refocus(view)
         else:
-            arena = figures.arena_figure(run, star_time=view.solution.evolution_duration, t=s.t,
-                                         focus=view.focus_index, robot_shapes_=True, dragmode="zoom",
-                                         as_dict=True)
+            arena = _without_template(figures.arena_figure(
+                run, star_time=view.solution.evolution_duration, t=s.t, focus=view.focus_index,
+                robot_shapes_=True, dragmode="zoom", as_dict=True))
     except Exception as exc:  # refused: the figures stay, and so does the URL that says what they show
         return unchanged([*VIEW, *SHOWN], message=message(problem_text(exc)), view=None, **chosen)
     out = {"arena": arena, "series": series, "message": None, "view": data, "query": s.to_query(),
@@ -403,6 +403,18 @@ def _same_run(previous: dict, data: dict) -> bool:
         return {k: v for k, v in d.items() if k != "focus"}
 
     return others(previous) == others(data)
+
+
+def _without_template(figure: dict) -> dict:
+    """``figure`` (a new dict) without its empty ``layout.template``, which plotly.js draws alike.
+
+    The library's figures carry one ({}: no template, so that plotly.py prints and saves them). But
+    dcc.Graph hands plotly.js a deep copy of the layout at every draw, and plotly.js compares a
+    template by identity and recomputes every trace when it changes: each copy's new {} would turn
+    the focus Patch's restyle into a redraw of the arena's lines.
+    """
+    figure["layout"].pop("template", None)
+    return figure
 
 
 def _refocus(view):
