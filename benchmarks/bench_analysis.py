@@ -38,19 +38,21 @@ FIVE = ["ancestor", "control", "sigmoid", "squared", "sinusoidal"]
 
 def _cases():
     """(label, build the runs, run the callback) for each page, with the arguments its controls give."""
-    from pages import _analysis_state as st
     from pages import lesions, probes, rainclouds
+    from pages._lesions_state import build_lesions
+    from pages._probes_state import build_probes
+    from pages._rainclouds_state import build_rainclouds
 
     rain = (FIVE, 20, 50, 0, "own", 0.5)
     lesion = ("squared", ["interference-left"], 1000, 0.5, "own", 0.5)
     probe = ("squared", "12", "right", "spike-and-plateau", 8, 0.5, 1, [], ["interference-left"], 20, "own",
              0.5)
     return [
-        ("rainclouds: 5 solutions x 12 lights, T = 50", lambda: st.build_rainclouds(*rain),
+        ("rainclouds: 5 solutions x 12 lights, T = 50", lambda: build_rainclouds(*rain),
          lambda: rainclouds.update(*rain)),
-        ("lesions: intact + lesioned x 12 lights, T = 1000", lambda: st.build_lesions(*lesion),
+        ("lesions: intact + lesioned x 12 lights, T = 1000", lambda: build_lesions(*lesion),
          lambda: lesions.update(*lesion)),
-        ("probes: 2 conditions x 12 lights, T = 20", lambda: st.build_probes(*probe),
+        ("probes: 2 conditions x 12 lights, T = 20", lambda: build_probes(*probe),
          lambda: probes.update(*probe)),
     ]
 

@@ -9,15 +9,23 @@ send_frame live in pages/_protocol.py and are re-exported here.
 
 from __future__ import annotations
 
+import math
+
 from dash import dcc, html
 
 from selfcause import figures
 from selfcause.analysis import ORBIT_LABELS, ORBIT_MEANINGS, orbit_rule
-from selfcause.library import Library, Solution, cached_trace, clear_run_cache  # noqa: F401 (re-exported)
-from selfcause.params import INTERFERENCE_KINDS
+from selfcause.library import (  # noqa: F401 (cached_trace re-exported)
+    DEFAULT_EVOLUTION_DURATION,
+    Library,
+    Solution,
+    cached_trace,
+    clear_run_cache,
+)
+from selfcause.params import DT, INTERFERENCE_KINDS
 from selfcause.sim import LESIONS, Condition
 
-from ._common import graph_config, message
+from ._common import first, graph_config, message
 from ._neurons import NEURON_OPTIONS
 from ._protocol import num_text, number, query_take, send_frame  # noqa: F401 (re-exported)
 from ._slider import SliderBox
@@ -59,6 +67,18 @@ def parse_lesions(value) -> frozenset:
     return frozenset(chosen)
 
 
+def at_least_one_step(name: str, value: float) -> float:
+    """``value``, a duration, if it lasts at least one step of the model (else a one-line ValueError)."""
+    if value < DT:
+        raise ValueError(f"{name}: {value:g} is shorter than one step ({DT:g})")
+    return value
+
+
+def check_lam(raw) -> float:
+    """λ of a chosen function, 0..1."""
+    return Condition(lam=number("lam", raw, 0.0, 1.0)).lam
+
+
 def lesion_text(lesions) -> str:
     """``interference-left,interference-right`` in sim.LESIONS order (URL form), or ``intact``."""
     ordered = [lesion for lesion in LESIONS if lesion in lesions]
@@ -85,6 +105,23 @@ def pick_solution(library: Library, preferred: str) -> str | None:
         if wanted in ids:
             return wanted
     return ids[0] if ids else None
+
+
+def solution_default(library: Library, query: dict, preferred: str) -> Solution | None:
+    """The solution the URL names (if the library has it), else ``preferred`` (pick_solution), or None."""
+    for sid in (first(query, "solution"), pick_solution(library, preferred)):
+        if sid:
+            try:
+                return library.get(sid)
+            except LookupError:
+                continue
+    return None
+
+
+def own_duration(solution: Solution | None, lo: float = 0.0, hi: float = math.inf) -> float:
+    """The solution's evolution T (its recorded condition's duration), kept within [lo, hi]."""
+    duration = DEFAULT_EVOLUTION_DURATION if solution is None else solution.evolution_duration
+    return float(min(max(duration, lo), hi))
 
 
 def get_solution(library: Library, solution_id) -> Solution:

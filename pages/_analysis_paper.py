@@ -17,8 +17,10 @@ from selfcause import figures
 from selfcause.analysis import motor_frame, orbit_summary, orbit_types, runs_frame
 from selfcause.figures_analysis import probe_figure, raincloud_figure
 
-from . import _analysis_state as ast
 from . import _explore_state as est
+from . import _lesions_state as les
+from . import _probes_state as prs
+from . import _rainclouds_state as rcs
 from ._analysis_common import lesion_words
 from ._common import heavy, query_string
 
@@ -206,29 +208,29 @@ def build_part(number: int, part: str):
         return (figures.timeseries_figure(run, view.focus_index, genome=view.genome, t=s.t),
                 f"Light {label}: distance at T = {run.final_distance[view.focus_index]:.2f}.")
     if fig.page == "rainclouds":
-        s, problems = ast.rainclouds_from_query(q)
+        s, problems = rcs.rainclouds_from_query(q)
         if problems:
             raise ValueError(problems[0])
-        view = ast.build_rainclouds(s.solutions, s.t0, s.t1, s.psi, s.interference, s.lam)
+        view = rcs.build_rainclouds(s.solutions, s.t0, s.t1, s.psi, s.interference, s.lam)
         return raincloud_figure(view.samples, squared=s.psi, window=view.window), ""
     if fig.page == "lesions":
-        s, problems = ast.lesions_from_query(q)
+        s, problems = les.lesions_from_query(q)
         if problems:
             raise ValueError(problems[0])
-        view = ast.build_lesions(s.solution, s.lesions, s.duration, s.threshold, s.interference, s.lam)
+        view = les.build_lesions(s.solution, s.lesions, s.duration, s.threshold, s.interference, s.lam)
         c = view.comparison
         note = (f"Live: {lesion_words(s.lesions)} reaches {int(c.reached_lesioned.sum())} of 12 lights, "
                 f"intact {int(c.reached_intact.sum())} of 12 (distance at T = {s.duration:g} below "
                 f"{s.threshold:g}).")
         return figures.arena_figure(c.lesioned, star_time=None, t=s.duration), note
-    s, problems = ast.probes_from_query(q)
+    s, problems = prs.probes_from_query(q)
     if problems:
         raise ValueError(problems[0])
     p = s.probe
-    view = ast.build_probes(s.solution, "off" if s.light is None else s.light, p.side, p.kind, p.onset,
+    view = prs.build_probes(s.solution, "off" if s.light is None else s.light, p.side, p.kind, p.onset,
                             p.duration, p.amplitude, list(s.a), list(s.b), s.duration, s.interference, s.lam)
     peaks = ", ".join(f"{name}: {r['max_net']:.2f}" for name, r in view.responses.items())
-    note = f"Live: peak m_L + m_R within {ast.RESPONSE_SPAN:g} of the onset, {peaks}."
+    note = f"Live: peak m_L + m_R within {prs.RESPONSE_SPAN:g} of the onset, {peaks}."
     return probe_figure(view.runs, view.genome, light=view.light_index), note
 
 
@@ -250,16 +252,16 @@ def data_frame(number: int):
                               s.focus, s.t)
         return view.run.to_frame()
     if fig.page == "rainclouds":
-        s, _ = ast.rainclouds_from_query(q)
-        view = ast.build_rainclouds(s.solutions, s.t0, s.t1, s.psi, s.interference, s.lam)
+        s, _ = rcs.rainclouds_from_query(q)
+        view = rcs.build_rainclouds(s.solutions, s.t0, s.t1, s.psi, s.interference, s.lam)
         return motor_frame(view.runs, view.window, squared=s.psi)
     if fig.page == "lesions":
-        s, _ = ast.lesions_from_query(q)
-        view = ast.build_lesions(s.solution, s.lesions, s.duration, s.threshold, s.interference, s.lam)
+        s, _ = les.lesions_from_query(q)
+        view = les.build_lesions(s.solution, s.lesions, s.duration, s.threshold, s.interference, s.lam)
         return runs_frame({"intact": view.comparison.intact, "lesioned": view.comparison.lesioned})
-    s, _ = ast.probes_from_query(q)
+    s, _ = prs.probes_from_query(q)
     p = s.probe
-    view = ast.build_probes(s.solution, "off" if s.light is None else s.light, p.side, p.kind, p.onset,
+    view = prs.build_probes(s.solution, "off" if s.light is None else s.light, p.side, p.kind, p.onset,
                             p.duration, p.amplitude, list(s.a), list(s.b), s.duration, s.interference, s.lam)
     frame = runs_frame(view.runs)
     shown = int(next(iter(view.runs.values())).labels[view.light_index])

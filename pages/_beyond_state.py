@@ -1,6 +1,6 @@
 """State of the Beyond page (replayed interference; neuron lesions): URL in, checked, computed, URL out.
 
-Pure Python, like pages/_analysis_state.py: a frozen ``BeyondState`` (what the
+Pure Python, like pages/_rainclouds_state.py: a frozen ``BeyondState`` (what the
 controls hold; ``to_query()`` spells it as a URL), ``beyond_from_query(query)``
 that refuses bad URL values one message each, and ``build_*`` functions that
 check control values (one-line ValueError) and run the simulations through the
@@ -29,6 +29,7 @@ from ._analysis_common import (
     OWN,
     PAPER_SOLUTIONS,
     check_interference,
+    check_lam,
     condition_for,
     get_solution,
     num_text,
@@ -176,17 +177,13 @@ def default_solutions(library: Library) -> tuple:
     return tuple(s for s in PAPER_SOLUTIONS if s in ids) or tuple(sorted(ids))[:1]
 
 
-def _lam(raw) -> float:
-    return Condition(lam=number("lam", raw, 0.0, 1.0)).lam
-
-
 def beyond_from_query(query: dict, library: Library | None = None) -> tuple[BeyondState, list[str]]:
     library = library or default_library()
     base = BeyondState(solution=pick_solution(library, "squared"), solutions=default_solutions(library))
     checks = {"view": check_view, "solution": lambda raw: library.get(raw).id, "mode": check_mode,
               "sides": check_sides, "yoked": check_yoked, "delay": check_delay,
               "constant": check_constant, "duration": check_duration,
-              "interference": check_interference, "lam": _lam, "clamp": check_clamp,
+              "interference": check_interference, "lam": check_lam, "clamp": check_clamp,
               "solutions": lambda raw: check_solutions(library, raw), "psi": checked_psi}
     return parse_query(query, base, checks)
 

@@ -14,8 +14,8 @@ from selfcause.params import DT, INTERFERENCE_KINDS
 from selfcause.sim import PROBE_KINDS, SIDES, Condition, Probe, Replay, Trajectories
 
 from ._analysis_common import lesion_text, lesion_words, parse_lesions
-from ._analysis_state import DEFAULT_PROBE, check_clamp, check_clamp_from  # noqa: F401
 from ._common import checked_psi, first, heavy, query_string
+from ._lesions_state import check_clamp, check_clamp_from
 from ._neurons import NEURON_KEY, OLD_NEURON_KEY, check_neuron, check_paper_neuron, neuron_words
 from ._protocol import finite, num_text, number, safe_float
 

@@ -58,6 +58,7 @@ from ._analysis_common import (
     orbit_rule_box,
 )
 from ._common import graph_config, message, problem_text, safe_layout
+from ._probes_state import DEFAULT_PROBE
 from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged, upload_callback
 from ._slider import SliderBox
 
@@ -205,7 +206,7 @@ def _number_box(component_id, value, text):
 
 def _extras_box(extras: st.Extras):
     """Lesions, a clamped neuron and a probe stimulus: folded away until used (open when the URL has some)."""
-    probe = extras.probe or st.DEFAULT_PROBE
+    probe = extras.probe or DEFAULT_PROBE
     return html.Details(id=ID.extras, className="explore-extras", open=extras.any, children=[
         html.Summary("Lesions, probes and replays"),
         label("Lesions", dcc.Checklist(

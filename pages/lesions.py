@@ -39,7 +39,7 @@ from selfcause.library import default_library
 from selfcause.sim import LESIONS
 
 from . import _analysis_common as ui
-from . import _analysis_state as st
+from . import _lesions_state as st
 from ._common import message, problem_text, safe_layout
 from ._neurons import neuron_words
 from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged
@@ -244,7 +244,7 @@ def update(solution, lesions, duration, threshold, interference, lam, neuron="no
 def own_duration(solution):
     """Picking a solution sets T to its own evolution T (the URL's duration holds when the page opens)."""
     try:
-        return st.own_duration(default_library().get(solution), st.LE_MIN_SLIDER, st.LE_MAX_T)
+        return ui.own_duration(default_library().get(solution), st.LE_MIN_SLIDER, st.LE_MAX_T)
     except (LookupError, ValueError):
         return no_update
 

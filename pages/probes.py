@@ -34,7 +34,7 @@ from selfcause.library import default_library
 from selfcause.sim import LESIONS, PROBE_KINDS
 
 from . import _analysis_common as ui
-from . import _analysis_state as st
+from . import _probes_state as st
 from ._common import message, problem_text, safe_layout
 from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged
 
@@ -152,7 +152,7 @@ def update(solution, light, side, kind, onset, probe_duration, amplitude, a, b, 
 def own_duration(solution):
     """Picking a solution sets T to its own evolution T (the URL's duration holds when the page opens)."""
     try:
-        return st.own_duration(default_library().get(solution), 0.0, st.PR_MAX_T)
+        return ui.own_duration(default_library().get(solution), 0.0, st.PR_MAX_T)
     except (LookupError, ValueError):
         return no_update
 

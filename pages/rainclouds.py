@@ -34,7 +34,7 @@ from selfcause.figures_analysis import raincloud_figure
 from selfcause.library import default_library
 
 from . import _analysis_common as ui
-from . import _analysis_state as st
+from . import _rainclouds_state as st
 from ._common import heavy_slot, message, problem_text, safe_layout
 from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged
 

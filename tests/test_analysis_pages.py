@@ -21,7 +21,9 @@ _app()
 from pages import (  # noqa: E402
     _analysis_common,
     _analysis_paper,
-    _analysis_state,
+    _lesions_state,
+    _probes_state,
+    _rainclouds_state,
     explore,
     lesions,
     paper,
@@ -86,13 +88,13 @@ def test_bad_raincloud_urls_show_a_message_and_fall_back(query, fragment):
     shown = text_of(find(rainclouds.layout(**query), "rc-url-message"))
     assert fragment in shown
     assert "using" in shown
-    got, _ = _analysis_state.rainclouds_from_query(query)
-    assert got == _analysis_state.rainclouds_from_query({})[0]
+    got, _ = _rainclouds_state.rainclouds_from_query(query)
+    assert got == _rainclouds_state.rainclouds_from_query({})[0]
 
 
 def test_raincloud_state_round_trips_through_the_url():
-    wanted = _analysis_state.RaincloudState(("squared", "ancestor"), 5.0, 25.5, True, "sigmoid", 0.25)
-    got, problems = _analysis_state.rainclouds_from_query(query_of(wanted.to_query()))
+    wanted = _rainclouds_state.RaincloudState(("squared", "ancestor"), 5.0, 25.5, True, "sigmoid", 0.25)
+    got, problems = _rainclouds_state.rainclouds_from_query(query_of(wanted.to_query()))
     assert problems == []
     assert got == wanted
 
@@ -148,7 +150,7 @@ def test_the_own_psi_view_applies_each_solutions_own_function():
     assert [t.split("<br>")[1] for t in fig.layout.xaxis.ticktext] == [
         "<span style='font-size:12px'>ψ: none</span>", "<span style='font-size:12px'>ψ: sigmoid</span>",
         "<span style='font-size:12px'>ψ: sinusoidal</span>"]
-    view = _analysis_state.build_rainclouds(["control", "sigmoid", "sinusoidal"], 20, 50, "own", "own", 0.5)
+    view = _rainclouds_state.build_rainclouds(["control", "sigmoid", "sinusoidal"], 20, 50, "own", "own", 0.5)
     assert np.all(view.samples["control"]["motor_left"] == 0)  # no interference: ψ = 0
     sig = view.runs["sigmoid"]
     m = motor_samples(sig, (20, 50))["motor_left"]
@@ -164,8 +166,8 @@ def test_the_own_psi_view_applies_each_solutions_own_function():
 def test_the_figure_8_view_keeps_its_url_and_says_it_squares_every_solution():
     fig = rainclouds.update(["ancestor", "squared"], 20, 50, 1, "own", 0.5)["figure"]
     assert fig.layout.annotations[0].text == "ψ(m<sub>L</sub>) = m<sub>L</sub>²<br>for every solution"
-    assert _analysis_state.rainclouds_from_query({"psi": "1"})[0].psi is True
-    state, problems = _analysis_state.rainclouds_from_query({"psi": "own"})
+    assert _rainclouds_state.rainclouds_from_query({"psi": "1"})[0].psi is True
+    state, problems = _rainclouds_state.rainclouds_from_query({"psi": "own"})
     assert problems == []
     assert state.own_psi
     assert "psi=own" in state.to_query()
@@ -254,18 +256,18 @@ def test_lesions_layout_defaults_and_url():
 
 
 def test_the_lesion_state_defaults_to_the_evolution_t_and_keeps_the_urls():
-    state, problems = _analysis_state.lesions_from_query({})
+    state, problems = _lesions_state.lesions_from_query({})
     assert problems == []
     assert (state.solution, state.duration, state.light) == ("squared", 20.0, 1)
-    assert _analysis_state.lesions_from_query({"solution": "sinusoidal"})[0].duration == 20.0
-    assert _analysis_state.lesions_from_query({"solution": "ancestor"})[0].duration == 10.0
+    assert _lesions_state.lesions_from_query({"solution": "sinusoidal"})[0].duration == 20.0
+    assert _lesions_state.lesions_from_query({"solution": "ancestor"})[0].duration == 10.0
     query = {"solution": "squared", "duration": "50", "light": "4"}
-    state, problems = _analysis_state.lesions_from_query(query)
+    state, problems = _lesions_state.lesions_from_query(query)
     assert problems == []
     assert (state.duration, state.light) == (50.0, 4)
     assert "light=4" in state.to_query()
     assert "duration=50" in state.to_query()
-    _, problems = _analysis_state.lesions_from_query({"light": "13"})
+    _, problems = _lesions_state.lesions_from_query({"light": "13"})
     assert problems
     assert "light" in problems[0]
     assert "using the default" in problems[0]
@@ -293,7 +295,7 @@ def test_lesions_show_the_picked_lights_series_intact_and_lesioned():
     # the left sensor's ψ is gone in the lesioned run, and the motors then differ
     assert named(intact, "ψ (interference)").max() > 0.1
     assert np.all(named(lesioned, "ψ (interference)") == 0)
-    view = _analysis_state.build_lesions("squared", ["interference-left"], 20, 0.5, "own", 0.5, light=5)
+    view = _lesions_state.build_lesions("squared", ["interference-left"], 20, 0.5, "own", 0.5, light=5)
     # the recorded light is the arenas' light 5: the same motors as the fast trace run (to rounding)
     np.testing.assert_allclose(view.series["intact"].column("motor_left")[0],
                                view.comparison.intact.column("motor_left")[4], atol=1e-3)
@@ -312,7 +314,7 @@ def test_lesions_of_a_sigmoid_solution_mark_the_threshold_and_say_the_shares():
     shapes = out["series_intact"].layout.shapes[1:]
     assert sorted(s.y0 for s in shapes) == [-p, p]
     assert all(s.yref == "y3" for s in shapes)
-    view = _analysis_state.build_lesions("sigmoid", ["interference-left"], 10, 0.5, "own", 0.5, light=3)
+    view = _lesions_state.build_lesions("sigmoid", ["interference-left"], 10, 0.5, "own", 0.5, light=3)
     words = text_of(out["shares"])
     share = below_threshold_share(view.comparison.intact, "left", (0, 10), p)
     assert f"all 12 lights, |m_L| < {p:g} for {100 * share:.0f} %" in words
@@ -372,11 +374,11 @@ def test_a_lesion_of_interference_changes_nothing_when_lambda_is_zero():
 
 
 def test_long_lesion_runs_use_the_thin_trace_and_classify_orbits():
-    view = _analysis_state.build_lesions("sigmoid", ["interference-left"], 1000, 0.5, "own", 0.5)
+    view = _lesions_state.build_lesions("sigmoid", ["interference-left"], 1000, 0.5, "own", 0.5)
     run = view.comparison.intact
     assert run.columns == ("t", "x", "y", "alpha", "motor_left", "motor_right")
     assert run.t[-1] == 1000
-    assert run.t.size <= _analysis_state.TRACE_SAMPLES + 2
+    assert run.t.size <= _lesions_state.TRACE_SAMPLES + 2
     np.testing.assert_array_equal(view.intact_types, orbit_types(run))
     assert set(view.intact_types) == {1}  # the shipped sigmoid solution orbits in Type 1 on every light
     out = lesions.update("sigmoid", ["interference-left"], 1000, 0.5, "own", 0.5)
@@ -432,7 +434,7 @@ def test_probes_layout_defaults_to_the_papers_figure_11_and_reads_the_url():
     # without a duration: the solution's own evolution T
     assert find(probes.layout(), "pr-duration").value == 20.0
     assert find(probes.layout(solution="sigmoid"), "pr-duration").value == 10.0
-    assert _analysis_state.probes_from_query({"solution": "ancestor"})[0].duration == 10.0
+    assert _probes_state.probes_from_query({"solution": "ancestor"})[0].duration == 10.0
 
 
 @pytest.mark.parametrize(("query", "fragment"), [
@@ -509,7 +511,7 @@ def test_the_baseline_without_a_probe_and_the_light_on():
     assert np.all(_trace(fig, "A: intact, no probe: probe right") == 0)
     assert _trace(fig, "B: intact: env right").max() > 0.1  # the light is seen
     assert fig.layout.annotations[0].text.startswith("stimulus: probe p (thick) and light s")
-    view = _analysis_state.build_probes(*values)
+    view = _probes_state.build_probes(*values)
     assert view.light_index == 2
     assert len(view.runs["B: intact"].labels) == 12
 
@@ -656,7 +658,7 @@ def test_the_trace_cache_returns_the_same_run_and_can_be_cleared():
 def test_lesion_and_probe_condition_texts_round_trip():
     for text in ("intact", "interference-left", "interference-left,environment-right"):
         assert _analysis_common.lesion_text(_analysis_common.parse_lesions(text)) == text
-    tokens = _analysis_state.parse_probe_condition("environment-left,no-probe")
-    assert _analysis_state.probe_condition_text(tokens) == "environment-left,no-probe"
-    assert _analysis_state.probe_condition_words(tokens) == "left sensor blind to the light, no probe"
-    assert _analysis_state.probe_text(Probe("left", "spike", 28, 1, 2)) == "left,spike,28,1,2"
+    tokens = _probes_state.parse_probe_condition("environment-left,no-probe")
+    assert _probes_state.probe_condition_text(tokens) == "environment-left,no-probe"
+    assert _probes_state.probe_condition_words(tokens) == "left sensor blind to the light, no probe"
+    assert _probes_state.probe_text(Probe("left", "spike", 28, 1, 2)) == "left,spike,28,1,2"

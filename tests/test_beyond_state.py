@@ -74,7 +74,7 @@ def test_lesions_page_clamps_a_neuron_alone_or_with_other_lesions():
     from pages_app import _app  # the one app of this process, before any page module
 
     _app()
-    from pages import _analysis_state as las
+    from pages import _lesions_state as las
     from pages import lesions as page
 
     view = las.build_lesions("squared", [], 20, 0.5, "own", 0.5, "4", "0", 0)

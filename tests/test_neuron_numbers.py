@@ -11,8 +11,8 @@ from pages_app import _app, find, text_of
 ROOT = Path(__file__).resolve().parent.parent
 
 _app()
-from pages import _analysis_state as las  # noqa: E402
 from pages import _explore_state as es  # noqa: E402
+from pages import _lesions_state as las  # noqa: E402
 from pages import beyond, explore, lesions  # noqa: E402
 from selfcause import figures  # noqa: E402
 from selfcause.genome import load_genome  # noqa: E402

@@ -485,10 +485,11 @@ def test_a_layout_that_fails_shows_a_message(monkeypatch):
 ])
 def test_a_duration_shorter_than_one_step_is_refused_by_the_url_check(page, query, words):
     """It used to pass the URL check and fail later, in the simulation."""
-    from pages import _analysis_state as ast
+    from pages._probes_state import probes_from_query
+    from pages._rainclouds_state import rainclouds_from_query
 
-    parse = {"explore": state.from_query, "probes": ast.probes_from_query,
-             "rainclouds": ast.rainclouds_from_query}[page]
+    parse = {"explore": state.from_query, "probes": probes_from_query,
+             "rainclouds": rainclouds_from_query}[page]
     _, problems = parse(query)
     assert problems
     assert any(words in p and "0.01" in p for p in problems), problems
