@@ -9,6 +9,7 @@ send_frame live in pages/_protocol.py and are re-exported here.
 
 from __future__ import annotations
 
+import contextlib
 import math
 
 from dash import dcc, html
@@ -37,7 +38,7 @@ DEFAULT_LAM = 0.5
 PAPER_SOLUTIONS = ("ancestor", "control", "sigmoid", "squared", "sinusoidal")
 """The five solutions the paper compares (Figures 5 and 8), in its order."""
 LOADING_OVERLAY = {"visibility": "visible", "opacity": 0.6}
-"""As on Explore: while a recompute runs (over 300 ms) the old figure stays, dimmed, under a spinner."""
+"""While a recompute runs (over 300 ms) the old figure stays visible, dimmed, under a spinner."""
 
 LESION_NAMES = {
     "interference-left": "no left interference",
@@ -93,9 +94,14 @@ def lesion_words(lesions) -> str:
 
 # --- solutions and their conditions -----------------------------------------------------------
 
-def solution_options(library: Library) -> list[dict]:
-    return [{"label": s.name if s.source == "shipped" else f"{s.name} ({s.source})", "value": s.id}
-            for s in library.solutions()]
+def solution_options(library: Library, current: str | None = None) -> list[dict]:
+    """Every listed solution; plus ``current`` when it is a census run (those are opened, not listed)."""
+    options = [{"label": s.name if s.source == "shipped" else f"{s.name} ({s.source})", "value": s.id}
+               for s in library.solutions()]
+    if current and current not in {o["value"] for o in options}:
+        with contextlib.suppress(LookupError):
+            options.append({"label": library.get(current).name, "value": current})
+    return options
 
 
 def pick_solution(library: Library, preferred: str) -> str | None:
@@ -247,6 +253,14 @@ def analysis_layout(url, url_message_id: str, problems: list[str], controls: lis
             html.Section(className="analysis-main", children=main),
         ]),
     ])
+
+
+def number_box(component_id: str, value, text: str):
+    """A small number box with its label above it (a probe's onset, duration, amplitude)."""
+    return html.Div(className="probe-number", children=[
+        html.Label(text, htmlFor=component_id, className="hint"),
+        dcc.Input(id=component_id, type="number", value=value, step="any", debounce=True,
+                  className="number-input")])
 
 
 def solution_control(component_id: str, library: Library, value, text: str = "Solution", **kwargs):

@@ -56,13 +56,6 @@ LIGHT_OPTIONS = ([{"label": "removed (the probe alone)", "value": "off"}]
                  + [{"label": f"clock light {h}", "value": str(h)} for h in range(1, 13)])
 
 
-def _number_box(component_id, value, text):
-    return html.Div(className="probe-number", children=[
-        html.Label(text, htmlFor=component_id, className="hint"),
-        dcc.Input(id=component_id, type="number", value=value, step="any", debounce=True,
-                  className="number-input")])
-
-
 @safe_layout
 def layout(**query):
     library = default_library()
@@ -80,9 +73,9 @@ def layout(**query):
             dcc.Dropdown(id=ID.kind, options=list(PROBE_KINDS), value=p.kind, clearable=False,
                          searchable=False),
             html.Div(className="probe-numbers", children=[
-                _number_box(ID.onset, p.onset, "onset"),
-                _number_box(ID.probe_duration, p.duration, "duration d"),
-                _number_box(ID.amplitude, p.amplitude, "amplitude A"),
+                ui.number_box(ID.onset, p.onset, "onset"),
+                ui.number_box(ID.probe_duration, p.duration, "duration d"),
+                ui.number_box(ID.amplitude, p.amplitude, "amplitude A"),
             ]),
             html.Div("spike A·e^(−u/d); plateau: a ramp over d to A; spike-and-plateau jumps to A "
                      "and relaxes to A/2; square: A for d (u = t − onset)", className="hint"),
