@@ -1,16 +1,19 @@
-"""The Evolve form's numbers, each checked on its own: a bad field gets a line naming it and its range.
+"""The Evolve form checked into a JobSpec: each bad number gets a line naming it and its range.
 
-Pure Python (the page's callbacks turn the lines into one message each).
+Pure Python (the page's callbacks turn the lines into one message each); the start is any library
+population a GA run can start from.
 """
 
 from __future__ import annotations
 
 from selfcause.conditions import MAX_DURATION
-from selfcause.jobs import MAX_GENERATIONS, MAX_POPULATION
+from selfcause.jobs import MAX_GENERATIONS, MAX_POPULATION, JobSpec
+from selfcause.library import default_library
 
 from ._protocol import number, whole
 
-__all__ = ["MAX_DURATION", "MAX_GENERATIONS", "MAX_POPULATION", "FormProblems", "form_numbers"]
+__all__ = ["MAX_DURATION", "MAX_GENERATIONS", "MAX_POPULATION", "FormProblems", "form_numbers",
+           "spec_and_start", "start_options"]
 
 
 class FormProblems(ValueError):
@@ -43,3 +46,36 @@ def form_numbers(lam, duration, generations, seed, size, random_start: bool = Tr
     if problems:
         raise FormProblems(problems)
     return values
+
+
+def startable(solution) -> bool:
+    """A GA run can start from it: a population of an even number (≥ 2) of genomes."""
+    return solution.members >= 2 and solution.members % 2 == 0
+
+
+def start_options():
+    """Random, then every library population a run can start from: shipped, uploaded, evolved."""
+    options = [{"label": "random (centre-crossing)", "value": "random"}]
+    for s in default_library().solutions():
+        if startable(s):
+            options.append({"label": f"{s.name} ({s.source}, {s.members} genomes)", "value": s.id})
+    return options
+
+
+def spec_and_start(interference, lam, duration, generations, seed, start, size, psi="",
+                   optimizer="microbial") -> tuple:
+    """(JobSpec, the start population's library name or None)."""
+    numbers = form_numbers(lam, duration, generations, seed, size, random_start=start == "random")
+    path, population_size, name = "random", numbers["size"], None
+    if start != "random":
+        solution = default_library().get(start)
+        if not startable(solution):
+            raise ValueError(f"start from: {solution.name} holds {solution.members} genome(s); a run needs a "
+                             "population of an even number of genomes")
+        name = solution.name if solution.name == solution.id else f"{solution.name} ({solution.id})"
+        path, population_size = solution.path, solution.members
+    spec = JobSpec(interference, numbers["lam"], numbers["duration"], numbers["generations"], numbers["seed"],
+                   population_size, None, path, (psi or "").strip() if interference == "custom" else "",
+                   optimizer or "microbial")
+    return spec, name
+

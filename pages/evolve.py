@@ -13,7 +13,6 @@ the run that asked for them from the start). URL query parameter: ``job``
 
 from __future__ import annotations
 
-import datetime
 import hashlib
 import json
 import threading
@@ -21,24 +20,38 @@ import threading
 import dash
 from dash import Input, Output, State, callback, dcc, html, no_update
 
-from selfcause import figures
-from selfcause.figures_analysis import fitness_figure
-from selfcause.jobs import JobSpec, JobStore, default_home
-from selfcause.library import default_library
+from selfcause.jobs import JobStore, default_home
 from selfcause.params import INTERFERENCE_KINDS
 
 from ._common import (
     ServerBusy,
     first,
     graph_config,
-    heavy_slot,
     heavy_slot_if,
     message,
     problem_text,
     query_string,
     safe_layout,
 )
-from ._evolve_form import MAX_DURATION, MAX_GENERATIONS, MAX_POPULATION, FormProblems, form_numbers
+from ._evolve_form import (
+    MAX_DURATION,
+    MAX_GENERATIONS,
+    MAX_POPULATION,
+    FormProblems,
+    spec_and_start,
+    start_options,
+)
+from ._evolve_views import (
+    EMPTY_BEST_TEXT,
+    EMPTY_CURVE_TEXT,
+    best_view,
+    curve_figure,
+    deleted_results,
+    empty_figure,
+    explore_href,
+    jobs_table,
+    result_id,
+)
 from ._protocol import Ids, UrlSync, outputs, unchanged, whole
 
 dash.register_page(__name__, path="/evolve", name="Evolve", title="selfcause: Evolve", order=8)
@@ -64,46 +77,6 @@ def store() -> JobStore:
         return _STORES[home]
 
 
-def _startable(solution) -> bool:
-    """A GA run can start from it: a population of an even number (≥ 2) of genomes."""
-    return solution.members >= 2 and solution.members % 2 == 0
-
-
-def start_options():
-    """Random, then every library population a run can start from: shipped, uploaded, evolved."""
-    options = [{"label": "random (centre-crossing)", "value": "random"}]
-    for s in default_library().solutions():
-        if _startable(s):
-            options.append({"label": f"{s.name} ({s.source}, {s.members} genomes)", "value": s.id})
-    return options
-
-
-EMPTY_CURVE_TEXT = "best and median fitness per generation<br>appear here when a run starts"
-EMPTY_BEST_TEXT = "the current best genome's runs on the<br>12 clock lights appear here while a run goes"
-
-
-def empty_figure(text: str, height: int = 420):
-    """A blank plot that says what will appear in it (no axes until there is something to draw)."""
-    import plotly.graph_objects as go
-
-    return go.Figure(layout={
-        "height": height, "plot_bgcolor": "white", "paper_bgcolor": "white",
-        "margin": {"l": 20, "r": 20, "t": 20, "b": 20},
-        "xaxis": {"visible": False}, "yaxis": {"visible": False},
-        "annotations": [{"text": text, "showarrow": False, "xref": "paper", "yref": "paper",
-                         "x": 0.5, "y": 0.5, "font": {"size": 16, "color": "#555"}}]})
-
-
-def curve_figure(rows: list[dict], spec: dict):
-    """The selected job's fitness curve, its F named (that generation's 4 square lights, the run's T)."""
-    if not rows:
-        return empty_figure(EMPTY_CURVE_TEXT)
-    figure = fitness_figure(rows, spec["generations"])
-    figure.update_yaxes(
-        title_text=f"F on that generation's 4 lights, T = {spec['duration']:g} (lower is better)")
-    return figure
-
-
 def _field(label, control, hint=None):
     return html.Div(className="control", children=[html.Label(label, className="control-label"), control,
                                                    html.Div(hint, className="hint") if hint else None])
@@ -113,69 +86,6 @@ def _number(id_, value):
     """A number box without min, max or step: the browser would hand Dash None for a value outside
     them, and the message could not say what was typed."""
     return dcc.Input(id=id_, type="number", value=value, className="number-input", debounce=True, step="any")
-
-
-def _when(stamp) -> str:
-    if not stamp:
-        return "—"
-    return datetime.datetime.fromtimestamp(stamp).strftime("%H:%M:%S")
-
-
-def _result_id(record) -> str | None:
-    return (record.get("result") or {}).get("solution_id")
-
-
-def _deleted_results(records) -> set[str]:
-    """The ids of the jobs' results that are no longer in the library (deleted on the Library page)."""
-    results = {sid for sid in map(_result_id, records) if sid}
-    if not results:
-        return set()
-    return results - {s.id for s in default_library().solutions()}
-
-
-def explore_href(record, deleted: set[str] = frozenset()) -> str | None:
-    """The Explore view of a finished job's best genome, in the condition it was evolved under; None
-    before it is done, or when that genome was deleted from the library (id in ``deleted``)."""
-    solution = _result_id(record)
-    if not solution or solution in deleted:
-        return None
-    spec = record["spec"]
-    duration = min(max(spec["duration"], 50.0), 200.0)  # long enough to see the orbit; Explore's limit
-    return "/explore" + query_string({"solution": solution, "interference": spec["interference"],
-                                      "lam": f"{spec['lam']:g}", "duration": f"{duration:g}",
-                                      "psi": spec.get("psi") or None})
-
-
-def jobs_table(records, selected=None, deleted: set[str] = frozenset()) -> html.Table:
-    """The queue, newest first: one row per job, the selected one highlighted; a result deleted
-    from the library says so instead of linking to it."""
-    head = html.Thead(html.Tr([html.Th(h) for h in ("job", "state", "condition", "progress",
-                                                    "best F on its generation's 4 lights",
-                                                    "seed", "submitted", "")]))
-    rows = []
-    for r in reversed(records):
-        spec = r["spec"]
-        href = explore_href(r, deleted)
-        links = [dcc.Link("explore ›", href=href, className="explore-link nowrap")] if href else []
-        if _result_id(r) in deleted:
-            links = [html.Span("result deleted", className="hint nowrap",
-                               title=f"{_result_id(r)} was deleted from the library")]
-        rows.append(html.Tr(className="selected" if r["id"] == selected else None, children=[
-            html.Td(dcc.Link(r["id"], href=f"/evolve?job={r['id']}", className="solution-link mono nowrap")),
-            html.Td(r["state"] + (" (cancelling)" if r["cancel"] and r["state"] == "running" else ""),
-                    className=f"state state-{r['state']}"),
-            html.Td(f"{spec['interference']}, λ = {spec['lam']:g}, T = {spec['duration']:g}",
-                    className="nowrap"),
-            html.Td(f"{r['generation']} / {spec['generations']}", className="num nowrap"),
-            html.Td("—" if r["best"] is None else f"{r['best']:.3f} at T = {spec['duration']:g}",
-                    className="num nowrap"),
-            html.Td(str(spec["seed"]), className="num"),
-            html.Td(_when(r["submitted"]), className="nowrap"),
-            html.Td(links),
-        ]))
-    if not rows:
-        rows = [html.Tr(html.Td("No jobs yet: submit one, or use `selfcause jobs submit`.", colSpan=8))]
-    return html.Table([head, html.Tbody(rows)], className="table", id=ID.table_inner)
 
 
 @safe_layout
@@ -246,30 +156,6 @@ def layout(**query):
     ])
 
 
-def spec_from_form(interference, lam, duration, generations, seed, start, size, psi="",
-                   optimizer="microbial") -> JobSpec:
-    """The form's values as a checked JobSpec (ValueError with a one-line message if not)."""
-    return _spec_and_start(interference, lam, duration, generations, seed, start, size, psi, optimizer)[0]
-
-
-def _spec_and_start(interference, lam, duration, generations, seed, start, size, psi="",
-                    optimizer="microbial") -> tuple:
-    """(JobSpec, the start population's library name or None)."""
-    numbers = form_numbers(lam, duration, generations, seed, size, random_start=start == "random")
-    path, population_size, name = "random", numbers["size"], None
-    if start != "random":
-        solution = default_library().get(start)
-        if not _startable(solution):
-            raise ValueError(f"start from: {solution.name} holds {solution.members} genome(s); a run needs a "
-                             "population of an even number of genomes")
-        name = solution.name if solution.name == solution.id else f"{solution.name} ({solution.id})"
-        path, population_size = solution.path, solution.members
-    spec = JobSpec(interference, numbers["lam"], numbers["duration"], numbers["generations"], numbers["seed"],
-                   population_size, None, path, (psi or "").strip() if interference == "custom" else "",
-                   optimizer or "microbial")
-    return spec, name
-
-
 @callback(
     Output(ID.submit_message, "children"),
     Output(ID.selected, "data", allow_duplicate=True),
@@ -283,7 +169,7 @@ def submit(_n, interference, lam, duration, generations, seed, start, size, psi=
     """Check the form and queue the run; a bad value is refused with a message, nothing queued."""
     try:
         with heavy_slot_if(interference == "custom"):  # checking a new ψ tabulates it
-            spec, start_name = _spec_and_start(interference, lam, duration, generations, seed, start, size,
+            spec, start_name = spec_and_start(interference, lam, duration, generations, seed, start, size,
                                                psi, optimizer)
             job_id = store().submit(spec, start_name)
     except FormProblems as exc:  # every bad field at once, each its own line
@@ -320,11 +206,11 @@ def refresh(_tick, selected, shown=None):
         unknown = selected if selected and selected not in ids else None
         if selected not in ids:
             selected = None if unknown else (ids[-1] if ids else None)
-        deleted = _deleted_results(records)
+        deleted = deleted_results(records)
         seen = _signature(records, selected, unknown, deleted)
         if seen == shown:
             return unchanged(REFRESHED)
-        table = jobs_table(records, selected, deleted)
+        table = jobs_table(records, ID.table_inner, selected, deleted)
         if selected is None:
             note = message(f"No job {unknown!r} in the queue; pick one from the table.") if unknown else None
             query = query_string({"job": unknown}) if unknown else ""
@@ -350,8 +236,8 @@ def refresh(_tick, selected, shown=None):
                    + (f"; resumed {record['resumed']}×" if record["resumed"] else "")
                    + (f"; continued {record['extended']}×" if record.get("extended") else ""))
         error = message(f"Failed: {record['error']}") if record["state"] == "failed" else None
-        if _result_id(record) in deleted:
-            error = message(f"Its result, {_result_id(record)}, was deleted from the library.", "warning")
+        if result_id(record) in deleted:
+            error = message(f"Its result, {result_id(record)}, was deleted from the library.", "warning")
         link = explore_href(record, deleted)
         style = {} if link else {"display": "none"}
         link = link or "/explore"
@@ -368,47 +254,6 @@ def refresh(_tick, selected, shown=None):
         return unchanged(REFRESHED, message=message(problem_text(exc)))
 
 
-def _condition(spec: dict):
-    from selfcause.sim import Condition
-
-    return Condition(spec["interference"], spec["lam"], spec["duration"], psi=spec.get("psi") or "")
-
-
-def best_view(record: dict, posted: dict | None) -> tuple:
-    """(figure, caption) of the job's best genome: while it runs, the current best its worker last
-    posted (refreshed with each progress flush); when done, the final population's best; each drawn as
-    its trajectories on the 12 clock lights in the run's condition and T."""
-    from selfcause.genome import Genome
-    from selfcause.library import cached_simulate
-
-    spec = record["spec"]
-    where = f"{spec['interference']}, λ = {spec['lam']:g}, T = {spec['duration']:g}"
-    solution = (record.get("result") or {}).get("solution_id")
-    genome = None
-    if record["state"] == "done" and solution:
-        try:
-            genome = default_library().genome(solution)
-        except LookupError:  # deleted from the library since
-            if not posted:
-                return empty_figure(EMPTY_BEST_TEXT), f"Its result {solution} is no longer in the library."
-    if genome is not None:
-        fitness = (record.get("result") or {}).get("clock_fitness")
-        f_text = "" if fitness is None else f", F = {fitness:.3f} on the 12 clock lights"
-        caption = f"The final best genome (generation {record['generation']}{f_text}): its runs at {where}."
-    elif posted:
-        genome = Genome.from_json_dict(posted["genome"])
-        caption = (f"The current best genome (generation {posted['generation']}, F = {posted['fitness']:.3f} "
-                   f"on that generation's 4 lights): its runs on the 12 clock lights at {where}; redrawn as "
-                   "the run goes.")
-    else:
-        return empty_figure(EMPTY_BEST_TEXT), None
-    with heavy_slot():  # 12 runs as long as the job's T (up to the longest a condition allows)
-        run = cached_simulate(genome, "clock", _condition(spec))
-    figure = figures.arena_figure(run, star_time=float(spec["duration"]), t=float(spec["duration"]))
-    figure.update_layout(height=420, margin={"l": 40, "r": 10, "t": 10, "b": 40})
-    return figure, caption
-
-
 def _signature(records, selected, unknown, deleted=frozenset()) -> str:
     """A digest of everything the page shows (heartbeats aside), to send nothing when it has not changed."""
     visible = [{k: v for k, v in r.items() if k not in ("heartbeat", "worker")} for r in records]
@@ -418,61 +263,48 @@ def _signature(records, selected, unknown, deleted=frozenset()) -> str:
     return hashlib.sha1(text.encode()).hexdigest()
 
 
-@callback(
-    Output(ID.job_message, "children", allow_duplicate=True),
-    Input(ID.cancel, "n_clicks"),
-    State(ID.selected, "data"),
-    State(URL.store, "data"),
-    prevent_initial_call=True,
-)
+JOB_MESSAGE = Output(ID.job_message, "children", allow_duplicate=True)
+SHOWN_JOB = (State(ID.selected, "data"), State(URL.store, "data"))
+"""What names the job shown, for its buttons: the selection, else the URL's ``?job=``."""
+
+
+def _on_shown_job(selected, query, verb: str, act, refused: str = ""):
+    """``act(job id)`` on the job shown, its words as the message; or ``refused`` and what went wrong."""
+    job_id = selected or (query or "").removeprefix("?job=") or None
+    try:
+        if not job_id:
+            raise ValueError(f"{verb}: no job selected")
+        return message(act(job_id), "info")
+    except Exception as exc:
+        return message(refused + problem_text(exc))
+
+
+@callback(JOB_MESSAGE, Input(ID.cancel, "n_clicks"), *SHOWN_JOB, prevent_initial_call=True)
 def cancel(_n, selected, query):
     """Cancel the job shown (the worker stops it within a generation)."""
-    job_id = selected or (query or "").removeprefix("?job=") or None
-    try:
-        if not job_id:
-            raise ValueError("cancel: no job selected")
+    def act(job_id):
         record = store().cancel(job_id)
-        state = "cancelling" if record["state"] == "running" else record["state"]
-        return message(f"{job_id}: {state}.", "info")
-    except Exception as exc:
-        return message(problem_text(exc))
+        return f"{job_id}: {'cancelling' if record['state'] == 'running' else record['state']}."
+
+    return _on_shown_job(selected, query, "cancel", act)
 
 
-
-@callback(
-    Output(ID.job_message, "children", allow_duplicate=True),
-    Input(ID.extend, "n_clicks"),
-    State(ID.selected, "data"),
-    State(URL.store, "data"),
-    State(ID.more, "value"),
-    prevent_initial_call=True,
-)
+@callback(JOB_MESSAGE, Input(ID.extend, "n_clicks"), *SHOWN_JOB, State(ID.more, "value"),
+          prevent_initial_call=True)
 def extend(_n, selected, query, more):
     """Continue the finished job shown for ``more`` generations (queued again; the same run goes on)."""
-    job_id = selected or (query or "").removeprefix("?job=") or None
-    try:
-        if not job_id:
-            raise ValueError("continue: no job selected")
+    def act(job_id):
         record = store().extend(job_id, whole("more generations", more, 1, MAX_GENERATIONS))
-        return message(f"{job_id} continues to {record['spec']['generations']:,} generations.", "info")
-    except Exception as exc:
-        return message(f"Not continued: {problem_text(exc)}")
+        return f"{job_id} continues to {record['spec']['generations']:,} generations."
+
+    return _on_shown_job(selected, query, "continue", act, refused="Not continued: ")
 
 
-@callback(
-    Output(ID.job_message, "children", allow_duplicate=True),
-    Input(ID.retry, "n_clicks"),
-    State(ID.selected, "data"),
-    State(URL.store, "data"),
-    prevent_initial_call=True,
-)
+@callback(JOB_MESSAGE, Input(ID.retry, "n_clicks"), *SHOWN_JOB, prevent_initial_call=True)
 def retry(_n, selected, query):
     """Queue the failed or cancelled job shown again (a worker resumes it from its last checkpoint)."""
-    job_id = selected or (query or "").removeprefix("?job=") or None
-    try:
-        if not job_id:
-            raise ValueError("retry: no job selected")
+    def act(job_id):
         store().retry(job_id)
-        return message(f"{job_id} is queued again; it resumes from its last checkpoint.", "info")
-    except Exception as exc:
-        return message(f"Not retried: {problem_text(exc)}")
+        return f"{job_id} is queued again; it resumes from its last checkpoint."
+
+    return _on_shown_job(selected, query, "retry", act, refused="Not retried: ")
