@@ -263,6 +263,17 @@ def number_box(component_id: str, value, text: str):
                   className="number-input")])
 
 
+def runs_page(url, ids, problems: list[str], state, controls: list, main: list, summary_id: str,
+              psi: str | None = None):
+    """A page of runs (Rainclouds, Lesions, Probes): :func:`analysis_layout` with the condition they
+    run in (:func:`condition_controls`, ``psi`` as there) and the downloads under the controls, and
+    the callback's message and the summary of what is shown (``summary_id``) above the main column."""
+    condition = condition_controls(ids.prefix, state.interference, state.lam, psi=psi)
+    head = [html.Div(id=ids.message), html.Div(id=summary_id, className="summary")]
+    return analysis_layout(url, ids.url_message, problems, [*controls, *condition, downloads(ids.prefix)],
+                           [*head, *main])
+
+
 def solution_control(component_id: str, library: Library, value, text: str = "Solution", **kwargs):
     """The labelled dropdown of the library's solutions (one picked)."""
     return label(text, dcc.Dropdown(id=component_id, options=solution_options(library), value=value,

@@ -16,32 +16,31 @@ OLD_NEURON_KEY = "neuron"
 """The URL key it had before, whose value is the files' index 0..9 (neuron 1 is 0): read, never written."""
 
 
-def check_neuron(value) -> int | None:
-    """A neuron's index 0..9 (the picker's value, and the old URL key ``neuron``; the paper's neuron
-    index + 1), or None for 'no neuron lesion' ('' or 'none')."""
+def _neuron_number(value, lo: int, hi: int, expected: str) -> int | None:
+    """``value`` as a whole number lo..hi, or None for none ('' or 'none'); else a ValueError that says
+    what was ``expected`` and what came."""
     if value is None or str(value) in ("", "none"):
         return None
     try:
         neuron = int(str(value))
     except ValueError:
         neuron = None
-    if neuron is None or not 0 <= neuron <= 9:
-        raise ValueError(f"neuron: expected a neuron index 0..9 (the files' numbering: the paper's neuron 1 "
-                         f"is 0) or none, got {str(value)[:40]!r}")
+    if neuron is None or not lo <= neuron <= hi:
+        raise ValueError(f"{expected}, got {str(value)[:40]!r}")
     return neuron
+
+
+def check_neuron(value) -> int | None:
+    """A neuron's index 0..9 (the picker's value, and the old URL key ``neuron``; the paper's neuron
+    index + 1), or None for 'no neuron lesion' ('' or 'none')."""
+    return _neuron_number(value, 0, 9, "neuron: expected a neuron index 0..9 (the files' numbering: the "
+                                       "paper's neuron 1 is 0) or none")
 
 
 def check_paper_neuron(value) -> int | None:
     """The index 0..9 of the paper's neuron 1..10 (the URL key :data:`NEURON_KEY`), or None for 'none'."""
-    if value is None or str(value) in ("", "none"):
-        return None
-    try:
-        neuron = int(str(value))
-    except ValueError:
-        neuron = None
-    if neuron is None or not 1 <= neuron <= 10:
-        raise ValueError(f"{NEURON_KEY}: expected a neuron 1..10 or none, got {str(value)[:40]!r}")
-    return neuron - 1
+    neuron = _neuron_number(value, 1, 10, f"{NEURON_KEY}: expected a neuron 1..10 or none")
+    return None if neuron is None else neuron - 1
 
 
 def neuron_words(index: int) -> str:

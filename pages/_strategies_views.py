@@ -117,17 +117,25 @@ def why_layout(ID, config):
             html.Label("Cell", htmlFor=ID.why_cell, className="control-label"),
             dcc.Dropdown(id=ID.why_cell, clearable=True, placeholder="click a point, or pick a cell"),
         ]),
-        dash_table.DataTable(
-            id=ID.why_table,
-            columns=[{"id": key, "name": name, **({"presentation": "markdown"} if key == "open" else {})}
-                     for key, name in st.TABLE_COLUMNS],
-            sort_action="native", page_size=20, markdown_options={"link_target": "_self"},
-            style_table={"overflowX": "auto"},
-            style_cell={"fontFamily": "Arial, sans-serif", "fontSize": 16, "padding": "4px 6px"},
-            style_header={"fontWeight": "bold", "whiteSpace": "normal"},
-            style_cell_conditional=[{"if": {"column_id": "open"}, "minWidth": "7rem", "width": "7rem"}],
-            style_data={"whiteSpace": "normal", "height": "auto"}),
+        runs_table(ID.why_table, left_aligned=()),
     ]
+
+
+def runs_table(component_id: str, left_aligned=("condition", "cell", "ancestor", "labels")):
+    """A sortable table of runs (st.TABLE_COLUMNS), 20 a page, each with its 'open' link (a click on a
+    row opens that run on Explore); the ``left_aligned`` columns' text to the left."""
+    return dash_table.DataTable(
+        id=component_id,
+        columns=[{"id": key, "name": name, **({"presentation": "markdown"} if key == "open" else {})}
+                 for key, name in st.TABLE_COLUMNS],
+        sort_action="native", page_size=20, markdown_options={"link_target": "_self"},
+        style_table={"overflowX": "auto"},
+        style_cell={"fontFamily": "Arial, sans-serif", "fontSize": 16, "padding": "4px 6px"},
+        style_header={"fontWeight": "bold", "whiteSpace": "normal"},
+        style_cell_conditional=[{"if": {"column_id": c}, "textAlign": "left"} for c in left_aligned]
+        + [{"if": {"column_id": "open"}, "minWidth": "7rem", "width": "7rem"}],
+        style_data={"whiteSpace": "normal", "height": "auto"},
+    )
 
 
 def register_why_callbacks(ID) -> None:

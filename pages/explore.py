@@ -38,14 +38,14 @@ import hashlib
 import re
 
 import dash
-from dash import Input, Output, Patch, State, callback, dcc, html, no_update
+from dash import Input, Output, Patch, State, callback, clientside_callback, dcc, html, no_update
 
 from selfcause import figures
 from selfcause.library import default_library
 
-from . import _explore_browser  # noqa: F401 (its callbacks run in the page)
 from . import _explore_state as st
 from . import _explore_texts as texts
+from . import _explore_time  # noqa: F401 (its callbacks move the time in the page)
 from ._analysis_common import LOADING_OVERLAY, empty_figure, orbit_key, orbit_rule_box, solution_options
 from ._common import graph_config, message, problem_text, safe_layout
 from ._explore_controls import controls, focus_options
@@ -101,6 +101,31 @@ def _evolved_condition(solution) -> dict:
         return default_library().get(solution).condition or {}
     except Exception:
         return {}
+
+
+# A click on the arena puts one light at the clicked point: assets/arena_click.js turns the click
+# into the point (in arena units) and stores it in ID.click; here it becomes the one light's x and
+# y, in the page (the change of the three makes one request, update_view's). Plotly's click events
+# come only from a trace under the pointer, so an invisible grid trace gave them before; drawing it
+# took about as long as the rest of the arena.
+clientside_callback(
+    f"""
+    function(point) {{
+        const nu = window.dash_clientside.no_update, limit = {st.ARENA_LIMIT!r};
+        if (!point || !Number.isFinite(point.x) || !Number.isFinite(point.y)
+                || Math.abs(point.x) > limit || Math.abs(point.y) > limit) {{
+            return [nu, nu, nu];
+        }}
+        const round = (v) => Math.round(v * 100) / 100 + 0;
+        return [round(point.x), round(point.y), 'one'];
+    }}
+    """,
+    Output(ID.light_x, "value"),
+    Output(ID.light_y, "value"),
+    Output(ID.lights, "value"),
+    Input(ID.click, "data"),
+    prevent_initial_call=True,
+)
 
 
 VIEW = outputs(arena=(ID.arena, "figure"), series=(ID.timeseries, "figure"),

@@ -75,7 +75,7 @@ def _intact_and_lesioned(class_name, heading, intact, lesioned, height):
 def layout(**query):
     library = default_library()
     state, problems = st.lesions_from_query(query, library)
-    return ui.analysis_layout(URL, ID.url_message, problems, controls=[
+    return ui.runs_page(URL, ID, problems, state, controls=[
         ui.solution_control(ID.solution, library, state.solution),
         ui.label("Lesions (one or several)", dcc.Checklist(
             id=ID.lesions, className="checklist", value=[x for x in LESIONS if x in state.lesions],
@@ -93,11 +93,7 @@ def layout(**query):
         ui.label("Reached: distance at T below", dcc.Input(
             id=ID.threshold, type="number", value=state.threshold, step="any", debounce=True,
             className="number-input")),
-        *ui.condition_controls("le", state.interference, state.lam, psi=state.psi),
-        ui.downloads("le"),
     ], main=[
-        html.Div(id=ID.message),
-        html.Div(id=ID.condition, className="summary"),
         _intact_and_lesioned("pair", html.H3, (ID.intact_title, ID.intact), (ID.lesioned_title, ID.lesioned),
                              470),
         html.Div(id=ID.key, className="key"),
@@ -112,7 +108,7 @@ def layout(**query):
         html.Div(id=ID.table, className="table-scroll"),
         ui.orbit_key(),
         ui.orbit_rule_box(),
-    ])
+    ], summary_id=ID.condition, psi=state.psi)
 
 
 def _words(state) -> str:

@@ -61,7 +61,7 @@ def layout(**query):
     library = default_library()
     state, problems = st.probes_from_query(query, library)
     p = state.probe
-    return ui.analysis_layout(URL, ID.url_message, problems, controls=[
+    return ui.runs_page(URL, ID, problems, state, controls=[
         ui.solution_control(ID.solution, library, state.solution),
         ui.label("Light", dcc.Dropdown(id=ID.light, options=LIGHT_OPTIONS, clearable=False,
                                        value="off" if state.light is None else str(state.light))),
@@ -90,15 +90,11 @@ def layout(**query):
         ui.label("Duration T (time units)", dcc.Input(
             id=ID.duration, type="number", value=state.duration, step="any", debounce=True,
             className="number-input"), hint=f"0 < T ≤ {st.PR_MAX_T:g}; starts at the solution's evolution T"),
-        *ui.condition_controls("pr", state.interference, state.lam),
-        ui.downloads("pr"),
     ], main=[
-        html.Div(id=ID.message),
-        html.Div(id=ID.condition, className="summary"),
         ui.graph(ID.graph, 760),
         html.H3(id=ID.table_title, children="Response to the probe"),
         html.Div(id=ID.table, className="table-scroll"),
-    ])
+    ], summary_id=ID.condition)
 
 
 def _response_table(view):

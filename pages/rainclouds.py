@@ -55,7 +55,7 @@ MOTOR_NAMES = {"motor_left": "left m_L", "motor_right": "right m_R"}
 def layout(**query):
     library = default_library()
     state, problems = st.rainclouds_from_query(query, library)
-    return ui.analysis_layout(URL, ID.url_message, problems, controls=[
+    return ui.runs_page(URL, ID, problems, state, controls=[
         ui.label("Solutions", dcc.Dropdown(id=ID.solutions, options=ui.solution_options(library),
                                            value=list(state.solutions), multi=True, clearable=False)),
         ui.label("Time window (model time units)", html.Div(className="xy", children=[
@@ -73,11 +73,7 @@ def layout(**query):
             {"label": " each solution's own interference ψ", "value": st.OWN_PSI}]),
             hint="Figure 8 squares every solution's motors, as if each ran under ψ = m²; the last view "
                  "shows the ψ each one's own function made"),
-        *ui.condition_controls("rc", state.interference, state.lam),
-        ui.downloads("rc"),
     ], main=[
-        html.Div(id=ID.message),
-        html.Div(id=ID.conditions, className="summary"),
         ui.graph(ID.graph, 540),
         html.Div(id=ID.shares, className="summary"),
         html.Div(className="key", children=(
@@ -87,7 +83,7 @@ def layout(**query):
             "half-violin (kernel density); left: 1200 of the samples, jittered sideways.")),
         html.H3("Statistics"),
         html.Div(id=ID.table, className="table-scroll"),
-    ])
+    ], summary_id=ID.conditions)
 
 
 def _radio_value(psi):

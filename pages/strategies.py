@@ -28,7 +28,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import dash
-from dash import Input, Output, State, callback, dash_table, dcc, html, no_update
+from dash import Input, Output, State, callback, dcc, html, no_update
 
 from selfcause.census import LABELS, condition_order, read_census
 from selfcause.census_checks import shown_rows
@@ -95,22 +95,6 @@ def _filters(state: st.StrategiesState):
     ])
 
 
-def _table(component_id):
-    return dash_table.DataTable(
-        id=component_id,
-        columns=[{"id": key, "name": name, **({"presentation": "markdown"} if key == "open" else {})}
-                 for key, name in st.TABLE_COLUMNS],
-        sort_action="native", page_size=20, markdown_options={"link_target": "_self"},
-        style_table={"overflowX": "auto"},
-        style_cell={"fontFamily": "Arial, sans-serif", "fontSize": 16, "padding": "4px 6px"},
-        style_header={"fontWeight": "bold", "whiteSpace": "normal"},
-        style_cell_conditional=[{"if": {"column_id": c}, "textAlign": "left"}
-                                for c in ("condition", "cell", "ancestor", "labels")]
-        + [{"if": {"column_id": "open"}, "minWidth": "7rem", "width": "7rem"}],
-        style_data={"whiteSpace": "normal", "height": "auto"},
-    )
-
-
 @safe_layout
 def layout(**query):
     tables = census_tables(default_library().home)
@@ -154,7 +138,7 @@ def layout(**query):
                           dcc.Graph(id=ID.scatter, className="strategies-graph", config=GRAPH_CONFIG)]),
             ]),
             html.H3("The runs (click a column to sort; the filters above choose the rows)"),
-            _table(ID.table),
+            views.runs_table(ID.table),
             html.H3("The ancestors: their motors' orbit profile, and their sigmoid descendants"),
             html.Div(id=ID.profiles, className="table-scroll"),
         ]),

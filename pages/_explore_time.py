@@ -1,37 +1,11 @@
-"""What Explore does in the browser, without a request: a click on the arena places the light, the time
-slider moves the robot and the cursor, and Play steps the time."""
+"""Explore's time, in the browser without a request: the time slider moves the robot and the cursor (and the
+URL's t), and Play steps the time."""
 
 from __future__ import annotations
 
 from dash import Input, Output, State, clientside_callback
 
 from ._explore_ids import ID, TIME, URL
-from ._explore_state import ARENA_LIMIT
-
-# A click on the arena puts one light at the clicked point: assets/arena_click.js turns the click
-# into the point (in arena units) and stores it in ID.click; here it becomes the one light's x and
-# y, in the page (the change of the three makes one request, update_view's). Plotly's click events
-# come only from a trace under the pointer, so an invisible grid trace gave them before; drawing it
-# took about as long as the rest of the arena.
-clientside_callback(
-    f"""
-    function(point) {{
-        const nu = window.dash_clientside.no_update, limit = {ARENA_LIMIT!r};
-        if (!point || !Number.isFinite(point.x) || !Number.isFinite(point.y)
-                || Math.abs(point.x) > limit || Math.abs(point.y) > limit) {{
-            return [nu, nu, nu];
-        }}
-        const round = (v) => Math.round(v * 100) / 100 + 0;
-        return [round(point.x), round(point.y), 'one'];
-    }}
-    """,
-    Output(ID.light_x, "value"),
-    Output(ID.light_y, "value"),
-    Output(ID.lights, "value"),
-    Input(ID.click, "data"),
-    prevent_initial_call=True,
-)
-
 
 # The time slider moves the robot along its path and the cursor along the time series in the page,
 # from the poses the last view sent: no request, no figure resent, no trace redrawn. Plotly has no
