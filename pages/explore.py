@@ -44,8 +44,8 @@ from dash import Input, Output, Patch, State, callback, clientside_callback, dcc
 from selfcause import figures
 from selfcause.analysis import orbit_types
 from selfcause.library import default_library
+from selfcause.memo import derived
 from selfcause.params import INTERFERENCE_KINDS
-from selfcause.run_cache import derived
 from selfcause.sim import LESIONS, PROBE_KINDS
 
 from . import _explore_state as st

@@ -43,8 +43,8 @@ from .figures_style import (
     light_colour,
     neuron_label,
 )
+from .memo import derived
 from .params import N_NEURONS
-from .run_cache import derived
 from .thinning import simplify_rows, simplify_scaled_rows
 
 __all__ = [
@@ -339,7 +339,7 @@ def arena_figure(run, *, star_time: float | None = 10.0, t: float = 0.0, focus: 
 
 def _arena_lines(run, tolerance: float, n_triangles: int) -> dict:
     """What the arena draws of a run whatever the focus and the time, remembered with the run
-    (:func:`selfcause.run_cache.derived`): its view (bounds), each light's line (the samples it
+    (:func:`selfcause.memo.derived`): its view (bounds), each light's line (the samples it
     needs to stay within ``tolerance`` of the view's side; x, y and t as
     :class:`~selfcause.figures_style.PlainArray`), its facing triangles (:func:`facing_image`), and contiguous
     copies of x and y (n_lights, n_samples)."""
@@ -480,7 +480,7 @@ def _thinned_lines(t, lines, x_pixel: float) -> list[dict]:
     y_pixels = [y_span / SERIES_PIXELS[1] for _, y_span in lines]
     kept = simplify_scaled_rows(t, values, x_pixel, y_pixels, SERIES_TOLERANCE)
     lines = [{"x": _f32(t[keep]), "y": _f32(row[keep])} for row, keep in zip(values, kept, strict=True)]
-    for line in lines:  # shared by every figure of this run (run_cache.derived)
+    for line in lines:  # shared by every figure of this run (memo.derived)
         line["x"].flags.writeable = line["y"].flags.writeable = False
     return lines
 

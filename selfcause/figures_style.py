@@ -51,7 +51,7 @@ class PlainArray:
 
     def __init__(self, values, decimals: int):
         self.values = np.round(np.asarray(values, dtype=np.float64), decimals)
-        self.values.flags.writeable = False  # figures of the same run share it (run_cache.derived)
+        self.values.flags.writeable = False  # figures of the same run share it (memo.derived)
 
 
 def _figure(traces: list[dict], layout: dict, as_dict: bool = False) -> go.Figure | dict:

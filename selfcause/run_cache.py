@@ -7,16 +7,14 @@
 Runs are keyed by the genome's numbers (:func:`genome_digest`), the lights, the (hashable,
 checked) condition and the recording step, and bounded by :data:`RUN_CACHE_BYTES` and
 :data:`RUN_CACHE_ENTRIES` (the least recently used are dropped). Nothing is written to disk.
-:func:`derived` remembers what is computed from one run (the lines a figure draws of it), for as
-long as the run lives.
+What is computed from one run (the lines a figure draws of it) is remembered with the run by
+:func:`selfcause.memo.derived`.
 """
 
 from __future__ import annotations
 
 import threading
-import weakref
 from collections import OrderedDict
-from collections.abc import Callable, Hashable
 from typing import Any
 
 import numpy as np
@@ -24,7 +22,7 @@ import numpy as np
 from .genome import Genome
 
 __all__ = ["RUN_CACHE_BYTES", "RUN_CACHE_ENTRIES", "cached_simulate", "cached_trace", "clear_run_cache",
-           "derived", "genome_digest"]
+           "genome_digest"]
 
 _RUNS: OrderedDict = OrderedDict()
 _RUNS_LOCK = threading.Lock()
@@ -85,27 +83,3 @@ def clear_run_cache() -> None:
     """Forget every cached run."""
     with _RUNS_LOCK:
         _RUNS.clear()
-
-
-_DERIVED: dict[int, dict] = {}
-_DERIVED_LOCK = threading.Lock()
-
-
-def derived(run, key: Hashable, make: Callable[[], Any]):
-    """``make()``, remembered with ``run`` under ``key`` for as long as the run lives.
-
-    For what depends on the run alone (the samples a figure keeps of each line, its orbit types):
-    a page that draws a cached run again (λ set back to a value it had) then recomputes none of it.
-    What ``make`` returns is shared by every caller, so nobody may change it. Keyed by the run
-    object (runs are frozen): its entry goes when the run is collected.
-    """
-    with _DERIVED_LOCK:
-        memo = _DERIVED.get(id(run))
-        if memo is None:
-            memo = _DERIVED[id(run)] = {}
-            weakref.finalize(run, _DERIVED.pop, id(run), None)
-        if key in memo:
-            return memo[key]
-    value = make()  # outside the lock: two threads may both make it, and either value is right
-    with _DERIVED_LOCK:
-        return memo.setdefault(key, value)

@@ -13,7 +13,7 @@ import pytest
 from conftest import random_genome as shared_random_genome
 
 from selfcause import library as library_module
-from selfcause import run_cache
+from selfcause import memo, run_cache
 from selfcause.genome import (
     Genome,
     GenomeFileError,
@@ -364,8 +364,8 @@ def test_what_is_derived_from_a_run_is_remembered_with_it_and_goes_with_it(lib):
     genome = lib.genome("squared")
     run = cached_simulate(genome, "clock", Condition("squared", 0.5, 3.0))
     calls = []
-    assert run_cache.derived(run, "k", lambda: calls.append(1) or 7) == 7
-    assert run_cache.derived(run, "k", lambda: calls.append(1) or 8) == 7
+    assert memo.derived(run, "k", lambda: calls.append(1) or 7) == 7
+    assert memo.derived(run, "k", lambda: calls.append(1) or 8) == 7
     assert calls == [1]
     # figures of the same run share their lines, and they cannot be changed in place
     first = figures.arena_figure(run, focus=0, t=1.0, as_dict=True)
@@ -377,7 +377,7 @@ def test_what_is_derived_from_a_run_is_remembered_with_it_and_goes_with_it(lib):
     # another run (λ changed) has lines of its own, equal to the lines drawn without any memory
     other = cached_simulate(genome, "clock", Condition("squared", 0.25, 3.0))
     fresh = figures.arena_figure(other, as_dict=True)
-    run_cache._DERIVED.pop(id(other))
+    memo._DERIVED.pop(id(other))
     remade = figures.arena_figure(other, as_dict=True)
     np.testing.assert_array_equal(fresh["data"][5]["y"], remade["data"][5]["y"])
     assert fresh["layout"]["images"] == remade["layout"]["images"]
@@ -386,7 +386,7 @@ def test_what_is_derived_from_a_run_is_remembered_with_it_and_goes_with_it(lib):
     library_module.clear_run_cache()
     del run, first, again
     gc.collect()
-    assert key not in run_cache._DERIVED
+    assert key not in memo._DERIVED
 
 
 def test_library_and_figures_never_import_dash():
