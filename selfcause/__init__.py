@@ -18,7 +18,7 @@ _EXPORTS = {
     "load_genome": "genome", "load_population": "genome",
     "save_genome": "genome", "save_population": "genome",
     "Condition": "sim", "Probe": "sim", "Trajectories": "sim",
-    "simulate": "sim", "evaluate": "sim", "fitness_table": "sim", "warm_up": "sim",
+    "simulate": "notebook", "evaluate": "sim", "fitness_table": "sim", "warm_up": "sim",
     "clock_lights": "lights", "square_lights": "lights",
     "ModelParams": "params", "DEFAULT_PARAMS": "params",
 }

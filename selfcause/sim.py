@@ -42,7 +42,10 @@ def _condition(condition: Condition | None, overrides: dict) -> Condition:
 
 @dataclass(frozen=True)
 class Trajectories:
-    """What `simulate` recorded: data[light, sample, column], time first within a light."""
+    """What `simulate` recorded: data[light, sample, column], time first within a light.
+
+    The model's record, which draws nothing: ``selfcause.simulate`` returns a
+    :class:`selfcause.notebook.Run`, a Trajectories with ``plot()`` and ``plot_timeseries()``."""
 
     condition: Condition
     lights: np.ndarray
@@ -61,25 +64,6 @@ class Trajectories:
         from .reprs import trajectories_html
 
         return trajectories_html(self)
-
-    def plot(self, **options):
-        """The trajectories in the arena, a plotly Figure (:func:`selfcause.figures.arena_figure`)."""
-        from .figures import arena_figure
-
-        return arena_figure(self, **options)
-
-    def plot_timeseries(self, light: int = 0, genome: Genome | None = None, **options):
-        """One light's sensors, motors and neurons: a plotly Figure (figures.timeseries_figure).
-
-        light is the index of the light in this run (0 for the first; clock light h is h - 1);
-        give the genome to see the neurons' outputs σ(y + β) rather than their states y.
-        """
-        from .figures import timeseries_figure
-
-        if isinstance(light, bool) or not isinstance(light, (int, np.integer)) \
-                or not 0 <= light < len(self.lights):
-            raise ValueError(f"light: expected an index 0..{len(self.lights) - 1}, got {light!r}")
-        return timeseries_figure(self, int(light), genome=genome, **options)
 
     def column(self, name: str) -> np.ndarray:
         """(n_lights, n_samples) values of one recorded variable."""

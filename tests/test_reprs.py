@@ -8,9 +8,8 @@ import plotly.graph_objects as go
 import pytest
 from conftest import random_genome
 
-from selfcause import figures
+from selfcause import figures, simulate
 from selfcause.genome import Population
-from selfcause.sim import simulate
 
 
 def test_a_genome_prints_one_short_line_and_a_ten_row_table():
