@@ -91,7 +91,7 @@ def main(argv=None) -> int:
     import json
     import sys
 
-    from selfcause.genome import load_population
+    from selfcause.genome_files import load_population
     from selfcause.lights import clock_lights
     from selfcause.params import DEFAULT_PARAMS, interference_code, n_updates
 

@@ -26,7 +26,8 @@ from checkout import ROOT  # first, before selfcause: this checkout's code
 from plotly.io.json import to_json_plotly
 
 from selfcause import figures
-from selfcause.genome import Genome, load_genome
+from selfcause.genome import Genome
+from selfcause.genome_files import load_genome
 from selfcause.params import INPUT_NEURONS
 from selfcause.sim import Condition, simulate, warm_up
 

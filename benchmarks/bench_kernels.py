@@ -29,7 +29,8 @@ import numpy as np
 from baseline_kernel import baseline_score_trials  # beside this script (sys.path[0])
 
 from selfcause import kernels
-from selfcause.genome import Genome, Population, save_population
+from selfcause.genome import Genome, Population
+from selfcause.genome_files import save_population
 from selfcause.lights import clock_lights
 from selfcause.params import BIAS_BOUNDS, DEFAULT_PARAMS, TAU_BOUNDS, WEIGHT_BOUNDS, n_updates
 
@@ -130,7 +131,7 @@ def main() -> None:
     args = parser.parse_args()
     population = random_population(args.population_size)
     if args.population:
-        from selfcause.genome import load_population
+        from selfcause.genome_files import load_population
 
         members = load_population(args.population).genomes
         population = Population(tuple(members[i % len(members)] for i in range(args.population_size)))

@@ -12,7 +12,7 @@ from urllib.parse import urlencode
 
 from dash import html
 
-from selfcause.genome import GenomeFileError
+from selfcause.genome_checks import GenomeFileError
 
 log = logging.getLogger("selfcause.app")
 

@@ -14,9 +14,9 @@ import importlib
 __version__ = "0.1.0"
 
 _EXPORTS = {
-    "Genome": "genome", "Population": "genome", "GenomeFileError": "genome",
-    "load_genome": "genome", "load_population": "genome",
-    "save_genome": "genome", "save_population": "genome",
+    "Genome": "genome", "Population": "genome", "GenomeFileError": "genome_checks",
+    "load_genome": "genome_files", "load_population": "genome_files",
+    "save_genome": "genome_files", "save_population": "genome_files",
     "Condition": "sim", "Probe": "sim", "Trajectories": "sim",
     "simulate": "notebook", "evaluate": "sim", "fitness_table": "sim", "warm_up": "sim",
     "clock_lights": "lights", "square_lights": "lights",

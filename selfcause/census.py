@@ -34,7 +34,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .genome import Genome, Population, save_population
+from .genome import Genome, Population
+from .genome_files import save_population
 from .orbits import ORBIT_CLASSES
 
 __all__ = [

@@ -23,7 +23,8 @@ import numpy as np
 
 from .census import LABELS, CensusError, by_condition, natural_key, read_census, row_condition
 from .census_checks import checked_row, genome_beside
-from .genome import Genome, Population, load_genome, load_population, save_population
+from .genome import Genome, Population
+from .genome_files import load_genome, load_population, save_population
 
 # --- exhibits --------------------------------------------------------------------------------
 
@@ -87,7 +88,8 @@ def is_census_exhibit(path: str | os.PathLike) -> bool:
     """Whether ``path`` is a census exhibit (as :func:`write_exhibits` writes them): a regular file (not
     a symlink) of one genome whose metadata names its label and run, its ``experiment`` beginning
     ``census exhibit: ``. Anything else (a run's best.json, a checkpoint, notes) is not."""
-    from .genome import GenomeFileError, load_population
+    from .genome_checks import GenomeFileError
+    from .genome_files import load_population
 
     path = Path(path)
     try:

@@ -17,7 +17,8 @@ from pathlib import Path
 
 from .census import CENSUS_COLUMNS, MEAN_COLUMNS, CensusError, read_census
 from .census_runs import _Ancestors, measured_row
-from .genome import Genome, load_genome
+from .genome import Genome
+from .genome_files import load_genome
 
 KEPT = ("condition", "interference", "lam", "duration", "psi", "generations", "mutation", "seed", "ancestor",
         "genome_file", "genome_index", "run")

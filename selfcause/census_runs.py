@@ -10,7 +10,8 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from .census import ORBIT_COLUMNS, CensusError, condition_name, labels_for, natural_key, row_condition
-from .genome import Genome, load_genome, load_population
+from .genome import Genome
+from .genome_files import load_genome, load_population
 from .params import DEFAULT_PARAMS
 from .sim import Condition
 from .strategies import motor_profile, strategy_measures

@@ -7,7 +7,7 @@ into other results. So :func:`check_checkpoint` checks
 * the run's settings (the checkpoint's ``config``) as ``selfcause evolve`` checks its flags
   (:meth:`selfcause.runspec.RunSpec.checked`), with their JSON types (a number is no string or
   boolean), and the names and digests beside them;
-* the GA state as :mod:`selfcause.genome_files` checks a genome: every τ, β and ω finite and within
+* the GA state as :mod:`selfcause.genome_checks` checks a genome: every τ, β and ω finite and within
   its bounds, the input neurons' rows of ω all zero, as many members as the settings say, and no
   more generations done than the run has.
 
@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .genome import _check_array_values
+from .genome_checks import _check_array_values
 from .params import BIAS_BOUNDS, INPUT_NEURONS, TAU_BOUNDS, WEIGHT_BOUNDS
 from .runspec import RunSpec, RunSpecError
 
@@ -79,7 +79,7 @@ def check_record(record: Any) -> None:
 
 def check_state(state: GAState, record: dict) -> None:
     """The GA state's values checked as a genome file's, its size and generation against ``record``."""
-    from .genome import GenomeFileError
+    from .genome_checks import GenomeFileError
 
     if state.size != record["population_size"]:
         raise CheckpointError(f"state.tau: {state.size} members for config.population_size "

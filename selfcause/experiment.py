@@ -24,8 +24,8 @@ from typing import Any
 import numpy as np
 
 from .evolve import EvolveConfig, EvolveResult, _prepare, evolve
-from .genome import Genome, Population, save_population
-from .genome_files import write_atomic
+from .genome import Genome, Population
+from .genome_files import save_population, write_atomic
 from .run_folder import RunFolderError, history_csv, read_checkpoint, run_exists
 from .runspec import DEFAULT_POPULATION_SIZE, MUTATION
 from .sim import Condition, simulate

@@ -1,4 +1,4 @@
-"""Genomes and populations: the types, checked on construction (their files: selfcause.genome_files).
+"""Genomes and populations: the types, checked on construction.
 
 A genome is a CTRNN's time constants τ (N values), biases β (N values) and
 weight matrix ω (N×N), where ``weights[i][j]`` is the weight of the connection
@@ -6,204 +6,41 @@ from neuron j to neuron i. The input neurons' rows are always zero. A
 population is one or more genomes plus metadata (condition, seed, generation,
 one fitness per genome, ...).
 
-Files (see README.md, "The model: files")::
-
-    {"format": "selfcause.genome/1", "tau": [...], "bias": [...],
-     "weights": [[...], ...], "name": ..., <other keys>}
-    {"format": "selfcause.population/1", <metadata keys>, "genomes": [genome, ...]}
-
-Every bad input raises :class:`GenomeFileError` with a one-line message that
-names the file (when known) and the field. Reading and writing the files (parse, validate, load,
-save) is :mod:`selfcause.genome_files`; its public functions are named here too.
+Every bad value raises :class:`selfcause.genome_checks.GenomeFileError` with a one-line message
+that names the field. Their JSON form is :mod:`selfcause.genome_json`; reading and writing their
+files (parse, load, save) is :mod:`selfcause.genome_files`.
 """
 
 from __future__ import annotations
 
-import math
-import numbers
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from .params import BIAS_BOUNDS, INPUT_NEURONS, N_NEURONS, TAU_BOUNDS, WEIGHT_BOUNDS
+from .genome_checks import (
+    GenomeFileError,
+    _as_float_array,
+    _check_fitness,
+    _check_genome_values,
+    _check_meta,
+    _describe,
+    _join,
+    _shape_text,
+)
+from .genome_json import (
+    _GENOME_KEYS,
+    _POPULATION_KEYS,
+    GENOME_FORMAT,
+    POPULATION_FORMAT,
+    genome_fields,
+    population_members,
+    population_meta,
+)
+from .params import N_NEURONS
 
-__all__ = [
-    "GENOME_FORMAT",
-    "POPULATION_FORMAT",
-    "Genome",
-    "GenomeFileError",
-    "Population",
-    "load_genome",  # noqa: F822 - from selfcause.genome_files, on first use (see __getattr__)
-    "load_population",  # noqa: F822 - from selfcause.genome_files, on first use (see __getattr__)
-    "parse_genome_text",  # noqa: F822 - from selfcause.genome_files, on first use (see __getattr__)
-    "parse_population_text",  # noqa: F822 - from selfcause.genome_files, on first use (see __getattr__)
-    "save_genome",  # noqa: F822 - from selfcause.genome_files, on first use (see __getattr__)
-    "save_population",  # noqa: F822 - from selfcause.genome_files, on first use (see __getattr__)
-]
-
-GENOME_FORMAT = "selfcause.genome/1"
-"""The ``format`` tag of a genome file."""
-POPULATION_FORMAT = "selfcause.population/1"
-"""The ``format`` tag of a population file."""
-
-_GENOME_KEYS = frozenset({"format", "tau", "bias", "weights", "name"})
-_POPULATION_KEYS = frozenset({"format", "genomes"})
-_MAX_SHOWN = 40
-
-
-class GenomeFileError(ValueError):
-    """A genome or population (file, upload or in-memory value) is not valid.
-
-    ``str(error)`` is one line: ``"<source>: <field>: <detail>"``, where the
-    source (the file name, or ``<upload>``) and the field (``genomes[3].tau[2]``)
-    are left out when not known. The parts are also kept as attributes.
-    """
-
-    def __init__(self, detail: str, field: str = "", source: str | None = None):
-        self.detail = detail
-        self.field = field
-        self.source = source
-        super().__init__(self._message())
-
-    def _message(self) -> str:
-        parts = [p for p in (self.source, self.field, self.detail) if p]
-        return " ".join(": ".join(parts).splitlines())
-
-    def _set_source(self, source: str) -> None:
-        # Set in place (rather than raising a new error) to keep the traceback
-        # that points at the check that failed.
-        self.source = source
-        self.args = (self._message(),)
-
-    def __reduce__(self):
-        return (type(self), (self.detail, self.field, self.source))
-
-
-# --- small helpers ----------------------------------------------------------------
-
-
-def _join(where: str, name: str) -> str:
-    """The field path of ``name`` inside ``where`` (``genomes[3]`` + ``tau``)."""
-    if not where:
-        return name
-    return where + name if name.startswith("[") else f"{where}.{name}"
-
-
-def _clip(text: str) -> str:
-    return text if len(text) <= _MAX_SHOWN else text[: _MAX_SHOWN - 3] + "..."
-
-
-def _describe(value: Any) -> str:
-    """A short JSON-flavoured description of a value, for messages."""
-    if value is None:
-        return "null"
-    if isinstance(value, (bool, np.bool_)):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return "string " + _clip(repr(value))
-    if isinstance(value, dict):
-        return "an object"
-    if isinstance(value, (list, tuple)):
-        return "an array"
-    if isinstance(value, numbers.Real):
-        return "number " + _clip(repr(_plain(value)))
-    return _clip(type(value).__name__)
-
-
-def _plain(value: Any) -> Any:
-    """Python scalars for numpy scalars, so messages read ``nan``, not ``np.float64(nan)``."""
-    return value.item() if isinstance(value, np.generic) else value
-
-
-def _is_number(value: Any) -> bool:
-    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
-
-
-def _shape_text(shape: tuple[int, ...]) -> str:
-    return "x".join(map(str, shape)) if shape else "a scalar"
-
-
-def _index_text(index: tuple[int, ...]) -> str:
-    return "".join(f"[{int(i)}]" for i in index)
-
-
-def _bounds_text(bounds: tuple[float, float]) -> str:
-    return f"[{bounds[0]!r}, {bounds[1]!r}]"
-
-
-
-
-def _check_meta(meta: Any, reserved: frozenset[str], where: str) -> dict:
-    """A copy of ``meta`` after checking it is a dict of extra, non-reserved keys."""
-    if meta is None:
-        return {}
-    if not isinstance(meta, dict):
-        raise GenomeFileError(f"expected a dict, got {_describe(meta)}", _join(where, "meta"))
-    for key in meta:
-        if not isinstance(key, str):
-            raise GenomeFileError(f"keys must be strings, got {_describe(key)}", _join(where, "meta"))
-        if key in reserved:
-            raise GenomeFileError(f"key {key!r} is reserved for the file format", _join(where, "meta"))
-    return dict(meta)
-
-
-# --- arrays -----------------------------------------------------------------------
-
-
-def _as_float_array(value: Any, where: str, shape: tuple[int, ...]) -> np.ndarray:
-    """A read-only, C-contiguous float64 copy of ``value``, checked for ``shape``."""
-    try:
-        raw = np.asarray(value)
-    except (TypeError, ValueError):
-        raise GenomeFileError(
-            f"expected an array of numbers with shape {_shape_text(shape)}, got ragged or non-numeric data",
-            where,
-        ) from None
-    if raw.dtype.kind not in "iuf":
-        raise GenomeFileError(f"expected an array of numbers, got an array of dtype {raw.dtype}", where)
-    if raw.shape != shape:
-        raise GenomeFileError(f"expected shape {_shape_text(shape)}, got {_shape_text(raw.shape)}", where)
-    array = np.array(raw, dtype=np.float64, order="C", copy=True)
-    array.flags.writeable = False
-    return array
-
-
-def _check_array_values(array: np.ndarray, where: str, bounds: tuple[float, float]) -> None:
-    lo, hi = bounds
-    bad = ~np.isfinite(array)
-    if bad.any():
-        index = tuple(np.argwhere(bad)[0])
-        raise GenomeFileError(f"not a finite number ({float(array[index])!r})", where + _index_text(index))
-    bad = (array < lo) | (array > hi)
-    if bad.any():
-        index = tuple(np.argwhere(bad)[0])
-        raise GenomeFileError(
-            f"{float(array[index])!r} is outside {_bounds_text(bounds)}",
-            where + _index_text(index),
-        )
-
-
-def _check_genome_values(tau: np.ndarray, bias: np.ndarray, weights: np.ndarray, where: str) -> None:
-    """Finite values within the bounds, and all-zero input rows."""
-    _check_array_values(tau, _join(where, "tau"), TAU_BOUNDS)
-    _check_array_values(bias, _join(where, "bias"), BIAS_BOUNDS)
-    name = _join(where, "weights")
-    bad = ~np.isfinite(weights)
-    if bad.any():
-        _check_array_values(weights, name, WEIGHT_BOUNDS)
-    for row in INPUT_NEURONS:
-        nonzero = np.flatnonzero(weights[row])
-        if nonzero.size:
-            col = int(nonzero[0])
-            raise GenomeFileError(
-                f"row {row} is an input neuron's incoming weights and must be all zero "
-                f"(column {col} is {float(weights[row, col])!r})",
-                f"{name}[{row}]",
-            )
-    _check_array_values(weights, name, WEIGHT_BOUNDS)
-
+__all__ = ["Genome", "Population"]
 
 
 # --- genome -----------------------------------------------------------------------
@@ -326,8 +163,6 @@ class Genome:
         ``selfcause.genome/1`` when present. ``where`` prefixes the field names
         in error messages (e.g. ``genomes[3]``).
         """
-        from .genome_files import genome_fields
-
         tau, bias, weights, name, meta = genome_fields(d, where)
         return cls._make(tau, bias, weights, name, meta, True, where)
 
@@ -337,38 +172,6 @@ def _unpickle_genome(tau, bias, weights, name, meta) -> Genome:
 
 
 # --- population -------------------------------------------------------------------
-
-
-def _check_fitness(meta: dict, size: int, where: str) -> None:
-    """``meta["fitness"]``, when present, becomes a list of ``size`` finite floats."""
-    if "fitness" not in meta:
-        return
-    name = _join(where, "fitness")
-    fitness = meta["fitness"]
-    if isinstance(fitness, np.ndarray):
-        fitness = fitness.tolist() if fitness.ndim == 1 else fitness
-    if not isinstance(fitness, (list, tuple)):
-        raise GenomeFileError(
-            f"expected a list of {size} numbers (one per genome), got {_describe(fitness)}",
-            name,
-        )
-    if len(fitness) != size:
-        raise GenomeFileError(
-            f"expected a list of {size} numbers (one per genome), got {len(fitness)} values",
-            name,
-        )
-    values = []
-    for i, item in enumerate(fitness):
-        if not _is_number(item):
-            raise GenomeFileError(f"expected a number, got {_describe(item)}", f"{name}[{i}]")
-        try:
-            value = float(item)
-        except OverflowError:
-            value = math.inf
-        if not math.isfinite(value):
-            raise GenomeFileError(f"not a finite number ({_plain(item)!r})", f"{name}[{i}]")
-        values.append(value)
-    meta["fitness"] = values
 
 
 @dataclass(frozen=True)
@@ -513,22 +316,8 @@ class Population:
         ``format`` may be absent but must be ``selfcause.population/1`` when
         present; members are read with :meth:`Genome.from_json_dict`.
         """
-        from .genome_files import population_fields
+        members = population_members(d, where)
+        name = _join(where, "genomes")
+        genomes = [Genome.from_json_dict(g, f"{name}[{i}]") for i, g in enumerate(members)]
+        return cls._make(genomes, population_meta(d, where), where)
 
-        genomes, meta = population_fields(d, where)
-        return cls._make(genomes, meta, where)
-
-
-# --- the files (selfcause.genome_files), named here too ----------------------------------
-
-_FILE_FUNCTIONS = frozenset({"load_genome", "load_population", "parse_genome_text", "parse_population_text",
-                             "save_genome", "save_population"})
-"""Read from selfcause.genome_files on first use (it imports this module)."""
-
-
-def __getattr__(name: str) -> Any:
-    if name in _FILE_FUNCTIONS:
-        from . import genome_files
-
-        return getattr(genome_files, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

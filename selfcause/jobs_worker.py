@@ -203,7 +203,7 @@ class Worker:
         entry: the second publish finds it and adds nothing.
         """
         job_id = record["id"]
-        from .genome import parse_population_text
+        from .genome_files import parse_population_text
         from .library import Library
         from .regular_file import JSON_LIMIT, read_regular_file
 

@@ -56,7 +56,7 @@ def _href(path: str, **query) -> str:
 
 
 def _solution(name: str):
-    from .genome import load_genome
+    from .genome_files import load_genome
     from .paths import shipped_data_dir
 
     return load_genome(shipped_data_dir() / f"{name}.json")

@@ -40,15 +40,9 @@ import threading
 from pathlib import Path
 from typing import Any
 
-from .genome import (
-    Genome,
-    GenomeFileError,
-    Population,
-    load_population,
-    parse_population_text,
-    save_genome,
-    save_population,
-)
+from .genome import Genome, Population
+from .genome_checks import GenomeFileError
+from .genome_files import load_population, parse_population_text, save_genome, save_population
 from .library_index import INDEX_FORMAT, StoreIndex, write_index
 from .paths import app_dir, home_dir, shipped_data_dir, source_checkout
 from .run_cache import cached_simulate, cached_trace, clear_run_cache, genome_digest

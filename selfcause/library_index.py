@@ -26,7 +26,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .atomic import write_text_atomic
-from .genome import GenomeFileError, load_population
+from .genome_checks import GenomeFileError
+from .genome_files import load_population
 
 try:  # POSIX advisory locks: the app and a job worker may add solutions at once.
     import fcntl

@@ -33,7 +33,8 @@ import numpy as np
 
 from .checkpoint_check import check_checkpoint
 from .ga import HISTORY_FIELDS, GAState, GenerationStats
-from .genome import Genome, Population, save_genome, save_population
+from .genome import Genome, Population
+from .genome_files import save_genome, save_population
 from .genome_files import write_atomic as _write_atomic
 from .regular_file import HISTORY_LIMIT, JSON_LIMIT, read_regular_file
 

@@ -198,7 +198,7 @@ class RunSpec:
         if self.population_size is not None:
             check_population_size(self.population_size, max_population)
         if population is None:
-            from .genome import load_population
+            from .genome_files import load_population
 
             try:
                 population = load_population(start)

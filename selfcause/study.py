@@ -180,7 +180,7 @@ def choose_runs(cell: CellSpec, source: CellRuns) -> list[tuple[str, StudyRun, f
     """(group, run, value) of the runs ``cell.choose`` picks among ``source``'s: the ``most`` with the
     highest value of its ``by`` field and the ``fewest`` with the lowest (ties: the lower seed first),
     each value measured on the run's best genome in the ancestral condition (none, λ 0)."""
-    from .genome import load_genome
+    from .genome_files import load_genome
     from .strategies import motor_profile
 
     rule = cell.choose
@@ -193,7 +193,7 @@ def choose_runs(cell: CellSpec, source: CellRuns) -> list[tuple[str, StudyRun, f
 
 
 def _chosen_cells(cell: CellSpec, source: CellRuns, runs_dir: str) -> list[CellRuns]:
-    from .genome import load_population
+    from .genome_files import load_population
 
     out = []
     for group, ancestor_run, _ in choose_runs(cell, source):

@@ -46,7 +46,7 @@ def write_study_outputs(design, cells, rows: list[dict], out_dir: str, runs_dir:
     """Every file above, from the censused rows (in cell and seed order) of a finished study."""
     import pandas as pd
 
-    from .genome import load_genome
+    from .genome_files import load_genome
 
     out = Path(out_dir)
     genomes = []
@@ -120,7 +120,8 @@ def write_figure(design, frame, census, out: Path) -> None:
 def write_study_exhibits(frame, genomes, out: Path) -> list[Path]:
     """exhibits/CELL-avoids.json for each cell's fittest avoider reaching ≥ 10 lights; its old own files
     (and only those: files named ``*-avoids.json`` that are study exhibits) are replaced."""
-    from .genome import Genome, Population, load_population, save_population
+    from .genome import Genome, Population
+    from .genome_files import load_population, save_population
 
     folder = out / EXHIBITS
     written = []

@@ -135,7 +135,7 @@ def write_sweep_file(out_dir: str, grid: Grid) -> None:
 
 def summary_row(out_dir: str, spec: SweepRun) -> dict:
     """The summary's row for one run, read from its folder and status file."""
-    from .genome import GenomeFileError
+    from .genome_checks import GenomeFileError
     from .run_folder import BEST_FILE, HISTORY_FILE, POPULATION_FILE
 
     folder = Path(run_dir(out_dir, spec.name))

@@ -162,7 +162,7 @@ def read_finished(folder: str | os.PathLike) -> tuple[dict, dict]:
     """The metadata of a finished run's population.json and best.json, both read back whole and
     checked as genome files are; OSError or GenomeFileError (naming the file) if either is missing
     or damaged."""
-    from .genome import parse_genome_text, parse_population_text
+    from .genome_files import parse_genome_text, parse_population_text
     from .regular_file import JSON_LIMIT, read_regular_file
     from .run_folder import BEST_FILE, POPULATION_FILE
 
@@ -181,7 +181,7 @@ def read_finished(folder: str | os.PathLike) -> tuple[dict, dict]:
 def finished_files(folder: str | os.PathLike) -> tuple[dict, dict] | None:
     """:func:`read_finished`, or None if the run has not finished or its result files are damaged
     (a resume then writes them again from the run's final checkpoint)."""
-    from .genome import GenomeFileError
+    from .genome_checks import GenomeFileError
 
     try:
         return read_finished(folder)

@@ -48,7 +48,8 @@ served_genome = partial(random_genome, name=None, centred=True)
 def store(tmp_path, monkeypatch):
     """A shipped folder of its own (ancestor, squared) and an empty user store, through $SELFCAUSE_DATA
     and $SELFCAUSE_HOME; the user library's folder. The page tests use it for every test."""
-    from selfcause.genome import Population, save_population
+    from selfcause.genome import Population
+    from selfcause.genome_files import save_population
 
     data = tmp_path / "populations"
     data.mkdir()
@@ -64,7 +65,7 @@ def store(tmp_path, monkeypatch):
 @pytest.fixture
 def genome_file(tmp_path):
     """Path of a saved random genome file."""
-    from selfcause.genome import save_genome
+    from selfcause.genome_files import save_genome
 
     path = tmp_path / "genome.json"
     save_genome(path, random_genome(7))
@@ -74,7 +75,8 @@ def genome_file(tmp_path):
 @pytest.fixture
 def population_file(tmp_path):
     """Path of a saved population of five random genomes."""
-    from selfcause.genome import Population, save_population
+    from selfcause.genome import Population
+    from selfcause.genome_files import save_population
 
     path = tmp_path / "population.json"
     save_population(path, Population(tuple(random_genome(s) for s in range(5)), {"condition": "test"}))

@@ -9,7 +9,8 @@ import time
 from pathlib import Path
 from typing import NamedTuple
 
-from selfcause.genome import Population, load_population, save_population
+from selfcause.genome import Population
+from selfcause.genome_files import load_population, save_population
 
 RUN_FILES = ("population.json", "history.csv", "best.json", "checkpoint.json")
 KINDS, LAM, T, G, SEEDS = ("none", "sigmoid"), "0.5", "4", 500, (1, 2)

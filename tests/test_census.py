@@ -20,7 +20,8 @@ from selfcause.census import (
 )
 from selfcause.census_exhibits import exhibits, write_exhibits
 from selfcause.evolve import EvolveConfig, evolve
-from selfcause.genome import Genome, load_genome, load_population
+from selfcause.genome import Genome
+from selfcause.genome_files import load_genome, load_population
 from selfcause.kernels import RECORD_COLUMNS
 from selfcause.library import Library
 from selfcause.sim import Condition, Trajectories, simulate

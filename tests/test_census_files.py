@@ -13,7 +13,7 @@ import pytest
 
 from selfcause.census import CensusError, read_census
 from selfcause.census_exhibits import census_solution, write_exhibits
-from selfcause.genome import load_genome
+from selfcause.genome_files import load_genome
 from selfcause.library import Library
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 
 from selfcause.analysis import orbit_types
-from selfcause.genome import load_genome, load_population
+from selfcause.genome_files import load_genome, load_population
 from selfcause.sim import Condition, Replay, simulate
 
 ROOT = Path(__file__).resolve().parent.parent

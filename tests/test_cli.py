@@ -14,7 +14,7 @@ from reference import clock_lights as reference_clock_lights
 from reference import reference_trajectory
 
 from selfcause.cli import main
-from selfcause.genome import load_population
+from selfcause.genome_files import load_population
 from selfcause.sim import evaluate
 
 COLUMNS = ["t", "x", "y", "alpha", "env_left", "env_right", "psi_left", "psi_right", "input_left",

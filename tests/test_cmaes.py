@@ -18,7 +18,7 @@ from selfcause import cli
 from selfcause.cmaes import CMAState, cma_state_from_population, random_cma_state, step
 from selfcause.evolve import EvolveConfig, RunFolderError, evolve, read_checkpoint
 from selfcause.ga import genes, random_state
-from selfcause.genome import load_genome, load_population, save_population
+from selfcause.genome_files import load_genome, load_population, save_population
 from selfcause.runspec import RunSpec, RunSpecError
 from selfcause.sim import Condition, evaluate
 

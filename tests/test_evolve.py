@@ -26,7 +26,8 @@ from selfcause.evolve import (
     reproduce,
 )
 from selfcause.ga import HISTORY_FIELDS, StopEvolution, random_state
-from selfcause.genome import Population, load_genome, load_population, save_population
+from selfcause.genome import Population
+from selfcause.genome_files import load_genome, load_population, save_population
 
 SMALL = dict(interference="none", lam=0.0, duration=2.0, generations=30, seed=4, population_size=10)
 

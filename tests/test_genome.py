@@ -12,12 +12,9 @@ import sys
 import numpy as np
 import pytest
 
-from selfcause.genome import (
-    GENOME_FORMAT,
-    POPULATION_FORMAT,
-    Genome,
-    GenomeFileError,
-    Population,
+from selfcause.genome import Genome, Population
+from selfcause.genome_checks import GenomeFileError
+from selfcause.genome_files import (
     load_genome,
     load_population,
     parse_genome_text,
@@ -25,6 +22,7 @@ from selfcause.genome import (
     save_genome,
     save_population,
 )
+from selfcause.genome_json import GENOME_FORMAT, POPULATION_FORMAT
 from selfcause.params import (
     BIAS_BOUNDS,
     INPUT_NEURONS,

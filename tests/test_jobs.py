@@ -24,7 +24,8 @@ from jobs_helpers import (
     worker_logs,
 )
 
-from selfcause.genome import Population, save_population
+from selfcause.genome import Population
+from selfcause.genome_files import save_population
 from selfcause.jobs import JobError, JobSpec, JobStore
 from selfcause.library import Library
 
@@ -278,7 +279,7 @@ def test_a_done_job_continued_for_more_generations_equals_the_longer_run(home, t
     assert longer.members == 12
     assert longer.kind == "population"
     assert "100 generations" in longer.name
-    from selfcause.genome import load_population
+    from selfcause.genome_files import load_population
 
     stored, final = library.population(after), load_population(run / "population.json")
     assert all((a == b).all() for a, b in zip(stored.arrays(), final.arrays(), strict=True))

@@ -18,7 +18,7 @@ POP = ROOT / "data" / "populations"
 
 
 def reached(name, condition) -> int:
-    from selfcause.genome import load_genome
+    from selfcause.genome_files import load_genome
 
     run = simulate(load_genome(POP / f"{name}.json"), "clock", condition)
     return int(np.sum(run.final_distance < 0.5))

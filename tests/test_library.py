@@ -14,10 +14,9 @@ from conftest import random_genome as shared_random_genome
 
 from selfcause import library as library_module
 from selfcause import memo, run_cache
-from selfcause.genome import (
-    Genome,
-    GenomeFileError,
-    Population,
+from selfcause.genome import Genome, Population
+from selfcause.genome_checks import GenomeFileError
+from selfcause.genome_files import (
     load_genome,
     parse_genome_text,
     parse_population_text,
@@ -398,7 +397,8 @@ def test_a_study_exhibit_is_listed_first_for_teaching(tmp_path):
     """A study's avoider that reaches 10 or more lights (data/studies/NAME/exhibits) comes before all."""
     import shutil
 
-    from selfcause.genome import Population, load_population, save_population
+    from selfcause.genome import Population
+    from selfcause.genome_files import load_population, save_population
     from selfcause.library import Library
 
     root = tmp_path / "data"

@@ -15,7 +15,7 @@ from pages import _analysis_state as las  # noqa: E402
 from pages import _explore_state as es  # noqa: E402
 from pages import beyond, explore, lesions  # noqa: E402
 from selfcause import figures  # noqa: E402
-from selfcause.genome import load_genome  # noqa: E402
+from selfcause.genome_files import load_genome  # noqa: E402
 
 
 @pytest.fixture(autouse=True)

@@ -189,7 +189,7 @@ def test_an_evolution_with_a_custom_psi_records_it_in_every_file(tmp_path):
     import json
 
     from selfcause.evolve import EvolveConfig, evolve, read_checkpoint
-    from selfcause.genome import load_genome, load_population
+    from selfcause.genome_files import load_genome, load_population
 
     psi = "abs(m)**2"
     config = EvolveConfig("custom", 0.5, 1.0, 3, 5, 4, psi=psi)

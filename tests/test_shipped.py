@@ -25,7 +25,7 @@ from selfcause.evolve import (
     DESCENDANT_SEEDS,
     N_REPLICATES,
 )
-from selfcause.genome import load_population
+from selfcause.genome_files import load_population
 from selfcause.sim import Condition, evaluate, simulate
 
 DATA = Path(__file__).resolve().parent.parent / "data" / "populations"

@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from selfcause.genome import Population, load_genome, load_population, save_population
+from selfcause.genome import Population
+from selfcause.genome_files import load_genome, load_population, save_population
 from selfcause.sim import Condition, simulate
 from selfcause.study_design import StudyError, key_lines, load_design
 

@@ -29,7 +29,7 @@ def cmd_evaluate(args) -> None:
     import json
     import math
 
-    from ..genome import load_population
+    from ..genome_files import load_population
     from ..sim import Condition, evaluate
 
     condition = Condition(interference=args.interference, lam=args.lam, duration=args.duration, psi=args.psi)

@@ -104,7 +104,7 @@ def _expected(args) -> dict:
         expect["psi"] = Condition(args.interference or "custom", expect.get("lam", 0.0),
                                   expect.get("duration", 10.0), psi=args.psi).psi
     if args.start is not None:
-        from ..genome import load_population
+        from ..genome_files import load_population
         from ..run_folder import population_digest
 
         expect["from"] = Path(args.start).name

@@ -90,7 +90,7 @@ def cmd_jobs(args) -> None:
             if size is None:
                 size = default_population_size()
                 if args.start:
-                    from ..genome import load_population
+                    from ..genome_files import load_population
 
                     size = len(load_population(args.start))
             spec = JobSpec(args.interference, args.lam, args.duration, args.generations, args.seed,

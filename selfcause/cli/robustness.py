@@ -41,7 +41,7 @@ def register(sub) -> None:
 
 
 def _own_condition(path: str) -> dict:
-    from ..genome import load_population
+    from ..genome_files import load_population
 
     return dict(load_population(path).meta.get("condition") or {})
 
@@ -50,7 +50,7 @@ def cmd_robustness(args) -> None:
     import json
 
     from ..analysis import robustness
-    from ..genome import load_genome
+    from ..genome_files import load_genome
     from ..sim import Condition
 
     ext = Path(args.out).suffix.lower()

@@ -83,7 +83,7 @@ def _check_memory(n_lights: int, duration: float, columns: int = 27) -> None:
 
 
 def cmd_simulate(args) -> None:
-    from ..genome import load_genome
+    from ..genome_files import load_genome
     from ..sim import Condition, Probe, Replay, simulate
 
     ext = Path(args.out).suffix.lower()
