@@ -115,7 +115,7 @@ def _robot() -> Step:
 
 
 def _ancestor() -> Step:
-    from .figures import arena_figure
+    from .figures_arena import arena_figure
     from .strategies import orbit_counts
 
     run = _run("ancestor", "none", 0.0, 50.0)
@@ -136,7 +136,7 @@ def _ancestor() -> Step:
 
 
 def _what_would_you_do() -> Step:
-    from .figures import arena_figure
+    from .figures_arena import arena_figure
 
     run = _run("ancestor", "squared", 0.5, 20.0)
     return Step(3, "dilemma", "What would you do about self-caused stimulation?",

@@ -18,7 +18,8 @@ import numpy as np
 
 from . import sim
 from .conditions import Condition
-from .figures import arena_figure, timeseries_figure
+from .figures_arena import arena_figure
+from .figures_series import timeseries_figure
 from .genome import Genome
 
 __all__ = ["Run", "simulate", "trace"]
