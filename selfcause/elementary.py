@@ -191,34 +191,25 @@ def power_ieee(x, e):
     return math.nan  # a negative base (or NaN) with a fractional exponent
 
 
-@njit(cache=True, error_model="numpy")
-def _exp(x, out):
-    for i in range(x.size):
-        out[i] = exp_ieee(x[i])
+_FUNCTIONS = {"exp": 0, "log": 1, "tanh": 2, "sin": 3, "cos": 4}
+"""What :func:`apply` computes, each by the number the one loop (:func:`_apply`) takes for it."""
 
 
 @njit(cache=True, error_model="numpy")
-def _log(x, out):
+def _apply(function, x, out):
+    """out[i] = f(x[i]) for the f numbered ``function`` in _FUNCTIONS: one loop for all five (a branch
+    per element, the same for every element, so well predicted; each result is its function's bits)."""
     for i in range(x.size):
-        out[i] = log_ieee(x[i])
-
-
-@njit(cache=True, error_model="numpy")
-def _tanh(x, out):
-    for i in range(x.size):
-        out[i] = tanh_ieee(x[i])
-
-
-@njit(cache=True, error_model="numpy")
-def _sin(x, out):
-    for i in range(x.size):
-        out[i] = vsincos(x[i])[0]
-
-
-@njit(cache=True, error_model="numpy")
-def _cos(x, out):
-    for i in range(x.size):
-        out[i] = vsincos(x[i])[1]
+        if function == 0:
+            out[i] = exp_ieee(x[i])
+        elif function == 1:
+            out[i] = log_ieee(x[i])
+        elif function == 2:
+            out[i] = tanh_ieee(x[i])
+        elif function == 3:
+            out[i] = vsincos(x[i])[0]
+        else:
+            out[i] = vsincos(x[i])[1]
 
 
 @njit(cache=True, error_model="numpy")
@@ -227,14 +218,11 @@ def _power(x, e, out):
         out[i] = power_ieee(x[i], e)
 
 
-_LOOPS = {"exp": _exp, "log": _log, "tanh": _tanh, "sin": _sin, "cos": _cos}
-
-
 def apply(name: str, x) -> np.ndarray:
     """name(x) elementwise (name: exp, log, tanh, sin, cos), a new float64 array of x's shape."""
     x = np.ascontiguousarray(x, dtype=np.float64)
     out = np.empty_like(x)
-    _LOOPS[name](x.reshape(-1), out.reshape(-1))
+    _apply(_FUNCTIONS[name], x.reshape(-1), out.reshape(-1))
     return out
 
 
@@ -253,7 +241,7 @@ def exp(x) -> np.ndarray:
 
 def warm_up() -> None:
     """Compile (or load from Numba's cache) every loop here."""
-    for name in _LOOPS:
+    for name in _FUNCTIONS:
         apply(name, np.zeros(2))
     power(np.ones(2), 2.0)
     power(np.ones(2), 0.5)
