@@ -6,7 +6,7 @@ from dash import html
 
 from selfcause import figures
 from selfcause.analysis import orbit_types
-from selfcause.run_cache import derived
+from selfcause.memo import derived
 
 from ._analysis_common import orbit_chips
 

@@ -13,11 +13,10 @@ import pytest
 from conftest import random_genome as shared_random_genome
 
 from selfcause import library as library_module
-from selfcause import run_cache
-from selfcause.genome import (
-    Genome,
-    GenomeFileError,
-    Population,
+from selfcause import memo, run_cache
+from selfcause.genome import Genome, Population
+from selfcause.genome_checks import GenomeFileError
+from selfcause.genome_files import (
     load_genome,
     parse_genome_text,
     parse_population_text,
@@ -364,8 +363,8 @@ def test_what_is_derived_from_a_run_is_remembered_with_it_and_goes_with_it(lib):
     genome = lib.genome("squared")
     run = cached_simulate(genome, "clock", Condition("squared", 0.5, 3.0))
     calls = []
-    assert run_cache.derived(run, "k", lambda: calls.append(1) or 7) == 7
-    assert run_cache.derived(run, "k", lambda: calls.append(1) or 8) == 7
+    assert memo.derived(run, "k", lambda: calls.append(1) or 7) == 7
+    assert memo.derived(run, "k", lambda: calls.append(1) or 8) == 7
     assert calls == [1]
     # figures of the same run share their lines, and they cannot be changed in place
     first = figures.arena_figure(run, focus=0, t=1.0, as_dict=True)
@@ -377,7 +376,7 @@ def test_what_is_derived_from_a_run_is_remembered_with_it_and_goes_with_it(lib):
     # another run (λ changed) has lines of its own, equal to the lines drawn without any memory
     other = cached_simulate(genome, "clock", Condition("squared", 0.25, 3.0))
     fresh = figures.arena_figure(other, as_dict=True)
-    run_cache._DERIVED.pop(id(other))
+    memo._DERIVED.pop(id(other))
     remade = figures.arena_figure(other, as_dict=True)
     np.testing.assert_array_equal(fresh["data"][5]["y"], remade["data"][5]["y"])
     assert fresh["layout"]["images"] == remade["layout"]["images"]
@@ -386,7 +385,7 @@ def test_what_is_derived_from_a_run_is_remembered_with_it_and_goes_with_it(lib):
     library_module.clear_run_cache()
     del run, first, again
     gc.collect()
-    assert key not in run_cache._DERIVED
+    assert key not in memo._DERIVED
 
 
 def test_library_and_figures_never_import_dash():
@@ -398,7 +397,8 @@ def test_a_study_exhibit_is_listed_first_for_teaching(tmp_path):
     """A study's avoider that reaches 10 or more lights (data/studies/NAME/exhibits) comes before all."""
     import shutil
 
-    from selfcause.genome import Population, load_population, save_population
+    from selfcause.genome import Population
+    from selfcause.genome_files import load_population, save_population
     from selfcause.library import Library
 
     root = tmp_path / "data"
