@@ -6,7 +6,7 @@ Pure Python (the page's callbacks turn the lines into one message each).
 from __future__ import annotations
 
 from selfcause.conditions import MAX_DURATION
-from selfcause.jobs import MAX_GENERATIONS, MAX_POPULATION
+from selfcause.runspec import MAX_GENERATIONS, MAX_POPULATION
 
 from ._protocol import number, whole
 

@@ -23,9 +23,11 @@ from dash import Input, Output, State, callback, dcc, html, no_update
 
 from selfcause import figures
 from selfcause.figures_analysis import fitness_figure
-from selfcause.jobs import JobSpec, JobStore, default_home
+from selfcause.jobs import JobStore
+from selfcause.jobs_records import JobSpec
 from selfcause.library import default_library
 from selfcause.params import INTERFERENCE_KINDS
+from selfcause.paths import home_dir as default_home
 
 from ._common import (
     ServerBusy,

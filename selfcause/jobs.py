@@ -13,85 +13,30 @@ next worker resumes it from its last GA checkpoint; the GA's resume is exact,
 so it ends as if it had never been interrupted.
 
 Claiming a job is one SQLite transaction (``Cache.transact``), so several
-workers can share the queue and a job runs once. The worker
-(:class:`selfcause.jobs_worker.Worker`, :func:`selfcause.jobs_worker.serve`) is importable from
-here too.
+workers can share the queue and a job runs once. A job's record and its spec
+(:class:`selfcause.jobs_records.JobSpec`) are :mod:`selfcause.jobs_records`'; whether a worker
+lives, :mod:`selfcause.queue_liveness`'; the worker itself (:class:`selfcause.jobs_worker.Worker`,
+:func:`selfcause.jobs_worker.serve`) uses this store.
 """
 
 from __future__ import annotations
 
-import json
 import os
 import re
 import shutil
-import socket
 import sqlite3
 import time
-from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
 
 from .folder_lock import holder_of
-from .paths import home_dir as default_home
+from .jobs_records import JobSpec, new_record
+from .paths import home_dir
+from .queue_curve import Curve
 from .queue_errors import JobError, check_writable, guard_store, store_error
-from .runspec import DEFAULT_POPULATION_SIZE, MAX_GENERATIONS, MAX_POPULATION, RunSpec, RunSpecError
+from .queue_liveness import worker_alive
+from .runspec import MAX_GENERATIONS
 
-STATES = ("queued", "running", "done", "failed", "cancelled")
-FINISHED = ("done", "failed", "cancelled")
-
-STALE_AFTER = 120.0
-"""A worker on another host that has not written for this long is presumed dead (same host: pid check)."""
-# MAX_GENERATIONS and MAX_POPULATION, the queue's limits, are selfcause.runspec's (selfcause.cli_evolve
-# imports MAX_POPULATION from here); default_home is selfcause.paths.home_dir (pages/evolve.py
-# imports it from here).
-CURVE_POINTS = 2000
-"""The most progress rows the thinned curve (what the Evolve page draws) keeps, whatever the run's length."""
 _JOB_FOLDER = re.compile(r"^job-(\d+)$")
-
-
-_REQUIRED = ("interference", "lam", "duration", "generations", "seed")
-_JOB_LABELS = {"start": "start population", "condition": ""}
-"""How a job's message names a RunSpecError's field (the field's own name when not listed)."""
-
-
-@dataclass(frozen=True)
-class JobSpec(RunSpec):
-    """One GA run as the queue keeps it (what `selfcause evolve` takes), checked before it is queued.
-
-    A :class:`selfcause.runspec.RunSpec` whose population size is given (default
-    :data:`DEFAULT_POPULATION_SIZE`; a start population must hold that many), whose mutation None
-    means the GA's default, and whose start is 'random' or the path of a population file (copied
-    into the job at submission). Its record in the store is ``dataclasses.asdict`` of it.
-    """
-
-    population_size: int = DEFAULT_POPULATION_SIZE
-    mutation: float | None = None
-    start: str = "random"
-    """'random', or the path of a population file (copied into the job at submission)."""
-
-    def start_file(self) -> str | None:
-        return None if self.start == "random" else self.start
-
-    def check(self) -> JobSpec:
-        """This spec, if :meth:`RunSpec.checked` passes it within the queue's limits; else a
-        JobError whose message starts with the field's name (as the job's record names it)."""
-        try:
-            self.checked(max_generations=MAX_GENERATIONS, max_population=MAX_POPULATION)
-        except RunSpecError as exc:
-            label = _JOB_LABELS.get(exc.field, exc.field)
-            raise JobError(f"{label}: {exc.detail}" if label else exc.detail) from None
-        return self
-
-    @classmethod
-    def from_dict(cls, d: dict) -> JobSpec:
-        missing = [name for name in _REQUIRED if name not in d]
-        if missing:
-            raise JobError(f"job: missing field {missing[0]!r}")
-        known = {k: d[k] for k in cls.__dataclass_fields__ if k in d}
-        try:
-            return cls(**known)
-        except TypeError as exc:
-            raise JobError(f"job: {exc}") from None
 
 
 @guard_store
@@ -105,9 +50,9 @@ class JobStore:
     def __init__(self, home: str | os.PathLike | None = None):
         import diskcache
 
-        from .queue_disk import JSONOnlyDisk, holds_pickles, migrate_pickled_store
+        from .queue_disk import JSONOnlyDisk, migrate_once
 
-        self.root = Path(home) if home is not None else default_home()
+        self.root = Path(home) if home is not None else home_dir()
         self.root = self.root / "jobs"
         self.runs = self.root / "runs"
         self.queue = queue = self.root / "queue"
@@ -118,9 +63,8 @@ class JobStore:
         try:
             self.runs.mkdir(parents=True, exist_ok=True)
             check_writable(queue)  # before SQLite maps a read-only file (SIGBUS, not an error)
-            if holds_pickles(queue):  # a queue an earlier selfcause wrote: rewrite it as JSON, once
-                with _exclusive(self.root / "queue.migrate.lock"):
-                    migrate_pickled_store(queue, open_cache)
+            # a queue an earlier selfcause wrote (pickled): rewrite it as JSON, once
+            migrate_once(queue, self.root / "queue.migrate.lock", open_cache)
             self.cache = open_cache(queue)
         except (sqlite3.Error, OSError, diskcache.Timeout) as exc:
             raise store_error(queue, exc) from None
@@ -175,11 +119,7 @@ class JobStore:
                 except FileExistsError:
                     number += 1
             self.cache.set("counter", number)
-            stored = asdict(spec)
-            if not spec.psi:  # job records of built-in conditions stay as they were
-                del stored["psi"]
-            if spec.optimizer == "microbial":  # and so do the records of GA jobs
-                del stored["optimizer"]
+            stored = spec.as_record()
             if spec.start != "random":
                 try:
                     shutil.copyfile(spec.start, run_dir / "start.json")
@@ -188,12 +128,7 @@ class JobStore:
                     raise
                 stored["start"] = str(run_dir / "start.json")
                 stored["start_name"] = start_name or Path(spec.start).name
-            record = {"id": job_id, "number": number, "state": "queued", "spec": stored,
-                      "submitted": time.time(), "started": None, "finished": None, "error": None,
-                      "worker": None, "heartbeat": None, "cancel": False, "generation": 0,
-                      "best": None, "result": None, "resumed": 0, "claims": 0, "chunks": 0,
-                      "uid": os.urandom(6).hex()}
-            self._put(record)
+            self._put(new_record(job_id, number, stored))
         return job_id
 
     def cancel(self, job_id: str) -> dict:
@@ -286,7 +221,7 @@ class JobStore:
             for record in self.list():
                 if record["state"] != "running":
                     continue
-                if _worker_alive(record["worker"], record["heartbeat"], now) \
+                if worker_alive(record["worker"], record["heartbeat"], now) \
                         or holder_of(self.run_dir(record["id"]) / "ga") is not None:
                     continue  # alive, or its run folder is still locked (a quiet worker elsewhere)
                 self._release(record)
@@ -350,116 +285,3 @@ class JobStore:
             record = self.get(job_id)
             if record["worker"] == worker and record["state"] == "running":
                 self._release(record)
-
-
-def _process_start(pid: int) -> str | None:
-    """The kernel's start time of a process, so a reused pid is not mistaken for a live worker."""
-    try:
-        with Path(f"/proc/{pid}/stat").open() as fh:
-            return fh.read().rsplit(")", 1)[1].split()[19]
-    except (OSError, IndexError):
-        return None
-
-
-def worker_identity() -> dict:
-    pid = os.getpid()
-    return {"pid": pid, "host": socket.gethostname(), "started": _process_start(pid),
-            "token": os.urandom(6).hex()}
-
-
-def _worker_alive(worker: dict | None, heartbeat: float | None, now: float) -> bool:
-    """On this host, whether the worker process still exists; elsewhere, whether it wrote lately."""
-    if not worker:
-        return False
-    if worker.get("host") != socket.gethostname():
-        return now - (heartbeat or 0) < STALE_AFTER
-    pid = int(worker["pid"])
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        pass
-    if _is_zombie(pid):
-        return False  # dead, only not yet reaped by its parent
-    return worker.get("started") is None or _process_start(pid) == worker["started"]
-
-
-def _is_zombie(pid: int) -> bool:
-    try:
-        with Path(f"/proc/{pid}/stat").open() as fh:
-            return fh.read().rsplit(")", 1)[1].split()[0] in ("Z", "X")
-    except (OSError, IndexError):
-        return False
-
-
-class _exclusive:
-    """An exclusive advisory lock on ``path`` (POSIX flock) for the duration of a with block."""
-
-    def __init__(self, path: Path):
-        self.path = path
-
-    def __enter__(self):
-        import fcntl
-
-        self.handle = Path(self.path).open("a+")  # closed in __exit__
-        fcntl.flock(self.handle, fcntl.LOCK_EX)
-        return self
-
-    def __exit__(self, *_exc):
-        import fcntl
-
-        fcntl.flock(self.handle, fcntl.LOCK_UN)
-        self.handle.close()
-
-
-class Curve:
-    """A progress curve thinned to at most :data:`CURVE_POINTS` rows, in O(1) per row on average.
-
-    It keeps every row whose generation is 1 modulo the stride; when that exceeds the limit the
-    stride doubles and every other kept row goes. The latest row is always shown too.
-    """
-
-    def __init__(self, rows=(), limit: int = CURVE_POINTS):
-        self.limit, self.stride, self.kept, self.last = limit, 1, [], None
-        for row in rows:
-            self.add(row)
-
-    def add(self, row: dict) -> None:
-        self.last = row
-        if (row["generation"] - 1) % self.stride == 0:
-            self.kept.append(row)
-            if len(self.kept) > self.limit:
-                self.stride *= 2
-                self.kept = [r for r in self.kept if (r["generation"] - 1) % self.stride == 0]
-
-    def rows(self) -> list[dict]:
-        if self.last is not None and (not self.kept or self.kept[-1] is not self.last):
-            return [*self.kept, self.last]
-        return list(self.kept)
-
-
-
-def describe(record: dict) -> dict[str, Any]:
-    """A flat, printable summary of a job record."""
-    spec = record["spec"]
-    return {"id": record["id"], "state": record["state"], "interference": spec["interference"],
-            "lam": spec["lam"], "duration": spec["duration"],
-            "generation": f"{record['generation']}/{spec['generations']}", "seed": spec["seed"],
-            "best": record["best"], "error": record["error"],
-            "solution": (record["result"] or {}).get("solution_id")}
-
-
-def dumps(record: dict) -> str:
-    return json.dumps(record, indent=1, default=str)
-
-
-_WORKER_NAMES = frozenset({"Worker", "serve", "HEARTBEAT_EVERY", "run_job_evolution"})
-
-
-def __getattr__(name: str) -> Any:
-    if name in _WORKER_NAMES:  # selfcause.jobs_worker imports this module, so it is read on first use
-        from . import jobs_worker
-
-        return getattr(jobs_worker, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

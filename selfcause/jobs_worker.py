@@ -6,7 +6,6 @@ Any number of workers (``selfcause worker``, or the one the app starts) share on
 an earlier worker was stopped or died; it batches the job's progress into the store (every
 :data:`HEARTBEAT_EVERY` seconds), stops at a fresh checkpoint when the job is cancelled or the
 worker is told to stop, and puts the best genome of a finished run into the solution library.
-:class:`Worker` and :func:`serve` are importable from :mod:`selfcause.jobs` too.
 """
 
 from __future__ import annotations
@@ -18,8 +17,11 @@ import threading
 import time
 from pathlib import Path
 
-from .jobs import Curve, JobError, JobSpec, JobStore, worker_identity
-from .queue_errors import StoreUnavailable
+from .jobs import JobStore
+from .jobs_records import JobSpec
+from .queue_curve import Curve
+from .queue_errors import JobError, StoreUnavailable
+from .queue_liveness import worker_identity
 
 __all__ = ["HEARTBEAT_EVERY", "Worker", "run_job_evolution", "serve"]
 
@@ -29,7 +31,7 @@ HEARTBEAT_EVERY = 0.5
 
 def run_job_evolution(spec: JobSpec, out_dir: str | os.PathLike, *, resume: bool = False, hook=None,
                       checkpoint_every: int | None = None):
-    """:func:`selfcause.evolve.evolve` for a job queue's spec (a :class:`selfcause.jobs.JobSpec`, or
+    """:func:`selfcause.evolve.evolve` for a job queue's spec (a :class:`selfcause.jobs_records.JobSpec`, or
     an object with its fields): start "random" or a population file, mutation None for the default."""
     from .evolve import CHECKPOINT_EVERY, EvolveConfig, evolve
 

@@ -21,6 +21,8 @@ from pathlib import Path
 import diskcache
 from diskcache.core import MODE_PICKLE, MODE_RAW, MODE_TEXT, UNKNOWN
 
+from .queue_curve import Curve
+
 
 class StoreValueError(ValueError):
     """A row of the store that is not JSON (one line, for the user)."""
@@ -118,8 +120,6 @@ def migrate_pickled_store(directory: Path, cache_factory) -> Path | None:
     except (pickle.UnpicklingError, EOFError, ValueError, TypeError, OSError) as exc:
         raise StoreValueError(f"{directory}: the job store holds a pickle that is not plain data ({exc}); "
                               f"refusing to decode it") from None
-    from .jobs import Curve
-
     progress = {key[1]: list(value) for key, value in rows
                 if isinstance(key, tuple) and len(key) == 2 and key[0] == "progress"}
     staging = directory.with_name(directory.name + ".migrating")
@@ -141,3 +141,32 @@ def migrate_pickled_store(directory: Path, cache_factory) -> Path | None:
     directory.replace(backup)
     staging.replace(directory)
     return backup
+
+
+def migrate_once(directory: Path, lock: Path, cache_factory) -> None:
+    """:func:`migrate_pickled_store` if the store holds pickles, under an exclusive lock on ``lock``
+    (so of several processes opening an old store at once, one rewrites it and the others find it
+    rewritten)."""
+    if holds_pickles(directory):
+        with _exclusive(lock):
+            migrate_pickled_store(directory, cache_factory)
+
+
+class _exclusive:
+    """An exclusive advisory lock on ``path`` (POSIX flock) for the duration of a with block."""
+
+    def __init__(self, path: Path):
+        self.path = path
+
+    def __enter__(self):
+        import fcntl
+
+        self.handle = Path(self.path).open("a+")  # closed in __exit__
+        fcntl.flock(self.handle, fcntl.LOCK_EX)
+        return self
+
+    def __exit__(self, *_exc):
+        import fcntl
+
+        fcntl.flock(self.handle, fcntl.LOCK_UN)
+        self.handle.close()

@@ -12,7 +12,7 @@ paper's microbial GA (:mod:`selfcause.ga`) or CMA-ES (:mod:`selfcause.cmaes`). :
 holds these and :meth:`RunSpec.checked` is their only check; what each front end adds is built on it:
 
 * ``selfcause.evolve.EvolveConfig`` (a RunSpec and the name of its output genomes);
-* ``selfcause.jobs.JobSpec`` (a RunSpec the job queue keeps: start "random" or a file, the
+* ``selfcause.jobs_records.JobSpec`` (a RunSpec the job queue keeps: start "random" or a file, the
   population size given, and the queue's limits :data:`MAX_GENERATIONS`, :data:`MAX_POPULATION`);
 * ``selfcause.sweep_run.SweepRun`` (a RunSpec that is one point of a sweep's grid);
 * ``selfcause.experiment.reproduce``, whose runs are EvolveConfigs.

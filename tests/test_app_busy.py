@@ -25,7 +25,8 @@ from pages import _common, beyond, evolve, explore, lesions, model  # noqa: E402
 from pages import library as library_page  # noqa: E402
 from selfcause import psi  # noqa: E402
 from selfcause.genome import Population  # noqa: E402
-from selfcause.jobs import JobSpec, JobStore  # noqa: E402
+from selfcause.jobs import JobStore  # noqa: E402
+from selfcause.jobs_records import JobSpec  # noqa: E402
 
 pytestmark = pytest.mark.usefixtures("store")
 

@@ -9,7 +9,8 @@ import pytest
 from jobs_helpers import RUN_FILES, SMALL, progress_of, state_of, uninterrupted, wait_for
 from running_app import running_app
 
-from selfcause.jobs import JobSpec, JobStore
+from selfcause.jobs import JobStore
+from selfcause.jobs_records import JobSpec
 
 pytestmark = pytest.mark.slow
 

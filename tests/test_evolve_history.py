@@ -82,7 +82,8 @@ def test_an_old_format_checkpoint_resumes_to_the_files_of_an_uninterrupted_run(t
 def test_a_job_worker_resumes_an_old_format_checkpoint(tmp_path):
     from jobs_helpers import start_worker, state_of
 
-    from selfcause.jobs import JobSpec, JobStore
+    from selfcause.jobs import JobStore
+    from selfcause.jobs_records import JobSpec
 
     home = tmp_path / "home"
     store = JobStore(home)

@@ -128,7 +128,7 @@ def test_a_done_job_links_to_explore_in_its_own_condition():
 
 
 def test_a_long_runs_curve_is_sent_thinned_and_not_at_all_when_nothing_changed(home):
-    from selfcause.jobs import CURVE_POINTS
+    from selfcause.queue_curve import CURVE_POINTS
 
     evolve.submit(1, *dict(FORM, generations=200_000).values())
     queue = JobStore(home)

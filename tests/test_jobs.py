@@ -25,8 +25,10 @@ from jobs_helpers import (
 )
 
 from selfcause.genome import Population, save_population
-from selfcause.jobs import JobError, JobSpec, JobStore
+from selfcause.jobs import JobStore
+from selfcause.jobs_records import JobSpec
 from selfcause.library import Library
+from selfcause.queue_errors import JobError
 
 pytestmark = pytest.mark.slow
 

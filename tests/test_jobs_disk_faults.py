@@ -32,7 +32,7 @@ from jobs_helpers import (
 )
 
 from selfcause.folder_lock import LOCK_FILE
-from selfcause.jobs import JobSpec
+from selfcause.jobs_records import JobSpec
 
 pytestmark = pytest.mark.slow
 

@@ -208,7 +208,9 @@ def test_an_evolution_with_a_custom_psi_records_it_in_every_file(tmp_path):
 
 
 def test_a_job_records_its_custom_psi(tmp_path):
-    from selfcause.jobs import JobError, JobSpec, JobStore
+    from selfcause.jobs import JobStore
+    from selfcause.jobs_records import JobSpec
+    from selfcause.queue_errors import JobError
 
     store = JobStore(tmp_path)
     try:

@@ -180,7 +180,7 @@ def int_at_least(minimum: int) -> Callable[[str], int]:
 
 
 def population_size(text: str) -> int:
-    from ..jobs import MAX_POPULATION
+    from ..runspec import MAX_POPULATION
 
     value = int_at_least(2)(text)
     if value > MAX_POPULATION:

@@ -81,7 +81,8 @@ def register(sub) -> None:
 
 
 def cmd_jobs(args) -> None:
-    from ..jobs import JobSpec, JobStore, describe, dumps
+    from ..jobs import JobStore
+    from ..jobs_records import JobSpec, describe, dumps
 
     store = JobStore(args.home)
     try:
@@ -186,7 +187,7 @@ def readable(record: dict, progress: list, run_dir) -> str:
 
 
 def cmd_worker(args) -> None:
-    from ..jobs import serve
+    from ..jobs_worker import serve
 
     if args.threads is not None and args.threads < 1:
         raise ValueError(f"--threads: must be >= 1, got {args.threads}")
