@@ -1,6 +1,7 @@
 """The census: which strategy each evolved solution uses, by fixed rules, over many runs.
 
-    >>> from selfcause.census import census_rows, write_census
+    >>> from selfcause.census import write_census
+    >>> from selfcause.census_runs import census_rows
     >>> rows = census_rows(["var/sweeps/s1/runs/sigmoid-lam0.5-T10-s1"], ancestors=["ancestor.json"])
     >>> rows[0]["labels"]                                     # e.g. "needs-interference-left"
 
@@ -49,10 +50,8 @@ __all__ = [
     "TWO_ORBIT_LIGHTS",
     "CensusError",
     "census_frame",
-    "census_rows",  # noqa: F822 (census_runs.py, through __getattr__)
     "condition_name",
     "condition_order",
-    "find_runs",  # noqa: F822 (census_runs.py, through __getattr__)
     "label_counts",
     "labels_for",
     "natural_key",
@@ -60,19 +59,6 @@ __all__ = [
     "write_census",
     "write_genomes",
 ]
-
-_IN_CENSUS_RUNS = ("census_rows", "find_runs", "run_label")
-"""Reading run folders into rows is census_runs.py's job; its names are importable from here too
-(on first use, so that reading a table does not load the simulation)."""
-
-
-def __getattr__(name: str):
-    if name in _IN_CENSUS_RUNS:
-        from . import census_runs
-
-        return getattr(census_runs, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
 
 AVOID_SHARE = 0.99
 """avoids-SIDE: |m| < 0.5 in at least this share of the side's samples."""

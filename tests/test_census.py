@@ -13,12 +13,12 @@ import pytest
 from selfcause.census import (
     CENSUS_COLUMNS,
     LABELS,
-    census_rows,
     label_counts,
     labels_for,
     read_census,
 )
 from selfcause.census_exhibits import exhibits, write_exhibits
+from selfcause.census_runs import census_rows
 from selfcause.evolve import EvolveConfig, evolve
 from selfcause.genome import Genome, load_genome, load_population
 from selfcause.kernels import RECORD_COLUMNS

@@ -78,8 +78,9 @@ def register(sub) -> None:
 
 
 def cmd_census(args) -> None:
-    from ..census import census_rows, find_runs, write_census, write_genomes
+    from ..census import write_census, write_genomes
     from ..census_exhibits import plan_exhibits, write_planned
+    from ..census_runs import census_rows, find_runs
     from ..paths import absolute, shipped_data_dir
 
     out = args.out
