@@ -20,6 +20,9 @@ Every finished run is censused (:mod:`selfcause.study_run`), and the study write
 design file's folder unless given): ``study.csv`` (the census rows plus ``cell``, ``optimizer``,
 ``hypotheses``, ``cell_key`` and ``group``), ``genomes.json`` (row i's best genome is member i), and
 the findings of :mod:`selfcause.study_findings` (``findings.csv``, ``findings.md``, the figure).
+
+This module runs a study; :mod:`selfcause.study_cells` turns its cells into runs (reusing what
+:mod:`selfcause.study_reuse` finds) and :mod:`selfcause.study_plan` says what would run.
 """
 
 from __future__ import annotations
@@ -33,43 +36,25 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from .study_design import CellSpec, StudyDesign, StudyError
-from .sweep_run import SweepRun, read_status, run_dir, run_one, write_status
+from .study_cells import (
+    CellRuns,
+    StudyRun,
+    cell_dir,
+    check_design,
+    dependents,
+    expand,
+    needs,
+    run_finished,
+    study_folders,
+)
+from .study_design import StudyDesign
+from .study_toml import StudyError
+from .sweep_run import read_status, run_one, write_status
 
 STUDY_FILE = "study.json"
 STUDY_FORMAT = "selfcause.study/1"
 ROW_KEYS = ("cell", "optimizer", "hypotheses", "cell_key", "group")
 """What study.csv adds before the census columns (group: most / fewest for a chosen ancestor's cell)."""
-
-
-@dataclass(frozen=True)
-class StudyRun:
-    """One run of a cell: its settings, where its folder is, and how it is made."""
-
-    cell: str
-    """The key of the cell it belongs to (a chosen ancestor's cell: CELL-RUN)."""
-    spec: SweepRun
-    folder: str
-    reused: bool = False
-    source: str | None = None
-    """For a run that extends another: the finished run folder it continues."""
-
-    @property
-    def name(self) -> str:
-        return self.spec.name
-
-
-@dataclass(frozen=True)
-class CellRuns:
-    """A cell as it runs: its design, its label, its group (for chosen ancestors) and its runs."""
-
-    spec: CellSpec
-    key: str
-    label: str
-    group: str
-    runs: tuple[StudyRun, ...]
-    ancestor: str | None
-    """The population file its runs started from (what their census rows name as their ancestor)."""
 
 
 @dataclass(frozen=True)
@@ -81,141 +66,6 @@ class StudyResult:
     failed: tuple[str, ...]
     """One line per run that failed (the study's outputs are not written while any run failed)."""
     seconds: float
-
-
-def default_runs_dir(design: StudyDesign) -> Path:
-    from .paths import home_dir
-
-    return home_dir() / "studies" / design.name
-
-
-def cell_dir(runs_dir: str | os.PathLike, key: str) -> str:
-    return str(Path(runs_dir) / "cells" / key)
-
-
-def _spec(cell: CellSpec, seed: int, start: str | None) -> SweepRun:
-    from .sweep_grid import file_sha256
-
-    extra = {"optimizer": cell.optimizer} if cell.optimizer != "microbial" else {}
-    return SweepRun(cell.interference, cell.lam, cell.duration_of(), cell.generations, seed,
-                    mutation=cell.mutation, start=start, psi=cell.psi,
-                    start_sha256=None if start is None else file_sha256(start), **extra)
-
-
-def run_record(spec: SweepRun) -> dict:
-    """The record a run of these settings writes into its checkpoint (what a reused run must equal)."""
-    from .evolve import _prepare
-
-    return _prepare(spec.config())[0]
-
-
-def _reused(spec: SweepRun, sweeps: list[Path]) -> str | None:
-    """A finished run folder with exactly these settings in one of the reuse sweeps, or None."""
-    from .run_folder import read_checkpoint
-
-    record = None
-    for sweep in sweeps:
-        folder = Path(run_dir(str(sweep), spec.name))
-        if not (folder / "best.json").is_file():
-            continue
-        try:
-            saved = read_checkpoint(folder)[0]
-        except (OSError, ValueError):
-            continue
-        record = record or run_record(spec)
-        if saved == record:
-            return str(folder)
-    return None
-
-
-def _check_specs(cell: CellSpec, specs: list[SweepRun]) -> None:
-    """Every run of a cell checked as ``selfcause evolve`` checks it, the start file read once."""
-    from .runspec import RunSpecError
-
-    population = None
-    for spec in specs:
-        try:
-            population = spec.checked(population=population).population
-        except RunSpecError as exc:
-            raise StudyError(f"cells.{cell.key}: {exc}") from None
-
-
-def check_design(design: StudyDesign) -> None:
-    """Every run of every cell with fixed settings checked before anything runs (StudyError)."""
-    for cell in design.cells:
-        if cell.extends is None and cell.from_cell is None:
-            _check_specs(cell, [_spec(cell, seed, cell.start) for seed in cell.seeds])
-
-
-def expand(design: StudyDesign, cell: CellSpec, runs_dir: str, done: dict[str, CellRuns],
-           sweeps: list[Path]) -> list[CellRuns]:
-    """The runs of a cell whose source has finished (``done``: the finished cells of fixed runs, by key).
-
-    A cell of fixed runs, or one extending another's, is one CellRuns; a cell started from chosen runs
-    is one CellRuns per chosen run (key CELL-RUN, its label's {ancestor} that run's population's name).
-    """
-    own = cell_dir(runs_dir, cell.key)
-    if cell.extends is not None:
-        source = done[cell.extends]
-        runs = tuple(StudyRun(cell.key, _extended(r.spec, cell.generations),
-                              run_dir(own, r.name), source=r.folder) for r in source.runs)
-        return [CellRuns(cell, cell.key, cell.label, source.group, runs, source.ancestor)]
-    if cell.from_cell is not None:
-        return _chosen_cells(cell, done[cell.from_cell], runs_dir)
-    runs = []
-    for seed in cell.seeds:
-        spec = _spec(cell, seed, cell.start)
-        reused = _reused(spec, sweeps)
-        runs.append(StudyRun(cell.key, spec, reused or run_dir(own, spec.name), reused=reused is not None))
-    return [CellRuns(cell, cell.key, cell.label, "", tuple(runs), cell.start)]
-
-
-def _extended(spec: SweepRun, generations: int) -> SweepRun:
-    from dataclasses import replace
-
-    return replace(spec, generations=generations)
-
-
-def choose_runs(cell: CellSpec, source: CellRuns) -> list[tuple[str, StudyRun, float]]:
-    """(group, run, value) of the runs ``cell.choose`` picks among ``source``'s: the ``most`` with the
-    highest value of its ``by`` field and the ``fewest`` with the lowest (ties: the lower seed first),
-    each value measured on the run's best genome in the ancestral condition (none, λ 0)."""
-    from .genome import load_genome
-    from .strategies import motor_profile
-
-    rule = cell.choose
-    values = [(getattr(motor_profile(load_genome(Path(r.folder) / "best.json")), rule.by), r.spec.seed, r)
-              for r in source.runs]
-    highest = sorted(values, key=lambda v: (-v[0], v[1]))[:rule.most]
-    taken = {id(v[2]) for v in highest}
-    lowest = [v for v in sorted(values, key=lambda v: (v[0], v[1])) if id(v[2]) not in taken][:rule.fewest]
-    return [("most", r, value) for value, _, r in highest] + [("fewest", r, value) for value, _, r in lowest]
-
-
-def _chosen_cells(cell: CellSpec, source: CellRuns, runs_dir: str) -> list[CellRuns]:
-    from .genome import load_population
-
-    out = []
-    for group, ancestor_run, _ in choose_runs(cell, source):
-        start = str(Path(ancestor_run.folder) / "population.json")
-        name = str(load_population(start).meta.get("name") or ancestor_run.name)
-        key = f"{cell.key}-{ancestor_run.name}"
-        specs = [_spec(cell, seed, start) for seed in cell.seeds]
-        _check_specs(cell, specs)
-        own = cell_dir(runs_dir, key)
-        runs = tuple(StudyRun(key, s, run_dir(own, s.name)) for s in specs)
-        out.append(CellRuns(cell, key, cell.label.replace("{ancestor}", name), group, runs, start))
-    return out
-
-
-def run_finished(run: StudyRun) -> bool:
-    from .study_run import generations_done
-
-    return generations_done(run.folder) >= run.spec.generations
-
-
-def _needs(cell: CellSpec) -> str | None:
-    return cell.extends or cell.from_cell
 
 
 def write_study_file(runs_dir: str, design: StudyDesign) -> None:
@@ -236,12 +86,6 @@ def write_study_file(runs_dir: str, design: StudyDesign) -> None:
               "design": str(design.path)}
     Path(runs_dir).mkdir(parents=True, exist_ok=True)
     write_bytes_atomic(path, (json.dumps(record, indent=1) + "\n").encode("utf-8"))
-
-
-def dependents(design: StudyDesign, key: str) -> int:
-    """How many cells wait, directly or through others, for cell ``key``: its runs go first."""
-    direct = [c.key for c in design.cells if _needs(c) == key]
-    return len(direct) + sum(dependents(design, d) for d in direct)
 
 
 def _submit(client, run: StudyRun, threads: int, stop: str, token: str, priority: int = 0):
@@ -276,16 +120,14 @@ def run_study(design: StudyDesign, out_dir: str | os.PathLike | None = None,
     """
     from distributed import Event, as_completed
 
-    from .paths import absolute, home_dir
+    from .paths import absolute
     from .sweep import open_client
 
     started = time.perf_counter()
     say = on_event or (lambda line: None)
     check_design(design)
     out_dir = str(absolute(os.fsdecode(out_dir))) if out_dir is not None else str(design.path.parent)
-    runs_dir = str(absolute(os.fsdecode(runs_dir))) if runs_dir is not None else str(default_runs_dir(design))
-    sweeps_root = Path(reuse_dir) if reuse_dir is not None else home_dir() / "sweeps"
-    sweeps = [sweeps_root / name for name in design.reuse]
+    runs_dir, sweeps = study_folders(design, runs_dir, reuse_dir)
     if not Path(out_dir).is_dir():
         raise StudyError(f"--out: {out_dir} is not a folder")
     write_study_file(runs_dir, design)
@@ -306,7 +148,7 @@ def run_study(design: StudyDesign, out_dir: str | os.PathLike | None = None,
             new = []
             while True:
                 ready = [c for c in design.cells if c.key not in expanded
-                         and (_needs(c) is None or _needs(c) in sources)]
+                         and (needs(c) is None or needs(c) in sources)]
                 if not ready:
                     return new
                 for cell in ready:
@@ -364,51 +206,6 @@ def run_study(design: StudyDesign, out_dir: str | os.PathLike | None = None,
     return StudyResult(out_dir, runs_dir, tuple(rows), cells, (), time.perf_counter() - started)
 
 
-def study_plan(design: StudyDesign, runs_dir=None, reuse_dir=None) -> list[str]:
-    """One line per cell: its runs, how many are reused, done and to run, or what it waits for."""
-    from .paths import absolute, home_dir
-
-    check_design(design)
-    runs_dir = str(absolute(os.fsdecode(runs_dir))) if runs_dir is not None else str(default_runs_dir(design))
-    sweeps_root = Path(reuse_dir) if reuse_dir is not None else home_dir() / "sweeps"
-    sweeps = [sweeps_root / name for name in design.reuse]
-    sources: dict[str, CellRuns] = {}
-    lines, total = [], [0, 0, 0]
-    for cell in _in_dependency_order(design):
-        need = _needs(cell)
-        if need is not None and need not in sources:
-            lines.append(f"cell {cell.key} ({cell.label}): waits for {need}")
-            continue
-        parts = expand(design, cell, runs_dir, sources, sweeps)
-        for part in parts:
-            runs = len(part.runs)
-            reused = sum(r.reused for r in part.runs)
-            done = sum(run_finished(r) for r in part.runs) - reused
-            lines.append(f"cell {part.key} ({part.label}): {runs} runs, {reused} reused, {done} done, "
-                         f"{runs - reused - done} to run")
-            total = [total[0] + reused, total[1] + done, total[2] + runs - reused - done]
-        if cell.from_cell is None and all(run_finished(r) for p in parts for r in p.runs):
-            sources[cell.key] = parts[0]
-    lines.append(f"in all: {total[0]} reused, {total[1]} done, {total[2]} to run (more wait for other cells)")
-    return lines
-
-
-def _in_dependency_order(design: StudyDesign) -> list[CellSpec]:
-    order, seen = [], set()
-
-    def visit(cell):
-        if cell.key in seen:
-            return
-        if _needs(cell):
-            visit(design.cell(_needs(cell)))
-        seen.add(cell.key)
-        order.append(cell)
-
-    for cell in design.cells:
-        visit(cell)
-    return order
-
-
 def census_cells(client, cells: tuple[CellRuns, ...], runs_dir: str, threads: int, say) -> list[dict]:
     """The census row of every run (from its cache, or measured on a worker), in cell and seed order."""
     from .study_run import cached_row, census_one
@@ -434,5 +231,4 @@ def census_cells(client, cells: tuple[CellRuns, ...], runs_dir: str, threads: in
     return out
 
 
-__all__ = ["ROW_KEYS", "CellRuns", "StudyResult", "StudyRun", "check_design", "choose_runs", "expand",
-           "run_study", "study_plan"]
+__all__ = ["ROW_KEYS", "StudyResult", "run_study"]

@@ -51,23 +51,20 @@ and the ``fewest`` with the lowest value of ``by`` (a field of the ancestor's or
 with λ 0), ties broken by the lower seed. It is written before the runs it starts exist, so it cannot
 be tuned to their results.
 
-Every key is checked before anything runs; a bad one is a :class:`StudyError` of one line naming
-the file, the line and the key.
+Every key is checked before anything runs (:mod:`selfcause.study_toml` reads the values); a bad one
+is a :class:`selfcause.study_toml.StudyError` of one line naming the file, the line and the key.
 """
 
 from __future__ import annotations
 
-import math
 import os
-import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .params import INTERFERENCE_KINDS
+from .study_toml import MAX_SEEDS, StudyError, Where
 
-SLUG = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
-"""A cell key, a study name and a hypothesis key: a folder name on every filesystem."""
 OPTIMIZERS = ("microbial", "cmaes")
 PROFILE_FIELDS = ("below_threshold_left", "below_threshold_right", "crossings_left", "crossings_right")
 """What a ``choose`` rule can sort ancestors by (:class:`selfcause.strategies.MotorProfile`)."""
@@ -78,12 +75,7 @@ STUDY_KEYS = frozenset({"name", "title", "reuse"})
 HYPOTHESIS_KEYS = frozenset({"claim", "kind", "label", "condition", "baseline", "treatment", "conditions",
                              "census"})
 HYPOTHESIS_KINDS = ("compare", "mean")
-MAX_SEEDS = 1000
 MAX_CELLS = 200
-
-
-class StudyError(ValueError):
-    """A study that cannot run as written (one line: the file, the line and the key); nothing ran."""
 
 
 @dataclass(frozen=True)
@@ -150,134 +142,9 @@ class StudyDesign:
         return next(c for c in self.cells if c.key == key)
 
 
-# --- where a key is written -------------------------------------------------------------------
-
-_HEADER = re.compile(r"^\s*\[\[?\s*([^\]]+?)\s*\]\]?\s*(#.*)?$")
-_KEY = re.compile(r"""^\s*("[^"]*"|'[^']*'|[A-Za-z0-9_.-]+)\s*=""")
-
-
-def _unquote(part: str) -> str:
-    part = part.strip()
-    return part[1:-1] if len(part) >= 2 and part[0] == part[-1] and part[0] in "\"'" else part
-
-
-def _split_dotted(text: str) -> tuple[str, ...]:
-    return tuple(_unquote(p) for p in re.findall(r'"[^"]*"|\'[^\']*\'|[^.]+', text))
-
-
-def key_lines(text: str) -> dict[tuple[str, ...], int]:
-    """{(table, ..., key): line number} of every ``key =`` and ``[table]`` in a TOML text (1-based).
-
-    Enough to name the line of a key that does not pass; a value spanning lines is named by its first.
-    """
-    lines, table = {}, ()
-    for number, line in enumerate(text.splitlines(), start=1):
-        header = _HEADER.match(line)
-        if header and not _KEY.match(line):
-            table = _split_dotted(header.group(1))
-            lines.setdefault(table, number)
-            continue
-        key = _KEY.match(line)
-        if key:
-            lines.setdefault((*table, *_split_dotted(key.group(1))), number)
-    return lines
-
-
-class _Where:
-    """Messages that name the file, the line and the key."""
-
-    def __init__(self, path: Path, text: str):
-        self.path, self.lines = path, key_lines(text)
-
-    def error(self, where: tuple[str, ...], detail: str) -> StudyError:
-        line = None
-        for n in range(len(where), 0, -1):
-            if where[:n] in self.lines:
-                line = self.lines[where[:n]]
-                break
-        at = f"{self.path.name}:{line}" if line else self.path.name
-        return StudyError(f"{at}: {'.'.join(where)}: {detail}")
-
-
-# --- values -------------------------------------------------------------------------------
-
-
-def _number(where: _Where, at, value, lo=None, hi=None) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(float(value)):
-        raise where.error(at, f"expected a number, got {value!r}")
-    value = float(value)
-    if (lo is not None and value < lo) or (hi is not None and value > hi):
-        raise where.error(at, f"must be between {lo:g} and {hi:g}, got {value:g}")
-    return value
-
-
-def _integer(where: _Where, at, value, lo: int, hi: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
-        raise where.error(at, f"expected an integer from {lo} to {hi}, got {value!r}")
-    return value
-
-
-def _text(where: _Where, at, value, limit: int = 300) -> str:
-    if not isinstance(value, str) or len(value) > limit:
-        raise where.error(at, f"expected a text of at most {limit} characters, got {str(value)[:40]!r}")
-    return value
-
-
-def _slug(where: _Where, at, value) -> str:
-    if not isinstance(value, str) or not SLUG.match(value):
-        raise where.error(at, f"expected a name of letters, digits, '.', '_' and '-' (at most 64), "
-                              f"got {str(value)[:40]!r}")
-    return value
-
-
-def _names(where: _Where, at, value) -> tuple[str, ...]:
-    if isinstance(value, str):
-        value = [value]
-    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-        raise where.error(at, f"expected a list of names, got {str(value)[:60]!r}")
-    return tuple(value)
-
-
-def _seeds(where: _Where, at, value) -> tuple[int, ...]:
-    if isinstance(value, list):
-        seeds = value
-    elif isinstance(value, str):
-        text = value.strip()
-        try:
-            if ".." in text:
-                first, last = (int(p) for p in text.split(".."))
-                if last - first >= MAX_SEEDS:
-                    raise where.error(at, f"at most {MAX_SEEDS} seeds, got {text!r}")
-                seeds = list(range(first, last + 1))
-            else:
-                seeds = [int(p) for p in text.split(",") if p.strip()]
-        except ValueError:
-            raise where.error(at, f"expected A..B, 'A,B,C' or a list of integers, "
-                                  f"got {text[:40]!r}") from None
-    else:
-        raise where.error(at, f"expected A..B, 'A,B,C' or a list of integers, got {value!r}")
-    if not seeds or len(seeds) > MAX_SEEDS:
-        raise where.error(at, f"give from 1 to {MAX_SEEDS} seeds")
-    for seed in seeds:
-        _integer(where, at, seed, 0, 2**63 - 1)
-    if len(set(seeds)) != len(seeds):
-        raise where.error(at, "a seed is given twice")
-    return tuple(seeds)
-
-
-def _start(where: _Where, at, value, base: Path) -> str | None:
-    text = _text(where, at, value, 1000)
-    if text == "random":
-        return None
-    path = (base / text).resolve()
-    if not path.is_file():
-        raise where.error(at, f"{text}: no such file (relative to {base})")
-    return str(path)
-
-
-def _cell(where: _Where, key: str, raw: dict, defaults: dict, base: Path) -> CellSpec:
+def _cell(where: Where, key: str, raw: dict, defaults: dict, base: Path) -> CellSpec:
     at = ("cells", key)
-    _slug(where, at, key)
+    where.slug(at, key)
     if not isinstance(raw, dict):
         raise where.error(at, "expected a table of settings")
     for name in raw:
@@ -292,11 +159,11 @@ def _cell(where: _Where, key: str, raw: dict, defaults: dict, base: Path) -> Cel
     def place(name):
         return (*src.get(name, at), name)
 
-    interference = _text(where, place("interference"), v.get("interference", "none"), 20)
+    interference = where.text(place("interference"), v.get("interference", "none"), 20)
     if interference not in (*INTERFERENCE_KINDS, "custom"):
         raise where.error(place("interference"), f"unknown kind {interference!r}; choose from "
                                                  f"{', '.join(INTERFERENCE_KINDS)} or custom")
-    psi = _text(where, place("psi"), v.get("psi", ""), 400)
+    psi = where.text(place("psi"), v.get("psi", ""), 400)
     if (interference == "custom") != bool(psi):
         raise where.error(place("psi"), "give psi with interference custom, and only with it")
     duration = v.get("duration", "paper")
@@ -304,8 +171,8 @@ def _cell(where: _Where, key: str, raw: dict, defaults: dict, base: Path) -> Cel
         if interference == "custom":
             raise where.error(place("duration"), "the paper has no duration for a custom psi; give a number")
     else:
-        duration = _number(where, place("duration"), duration, 0.01, 10_000.0)
-    optimizer = _text(where, place("optimizer"), v.get("optimizer", "microbial"), 20)
+        duration = where.number(place("duration"), duration, 0.01, 10_000.0)
+    optimizer = where.text(place("optimizer"), v.get("optimizer", "microbial"), 20)
     if optimizer not in OPTIMIZERS:
         raise where.error(place("optimizer"), f"expected one of {', '.join(OPTIMIZERS)}, got {optimizer!r}")
     choose = None
@@ -316,39 +183,39 @@ def _cell(where: _Where, key: str, raw: dict, defaults: dict, base: Path) -> Cel
         if rule["by"] not in PROFILE_FIELDS:
             raise where.error((*at, "choose"), f"by: expected one of {', '.join(PROFILE_FIELDS)}, "
                                                f"got {str(rule['by'])[:40]!r}")
-        choose = Choose(rule["by"], _integer(where, (*at, "choose"), rule.get("most", 0), 0, MAX_SEEDS),
-                        _integer(where, (*at, "choose"), rule.get("fewest", 0), 0, MAX_SEEDS))
+        choose = Choose(rule["by"], where.integer((*at, "choose"), rule.get("most", 0), 0, MAX_SEEDS),
+                        where.integer((*at, "choose"), rule.get("fewest", 0), 0, MAX_SEEDS))
         if choose.most + choose.fewest == 0:
             raise where.error((*at, "choose"), "choose at least one run (most or fewest)")
-    from_cell = _slug(where, (*at, "from_cell"), raw["from_cell"]) if "from_cell" in raw else None
+    from_cell = where.slug((*at, "from_cell"), raw["from_cell"]) if "from_cell" in raw else None
     if (from_cell is None) != (choose is None):
         raise where.error((*at, "from_cell" if from_cell is None else "choose"),
                           "from_cell and choose go together")
-    extends = _slug(where, (*at, "extends"), raw["extends"]) if "extends" in raw else None
+    extends = where.slug((*at, "extends"), raw["extends"]) if "extends" in raw else None
     if extends and from_cell:
         raise where.error((*at, "extends"), "a cell either extends another's runs or starts from them")
     if extends and set(raw) - {"cell", "hypotheses", "extends", "generations"}:
         other = sorted(set(raw) - {"cell", "hypotheses", "extends", "generations"})[0]
         raise where.error((*at, other), "a cell that extends another takes its settings; give only "
                                         "cell, hypotheses and generations")
-    label = _text(where, (*at, "cell"), raw.get("cell", key), 80)
+    label = where.text((*at, "cell"), raw.get("cell", key), 80)
     if from_cell and "{ancestor}" not in label:
         raise where.error((*at, "cell"), "a cell started from chosen runs names each by {ancestor}, "
                                          "e.g. 'ancestor={ancestor}'")
-    start = None if from_cell else _start(where, place("from"), v.get("from", "random"), base)
+    start = None if from_cell else where.start(place("from"), v.get("from", "random"), base)
     return CellSpec(
-        key=key, label=label, hypotheses=_names(where, (*at, "hypotheses"), raw.get("hypotheses", [])),
-        interference=interference, lam=_number(where, place("lam"), v.get("lam", 0.0), 0.0, 1.0),
+        key=key, label=label, hypotheses=where.names((*at, "hypotheses"), raw.get("hypotheses", [])),
+        interference=interference, lam=where.number(place("lam"), v.get("lam", 0.0), 0.0, 1.0),
         duration=duration,
-        generations=_integer(where, place("generations"), v.get("generations", 100), 1, 1_000_000),
-        seeds=_seeds(where, place("seeds"), v.get("seeds", "1")),
-        start=start, mutation=_number(where, place("mutation"), v.get("mutation", 0.04), 1e-6, 1.0),
+        generations=where.integer(place("generations"), v.get("generations", 100), 1, 1_000_000),
+        seeds=where.seeds(place("seeds"), v.get("seeds", "1")),
+        start=start, mutation=where.number(place("mutation"), v.get("mutation", 0.04), 1e-6, 1.0),
         optimizer=optimizer, psi=psi, extends=extends, from_cell=from_cell, choose=choose)
 
 
-def _hypothesis(where: _Where, key: str, raw, cells: dict, base: Path) -> Hypothesis:
+def _hypothesis(where: Where, key: str, raw, cells: dict, base: Path) -> Hypothesis:
     at = ("hypotheses", key)
-    _slug(where, at, key)
+    where.slug(at, key)
     if not isinstance(raw, dict):
         raise where.error(at, "expected a table")
     for name in raw:
@@ -358,33 +225,33 @@ def _hypothesis(where: _Where, key: str, raw, cells: dict, base: Path) -> Hypoth
     kind = raw.get("kind", "compare")
     if kind not in HYPOTHESIS_KINDS:
         raise where.error((*at, "kind"), f"expected one of {', '.join(HYPOTHESIS_KINDS)}, got {kind!r}")
-    claim = _text(where, (*at, "claim"), raw.get("claim", ""), 400)
+    claim = where.text((*at, "claim"), raw.get("claim", ""), 400)
     if kind == "mean":
         census = None
         if "census" in raw:
-            census = str((base / _text(where, (*at, "census"), raw["census"], 1000)).resolve())
+            census = str((base / where.text((*at, "census"), raw["census"], 1000)).resolve())
             if not Path(census).is_file():
                 raise where.error((*at, "census"), f"{raw['census']}: no such file (relative to {base})")
-        return Hypothesis(key, claim, kind, conditions=_names(where, (*at, "conditions"),
-                                                              raw.get("conditions", [])), census=census)
+        return Hypothesis(key, claim, kind, conditions=where.names((*at, "conditions"),
+                                                                   raw.get("conditions", [])), census=census)
     for name in ("label", "baseline", "treatment"):
         if name not in raw:
             raise where.error(at, f"a compare hypothesis needs {name}")
     groups = {}
     for name in ("baseline", "treatment"):
-        groups[name] = _names(where, (*at, name), raw[name])
+        groups[name] = where.names((*at, name), raw[name])
         for selector in groups[name]:
             cell, _, group = selector.partition(":")
             if cell not in cells or (group and group not in ("most", "fewest")) \
                     or (group and cells[cell].choose is None):
                 raise where.error((*at, name), f"{selector!r} is not a cell (KEY, or KEY:most / KEY:fewest "
                                                f"of a cell with a choose rule)")
-    return Hypothesis(key, claim, kind, label=_text(where, (*at, "label"), raw["label"], 60),
-                      condition=_text(where, (*at, "condition"), raw.get("condition", ""), 60),
+    return Hypothesis(key, claim, kind, label=where.text((*at, "label"), raw["label"], 60),
+                      condition=where.text((*at, "condition"), raw.get("condition", ""), 60),
                       baseline=groups["baseline"], treatment=groups["treatment"])
 
 
-def _check_links(where: _Where, cells: dict) -> None:
+def _check_links(where: Where, cells: dict) -> None:
     for cell in cells.values():
         for name in ("extends", "from_cell"):
             target = getattr(cell, name)
@@ -403,7 +270,7 @@ def _check_links(where: _Where, cells: dict) -> None:
             current = cells[nxt]
 
 
-def _resolve_extensions(where: _Where, cells: dict) -> dict:
+def _resolve_extensions(where: Where, cells: dict) -> dict:
     """Cells that extend another take its settings (all but the generations, which must be more)."""
     from dataclasses import replace
 
@@ -439,7 +306,7 @@ def load_design(path: str | os.PathLike) -> StudyDesign:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise StudyError(f"{path.name}: not TOML: {exc}") from None
-    where = _Where(path, text)
+    where = Where(path, text)
     for table in data:
         if table not in ("study", "defaults", "cells", "hypotheses"):
             raise where.error((table,), "unknown table; expected study, defaults, cells and hypotheses")
@@ -448,7 +315,7 @@ def load_design(path: str | os.PathLike) -> StudyDesign:
         if name not in STUDY_KEYS:
             raise where.error(("study", name), f"unknown setting; expected one of "
                                                f"{', '.join(sorted(STUDY_KEYS))}")
-    name = _slug(where, ("study", "name"), study.get("name", path.stem))
+    name = where.slug(("study", "name"), study.get("name", path.stem))
     defaults = data.get("defaults", {})
     for key in defaults:
         if key not in DEFAULT_KEYS:
@@ -462,12 +329,12 @@ def load_design(path: str | os.PathLike) -> StudyDesign:
     cells = {key: _cell(where, key, raw, defaults, path.parent) for key, raw in raw_cells.items()}
     _check_links(where, cells)
     cells = _resolve_extensions(where, cells)
-    reuse = tuple(_slug(where, ("study", "reuse"), r) for r in _names(where, ("study", "reuse"),
-                                                                       study.get("reuse", [])))
+    reuse = tuple(where.slug(("study", "reuse"), r) for r in where.names(("study", "reuse"),
+                                                                         study.get("reuse", [])))
     hypotheses = tuple(_hypothesis(where, key, raw, cells, path.parent)
                        for key, raw in data.get("hypotheses", {}).items())
     labels = [(c.label, c.interference) for c in cells.values()]
     if len(set(labels)) != len(labels):
         raise where.error(("cells",), "two cells of one interference have the same cell name")
-    return StudyDesign(path, name, _text(where, ("study", "title"), study.get("title", name)), reuse,
+    return StudyDesign(path, name, where.text(("study", "title"), study.get("title", name)), reuse,
                        tuple(cells.values()), hypotheses)

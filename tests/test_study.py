@@ -13,7 +13,8 @@ import pytest
 
 from selfcause.genome import Population, load_genome, load_population, save_population
 from selfcause.sim import Condition, simulate
-from selfcause.study_design import StudyError, key_lines, load_design
+from selfcause.study_design import load_design
+from selfcause.study_toml import StudyError, key_lines
 
 pytestmark = pytest.mark.slow
 

@@ -37,8 +37,10 @@ def register(sub) -> None:
 
 
 def cmd_study(args) -> None:
-    from ..study import run_study, study_plan
-    from ..study_design import StudyError, load_design
+    from ..study import run_study
+    from ..study_design import load_design
+    from ..study_plan import study_plan
+    from ..study_toml import StudyError
     from ..sweep_grid import SweepError
 
     try:
