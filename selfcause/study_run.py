@@ -16,11 +16,10 @@ import hashlib
 import json
 import os
 import shutil
-import time
 from pathlib import Path
 
 from .atomic import write_bytes_atomic
-from .sweep_run import _StopWhenSet, one_line, read_status, run_dir, use_numba_threads, write_status
+from .sweep_run import StopWhenSet, remove_stale_temporaries, run_dir, timed_attempt, use_numba_threads
 
 CENSUS = "census"
 
@@ -47,10 +46,8 @@ def extend_one(source: str, cell_dir: str, name: str, generations: int, threads:
     folder = Path(run_dir(cell_dir, name))
     if generations_done(folder) >= generations:
         return {"name": name, "status": "done", "skipped": True}
-    spent = (read_status(cell_dir, name) or {}).get("seconds") or 0.0
-    started = time.perf_counter()
-    status, error, generation = "failed", None, None
-    try:
+
+    def attempt():
         if not folder.is_dir():
             if generations_done(source) == 0:
                 raise ValueError(f"{source}: the run to extend has not finished")
@@ -59,18 +56,13 @@ def extend_one(source: str, cell_dir: str, name: str, generations: int, threads:
             shutil.rmtree(partial, ignore_errors=True)
             shutil.copytree(source, partial, ignore=shutil.ignore_patterns(".*"))
             partial.rename(folder)
-        hook = _StopWhenSet(stop_event) if stop_event else None
+        hook = StopWhenSet(stop_event) if stop_event else None
         if hook is not None and hook.stopped():
-            return {"name": name, "status": "stopped", "skipped": True}
-        for stale in folder.glob(".*.tmp"):
-            stale.unlink()
-        result = continue_run(folder, generations, hook=hook)
-        status, generation = ("done" if result.completed else "stopped"), result.generation
-    except Exception as exc:  # the run's failure is recorded; the study goes on
-        error = one_line(exc)
-    seconds = spent + time.perf_counter() - started
-    write_status(cell_dir, name, status, seconds, error, generation)
-    return {"name": name, "status": status, "seconds": seconds, "error": error, "skipped": False}
+            return None
+        remove_stale_temporaries(folder)
+        return continue_run(folder, generations, hook=hook)
+
+    return timed_attempt(cell_dir, name, attempt)
 
 
 def _digest(path: Path) -> str:

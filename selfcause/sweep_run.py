@@ -21,8 +21,10 @@ import json
 import os
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, fields
 from pathlib import Path
+from typing import Any
 
 from .atomic import write_bytes_atomic
 from .runspec import RunSpec
@@ -111,7 +113,7 @@ def use_numba_threads(threads: int) -> None:
     numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
 
 
-class _StopWhenSet:
+class StopWhenSet:
     """An evolve hook that ends the run (with a checkpoint) once the sweep's Dask Event is set."""
 
     def __init__(self, event_name: str):
@@ -152,7 +154,7 @@ def _file_sha256(path: str) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-def _remove_stale_temporaries(folder: str) -> None:
+def remove_stale_temporaries(folder: str) -> None:
     """Temporary files a killed attempt left half-written (atomic writes never got to rename them)."""
     for path in Path(folder).glob(".*.tmp"):
         path.unlink()
@@ -208,7 +210,7 @@ def run_one(spec: SweepRun, sweep_dir: str, threads: int = 1, stop_event: str | 
     name, folder = spec.name, run_dir(sweep_dir, spec.name)
     if finished_files(folder) is not None:
         return {"name": name, "status": "done", "skipped": True}
-    hook = _StopWhenSet(stop_event) if stop_event else None
+    hook = StopWhenSet(stop_event) if stop_event else None
     if hook is not None and hook.stopped():  # queued when the sweep was stopped: leave it untouched
         return {"name": name, "status": "stopped", "skipped": True}
     use_numba_threads(threads)
@@ -224,25 +226,39 @@ def _attempt(spec: SweepRun, sweep_dir: str, folder: str, hook, started_event: s
     from .evolve import evolve
     from .run_folder import has_checkpoint
 
-    name = spec.name
-    before = read_status(sweep_dir, name)
-    spent = (before or {}).get("seconds") or 0.0
-    started = time.perf_counter()
-    status, error, generation = "failed", None, None
-    try:
+    def attempt():
         if spec.start is not None and spec.start_sha256 is not None \
                 and _file_sha256(spec.start) != spec.start_sha256:
             raise ValueError(f"{spec.start}: the start population changed since the sweep began")
         resume = has_checkpoint(folder)
         if resume:
-            _remove_stale_temporaries(folder)
+            remove_stale_temporaries(folder)
         if started_event:
             from distributed import Event
 
             Event(started_event).set()
-        result = evolve(spec.config(), folder, resume=resume, hook=hook)
+        return evolve(spec.config(), folder, resume=resume, hook=hook)
+
+    return timed_attempt(sweep_dir, spec.name, attempt)
+
+
+def timed_attempt(sweep_dir: str, name: str, attempt: Callable[[], Any]) -> dict:
+    """Make an attempt at the run ``name`` and write its status file; the task's reply.
+
+    ``attempt()`` returns the run's :class:`selfcause.evolve.EvolveResult` (done, or stopped at a
+    checkpoint), or None if the sweep was stopped before it began (then nothing is written). The
+    status file's seconds add this attempt's to those of the attempts before. Never raises for the
+    run's own error: the attempt is recorded as failed with the error in one line.
+    """
+    spent = (read_status(sweep_dir, name) or {}).get("seconds") or 0.0
+    started = time.perf_counter()
+    status, error, generation = "failed", None, None
+    try:
+        result = attempt()
+        if result is None:
+            return {"name": name, "status": "stopped", "skipped": True}
         status, generation = ("done" if result.completed else "stopped"), result.generation
-    except Exception as exc:  # a run's failure is recorded; the sweep goes on
+    except Exception as exc:  # a run's failure is recorded; the sweep (or study) goes on
         error = one_line(exc)
     seconds = spent + time.perf_counter() - started
     write_status(sweep_dir, name, status, seconds, error, generation)

@@ -11,22 +11,13 @@ import os
 import sys
 from pathlib import Path
 
-from .common import UsageError
+from .common import UsageError, add_command
 
 
 def register(sub) -> None:
     """Add the census subparser to ``sub``."""
-    p = sub.add_parser(
-        "census",
-        help="label the strategy of each run's best genome (avoids, needs its interference, ...)",
-        description="Classify the best genome of each run folder (a selfcause evolve output, or every "
-        "finished run of a sweep folder) in its own condition: lights reached intact and "
-        "without each side's interference, the share of time each motor stays below "
-        "|m| = 0.5, mean interference, orbit classes and the input biases, and the labels "
-        "those earn (README.md, 'What evolution finds'). Writes one row per run. A damaged run "
-        "(unreadable best.json, damaged settings) is named on stderr and left out, the others are "
-        "written, and the exit status is 1.",
-    )
+    p = add_command(sub, "census", cmd_census,
+                    "label the strategy of each run's best genome (avoids, needs its interference, ...)")
     p.add_argument(
         "runs",
         nargs="*",
@@ -74,10 +65,15 @@ def register(sub) -> None:
         "paper's four claims reproduced in k of N runs (or the closest run), and the "
         "mutation-size and ancestor studies when the table has them",
     )
-    p.set_defaults(handler=cmd_census)
 
 
 def cmd_census(args) -> None:
+    """Classify the best genome of each run folder (a selfcause evolve output, or every finished run of a
+    sweep folder) in its own condition: lights reached intact and without each side's interference, the
+    share of time each motor stays below |m| = 0.5, mean interference, orbit classes and the input biases,
+    and the labels those earn (README.md, 'What evolution finds'). Writes one row per run. A damaged run
+    (unreadable best.json, damaged settings) is named on stderr and left out, the others are written, and
+    the exit status is 1."""
     from ..census import write_census, write_genomes
     from ..census_exhibits import plan_exhibits, write_planned
     from ..census_runs import census_rows, find_runs

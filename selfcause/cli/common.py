@@ -40,6 +40,14 @@ class Parser(argparse.ArgumentParser):
         return super().format_help()
 
 
+def add_command(sub, name: str, handler: Callable, help: str, **kwargs) -> argparse.ArgumentParser:
+    """The parser of the command ``selfcause NAME``, which runs ``handler(args)``: `selfcause --help`
+    lists it with ``help``, and its own --help describes it with the handler's docstring."""
+    parser = sub.add_parser(name, help=help, description=handler.__doc__, **kwargs)
+    parser.set_defaults(handler=handler)
+    return parser
+
+
 def help_later(action: argparse.Action, text: Callable[[], str]) -> argparse.Action:
     """Give ``action`` the help ``text()``, computed when the help is shown: for a help that names a
     value from a module too heavy to import while the parser is built (numba; `selfcause --help` and

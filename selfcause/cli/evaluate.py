@@ -9,23 +9,20 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..paths import absolute
-from .common import UsageError, add_lights_and_condition_args, atomic_write, lights, said
+from .common import UsageError, add_command, add_lights_and_condition_args, atomic_write, lights, said
 
 
 def register(sub) -> None:
-    ev = sub.add_parser(
-        "evaluate", help="mean fitness of every genome in a population",
-        description="Score every genome of a population (lower is better: the time-weighted "
-                    "mean squared distance to the light) and write "
-                    '{"fitness": [one mean per genome, in file order], ...} as JSON.')
+    ev = add_command(sub, "evaluate", cmd_evaluate, "mean fitness of every genome in a population")
     ev.add_argument("--population", required=True, metavar="FILE",
                     help="a population file (or a genome file, as a population of one)")
     add_lights_and_condition_args(ev)
     ev.add_argument("--out", required=True, metavar="FILE.json", help="output JSON file")
-    ev.set_defaults(handler=cmd_evaluate)
 
 
 def cmd_evaluate(args) -> None:
+    """Score every genome of a population (lower is better: the time-weighted mean squared distance to the
+    light) and write {"fitness": [one mean per genome, in file order], ...} as JSON."""
     import json
     import math
 

@@ -16,6 +16,7 @@ from ..ga import MUTATION
 from ..paths import absolute
 from .common import (
     UsageError,
+    add_command,
     add_condition_args,
     add_optimizer_arg,
     default_population_size,
@@ -29,14 +30,7 @@ from .progress import ProgressBar
 
 def register(sub) -> None:
     """Add the evolve and reproduce subparsers to ``sub``."""
-    ev = sub.add_parser(
-        "evolve", help="evolve a population with the microbial GA (or CMA-ES)",
-        description="Evolve a population with the paper's microbial GA (four square lights a "
-                    "generation, tournaments of two, the loser replaced by a mutated copy of the "
-                    "winner), or with --optimizer cmaes with CMA-ES on the same scoring. One seed "
-                    "fixes the run. Writes DIR/population.json (best first by mean "
-                    "fitness on the 12 clock lights in the run's condition), DIR/best.json and "
-                    "DIR/history.csv, and a checkpoint that --resume continues exactly.")
+    ev = add_command(sub, "evolve", cmd_evolve, "evolve a population with the microbial GA (or CMA-ES)")
     add_condition_args(ev, "trial duration in time units (the paper uses 10, or 20 for squared and "
                            "sinusoidal)")
     for action in ev._actions:  # with --resume the checkpoint has them: cmd_evolve asks for them otherwise
@@ -69,20 +63,12 @@ def register(sub) -> None:
                          "match them), to --generations in all if given: a larger number extends a "
                          "finished run, exactly as if it had been asked for at the start")
 
-    rep = sub.add_parser(
-        "reproduce", help="regenerate the shipped populations of the paper's experiments",
-        description="Regenerate, from fixed seeds, the populations shipped in data/populations: "
-                    "the ancestor (no interference, from random) and 5 replicates evolved from it "
-                    "for each of control, sigmoid, squared and sinusoidal, with each condition's "
-                    "fittest member as its solution. Takes several minutes; --quick runs a short "
-                    "version in a minute or so.")
+    rep = add_command(sub, "reproduce", cmd_reproduce,
+                      "regenerate the shipped populations of the paper's experiments")
     rep.add_argument("--quick", action="store_true",
                      help="far fewer generations, to see the pipeline work (needs --out)")
     rep.add_argument("--out", metavar="DIR",
                      help="output folder (default: the project's data/populations; required with --quick)")
-
-    ev.set_defaults(handler=cmd_evolve)
-    rep.set_defaults(handler=cmd_reproduce)
 
 
 _SETTINGS = ("interference", "lam", "duration")
@@ -113,6 +99,11 @@ def _expected(args) -> dict:
 
 
 def cmd_evolve(args) -> None:
+    """Evolve a population with the paper's microbial GA (four square lights a generation, tournaments of two,
+    the loser replaced by a mutated copy of the winner), or with --optimizer cmaes with CMA-ES on the same
+    scoring. One seed fixes the run. Writes DIR/population.json (best first by mean fitness on the 12 clock
+    lights in the run's condition), DIR/best.json and DIR/history.csv, and a checkpoint that --resume
+    continues exactly."""
     from ..evolve import EvolveConfig, checkpoint_generation, continue_run, evolve, read_checkpoint
 
     both = args.dir is not None and args.out is not None
@@ -152,6 +143,10 @@ def cmd_evolve(args) -> None:
 
 
 def cmd_reproduce(args) -> None:
+    """Regenerate, from fixed seeds, the populations shipped in data/populations: the ancestor (no
+    interference, from random) and 5 replicates evolved from it for each of control, sigmoid, squared and
+    sinusoidal, with each condition's fittest member as its solution. Takes several minutes; --quick runs a
+    short version in a minute or so."""
     from ..evolve import default_reproduce_dir, reproduce
 
     out = args.out

@@ -7,7 +7,14 @@ import os
 import sys
 import time
 
-from .common import Parser, add_condition_args, add_optimizer_arg, default_population_size, help_later
+from .common import (
+    Parser,
+    add_command,
+    add_condition_args,
+    add_optimizer_arg,
+    default_population_size,
+    help_later,
+)
 
 
 def _home_flag(p: argparse.ArgumentParser) -> None:
@@ -18,9 +25,8 @@ def _home_flag(p: argparse.ArgumentParser) -> None:
 
 def register(sub) -> None:
     """Add the jobs (submit, list, show, cancel, continue, retry) and worker subparsers to ``sub``."""
-    jobs = sub.add_parser("jobs", help="submit, list, show, cancel, continue and retry background GA runs",
-                          description="The background GA queue shared by the app, this command and "
-                                      "every `selfcause worker`.")
+    jobs = add_command(sub, "jobs", cmd_jobs,
+                       "submit, list, show, cancel, continue and retry background GA runs")
     jobs_sub = jobs.add_subparsers(dest="jobs_command", metavar="ACTION", required=True,
                                    parser_class=Parser)
 
@@ -66,9 +72,7 @@ def register(sub) -> None:
     retry.add_argument("job_id", metavar="ID")
     _home_flag(retry)
 
-    worker = sub.add_parser("worker", help="run queued GA jobs until stopped",
-                            description="Run queued GA jobs one at a time until SIGTERM or Ctrl+C. "
-                                        "Several workers may share one queue; each job runs once.")
+    worker = add_command(sub, "worker", cmd_worker, "run queued GA jobs until stopped")
     worker.add_argument("--threads", type=int, default=None, metavar="N",
                         help="Numba threads for this worker (default: all cores; with several workers "
                              "give each cores/workers)")
@@ -76,11 +80,9 @@ def register(sub) -> None:
     worker.add_argument("--parent-pid", type=int, default=None, help=argparse.SUPPRESS)
     _home_flag(worker)
 
-    jobs.set_defaults(handler=cmd_jobs)
-    worker.set_defaults(handler=cmd_worker)
-
 
 def cmd_jobs(args) -> None:
+    """The background GA queue shared by the app, this command and every `selfcause worker`."""
     from ..jobs import JobStore
     from ..jobs_records import JobSpec, describe, dumps
 
@@ -187,6 +189,8 @@ def readable(record: dict, progress: list, run_dir) -> str:
 
 
 def cmd_worker(args) -> None:
+    """Run queued GA jobs one at a time until SIGTERM or Ctrl+C. Several workers may share one queue; each job
+    runs once."""
     from ..jobs_worker import serve
 
     if args.threads is not None and args.threads < 1:

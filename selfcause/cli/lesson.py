@@ -7,20 +7,19 @@ from __future__ import annotations
 
 import sys
 
-from .common import UsageError
+from .common import UsageError, add_command
 
 
 def register(sub) -> None:
     """Add the lesson subparser to ``sub``."""
-    p = sub.add_parser("lesson", help="write the lesson (the /lesson page) as one standalone HTML file",
-                       description="Write the explorer's lesson, every step with its text, guess and live "
-                                   "figure, as one HTML file with plotly.js inside: it opens from disk, "
-                                   "with no server and no network.")
+    p = add_command(sub, "lesson", cmd_lesson,
+                    "write the lesson (the /lesson page) as one standalone HTML file")
     p.add_argument("--out", required=True, metavar="FILE.html", help="the file to write")
-    p.set_defaults(handler=cmd_lesson)
 
 
 def cmd_lesson(args) -> None:
+    """Write the explorer's lesson, every step with its text, guess and live figure, as one HTML file with
+    plotly.js inside: it opens from disk, with no server and no network."""
     from ..atomic import write_text_atomic
     from ..lesson import step_count
     from ..lesson_html import lesson_html

@@ -12,7 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..params import INTERFERENCE_KINDS
-from .common import UsageError, atomic_write, said
+from .common import UsageError, add_command, atomic_write, said
 
 DEFAULT_DURATION = 20.0
 """T when neither --duration nor the genome file's condition gives one."""
@@ -20,11 +20,8 @@ DEFAULT_DURATION = 20.0
 
 def register(sub) -> None:
     """Add the robustness subparser to ``sub``."""
-    rb = sub.add_parser(
-        "robustness", help="fitness and lights reached of genomes for lambda = 0, 0.05, ..., 1",
-        description="Run each genome on the 12 clock lights for lambda = 0, 0.05, ..., 1 in an interference "
-                    "function and write one row per genome and lambda: solution, lam, fitness (mean over "
-                    "the lights, lower is better), reached (distance at T below 0.5), lights.")
+    rb = add_command(sub, "robustness", cmd_robustness,
+                     "fitness and lights reached of genomes for lambda = 0, 0.05, ..., 1")
     rb.add_argument("--genome", required=True, action="append", metavar="FILE",
                     help="a genome or population file (its first member); repeatable, one curve each")
     rb.add_argument("--interference", required=True, metavar="KIND",
@@ -37,7 +34,6 @@ def register(sub) -> None:
                     help=f"trial duration (default: each file's own, else {DEFAULT_DURATION:g})")
     rb.add_argument("--out", required=True, metavar="FILE.csv|FILE.json", help="output table; the extension "
                     "picks the format")
-    rb.set_defaults(handler=cmd_robustness)
 
 
 def _own_condition(path: str) -> dict:
@@ -47,6 +43,9 @@ def _own_condition(path: str) -> dict:
 
 
 def cmd_robustness(args) -> None:
+    """Run each genome on the 12 clock lights for lambda = 0, 0.05, ..., 1 in an interference function and
+    write one row per genome and lambda: solution, lam, fitness (mean over the lights, lower is better),
+    reached (distance at T below 0.5), lights."""
     import json
 
     from ..analysis import robustness

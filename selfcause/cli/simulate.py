@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .common import UsageError, add_lights_and_condition_args, atomic_write, lights, said
+from .common import UsageError, add_command, add_lights_and_condition_args, atomic_write, lights, said
 
 LESION_CHOICES = ("interference-left", "interference-right", "environment-left", "environment-right")
 _BYTES_PER_VALUE = 8 * 3
@@ -17,10 +17,7 @@ _BYTES_PER_VALUE = 8 * 3
 
 
 def register(sub) -> None:
-    sim = sub.add_parser(
-        "simulate", help="record trajectories of one genome to CSV or Parquet",
-        description="Run one genome on one or more lights and write every recorded variable "
-                    "(one row per light and time sample) to a CSV or Parquet file.")
+    sim = add_command(sub, "simulate", cmd_simulate, "record trajectories of one genome to CSV or Parquet")
     sim.add_argument("--genome", required=True, metavar="FILE",
                      help="a genome file (selfcause.genome/1) or a population file (selfcause.population/1)")
     sim.add_argument("--index", type=int, default=0, metavar="I",
@@ -45,7 +42,6 @@ def register(sub) -> None:
                      help="remove the light: the sensors see only probes and interference")
     sim.add_argument("--out", required=True, metavar="FILE.csv|FILE.parquet",
                      help="output table; the extension picks the format")
-    sim.set_defaults(handler=cmd_simulate)
 
 
 def _memory_available() -> int | None:
@@ -83,6 +79,8 @@ def _check_memory(n_lights: int, duration: float, columns: int = 27) -> None:
 
 
 def cmd_simulate(args) -> None:
+    """Run one genome on one or more lights and write every recorded variable (one row per light and time
+    sample) to a CSV or Parquet file."""
     from ..genome import load_genome
     from ..sim import Condition, Probe, Replay, simulate
 

@@ -8,17 +8,13 @@ from __future__ import annotations
 
 import sys
 
-from .common import UsageError, int_at_least
+from .common import UsageError, add_command, int_at_least
 
 
 def register(sub) -> None:
     """Add the study subparser to ``sub``."""
-    p = sub.add_parser(
-        "study", help="run a study: a TOML design of cells of evolve runs, censused, with its findings",
-        description="Run every cell of a study design (selfcause.study_design) as sweeps on one Dask "
-                    "cluster, reuse the finished runs of the design's reuse sweeps, census every run and "
-                    "write study.csv, genomes.json, findings.csv, findings.md and findings.png/.svg. "
-                    "Running it again resumes: finished runs are skipped. Exit status 1 if a run failed.")
+    p = add_command(sub, "study", cmd_study,
+                    "run a study: a TOML design of cells of evolve runs, censused, with its findings")
     p.add_argument("design", metavar="FILE.toml", help="the study's design")
     p.add_argument("--out", metavar="DIR", help="where the study's files go (default: the design's folder)")
     p.add_argument("--runs", metavar="DIR",
@@ -33,10 +29,13 @@ def register(sub) -> None:
                    help="LocalCluster worker processes (default: cores / threads per worker)")
     p.add_argument("--threads-per-worker", type=int_at_least(1), default=1, metavar="K",
                    help="Numba threads of each run (default 1)")
-    p.set_defaults(handler=cmd_study)
 
 
 def cmd_study(args) -> None:
+    """Run every cell of a study design (selfcause.study_design) as sweeps on one Dask cluster, reuse the
+    finished runs of the design's reuse sweeps, census every run and write study.csv, genomes.json,
+    findings.csv, findings.md and findings.png/.svg. Running it again resumes: finished runs are skipped.
+    Exit status 1 if a run failed."""
     from ..study import run_study
     from ..study_design import load_design
     from ..study_plan import study_plan

@@ -13,20 +13,14 @@ import sys
 from pathlib import Path
 
 from ..ga import MUTATION
-from .common import UsageError, add_optimizer_arg, fraction, int_at_least
+from .common import UsageError, add_command, add_optimizer_arg, fraction, int_at_least
 from .progress import RunsBar
 
 
 def register(sub) -> None:
     """Add the sweep subparser to ``sub``."""
-    sw = sub.add_parser(
-        "sweep", help="many GA runs (interference x lambda x seed) on Dask, locally or on a cluster",
-        description="Run every combination of --interference, --lam and --seeds as one `selfcause "
-                    "evolve` run into DIR/runs/<kind>-lam<L>-T<T>-s<seed>/ (-cmaes appended with "
-                    "--optimizer cmaes; the same files), on a "
-                    "Dask LocalCluster or a running Dask scheduler. DIR/summary.csv and "
-                    "DIR/summary.parquet hold one row per run; Ctrl+C stops with every checkpoint "
-                    "kept, and --resume continues. Exit status 1 if a run failed.")
+    sw = add_command(sub, "sweep", cmd_sweep,
+                     "many GA runs (interference x lambda x seed) on Dask, locally or on a cluster")
     sw.add_argument("--interference", required=True, metavar="KIND[,KIND...]",
                     help="interference functions: none, sigmoid, squared, sinusoidal, or custom with --psi")
     sw.add_argument("--psi", default="", metavar="EXPR",
@@ -62,7 +56,6 @@ def register(sub) -> None:
                     help="Numba threads of each run (each worker runs one run at a time; default 1)")
     sw.add_argument("--resume", action="store_true",
                     help="continue the sweep in DIR: unfinished runs from their checkpoints")
-    sw.set_defaults(handler=cmd_sweep)
 
 
 def _duration(text: str):
@@ -98,6 +91,10 @@ def _security(args):
 
 
 def cmd_sweep(args) -> None:
+    """Run every combination of --interference, --lam and --seeds as one `selfcause evolve` run into
+    DIR/runs/<kind>-lam<L>-T<T>-s<seed>/ (-cmaes appended with --optimizer cmaes; the same files), on a
+    Dask LocalCluster or a running Dask scheduler. DIR/summary.csv and DIR/summary.parquet hold one row per
+    run; Ctrl+C stops with every checkpoint kept, and --resume continues. Exit status 1 if a run failed."""
     from ..sweep import Grid, SweepError, SweepInterrupted, parse_list, parse_seeds, sweep
 
     bar = RunsBar()
