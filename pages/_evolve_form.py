@@ -7,8 +7,9 @@ population a GA run can start from.
 from __future__ import annotations
 
 from selfcause.conditions import MAX_DURATION
-from selfcause.jobs import MAX_GENERATIONS, MAX_POPULATION, JobSpec
+from selfcause.jobs_records import JobSpec
 from selfcause.library import default_library
+from selfcause.runspec import MAX_GENERATIONS, MAX_POPULATION
 
 from ._protocol import number, whole
 
