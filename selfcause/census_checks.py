@@ -17,6 +17,7 @@ from pathlib import Path, PurePosixPath, PureWindowsPath
 from typing import Any
 
 from .census import CensusError
+from .checked import finite_or_none
 
 __all__ = ["checked_row", "genome_beside", "shown_rows"]
 
@@ -94,7 +95,6 @@ def checked_row(row, where: str) -> dict:
     A bad one is a one-line CensusError naming ``where`` and the column.
     """
     from .conditions import Condition  # numba loads on first use only
-    from .solutions import _finite_or_none
 
     psi = row.get("psi") if hasattr(row, "get") else None
     try:
@@ -109,7 +109,7 @@ def checked_row(row, where: str) -> dict:
         "generations": _whole(row["generations"], "generations", where, minimum=0),
         "mutation": _finite(row["mutation"], "mutation", where),
         "condition": condition.record(),
-        "fitness": _finite_or_none(row["fitness"]),
+        "fitness": finite_or_none(row["fitness"]),
     }
 
 

@@ -50,3 +50,13 @@ def real_or_none(value: Any) -> float | None:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
         return None
     return float(value)
+
+
+def finite_or_none(value: Any) -> float | None:
+    """value as a finite float if float() takes it (a number or its text), else None: a table's or an
+    entry's fitness, where a missing or non-finite value means 'not measured'."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        return None
+    return number if math.isfinite(number) else None

@@ -15,7 +15,7 @@ bit for bit, the files of a run never stopped), ``history.csv``, and ``populatio
 The run's settings are a :class:`selfcause.runspec.RunSpec` (checked there); the paper's
 experiments and :func:`reproduce`, which regenerates ``data/populations``, are
 :mod:`selfcause.experiment`, and the job queue's adaptor (:func:`run_job_evolution`) is
-:mod:`selfcause.jobs_worker`; their names are importable from here too.
+:mod:`selfcause.jobs_worker`, both above this module.
 """
 
 from __future__ import annotations
@@ -25,7 +25,6 @@ import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -52,28 +51,19 @@ from .runspec import DEFAULT_POPULATION_SIZE, MUTATION, RunSpec, check_count
 from .sim import Condition, fitness_table
 
 __all__ = [
-    "ANCESTOR",  # noqa: F822
     "CHECKPOINT_EVERY",
-    "CONDITIONS",  # noqa: F822
     "DEFAULT_POPULATION_SIZE",
-    "DESCENDANT_GENERATIONS",  # noqa: F822
-    "DESCENDANT_SEEDS",  # noqa: F822
     "MUTATION",
-    "QUICK_GENERATIONS",  # noqa: F822
     "EvolveConfig",
     "EvolveResult",
-    "Experiment",  # noqa: F822
     "RunFolderError",
     "checkpoint_generation",
     "condition_score",
     "continue_run",
     "evolve",
     "has_checkpoint",
-    "phototaxis_check",  # noqa: F822 - the rest: selfcause.experiment's, on first use
     "read_checkpoint",
-    "reproduce",  # noqa: F822
     "run_exists",
-    "run_job_evolution",  # noqa: F822 - selfcause.jobs_worker's, on first use (see __getattr__)
 ]
 
 CHECKPOINT_EVERY = 50
@@ -258,22 +248,3 @@ def continue_run(out_dir: str | os.PathLike, generations: int | None = None, *,
         check_same(out_dir, saved, {**(expect or {}), "generations": record["generations"]})
         rewrite_history(out_dir, history)  # exactly the checkpoint's rows again
         return _run_loop(out_dir, record, state, history, hook, every, started)
-
-
-# --- names of the modules split from this one -----------------------------------------------
-
-_MOVED = {"run_job_evolution": "jobs_worker",
-          **dict.fromkeys(("phototaxis_check", "Experiment", "ANCESTOR", "ANCESTOR_SEED",
-                           "ANCESTOR_GENERATIONS", "CONDITIONS", "N_REPLICATES", "DESCENDANT_SEEDS",
-                           "DESCENDANT_GENERATIONS", "QUICK_GENERATIONS", "ReproduceResult",
-                           "default_reproduce_dir", "reproduce"), "experiment")}
-"""Names that moved out of this module, still importable from it (read on first use: those modules
-import this one). selfcause.cli_evolve imports reproduce and default_reproduce_dir from here."""
-
-
-def __getattr__(name: str) -> Any:
-    if name in _MOVED:
-        import importlib
-
-        return getattr(importlib.import_module(f".{_MOVED[name]}", __package__), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -78,7 +78,7 @@ def lesson_html(base_url: str = "http://127.0.0.1:8050") -> str:
     """The whole lesson, one HTML document; each step names the explorer's page it comes from."""
     from plotly.offline import get_plotlyjs
 
-    from . import __version__
+    from .version import __version__
 
     parts = []
     for number in range(1, step_count() + 1):

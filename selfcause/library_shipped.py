@@ -15,7 +15,7 @@ from pathlib import Path
 from .genome import Population
 from .genome_checks import GenomeFileError
 from .genome_files import load_population
-from .solutions import Solution, _checked_condition, _finite_or_none, _shipped_order
+from .solutions import Solution, _checked_condition, _shipped_order, finite_or_none
 
 __all__ = ["ShippedSolutions"]
 
@@ -95,9 +95,9 @@ class ShippedSolutions:
     def _shipped_solution(self, path: Path, population: Population) -> Solution:
         meta = population.meta
         fitness = meta.get("fitness")
-        fitness = _finite_or_none(fitness[0]) if isinstance(fitness, list) and fitness else None
+        fitness = finite_or_none(fitness[0]) if isinstance(fitness, list) and fitness else None
         if fitness is None:
-            fitness = _finite_or_none(population[0].meta.get("fitness"))
+            fitness = finite_or_none(population[0].meta.get("fitness"))
         bits = [str(meta["experiment"])] if meta.get("experiment") else []
         bits.append(f"{self.data_dir.name}/{path.name}, member 0 of {len(population)}")
         for key in ("seed", "generations", "generation"):

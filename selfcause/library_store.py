@@ -25,10 +25,10 @@ from .solutions import (
     UploadOutcome,
     _checked_condition,
     _clean_name,
-    _finite_or_none,
     _now,
     _provenance_text,
     content_digest,
+    finite_or_none,
 )
 
 __all__ = ["MAX_UPLOAD_BYTES", "UserStore"]
@@ -66,7 +66,7 @@ class UserStore:
             kind = r.get("kind") if r.get("kind") in ("genome", "population") else "genome"  # index of before
             out.append(Solution(
                 id=sid, name=str(r.get("name") or sid), source=str(r.get("source", "uploaded")),
-                condition=_checked_condition(r.get("condition")), fitness=_finite_or_none(r.get("fitness")),
+                condition=_checked_condition(r.get("condition")), fitness=finite_or_none(r.get("fitness")),
                 provenance=str(r.get("provenance", "")), path=str(path), index=0,
                 added=str(r.get("added", "")), members=members, kind=kind,
                 digest=str(r.get("digest") or "")))
@@ -113,7 +113,7 @@ class UserStore:
         first_genome = content[0] if is_population else content
         own_meta = content.meta
         added = _now()
-        fitness = _finite_or_none(fitness if fitness is not None else first_genome.meta.get("fitness"))
+        fitness = finite_or_none(fitness if fitness is not None else first_genome.meta.get("fitness"))
         if condition is None:
             condition = own_meta.get("condition") or first_genome.meta.get("condition")
         condition = _checked_condition(condition)

@@ -6,7 +6,6 @@ one entry). :mod:`selfcause.library` is the store that holds them.
 from __future__ import annotations
 
 import datetime as _dt
-import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -39,14 +38,6 @@ def _shipped_order(solution, exhibit: bool = False) -> tuple:
         base, replicate = solution.id.split("-", 1)[0], 0.5
     order = _PREFERRED_ORDER.index(base) if base in _PREFERRED_ORDER else len(_PREFERRED_ORDER)
     return (order, base, replicate, solution.id)
-
-
-def _finite_or_none(value: Any) -> float | None:
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        return None
-    return number if math.isfinite(number) else None
 
 
 def _checked_condition(value: Any) -> dict | None:

@@ -70,7 +70,7 @@ class StudyResult:
 
 def write_study_file(runs_dir: str, design: StudyDesign) -> None:
     """``RUNS/study.json``: which study the folder holds (a folder of another study is refused)."""
-    from . import __version__
+    from .version import __version__
     from .atomic import write_bytes_atomic
 
     path = Path(runs_dir) / STUDY_FILE

@@ -123,7 +123,7 @@ def _describe(g: dict) -> str:
 
 
 def write_sweep_file(out_dir: str, grid: Grid) -> None:
-    from . import __version__
+    from .version import __version__
 
     record = {"format": SWEEP_FORMAT, "version": __version__, "grid": grid.to_json()}
     write_bytes_atomic(Path(out_dir) / SWEEP_FILE,

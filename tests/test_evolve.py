@@ -23,8 +23,8 @@ from selfcause.evolve import (
     RunFolderError,
     evolve,
     read_checkpoint,
-    reproduce,
 )
+from selfcause.experiment import reproduce
 from selfcause.ga import HISTORY_FIELDS, StopEvolution, random_state
 from selfcause.genome import Population
 from selfcause.genome_files import load_genome, load_population, save_population
@@ -332,7 +332,8 @@ def test_reproduce_quick_needs_out(capsys):
 def test_job_queue_api_runs_stops_and_resumes_a_spec(tmp_path):
     from types import SimpleNamespace
 
-    from selfcause.evolve import checkpoint_generation, has_checkpoint, run_job_evolution
+    from selfcause.evolve import checkpoint_generation, has_checkpoint
+    from selfcause.jobs_worker import run_job_evolution
 
     spec = SimpleNamespace(interference="none", lam=0.0, duration=2.0, generations=30, seed=4,
                            population_size=10, mutation=None, start="random")

@@ -16,7 +16,7 @@ import pytest
 from reference import clock_lights as reference_clock_lights
 from reference import reference_trajectory
 
-from selfcause.evolve import (
+from selfcause.experiment import (
     ANCESTOR,
     ANCESTOR_GENERATIONS,
     ANCESTOR_SEED,

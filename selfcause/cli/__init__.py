@@ -16,7 +16,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .. import __version__
+from ..version import __version__
 from . import census, evaluate, evolve, jobs, lesson, robustness, serve, simulate, study, sweep
 from .common import Parser, UsageError, add_condition_args, check_spelling, join_negative_values, one_line
 

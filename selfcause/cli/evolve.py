@@ -147,7 +147,7 @@ def cmd_reproduce(args) -> None:
     interference, from random) and 5 replicates evolved from it for each of control, sigmoid, squared and
     sinusoidal, with each condition's fittest member as its solution. Takes several minutes; --quick runs a
     short version in a minute or so."""
-    from ..evolve import default_reproduce_dir, reproduce
+    from ..experiment import default_reproduce_dir, reproduce
 
     out = args.out
     if out is None:
