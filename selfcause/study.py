@@ -70,8 +70,8 @@ class StudyResult:
 
 def write_study_file(runs_dir: str, design: StudyDesign) -> None:
     """``RUNS/study.json``: which study the folder holds (a folder of another study is refused)."""
-    from .version import __version__
     from .atomic import write_bytes_atomic
+    from .version import __version__
 
     path = Path(runs_dir) / STUDY_FILE
     if path.is_file():
