@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import importlib
 
-from .version import __version__
+from .version import __version__  # noqa: F401 (selfcause.__version__)
 
 _EXPORTS = {
     "Genome": "genome", "Population": "genome", "GenomeFileError": "genome_checks",
