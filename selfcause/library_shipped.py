@@ -12,10 +12,11 @@ import dataclasses
 import os
 from pathlib import Path
 
+from .checked import finite_or_none
 from .genome import Population
 from .genome_checks import GenomeFileError
 from .genome_files import load_population
-from .solutions import Solution, _checked_condition, _shipped_order, finite_or_none
+from .solutions import Solution, _checked_condition, _shipped_order
 
 __all__ = ["ShippedSolutions"]
 

@@ -15,6 +15,7 @@ import secrets
 from pathlib import Path
 from typing import Any
 
+from .checked import finite_or_none
 from .genome import Genome, Population
 from .genome_checks import GenomeFileError
 from .genome_files import _parse_any, load_population, parse_population_text, save_genome, save_population
@@ -28,7 +29,6 @@ from .solutions import (
     _now,
     _provenance_text,
     content_digest,
-    finite_or_none,
 )
 
 __all__ = ["MAX_UPLOAD_BYTES", "UserStore"]
