@@ -36,7 +36,7 @@ from dash import Dash, dcc, html
 ROOT = Path(__file__).resolve().parent
 """This file's folder, with pages/ and assets/: a checkout's root, or selfcause/web in a wheel."""
 INSTALLED = __package__ == "selfcause.web"
-"""True when this is the copy an installed wheel carries (selfcause.paths decides where things are)."""
+"""True when this is the copy an installed wheel carries (selfcause.core.paths decides where things are)."""
 if not INSTALLED and str(ROOT) not in sys.path:  # `python /path/to/app.py` finds selfcause beside it
     sys.path.insert(0, str(ROOT))
 # Dash names each page module after its folder under the app's package: a checkout's top-level
@@ -74,7 +74,7 @@ def create_app(warm_up: bool = True, hosts=None) -> Dash:
     loopback names and ``$SELFCAUSE_ALLOW_HOSTS``, as under gunicorn).
     """
     if warm_up:
-        from selfcause.sim import warm_up as compile_kernels
+        from selfcause.model.sim import warm_up as compile_kernels
 
         compile_kernels()
     app = Dash(

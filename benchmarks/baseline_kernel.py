@@ -91,9 +91,9 @@ def main(argv=None) -> int:
     import json
     import sys
 
-    from selfcause.genome_files import load_population
-    from selfcause.lights import clock_lights
-    from selfcause.params import DEFAULT_PARAMS, interference_code, n_updates
+    from selfcause.core.params import DEFAULT_PARAMS, interference_code, n_updates
+    from selfcause.genomes.files import load_population
+    from selfcause.model.lights import clock_lights
 
     args = sys.argv[1:] if argv is None else argv
     path, duration, out = args[:3]

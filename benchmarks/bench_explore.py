@@ -26,10 +26,10 @@ from checkout import ROOT  # first, before selfcause: this checkout's code
 from plotly.io.json import to_json_plotly
 
 from selfcause import figures
-from selfcause.genome import Genome
-from selfcause.genome_files import load_genome
-from selfcause.params import INPUT_NEURONS
-from selfcause.sim import Condition, simulate, warm_up
+from selfcause.core.params import INPUT_NEURONS
+from selfcause.genomes.files import load_genome
+from selfcause.genomes.types import Genome
+from selfcause.model.sim import Condition, simulate, warm_up
 
 BUDGET_MS = 100.0
 

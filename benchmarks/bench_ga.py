@@ -18,9 +18,9 @@ import argparse
 import tempfile
 import time
 
-from selfcause.evolve import EvolveConfig, condition_score, evolve
-from selfcause.ga import random_state, step
-from selfcause.sim import Condition, warm_up
+from selfcause.evolution.evolve import EvolveConfig, condition_score, evolve
+from selfcause.evolution.ga import random_state, step
+from selfcause.model.sim import Condition, warm_up
 
 
 def bench_step(duration: float, generations: int) -> float:

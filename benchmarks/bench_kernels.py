@@ -29,10 +29,10 @@ import numpy as np
 from baseline_kernel import baseline_score_trials  # beside this script (sys.path[0])
 
 from selfcause import kernels
-from selfcause.genome import Genome, Population
-from selfcause.genome_files import save_population
-from selfcause.lights import clock_lights
-from selfcause.params import BIAS_BOUNDS, DEFAULT_PARAMS, TAU_BOUNDS, WEIGHT_BOUNDS, n_updates
+from selfcause.core.params import BIAS_BOUNDS, DEFAULT_PARAMS, TAU_BOUNDS, WEIGHT_BOUNDS, n_updates
+from selfcause.genomes.files import save_population
+from selfcause.genomes.types import Genome, Population
+from selfcause.model.lights import clock_lights
 
 
 def random_population(size: int, seed: int = 2022) -> Population:
@@ -87,7 +87,7 @@ def in_process(population: Population, duration: float, kind: int, repeats: int)
 
 
 def whole_process(population: Population, duration: float, repeats: int, kind: int) -> None:
-    from selfcause.params import INTERFERENCE_KINDS
+    from selfcause.core.params import INTERFERENCE_KINDS
 
     name, lam = INTERFERENCE_KINDS[kind], ("0" if kind == 0 else "0.5")
     here = Path(__file__).resolve().parent
@@ -131,7 +131,7 @@ def main() -> None:
     args = parser.parse_args()
     population = random_population(args.population_size)
     if args.population:
-        from selfcause.genome_files import load_population
+        from selfcause.genomes.files import load_population
 
         members = load_population(args.population).genomes
         population = Population(tuple(members[i % len(members)] for i in range(args.population_size)))

@@ -19,8 +19,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from selfcause.evolve import EvolveConfig, evolve
-from selfcause.sim import warm_up
+from selfcause.evolution.evolve import EvolveConfig, evolve
+from selfcause.model.sim import warm_up
 
 
 def main() -> None:

@@ -14,8 +14,8 @@ import argparse
 import time
 
 from selfcause import Condition, Population, load_genome
-from selfcause.analysis import ROBUSTNESS_LAMS, robustness
-from selfcause.sim import fitness_table, warm_up
+from selfcause.analysis.paper import ROBUSTNESS_LAMS, robustness
+from selfcause.model.sim import fitness_table, warm_up
 
 SOLUTIONS = ("ancestor", "control", "sigmoid", "squared", "sinusoidal")
 OWN = {"ancestor": "none", "control": "none", "sigmoid": "sigmoid", "squared": "squared",

@@ -15,7 +15,8 @@ import math
 from dash import dcc, html
 
 from selfcause import figures
-from selfcause.analysis import ORBIT_LABELS, ORBIT_MEANINGS, orbit_rule
+from selfcause.analysis.paper import ORBIT_LABELS, ORBIT_MEANINGS, orbit_rule
+from selfcause.core.params import DT, INTERFERENCE_KINDS
 from selfcause.library import (  # noqa: F401 (cached_trace re-exported)
     DEFAULT_EVOLUTION_DURATION,
     Library,
@@ -23,8 +24,7 @@ from selfcause.library import (  # noqa: F401 (cached_trace re-exported)
     cached_trace,
     clear_run_cache,
 )
-from selfcause.params import DT, INTERFERENCE_KINDS
-from selfcause.sim import LESIONS, Condition
+from selfcause.model.sim import LESIONS, Condition
 
 from ._common import first, graph_config, message
 from ._neurons import NEURON_OPTIONS
@@ -349,7 +349,7 @@ def orbit_key():
 
 
 def orbit_rule_box(open_: bool = False):
-    """The orbit classification rule in words (from selfcause.analysis, one source)."""
+    """The orbit classification rule in words (from selfcause.analysis.paper, one source)."""
     return html.Details(className="rule", open=open_, children=[
         html.Summary("How orbit types are decided"),
         html.Ul([html.Li(line) for line in orbit_rule()]),

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from selfcause import figures
-from selfcause.analysis import motor_frame, orbit_summary, orbit_types, runs_frame
-from selfcause.figures_analysis import probe_figure, raincloud_figure
+from selfcause.analysis.paper import motor_frame, orbit_summary, orbit_types, runs_frame
+from selfcause.figures.analysis import probe_figure, raincloud_figure
 
 from . import _explore_state as est
 from . import _lesions_state as les

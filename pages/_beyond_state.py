@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from selfcause.analysis import (
+from selfcause.analysis.paper import (
     REACH_THRESHOLD,
     mean_reading,
     neuron_lesion_table,
@@ -21,8 +21,8 @@ from selfcause.analysis import (
     run_summary,
 )
 from selfcause.library import Library, Solution, cached_simulate, default_library
-from selfcause.psi import check as check_psi
-from selfcause.sim import SIDES, Condition, Replay, Trajectories
+from selfcause.model.psi import check as check_psi
+from selfcause.model.sim import SIDES, Condition, Replay, Trajectories
 
 from ._analysis_common import (
     DEFAULT_LAM,
@@ -202,7 +202,7 @@ class ReplayView:
 
     @property
     def reading(self) -> str:
-        """'Needs only its mean?', read from the table (:func:`selfcause.analysis.mean_reading`)."""
+        """'Needs only its mean?', read from the table (:func:`selfcause.analysis.paper.mean_reading`)."""
         return mean_reading(self.rows[:-1])
 
 

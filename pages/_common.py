@@ -12,7 +12,7 @@ from urllib.parse import urlencode
 
 from dash import html
 
-from selfcause.genome_checks import GenomeFileError
+from selfcause.genomes.checks import GenomeFileError
 
 log = logging.getLogger("selfcause.app")
 
@@ -108,9 +108,9 @@ def heavy_slot_if(needed: bool):
 
 
 def checked_psi(text) -> str:
-    """selfcause.psi.check inside a heavy slot: a new ψ's tabulation is heavy work (up to 8 × 2^25
+    """selfcause.model.psi.check inside a heavy slot: a new ψ's tabulation is heavy work (up to 8 × 2^25
     parts at points), so the URL parse and the forms that check one hold a slot for it."""
-    from selfcause.psi import check
+    from selfcause.model.psi import check
 
     with heavy_slot():
         return check(text)

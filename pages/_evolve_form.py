@@ -6,10 +6,10 @@ population a GA run can start from.
 
 from __future__ import annotations
 
-from selfcause.conditions import MAX_DURATION
-from selfcause.jobs_records import JobSpec
+from selfcause.evolution.runspec import MAX_GENERATIONS, MAX_POPULATION
 from selfcause.library import default_library
-from selfcause.runspec import MAX_GENERATIONS, MAX_POPULATION
+from selfcause.model.conditions import MAX_DURATION
+from selfcause.queue.records import JobSpec
 
 from ._protocol import number, whole
 

@@ -8,7 +8,7 @@ import datetime
 from dash import dcc, html
 
 from selfcause import figures
-from selfcause.figures_analysis import fitness_figure
+from selfcause.figures.analysis import fitness_figure
 from selfcause.library import default_library
 
 from ._common import heavy_slot, query_string
@@ -103,7 +103,7 @@ def jobs_table(records, table_id: str, selected=None, deleted: set[str] = frozen
 
 
 def _condition(spec: dict):
-    from selfcause.sim import Condition
+    from selfcause.model.sim import Condition
 
     return Condition(spec["interference"], spec["lam"], spec["duration"], psi=spec.get("psi") or "")
 
@@ -112,7 +112,7 @@ def best_view(record: dict, posted: dict | None) -> tuple:
     """(figure, caption) of the job's best genome: while it runs, the current best its worker last
     posted (refreshed with each progress flush); when done, the final population's best; each drawn as
     its trajectories on the 12 clock lights in the run's condition and T."""
-    from selfcause.genome import Genome
+    from selfcause.genomes.types import Genome
     from selfcause.library import cached_simulate
 
     spec = record["spec"]

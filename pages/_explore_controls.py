@@ -5,8 +5,8 @@ from __future__ import annotations
 from dash import dcc, html
 
 from selfcause import figures
-from selfcause.params import INTERFERENCE_KINDS
-from selfcause.sim import LESIONS, PROBE_KINDS
+from selfcause.core.params import INTERFERENCE_KINDS
+from selfcause.model.sim import LESIONS, PROBE_KINDS
 
 from . import _explore_state as st
 from ._analysis_common import (

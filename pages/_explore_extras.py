@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from selfcause.sim import PROBE_KINDS, SIDES, Probe, Replay
+from selfcause.model.sim import PROBE_KINDS, SIDES, Probe, Replay
 
 from ._analysis_common import lesion_text, lesion_words, parse_lesions
 from ._lesions_state import check_clamp, check_clamp_from
@@ -20,7 +20,7 @@ NO_PROBE = "none"
 NO_REPLAY = "none"
 """The replay control's value for 'ψ from the motors' (the URL leaves ``replay`` out)."""
 REPLAY_CHOICES = ("own", "yoked", "delayed", "mean", "constant")
-"""Explore's replays of ψ (selfcause.sim.Replay): yoked to the opposite light (+6); delayed by δ and
+"""Explore's replays of ψ (selfcause.model.sim.Replay): yoked to the opposite light (+6); delayed by δ and
 constant V take the value box."""
 DEFAULT_REPLAY_VALUE = 0.5
 

@@ -9,9 +9,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
+from selfcause.core.params import DT
 from selfcause.library import Library, Solution, cached_simulate, default_library
-from selfcause.params import DT
-from selfcause.sim import Condition, Probe, Trajectories
+from selfcause.model.sim import Condition, Probe, Trajectories
 
 from ._analysis_common import parse_lesions
 from ._common import checked_psi, first, heavy, query_string

@@ -5,14 +5,14 @@ from __future__ import annotations
 from dash import html
 
 from selfcause import figures
-from selfcause.analysis import orbit_types
-from selfcause.memo import derived
+from selfcause.analysis.paper import orbit_types
+from selfcause.core.memo import derived
 
 from ._analysis_common import orbit_chips
 
 
 def orbits(view):
-    """Each light's orbit type over the last half of the run (selfcause.analysis.classify_orbit)."""
+    """Each light's orbit type over the last half of the run (selfcause.analysis.paper.classify_orbit)."""
     run = view.run
     title = f"Orbit type (t ≥ {view.state.duration / 2:g}):"
     # remembered with the (cached) run: drawing it again (λ set back) recomputes none of it

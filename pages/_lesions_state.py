@@ -11,9 +11,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
-from selfcause.analysis import REACH_THRESHOLD, LesionComparison, one_light, orbit_types, threshold_shares
+from selfcause.analysis.paper import (
+    REACH_THRESHOLD,
+    LesionComparison,
+    one_light,
+    orbit_types,
+    threshold_shares,
+)
 from selfcause.library import DEFAULT_EVOLUTION_DURATION, Library, Solution, cached_simulate, default_library
-from selfcause.sim import Condition
+from selfcause.model.sim import Condition
 
 from ._analysis_common import (
     DEFAULT_LAM,
@@ -156,7 +162,7 @@ class LesionView:
 
     def shares(self) -> dict:
         """{run: {"light": {side: share}, "all": {side: share}}} of |m| < p over 0 ≤ t ≤ T (the census's
-        measure, selfcause.strategies.below_threshold_share), for the shown light and for all 12."""
+        measure, selfcause.analysis.strategies.below_threshold_share), for the shown light and for all 12."""
         window = (0.0, self.state.duration)
         c = self.comparison
         return {name: {"light": threshold_shares(self.series[name], window),

@@ -8,7 +8,7 @@ label and table shows the paper's number, and the URL spells the paper's number 
 
 from __future__ import annotations
 
-from selfcause.params import NEURON_ROLES
+from selfcause.core.params import NEURON_ROLES
 
 NEURON_KEY = "clamp_neuron"
 """The URL key of the clamped neuron, numbered as the paper and the pages number it: 1..10."""

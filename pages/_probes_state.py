@@ -9,10 +9,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
-from selfcause.analysis import probe_response
+from selfcause.analysis.paper import probe_response
+from selfcause.core.params import DT
 from selfcause.library import Library, Solution, cached_simulate, default_library
-from selfcause.params import DT
-from selfcause.sim import Probe
+from selfcause.model.sim import Probe
 
 from ._analysis_common import (
     DEFAULT_LAM,

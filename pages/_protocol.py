@@ -28,7 +28,7 @@ from typing import Any, ClassVar
 import dash
 from dash import Input, Output, State, callback, clientside_callback, dcc, html, no_update
 
-from selfcause.checked import finite as checked_finite
+from selfcause.core.checked import finite as checked_finite
 from selfcause.library import default_library
 
 from ._common import REPLACE_QUERY_JS, first, message, problem_text, query_string, store_upload
@@ -46,7 +46,8 @@ def num_text(value) -> str | None:
 
 
 def finite(name: str, value) -> float:
-    """``value`` as a finite float, else a one-line ValueError naming ``name`` (selfcause.checked.finite)."""
+    """``value`` as a finite float, else a one-line ValueError naming ``name``
+    (selfcause.core.checked.finite)."""
     return checked_finite(name, value, clip=40)
 
 

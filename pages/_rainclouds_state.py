@@ -11,9 +11,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from selfcause.analysis import motor_samples, psi_samples, threshold_shares
+from selfcause.analysis.paper import motor_samples, psi_samples, threshold_shares
 from selfcause.library import Library, cached_simulate, default_library
-from selfcause.sim import Condition
+from selfcause.model.sim import Condition
 
 from ._analysis_common import (
     DEFAULT_LAM,

@@ -16,7 +16,7 @@ from urllib.parse import urlencode
 import numpy as np
 
 from selfcause.census import LABELS, condition_order, natural_key
-from selfcause.figures_census import SIDES
+from selfcause.figures.census import SIDES
 
 from ._common import first, query_string
 
@@ -178,7 +178,7 @@ def from_query(query: dict, tables: dict) -> tuple[StrategiesState, list[str]]:
 
 def group_rows(frame, group: str):
     """The rows of a group (the study selector), their row numbers kept."""
-    from selfcause.census_report import main_group, main_rows
+    from selfcause.census.report import main_group, main_rows
 
     if group == STUDY_ALL:
         return frame

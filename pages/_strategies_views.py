@@ -1,9 +1,9 @@
 """The Strategies page's story and why views, and its ancestors' table (helpers of pages/strategies.py).
 
 The story: the paper's four claims against the main census, from the same
-:func:`selfcause.census_report.claim_verdicts` the README's findings come from. The why view: the
+:func:`selfcause.census.report.claim_verdicts` the README's findings come from. The why view: the
 shipped study's figure (each label's share per cell with its 95 % interval), its hypotheses and their
-verdicts (:mod:`selfcause.study_findings`), and a cell's runs on a click.
+verdicts (:mod:`selfcause.census.findings`), and a cell's runs on a click.
 """
 
 from __future__ import annotations
@@ -11,8 +11,8 @@ from __future__ import annotations
 from dash import Input, Output, State, callback, dash_table, dcc, html, no_update
 
 from selfcause.census import read_census
-from selfcause.census_report import claim_verdicts, main_rows
-from selfcause.study_findings import mean_parts, verdicts, wilson
+from selfcause.census.findings import mean_parts, verdicts, wilson
+from selfcause.census.report import claim_verdicts, main_rows
 
 from . import _strategies_state as st
 from ._common import message, problem_text
@@ -77,7 +77,7 @@ def _verdict_spans(tables: dict) -> list:
 
 
 def _verdicts(tables: dict) -> list[dict]:
-    from selfcause.study_design import load_design
+    from selfcause.study.design import load_design
 
     folder = tables[STUDY].parent
     return verdicts(load_design(folder / "study.toml"), read_census(tables[STUDY]),
@@ -140,8 +140,8 @@ def runs_table(component_id: str, left_aligned=("condition", "cell", "ancestor",
 
 def register_why_callbacks(ID) -> None:
     """The why view's callbacks: the figure and verdicts when it is shown; a cell's runs on a click."""
-    from selfcause.census_exhibits import census_tables
     from selfcause.library import default_library
+    from selfcause.library.exhibits import census_tables
 
     @callback(Output(ID.why, "figure"), Output(ID.verdicts, "children"), Output(ID.why_cell, "options"),
               Input(ID.view, "value"))
@@ -149,8 +149,8 @@ def register_why_callbacks(ID) -> None:
         if view != "why":
             return no_update, no_update, no_update
         try:
-            from selfcause.figures_study import study_figure
-            from selfcause.study_design import load_design
+            from selfcause.figures.study import study_figure
+            from selfcause.study.design import load_design
 
             tables = census_tables(default_library().home)
             if STUDY not in tables:

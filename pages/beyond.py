@@ -30,7 +30,7 @@ import dash
 from dash import Input, callback, dcc, html
 
 from selfcause import figures
-from selfcause.figures_analysis import robustness_figure
+from selfcause.figures.analysis import robustness_figure
 from selfcause.library import default_library
 
 from . import _analysis_common as ui

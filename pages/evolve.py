@@ -20,9 +20,9 @@ import threading
 import dash
 from dash import Input, Output, State, callback, dcc, html, no_update
 
-from selfcause.jobs import JobStore
-from selfcause.params import INTERFERENCE_KINDS
-from selfcause.paths import home_dir as default_home
+from selfcause.core.params import INTERFERENCE_KINDS
+from selfcause.core.paths import home_dir as default_home
+from selfcause.queue.jobs import JobStore
 
 from ._common import (
     ServerBusy,

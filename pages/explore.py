@@ -29,7 +29,7 @@ probe         SIDE,KIND,ONSET,DURATION,AMPLITUDE (as on Probes), a    (none)
 Example: ``/explore?solution=ancestor&interference=squared&lam=0.5&duration=50&lights=clock&focus=12&t=10``.
 
 Under the arena, each light's orbit type over the last half of the run
-(selfcause.analysis.classify_orbit; the rule is spelled out on the page).
+(selfcause.analysis.paper.classify_orbit; the rule is spelled out on the page).
 """
 
 from __future__ import annotations
@@ -192,7 +192,7 @@ def view_outputs(solution, interference, lam, duration, mode, x, y, focus, t, ps
                              extras=extras)
         s, run = view.state, view.run
         data = _view_data(view)
-        # lines thinned for drawing to a fraction of a pixel (selfcause.thinning); the downloads
+        # lines thinned for drawing to a fraction of a pixel (selfcause's thinning); the downloads
         # have every sample
         series = figures.timeseries_figure(run, view.focus_index, genome=view.genome, t=s.t, as_dict=True)
         if trigger == ID.focus and previous and _same_run(previous, data):

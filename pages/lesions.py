@@ -34,9 +34,9 @@ import dash
 from dash import Input, Output, State, callback, dcc, html, no_update
 
 from selfcause import figures
-from selfcause.analysis import orbit_summary, runs_frame
+from selfcause.analysis.paper import orbit_summary, runs_frame
 from selfcause.library import default_library
-from selfcause.sim import LESIONS
+from selfcause.model.sim import LESIONS
 
 from . import _analysis_common as ui
 from . import _lesions_state as st

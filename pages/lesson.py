@@ -4,7 +4,7 @@ URL: ``/lesson/N`` is step N (``/lesson`` is step 1); ``?present=1`` is the pres
 one screen per step at 1280×720 and 1920×1080). Each step shows a few sentences, a guess to make
 before revealing the answer, a live figure (drawn after the page has loaded, so a step opens at once)
 and a link to the full page in the same state. The steps and their numbers are
-:mod:`selfcause.lesson`'s, computed from the shipped solutions, census and study.
+:mod:`selfcause.lesson.steps`'s, computed from the shipped solutions, census and study.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from __future__ import annotations
 import dash
 from dash import Input, Output, callback, dcc, html
 
-from selfcause.lesson import build_step, step_count
+from selfcause.lesson.steps import build_step, step_count
 
 from ._analysis_common import LOADING_OVERLAY, empty_figure
 from ._common import first, graph_config, heavy_slot, message, problem_text, safe_layout

@@ -17,9 +17,9 @@ import dash
 from dash import Input, Output, State, callback, clientside_callback, dcc, html, no_update
 
 from selfcause import figures
+from selfcause.core.params import INTERFERENCE_KINDS
 from selfcause.library import default_library
-from selfcause.params import INTERFERENCE_KINDS
-from selfcause.solutions import DEFAULT_EVOLUTION_DURATION
+from selfcause.library.solutions import DEFAULT_EVOLUTION_DURATION
 
 from ._common import first, graph_config, message, problem_text, query_string, safe_layout, store_upload
 from ._protocol import Ids, UrlSync, download_callback, number, outputs, upload_note

@@ -15,7 +15,7 @@ import dash
 from dash import Input, callback, dcc, html, no_update
 
 from selfcause import figures
-from selfcause.params import DEFAULT_PARAMS as P
+from selfcause.core.params import DEFAULT_PARAMS as P
 
 from ._common import graph_config, heavy_slot_if, message, problem_text, safe_layout
 from ._protocol import Field, Ids, PageState, UrlSync, num_text, number, outputs, safe_float

@@ -28,10 +28,10 @@ from __future__ import annotations
 import dash
 from dash import Input, Output, State, callback, dcc, html, no_update
 
-from selfcause.analysis import runs_frame
-from selfcause.figures_analysis import probe_figure
+from selfcause.analysis.paper import runs_frame
+from selfcause.figures.analysis import probe_figure
 from selfcause.library import default_library
-from selfcause.sim import LESIONS, PROBE_KINDS
+from selfcause.model.sim import LESIONS, PROBE_KINDS
 
 from . import _analysis_common as ui
 from . import _probes_state as st

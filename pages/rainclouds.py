@@ -21,7 +21,7 @@ Example: ``/rainclouds?solutions=ancestor,sigmoid&t0=20&t1=50&psi=own&interferen
 
 The window does not follow the solutions' evolution T: the paper reads motor activity over
 20 ≤ t ≤ 50 for every solution. Under the sigmoid interference the motor view marks |m| = p (the
-sigmoid's threshold, selfcause.params) and the page says, per side, the share of the window below it.
+sigmoid's threshold, selfcause.core.params) and the page says, per side, the share of the window below it.
 """
 
 from __future__ import annotations
@@ -29,8 +29,8 @@ from __future__ import annotations
 import dash
 from dash import Input, State, callback, dcc, html
 
-from selfcause.analysis import motor_frame, raincloud_rows
-from selfcause.figures_analysis import raincloud_figure
+from selfcause.analysis.paper import motor_frame, raincloud_rows
+from selfcause.figures.analysis import raincloud_figure
 from selfcause.library import default_library
 
 from . import _analysis_common as ui

@@ -31,10 +31,10 @@ import dash
 from dash import Input, Output, State, callback, dcc, html, no_update
 
 from selfcause.census import LABELS, condition_order, read_census
-from selfcause.census_checks import shown_rows
-from selfcause.census_exhibits import census_tables
-from selfcause.figures_census import SIDES, label_share_grid, threshold_scatter
+from selfcause.census.checks import shown_rows
+from selfcause.figures.census import SIDES, label_share_grid, threshold_scatter
 from selfcause.library import default_library
+from selfcause.library.exhibits import census_tables
 
 from . import _strategies_state as st
 from . import _strategies_views as views

@@ -11,16 +11,16 @@ from __future__ import annotations
 
 import importlib
 
-from .version import __version__  # noqa: F401 (selfcause.__version__)
+from selfcause.core.version import __version__  # noqa: F401 (selfcause.__version__)
 
 _EXPORTS = {
-    "Genome": "genome", "Population": "genome", "GenomeFileError": "genome_checks",
-    "load_genome": "genome_files", "load_population": "genome_files",
-    "save_genome": "genome_files", "save_population": "genome_files",
-    "Condition": "sim", "Probe": "sim", "Trajectories": "sim",
-    "simulate": "notebook", "evaluate": "sim", "fitness_table": "sim", "warm_up": "sim",
-    "clock_lights": "lights", "square_lights": "lights",
-    "ModelParams": "params", "DEFAULT_PARAMS": "params",
+    "Genome": "genomes.types", "Population": "genomes.types", "GenomeFileError": "genomes.checks",
+    "load_genome": "genomes.files", "load_population": "genomes.files",
+    "save_genome": "genomes.files", "save_population": "genomes.files",
+    "Condition": "model.sim", "Probe": "model.sim", "Trajectories": "model.sim",
+    "simulate": "notebook", "evaluate": "model.sim", "fitness_table": "model.sim", "warm_up": "model.sim",
+    "clock_lights": "model.lights", "square_lights": "model.lights",
+    "ModelParams": "core.params", "DEFAULT_PARAMS": "core.params",
 }
 
 __all__ = sorted(_EXPORTS)

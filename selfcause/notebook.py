@@ -5,7 +5,7 @@
     >>> run.plot()                # the trajectories in the arena, a plotly Figure
     >>> run.plot_timeseries(11)   # light 12's sensors, motors and neurons
 
-A layer above the model and the figures: the model's :class:`~selfcause.sim.Trajectories` knows
+A layer above the model and the figures: the model's :class:`~selfcause.model.sim.Trajectories` knows
 nothing of plotly, and the figures know nothing of how a run is made. ``selfcause.simulate`` is
 this module's :func:`simulate`, which returns a :class:`Run`.
 """
@@ -16,17 +16,17 @@ from dataclasses import fields
 
 import numpy as np
 
-from . import sim
-from .conditions import Condition
-from .figures_arena import arena_figure
-from .figures_series import timeseries_figure
-from .genome import Genome
+from selfcause.figures.arena import arena_figure
+from selfcause.figures.series import timeseries_figure
+from selfcause.genomes.types import Genome
+from selfcause.model import sim
+from selfcause.model.conditions import Condition
 
 __all__ = ["Run", "simulate", "trace"]
 
 
 class Run(sim.Trajectories):
-    """A :class:`~selfcause.sim.Trajectories` with plot methods returning plotly Figures."""
+    """A :class:`~selfcause.model.sim.Trajectories` with plot methods returning plotly Figures."""
 
     @classmethod
     def of(cls, run: sim.Trajectories) -> Run:
@@ -51,11 +51,11 @@ class Run(sim.Trajectories):
 
 def simulate(genome: Genome, lights="clock", condition: Condition | None = None, *,
              record_every: int = 1, **overrides) -> Run:
-    """:func:`selfcause.sim.simulate` (one genome on each light, every variable recorded), as a Run."""
+    """:func:`selfcause.model.sim.simulate` (one genome on each light, every variable recorded), as a Run."""
     return Run.of(sim.simulate(genome, lights, condition, record_every=record_every, **overrides))
 
 
 def trace(genome: Genome, lights="clock", condition: Condition | None = None, *, record_every: int = 10,
           **overrides) -> Run:
-    """:func:`selfcause.sim.trace` (the fast, thin simulate: paths and motors), as a Run."""
+    """:func:`selfcause.model.sim.trace` (the fast, thin simulate: paths and motors), as a Run."""
     return Run.of(sim.trace(genome, lights, condition, record_every=record_every, **overrides))

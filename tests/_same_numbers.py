@@ -44,10 +44,11 @@ def digests() -> dict:
     """{name: digest} of every case: test_pinned's, a custom ψ's and the inputs of the kernels."""
     from test_pinned import CASES, GA, GA_T, POP, SCORE, SIMULATE, TRACE, digest
 
-    from selfcause import Condition, ga, load_genome, load_population
-    from selfcause.evolve import condition_score
-    from selfcause.psi import tabulate
-    from selfcause.sim import fitness_table, simulate, trace
+    from selfcause import Condition, load_genome, load_population
+    from selfcause.evolution import ga
+    from selfcause.evolution.evolve import condition_score
+    from selfcause.model.psi import tabulate
+    from selfcause.model.sim import fitness_table, simulate, trace
 
     out = {}
     for name in SIMULATE:

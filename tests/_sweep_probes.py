@@ -20,7 +20,7 @@ def worker_facts() -> dict:
 
 def task_threads(threads: int) -> tuple[int, int, int]:
     """(the worker's NUMBA_NUM_THREADS, the threads this task's kernels use, genomes scored)."""
-    from selfcause.sweep_run import use_numba_threads
+    from selfcause.sweeps.run import use_numba_threads
 
     use_numba_threads(threads)
     import numba

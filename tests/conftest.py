@@ -7,8 +7,8 @@ from functools import partial
 import numpy as np
 import pytest
 
-from selfcause.genome import Genome
-from selfcause.params import BIAS_BOUNDS, INPUT_NEURONS, TAU_BOUNDS, WEIGHT_BOUNDS
+from selfcause.core.params import BIAS_BOUNDS, INPUT_NEURONS, TAU_BOUNDS, WEIGHT_BOUNDS
+from selfcause.genomes.types import Genome
 
 
 def distance_to_polyline(xs, ys, px, py) -> np.ndarray:
@@ -48,8 +48,8 @@ served_genome = partial(random_genome, name=None, centred=True)
 def store(tmp_path, monkeypatch):
     """A shipped folder of its own (ancestor, squared) and an empty user store, through $SELFCAUSE_DATA
     and $SELFCAUSE_HOME; the user library's folder. The page tests use it for every test."""
-    from selfcause.genome import Population
-    from selfcause.genome_files import save_population
+    from selfcause.genomes.files import save_population
+    from selfcause.genomes.types import Population
 
     data = tmp_path / "populations"
     data.mkdir()
@@ -65,7 +65,7 @@ def store(tmp_path, monkeypatch):
 @pytest.fixture
 def genome_file(tmp_path):
     """Path of a saved random genome file."""
-    from selfcause.genome_files import save_genome
+    from selfcause.genomes.files import save_genome
 
     path = tmp_path / "genome.json"
     save_genome(path, random_genome(7))
@@ -75,8 +75,8 @@ def genome_file(tmp_path):
 @pytest.fixture
 def population_file(tmp_path):
     """Path of a saved population of five random genomes."""
-    from selfcause.genome import Population
-    from selfcause.genome_files import save_population
+    from selfcause.genomes.files import save_population
+    from selfcause.genomes.types import Population
 
     path = tmp_path / "population.json"
     save_population(path, Population(tuple(random_genome(s) for s in range(5)), {"condition": "test"}))

@@ -13,9 +13,9 @@ import sys
 import time
 from pathlib import Path
 
-from selfcause.evolve import EvolveConfig, evolve
-from selfcause.jobs import JobStore
-from selfcause.jobs_records import JobSpec
+from selfcause.evolution.evolve import EvolveConfig, evolve
+from selfcause.queue.jobs import JobStore
+from selfcause.queue.records import JobSpec
 
 SMALL = dict(interference="squared", lam=0.5, duration=2.0, population_size=12)
 RUN_FILES = ("population.json", "history.csv", "best.json")

@@ -9,8 +9,8 @@ import time
 from pathlib import Path
 from typing import NamedTuple
 
-from selfcause.genome import Population
-from selfcause.genome_files import load_population, save_population
+from selfcause.genomes.files import load_population, save_population
+from selfcause.genomes.types import Population
 
 RUN_FILES = ("population.json", "history.csv", "best.json", "checkpoint.json")
 KINDS, LAM, T, G, SEEDS = ("none", "sigmoid"), "0.5", "4", 500, (1, 2)
@@ -100,7 +100,7 @@ def make_tls_files(folder: Path) -> TLSFiles:
     and the cluster's Security from them (what `dask scheduler --tls-*` would use)."""
     from distributed.security import Security
 
-    from selfcause.sweep_cluster import tls_security
+    from selfcause.sweeps.cluster import tls_security
 
     made = Security.temporary()
     folder.mkdir(parents=True, exist_ok=True)

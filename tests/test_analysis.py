@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from conftest import random_genome
 
-from selfcause.analysis import (
+from selfcause.analysis.paper import (
     ORBIT_LABELS,
     ORBIT_MEANINGS,
     ORBIT_NEAR,
@@ -28,7 +28,7 @@ from selfcause.analysis import (
     raincloud_rows,
     runs_frame,
 )
-from selfcause.sim import Condition, Trajectories, simulate
+from selfcause.model.sim import Condition, Trajectories, simulate
 
 
 def test_box_stats_agree_with_numpy():
@@ -243,7 +243,7 @@ def test_the_orbit_key_says_what_each_type_is_without_claiming_what_the_ancestor
 
 
 def test_threshold_shares_are_the_census_measure_per_side_and_per_light():
-    from selfcause.analysis import below_threshold_share, one_light, threshold_shares
+    from selfcause.analysis.paper import below_threshold_share, one_light, threshold_shares
     run = simulate(random_genome(3), "clock", Condition("sigmoid", 0.5, 6.0))
     shares = threshold_shares(run, (2.0, 6.0))
     assert shares == {side: below_threshold_share(run, side, (2.0, 6.0), 0.5) for side in ("left", "right")}
@@ -256,7 +256,7 @@ def test_threshold_shares_are_the_census_measure_per_side_and_per_light():
 
 
 def test_psi_samples_are_the_recorded_interference_of_the_runs_own_function():
-    from selfcause.analysis import psi_samples
+    from selfcause.analysis.paper import psi_samples
     genome = random_genome(4)
     sine = simulate(genome, "clock", Condition("sinusoidal", 0.5, 4.0))
     values = psi_samples(sine, (1.0, 4.0))

@@ -30,9 +30,9 @@ from pages import (  # noqa: E402
     probes,
     rainclouds,
 )
-from selfcause.analysis import motor_samples, orbit_types  # noqa: E402
+from selfcause.analysis.paper import motor_samples, orbit_types  # noqa: E402
 from selfcause.library import default_library  # noqa: E402
-from selfcause.sim import Condition, Probe, simulate  # noqa: E402
+from selfcause.model.sim import Condition, Probe, simulate  # noqa: E402
 
 FIVE = ["ancestor", "control", "sigmoid", "squared", "sinusoidal"]
 
@@ -174,8 +174,8 @@ def test_the_figure_8_view_keeps_its_url_and_says_it_squares_every_solution():
 
 
 def test_sigmoid_rainclouds_mark_the_threshold_and_agree_with_the_census():
-    from selfcause.params import DEFAULT_PARAMS
-    from selfcause.strategies import strategy_measures
+    from selfcause.analysis.strategies import strategy_measures
+    from selfcause.core.params import DEFAULT_PARAMS
 
     p = DEFAULT_PARAMS.sigmoid_p
     out = rainclouds.update(["ancestor", "sigmoid"], 20, 50, 0, "own", 0.5)
@@ -306,8 +306,8 @@ def test_lesions_show_the_picked_lights_series_intact_and_lesioned():
 
 
 def test_lesions_of_a_sigmoid_solution_mark_the_threshold_and_say_the_shares():
-    from selfcause.analysis import below_threshold_share
-    from selfcause.params import DEFAULT_PARAMS
+    from selfcause.analysis.paper import below_threshold_share
+    from selfcause.core.params import DEFAULT_PARAMS
 
     p = DEFAULT_PARAMS.sigmoid_p
     out = lesions.update("sigmoid", ["interference-left"], 10, 0.5, "own", 0.5, light=3)
@@ -478,7 +478,7 @@ def test_removing_left_interference_weakens_the_response_to_a_right_probe():
 
 
 def test_probes_under_the_sigmoid_mark_its_threshold_on_the_motors_row():
-    from selfcause.params import DEFAULT_PARAMS
+    from selfcause.core.params import DEFAULT_PARAMS
 
     values = list(FIG11)
     values[0] = "sigmoid"

@@ -23,10 +23,10 @@ from pages_app import _app, text_of, upload_contents
 _app()
 from pages import _common, beyond, evolve, explore, lesions, model  # noqa: E402
 from pages import library as library_page  # noqa: E402
-from selfcause import psi  # noqa: E402
-from selfcause.genome import Population  # noqa: E402
-from selfcause.jobs import JobStore  # noqa: E402
-from selfcause.jobs_records import JobSpec  # noqa: E402
+from selfcause.genomes.types import Population  # noqa: E402
+from selfcause.model import psi  # noqa: E402
+from selfcause.queue.jobs import JobStore  # noqa: E402
+from selfcause.queue.records import JobSpec  # noqa: E402
 
 pytestmark = pytest.mark.usefixtures("store")
 
@@ -41,7 +41,7 @@ def fresh_psi() -> str:
 
 @pytest.fixture
 def tabulated(monkeypatch):
-    """The expressions selfcause.psi tabulates during the test, in order."""
+    """The expressions selfcause.model.psi tabulates during the test, in order."""
     calls = []
     real = psi.tabulate
 

@@ -9,8 +9,8 @@ import pytest
 from jobs_helpers import RUN_FILES, SMALL, progress_of, state_of, uninterrupted, wait_for
 from running_app import running_app
 
-from selfcause.jobs import JobStore
-from selfcause.jobs_records import JobSpec
+from selfcause.queue.jobs import JobStore
+from selfcause.queue.records import JobSpec
 
 pytestmark = pytest.mark.slow
 

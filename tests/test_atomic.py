@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from selfcause.atomic import replace_atomically, write_bytes_atomic, write_text_atomic
+from selfcause.core.atomic import replace_atomically, write_bytes_atomic, write_text_atomic
 
 
 def test_a_new_file_is_written_whole(tmp_path):

@@ -10,22 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from selfcause.census import (
-    CENSUS_COLUMNS,
-    LABELS,
-    label_counts,
-    labels_for,
-    read_census,
-)
-from selfcause.census_exhibits import exhibits, write_exhibits
-from selfcause.census_runs import census_rows
-from selfcause.evolve import EvolveConfig, evolve
-from selfcause.genome import Genome
-from selfcause.genome_files import load_genome, load_population
-from selfcause.kernels import RECORD_COLUMNS
-from selfcause.library import Library
-from selfcause.sim import Condition, Trajectories, simulate
-from selfcause.strategies import (
+from selfcause.analysis.strategies import (
     StrategyMeasures,
     below_threshold_share,
     lights_reached,
@@ -33,6 +18,21 @@ from selfcause.strategies import (
     orbit_counts,
     strategy_measures,
 )
+from selfcause.census import (
+    CENSUS_COLUMNS,
+    LABELS,
+    label_counts,
+    labels_for,
+    read_census,
+)
+from selfcause.census.runs import census_rows
+from selfcause.evolution.evolve import EvolveConfig, evolve
+from selfcause.genomes.files import load_genome, load_population
+from selfcause.genomes.types import Genome
+from selfcause.kernels import RECORD_COLUMNS
+from selfcause.library import Library
+from selfcause.library.exhibits import exhibits, write_exhibits
+from selfcause.model.sim import Condition, Trajectories, simulate
 
 ROOT = Path(__file__).resolve().parent.parent
 ANCESTOR = ROOT / "data" / "populations" / "ancestor.json"
@@ -261,8 +261,8 @@ def test_census_command_classifies_each_run_in_its_own_condition(small_sweep, tm
 
 def _check_mean_columns(row, best, condition, ancestor_bias):
     """The mean-replay columns recomputed here from their definitions (README, 'What evolution finds')."""
-    from selfcause.sim import Replay
-    from selfcause.strategies import motor_profile
+    from selfcause.analysis.strategies import motor_profile
+    from selfcause.model.sim import Replay
 
     for side in ("left", "right"):
         run = simulate(best, "clock", condition.with_(replays=(Replay(side, "mean"),)))
@@ -371,7 +371,7 @@ def test_census_runs_and_exhibits_open_through_the_library(small_sweep, tmp_path
 
 def test_findings_of_a_census_from_another_ancestor_describe_its_own_groups():
     """A sweep from another ancestor and mutation: the main census is its runs, not an empty table."""
-    from selfcause.census_report import findings, main_group
+    from selfcause.census.report import findings, main_group
 
     shipped = read_census(ROOT / "data" / "census" / "census.csv")
     runs = shipped[(shipped["ancestor"] == "ancestor") & np.isclose(shipped["mutation"], 0.04)]

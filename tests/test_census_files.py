@@ -12,9 +12,9 @@ from pathlib import Path
 import pytest
 
 from selfcause.census import CensusError, read_census
-from selfcause.census_exhibits import census_solution, write_exhibits
-from selfcause.genome_files import load_genome
+from selfcause.genomes.files import load_genome
 from selfcause.library import Library
+from selfcause.library.exhibits import census_solution, write_exhibits
 
 ROOT = Path(__file__).resolve().parent.parent
 CENSUS = ROOT / "data" / "census"
@@ -250,7 +250,7 @@ def census_cli(*args, cwd=None):
 def sweep_with_damage(tmp_path_factory):
     """A sweep of four short runs from the shipped ancestor: two sound, one whose best.json is cut
     short, one whose checkpoint records λ = NaN."""
-    from selfcause.evolve import EvolveConfig, evolve
+    from selfcause.evolution.evolve import EvolveConfig, evolve
 
     root = tmp_path_factory.mktemp("censused") / "sweep"
     ancestor = ROOT / "data" / "populations" / "ancestor.json"

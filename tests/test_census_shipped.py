@@ -10,9 +10,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from selfcause.analysis import orbit_types
-from selfcause.genome_files import load_genome, load_population
-from selfcause.sim import Condition, Replay, simulate
+from selfcause.analysis.paper import orbit_types
+from selfcause.genomes.files import load_genome, load_population
+from selfcause.model.sim import Condition, Replay, simulate
 
 ROOT = Path(__file__).resolve().parent.parent
 CENSUS = ROOT / "data" / "census"
@@ -153,7 +153,7 @@ def test_every_earned_label_has_its_fittest_run_as_an_exhibit():
 
 def test_the_readme_findings_are_those_of_the_shipped_table():
     from selfcause.census import read_census
-    from selfcause.census_report import findings
+    from selfcause.census.report import findings
 
     readme = (ROOT / "README.md").read_text()
     block = re.search(r"<!-- census findings: start -->\n(.*?)<!-- census findings: end -->", readme, re.S)

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from selfcause.evolve import EvolveConfig, evolve
-from selfcause.regular_file import JSON_LIMIT
+from selfcause.core.regular_file import JSON_LIMIT
+from selfcause.evolution.evolve import EvolveConfig, evolve
 
 SMALL = dict(interference="none", lam=0.0, duration=1.0, generations=40, seed=3, population_size=10)
 

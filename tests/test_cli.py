@@ -14,8 +14,8 @@ from reference import clock_lights as reference_clock_lights
 from reference import reference_trajectory
 
 from selfcause.cli import main
-from selfcause.genome_files import load_population
-from selfcause.sim import evaluate
+from selfcause.genomes.files import load_population
+from selfcause.model.sim import evaluate
 
 COLUMNS = ["t", "x", "y", "alpha", "env_left", "env_right", "psi_left", "psi_right", "input_left",
            "input_right", "motor_left", "motor_right", *[f"n{i}" for i in range(10)]]

@@ -131,7 +131,7 @@ def test_simulate_csv_writes_times_as_0_07_not_0_070000000000000007(tmp_path):
 
 
 def test_a_sweep_summary_writes_lam_as_0_8(tmp_path):
-    from selfcause.sweep import SUMMARY_COLUMNS, write_summary
+    from selfcause.sweeps.runner import SUMMARY_COLUMNS, write_summary
 
     row = dict.fromkeys(SUMMARY_COLUMNS, "")
     row.update(run="sigmoid-lam0.8-T10-s1", interference="sigmoid", lam=0.8, duration=10.0, seed=1,

@@ -1,4 +1,5 @@
-"""Tests of CMA-ES beside the microbial GA (selfcause.cmaes): seeds, exact resume, the files, refusals."""
+"""Tests of CMA-ES beside the microbial GA (selfcause.evolution.cmaes): seeds, exact resume, the files,
+refusals."""
 
 from __future__ import annotations
 
@@ -15,12 +16,12 @@ import pytest
 from evolve_helpers import OUTPUTS, read
 
 from selfcause import cli
-from selfcause.cmaes import CMAState, cma_state_from_population, random_cma_state, step
-from selfcause.evolve import EvolveConfig, RunFolderError, evolve, read_checkpoint
-from selfcause.ga import genes, random_state
-from selfcause.genome_files import load_genome, load_population, save_population
-from selfcause.runspec import RunSpec, RunSpecError
-from selfcause.sim import Condition, evaluate
+from selfcause.evolution.cmaes import CMAState, cma_state_from_population, random_cma_state, step
+from selfcause.evolution.evolve import EvolveConfig, RunFolderError, evolve, read_checkpoint
+from selfcause.evolution.ga import genes, random_state
+from selfcause.evolution.runspec import RunSpec, RunSpecError
+from selfcause.genomes.files import load_genome, load_population, save_population
+from selfcause.model.sim import Condition, evaluate
 
 RUN_FILES = (*OUTPUTS, "checkpoint.json")
 SMALL = dict(interference="none", lam=0.0, duration=2.0, generations=30, seed=4, population_size=10,
@@ -223,9 +224,9 @@ def test_a_start_population_gives_the_mean_its_best_member(tmp_path):
 
 
 def test_the_running_best_a_job_shows_is_the_best_member_on_the_generations_lights():
-    from selfcause.evolve import condition_score
-    from selfcause.jobs_worker import current_best
-    from selfcause.lights import square_lights
+    from selfcause.evolution.evolve import condition_score
+    from selfcause.model.lights import square_lights
+    from selfcause.queue.worker import current_best
 
     spec = RunSpec("none", 0.0, 2.0, optimizer="cmaes")
     state = random_cma_state(2, 10)

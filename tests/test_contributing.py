@@ -28,7 +28,8 @@ def test_the_page_to_copy_uses_the_protocol_it_describes():
 
 
 def test_the_one_place_table_names_modules_that_define_what_it_says():
-    from selfcause import atomic, paths, run_folder, runspec
+    from selfcause.core import atomic, paths
+    from selfcause.evolution import run_folder, runspec
 
     assert hasattr(runspec, "RunSpec")
     assert hasattr(atomic, "write_bytes_atomic")
@@ -37,14 +38,16 @@ def test_the_one_place_table_names_modules_that_define_what_it_says():
 
 
 def test_every_selfcause_name_it_cites_exists():
-    """`module.Name` of a selfcause module (as `figures_style.PlainArray`) names something real."""
+    """`module.Name` of a selfcause module, named from the package down (as `figures.style.PlainArray`),
+    names something real."""
     import importlib
     import pkgutil
 
     import selfcause
 
-    modules = {m.name for m in pkgutil.iter_modules(selfcause.__path__)}
-    cited = [(m, n) for m, n in re.findall(r"`(\w+)\.(\w+)`", TEXT) if m in modules]
-    assert ("figures_style", "PlainArray") in cited
+    found = pkgutil.walk_packages(selfcause.__path__, "selfcause.")
+    modules = {m.name.removeprefix("selfcause.") for m in found if not m.name.endswith("__main__")}
+    cited = [(m, n) for m, n in re.findall(r"`([\w.]+)\.(\w+)`", TEXT) if m in modules]
+    assert ("figures.style", "PlainArray") in cited
     for module, name in cited:
         assert hasattr(importlib.import_module(f"selfcause.{module}"), name), f"{module}.{name}"

@@ -1,4 +1,4 @@
-"""Tests of selfcause.evolve and the `evolve` / `reproduce` commands: files, checkpoints, resume."""
+"""Tests of selfcause.evolution.evolve and the `evolve` / `reproduce` commands: files, checkpoints, resume."""
 
 from __future__ import annotations
 
@@ -14,20 +14,21 @@ import numpy as np
 import pytest
 from evolve_helpers import OUTPUTS, read, same_outputs
 
-from selfcause import cli, sim
-from selfcause import evolve as evolve_module
-from selfcause import experiment as experiment_module
+from selfcause import cli
 from selfcause.cli.progress import ProgressBar
-from selfcause.evolve import (
+from selfcause.evolution import evolve as evolve_module
+from selfcause.evolution import experiment as experiment_module
+from selfcause.evolution.evolve import (
     EvolveConfig,
     RunFolderError,
     evolve,
     read_checkpoint,
 )
-from selfcause.experiment import reproduce
-from selfcause.ga import HISTORY_FIELDS, StopEvolution, random_state
-from selfcause.genome import Population
-from selfcause.genome_files import load_genome, load_population, save_population
+from selfcause.evolution.experiment import reproduce
+from selfcause.evolution.ga import HISTORY_FIELDS, StopEvolution, random_state
+from selfcause.genomes.files import load_genome, load_population, save_population
+from selfcause.genomes.types import Population
+from selfcause.model import sim
 
 SMALL = dict(interference="none", lam=0.0, duration=2.0, generations=30, seed=4, population_size=10)
 
@@ -307,18 +308,18 @@ def test_reproduce_pipeline_ships_ancestor_replicates_and_solutions(tmp_path, mo
     assert len(list((out / "history").iterdir())) == 21
     ancestor = load_population(out / "ancestor.json")
     assert (ancestor.meta["seed"], ancestor.meta["generations"], ancestor.meta["from"]) == (
-        evolve_module.ANCESTOR_SEED, 3, "random")
+        experiment_module.ANCESTOR_SEED, 3, "random")
     for c in conditions:
         replicates = [load_population(out / f"{c}-r{r}.json") for r in range(1, 6)]
         seeds = [p.meta["seed"] for p in replicates]
-        assert seeds == list(evolve_module.DESCENDANT_SEEDS[c])
+        assert seeds == list(experiment_module.DESCENDANT_SEEDS[c])
         assert all(p.meta["from"] == "ancestor.json" and p.meta["generations"] == 2 for p in replicates)
         best = [p.meta["fitness"][0] for p in replicates]
         solution = load_population(out / f"{c}.json")
         assert solution.meta["fitness"][0] == min(best)
         winner = replicates[solution.meta["replicate"] - 1]
         assert solution.genomes == winner.genomes
-        assert solution.meta["condition"]["interference"] == evolve_module.CONDITIONS[c].interference
+        assert solution.meta["condition"]["interference"] == experiment_module.CONDITIONS[c].interference
         assert result.solutions[c]["check"]["far"].shape == (12,)
     assert any(line.startswith("total:") for line in lines)
     assert not (out / ".work").exists()
@@ -332,8 +333,8 @@ def test_reproduce_quick_needs_out(capsys):
 def test_job_queue_api_runs_stops_and_resumes_a_spec(tmp_path):
     from types import SimpleNamespace
 
-    from selfcause.evolve import checkpoint_generation, has_checkpoint
-    from selfcause.jobs_worker import run_job_evolution
+    from selfcause.evolution.evolve import checkpoint_generation, has_checkpoint
+    from selfcause.queue.worker import run_job_evolution
 
     spec = SimpleNamespace(interference="none", lam=0.0, duration=2.0, generations=30, seed=4,
                            population_size=10, mutation=None, start="random")

@@ -15,9 +15,9 @@ import textwrap
 import pytest
 from evolve_helpers import OUTPUTS, read, same_outputs
 
-from selfcause import evolve as evolve_module
-from selfcause.evolve import EvolveConfig, RunFolderError, condition_score, evolve, read_checkpoint
-from selfcause.ga import HISTORY_FIELDS, StopEvolution, step
+from selfcause.evolution import evolve as evolve_module
+from selfcause.evolution.evolve import EvolveConfig, RunFolderError, condition_score, evolve, read_checkpoint
+from selfcause.evolution.ga import HISTORY_FIELDS, StopEvolution, step
 
 CONFIG = EvolveConfig(interference="squared", lam=0.5, duration=2.0, generations=160, seed=11,
                       population_size=10)
@@ -82,8 +82,8 @@ def test_an_old_format_checkpoint_resumes_to_the_files_of_an_uninterrupted_run(t
 def test_a_job_worker_resumes_an_old_format_checkpoint(tmp_path):
     from jobs_helpers import start_worker, state_of
 
-    from selfcause.jobs import JobStore
-    from selfcause.jobs_records import JobSpec
+    from selfcause.queue.jobs import JobStore
+    from selfcause.queue.records import JobSpec
 
     home = tmp_path / "home"
     store = JobStore(home)
@@ -98,8 +98,8 @@ def test_a_job_worker_resumes_an_old_format_checkpoint(tmp_path):
 
 CRASH_BEFORE_CHECKPOINT = textwrap.dedent("""
     import os, sys
-    from selfcause import run_folder
-    from selfcause.evolve import EvolveConfig, evolve
+    from selfcause.evolution import run_folder
+    from selfcause.evolution.evolve import EvolveConfig, evolve
     config = EvolveConfig(interference="squared", lam=0.5, duration=2.0, generations=160, seed=11,
                           population_size=10)
     real_write = run_folder._write_atomic

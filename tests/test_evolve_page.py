@@ -12,7 +12,7 @@ from pages_app import _app  # noqa: E402  (the one app; conftest's `store` sets 
 
 _app()
 from pages import evolve  # noqa: E402
-from selfcause.jobs import JobStore  # noqa: E402
+from selfcause.queue.jobs import JobStore  # noqa: E402
 
 FORM = dict(interference="squared", lam=0.5, duration=2, generations=5, seed=3, start="random", size=10)
 
@@ -128,7 +128,7 @@ def test_a_done_job_links_to_explore_in_its_own_condition():
 
 
 def test_a_long_runs_curve_is_sent_thinned_and_not_at_all_when_nothing_changed(home):
-    from selfcause.queue_curve import CURVE_POINTS
+    from selfcause.queue.curve import CURVE_POINTS
 
     evolve.submit(1, *dict(FORM, generations=200_000).values())
     queue = JobStore(home)
@@ -165,7 +165,7 @@ def _library():
 def test_the_start_picker_lists_every_library_population(home):
     from conftest import random_genome
 
-    from selfcause.genome import Population
+    from selfcause.genomes.types import Population
 
     library = _library()
     uploaded = library.add_population(Population([random_genome(i) for i in range(4)], meta={"name": "mine"}),

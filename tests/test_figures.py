@@ -13,10 +13,11 @@ import plotly.graph_objects as go
 import pytest
 from conftest import distance_to_polyline
 
-from selfcause import figures, figures_style
-from selfcause.genome import Genome
-from selfcause.params import DEFAULT_PARAMS, INPUT_NEURONS
-from selfcause.sim import Condition, simulate
+from selfcause import figures
+from selfcause.core.params import DEFAULT_PARAMS, INPUT_NEURONS
+from selfcause.figures import style as figures_style
+from selfcause.genomes.types import Genome
+from selfcause.model.sim import Condition, simulate
 
 
 @pytest.fixture(scope="module")
@@ -251,7 +252,7 @@ def test_the_motor_row_marks_the_sigmoid_threshold_only_under_the_sigmoid(run, g
 
 
 def test_raincloud_titles_say_what_is_plotted():
-    from selfcause.figures_analysis import raincloud_titles
+    from selfcause.figures.analysis import raincloud_titles
 
     assert raincloud_titles() == ("left motor m<sub>L</sub>", "right motor m<sub>R</sub>")
     assert raincloud_titles(True)[0] == "ψ(m<sub>L</sub>) = m<sub>L</sub>²<br>for every solution"

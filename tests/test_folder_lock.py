@@ -15,8 +15,8 @@ from pathlib import Path
 import pytest
 from evolve_helpers import OUTPUTS, read, same_outputs
 
-from selfcause.evolve import EvolveConfig, evolve
-from selfcause.folder_lock import LOCK_FILE, FolderInUse, folder_lock, holder_of
+from selfcause.core.folder_lock import LOCK_FILE, FolderInUse, folder_lock, holder_of
+from selfcause.evolution.evolve import EvolveConfig, evolve
 
 SMALL = dict(interference="none", lam=0.0, duration=1.0, generations=120, seed=6, population_size=10)
 PAUSE_AT = 60
@@ -24,7 +24,7 @@ PAUSE_AT = 60
 
 HOLDER = textwrap.dedent("""
     import pathlib, sys, time
-    from selfcause.evolve import EvolveConfig, evolve
+    from selfcause.evolution.evolve import EvolveConfig, evolve
     out, pause_at = sys.argv[1], int(sys.argv[2])
     paused, go = pathlib.Path(out + ".paused"), pathlib.Path(out + ".go")
 

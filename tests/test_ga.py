@@ -1,4 +1,4 @@
-"""Tests of selfcause.ga: the microbial GA's state, one generation, and its randomness."""
+"""Tests of selfcause.evolution.ga: the microbial GA's state, one generation, and its randomness."""
 
 from __future__ import annotations
 
@@ -10,9 +10,10 @@ import re
 import numpy as np
 import pytest
 
-from selfcause import ga, sim
-from selfcause.evolve import condition_score
-from selfcause.ga import (
+from selfcause.core.params import BIAS_BOUNDS, TAU_BOUNDS, WEIGHT_BOUNDS
+from selfcause.evolution import ga
+from selfcause.evolution.evolve import condition_score
+from selfcause.evolution.ga import (
     MUTATION,
     N_GENES,
     GAState,
@@ -26,9 +27,9 @@ from selfcause.ga import (
     state_from_population,
     step,
 )
-from selfcause.genome import Population
-from selfcause.lights import square_lights
-from selfcause.params import BIAS_BOUNDS, TAU_BOUNDS, WEIGHT_BOUNDS
+from selfcause.genomes.types import Population
+from selfcause.model import sim
+from selfcause.model.lights import square_lights
 
 FAST_CONDITION = sim.Condition("none", 0.0, 2.0)
 FAST = condition_score(FAST_CONDITION)

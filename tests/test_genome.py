@@ -1,4 +1,4 @@
-"""Tests of selfcause.genome: the genome and population types and their files."""
+"""Tests of selfcause.genomes.types: the genome and population types and their files."""
 
 from __future__ import annotations
 
@@ -12,9 +12,15 @@ import sys
 import numpy as np
 import pytest
 
-from selfcause.genome import Genome, Population
-from selfcause.genome_checks import GenomeFileError
-from selfcause.genome_files import (
+from selfcause.core.params import (
+    BIAS_BOUNDS,
+    INPUT_NEURONS,
+    N_NEURONS,
+    TAU_BOUNDS,
+    WEIGHT_BOUNDS,
+)
+from selfcause.genomes.checks import GenomeFileError
+from selfcause.genomes.files import (
     load_genome,
     load_population,
     parse_genome_text,
@@ -22,14 +28,8 @@ from selfcause.genome_files import (
     save_genome,
     save_population,
 )
-from selfcause.genome_json import GENOME_FORMAT, POPULATION_FORMAT
-from selfcause.params import (
-    BIAS_BOUNDS,
-    INPUT_NEURONS,
-    N_NEURONS,
-    TAU_BOUNDS,
-    WEIGHT_BOUNDS,
-)
+from selfcause.genomes.json_form import GENOME_FORMAT, POPULATION_FORMAT
+from selfcause.genomes.types import Genome, Population
 
 N = N_NEURONS
 

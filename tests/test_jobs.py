@@ -24,12 +24,12 @@ from jobs_helpers import (
     worker_logs,
 )
 
-from selfcause.genome import Population
-from selfcause.genome_files import save_population
-from selfcause.jobs import JobStore
-from selfcause.jobs_records import JobSpec
+from selfcause.genomes.files import save_population
+from selfcause.genomes.types import Population
 from selfcause.library import Library
-from selfcause.queue_errors import JobError
+from selfcause.queue.errors import JobError
+from selfcause.queue.jobs import JobStore
+from selfcause.queue.records import JobSpec
 
 pytestmark = pytest.mark.slow
 
@@ -85,7 +85,7 @@ def test_cancel_stops_a_running_job_at_a_checkpoint_and_the_worker_goes_on(home)
         wait_for(lambda: len(progress_of(home, job_id)) > 20)
         store.cancel(job_id)
         wait_for(lambda: state_of(home, job_id)["state"] == "cancelled")
-        from selfcause.evolve import checkpoint_generation
+        from selfcause.evolution.evolve import checkpoint_generation
 
         stopped = checkpoint_generation(home / "jobs" / "runs" / job_id / "ga")
         assert 20 < stopped < 500_000  # stopped where it was, not run to the end
@@ -281,7 +281,7 @@ def test_a_done_job_continued_for_more_generations_equals_the_longer_run(home, t
     assert longer.members == 12
     assert longer.kind == "population"
     assert "100 generations" in longer.name
-    from selfcause.genome_files import load_population
+    from selfcause.genomes.files import load_population
 
     stored, final = library.population(after), load_population(run / "population.json")
     assert all((a == b).all() for a, b in zip(stored.arrays(), final.arrays(), strict=True))
@@ -292,7 +292,7 @@ def test_a_cmaes_job_runs_in_the_real_worker_and_continues_as_the_longer_run(hom
     """The queue keeps the optimizer in the job's record (GA records stay as they were), the worker
     runs CMA-ES, and continuing a done job gives the files of the longer CMA-ES run."""
     from selfcause import cli
-    from selfcause.evolve import EvolveConfig, evolve
+    from selfcause.evolution.evolve import EvolveConfig, evolve
 
     cmaes, ga = submit(home, JobSpec(generations=20, seed=2, optimizer="cmaes", **SMALL),
                        JobSpec(generations=2, seed=2, **SMALL))
@@ -313,7 +313,7 @@ def test_a_cmaes_job_runs_in_the_real_worker_and_continues_as_the_longer_run(hom
 
 
 def test_a_running_job_posts_its_current_best_genome(home):
-    from selfcause.genome import Genome
+    from selfcause.genomes.types import Genome
 
     store = JobStore(home)
     job_id = store.submit(JobSpec(generations=500_000, seed=3, **SMALL))

@@ -31,8 +31,8 @@ from jobs_helpers import (
     wait_for,
 )
 
-from selfcause.folder_lock import LOCK_FILE
-from selfcause.jobs_records import JobSpec
+from selfcause.core.folder_lock import LOCK_FILE
+from selfcause.queue.records import JobSpec
 
 pytestmark = pytest.mark.slow
 
@@ -81,7 +81,7 @@ def checkpoint_generation(home, job_id) -> int:
 
 FULL_AFTER = textwrap.dedent("""
     import errno, sys
-    import selfcause.evolve as evolve
+    import selfcause.evolution.evolve as evolve
     real, full_at = evolve.write_checkpoint, int(sys.argv[1])
 
     def write_checkpoint(out_dir, record, state, history, written):  # the disk fills here
@@ -211,7 +211,7 @@ def test_a_damaged_store_is_one_line_that_keeps_every_job(home):
 
 HOLDER = textwrap.dedent("""
     import pathlib, sys, time
-    from selfcause.folder_lock import folder_lock
+    from selfcause.core.folder_lock import folder_lock
     folder, ready, go = sys.argv[1], pathlib.Path(sys.argv[2]), pathlib.Path(sys.argv[3])
     with folder_lock(folder, "the test's own writer", create=True):
         ready.touch()

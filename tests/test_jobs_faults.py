@@ -18,9 +18,9 @@ import textwrap
 import pytest
 from jobs_helpers import SMALL, progress_of, start_worker, state_of, submit, uninterrupted, worker_logs
 
-from selfcause.jobs import JobStore
-from selfcause.jobs_records import JobSpec
 from selfcause.library import Library
+from selfcause.queue.jobs import JobStore
+from selfcause.queue.records import JobSpec
 
 pytestmark = pytest.mark.slow
 
@@ -152,8 +152,8 @@ def test_a_pickle_planted_in_the_store_is_refused_not_run(home, tmp_path):
 
 CRASH_AFTER_PUBLISH = textwrap.dedent("""
     import os, sys
-    from selfcause.jobs import JobStore
-    from selfcause.jobs_worker import Worker
+    from selfcause.queue.jobs import JobStore
+    from selfcause.queue.worker import Worker
     store = JobStore(sys.argv[1])
     worker = Worker(store)
     real_publish = worker._publish
@@ -187,8 +187,8 @@ def test_a_crash_between_publishing_and_finishing_leaves_one_library_entry(home,
 # --- 6: a heartbeat writes its batch, not the run's whole progress ------------------------------
 
 def test_a_heartbeat_writes_only_its_own_rows_and_a_bounded_curve(home):
-    from selfcause.queue_curve import CURVE_POINTS, Curve
-    from selfcause.queue_liveness import worker_identity
+    from selfcause.queue.curve import CURVE_POINTS, Curve
+    from selfcause.queue.liveness import worker_identity
 
     store = JobStore(home)
     job_id = store.submit(JobSpec(generations=500_000, seed=1, **SMALL))

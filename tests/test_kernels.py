@@ -12,10 +12,10 @@ from conftest import random_genome
 from reference import reference_fitness, reference_trajectory
 
 from selfcause import kernels
-from selfcause.genome import Genome, Population
-from selfcause.lights import clock_lights
-from selfcause.params import DEFAULT_PARAMS, INTERFERENCE_KINDS
-from selfcause.sim import LESIONS, Condition, Probe, fitness_table, simulate, trace
+from selfcause.core.params import DEFAULT_PARAMS, INTERFERENCE_KINDS
+from selfcause.genomes.types import Genome, Population
+from selfcause.model.lights import clock_lights
+from selfcause.model.sim import LESIONS, Condition, Probe, fitness_table, simulate, trace
 
 KINDS = INTERFERENCE_KINDS
 LESION_SETS = [(), ("interference-left",), ("interference-right", "environment-left"),

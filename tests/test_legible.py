@@ -10,8 +10,8 @@ import pytest
 from pages_app import _app, find
 
 from selfcause import figures
-from selfcause.figures_analysis import fitness_figure, robustness_figure
-from selfcause.figures_style import log_ticks
+from selfcause.figures.analysis import fitness_figure, robustness_figure
+from selfcause.figures.style import log_ticks
 
 ROOT = Path(__file__).resolve().parent.parent
 

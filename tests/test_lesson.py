@@ -9,16 +9,16 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from selfcause.lesson import build_step, step_count
-from selfcause.lesson_html import lesson_html
-from selfcause.sim import Condition, Replay, simulate
+from selfcause.lesson.handout import lesson_html
+from selfcause.lesson.steps import build_step, step_count
+from selfcause.model.sim import Condition, Replay, simulate
 
 ROOT = Path(__file__).resolve().parent.parent
 POP = ROOT / "data" / "populations"
 
 
 def reached(name, condition) -> int:
-    from selfcause.genome_files import load_genome
+    from selfcause.genomes.files import load_genome
 
     run = simulate(load_genome(POP / f"{name}.json"), "clock", condition)
     return int(np.sum(run.final_distance < 0.5))

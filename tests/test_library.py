@@ -13,18 +13,25 @@ import pytest
 from conftest import random_genome as shared_random_genome
 
 from selfcause import library as library_module
-from selfcause import memo, run_cache
-from selfcause.genome import Genome, Population
-from selfcause.genome_checks import GenomeFileError
-from selfcause.genome_files import (
+from selfcause.core import memo
+from selfcause.genomes.checks import GenomeFileError
+from selfcause.genomes.files import (
     load_genome,
     parse_genome_text,
     parse_population_text,
     save_genome,
     save_population,
 )
-from selfcause.library import Library, add_solution, cached_simulate, default_library, genome_digest
-from selfcause.sim import Condition
+from selfcause.genomes.types import Genome, Population
+from selfcause.library import (
+    Library,
+    add_solution,
+    cached_simulate,
+    default_library,
+    genome_digest,
+    run_cache,
+)
+from selfcause.model.sim import Condition
 
 random_genome = partial(shared_random_genome, name=None, centred=True)  # unnamed: names would show
 
@@ -397,8 +404,8 @@ def test_a_study_exhibit_is_listed_first_for_teaching(tmp_path):
     """A study's avoider that reaches 10 or more lights (data/studies/NAME/exhibits) comes before all."""
     import shutil
 
-    from selfcause.genome import Population
-    from selfcause.genome_files import load_population, save_population
+    from selfcause.genomes.files import load_population, save_population
+    from selfcause.genomes.types import Population
     from selfcause.library import Library
 
     root = tmp_path / "data"

@@ -74,7 +74,7 @@ def test_an_index_that_disagrees_with_a_file_on_a_name_takes_the_files(lib):
 
 KILLED_AT_THE_INDEX = """
 import os, signal, sys
-import selfcause.atomic as atomic
+import selfcause.core.atomic as atomic
 import selfcause.library as library
 
 replace = atomic.replace_atomically

@@ -9,8 +9,8 @@ from conftest import served_genome as random_genome
 from dash import no_update
 from pages_app import _app, find, text_of, upload_contents
 
-from selfcause.genome import Population
-from selfcause.genome_files import parse_population_text, save_population
+from selfcause.genomes.files import parse_population_text, save_population
+from selfcause.genomes.types import Population
 from selfcause.library import default_library
 
 pytestmark = pytest.mark.usefixtures("store")  # every test: its own shipped folder and user store

@@ -15,7 +15,7 @@ from pages import _explore_state as es  # noqa: E402
 from pages import _lesions_state as las  # noqa: E402
 from pages import beyond, explore, lesions  # noqa: E402
 from selfcause import figures  # noqa: E402
-from selfcause.genome_files import load_genome  # noqa: E402
+from selfcause.genomes.files import load_genome  # noqa: E402
 
 
 @pytest.fixture(autouse=True)
@@ -105,7 +105,7 @@ def test_the_genome_figure_labels_every_neuron_of_its_three_charts():
 
 
 def test_a_neuron_lesion_message_says_both_numberings():
-    from selfcause.sim import Condition
+    from selfcause.model.sim import Condition
 
     words = r"neuron index must be 0\.\.9 \(the paper's neurons 1\.\.10\), got 10"
     with pytest.raises(ValueError, match=words):

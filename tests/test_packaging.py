@@ -9,7 +9,7 @@ import tomllib
 from pathlib import Path
 
 import selfcause
-from selfcause import paths
+from selfcause.core import paths
 
 ROOT = Path(__file__).resolve().parent.parent
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
@@ -129,7 +129,7 @@ def test_one_version_number_defined_once():
     project = PYPROJECT["project"]
     assert "version" not in project
     assert "version" in project["dynamic"]
-    assert PYPROJECT["tool"]["setuptools"]["dynamic"]["version"] == {"attr": "selfcause.__version__"}
+    assert PYPROJECT["tool"]["setuptools"]["dynamic"]["version"] == {"attr": "selfcause.core.version.__version__"}
     assert "\nversion:" not in (ROOT / "CITATION.cff").read_text()
     assert selfcause.__version__.count(".") == 2
 

@@ -9,7 +9,7 @@ exactly what it was. A failure here means a kernel change altered existing resul
 Two cases were pinned again, once (issue 22): ``probes`` and ``dark``. Their probe waveforms
 were computed with numpy's exp, which numpy dispatches to SIMD code chosen by the CPU (AVX2,
 AVX-512/SVML), so their digests depended on the machine: ac71c69's failed on an AMD EPYC with
-AVX2 and no AVX-512. The waveforms now use selfcause.elementary's exp (the same bits on
+AVX2 and no AVX-512. The waveforms now use selfcause.kernels.elementary's exp (the same bits on
 every CPU; tests/test_same_numbers.py checks), whose last bits differ from numpy's. Nothing
 else moved: the built-in kinds without probes, the lesions and the GA never called numpy's
 exp, sin or tanh on a value a kernel reads.
@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 
 from selfcause import Condition, Probe, load_genome, load_population
-from selfcause.sim import fitness_table, simulate, trace
+from selfcause.model.sim import fitness_table, simulate, trace
 
 POP = "data/populations/"
 
@@ -47,7 +47,7 @@ CASES = {
     "dark": ("sigmoid.json", Condition("sigmoid", 0.5, 12.0, probes=PROBE, light_on=False)),
 }
 
-# probes and dark: pinned again with selfcause.elementary's exp in the waveform (see above).
+# probes and dark: pinned again with selfcause.kernels.elementary's exp in the waveform (see above).
 SIMULATE = {'none': '52edf4b0358407e1a2e810e737a91622', 'sigmoid': 'd7812e9fcbe0bc156f4f3dba95061776',
             'squared': '9caef8ba72845bb4468f2d0be59a3d0e', 'sinusoidal': '4742e2523ec2058ca55accd82bb785f7',
             'lesions': 'd3572df8e465168aa027089201c1f73d', 'probes': '82fefa2e5977fdee73b74c261b61fd83',
@@ -80,8 +80,8 @@ def test_population_scores_and_traces_are_bit_for_bit_what_main_computed(name):
 
 @pytest.mark.parametrize("kind", sorted(GA))
 def test_four_ga_generations_are_bit_for_bit_what_main_computed(kind):
-    from selfcause import ga
-    from selfcause.evolve import condition_score
+    from selfcause.evolution import ga
+    from selfcause.evolution.evolve import condition_score
 
     state = ga.state_from_population(load_population(POP + "squared.json"), 11)
     history = ga.run(state, condition_score(Condition(kind, 0.5, GA_T[kind])), 4)

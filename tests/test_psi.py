@@ -8,8 +8,8 @@ from conftest import random_genome
 from reference import reference_trajectory
 
 from selfcause import kernels
-from selfcause.psi import TOLERANCE, PsiError, evaluate, interpolate, parse, tabulate
-from selfcause.sim import Condition, fitness_table, simulate, trace
+from selfcause.model.psi import TOLERANCE, PsiError, evaluate, interpolate, parse, tabulate
+from selfcause.model.sim import Condition, fitness_table, simulate, trace
 
 BIG_INTEGER = "1" + "0" * 309
 """An integer literal beyond the largest double (1.8e308): float() of it overflows."""
@@ -27,8 +27,8 @@ def test_the_tabulated_psi_is_within_1e6_of_the_direct_evaluation(text):
 
 
 def test_the_walker_computes_what_the_expression_says():
-    """Operation for operation, with selfcause.elementary's tanh (numpy's own differs by CPU)."""
-    from selfcause import elementary
+    """Operation for operation, with selfcause.kernels.elementary's tanh (numpy's own differs by CPU)."""
+    from selfcause.kernels import elementary
 
     m = np.linspace(-1, 1, 11)
     np.testing.assert_array_equal(evaluate("0.5*(1 + tanh(20*(abs(m) - 0.3)))", m),
@@ -188,8 +188,8 @@ def test_cli_simulate_and_evaluate_take_a_custom_psi(tmp_path, genome_file, caps
 def test_an_evolution_with_a_custom_psi_records_it_in_every_file(tmp_path):
     import json
 
-    from selfcause.evolve import EvolveConfig, evolve, read_checkpoint
-    from selfcause.genome_files import load_genome, load_population
+    from selfcause.evolution.evolve import EvolveConfig, evolve, read_checkpoint
+    from selfcause.genomes.files import load_genome, load_population
 
     psi = "abs(m)**2"
     config = EvolveConfig("custom", 0.5, 1.0, 3, 5, 4, psi=psi)
@@ -208,9 +208,9 @@ def test_an_evolution_with_a_custom_psi_records_it_in_every_file(tmp_path):
 
 
 def test_a_job_records_its_custom_psi(tmp_path):
-    from selfcause.jobs import JobStore
-    from selfcause.jobs_records import JobSpec
-    from selfcause.queue_errors import JobError
+    from selfcause.queue.errors import JobError
+    from selfcause.queue.jobs import JobStore
+    from selfcause.queue.records import JobSpec
 
     store = JobStore(tmp_path)
     try:
@@ -232,14 +232,14 @@ KINKED = "clip(3*abs(m), 0.3, 0.9)"
 
 def _padded(text: str, parts: int) -> str:
     """text plus '+0*m' terms (4 parts each) up to about `parts` parts: the same ψ, a longer walk."""
-    from selfcause.psi import _measure
+    from selfcause.model.psi import _measure
 
     count = _measure(parse(text).body)[0]
     return text + "+0*m" * max(0, (parts - count) // 4)
 
 
 def test_the_finest_grid_shrinks_with_the_length_of_the_expression():
-    from selfcause.psi import MAX_GRID_PARTS, MAX_INTERVALS, finest_intervals
+    from selfcause.model.psi import MAX_GRID_PARTS, MAX_INTERVALS, finest_intervals
 
     assert finest_intervals(1) == MAX_INTERVALS
     assert finest_intervals(16) == MAX_INTERVALS
@@ -252,7 +252,7 @@ def test_the_finest_grid_shrinks_with_the_length_of_the_expression():
 def test_a_long_expression_that_needs_a_finer_grid_than_its_size_allows_is_refused_in_one_line(monkeypatch):
     """The work of a tabulation (parts × points walked, over every grid tried) is bounded by
     8 × MAX_GRID_PARTS, whatever the expression; one that would need more is refused."""
-    from selfcause import psi
+    from selfcause.model import psi
 
     walked = []
     real_walk = psi._walk
@@ -291,7 +291,7 @@ def test_a_tabulation_walks_the_grid_in_chunks_so_its_memory_stays_small():
 
 
 def test_a_refused_expression_is_refused_again_without_tabulating_it_again(monkeypatch):
-    from selfcause import psi
+    from selfcause.model import psi
 
     text = _padded(KINKED, 150) + "+0"
     with pytest.raises(PsiError):

@@ -11,10 +11,18 @@ from conftest import random_genome
 from reference import reference_trajectory
 
 from selfcause import kernels
-from selfcause.analysis import neuron_lesion_table, replay_table
+from selfcause.analysis.paper import neuron_lesion_table, replay_table
 from selfcause.cli import main
-from selfcause.params import INTERFERENCE_KINDS
-from selfcause.sim import Condition, NeuronLesion, Replay, fitness_table, neuron_outputs, simulate, trace
+from selfcause.core.params import INTERFERENCE_KINDS
+from selfcause.model.sim import (
+    Condition,
+    NeuronLesion,
+    Replay,
+    fitness_table,
+    neuron_outputs,
+    simulate,
+    trace,
+)
 
 LIGHT = (1.0, 2.5)
 BOTH_OWN = (Replay("left", "own"), Replay("right", "own"))

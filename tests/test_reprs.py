@@ -9,7 +9,7 @@ import pytest
 from conftest import random_genome
 
 from selfcause import figures, simulate
-from selfcause.genome import Population
+from selfcause.genomes.types import Population
 
 
 def test_a_genome_prints_one_short_line_and_a_ten_row_table():
@@ -70,10 +70,10 @@ def test_raincloud_takes_runs_by_label():
 
 
 def test_metadata_numbers_are_read_by_the_one_reader():
-    """reprs reads a metadata number with selfcause.checked.real_or_none: a string or a bool is none."""
+    """reprs reads a metadata number with selfcause.core.checked.real_or_none: a string or a bool is none."""
     import numpy as np
 
-    from selfcause.checked import real_or_none
+    from selfcause.core.checked import real_or_none
 
     assert real_or_none(3) == 3.0
     assert isinstance(real_or_none(3), float)

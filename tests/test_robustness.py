@@ -10,9 +10,9 @@ import pytest
 from conftest import random_genome
 
 from selfcause import Condition, Population, load_genome
-from selfcause.analysis import ROBUSTNESS_LAMS, robustness
+from selfcause.analysis.paper import ROBUSTNESS_LAMS, robustness
 from selfcause.cli import main
-from selfcause.sim import fitness_table, simulate
+from selfcause.model.sim import fitness_table, simulate
 
 
 def test_the_lams_are_0_to_1_in_steps_of_005():

@@ -16,7 +16,7 @@ import pytest
 from reference import clock_lights as reference_clock_lights
 from reference import reference_trajectory
 
-from selfcause.experiment import (
+from selfcause.evolution.experiment import (
     ANCESTOR,
     ANCESTOR_GENERATIONS,
     ANCESTOR_SEED,
@@ -25,8 +25,8 @@ from selfcause.experiment import (
     DESCENDANT_SEEDS,
     N_REPLICATES,
 )
-from selfcause.genome_files import load_population
-from selfcause.sim import Condition, evaluate, simulate
+from selfcause.genomes.files import load_population
+from selfcause.model.sim import Condition, evaluate, simulate
 
 DATA = Path(__file__).resolve().parent.parent / "data" / "populations"
 EXPERIMENTS = {"ancestor": ANCESTOR, **CONDITIONS}

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from conftest import random_genome
 
-from selfcause.lights import clock_lights, square_lights
-from selfcause.sim import MAX_DURATION, Condition, Probe, evaluate, parse_lights, simulate
+from selfcause.model.lights import clock_lights, square_lights
+from selfcause.model.sim import MAX_DURATION, Condition, Probe, evaluate, parse_lights, simulate
 
 
 @pytest.mark.parametrize(("changes", "field"), [
@@ -106,7 +106,7 @@ def test_input_is_the_documented_mix_of_interference_and_environment():
 
 def test_evaluate_is_the_mean_over_lights_of_simulate():
     genomes = [random_genome(s) for s in (1, 2)]
-    from selfcause.genome import Population
+    from selfcause.genomes.types import Population
 
     scores = evaluate(Population(tuple(genomes)), "clock", interference="sigmoid", lam=0.5, duration=3)
     for genome, score in zip(genomes, scores, strict=True):
@@ -126,10 +126,12 @@ def test_warm_up_compiles_everything_a_user_click_needs():
     import sys
 
     code = """
-from selfcause import figures, sim, kernels, thinning
-from selfcause.evolve import condition_score
-from selfcause.ga import random_state, step
-from selfcause.genome import Genome, Population
+from selfcause import figures, kernels
+from selfcause.kernels import thinning
+from selfcause.model import sim
+from selfcause.evolution.evolve import condition_score
+from selfcause.evolution.ga import random_state, step
+from selfcause.genomes.types import Genome, Population
 import numpy as np
 sim.warm_up()
 before = (len(kernels._record_kernel.signatures), len(kernels._run_blocks.signatures),
@@ -153,9 +155,10 @@ print(before == after, before, after)
 
 
 def test_finite_is_the_one_checked_number_parser():
-    """selfcause.checked.finite: sim's messages by default, the pages' (40 characters shown) with clip."""
-    from selfcause.checked import finite
-    from selfcause.sim import finite as from_sim
+    """selfcause.core.checked.finite: sim's messages by default, the pages' (40 characters shown) with
+    clip."""
+    from selfcause.core.checked import finite
+    from selfcause.model.sim import finite as from_sim
 
     assert from_sim is finite
     assert finite("lam", "0.25") == 0.25

@@ -11,11 +11,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from selfcause.genome import Population
-from selfcause.genome_files import load_genome, load_population, save_population
-from selfcause.sim import Condition, simulate
-from selfcause.study_design import load_design
-from selfcause.study_toml import StudyError, key_lines
+from selfcause.genomes.files import load_genome, load_population, save_population
+from selfcause.genomes.types import Population
+from selfcause.model.sim import Condition, simulate
+from selfcause.study.design import load_design
+from selfcause.study.toml_values import StudyError, key_lines
 
 pytestmark = pytest.mark.slow
 

@@ -40,8 +40,8 @@ from sweep_helpers import (
 )
 
 from selfcause.cli.progress import RunsBar
-from selfcause.evolve import EvolveConfig, evolve
-from selfcause.sweep import (
+from selfcause.evolution.evolve import EvolveConfig, evolve
+from selfcause.sweeps.runner import (
     SUMMARY_COLUMNS,
     SWEEP_FORMAT,
     Grid,
@@ -140,7 +140,7 @@ def test_a_custom_psi_sweep_equals_evolve_with_that_psi(tmp_path, start):
 def test_a_cmaes_grid_runs_on_dask_as_evolve_runs_named_with_cmaes(tmp_path, start):
     """Grid(..., optimizer="cmaes") through the Python API, as a study builds it: each run is the
     CMA-ES evolve run of the same settings, file for file, in a folder named with -cmaes."""
-    from selfcause.sweep import sweep
+    from selfcause.sweeps.runner import sweep
 
     out, ref = tmp_path / "sweep", tmp_path / "ref"
     grid = Grid(kinds=("sigmoid",), lams=(0.5,), duration=4.0, generations=15, seeds=(1, 2), start=start,

@@ -34,8 +34,8 @@ from sweep_helpers import (
     wait_until,
 )
 
-from selfcause.folder_lock import LOCK_FILE
-from selfcause.sweep import Grid, check_grid, open_client, write_sweep_file
+from selfcause.core.folder_lock import LOCK_FILE
+from selfcause.sweeps.runner import Grid, check_grid, open_client, write_sweep_file
 
 pytestmark = pytest.mark.slow
 
@@ -102,7 +102,7 @@ def test_a_second_sweep_on_a_folder_being_swept_is_refused_naming_it_and_writes_
 
 HOLDER = textwrap.dedent("""
     import pathlib, sys, time
-    from selfcause.folder_lock import folder_lock
+    from selfcause.core.folder_lock import folder_lock
     folder, ready, go = sys.argv[1], pathlib.Path(sys.argv[2]), pathlib.Path(sys.argv[3])
     with folder_lock(folder, "the test's own writer", create=True):
         ready.touch()

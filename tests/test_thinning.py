@@ -1,4 +1,4 @@
-"""Lines thinned for drawing keep every sample within their tolerance (selfcause.thinning)."""
+"""Lines thinned for drawing keep every sample within their tolerance (selfcause.kernels.thinning)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from conftest import distance_to_polyline
 
-from selfcause.thinning import simplify, simplify_rows, simplify_scaled, simplify_scaled_rows
+from selfcause.kernels.thinning import simplify, simplify_rows, simplify_scaled, simplify_scaled_rows
 
 
 @pytest.mark.parametrize("seed", range(6))

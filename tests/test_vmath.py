@@ -1,5 +1,5 @@
 """The vectorisable exp and sin/cos against numpy's libm, over the ranges the model reaches; the ψ
-language's and the probes' functions (selfcause.elementary) against 40-digit decimal arithmetic."""
+language's and the probes' functions (selfcause.kernels.elementary) against 40-digit decimal arithmetic."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from numba import njit
 
-from selfcause import elementary
-from selfcause.vmath import vexp, vsincos
+from selfcause.kernels import elementary
+from selfcause.kernels.vmath import vexp, vsincos
 
 
 @njit
@@ -60,7 +60,7 @@ def test_importing_vmath_leaves_the_decimal_context_alone():
     import subprocess
     import sys
 
-    code = ("import decimal; before = decimal.getcontext().prec; import selfcause.vmath as v; "
+    code = ("import decimal; before = decimal.getcontext().prec; import selfcause.kernels.vmath as v; "
             "after = decimal.getcontext().prec; "
             "print(before, after, repr((v.LOG2E, v.LN2_HI, v.LN2_LO, v.TWO_OVER_PI, "
             "v.PIO2_1, v.PIO2_2, v.PIO2_3)))")
@@ -72,7 +72,7 @@ def test_importing_vmath_leaves_the_decimal_context_alone():
                                       5.390302858158119e-15))
 
 
-# --- selfcause.elementary: the ψ language's and the probes' functions, against 40-digit decimals ---
+# --- selfcause.kernels.elementary: the ψ language's and the probes' functions, against 40-digit decimals ---
 
 DIGITS = Context(prec=40)
 PI = Decimal("3.14159265358979323846264338327950288419716939937510582097494459")

@@ -16,7 +16,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..version import __version__
+from selfcause.core.version import __version__
+
 from . import census, evaluate, evolve, jobs, lesson, robustness, serve, simulate, study, sweep
 from .common import Parser, UsageError, add_condition_args, check_spelling, join_negative_values, one_line
 

@@ -74,10 +74,10 @@ def cmd_census(args) -> None:
     and the labels those earn (README.md, 'What evolution finds'). Writes one row per run. A damaged run
     (unreadable best.json, damaged settings) is named on stderr and left out, the others are written, and
     the exit status is 1."""
-    from ..census import write_census, write_genomes
-    from ..census_exhibits import plan_exhibits, write_planned
-    from ..census_runs import census_rows, find_runs
-    from ..paths import absolute, shipped_data_dir
+    from selfcause.census import write_census, write_genomes
+    from selfcause.census.runs import census_rows, find_runs
+    from selfcause.core.paths import absolute, shipped_data_dir
+    from selfcause.library.exhibits import plan_exhibits, write_planned
 
     out = args.out
     if not out.endswith((".csv", ".parquet")):
@@ -117,7 +117,7 @@ def cmd_census(args) -> None:
         note += f", {len(damaged)} damaged left out" if damaged else ""
     planned = None
     if args.exhibits is not None:  # its checks first: a refused folder leaves every file unwritten
-        from ..census import census_frame
+        from selfcause.census import census_frame
 
         planned = plan_exhibits(census_frame(rows), out_dir, args.exhibits, dict(enumerate(genomes)))
     if args.genomes is not None:
@@ -134,9 +134,9 @@ def cmd_census(args) -> None:
         written = write_planned(planned, args.exhibits)
         print(f"wrote {len(written)} exhibits into {args.exhibits}", file=sys.stderr)
     if args.findings is not None:
-        from ..atomic import write_text_atomic
-        from ..census import read_census
-        from ..census_report import findings
+        from selfcause.census import read_census
+        from selfcause.census.report import findings
+        from selfcause.core.atomic import write_text_atomic
 
         write_text_atomic(args.findings, findings(read_census(out)))
         print(f"wrote {args.findings}", file=sys.stderr)
@@ -146,8 +146,8 @@ def cmd_census(args) -> None:
 
 def _recomputed(args, ancestors, out_dir) -> tuple[list, list, str]:
     """The rows of --recompute's table measured again; genome files are rewritten relative to --out."""
-    from ..census_recompute import recompute_rows
-    from ..paths import absolute
+    from selfcause.census.recompute import recompute_rows
+    from selfcause.core.paths import absolute
 
     if args.runs:
         raise UsageError("--recompute: give the table alone, without run folders")

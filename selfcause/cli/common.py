@@ -11,9 +11,9 @@ import argparse
 import sys
 from collections.abc import Callable
 
-from ..atomic import replace_atomically
-from ..params import INTERFERENCE_KINDS
-from ..paths import absolute
+from selfcause.core.atomic import replace_atomically
+from selfcause.core.params import INTERFERENCE_KINDS
+from selfcause.core.paths import absolute
 
 # Flags whose values may start with '-' (negative coordinates, as users type them).
 VALUE_FLAGS = ("--light", "--probe", "--lam")
@@ -141,7 +141,7 @@ def add_condition_args(p: argparse.ArgumentParser, duration_help: str) -> None:
 
 def add_optimizer_arg(p: argparse.ArgumentParser, default: str | None = "microbial") -> None:
     """--optimizer microbial|cmaes, as evolve, sweep and jobs submit spell it."""
-    from ..runspec import OPTIMIZERS
+    from selfcause.evolution.runspec import OPTIMIZERS
 
     p.add_argument("--optimizer", choices=OPTIMIZERS, default=default, metavar="microbial|cmaes",
                    help="microbial: the paper's GA (default); cmaes: CMA-ES (the cma package) on the same "
@@ -161,7 +161,7 @@ def add_lights_and_condition_args(p: argparse.ArgumentParser) -> None:
 
 def lights(args):
     """The lights of --light/--clock: "clock" or a list of (x, y), each within MAX_LIGHT_DISTANCE."""
-    from ..sim import parse_lights
+    from selfcause.model.sim import parse_lights
 
     found = "clock" if args.clock else parse_lights(args.light)
     if found != "clock":
@@ -188,7 +188,7 @@ def int_at_least(minimum: int) -> Callable[[str], int]:
 
 
 def population_size(text: str) -> int:
-    from ..runspec import MAX_POPULATION
+    from selfcause.evolution.runspec import MAX_POPULATION
 
     value = int_at_least(2)(text)
     if value > MAX_POPULATION:
@@ -209,8 +209,8 @@ def fraction(text: str) -> float:
 
 
 def default_population_size() -> int:
-    """The GA's default population size (selfcause.evolve imports numba: call it late)."""
-    from ..evolve import DEFAULT_POPULATION_SIZE
+    """The GA's default population size (selfcause.evolution.evolve imports numba: call it late)."""
+    from selfcause.evolution.evolve import DEFAULT_POPULATION_SIZE
 
     return DEFAULT_POPULATION_SIZE
 
@@ -219,7 +219,7 @@ def default_population_size() -> int:
 
 
 def atomic_write(path: str, write: Callable[[str], None]) -> None:
-    """Write --out through :func:`selfcause.atomic.replace_atomically` (a failure leaves nothing
+    """Write --out through :func:`selfcause.core.atomic.replace_atomically` (a failure leaves nothing
     behind and names ``path``); a missing folder is the user's mistake."""
     folder = absolute(path).parent
     if not folder.is_dir():

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..paths import absolute
+from selfcause.core.paths import absolute
+
 from .common import UsageError, add_command, add_lights_and_condition_args, atomic_write, lights, said
 
 
@@ -26,8 +27,8 @@ def cmd_evaluate(args) -> None:
     import json
     import math
 
-    from ..genome_files import load_population
-    from ..sim import Condition, evaluate
+    from selfcause.genomes.files import load_population
+    from selfcause.model.sim import Condition, evaluate
 
     condition = Condition(interference=args.interference, lam=args.lam, duration=args.duration, psi=args.psi)
     where = lights(args)

@@ -12,8 +12,9 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..ga import MUTATION
-from ..paths import absolute
+from selfcause.core.paths import absolute
+from selfcause.evolution.ga import MUTATION
+
 from .common import (
     UsageError,
     add_command,
@@ -85,13 +86,13 @@ def _expected(args) -> dict:
         if getattr(args, key) is not None:
             expect[key] = kind(getattr(args, key))
     if args.psi:
-        from ..sim import Condition
+        from selfcause.model.sim import Condition
 
         expect["psi"] = Condition(args.interference or "custom", expect.get("lam", 0.0),
                                   expect.get("duration", 10.0), psi=args.psi).psi
     if args.start is not None:
-        from ..genome_files import load_population
-        from ..run_folder import population_digest
+        from selfcause.evolution.run_folder import population_digest
+        from selfcause.genomes.files import load_population
 
         expect["from"] = Path(args.start).name
         expect["from_sha256"] = population_digest(*load_population(args.start).arrays())
@@ -104,7 +105,13 @@ def cmd_evolve(args) -> None:
     scoring. One seed fixes the run. Writes DIR/population.json (best first by mean fitness on the 12 clock
     lights in the run's condition), DIR/best.json and DIR/history.csv, and a checkpoint that --resume
     continues exactly."""
-    from ..evolve import EvolveConfig, checkpoint_generation, continue_run, evolve, read_checkpoint
+    from selfcause.evolution.evolve import (
+        EvolveConfig,
+        checkpoint_generation,
+        continue_run,
+        evolve,
+        read_checkpoint,
+    )
 
     both = args.dir is not None and args.out is not None
     if both and absolute(args.dir) != absolute(args.out):
@@ -147,7 +154,7 @@ def cmd_reproduce(args) -> None:
     interference, from random) and 5 replicates evolved from it for each of control, sigmoid, squared and
     sinusoidal, with each condition's fittest member as its solution. Takes several minutes; --quick runs a
     short version in a minute or so."""
-    from ..experiment import default_reproduce_dir, reproduce
+    from selfcause.evolution.experiment import default_reproduce_dir, reproduce
 
     out = args.out
     if out is None:

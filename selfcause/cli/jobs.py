@@ -83,8 +83,8 @@ def register(sub) -> None:
 
 def cmd_jobs(args) -> None:
     """The background GA queue shared by the app, this command and every `selfcause worker`."""
-    from ..jobs import JobStore
-    from ..jobs_records import JobSpec, describe, dumps
+    from selfcause.queue.jobs import JobStore
+    from selfcause.queue.records import JobSpec, describe, dumps
 
     store = JobStore(args.home)
     try:
@@ -93,7 +93,7 @@ def cmd_jobs(args) -> None:
             if size is None:
                 size = default_population_size()
                 if args.start:
-                    from ..genome_files import load_population
+                    from selfcause.genomes.files import load_population
 
                     size = len(load_population(args.start))
             spec = JobSpec(args.interference, args.lam, args.duration, args.generations, args.seed,
@@ -191,7 +191,7 @@ def readable(record: dict, progress: list, run_dir) -> str:
 def cmd_worker(args) -> None:
     """Run queued GA jobs one at a time until SIGTERM or Ctrl+C. Several workers may share one queue; each job
     runs once."""
-    from ..jobs_worker import serve
+    from selfcause.queue.worker import serve
 
     if args.threads is not None and args.threads < 1:
         raise ValueError(f"--threads: must be >= 1, got {args.threads}")

@@ -20,10 +20,10 @@ def register(sub) -> None:
 def cmd_lesson(args) -> None:
     """Write the explorer's lesson, every step with its text, guess and live figure, as one HTML file with
     plotly.js inside: it opens from disk, with no server and no network."""
-    from ..atomic import write_text_atomic
-    from ..lesson import step_count
-    from ..lesson_html import lesson_html
-    from ..paths import absolute
+    from selfcause.core.atomic import write_text_atomic
+    from selfcause.core.paths import absolute
+    from selfcause.lesson.handout import lesson_html
+    from selfcause.lesson.steps import step_count
 
     if not args.out.endswith((".html", ".htm")):
         raise UsageError(f"--out: expected a .html file, got {args.out!r}")

@@ -63,7 +63,8 @@ class ProgressBar(TerminalBar):
         self.last = -math.inf
 
     def __call__(self, stats: Any, state: Any = None) -> None:
-        """Hook of :func:`selfcause.evolve.evolve`: ``stats`` is a ``selfcause.ga.GenerationStats``."""
+        """Hook of :func:`selfcause.evolution.evolve.evolve`: ``stats`` is a
+        ``selfcause.evolution.ga.GenerationStats``."""
         if not self.enabled:
             return
         now = time.perf_counter()

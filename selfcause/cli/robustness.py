@@ -11,7 +11,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..params import INTERFERENCE_KINDS
+from selfcause.core.params import INTERFERENCE_KINDS
+
 from .common import UsageError, add_command, atomic_write, said
 
 DEFAULT_DURATION = 20.0
@@ -37,7 +38,7 @@ def register(sub) -> None:
 
 
 def _own_condition(path: str) -> dict:
-    from ..genome_files import load_population
+    from selfcause.genomes.files import load_population
 
     return dict(load_population(path).meta.get("condition") or {})
 
@@ -48,9 +49,9 @@ def cmd_robustness(args) -> None:
     reached (distance at T below 0.5), lights."""
     import json
 
-    from ..analysis import robustness
-    from ..genome_files import load_genome
-    from ..sim import Condition
+    from selfcause.analysis.paper import robustness
+    from selfcause.genomes.files import load_genome
+    from selfcause.model.sim import Condition
 
     ext = Path(args.out).suffix.lower()
     if ext not in (".csv", ".json"):

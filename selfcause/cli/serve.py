@@ -20,7 +20,7 @@ def cmd_serve(app_args: list[str]) -> None:
     """Hand over to app.py's own argument parser (--host, --port, ...)."""
     import importlib
 
-    from ..paths import source_checkout
+    from selfcause.core.paths import source_checkout
 
     root = source_checkout()
     if root is None:  # an installed wheel carries app.py as selfcause/web/app.py

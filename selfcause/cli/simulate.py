@@ -67,7 +67,7 @@ def _memory_available() -> int | None:
 
 
 def _check_memory(n_lights: int, duration: float, columns: int = 27) -> None:
-    from ..params import DT
+    from selfcause.core.params import DT
 
     samples = round(duration / DT) + 1
     need = n_lights * samples * columns * _BYTES_PER_VALUE
@@ -81,8 +81,8 @@ def _check_memory(n_lights: int, duration: float, columns: int = 27) -> None:
 def cmd_simulate(args) -> None:
     """Run one genome on one or more lights and write every recorded variable (one row per light and time
     sample) to a CSV or Parquet file."""
-    from ..genome_files import load_genome
-    from ..sim import Condition, Probe, Replay, simulate
+    from selfcause.genomes.files import load_genome
+    from selfcause.model.sim import Condition, Probe, Replay, simulate
 
     ext = Path(args.out).suffix.lower()
     if ext not in (".csv", ".parquet"):

@@ -32,15 +32,15 @@ def register(sub) -> None:
 
 
 def cmd_study(args) -> None:
-    """Run every cell of a study design (selfcause.study_design) as sweeps on one Dask cluster, reuse the
+    """Run every cell of a study design (selfcause.study.design) as sweeps on one Dask cluster, reuse the
     finished runs of the design's reuse sweeps, census every run and write study.csv, genomes.json,
     findings.csv, findings.md and findings.png/.svg. Running it again resumes: finished runs are skipped.
     Exit status 1 if a run failed."""
-    from ..study import run_study
-    from ..study_design import load_design
-    from ..study_plan import study_plan
-    from ..study_toml import StudyError
-    from ..sweep_grid import SweepError
+    from selfcause.study.design import load_design
+    from selfcause.study.plan import study_plan
+    from selfcause.study.runner import run_study
+    from selfcause.study.toml_values import StudyError
+    from selfcause.sweeps.grid import SweepError
 
     try:
         design = load_design(args.design)

@@ -12,7 +12,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..ga import MUTATION
+from selfcause.evolution.ga import MUTATION
+
 from .common import UsageError, add_command, add_optimizer_arg, fraction, int_at_least
 from .progress import RunsBar
 
@@ -69,7 +70,7 @@ def _duration(text: str):
 
 
 def _lams(text: str) -> tuple:
-    from ..sweep import SweepError, parse_list
+    from selfcause.sweeps.runner import SweepError, parse_list
 
     try:
         return tuple(float(part) for part in parse_list(text))
@@ -79,7 +80,7 @@ def _lams(text: str) -> tuple:
 
 def _security(args):
     """The TLS files of --tls-*, for --scheduler only (a LocalCluster makes its own certificate)."""
-    from ..sweep_cluster import TLS_FLAGS, tls_security
+    from selfcause.sweeps.cluster import TLS_FLAGS, tls_security
 
     files = (args.tls_ca_file, args.tls_cert, args.tls_key)
     given = [flag for flag, value in zip(TLS_FLAGS, files, strict=True) if value is not None]
@@ -95,7 +96,7 @@ def cmd_sweep(args) -> None:
     DIR/runs/<kind>-lam<L>-T<T>-s<seed>/ (-cmaes appended with --optimizer cmaes; the same files), on a
     Dask LocalCluster or a running Dask scheduler. DIR/summary.csv and DIR/summary.parquet hold one row per
     run; Ctrl+C stops with every checkpoint kept, and --resume continues. Exit status 1 if a run failed."""
-    from ..sweep import Grid, SweepError, SweepInterrupted, parse_list, parse_seeds, sweep
+    from selfcause.sweeps.runner import Grid, SweepError, SweepInterrupted, parse_list, parse_seeds, sweep
 
     bar = RunsBar()
 

@@ -22,8 +22,8 @@ from running_app import ROOT, running_app
 @pytest.fixture(scope="session")
 def app_dirs(tmp_path_factory):
     """A shipped folder with an 'ancestor' and a 'squared' population, and an empty user store."""
-    from selfcause.genome import Population
-    from selfcause.genome_files import save_population
+    from selfcause.genomes.files import save_population
+    from selfcause.genomes.types import Population
 
     data = tmp_path_factory.mktemp("populations")
     for name, cond, seed in (("ancestor", ("none", 0.0, 10.0), 1), ("squared", ("squared", 0.5, 20.0), 2)):
@@ -79,7 +79,7 @@ def sbr(browser, shipped_server):
 @pytest.fixture
 def upload_genome_file(tmp_path):
     """A valid genome file, as a user would upload it."""
-    from selfcause.genome_files import save_genome
+    from selfcause.genomes.files import save_genome
 
     path = tmp_path / "my-robot.json"
     save_genome(path, random_genome(99, name=None, centred=True))

@@ -11,7 +11,7 @@ from urllib.parse import urlparse
 import pytest
 from selenium.webdriver.common.keys import Keys
 
-from selfcause.lesson import build_step, step_count
+from selfcause.lesson.steps import build_step, step_count
 
 from .helpers import console_errors, figures, open_page, viewport, wait_for, wait_for_figures
 

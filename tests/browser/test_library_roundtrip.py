@@ -13,8 +13,8 @@ from conftest import random_genome
 from selenium.webdriver.common.by import By
 from selenium.webdriver.common.keys import Keys
 
-from selfcause.genome import Population
-from selfcause.genome_files import parse_population_text, save_population
+from selfcause.genomes.files import parse_population_text, save_population
+from selfcause.genomes.types import Population
 from selfcause.library import Library
 
 from .helpers import click, console_errors, open_page, text, wait_for

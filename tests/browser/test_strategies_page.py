@@ -9,8 +9,8 @@ from selenium.webdriver.common.by import By
 from selenium.webdriver.common.keys import Keys
 
 from selfcause.census import LABELS, read_census
-from selfcause.census_report import claim_verdicts, main_rows
-from selfcause.paths import shipped_census_dir as default_census_dir
+from selfcause.census.report import claim_verdicts, main_rows
+from selfcause.core.paths import shipped_census_dir as default_census_dir
 
 from .helpers import console_errors, open_page, query, wait_for
 

@@ -74,7 +74,7 @@ def installed(tmp_path_factory):
 
 
 def test_the_installed_package_lives_in_the_venv_and_carries_app_pages_assets_and_data(installed):
-    script = ("import selfcause, selfcause.paths as p, importlib.metadata as m; "
+    script = ("import selfcause, selfcause.core.paths as p, importlib.metadata as m; "
               "print(selfcause.__file__); print(p.source_checkout()); print(p.app_dir()); "
               "print(p.shipped_data_dir()); print(m.version('selfcause') == selfcause.__version__)")
     env = {k: v for k, v in installed["env"].items() if k != "SELFCAUSE_HOME"}
@@ -92,7 +92,7 @@ def test_the_installed_package_lives_in_the_venv_and_carries_app_pages_assets_an
     assert (Path(data_dir) / "ancestor.json").is_file()
     assert same_version == "True"
     # Without $SELFCAUSE_HOME, user state goes to the per-user data folder (platformdirs), not site-packages.
-    home = _run([str(installed["python"]), "-c", "import selfcause.paths as p; print(p.home_dir())"],
+    home = _run([str(installed["python"]), "-c", "import selfcause.core.paths as p; print(p.home_dir())"],
                 cwd=installed["outside"], env=env)
     assert Path(home.stdout.strip()) == Path(env["HOME"]) / ".local" / "share" / "selfcause"
 

@@ -1,0 +1,1 @@
+"""What every layer shares, nothing of the model: constants, checked numbers, paths, atomic files, locks."""

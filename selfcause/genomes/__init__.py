@@ -1,0 +1,1 @@
+"""Genomes and populations: the types, their checks, their JSON form and their files."""

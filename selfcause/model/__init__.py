@@ -1,0 +1,1 @@
+"""The model in Python: lights, interference functions, interventions, conditions and simulate."""

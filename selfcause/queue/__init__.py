@@ -1,0 +1,1 @@
+"""The background job queue: a JSON-only diskcache store, job records, the worker that runs them."""
