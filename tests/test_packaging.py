@@ -129,7 +129,8 @@ def test_one_version_number_defined_once():
     project = PYPROJECT["project"]
     assert "version" not in project
     assert "version" in project["dynamic"]
-    assert PYPROJECT["tool"]["setuptools"]["dynamic"]["version"] == {"attr": "selfcause.core.version.__version__"}
+    dynamic = PYPROJECT["tool"]["setuptools"]["dynamic"]
+    assert dynamic["version"] == {"attr": "selfcause.core.version.__version__"}
     assert "\nversion:" not in (ROOT / "CITATION.cff").read_text()
     assert selfcause.__version__.count(".") == 2
 
