@@ -54,12 +54,9 @@ clientside_callback(
                                       : search + (search ? '&' : '?') + 't=' + text, null];
     }
     """,
-    Output(URL.store, "data", allow_duplicate=True),
-    Output(ID.time_message, "children"),
+    Output(URL.store, "data", allow_duplicate=True), Output(ID.time_message, "children"),
     Input(ID.time, "value"),
-    State(ID.poses, "data"),
-    State(URL.store, "data"),
-    State(TIME.slider, "max"),
+    State(ID.poses, "data"), State(URL.store, "data"), State(TIME.slider, "max"),
     prevent_initial_call=True,
 )
 

@@ -152,6 +152,7 @@ class EvolveResult:
     """What :func:`evolve` did."""
 
     out_dir: str
+    """The run folder, as given."""
     completed: bool
     """False if a hook stopped the run (a checkpoint holds where it got to)."""
     generation: int

@@ -129,15 +129,8 @@ class Genome:
         )
 
     @classmethod
-    def from_arrays(
-        cls,
-        tau: Any,
-        bias: Any,
-        weights: Any,
-        name: str | None = None,
-        meta: dict | None = None,
-        validate: bool = True,
-    ) -> Genome:
+    def from_arrays(cls, tau: Any, bias: Any, weights: Any, name: str | None = None, meta: dict | None = None,
+                    validate: bool = True) -> Genome:
         """A genome from array-likes (copied).
 
         Shapes and number types are always checked; ``validate=False`` skips
@@ -246,15 +239,8 @@ class Population:
         )
 
     @classmethod
-    def from_arrays(
-        cls,
-        tau: Any,
-        bias: Any,
-        weights: Any,
-        meta: dict | None = None,
-        names: Any = None,
-        validate: bool = True,
-    ) -> Population:
+    def from_arrays(cls, tau: Any, bias: Any, weights: Any, meta: dict | None = None, names: Any = None,
+                    validate: bool = True) -> Population:
         """A population from stacked arrays tau (P, N), bias (P, N), weights (P, N, N).
 
         ``names``, when given, has one name (or None) per genome.

@@ -31,7 +31,9 @@ class Step:
     """One step of the lesson (numbers filled in): what the page and the handout show."""
 
     number: int
+    """1, 2, ...: its place in the lesson, and its URL (/lesson/NUMBER)."""
     key: str
+    """A short name of the step (robot, ancestor, dilemma, ...), fixed whatever its number."""
     title: str
     text: tuple[str, ...]
     """A few sentences, as paragraphs."""

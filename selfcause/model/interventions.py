@@ -85,11 +85,16 @@ class Replay:
     """
 
     side: str
+    """"left", "right" or "both"."""
     mode: str
+    """One of REPLAY_MODES."""
     light: int = 0
+    """yoked: the clock light (0..11) whose recording is replayed."""
     delay: float = 0.0
+    """delayed: δ, in time units."""
     offset: int = 0
     value: float = 0.0
+    """constant: the value of ψ for the whole trial."""
 
     def __post_init__(self):
         if self.side not in SIDES:

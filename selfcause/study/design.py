@@ -131,10 +131,15 @@ class Hypothesis:
 
 @dataclass(frozen=True)
 class StudyDesign:
+    """A study file, read and checked: its cells in the file's order and the hypotheses they test."""
+
     path: Path
+    """The study file (absolute); a cell's relative ``from`` is read beside it."""
     name: str
+    """The study's [study] name: its runs go to $SELFCAUSE_HOME/studies/NAME."""
     title: str
     reuse: tuple[str, ...]
+    """Sweeps whose finished runs with the very settings are used instead of running them again."""
     cells: tuple[CellSpec, ...]
     hypotheses: tuple[Hypothesis, ...] = field(default=())
 
