@@ -281,6 +281,7 @@ def test_picking_a_solution_sets_t_to_its_evolution_t():
     assert probes.own_duration("sinusoidal") == 20.0
 
 
+@pytest.mark.slow  # 12 lights simulated intact and lesioned for every series (about 15 s)
 def test_lesions_show_the_picked_lights_series_intact_and_lesioned():
     out = lesions.update("squared", ["interference-left"], 20, 0.5, "own", 0.5, light=5)
     intact, lesioned = out["series_intact"], out["series_lesioned"]

@@ -57,7 +57,8 @@ def test_a_simulate_too_big_for_memory_is_refused_before_work_starts(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == []
 
 
-@pytest.mark.parametrize("megabytes", [500, 700, 900, 1100])
+# at 1100 MB the run fits and writes its whole CSV (about 20 s): in the slow tier
+@pytest.mark.parametrize("megabytes", [500, 700, 900, pytest.param(1100, marks=pytest.mark.slow)])
 def test_memory_running_out_is_one_line(tmp_path, megabytes):
     """Under each limit the run is refused up front or runs out of memory on the way: one line either way."""
     out = tmp_path / "some.csv"

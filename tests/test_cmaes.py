@@ -139,6 +139,7 @@ def test_stopped_at_half_and_crashed_between_checkpoints_then_resumed_equals_the
     assert all_same(tmp_path / "straight", tmp_path / "stopped")
 
 
+@pytest.mark.slow  # two runs in subprocesses, one killed on the way
 def test_sigkill_mid_run_then_resume_gives_the_files_of_an_uninterrupted_run(tmp_path):
     argv = evolve_args(tmp_path / "killed", "--checkpoint-every", "10", generations=250, seed=8, duration="1")
     command = [sys.executable, "-m", "selfcause.cli", *argv]

@@ -126,6 +126,7 @@ def test_a_python_that_may_install_is_used_as_it_is(tmp_path, shell):
     assert done.stderr == ""
 
 
+@pytest.mark.slow  # each makes a virtual environment (about 5 s)
 @pytest.mark.parametrize("shell", ["bash", "dash"])
 @pytest.mark.parametrize("python_command", [False, True], ids=["python3 only", "python too"])
 def test_an_externally_managed_python_gets_the_clones_own_venv(tmp_path, shell, python_command):

@@ -130,6 +130,7 @@ def test_a_crash_between_checkpoints_resumes_from_the_last_one_exactly(tmp_path)
     assert same_outputs(tmp_path / "straight", tmp_path / "crashed")
 
 
+@pytest.mark.slow  # two runs in subprocesses, one killed on the way
 def test_sigkill_mid_run_then_resume_gives_the_files_of_an_uninterrupted_run(tmp_path):
     argv = evolve_args(tmp_path / "killed", "--checkpoint-every", "10",
                        generations=1000, seed=8, duration="1")

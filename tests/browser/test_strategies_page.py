@@ -12,7 +12,7 @@ from selfcause.census import LABELS, read_census
 from selfcause.census.report import claim_verdicts, main_rows
 from selfcause.core.paths import shipped_census_dir as default_census_dir
 
-from .helpers import console_errors, open_page, query, wait_for
+from .helpers import choose, console_errors, open_page, query, wait_for
 
 pytestmark = pytest.mark.browser
 
@@ -132,3 +132,44 @@ def test_a_click_on_a_table_row_opens_that_run_on_explore_in_its_own_condition(s
     assert (q["interference"], float(q["lam"])) == (row["interference"], float(row["lam"]))
     wait_for(lambda: row["run"] in sbr.driver.find_element(By.CSS_SELECTOR, "#ex-solution").text,
              what="the run's name in the solution picker")
+
+
+WHY_POINTS_JS = """
+const gd = document.querySelector('#st-why .js-plotly-plot');
+if (!gd || !gd._fullData || !gd._fullData.length) { return null; }
+return gd._fullData.reduce((n, t) => n + (t.x ? t.x.length : 0), 0);
+"""
+
+
+def _study():
+    from selfcause.core.paths import shipped_studies_dir
+    from selfcause.study.design import load_design
+
+    folder = shipped_studies_dir() / "why-not-avoid"
+    frame = read_census(folder / "study.csv")
+    return load_design(folder / "study.toml"), frame, read_census(default_census_dir() / "census.csv")
+
+
+def test_the_why_view_states_each_hypothesis_verdict_and_lists_a_cells_runs(sbr):
+    from selfcause.census.findings import verdicts
+
+    design, frame, census = _study()
+    expected = verdicts(design, frame, census)
+    open_page(sbr, "/strategies?view=why")
+    wait_for(lambda: sbr.driver.execute_script(WHY_POINTS_JS), timeout=60, what="the study's figure")
+    items = wait_for(lambda: sbr.driver.find_elements(By.CSS_SELECTOR, ".st-verdicts li"),
+                     what="the verdicts")
+    assert [li.text.split(":")[0] for li in items] == [v["key"] for v in expected]
+    for li, v in zip(items, expected, strict=True):
+        assert v["verdict"] in li.text
+    assert query(sbr)["view"] == "why"
+    key, part = next(iter(frame.groupby("cell_key", sort=False)))
+    assert len(part) <= 20, "the first cell's runs fit on the table's first page"
+    choose(sbr, "st-why-cell", f"{part['cell'].iloc[0]} ({part['condition'].iloc[0]})")
+
+    def seeds():
+        cells = sbr.driver.find_elements(By.CSS_SELECTOR, "#st-why-table td[data-dash-column='seed']")
+        return sorted(int(c.text) for c in cells)
+
+    wait_for(lambda: seeds() == sorted(part["seed"].astype(int)), timeout=20, what=f"the runs of cell {key}")
+    assert console_errors(sbr) == []
