@@ -3,7 +3,7 @@
 Every figure comes with a caption in our words (saying where the shipped
 solutions differ from the paper), a link that opens the same view, its
 parameters filled in, on the interactive page, and the data behind it (CSV). The figures are built lazily,
-one callback each, after the page has loaded.
+one callback each, as each comes near the screen (assets/paper_lazy.js).
 
 URL query parameter: ``figure`` (1..13) scrolls to that figure.
 """
@@ -22,7 +22,7 @@ dash.register_page(__name__, path="/paper", name="Paper figures", title="selfcau
                    order=5)
 
 # Every element id of the page, for its layout and its callbacks (ID.x is "pf-x").
-ID = Ids("pf", "graph", "note", "download_csv", "download", "download_message")
+ID = Ids("pf", "graph", "seen", "note", "download_csv", "download", "download_message")
 
 INTRO = ("Garner & Egbert (2022) show 13 figures, all of them from the model: Figure 4 plots the "
          "interference functions from their equations; the other twelve show evolved solutions. Each is "
@@ -40,7 +40,8 @@ def _card(fig: paper.PaperFigure):
     parts = []
     for part in fig.parts:
         key = f"{fig.number}-{part}"
-        parts.append(html.Div(className=f"paper-part paper-{part}", children=[
+        parts.append(html.Div(className=f"paper-part paper-{part}", **{"data-paper-part": key}, children=[
+            dcc.Store(id={"type": ID.seen, "index": key}),  # set by assets/paper_lazy.js when near the screen
             dcc.Loading(type="circle", delay_show=200, overlay_style=LOADING_OVERLAY, children=dcc.Graph(
                 id={"type": ID.graph, "index": key}, className=f"paper-graph paper-graph-{fig.page}-{part}",
                 figure=empty_figure(),
@@ -93,10 +94,13 @@ def layout(**query):
 @callback(
     Output({"type": ID.graph, "index": MATCH}, "figure"),
     Output({"type": ID.note, "index": MATCH}, "children"),
-    Input({"type": ID.graph, "index": MATCH}, "id"),
+    Input({"type": ID.seen, "index": MATCH}, "data"),
+    State({"type": ID.graph, "index": MATCH}, "id"),
+    prevent_initial_call=True,
 )
-def draw(component_id):
-    """Build one paper figure (one part of it) when the page has loaded."""
+def draw(_seen, component_id):
+    """Build one paper figure (one part of it) once it comes near the screen (assets/paper_lazy.js):
+    the first screen's figures first, the others as the reader scrolls."""
     try:
         number, part = str(component_id["index"]).split("-", 1)
         fig, note = paper.build_part(int(number), part)

@@ -196,6 +196,9 @@ def update(study, conditions, label_, side, view="story", seed=None, mutation=No
         ordered = shown.iloc[sorted(range(len(shown)), key=lambda i: order.index(shown[by].iloc[i]))]
         summary = (f"{len(shown)} of {len(rows)} runs of this group shown "
                    f"({tables[state.census].parent.name}/{tables[state.census].name}).")
+        if view != "census":  # the charts and tables are drawn when their view is shown, not hidden
+            return unchanged(SHOWN, summary=summary, message=message(_first_lines(left_out), "warning"),
+                             query=state.to_query(), **hidden)
         return {"counts": label_share_grid(ordered, by),
                 "scatter": threshold_scatter(ordered, state.side, by),
                 "table": st.table_rows(state, shown), "summary": summary,

@@ -8,6 +8,8 @@ the controls.
 
 from __future__ import annotations
 
+import time
+
 import pytest
 from selenium.webdriver.common.by import By
 
@@ -45,8 +47,29 @@ def test_the_analysis_pages_load_without_console_errors(sbr):
     wait_for(lambda: traces(sbr, "pr-graph"), timeout=15, what="the probe time series")
     open_page(sbr, "/paper")
     assert len(sbr.driver.find_elements(By.CSS_SELECTOR, ".paper-graph")) == 14  # Figure 12 in two parts
-    wait_for(lambda: sbr.driver.execute_script(DRAWN_JS) == 14, timeout=30, what="every paper figure drawn")
+    scroll_through_paper(sbr)
     assert console_errors(sbr) == []
+
+
+def scroll_through_paper(br):
+    """Scroll the Paper page card by card; every figure is drawn once it comes near the screen."""
+    for card in br.driver.find_elements(By.CSS_SELECTOR, ".paper-card"):
+        br.driver.execute_script("arguments[0].scrollIntoView();", card)
+        time.sleep(0.05)
+    wait_for(lambda: br.driver.execute_script(DRAWN_JS) == 14, timeout=30, what="every paper figure drawn")
+
+
+def test_paper_figures_are_drawn_as_they_come_near_the_screen(sbr):
+    """The first screens' figures are drawn at once, the others only when scrolled to (drawing all 14 at
+    load kept the browser busy for seconds)."""
+    open_page(sbr, "/paper")
+    wait_for(lambda: sbr.driver.execute_script(DRAWN_JS) >= 2, timeout=30, what="the first figures")
+    time.sleep(1.5)  # time enough for the rest, were they requested
+    first = sbr.driver.execute_script(DRAWN_JS)
+    assert 2 <= first < 14
+    sbr.driver.execute_script("document.getElementById('figure-13').scrollIntoView();")
+    wait_for(lambda: sbr.driver.execute_script(DRAWN_JS) > first, timeout=30, what="Figure 13 drawn")
+    scroll_through_paper(sbr)
 
 
 def test_the_psi_switch_changes_the_rainclouds(sbr):

@@ -20,8 +20,9 @@ pytestmark = pytest.mark.browser
 
 SIZES = [(1280, 800), (1024, 768), (768, 1024)]
 PAGES = {  # path: the figures it shows once drawn (Beyond's robustness figure is hidden in its first view)
-    "/": 2, "/explore": 2, "/rainclouds": 1, "/lesions": 2, "/probes": 1, "/paper": 14, "/strategies": 2,
-    "/beyond": 2, "/evolve": 1, "/library": 1, "/lesson": 1, "/lesson/5?present=1": 1,
+    "/": 2, "/explore": 2, "/rainclouds": 1, "/lesions": 2, "/probes": 1, "/paper": 14,
+    "/strategies?view=census": 2, "/strategies?view=why": 1, "/beyond": 2, "/evolve": 1, "/library": 1,
+    "/lesson": 1, "/lesson/5?present=1": 1,
 }
 READABLE = 300
 """The narrowest a figure may be, in CSS pixels (a pair of arenas side by side on a 768 px tablet)."""
