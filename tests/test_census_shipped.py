@@ -1,5 +1,5 @@
-"""The shipped census (data/census) recomputed from its genomes by the README's rules, written out
-here again rather than taken from selfcause.census, and the README's findings held to the table."""
+"""The shipped census (data/census) recomputed from its genomes by the README's rules (tests/census_rules.py),
+and the README's findings held to the table."""
 
 from __future__ import annotations
 
@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from census_rules import labels, recompute
 
-from selfcause.analysis.paper import orbit_types
 from selfcause.genomes.files import load_genome, load_population
-from selfcause.model.sim import Condition, Replay, simulate
+from selfcause.model.sim import Condition, simulate
 
 ROOT = Path(__file__).resolve().parent.parent
 CENSUS = ROOT / "data" / "census"
@@ -21,54 +21,6 @@ MAYBE_EMPTY = ("ancestor_bias_0", "ancestor_bias_1", "bias_shift_0", "bias_shift
                "ancestor_crossings_right")
 TABLE = pd.read_csv(CENSUS / "census.csv", dtype={"labels": str}, keep_default_na=False,
                     na_values={c: [""] for c in MAYBE_EMPTY})
-
-
-def recompute(row) -> dict:
-    """Every measure of one row from its genome, from the README's definitions."""
-    genome = load_genome(CENSUS / row["genome_file"], int(row["genome_index"]))
-    own = Condition(row["interference"], float(row["lam"]), float(row["duration"]))
-
-    def reached(lesions=()):
-        run = simulate(genome, "clock", own.with_(lesions=frozenset(lesions)))
-        return int(np.sum(run.final_distance < 0.5)), run.mean_fitness
-
-    intact, fitness = reached()
-    long = simulate(genome, "clock", own.with_(duration=50.0))
-    window = (long.t >= 20 - 1e-9) & (long.t <= 50 + 1e-9)
-    out = {"fitness": fitness, "reached": intact,
-           "reached_without_left": reached(["interference-left"])[0],
-           "reached_without_right": reached(["interference-right"])[0],
-           "bias_0": float(genome.bias[0]), "bias_1": float(genome.bias[1])}
-    for side in ("left", "right"):
-        out[f"below_threshold_{side}"] = float(np.mean(np.abs(long.column(f"motor_{side}")[:, window]) < 0.5))
-        out[f"psi_{side}"] = float(long.column(f"psi_{side}")[:, window].mean())
-    types = orbit_types(long)
-    for code, name in enumerate(("orbit_none", "orbit_type1", "orbit_type2", "orbit_backwards")):
-        out[name] = int(np.sum(types == code))
-    # the mean replay, built here light by light as a constant ψ: each light its own mean
-    run = simulate(genome, "clock", own)
-    for i, side in enumerate(("left", "right")):
-        means = run.column(f"psi_{side}").mean(axis=1)
-        ends = [simulate(genome, [light], own.with_(replays=(Replay(side, "constant", value=float(v)),)))
-                .final_distance[0] for light, v in zip(run.lights, means, strict=True)]
-        out[f"reached_mean_{side}"] = int(np.sum(np.array(ends) < 0.5))
-        out[f"expected_shift_{i}"] = -float(row["lam"]) * 5.0 * float(run.column(f"psi_{side}").mean())
-        above = np.abs(long.column(f"motor_{side}")[:, window]) >= 0.5
-        out[f"crossings_{side}"] = float(np.mean(np.sum(above[:, 1:] != above[:, :-1], axis=1)) / 30.0)
-    return out
-
-
-def labels(m: dict, ancestor_bias) -> list[str]:
-    out = [f"avoids-{s}" for s in ("left", "right") if m[f"below_threshold_{s}"] >= 0.99]
-    needs = [s for s in ("left", "right") if m["reached"] >= 10 and m[f"reached_without_{s}"] <= 6]
-    out += [f"needs-interference-{s}" for s in needs]
-    out += [f"needs-only-mean-{s}" for s in needs if m[f"reached_mean_{s}"] >= 10]
-    raised = ancestor_bias is not None and all(m[f"bias_{i}"] >= ancestor_bias[i] + 1.0 for i in (0, 1))
-    if raised:
-        out.append("raised-input-biases")
-    if sum(m[c] >= 2 for c in ("orbit_type1", "orbit_type2", "orbit_backwards")) >= 2:
-        out.append("two-orbit-types")
-    return out
 
 
 def test_the_census_is_big_enough_and_every_genome_is_shipped():
@@ -87,7 +39,7 @@ def test_the_census_is_big_enough_and_every_genome_is_shipped():
 @pytest.mark.parametrize("index", range(len(TABLE)))
 def test_each_row_recomputes_from_its_genome(index):
     row = TABLE.iloc[index]
-    m = recompute(row)
+    m = recompute(row, CENSUS)
     for key, value in m.items():
         assert float(row[key]) == pytest.approx(value, rel=1e-9, abs=1e-12), key
     ancestor = None if row["ancestor"] == "random" else (row["ancestor_bias_0"], row["ancestor_bias_1"])
