@@ -347,3 +347,42 @@ def test_a_condition_refuses_a_number_too_large_with_a_value_error():
         Condition("custom", 0.5, 1.0, psi="1e400*m*0 + 0.5")
     with pytest.raises(ValueError, match="psi: number too large: 10000"):
         Condition("custom", 0.5, 1.0, psi=BIG_INTEGER + "*m*0 + 0.5")
+
+
+@pytest.mark.parametrize("unit", ["sin(3*", "tanh(10*", "exp(-abs(", "0.5*(1+tanh(10*(abs("])
+def test_a_332_character_nested_expression_costs_a_bounded_walk_and_little_memory(monkeypatch, unit):
+    """The attack measured 13-15 s and 3.4 GB for a 332-character nested expression: now each one is
+    tabulated or refused in one line, its walk within 8 × MAX_GRID_PARTS and its memory small."""
+    import tracemalloc
+
+    from selfcause.model import psi
+
+    closing = ")" * unit.count("(")
+    depth = 1
+    while len(unit * (depth + 1) + "m" + closing * (depth + 1)) <= 332:
+        depth += 1
+    text = (unit * depth + "m" + closing * depth).ljust(332, " ")
+    assert len(text) == 332
+    walked = []
+    real_walk = psi._walk
+
+    def counting(tree, m, expression):
+        walked.append(m.size * psi._measure(tree.body)[0])
+        return real_walk(tree, m, expression)
+
+    monkeypatch.setattr(psi, "_walk", counting)
+    tabulate.cache_clear()
+    tracemalloc.start()
+    refused = None
+    try:
+        try:
+            tabulate(text)
+        except PsiError as err:
+            refused = str(err)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert refused is None or "\n" not in refused
+    assert walked, "it was tabulated, not refused by its size alone"
+    assert sum(walked) <= 8 * psi.MAX_GRID_PARTS
+    assert peak < 40 * 2 ** 20, peak
