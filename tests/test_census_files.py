@@ -221,10 +221,25 @@ def test_the_strategies_page_leaves_out_a_bad_census_row_and_shows_the_others(pa
 
     _, folder = pages
     sweep_census_row(folder, 0, column, text)
-    out = strategies.update("x", [], "any", "larger")
+    out = strategies.update("x", [], "any", "larger", "census")
     assert "census row 0" in text_of(out["message"])
     assert column in text_of(out["message"])
     assert [row["row"] for row in out["table"]] == [1, 2]
+
+
+def test_the_strategies_story_view_leaves_the_hidden_charts_undrawn_and_still_writes_the_url(pages):
+    """The census view's charts and tables are drawn when that view is shown, not while hidden."""
+    from dash import no_update
+
+    from pages import strategies
+
+    story = strategies.update("x", [], "any", "larger", "story")
+    assert all(story[k] is no_update for k in ("counts", "scatter", "table", "profiles"))
+    assert story["census_hidden"] is True
+    assert story["query"] is not no_update
+    shown = strategies.update("x", [], "any", "larger", "census")
+    assert shown["counts"] is not no_update
+    assert [row["row"] for row in shown["table"]] == [0, 1, 2]
 
 
 def test_the_lesions_page_never_opens_a_genome_outside_the_census_folder(pages, tmp_path):
