@@ -37,6 +37,8 @@ from selfcause.model.sim import Condition, Trajectories, simulate
 ROOT = Path(__file__).resolve().parent.parent
 ANCESTOR = ROOT / "data" / "populations" / "ancestor.json"
 
+pytestmark = pytest.mark.slow  # its fixture evolves and censuses a small sweep (about 15 s in all)
+
 
 def constructed_run(motor_left, motor_right, psi_left=None, psi_right=None, *, t_end=50.0, final=None):
     """A Trajectories of n lights whose recorded motors and ψ are the given (n, samples) arrays."""

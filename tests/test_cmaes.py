@@ -62,6 +62,7 @@ def first_genes_score(arrays, lights):
     return np.sum((genes(*arrays)[:, :5] - 1.0) ** 2, axis=1) + 0.0 * lights[0, 0]
 
 
+@pytest.mark.slow  # every generation saved and restored, in five cma regimes (about 8 s)
 @pytest.mark.parametrize(("size", "sigma0", "rescale", "path"), [
     (10, 0.04, None, None),
     (4, 0.04, None, None),                      # fewer candidates: cma decomposes C only every few tells
@@ -103,6 +104,7 @@ def test_numpys_global_generator_is_neither_used_nor_changed(tmp_path):
     assert all_same(tmp_path / "a", tmp_path / "b")
 
 
+@pytest.mark.slow  # two CMA-ES runs in subprocesses
 def test_the_bits_do_not_depend_on_the_blas_thread_count(tmp_path):
     """OpenBLAS rounds differently with 2 threads than with 1 (measured): each run uses one."""
     for threads in ("1", "2"):
