@@ -93,7 +93,7 @@ def cell_rows(cells) -> list[dict]:
                     "condition": condition_name(spec.interference, spec.lam, spec.psi),
                     "optimizer": spec.optimizer,
                     "group": part.group, "runs": len(part.runs), "reused": sum(r.reused for r in part.runs),
-                    "generations": spec.generations, "seconds": round(seconds, 1)})
+                    "generations": spec.generations, "seconds": round(seconds, 3)})
     return out
 
 def _run_label(folder: str) -> str:

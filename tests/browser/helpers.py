@@ -87,10 +87,12 @@ def set_number(br, selector, value):
     box.send_keys(str(value), Keys.ENTER, Keys.TAB)  # Dash 4 sliders commit a typed value on blur
 
 
-def choose(br, dropdown_id, label):
+def choose(br, dropdown_id, label, exact=False):
+    """Pick the dropdown's first option whose text holds ``label`` (is ``label``, with exact)."""
     br.wait_for_element_by_css_selector(f"#{dropdown_id}").click()
     option = wait_for(lambda: next((o for o in br.driver.find_elements(By.CSS_SELECTOR, "[role=option]")
-                                    if label in o.text), None), what=f"option {label!r}")
+                                    if (o.text.strip() == label if exact else label in o.text)), None),
+                      what=f"option {label!r}")
     option.click()
 
 

@@ -109,7 +109,7 @@ def test_robustness_view_draws_one_curve_per_solution_and_keeps_them_in_the_url(
     assert squared[1] == "0.5"
     assert squared[3] == "12"
     assert squared[4] == "0.45-0.5"
-    choose(sbr, "by-solutions", "ancestor")
+    choose(sbr, "by-solutions", "ancestor", exact=True)  # not the study's exhibit, whose name says ancestor=
     wait_for(lambda: traces(sbr, "by-robustness-graph") and len(traces(sbr, "by-robustness-graph")) == 3,
              timeout=20, what="a third curve")
     assert query(sbr)["solutions"] == "squared,sigmoid,ancestor"
