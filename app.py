@@ -23,6 +23,7 @@ import atexit
 import errno
 import logging
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -77,6 +78,8 @@ def create_app(warm_up: bool = True, hosts=None) -> Dash:
         from selfcause.model.sim import warm_up as compile_kernels
 
         compile_kernels()
+    from selfcause.core.paths import PLOTLY_BUNDLE
+
     app = Dash(
         _DASH_NAME,
         use_pages=True,
@@ -85,6 +88,8 @@ def create_app(warm_up: bool = True, hosts=None) -> Dash:
         title=TITLE,
         suppress_callback_exceptions=True,
         update_title=None,
+        assets_ignore=re.escape(PLOTLY_BUNDLE),  # not a <script> on every page: served lazily, below
+        assets_path_ignore=["^plotly-build$"],  # the bundle's recipe (and its node_modules when built)
     )
     app.layout = html.Div(className="shell", children=[
         _navbar(),
@@ -92,7 +97,31 @@ def create_app(warm_up: bool = True, hosts=None) -> Dash:
     ])
     limit_hosts(app, hosts)
     limit_requests(app)
+    serve_plotly_bundle(app)
     return app
+
+
+PLOTLY_JS_PATH = "_dash-component-suites/plotly/package_data/plotly.min.js"
+"""Where dcc.Graph fetches plotly.js, once, when the first figure of a visit appears (Dash's renderer
+fixes this path when it serves its files itself, as here)."""
+
+
+def serve_plotly_bundle(app: Dash) -> None:
+    """Answer dcc.Graph's request for plotly.js with :func:`~selfcause.core.paths.plotly_bundle`, which
+    has only the traces the pages draw, instead of the full bundle (maps, 3D, WebGL): a first page load
+    parses and runs 1.2 MB of it, not 4.8 MB. It is still fetched only once a page shows a figure, as
+    Dash fetches its own."""
+    import flask
+
+    from selfcause.core.paths import plotly_bundle
+
+    path = app.config.requests_pathname_prefix + PLOTLY_JS_PATH
+
+    @app.server.before_request
+    def plotly_js():
+        if flask.request.path != path:
+            return None
+        return flask.send_file(plotly_bundle(), mimetype="text/javascript", conditional=True, max_age=0)
 
 
 def limit_hosts(app: Dash, hosts=None) -> None:

@@ -30,7 +30,7 @@ import dash
 from dash import Input, State, callback, dcc, html
 
 from selfcause.analysis.paper import motor_frame, raincloud_rows
-from selfcause.figures.analysis import raincloud_figure
+from selfcause.figures.analysis import POINTS_PER_CLOUD, raincloud_figure
 from selfcause.library import default_library
 
 from . import _analysis_common as ui
@@ -80,7 +80,8 @@ def layout(**query):
             "Each solution's cloud pools every sample (Δt = 0.01) of both motors on all 12 clock "
             "lights within the window. Box: quartiles with the median as a line; × the mean; "
             "whiskers reach the furthest sample within 1.5 IQR of the box. Right of the box: a "
-            "half-violin (kernel density); left: 1200 of the samples, jittered sideways.")),
+            f"half-violin (kernel density); left: {POINTS_PER_CLOUD} of the samples (a fixed-seed "
+            "draw), jittered sideways.")),
         html.H3("Statistics"),
         html.Div(id=ID.table, className="table-scroll"),
     ], summary_id=ID.conditions)

@@ -22,7 +22,8 @@ from functools import cache
 from importlib import resources
 from pathlib import Path
 
-__all__ = ["absolute", "app_dir", "home_dir", "shipped_census_dir", "shipped_data_dir", "source_checkout"]
+__all__ = ["absolute", "app_dir", "home_dir", "plotly_bundle", "shipped_census_dir", "shipped_data_dir",
+           "source_checkout"]
 
 
 def absolute(path: str | os.PathLike) -> Path:
@@ -50,6 +51,17 @@ def app_dir() -> Path:
     """The folder holding ``app.py``, ``pages/`` and ``assets/``."""
     checkout = source_checkout()
     return checkout if checkout is not None else _packaged("web")
+
+
+PLOTLY_BUNDLE = "plotly-selfcause-4.1.1.min.js"
+"""plotly.js built with only the traces selfcause draws (scatter, bar, box, heatmap; recipe and reasons in
+assets/plotly-build/): 1.2 MB, not the full bundle's 4.8 MB, and parsed and run in about a ninth of the
+time. The app's figures draw with it and the lesson's handout carries it inside."""
+
+
+def plotly_bundle() -> Path:
+    """The plotly.js file the app's pages and the handout draw with (see :data:`PLOTLY_BUNDLE`)."""
+    return app_dir() / "assets" / PLOTLY_BUNDLE
 
 
 def shipped_data_dir() -> Path:

@@ -19,8 +19,11 @@ from selfcause.figures.style import FONT, _axis, _f32, _figure, decimation, log_
 SOLUTION_COLOURS = {"ancestor": "#444444", "control": "#1f77b4", "sigmoid": "#d62728",
                     "squared": "#2ca02c", "sinusoidal": "#9467bd"}
 _OTHER_COLOURS = ("#ff7f0e", "#8c564b", "#e377c2", "#17becf", "#bcbd22")
-POINTS_PER_CLOUD = 1200
-"""Jittered points drawn per solution and motor (a fixed-seed sample: every point would swamp the browser)."""
+POINTS_PER_CLOUD = 150
+"""Jittered points drawn per solution and motor: a fixed-seed sample that shows the spread (the cloud and
+the box show the distribution of every sample). SVG points, not WebGL, so a saved SVG keeps them as
+vectors and the page needs no WebGL bundle; 150 keeps eight solutions' figure drawn in a fraction of a
+second (1200 took about a second more in headless Chromium)."""
 
 
 def solution_colour(name: str, index: int) -> str:
@@ -89,9 +92,9 @@ def raincloud_figure(samples: dict, *, squared: bool = False, window=(20.0, 50.0
                                line={"color": colour, "width": 1},
                                legendgroup=name, showlegend=False, hoverinfo="skip"), row=1, col=col)
             pick = rng.choice(values.size, size=min(POINTS_PER_CLOUD, values.size), replace=False)
-            fig.add_trace(dict(type="scattergl", x=_f32(i - 0.14 - 0.22 * rng.random(pick.size)),
+            fig.add_trace(dict(type="scatter", x=_f32(i - 0.14 - 0.22 * rng.random(pick.size)),
                                y=_f32(values[pick]), mode="markers", name=f"{name} samples",
-                               marker={"size": 3, "color": colour, "opacity": 0.45},
+                               marker={"size": 4, "color": colour, "opacity": 0.55},
                                legendgroup=name, showlegend=False, hoverinfo="skip"), row=1, col=col)
             p = (thresholds or {}).get(name)
             if p is not None and not is_psi:

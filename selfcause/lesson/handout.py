@@ -76,8 +76,7 @@ def _figure_json(figure) -> str:
 
 def lesson_html(base_url: str = "http://127.0.0.1:8050") -> str:
     """The whole lesson, one HTML document; each step names the explorer's page it comes from."""
-    from plotly.offline import get_plotlyjs
-
+    from selfcause.core.paths import plotly_bundle
     from selfcause.core.version import __version__
 
     parts = []
@@ -99,7 +98,7 @@ def lesson_html(base_url: str = "http://127.0.0.1:8050") -> str:
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
         "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"
         f"<title>selfcause: a lesson</title><style>{STYLE}</style>"
-        f"<script>{get_plotlyjs()}</script></head><body>"
+        f"<script>{plotly_bundle().read_text(encoding='utf-8')}</script></head><body>"
         "<header><h1>Self-caused stimulation: a lesson (Garner &amp; Egbert 2022)</h1>"
         '<button id="prev">← back</button><span id="count"></span><button id="next">next →</button>'
         "</header><main>" + "".join(parts) +
