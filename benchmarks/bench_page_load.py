@@ -16,7 +16,9 @@ For each page, in the navbar's order:
 "First" is the first visit of this app process to the page (``--reps 1``) or, with more reps, each
 rep with the cache cleared again: the server keeps what it computed (the run cache, the Paper
 figures' cache), as it does for a class whose students open the same pages. Run it alone: anything
-else on the machine skews it.
+else on the machine skews it. A shared (virtual) machine's speed drifts by two times within an hour,
+so the table is printed with the time of a fixed pure-Python loop before and after: compare tables
+only at like speeds.
 """
 
 from __future__ import annotations
@@ -101,10 +103,10 @@ def switch(br, base: str, path: str) -> tuple[float, float, int]:
     return _wait(driver, start)
 
 
-def measure(base: str, reps: int) -> list[dict]:
+def measure(base: str, reps: int, pages=PAGES) -> list[dict]:
     rows = []
     with headless_chromium() as br:
-        for path in PAGES:
+        for path in pages:
             loads = [first_load(br, base, path) for _ in range(reps)]
             switches = [switch(br, base, path) for _ in range(reps)] if path != "/" else []
             rows.append({"page": path, "figures": loads[0][2],
@@ -112,6 +114,18 @@ def measure(base: str, reps: int) -> list[dict]:
                          "switch_shown": [r[0] for r in switches],
                          "switch_complete": [r[1] for r in switches]})
     return rows
+
+
+def machine_speed() -> float:
+    """ms this machine takes for a fixed pure-Python loop (ten million additions), the best of three."""
+    best = float("inf")
+    for _ in range(3):
+        start = time.perf_counter()
+        total = 0
+        for i in range(10_000_000):
+            total += i
+        best = min(best, time.perf_counter() - start)
+    return 1000 * best
 
 
 def _ms(values) -> str:
@@ -126,15 +140,20 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--reps", type=int, default=3, help="loads of each page (the first is the first)")
     parser.add_argument("--url", help="an app already running (default: start one)")
+    parser.add_argument("--pages", nargs="+", choices=PAGES, default=PAGES, metavar="PATH",
+                        help="only these pages (default: all, in the navbar's order)")
     args = parser.parse_args()
+    before = machine_speed()
     if args.url:
-        rows = measure(args.url.rstrip("/"), args.reps)
+        rows = measure(args.url.rstrip("/"), args.reps, args.pages)
     else:
         with tempfile.TemporaryDirectory() as home, \
                 running_app(Path(home), "--no-worker", data=ROOT / "data" / "populations") as (url, _):
-            rows = measure(url, args.reps)
+            rows = measure(url, args.reps, args.pages)
     print("ms, from the navigation (first load, cache cleared) or the navbar click (switch) to the page "
           "shown and to every figure drawn; with --reps > 1: first / median of the others")
+    print(f"machine speed: a fixed Python loop took {before:.0f} ms before and {machine_speed():.0f} ms "
+          "after (the less, the faster)")
     print()
     print("| page | figures | first load: shown | first load: complete | switch: shown | switch: complete |")
     print("|---|---|---|---|---|---|")

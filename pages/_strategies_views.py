@@ -8,6 +8,9 @@ verdicts (:mod:`selfcause.census.findings`), and a cell's runs on a click.
 
 from __future__ import annotations
 
+import functools
+from pathlib import Path
+
 from dash import Input, Output, State, callback, dash_table, dcc, html, no_update
 
 from selfcause.census import read_census
@@ -31,20 +34,15 @@ def story(tables: dict):
     """The paper's claims against the main census (and, when shipped, the study's verdicts)."""
     if "shipped" not in tables:
         return message("The shipped census (data/census/census.csv) is missing.", "warning")
-    frame = read_census(tables["shipped"])
-    main = main_rows(frame)
+    claims, mean_rows = _claims_of((str(tables["shipped"]), *_stamp(tables["shipped"])))
     rows = []
-    for c in claim_verdicts(main):
+    for c in claims:
         verdict = "reproduced" if c["k"] else "not reproduced"
         rows.append(html.Tr([
             html.Td(c["words"]), html.Td(f"{c['k']} of {c['n']}"),
             html.Td(_ci(c["k"], c["n"]) if c["n"] else ""),
             html.Td(html.Span(verdict, className=f"status status-{'ok' if c['k'] else 'no'}")),
             html.Td(c["closest"] or "")]))
-    mean_rows = []
-    for condition in ("sigmoid", "squared", "sinusoidal"):
-        a, _, _ = mean_parts(main[main["condition"] == condition].to_dict("records"))
-        mean_rows.append(f"{condition}: {a['k']} of {a['n']}")
     children = [
         html.P(className="lead", children=(
             "Garner & Egbert (2022) show the fittest of five populations per interference function. The "
@@ -67,6 +65,18 @@ def story(tables: dict):
     return children
 
 
+@functools.lru_cache(maxsize=8)
+def _claims_of(census: tuple) -> tuple[list[dict], list[str]]:
+    """The paper's claims against the main census, and each condition's needs-only-mean count, from
+    (path, mtime, size) of the census: computed once per version of the file. Shared: read only."""
+    main = main_rows(read_census(Path(census[0])))
+    mean_rows = []
+    for condition in ("sigmoid", "squared", "sinusoidal"):
+        a, _, _ = mean_parts(main[main["condition"] == condition].to_dict("records"))
+        mean_rows.append(f"{condition}: {a['k']} of {a['n']}")
+    return claim_verdicts(main), mean_rows
+
+
 def _verdict_spans(tables: dict) -> list:
     out = []
     for v in _verdicts(tables):
@@ -77,11 +87,25 @@ def _verdict_spans(tables: dict) -> list:
 
 
 def _verdicts(tables: dict) -> list[dict]:
+    folder = tables[STUDY].parent
+    files = [folder / "study.toml", tables[STUDY], tables.get("shipped")]
+    return _verdicts_of(tuple((str(f), *_stamp(f)) if f is not None else None for f in files))
+
+
+def _stamp(path) -> tuple[int, int]:
+    stat = path.stat()
+    return stat.st_mtime_ns, stat.st_size
+
+
+@functools.lru_cache(maxsize=8)
+def _verdicts_of(files: tuple) -> list[dict]:
+    """The study's verdicts from (path, mtime, size) of its design, its table and the shipped census:
+    computed once per version of those files (0.2-0.4 s of every Strategies load, else). Shared:
+    read only."""
     from selfcause.study.design import load_design
 
-    folder = tables[STUDY].parent
-    return verdicts(load_design(folder / "study.toml"), read_census(tables[STUDY]),
-                    read_census(tables["shipped"]) if "shipped" in tables else None)
+    design, study, shipped = (Path(f[0]) if f else None for f in files)
+    return verdicts(load_design(design), read_census(study), read_census(shipped) if shipped else None)
 
 
 def profiles_table(rows):
@@ -165,7 +189,7 @@ def register_why_callbacks(ID) -> None:
             items = [html.Li([html.Strong(f"{v['key']}: "),
                               html.Span(v["verdict"],
                                         className=f"status status-{VERDICT_CLASS[v['verdict']]}"),
-                              " ", v["claim"]]) for v in verdicts(design, frame, census)]
+                              " ", v["claim"]]) for v in _verdicts(tables)]
             cells = [{"label": f"{part['cell'].iloc[0]} ({part['condition'].iloc[0]})", "value": key}
                      for key, part in frame.groupby("cell_key", sort=False)]
             return figure, html.Ul(items, className="st-verdicts"), cells
