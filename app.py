@@ -69,8 +69,8 @@ def _navbar() -> html.Nav:
 def create_app(warm_up: bool = True, hosts=None) -> Dash:
     """A new app with every page of ``pages/`` registered (call once per process).
 
-    ``warm_up`` compiles Numba's kernels (or loads them from its cache) first,
-    so that no user's first click waits for them. ``hosts`` is the
+    ``warm_up`` compiles Numba's kernels (or loads them from its cache) first, so that no user's
+    first click waits for them, and warms the pages (:func:`warm_pages`). ``hosts`` is the
     :class:`~selfcause.host_allowlist.HostAllowlist` of the Host headers it answers (default:
     loopback names and ``$SELFCAUSE_ALLOW_HOSTS``, as under gunicorn).
     """
@@ -98,7 +98,19 @@ def create_app(warm_up: bool = True, hosts=None) -> Dash:
     limit_hosts(app, hosts)
     limit_requests(app)
     serve_plotly_bundle(app)
+    if warm_up:
+        warm_pages()
     return app
+
+
+def warm_pages() -> None:
+    """Call each registered page module's ``warm_up()``, if it has one: what every visit of the page
+    reads from files that do not change while the app runs (Strategies' census verdicts), computed
+    before the first visitor instead of during their page load."""
+    for page in dash.page_registry.values():
+        warm = getattr(sys.modules.get(page["module"]), "warm_up", None)
+        if callable(warm):
+            warm()
 
 
 PLOTLY_JS_PATH = "_dash-component-suites/plotly/package_data/plotly.min.js"

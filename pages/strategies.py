@@ -95,6 +95,14 @@ def _filters(state: st.StrategiesState):
     ])
 
 
+def warm_up() -> None:
+    """The story's claims and the study's verdicts read once at start (app.warm_pages), so that
+    the first visit reads them from memory like every later one."""
+    tables = census_tables(default_library().home)
+    if tables:
+        views.story(tables)
+
+
 @safe_layout
 def layout(**query):
     tables = census_tables(default_library().home)

@@ -38,3 +38,18 @@ def html_div(children):
     from dash import html
 
     return html.Div(children)
+
+
+def test_the_app_warms_the_story_before_the_first_visit():
+    import app as shell
+    from selfcause.library import default_library
+    from selfcause.library.exhibits import census_tables
+
+    views = _views()
+    views._claims_of.cache_clear()
+    views._verdicts_of.cache_clear()
+    shell.warm_pages()  # what create_app(warm_up=True) does before it serves
+    hits = views._claims_of.cache_info().hits, views._verdicts_of.cache_info().hits
+    views.story(census_tables(default_library().home))  # the first visit's layout
+    assert views._claims_of.cache_info().hits == hits[0] + 1
+    assert views._verdicts_of.cache_info().hits == hits[1] + 1
