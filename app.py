@@ -104,13 +104,18 @@ def create_app(warm_up: bool = True, hosts=None) -> Dash:
 
 
 def warm_pages() -> None:
-    """Call each registered page module's ``warm_up()``, if it has one: what every visit of the page
-    reads from files that do not change while the app runs (Strategies' census verdicts), computed
-    before the first visitor instead of during their page load."""
+    """Call each registered page module's ``warm_up()``, if it has one: a page's first view (Explore's,
+    Rainclouds' and Lesions' runs; Strategies' census verdicts) computed before the first visitor
+    comes, not during their page load (0.1-0.8 s each here; 1.6 s in all at start)."""
     for page in dash.page_registry.values():
         warm = getattr(sys.modules.get(page["module"]), "warm_up", None)
-        if callable(warm):
+        if not callable(warm):
+            continue
+        try:
             warm()
+        except Exception as exc:  # the page still works: its first visit computes what failed here
+            logging.getLogger("selfcause").warning("warming %s failed (%s): its first visit computes it",
+                                                   page["path"], exc)
 
 
 PLOTLY_JS_PATH = "_dash-component-suites/plotly/package_data/plotly.min.js"

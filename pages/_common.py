@@ -211,3 +211,20 @@ def decode_upload(contents, filename: str | None = None) -> bytes:
         return base64.b64decode(contents.split(",", 1)[1], validate=False)
     except ValueError:
         raise ValueError("upload: the file content could not be decoded") from None
+
+
+def default_values(layout, ids) -> list:
+    """The ``value`` each of ``ids`` has in a page's layout tree (None where no component has the id):
+    the values its callback gets on a first visit, for a page's ``warm_up()`` to compute that view."""
+    found = {}
+
+    def walk(component):
+        if getattr(component, "id", None) in ids:
+            found[component.id] = getattr(component, "value", None)
+        children = getattr(component, "children", None)
+        for child in children if isinstance(children, (list, tuple)) else [children]:
+            if hasattr(child, "to_plotly_json"):
+                walk(child)
+
+    walk(layout)
+    return [found.get(i) for i in ids]

@@ -47,7 +47,7 @@ from . import _explore_state as st
 from . import _explore_texts as texts
 from . import _explore_time  # noqa: F401 (its callbacks move the time in the page)
 from ._analysis_common import LOADING_OVERLAY, empty_figure, orbit_key, orbit_rule_box, solution_options
-from ._common import graph_config, message, problem_text, safe_layout
+from ._common import default_values, graph_config, message, problem_text, safe_layout
 from ._explore_controls import controls, focus_options
 from ._explore_extras import Extras
 from ._explore_ids import CONTROLS, EXTRA_CONTROLS, ID, TIME, URL
@@ -229,6 +229,11 @@ SHOWN_FROM = {
 }
 """What each of update_view's slower outputs is made from, of the view data; orbits and poses are
 made from the run (everything but the focused light)."""
+
+
+def warm_up() -> None:
+    """The first visit's run (the default view), simulated before the app serves (app.warm_pages)."""
+    view_outputs(*default_values(layout(), (*CONTROLS, ID.time, ID.psi, *EXTRA_CONTROLS)), None)
 
 
 def _shows_the_same(name: str, previous, data: dict) -> bool:

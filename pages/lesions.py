@@ -40,7 +40,7 @@ from selfcause.model.sim import LESIONS
 
 from . import _analysis_common as ui
 from . import _lesions_state as st
-from ._common import message, problem_text, safe_layout
+from ._common import default_values, message, problem_text, safe_layout
 from ._neurons import neuron_words
 from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged
 from ._slider import SliderBox
@@ -237,6 +237,11 @@ def update(solution, lesions, duration, threshold, interference, lam, neuron="no
 
 
 @callback(Output(ID.duration, "value"), Input(ID.solution, "value"), prevent_initial_call=True)
+def warm_up() -> None:
+    """The first visit's runs (the default view), simulated before the app serves (app.warm_pages)."""
+    update(*default_values(layout(), (*CONTROLS, ID.psi, ID.light)))
+
+
 def own_duration(solution):
     """Picking a solution sets T to its own evolution T (the URL's duration holds when the page opens)."""
     try:

@@ -35,7 +35,7 @@ from selfcause.library import default_library
 
 from . import _analysis_common as ui
 from . import _rainclouds_state as st
-from ._common import heavy_slot, message, problem_text, safe_layout
+from ._common import default_values, heavy_slot, message, problem_text, safe_layout
 from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged
 
 dash.register_page(__name__, path="/rainclouds", name="Rainclouds", title="selfcause: Rainclouds", order=2)
@@ -141,6 +141,11 @@ def update(solutions, t0, t1, psi, interference, lam):
                     "shares": _shares(view)}
     except Exception as exc:  # refused: the figure stays, and so does the URL that says what it shows
         return unchanged(SHOWN, message=message(problem_text(exc)), lam_disabled=disabled)
+
+
+def warm_up() -> None:
+    """The first visit's runs (the default view), simulated before the app serves (app.warm_pages)."""
+    update(*default_values(layout(), CONTROLS))
 
 
 def _frame(solutions, t0, t1, psi, interference, lam):

@@ -1,0 +1,53 @@
+"""The app computes each page's first view before it serves (app.warm_pages): a first visit to
+Explore, Rainclouds or Lesions finds its runs in the run cache instead of simulating them."""
+
+from __future__ import annotations
+
+from pages_app import _app
+
+
+def test_warm_pages_leaves_every_first_views_runs_in_the_run_cache():
+    _app()
+    import app as shell
+    from pages import explore, lesions, rainclouds
+    from pages._common import default_values
+    from selfcause.library import run_cache
+
+    run_cache.clear_run_cache()
+    shell.warm_pages()  # what create_app(warm_up=True) does before it serves
+    warmed = len(run_cache._RUNS)
+    assert warmed >= 1 + 5 + 2  # Explore's run, Rainclouds' five solutions, Lesions' intact and lesioned
+    first_visits = {
+        "rainclouds": rainclouds.update(*default_values(rainclouds.layout(), rainclouds.CONTROLS)),
+        "lesions": lesions.update(*default_values(lesions.layout(), (*lesions.CONTROLS, lesions.ID.psi,
+                                                                     lesions.ID.light))),
+        "explore": explore.view_outputs(*default_values(explore.layout(), (
+            *explore.CONTROLS, explore.ID.time, explore.ID.psi, *explore.EXTRA_CONTROLS)), None),
+    }
+    assert len(run_cache._RUNS) == warmed  # nothing simulated anew
+    for page, out in first_visits.items():
+        assert out["message"] is None, (page, out["message"])
+        assert out.get("figure", out.get("arena", out.get("intact"))) is not None, page
+
+
+def test_default_values_reads_a_layouts_values_by_id():
+    from dash import dcc, html
+
+    from pages._common import default_values
+
+    tree = html.Div([dcc.Input(id="a", value=3), html.Div([dcc.Dropdown(id="b", value=["x"])])])
+    assert default_values(tree, ("b", "a", "missing")) == [["x"], 3, None]
+
+
+def test_a_page_whose_warm_up_fails_is_named_in_the_log_and_the_app_still_starts(monkeypatch, caplog):
+    _app()
+    import app as shell
+    from pages import rainclouds
+
+    def broken():
+        raise OSError("the shipped folder is gone")
+
+    monkeypatch.setattr(rainclouds, "warm_up", broken)
+    with caplog.at_level("WARNING", logger="selfcause"):
+        shell.warm_pages()
+    assert "warming /rainclouds failed (the shipped folder is gone)" in caplog.text
