@@ -14,7 +14,7 @@ import dash
 from dash import MATCH, Input, Output, State, callback, clientside_callback, dcc, html, no_update
 
 from . import _analysis_paper as paper
-from ._analysis_common import LOADING_OVERLAY, empty_figure
+from ._analysis_common import LOADING_OVERLAY
 from ._common import first, graph_config, message, problem_text, safe_layout
 from ._protocol import Ids, download_callback, send_frame
 
@@ -22,7 +22,7 @@ dash.register_page(__name__, path="/paper", name="Paper figures", title="selfcau
                    order=5)
 
 # Every element id of the page, for its layout and its callbacks (ID.x is "pf-x").
-ID = Ids("pf", "graph", "seen", "note", "download_csv", "download", "download_message")
+ID = Ids("pf", "graph", "holder", "seen", "note", "download_csv", "download", "download_message")
 
 INTRO = ("Garner & Egbert (2022) show 13 figures, all of them from the model: Figure 4 plots the "
          "interference functions from their equations; the other twelve show evolved solutions. Each is "
@@ -42,10 +42,10 @@ def _card(fig: paper.PaperFigure):
         key = f"{fig.number}-{part}"
         parts.append(html.Div(className=f"paper-part paper-{part}", **{"data-paper-part": key}, children=[
             dcc.Store(id={"type": ID.seen, "index": key}),  # set by assets/paper_lazy.js when near the screen
-            dcc.Loading(type="circle", delay_show=200, overlay_style=LOADING_OVERLAY, children=dcc.Graph(
-                id={"type": ID.graph, "index": key}, className=f"paper-graph paper-graph-{fig.page}-{part}",
-                figure=empty_figure(),
-                config=graph_config())),
+            # the figure's place, its height kept, until draw() puts the graph in it: an empty graph
+            # in each of the fourteen places cost plotly a draw apiece at load
+            dcc.Loading(type="circle", delay_show=200, overlay_style=LOADING_OVERLAY, children=html.Div(
+                id={"type": ID.holder, "index": key}, className=f"paper-graph-{fig.page}-{part}")),
             html.Div(id={"type": ID.note, "index": key}, className="hint paper-note"),
         ]))
     status = STATUS_CLASS[fig.status]
@@ -92,19 +92,23 @@ def layout(**query):
 
 
 @callback(
-    Output({"type": ID.graph, "index": MATCH}, "figure"),
+    Output({"type": ID.holder, "index": MATCH}, "children"),
     Output({"type": ID.note, "index": MATCH}, "children"),
     Input({"type": ID.seen, "index": MATCH}, "data"),
-    State({"type": ID.graph, "index": MATCH}, "id"),
+    State({"type": ID.holder, "index": MATCH}, "id"),
     prevent_initial_call=True,
 )
 def draw(_seen, component_id):
     """Build one paper figure (one part of it) once it comes near the screen (assets/paper_lazy.js):
-    the first screen's figures first, the others as the reader scrolls."""
+    the first screen's figures first, the others as the reader scrolls. Returns its graph."""
     try:
-        number, part = str(component_id["index"]).split("-", 1)
+        key = str(component_id["index"])
+        number, part = key.split("-", 1)
         fig, note = paper.build_part(int(number), part)
-        return fig, note
+        page = paper.BY_NUMBER[int(number)].page
+        graph = dcc.Graph(id={"type": ID.graph, "index": key}, figure=fig, config=graph_config(),
+                          className=f"paper-graph paper-graph-{page}-{part}")
+        return graph, note
     except Exception as exc:
         return no_update, message(problem_text(exc))
 

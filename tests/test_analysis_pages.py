@@ -602,9 +602,10 @@ def test_each_paper_link_opens_that_view_with_its_values_in_the_controls(number)
 def test_each_paper_figure_is_drawn_live(number):
     fig = _analysis_paper.BY_NUMBER[number]
     for part in fig.parts:
-        drawn, note = paper.draw(1, {"type": "pf-graph", "index": f"{number}-{part}"})
+        drawn, note = paper.draw(1, {"type": "pf-holder", "index": f"{number}-{part}"})
         assert drawn is not no_update, text_of(note)
-        assert len(drawn.data) > 0, text_of(note)
+        assert drawn.id == {"type": "pf-graph", "index": f"{number}-{part}"}  # the graph, drawn once
+        assert len(drawn.figure.data) > 0, text_of(note)
 
 
 @pytest.mark.parametrize(("number", "columns", "rows"), [
@@ -625,11 +626,11 @@ def test_each_paper_figure_downloads_its_data(number, columns, rows):
 
 
 def test_the_live_notes_state_what_the_shipped_solutions_do():
-    _, note = paper.draw(1, {"type": "pf-graph", "index": "9-main"})
+    _, note = paper.draw(1, {"type": "pf-holder", "index": "9-main"})
     assert "reaches 3 of 12 lights, intact 12 of 12" in note
-    _, note = paper.draw(1, {"type": "pf-graph", "index": "1-arena"})
+    _, note = paper.draw(1, {"type": "pf-holder", "index": "1-arena"})
     assert "circling backwards on lights 1-12" in note
-    _, note = paper.draw(1, {"type": "pf-graph", "index": "99-main"})
+    _, note = paper.draw(1, {"type": "pf-holder", "index": "99-main"})
     assert "message-error" in note.className
 
 

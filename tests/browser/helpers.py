@@ -6,6 +6,7 @@ fixtures in conftest.py).
 
 from __future__ import annotations
 
+import time
 from urllib.parse import parse_qs, urlparse
 
 from dash.testing.wait import until
@@ -172,3 +173,26 @@ def wait_for_figures(br, timeout=60, at_least=1):
         done = len(plots) >= at_least and all(p["drawn"] for p in plots) and not found["loading"]
         return found if done else None
     return wait_for(ready, timeout=timeout, what=f"{at_least}+ drawn figures")
+
+
+DRAWN_JS = """
+return Array.from(document.querySelectorAll('.paper-graph .js-plotly-plot'))
+    .filter(gd => gd._fullData && gd._fullData.length > 0).length;
+"""
+"""How many of Paper figures' 14 graphs are drawn (each is put in its place when near the screen)."""
+
+
+def scroll_through_paper(br):
+    """Scroll the Paper page card by card; every figure is drawn once it comes near the screen."""
+    for card in br.driver.find_elements(By.CSS_SELECTOR, ".paper-card"):
+        br.driver.execute_script("arguments[0].scrollIntoView();", card)
+        time.sleep(0.05)
+    wait_for(lambda: br.driver.execute_script(DRAWN_JS) == 14, timeout=30, what="every paper figure drawn")
+
+
+def open_with_figures(br, path, at_least=1):
+    """open_page, then wait_for_figures; Paper figures scrolled through first (they are drawn lazily)."""
+    open_page(br, path)
+    if path.startswith("/paper"):
+        scroll_through_paper(br)
+    return wait_for_figures(br, at_least=at_least)

@@ -13,14 +13,22 @@ import time
 import pytest
 from selenium.webdriver.common.by import By
 
-from .helpers import TRACES_JS, click, console_errors, open_page, query, set_number, text, traces, wait_for
+from .helpers import (
+    DRAWN_JS,
+    TRACES_JS,
+    click,
+    console_errors,
+    open_page,
+    query,
+    scroll_through_paper,
+    set_number,
+    text,
+    traces,
+    wait_for,
+)
 
 pytestmark = pytest.mark.browser
 
-DRAWN_JS = """
-return Array.from(document.querySelectorAll('.paper-graph .js-plotly-plot'))
-    .filter(gd => gd._fullData && gd._fullData.length > 0).length;
-"""
 
 
 def ytitle(br, graph_id):
@@ -46,17 +54,11 @@ def test_the_analysis_pages_load_without_console_errors(sbr):
     open_page(sbr, "/probes")
     wait_for(lambda: traces(sbr, "pr-graph"), timeout=15, what="the probe time series")
     open_page(sbr, "/paper")
-    assert len(sbr.driver.find_elements(By.CSS_SELECTOR, ".paper-graph")) == 14  # Figure 12 in two parts
+    assert len(sbr.driver.find_elements(By.CSS_SELECTOR, "[data-paper-part]")) == 14  # Figure 12: two parts
     scroll_through_paper(sbr)
+    assert len(sbr.driver.find_elements(By.CSS_SELECTOR, ".paper-graph")) == 14
     assert console_errors(sbr) == []
 
-
-def scroll_through_paper(br):
-    """Scroll the Paper page card by card; every figure is drawn once it comes near the screen."""
-    for card in br.driver.find_elements(By.CSS_SELECTOR, ".paper-card"):
-        br.driver.execute_script("arguments[0].scrollIntoView();", card)
-        time.sleep(0.05)
-    wait_for(lambda: br.driver.execute_script(DRAWN_JS) == 14, timeout=30, what="every paper figure drawn")
 
 
 def test_paper_figures_are_drawn_as_they_come_near_the_screen(sbr):
@@ -67,6 +69,8 @@ def test_paper_figures_are_drawn_as_they_come_near_the_screen(sbr):
     time.sleep(1.5)  # time enough for the rest, were they requested
     first = sbr.driver.execute_script(DRAWN_JS)
     assert 2 <= first < 14
+    # the places not yet near the screen hold no graph at all (an empty one cost a draw apiece)
+    assert len(sbr.driver.find_elements(By.CSS_SELECTOR, ".paper-graph")) == first
     sbr.driver.execute_script("document.getElementById('figure-13').scrollIntoView();")
     wait_for(lambda: sbr.driver.execute_script(DRAWN_JS) > first, timeout=30, what="Figure 13 drawn")
     scroll_through_paper(sbr)

@@ -14,7 +14,17 @@ from pathlib import Path
 import pytest
 from selenium.webdriver.common.keys import Keys
 
-from .helpers import console_errors, figures, open_page, plot, query, viewport, wait_for, wait_for_figures
+from .helpers import (
+    console_errors,
+    figures,
+    open_page,
+    open_with_figures,
+    plot,
+    query,
+    viewport,
+    wait_for,
+    wait_for_figures,
+)
 
 pytestmark = pytest.mark.browser
 
@@ -36,8 +46,7 @@ SVG_TITLE = "Download plot as SVG"
 @pytest.mark.parametrize("path", list(PAGES))
 def test_the_page_fits_the_window_and_its_figures_are_readable(sbr, path, size):
     with viewport(sbr, *size):
-        open_page(sbr, path)
-        found = wait_for_figures(sbr, at_least=PAGES[path])
+        found = open_with_figures(sbr, path, at_least=PAGES[path])
         time.sleep(0.3)  # a responsive figure redraws to its box's width after the window's size is set
         found = figures(sbr)
         width = found["innerWidth"]
@@ -53,8 +62,7 @@ def test_the_page_fits_the_window_and_its_figures_are_readable(sbr, path, size):
 
 @pytest.mark.parametrize("path", list(PAGES))
 def test_every_figure_has_a_png_and_an_svg_download(sbr, path):
-    open_page(sbr, path)
-    found = wait_for_figures(sbr, at_least=PAGES[path])
+    found = open_with_figures(sbr, path, at_least=PAGES[path])
     for fig in found["plots"]:
         assert PNG_TITLE in fig["buttons"], (path, fig["id"], fig["buttons"])
         assert SVG_TITLE in fig["buttons"], (path, fig["id"], fig["buttons"])
@@ -67,8 +75,7 @@ def _downloaded(folder: Path, name: str):
 
 def test_a_paper_figure_downloads_as_png_and_svg(sbr):
     folder = Path(sbr.download_path)
-    open_page(sbr, "/paper")
-    wait_for_figures(sbr, at_least=PAGES["/paper"])
+    open_with_figures(sbr, "/paper", at_least=PAGES["/paper"])
     for title in (PNG_TITLE, SVG_TITLE):  # the mode bar shows on hover: clicked through the DOM here
         sbr.driver.execute_script("document.querySelector('#figure-1 .modebar-btn[data-title=\"'"
                                   " + arguments[0] + '\"]').click();", title)

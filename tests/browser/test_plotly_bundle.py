@@ -11,8 +11,7 @@ import pytest
 
 from selfcause.lesson.steps import step_count
 
-from .helpers import console_errors, open_page, wait_for_figures
-from .test_analysis_pages import scroll_through_paper
+from .helpers import console_errors, open_with_figures
 from .test_layout import PAGES
 
 pytestmark = pytest.mark.browser
@@ -31,10 +30,7 @@ return {version: window.Plotly.version, traces: Object.keys(window.Plotly.PlotSc
 
 @pytest.mark.parametrize("path", list(VIEWS))
 def test_every_trace_is_drawn_as_the_type_it_asks_for_by_the_apps_own_plotly(sbr, path):
-    open_page(sbr, path)
-    wait_for_figures(sbr, at_least=VIEWS[path])
-    if path == "/paper":
-        scroll_through_paper(sbr)
+    open_with_figures(sbr, path, at_least=VIEWS[path])
     found = sbr.driver.execute_script(DRAWN_AS_ASKED_JS)
     assert found["traces"] == ["bar", "box", "heatmap", "scatter"]  # the app's bundle, not the full one
     assert found["version"] == "4.1.1"
