@@ -237,17 +237,17 @@ def update(solution, lesions, duration, threshold, interference, lam, neuron="no
 
 
 @callback(Output(ID.duration, "value"), Input(ID.solution, "value"), prevent_initial_call=True)
-def warm_up() -> None:
-    """The first visit's runs (the default view), simulated before the app serves (app.warm_pages)."""
-    update(*default_values(layout(), (*CONTROLS, ID.psi, ID.light)))
-
-
 def own_duration(solution):
     """Picking a solution sets T to its own evolution T (the URL's duration holds when the page opens)."""
     try:
         return ui.own_duration(default_library().get(solution), st.LE_MIN_SLIDER, st.LE_MAX_T)
     except (LookupError, ValueError):
         return no_update
+
+
+def warm_up() -> None:
+    """The first visit's runs (the default view), simulated before the app serves (app.warm_pages)."""
+    update(*default_values(layout(), (*CONTROLS, ID.psi, ID.light)))
 
 
 def _frame(solution, lesions, duration, threshold, interference, lam, neuron="none", clamp="mean",

@@ -51,3 +51,18 @@ def test_a_page_whose_warm_up_fails_is_named_in_the_log_and_the_app_still_starts
     with caplog.at_level("WARNING", logger="selfcause"):
         shell.warm_pages()
     assert "warming /rainclouds failed (the shipped folder is gone)" in caplog.text
+
+
+def test_no_pages_warm_up_is_decorated():
+    """A warm_up written under a callback's decorator takes that callback's place (Lesions once lost
+    its 'picking a solution sets T' that way)."""
+    import ast
+    from pathlib import Path
+
+    found = 0
+    for path in sorted(Path("pages").glob("*.py")):
+        for node in ast.parse(path.read_text()).body:
+            if isinstance(node, ast.FunctionDef) and node.name == "warm_up":
+                found += 1
+                assert node.decorator_list == [], path
+    assert found == 4  # Explore, Rainclouds, Lesions, Strategies
