@@ -213,18 +213,20 @@ def decode_upload(contents, filename: str | None = None) -> bytes:
         raise ValueError("upload: the file content could not be decoded") from None
 
 
+def find_component(component, component_id):
+    """The component with this id inside a layout tree, or None."""
+    if getattr(component, "id", None) == component_id:
+        return component
+    children = getattr(component, "children", None)
+    for child in children if isinstance(children, (list, tuple)) else [children]:
+        if hasattr(child, "to_plotly_json"):
+            found = find_component(child, component_id)
+            if found is not None:
+                return found
+    return None
+
+
 def default_values(layout, ids) -> list:
     """The ``value`` each of ``ids`` has in a page's layout tree (None where no component has the id):
     the values its callback gets on a first visit, for a page's ``warm_up()`` to compute that view."""
-    found = {}
-
-    def walk(component):
-        if getattr(component, "id", None) in ids:
-            found[component.id] = getattr(component, "value", None)
-        children = getattr(component, "children", None)
-        for child in children if isinstance(children, (list, tuple)) else [children]:
-            if hasattr(child, "to_plotly_json"):
-                walk(child)
-
-    walk(layout)
-    return [found.get(i) for i in ids]
+    return [getattr(find_component(layout, i), "value", None) for i in ids]

@@ -34,7 +34,7 @@ def story(tables: dict):
     """The paper's claims against the main census (and, when shipped, the study's verdicts)."""
     if "shipped" not in tables:
         return message("The shipped census (data/census/census.csv) is missing.", "warning")
-    claims, mean_rows = _claims_of((str(tables["shipped"]), *_stamp(tables["shipped"])))
+    claims, mean_rows = _claims_of(_version(tables["shipped"]))
     rows = []
     for c in claims:
         verdict = "reproduced" if c["k"] else "not reproduced"
@@ -66,7 +66,7 @@ def story(tables: dict):
 
 
 @functools.lru_cache(maxsize=8)
-def _claims_of(census: tuple) -> tuple[list[dict], list[str]]:
+def _claims_of(census: tuple[str, int, int]) -> tuple[list[dict], list[str]]:
     """The paper's claims against the main census, and each condition's needs-only-mean count, from
     (path, mtime, size) of the census: computed once per version of the file. Shared: read only."""
     main = main_rows(read_census(Path(census[0])))
@@ -87,25 +87,26 @@ def _verdict_spans(tables: dict) -> list:
 
 
 def _verdicts(tables: dict) -> list[dict]:
-    folder = tables[STUDY].parent
-    files = [folder / "study.toml", tables[STUDY], tables.get("shipped")]
-    return _verdicts_of(tuple((str(f), *_stamp(f)) if f is not None else None for f in files))
+    shipped = tables.get("shipped")
+    return _verdicts_of(_version(tables[STUDY].parent / "study.toml"), _version(tables[STUDY]),
+                        _version(shipped) if shipped is not None else None)
 
 
-def _stamp(path) -> tuple[int, int]:
-    stat = path.stat()
-    return stat.st_mtime_ns, stat.st_size
+def _version(path) -> tuple[str, int, int]:
+    """(path, mtime, size): a cache key that changes when the file is written anew."""
+    stat = Path(path).stat()
+    return str(path), stat.st_mtime_ns, stat.st_size
 
 
 @functools.lru_cache(maxsize=8)
-def _verdicts_of(files: tuple) -> list[dict]:
+def _verdicts_of(design: tuple, study: tuple, shipped: tuple | None) -> list[dict]:
     """The study's verdicts from (path, mtime, size) of its design, its table and the shipped census:
     computed once per version of those files (0.2-0.4 s of every Strategies load, else). Shared:
     read only."""
     from selfcause.study.design import load_design
 
-    design, study, shipped = (Path(f[0]) if f else None for f in files)
-    return verdicts(load_design(design), read_census(study), read_census(shipped) if shipped else None)
+    return verdicts(load_design(Path(design[0])), read_census(Path(study[0])),
+                    read_census(Path(shipped[0])) if shipped else None)
 
 
 def profiles_table(rows):

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import sys
 
+from pages._common import find_component as find  # noqa: F401 (the page tests' name for it)
+
 
 def _app():
     import app as shell
@@ -18,19 +20,6 @@ def _app():
     from pages import _explore_state, explore, library, model
 
     return explore, library, model, _explore_state
-
-
-def find(component, component_id):
-    """The component with this id inside a layout tree."""
-    if getattr(component, "id", None) == component_id:
-        return component
-    children = getattr(component, "children", None)
-    for child in children if isinstance(children, (list, tuple)) else [children]:
-        if hasattr(child, "to_plotly_json"):
-            found = find(child, component_id)
-            if found is not None:
-                return found
-    return None
 
 
 def text_of(component) -> str:
