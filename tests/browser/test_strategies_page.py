@@ -12,7 +12,7 @@ from selfcause.census import LABELS, read_census
 from selfcause.census.report import claim_verdicts, main_rows
 from selfcause.core.paths import shipped_census_dir as default_census_dir
 
-from .helpers import choose, console_errors, open_page, query, wait_for
+from .helpers import choose, console_errors, open_page, query, viewport, wait_for
 
 pytestmark = pytest.mark.browser
 
@@ -173,3 +173,14 @@ def test_the_why_view_states_each_hypothesis_verdict_and_lists_a_cells_runs(sbr)
 
     wait_for(lambda: seeds() == sorted(part["seed"].astype(int)), timeout=20, what=f"the runs of cell {key}")
     assert console_errors(sbr) == []
+
+
+def test_the_claims_table_fits_a_tablet_without_scrolling_in_its_box(sbr):
+    """Its headings wrap at 768 px, so the last column ("closest run") is not cut off behind a scroll."""
+    with viewport(sbr, 768, 1024):
+        open_page(sbr, "/strategies")
+        wait_for(lambda: sbr.driver.find_elements("css selector", ".st-claims td"), what="the claims table")
+        inside, shown = sbr.driver.execute_script(
+            "const box = document.querySelector('.st-claims').parentElement;"
+            "return [box.scrollWidth, box.clientWidth];")
+        assert inside <= shown, f"the claims table is {inside} px wide in a {shown} px box"
