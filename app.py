@@ -98,6 +98,7 @@ def create_app(warm_up: bool = True, hosts=None) -> Dash:
     limit_hosts(app, hosts)
     limit_requests(app)
     serve_plotly_bundle(app)
+    keep_native_builtins(app)
     if warm_up:
         warm_pages()
     return app
@@ -139,6 +140,28 @@ def serve_plotly_bundle(app: Dash) -> None:
         if flask.request.path != path:
             return None
         return flask.send_file(plotly_bundle(), mimetype="text/javascript", conditional=True, max_age=0)
+
+
+NATIVE_BUILTINS = ("parseFloat", "parseInt", "Number.parseFloat", "Number.parseInt", "String.prototype.trim",
+                   "String.prototype.trimStart", "String.prototype.trimEnd", "String.prototype.trimLeft",
+                   "String.prototype.trimRight")
+"""What Dash's polyfill (core-js 2, in @babel/polyfill 7) replaces on a current browser: it counts U+180E
+as white space, which Unicode stopped doing in 2013, so its feature tests fail and it swaps in its own
+versions, written with regular expressions. plotly.js calls them for every number and label it draws:
+in the page they were 20 to 180 times slower than the browser's own."""
+
+
+def keep_native_builtins(app: Dash) -> None:
+    """Put back the browser's own :data:`NATIVE_BUILTINS` once Dash's scripts have run: kept by a script
+    just before them, restored by one just after (both inline in the page, as Dash's own config is)."""
+    targets = [name.rpartition(".") for name in NATIVE_BUILTINS]
+    entries = ", ".join(f"[{owner or 'globalThis'}, {key!r}]" for owner, _, key in targets)
+    keep = f"<script>window.__selfcauseNatives = [{entries}].map(([o, k]) => [o, k, o[k]]);</script>"
+    restore = ("<script>for (const [o, k, f] of window.__selfcauseNatives || []) "
+               "{ if (f && o[k] !== f) { o[k] = f; } }</script>")
+    if "{%scripts%}" not in app.index_string:
+        raise ValueError("the page template has no {%scripts%}")
+    app.index_string = app.index_string.replace("{%scripts%}", keep + "{%scripts%}" + restore, 1)
 
 
 def limit_hosts(app: Dash, hosts=None) -> None:

@@ -9,6 +9,7 @@ from dash import dcc, html
 
 from selfcause import figures
 from selfcause.figures.analysis import fitness_figure
+from selfcause.figures.style import without_template
 from selfcause.library import default_library
 
 from ._common import heavy_slot, query_string
@@ -21,12 +22,12 @@ def empty_figure(text: str, height: int = 420):
     """A blank plot that says what will appear in it (no axes until there is something to draw)."""
     import plotly.graph_objects as go
 
-    return go.Figure(layout={
+    return without_template(go.Figure(layout={
         "height": height, "plot_bgcolor": "white", "paper_bgcolor": "white",
         "margin": {"l": 20, "r": 20, "t": 20, "b": 20},
         "xaxis": {"visible": False}, "yaxis": {"visible": False},
         "annotations": [{"text": text, "showarrow": False, "xref": "paper", "yref": "paper",
-                         "x": 0.5, "y": 0.5, "font": {"size": 16, "color": "#555"}}]})
+                         "x": 0.5, "y": 0.5, "font": {"size": 16, "color": "#555"}}]}))
 
 
 def curve_figure(rows: list[dict], spec: dict):

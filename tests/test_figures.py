@@ -396,8 +396,35 @@ def test_every_figure_passes_plotly_validation(monkeypatch, run, genome):
         figures.interference_figure(0.5, 0.2),
         figures.robot_figure(),
         figures.genome_figure(genome),
+        figures.raincloud({"squared": run}),
     ]
     assert all(isinstance(f, go.Figure) and f.data for f in built)
+
+
+def test_no_figure_carries_plotlys_default_template(run, genome):
+    """Its axes turn automargin on, which makes plotly.js draw a figure twice: the look is set property by
+    property instead (a raincloud turns automargin on for its names alone, test_rainclouds_draw_once...)."""
+    from selfcause.census import read_census
+    from selfcause.core.paths import shipped_census_dir
+    from selfcause.figures.analysis import fitness_figure, probe_figure, robustness_figure
+    from selfcause.figures.census import label_counts_figure, label_share_grid, threshold_scatter
+
+    census = read_census(shipped_census_dir() / "census.csv")
+    built = {
+        "arena": figures.arena_figure(run), "series": figures.timeseries_figure(run, 2, genome=genome),
+        "interference": figures.interference_figure(0.5, 0.2), "robot": figures.robot_figure(),
+        "genome": figures.genome_figure(genome), "raincloud": figures.raincloud({"squared": run}),
+        "probe": probe_figure({"A": run}, genome),
+        "fitness": fitness_figure([{"generation": 0, "best": 1.0, "median": 2.0}]),
+        "robustness": robustness_figure({"squared": ([0.0, 0.5], [1.0, 0.5], [3, 12])}),
+        "counts": label_counts_figure(census), "scatter": threshold_scatter(census),
+        "grid": label_share_grid(census),
+    }
+    with_one = [name for name, fig in built.items() if fig.to_dict()["layout"].get("template")]
+    assert with_one == []
+    automargins = [axis for axis, value in built["raincloud"].to_dict()["layout"].items()
+                   if isinstance(value, dict) and value.get("automargin")]
+    assert automargins == ["xaxis", "xaxis2"]
 
 
 def test_library_figures_print_save_and_show_from_plain_python(tmp_path):

@@ -14,7 +14,16 @@ import numpy as np
 from plotly.subplots import make_subplots
 
 from selfcause.analysis.paper import box_stats, density
-from selfcause.figures.style import FONT, _axis, _f32, _figure, decimation, log_ticks
+from selfcause.figures.style import (
+    FONT,
+    NO_TEMPLATE,
+    _axis,
+    _f32,
+    _figure,
+    decimation,
+    log_ticks,
+    without_template,
+)
 
 SOLUTION_COLOURS = {"ancestor": "#444444", "control": "#1f77b4", "sigmoid": "#d62728",
                     "squared": "#2ca02c", "sinusoidal": "#9467bd"}
@@ -51,7 +60,8 @@ def raincloud_titles(squared: bool = False, psi_names: dict | None = None) -> tu
 
 
 def raincloud_figure(samples: dict, *, squared: bool = False, window=(20.0, 50.0),
-                     psi_names: dict | None = None, thresholds: dict | None = None) -> object:
+                     psi_names: dict | None = None, thresholds: dict | None = None,
+                     as_dict: bool = False) -> object:
     """samples: {solution name: {"motor_left": values, "motor_right": values}} in display order.
 
     squared: the values are ψ = m² of the motor activity (the paper's Figure 8); psi_names
@@ -59,57 +69,62 @@ def raincloud_figure(samples: dict, *, squared: bool = False, window=(20.0, 50.0
     that function (its own), named under each solution. thresholds ({solution: p}): dashed lines at
     m = ±p across those solutions' clouds (the sigmoid's threshold; drawn in the motor view only).
     Both panels share a fixed y range (m in [−1, 1], ψ in [0, 1]) so solutions and motors compare at
-    a glance; the x axis names the solutions.
+    a glance; the x axis names the solutions. as_dict: the dict plotly.js draws, not a Figure (a page's).
+
+    Built as dicts, not with make_subplots and add_trace, which validate every property (0.13 s of
+    each view on the server). Automargin, which draws a figure twice when it has to grow a margin, is on
+    for the solutions' names only (on a tablet they turn and need more room); the bottom margin holds
+    them level, so a wide page draws once.
     """
     is_psi = squared or bool(psi_names)
-    fig = make_subplots(rows=1, cols=2, horizontal_spacing=0.07, shared_yaxes=True,
-                        subplot_titles=raincloud_titles(squared, psi_names))
     rng = np.random.default_rng(0)  # the jitter only: fixed so a view looks the same each time
     names = list(samples)
     ticks = [f"{n}<br><span style='font-size:12px'>ψ: {psi_names[n]}</span>" if psi_names else n
              for n in names]
+    label = "interference ψ" if psi_names else "interference ψ = m²" if squared else "motor activity m"
+    traces, shapes, layout = [], [], {}
+    gap = 0.07  # between the two panels, as a fraction of the width
     for col, motor in enumerate(("motor_left", "motor_right"), start=1):
+        x_name, y_name = ("x", "y") if col == 1 else ("x2", "y2")
         for i, name in enumerate(names):
             values = np.asarray(samples[name][motor], dtype=float)
             colour = solution_colour(name, i)
             stats = box_stats(values)
-            fig.add_trace(dict(type="box", x=[i], q1=[stats.q1], median=[stats.median], q3=[stats.q3],
+            on = {"xaxis": x_name, "yaxis": y_name, "legendgroup": name, "showlegend": False}
+            traces.append(dict(type="box", x=[i], q1=[stats.q1], median=[stats.median], q3=[stats.q3],
                                lowerfence=[stats.whisker_low], upperfence=[stats.whisker_high],
                                mean=[stats.mean], width=0.2, boxpoints=False, name=name,
                                line={"color": colour, "width": 2.5}, fillcolor="rgba(255,255,255,0.6)",
-                               legendgroup=name, showlegend=False,
                                hovertemplate=f"{name}<br>median %{{median:.3f}}<br>mean %{{mean:.3f}}"
-                                             "<extra></extra>"), row=1, col=col)
+                                             "<extra></extra>", **on))
             # The mean, drawn as the paper does: a cross on the box.
-            fig.add_trace(dict(type="scatter", x=[i], y=[stats.mean], mode="markers", name=f"{name} mean",
+            traces.append(dict(type="scatter", x=[i], y=[stats.mean], mode="markers", name=f"{name} mean",
                                marker={"symbol": "x-thin", "size": 14, "line": {"width": 3, "color": "#111"}},
-                               legendgroup=name, showlegend=False, hoverinfo="skip"), row=1, col=col)
+                               hoverinfo="skip", **on))
             grid, dens = density(values)
             half = 0.36 * dens / dens.max() if dens.max() > 0 else 0 * dens
-            fig.add_trace(dict(type="scatter", x=_f32(np.concatenate([i + 0.12 + half, [i + 0.12] * 2])),
+            traces.append(dict(type="scatter", x=_f32(np.concatenate([i + 0.12 + half, [i + 0.12] * 2])),
                                y=_f32(np.concatenate([grid, [grid[-1], grid[0]]])), mode="lines",
                                fill="toself", fillcolor=_rgba(colour, 0.35), name=f"{name} density",
-                               line={"color": colour, "width": 1},
-                               legendgroup=name, showlegend=False, hoverinfo="skip"), row=1, col=col)
+                               line={"color": colour, "width": 1}, hoverinfo="skip", **on))
             pick = rng.choice(values.size, size=min(POINTS_PER_CLOUD, values.size), replace=False)
-            fig.add_trace(dict(type="scatter", x=_f32(i - 0.14 - 0.22 * rng.random(pick.size)),
+            traces.append(dict(type="scatter", x=_f32(i - 0.14 - 0.22 * rng.random(pick.size)),
                                y=_f32(values[pick]), mode="markers", name=f"{name} samples",
-                               marker={"size": 4, "color": colour, "opacity": 0.55},
-                               legendgroup=name, showlegend=False, hoverinfo="skip"), row=1, col=col)
+                               marker={"size": 4, "color": colour, "opacity": 0.55}, hoverinfo="skip", **on))
             p = (thresholds or {}).get(name)
             if p is not None and not is_psi:
                 for y in (p, -p):
-                    fig.add_shape(type="line", x0=i - 0.45, x1=i + 0.5, y0=y, y1=y, row=1, col=col,
-                                  name=f"{name}: |m| = {p:g} (sigmoid threshold p)",
-                                  line={"color": "#555555", "width": 1.5, "dash": "dash"})
-        label = "interference ψ" if psi_names else "interference ψ = m²" if squared else "motor activity m"
-        fig.update_yaxes(_axis(label if col == 1 else "", range=[-0.03, 1.03] if is_psi else [-1.06, 1.06],
-                               dtick=0.25 if is_psi else 0.5), row=1, col=col)
-        fig.update_xaxes(_axis("", tickvals=list(range(len(names))), ticktext=ticks, zeroline=False,
-                               range=[-0.6, len(names) - 0.4], tickfont={"size": 15}),
-                         row=1, col=col)
-    for annotation in fig.layout.annotations:
-        annotation.font = {**FONT, "size": 18}
+                    shapes.append(dict(type="line", x0=i - 0.45, x1=i + 0.5, y0=y, y1=y, xref=x_name,
+                                       yref=y_name, name=f"{name}: |m| = {p:g} (sigmoid threshold p)",
+                                       line={"color": "#555555", "width": 1.5, "dash": "dash"}))
+        domain = [0.0, (1 - gap) / 2] if col == 1 else [(1 + gap) / 2, 1.0]
+        layout["xaxis" if col == 1 else "xaxis2"] = _axis(
+            "", anchor=y_name, domain=domain, tickvals=list(range(len(names))), ticktext=ticks,
+            zeroline=False, range=[-0.6, len(names) - 0.4], tickfont={"size": 15}, automargin=True)
+        layout["yaxis" if col == 1 else "yaxis2"] = _axis(
+            label if col == 1 else "", anchor=x_name, domain=[0.0, 1.0],
+            range=[-0.03, 1.03] if is_psi else [-1.06, 1.06], dtick=0.25 if is_psi else 0.5,
+            **({} if col == 1 else {"matches": "y", "showticklabels": False}))
     if psi_names:
         what = "interference ψ the motor activity made"
     elif squared:
@@ -118,13 +133,18 @@ def raincloud_figure(samples: dict, *, squared: bool = False, window=(20.0, 50.0
         what = "motor activity"
     two_lines = is_psi  # the ψ panels' titles take two lines
     subtitle = f"over the 12 clock lights, {window[0]:g} ≤ t ≤ {window[1]:g}"
-    fig.update_layout(font=FONT, plot_bgcolor="white", paper_bgcolor="white", showlegend=False,
-                      margin={"l": 75, "r": 15, "t": 125 if two_lines else 100, "b": 60 if psi_names else 45},
-                      title={"text": what, "font": {**FONT, "size": 18},
-                             "subtitle": {"text": subtitle, "font": {**FONT, "size": 15}},
-                             "yref": "container", "y": 1, "yanchor": "top", "pad": {"t": 8},
-                             "x": 0.5, "xanchor": "center"})
-    return fig
+    titles = [dict(text=text, x=x, xref="paper", y=1.0, yref="paper", xanchor="center", yanchor="bottom",
+                   showarrow=False, font={**FONT, "size": 18})
+              for text, x in zip(raincloud_titles(squared, psi_names), ((1 - gap) / 4, (3 + gap) / 4),
+                                 strict=True)]
+    layout.update(template=NO_TEMPLATE, font=FONT, plot_bgcolor="white", paper_bgcolor="white",
+                  showlegend=False, hovermode="closest", annotations=titles, shapes=shapes,
+                  margin={"l": 75, "r": 15, "t": 125 if two_lines else 100, "b": 76 if psi_names else 56},
+                  title={"text": what, "font": {**FONT, "size": 18},
+                         "subtitle": {"text": subtitle, "font": {**FONT, "size": 15}},
+                         "yref": "container", "y": 1, "yanchor": "top", "pad": {"t": 8},
+                         "x": 0.5, "xanchor": "center"})
+    return _figure(traces, layout, as_dict)
 
 
 def _rgba(hex_colour: str, alpha: float) -> str:
@@ -198,7 +218,7 @@ def probe_figure(runs: dict, genome, light: int = 0, *, max_points: int = 3000) 
                       margin={"l": 60, "r": 20, "t": 75, "b": 50}, hovermode="closest",
                       legend={"orientation": "h", "x": 0, "y": 1.04, "yanchor": "bottom",
                               "font": {"size": 15}})
-    return fig
+    return without_template(fig)
 
 
 def fitness_figure(rows: list[dict], generations: int | None = None) -> object:
@@ -234,4 +254,4 @@ def robustness_figure(curves: dict, n_lights: int = 12) -> object:
     fig.update_yaxes(**_axis("of " + str(n_lights)), range=[-0.5, n_lights + 0.5], dtick=2, row=1, col=2)
     fig.update_layout(margin={"l": 60, "r": 20, "t": 40, "b": 50}, plot_bgcolor="white", font=FONT,
                       legend={"orientation": "h", "y": -0.2})
-    return fig
+    return without_template(fig)

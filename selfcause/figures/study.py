@@ -15,7 +15,7 @@ import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
 from selfcause.census.findings import verdicts
-from selfcause.figures.style import FONT
+from selfcause.figures.style import FONT, without_template
 
 COLOURS = {"label": "#d62728", "reach": "#1f77b4", "study": "#2ca02c", "census": "#7f7f7f"}
 
@@ -80,8 +80,9 @@ def study_figure(design, frame, census=None, *, width: int = 1200) -> go.Figure:
         fig.update_yaxes(range=[-0.05, 1.08], tickformat=".0%", row=row, col=col, gridcolor="#dddddd",
                          zeroline=False)
         fig.update_xaxes(tickfont={"size": 13}, row=row, col=col)
-    fig.update_layout(scattermode="group", scattergap=0.6, font=FONT, width=width, height=330 * rows + 120,
-                      margin={"l": 60, "r": 20, "t": 70, "b": 60}, plot_bgcolor="#ffffff",
-                      paper_bgcolor="#ffffff", title={"text": design.title, "font": {"size": 18}},
+    fig.update_layout(scattermode="group", scattergap=0.6, font=FONT, width=width,
+                      height=330 * rows + 120, margin={"l": 60, "r": 20, "t": 70, "b": 60},
+                      plot_bgcolor="#ffffff", paper_bgcolor="#ffffff",
+                      title={"text": design.title, "font": {"size": 18}},
                       legend={"orientation": "h", "y": -0.08, "yanchor": "top", "x": 0})
-    return fig
+    return without_template(fig)

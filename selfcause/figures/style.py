@@ -36,6 +36,16 @@ NO_TEMPLATE: dict = {}
 """A figure's ``layout.template``: none, the look is set here property by property. Not a template's name:
 plotly.js knows no names (it showed such figures without one), and a name in a figure built
 unvalidated stays a string that plotly.py then fails on when the figure is printed, saved or shown."""
+
+
+def without_template(fig: go.Figure) -> go.Figure:
+    """``fig`` (a validated Figure: make_subplots', go.Figure()'s) with no ``layout.template``, drawn as
+    set property by property. Not ``template={}``: on a validated Figure that merges into plotly's default
+    template, whose axes have automargin on, which makes plotly.js draw a figure twice."""
+    fig.layout.template = None
+    return fig
+
+
 _VALIDATE = False
 """Check every property against plotly's schema when building (slow; the tests switch it on)."""
 
@@ -58,7 +68,11 @@ def _figure(traces: list[dict], layout: dict, as_dict: bool = False) -> go.Figur
     """The Figure of these traces and layout; or, ``as_dict``, the dict plotly.js draws (what the
     Figure's JSON says, arrays as base64 typed arrays, a :class:`PlainArray` as a list), built
     without the Figure, which costs a page that redraws at every change about a third of its time
-    on the server (copying every property twice on the way to JSON)."""
+    on the server (copying every property twice on the way to JSON).
+
+    The layout has no template unless it names one (:data:`NO_TEMPLATE`): plotly.py would otherwise add
+    its default, whose axes have automargin on, which makes plotly.js draw a figure twice."""
+    layout = {"template": NO_TEMPLATE, **layout}
     if _VALIDATE or not as_dict:
         figure = go.Figure(data=_unwrapped(traces), layout=_unwrapped(layout), _validate=_VALIDATE)
         if not as_dict:

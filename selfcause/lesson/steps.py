@@ -20,7 +20,7 @@ from urllib.parse import urlencode
 import numpy as np
 import plotly.graph_objects as go
 
-from selfcause.figures.style import FONT
+from selfcause.figures.style import FONT, without_template
 
 STUDY = "why-not-avoid"
 """The shipped study whose findings the "why" step shows."""
@@ -79,9 +79,10 @@ def _reached(run) -> int:
 
 
 def _layout(fig: go.Figure, height: int = 420, **extra) -> go.Figure:
-    fig.update_layout(font=FONT, height=height, margin={"l": 60, "r": 20, "t": 40, "b": 60},
-                      plot_bgcolor="#ffffff", paper_bgcolor="#ffffff", **extra)
-    return fig
+    fig.update_layout(font=FONT, height=height,
+                      margin={"l": 60, "r": 20, "t": 40, "b": 60}, plot_bgcolor="#ffffff",
+                      paper_bgcolor="#ffffff", **extra)
+    return without_template(fig)
 
 
 def _bars(groups: dict[str, dict[str, int]], title: str, of: int = 12) -> go.Figure:
