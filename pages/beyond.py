@@ -35,7 +35,7 @@ from selfcause.library import default_library
 
 from . import _analysis_common as ui
 from . import _beyond_state as st
-from ._common import message, problem_text, safe_layout
+from ._common import default_values, message, problem_text, safe_layout
 from ._neurons import NEURON_OPTIONS
 from ._protocol import Ids, UrlSync, outputs, unchanged
 
@@ -227,3 +227,9 @@ def update(view, solution, interference, lam, duration, mode, sides, yoked, dela
     except Exception as exc:  # refused: the view shown stays (its figures, table and controls), and so
         # does the URL that says what it is
         return unchanged(SHOWN, message=message(problem_text(exc)), lam_disabled=disabled)
+
+
+def warm_up() -> None:
+    """The first visit's runs (the default view: the replay and its table of seven replays), simulated
+    before the app serves (app.warm_pages)."""
+    update(*default_values(layout(), (*CONTROLS, ID.psi, ID.constant)))

@@ -60,7 +60,8 @@ def test_plotly_draws_with_the_browsers_own_parse_and_trim_not_the_polyfills(sbr
 NAMES_JS = """
 const gd = document.querySelector('#rc-graph .js-plotly-plot') || document.querySelector('#rc-graph');
 const box = gd.getBoundingClientRect();
-const names = Array.from(gd.querySelectorAll('.xtick text, .x2tick text')).map(t => t.getBoundingClientRect());
+const names = Array.from(gd.querySelectorAll('.xtick text, .x2tick text'))
+  .map(t => t.getBoundingClientRect());
 return {redrawn: '_redrawFromAutoMarginCount' in gd._fullLayout, names: names.length,
         outside: names.filter(r => r.bottom > box.bottom + 0.5 || r.right > box.right + 0.5
                                    || r.left < box.left - 0.5).length};
@@ -78,5 +79,6 @@ def test_rainclouds_draw_once_on_a_wide_page_and_keep_every_name_on_a_tablet(sbr
     with viewport(sbr, 768, 1024):
         open_with_figures(sbr, path)
         narrow = sbr.driver.execute_script(NAMES_JS)
-    assert narrow["names"] == 10 and narrow["outside"] == 0
+    assert narrow["names"] == 10
+    assert narrow["outside"] == 0
     assert console_errors(sbr) == []
