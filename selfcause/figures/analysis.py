@@ -159,7 +159,8 @@ LIT_TITLE = "stimulus: probe p (thick) and light s (thin)"
 _DASHES = ("solid", "dash", "dot", "dashdot")
 
 
-def probe_figure(runs: dict, genome, light: int = 0, *, max_points: int = 3000) -> object:
+def probe_figure(runs: dict, genome, light: int = 0, *, max_points: int = 3000,
+                 as_dict: bool = False) -> object:
     """runs: {condition label: Trajectories}, overlaid (solid, then dashed), one light's time series.
 
     Rows: the probe stimulus p (and, thin, the light's stimulation s when the
@@ -167,10 +168,22 @@ def probe_figure(runs: dict, genome, light: int = 0, *, max_points: int = 3000) 
     outputs σ(y + β). Colour is the side (left blue, right red); the line
     style is the condition. Under the sigmoid interference dashed lines mark
     |m| = p on the motors row. Lines are thinned to about ``max_points`` samples.
+    Built as dicts (as :func:`raincloud_figure`, and for the same reason); as_dict: the dict itself.
     """
     lit = any(run.condition.light_on for run in runs.values())
     titles = (LIT_TITLE, *PROBE_ROWS[1:]) if lit else PROBE_ROWS
-    fig = make_subplots(rows=4, cols=1, shared_xaxes=True, vertical_spacing=0.055, subplot_titles=titles)
+    gap = 0.055  # between rows, as a fraction of the height
+    height = (1 - 3 * gap) / 4
+    tops = [1 - r * (height + gap) for r in range(4)]
+    axes = [("x" if r == 1 else f"x{r}", "y" if r == 1 else f"y{r}") for r in range(1, 5)]
+    traces = []
+
+    def line(row, x, y, name, colour, dash, width, hovertemplate, showlegend=False):
+        x_name, y_name = axes[row - 1]
+        traces.append(dict(type="scatter", x=x, y=y, mode="lines", name=name, showlegend=showlegend,
+                           line={"color": colour, "dash": dash, "width": width}, xaxis=x_name, yaxis=y_name,
+                           **({"hovertemplate": hovertemplate} if hovertemplate else {})))
+
     for n, (label, run) in enumerate(runs.items()):
         index = decimation(run.t.size, max_points)
         t = _f32(run.t[index])
@@ -183,42 +196,41 @@ def probe_figure(runs: dict, genome, light: int = 0, *, max_points: int = 3000) 
         if run.condition.light_on:
             series += [(1, "env_left", LEFT, 1.2), (1, "env_right", RIGHT, 1.2)]
         for row, column, colour, width in series:
-            fig.add_trace(dict(type="scatter", x=t, y=_f32(run.column(column)[light, index]), mode="lines",
-                               name=f"{label}: {column.replace('_', ' ')}", showlegend=False,
-                               line={"color": colour, "dash": dash, "width": width},
-                               hovertemplate=f"{label}<br>{column}: %{{y:.3f}}<extra>t = %{{x:.2f}}</extra>"),
-                          row=row, col=1)
+            line(row, t, _f32(run.column(column)[light, index]), f"{label}: {column.replace('_', ' ')}",
+                 colour, dash, width, f"{label}<br>{column}: %{{y:.3f}}<extra>t = %{{x:.2f}}</extra>")
         for neuron, side, colour in ((0, "left", LEFT), (1, "right", RIGHT)):
             out = 1.0 / (1.0 + np.exp(-(run.column(f"n{neuron}")[light, index] + genome.bias[neuron])))
-            fig.add_trace(dict(type="scatter", x=t, y=_f32(out), mode="lines", name=f"{label}: {side} input",
-                               showlegend=False, line={"color": colour, "dash": dash, "width": 2.5},
-                               hovertemplate=f"{label}<br>σ(y + β) {side}: %{{y:.3f}}"
-                                             "<extra>t = %{x:.2f}</extra>"),
-                          row=4, col=1)
+            line(4, t, _f32(out), f"{label}: {side} input", colour, dash, 2.5,
+                 f"{label}<br>σ(y + β) {side}: %{{y:.3f}}<extra>t = %{{x:.2f}}</extra>")
     # The legend: one entry per condition (its line style) and per side (its colour).
     for n, label in enumerate(runs):
-        fig.add_trace(dict(type="scatter", x=[None], y=[None], mode="lines", name=label,
-                           line={"color": "#333333", "dash": _DASHES[n % len(_DASHES)], "width": 2.5}),
-                      row=1, col=1)
+        line(1, [None], [None], label, "#333333", _DASHES[n % len(_DASHES)], 2.5, None, showlegend=True)
     for side, colour in (("left sensor / motor", LEFT), ("right sensor / motor", RIGHT)):
-        fig.add_trace(dict(type="scatter", x=[None], y=[None], mode="lines", name=side,
-                           line={"color": colour, "width": 4}), row=1, col=1)
+        line(1, [None], [None], side, colour, "solid", 4, None, showlegend=True)
+    shapes = []
     sigmoid = next((run.condition for run in runs.values() if run.condition.interference == "sigmoid"), None)
     if sigmoid is not None:  # |m| = p on the motors row: below it the sigmoid's ψ is near 0
         for y in (sigmoid.params.sigmoid_p, -sigmoid.params.sigmoid_p):
-            fig.add_hline(y=y, row=3, col=1, line={"color": "#7f7f7f", "width": 1.5, "dash": "dash"},
-                          name=f"|m| = {abs(y):g} (sigmoid threshold p)")
+            shapes.append(dict(type="line", xref="x3 domain", x0=0, x1=1, yref="y3", y0=y, y1=y,
+                               name=f"|m| = {abs(y):g} (sigmoid threshold p)",
+                               line={"color": "#7f7f7f", "width": 1.5, "dash": "dash"}))
     ranges = {2: [-0.03, 1.03], 3: [-1.05, 1.05], 4: [-0.03, 1.03]}
-    for row in range(1, 5):
-        fig.update_yaxes(_axis("", range=ranges.get(row)), row=row, col=1)
-        fig.update_xaxes(_axis("time (model units)" if row == 4 else ""), row=row, col=1)
-    for annotation in fig.layout.annotations:
-        annotation.font = {**FONT, "size": 16}
-    fig.update_layout(font=FONT, plot_bgcolor="white", paper_bgcolor="white",
-                      margin={"l": 60, "r": 20, "t": 75, "b": 50}, hovermode="closest",
-                      legend={"orientation": "h", "x": 0, "y": 1.04, "yanchor": "bottom",
-                              "font": {"size": 15}})
-    return without_template(fig)
+    layout = {}
+    for row, (x_name, y_name) in enumerate(axes, start=1):
+        shared = {} if row == 4 else {"matches": "x4", "showticklabels": False}
+        layout["xaxis" + x_name[1:]] = _axis("time (model units)" if row == 4 else "", anchor=y_name,
+                                             domain=[0.0, 1.0], **shared)
+        layout["yaxis" + y_name[1:]] = _axis("", anchor=x_name, domain=[max(0.0, tops[row - 1] - height),
+                                                                        tops[row - 1]],
+                                             **({"range": ranges[row]} if row in ranges else {}))
+    annotations = [dict(text=title, x=0.5, xref="paper", y=top, yref="paper", xanchor="center",
+                        yanchor="bottom", showarrow=False, font={**FONT, "size": 16})
+                   for title, top in zip(titles, tops, strict=True)]
+    layout.update(template=NO_TEMPLATE, font=FONT, plot_bgcolor="white", paper_bgcolor="white",
+                  margin={"l": 60, "r": 20, "t": 75, "b": 50}, hovermode="closest", annotations=annotations,
+                  shapes=shapes, legend={"orientation": "h", "x": 0, "y": 1.04, "yanchor": "bottom",
+                                         "font": {"size": 15}})
+    return _figure(traces, layout, as_dict)
 
 
 def fitness_figure(rows: list[dict], generations: int | None = None) -> object:
