@@ -84,10 +84,10 @@ def main(argv: list[str] | None = None) -> int:
             t1 = time.perf_counter()
             outputs = callback()  # the runs are cached now: this is the figures, tables and text
             t2 = time.perf_counter()
-            payload = pio_json.to_json_plotly(list(outputs))
+            payload = pio_json.to_json_plotly(outputs)  # {output name: value}, as Dash sends it
             t3 = time.perf_counter()
-            if outputs[-3] is not None:  # each page's message box, third from the end: something failed
-                raise SystemExit(f"{label}: the callback reported a problem: {outputs[-3]}")
+            if outputs["message"] is not None:  # each page's message box: something failed
+                raise SystemExit(f"{label}: the callback reported a problem: {outputs['message']}")
             if i < 2:  # the first calls warm plotly's and numpy's caches
                 continue
             size = len(payload)
