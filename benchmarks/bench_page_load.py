@@ -103,9 +103,29 @@ def switch(br, base: str, path: str) -> tuple[float, float, int]:
     return _wait(driver, start)
 
 
+BROWSER_LOOP_JS = """
+const start = performance.now();
+let objects = [], total = 0;
+for (let i = 0; i < 3000000; i++) {
+  objects.push({i: i, s: 'n' + (i % 1000)});
+  if (objects.length > 1000) { total += objects.length; objects = []; }
+}
+return performance.now() - start + 0 * total;
+"""
+"""A fixed piece of main-thread JavaScript (allocation, strings: what a page load does), the browser's
+own speed beside the table: the Python loop missed slow spells that slowed every page by half."""
+
+
+def browser_speed(br) -> float:
+    """ms the browser's main thread takes for BROWSER_LOOP_JS, the best of three, on a blank page."""
+    br.driver.get("about:blank")
+    return min(br.driver.execute_script(BROWSER_LOOP_JS) for _ in range(3))
+
+
 def measure(base: str, reps: int, pages=PAGES) -> list[dict]:
     rows = []
     with headless_chromium() as br:
+        rows.append(browser_speed(br))
         for path in pages:
             loads = [first_load(br, base, path) for _ in range(reps)]
             switches = [switch(br, base, path) for _ in range(reps)] if path != "/" else []
@@ -113,6 +133,7 @@ def measure(base: str, reps: int, pages=PAGES) -> list[dict]:
                          "first_shown": [r[0] for r in loads], "first_complete": [r[1] for r in loads],
                          "switch_shown": [r[0] for r in switches],
                          "switch_complete": [r[1] for r in switches]})
+        rows.append(browser_speed(br))
     return rows
 
 
@@ -152,8 +173,10 @@ def main() -> None:
             rows = measure(url, args.reps, args.pages)
     print("ms, from the navigation (first load, cache cleared) or the navbar click (switch) to the page "
           "shown and to every figure drawn; with --reps > 1: first / median of the others")
+    browser = (rows.pop(0), rows.pop())
     print(f"machine speed: a fixed Python loop took {before:.0f} ms before and {machine_speed():.0f} ms "
-          "after (the less, the faster)")
+          f"after; a fixed JavaScript loop in the browser {browser[0]:.0f} ms and {browser[1]:.0f} ms "
+          "(the less, the faster)")
     print()
     print("| page | figures | first load: shown | first load: complete | switch: shown | switch: complete |")
     print("|---|---|---|---|---|---|")
