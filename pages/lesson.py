@@ -83,7 +83,8 @@ def layout(step=None, **query):
                          id="ls-open"),
             ]),
             dcc.Loading(type="circle", delay_show=200, overlay_style=LOADING_OVERLAY, children=dcc.Graph(
-                id=ID.graph, className="lesson-graph", figure=empty_figure(), config=graph_config())),
+                id=ID.graph, className="lesson-graph", figure=empty_figure(), config=graph_config(),
+                style={"--figure-height": f"{s.height}px"} if s.height else None)),
         ]),
     ])
 

@@ -85,3 +85,21 @@ def test_the_handout_is_one_file_that_needs_no_network():
     outside_plotly = re.sub(r"<script>.*?</script>", "", text, count=1, flags=re.S)
     assert not re.search(r"""(src|href)=["']https?://""", outside_plotly)  # nothing to fetch
     assert len(text.encode()) < 8_000_000
+
+
+def test_the_five_panel_step_gets_the_room_it_needs_on_the_page_and_in_the_handout():
+    """In the lesson's usual 470 px the study's five panels crowded into each other's labels."""
+    from pages_app import _app
+
+    _app()
+    from pages import lesson
+    from pages._common import find_component
+
+    tall = {n: build_step(n).height for n in range(1, step_count() + 1) if build_step(n).height}
+    assert list(tall.values()) == [900]
+    number = next(iter(tall))
+    assert build_step(number).key == "why"
+    graph = find_component(lesson.layout(step=str(number)), "ls-graph")
+    assert graph.style == {"--figure-height": "900px"}
+    assert find_component(lesson.layout(step="1"), "ls-graph").style is None
+    assert f'<div class="figure" id="plot-{number}" style="height: 900px"></div>' in lesson_html()

@@ -84,6 +84,7 @@ def lesson_html(base_url: str = "http://127.0.0.1:8050") -> str:
         s = build_step(number)
         paragraphs = "".join(f"<p>{html.escape(p)}</p>" for p in s.text)
         answer = "".join(f"<p>{html.escape(a)}</p>" for a in s.answer)
+        size = f' style="height: {int(s.height)}px"' if s.height else ""  # a step that needs more room
         parts.append(
             f'<section id="step-{number}"><div>'
             f"<h2>{number}. {html.escape(s.title)}</h2>{paragraphs}"
@@ -91,7 +92,7 @@ def lesson_html(base_url: str = "http://127.0.0.1:8050") -> str:
             f'<span class="hint">(click to reveal)</span></summary>{answer}</details>'
             f'<p class="source">In the explorer: {html.escape(s.link)}, '
             f"<code>{html.escape(base_url + s.href)}</code></p></div>"
-            f'<div class="figure" id="plot-{number}"></div>'
+            f'<div class="figure" id="plot-{number}"{size}></div>'
             f'<script type="application/json" id="figure-{number}">{_figure_json(s.figure)}</script>'
             f"</section>")
     return (

@@ -45,6 +45,8 @@ class Step:
     """The full page with the same state (path and query)."""
     link: str
     """What the link opens, in words."""
+    height: int | None = None
+    """The figure's height in px where the lesson's usual box (470 px) would crowd it; None: that box."""
 
     def __post_init__(self):
         for name in ("text", "answer"):
@@ -279,7 +281,8 @@ def _why() -> Step:
                  f"'{design.title}' evolved {len(frame)} more runs to test five hypotheses, each by a rule "
                  "fixed before its runs finished.",),
                 "Which hypothesis would you bet on?", lines, fig,
-                _href("/strategies", view="why"), "Strategies: why")
+                _href("/strategies", view="why"), "Strategies: why",
+                height=900)  # five panels in three rows: in 470 px their titles ran into the labels above
 
 
 def _why_from_census() -> Step:

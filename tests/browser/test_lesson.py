@@ -21,6 +21,7 @@ STEP_JS = """
 const gd = document.querySelector('#ls-graph .js-plotly-plot');
 return {path: location.pathname, title: (document.querySelector('.lesson-text h2') || {}).textContent,
         traces: gd && gd._fullData ? gd._fullData.length : 0,
+        height: gd ? Math.round(gd.getBoundingClientRect().height) : 0,
         scrollWidth: document.documentElement.scrollWidth, innerWidth: window.innerWidth,
         scrollHeight: document.documentElement.scrollHeight, innerHeight: window.innerHeight};
 """
@@ -45,6 +46,8 @@ def test_arrow_keys_step_through_the_lesson_each_step_its_url_and_figure(sbr, si
             wait_for(lambda: state(sbr)["traces"] > 0, timeout=90, what=f"step {number}'s figure")
             now = state(sbr)
             assert now["scrollWidth"] <= now["innerWidth"], f"step {number} scrolls sideways at {size}"
+            if build_step(number).height:  # the five-panel step: the room it asks for, at either size
+                assert now["height"] == build_step(number).height, f"step {number} at {size}"
             seen.append(now["title"])
             press(sbr, Keys.ARROW_RIGHT)
         assert len(set(seen)) == step_count() >= 8
