@@ -231,7 +231,7 @@ def build_replay(solution, mode, sides, yoked, delay, duration, interference, la
     intact = condition_for(chosen, state.interference, lam, state.duration, psi=state.psi)
     replayed = intact.with_(replays=state.replays())
     genome, thin = library.genome(chosen), every(intact)
-    rows = replay_table(genome, intact, run=cached_simulate)  # the 7 replays: remembered, as its runs are
+    rows = replay_table(genome, intact, simulator=cached_simulate)  # the 7 replays: remembered, as runs are
     run = cached_simulate(genome, "clock", replayed, thin)
     chosen_row = {"replay": f"Replayed: {replay_words(state)}", **run_summary(run)}
     return ReplayView(state, chosen, cached_simulate(genome, "clock", intact, thin), run, [*rows, chosen_row])
@@ -255,7 +255,7 @@ def build_neurons(solution, duration, interference, lam, clamp, library: Library
     cond = condition_for(chosen, state.interference, lam, state.duration, psi=state.psi)
     value = "mean" if state.clamp == "mean" else 0.0
     rows = neuron_lesion_table(library.genome(chosen), cond, value, threshold=REACH_THRESHOLD,
-                               run=cached_simulate)
+                               simulator=cached_simulate)
     return NeuronView(state, chosen, cond, rows)
 
 

@@ -66,33 +66,36 @@ def run_summary(run: Trajectories, threshold: float = REACH_THRESHOLD) -> dict:
 
 
 def replay_table(genome, condition: Condition, lights="clock", delays=REPLAY_DELAYS,
-                 offset: int = YOKED_OFFSET, threshold: float = REACH_THRESHOLD, run=simulate) -> list[dict]:
+                 offset: int = YOKED_OFFSET, threshold: float = REACH_THRESHOLD,
+                 simulator=simulate) -> list[dict]:
     """One row per replay (intact, own, yoked, delayed δ, mean, removed): lights reached and mean fitness.
 
     A controller that needs its interference to be its own should fail the yoked and
-    delayed replays; one that avoids or ignores interference should not care. ``run``: what
-    simulates (``simulate``'s signature; a page passes its cache of runs).
+    delayed replays; one that avoids or ignores interference should not care. ``simulator``: what
+    simulates, with ``simulate``'s signature (a page passes its cache of runs).
     """
-    return [{"replay": name, **run_summary(run(genome, lights, cond, record_every=100), threshold)}
+    return [{"replay": name,
+             **run_summary(simulator(genome, lights, cond, record_every=100), threshold)}
             for name, cond in replay_conditions(condition, delays, offset).items()]
 
 
 def neuron_lesion_table(genome, condition: Condition, value="mean", onset: float = 0.0, lights="clock",
-                        threshold: float = REACH_THRESHOLD, run=simulate) -> list[dict]:
+                        threshold: float = REACH_THRESHOLD, simulator=simulate) -> list[dict]:
     """Lights reached and mean fitness intact and with each single neuron's output clamped.
 
     value: 'mean' (its mean over the intact run of each light) or a number in [0, 1];
     clamped from time onset on, on top of the condition's own lesions. A row's ``neuron`` is the index
-    0..9 (``neuron:I`` lesions, columns n0..n9): the paper's neuron ``neuron`` + 1. ``run``: what
-    simulates, as in :func:`replay_table`.
+    0..9 (``neuron:I`` lesions, columns n0..n9): the paper's neuron ``neuron`` + 1. ``simulator``:
+    as in :func:`replay_table`.
     """
-    rows = [{"neuron": "intact", **run_summary(run(genome, lights, condition, record_every=100),
+    rows = [{"neuron": "intact", **run_summary(simulator(genome, lights, condition, record_every=100),
                                               threshold)}]
     spelled = value if value == "mean" else f"{float(value):g}"
     for i in range(10):
         text = f"neuron:{i}={spelled}" + (f"@{onset:g}" if onset else "")
         cond = condition.with_(lesions=frozenset(condition.lesions) | {text})
-        rows.append({"neuron": i, **run_summary(run(genome, lights, cond, record_every=100), threshold)})
+        run = simulator(genome, lights, cond, record_every=100)
+        rows.append({"neuron": i, **run_summary(run, threshold)})
     return rows
 
 

@@ -16,7 +16,6 @@ from plotly.subplots import make_subplots
 from selfcause.analysis.paper import box_stats, density
 from selfcause.figures.style import (
     FONT,
-    NO_TEMPLATE,
     _axis,
     _f32,
     _figure,
@@ -60,8 +59,7 @@ def raincloud_titles(squared: bool = False, psi_names: dict | None = None) -> tu
 
 
 def raincloud_figure(samples: dict, *, squared: bool = False, window=(20.0, 50.0),
-                     psi_names: dict | None = None, thresholds: dict | None = None,
-                     as_dict: bool = False) -> object:
+                     psi_names: dict | None = None, thresholds: dict | None = None) -> object:
     """samples: {solution name: {"motor_left": values, "motor_right": values}} in display order.
 
     squared: the values are ψ = m² of the motor activity (the paper's Figure 8); psi_names
@@ -69,7 +67,7 @@ def raincloud_figure(samples: dict, *, squared: bool = False, window=(20.0, 50.0
     that function (its own), named under each solution. thresholds ({solution: p}): dashed lines at
     m = ±p across those solutions' clouds (the sigmoid's threshold; drawn in the motor view only).
     Both panels share a fixed y range (m in [−1, 1], ψ in [0, 1]) so solutions and motors compare at
-    a glance; the x axis names the solutions. as_dict: the dict plotly.js draws, not a Figure (a page's).
+    a glance; the x axis names the solutions.
 
     Built as dicts, not with make_subplots and add_trace, which validate every property (0.13 s of
     each view on the server). Automargin, which draws a figure twice when it has to grow a margin, is on
@@ -137,14 +135,14 @@ def raincloud_figure(samples: dict, *, squared: bool = False, window=(20.0, 50.0
                    showarrow=False, font={**FONT, "size": 18})
               for text, x in zip(raincloud_titles(squared, psi_names), ((1 - gap) / 4, (3 + gap) / 4),
                                  strict=True)]
-    layout.update(template=NO_TEMPLATE, font=FONT, plot_bgcolor="white", paper_bgcolor="white",
+    layout.update(font=FONT, plot_bgcolor="white", paper_bgcolor="white",
                   showlegend=False, hovermode="closest", annotations=titles, shapes=shapes,
                   margin={"l": 75, "r": 15, "t": 125 if two_lines else 100, "b": 76 if psi_names else 56},
                   title={"text": what, "font": {**FONT, "size": 18},
                          "subtitle": {"text": subtitle, "font": {**FONT, "size": 15}},
                          "yref": "container", "y": 1, "yanchor": "top", "pad": {"t": 8},
                          "x": 0.5, "xanchor": "center"})
-    return _figure(traces, layout, as_dict)
+    return _figure(traces, layout)  # (no template: _figure adds none)
 
 
 def _rgba(hex_colour: str, alpha: float) -> str:
@@ -159,8 +157,7 @@ LIT_TITLE = "stimulus: probe p (thick) and light s (thin)"
 _DASHES = ("solid", "dash", "dot", "dashdot")
 
 
-def probe_figure(runs: dict, genome, light: int = 0, *, max_points: int = 3000,
-                 as_dict: bool = False) -> object:
+def probe_figure(runs: dict, genome, light: int = 0, *, max_points: int = 3000) -> object:
     """runs: {condition label: Trajectories}, overlaid (solid, then dashed), one light's time series.
 
     Rows: the probe stimulus p (and, thin, the light's stimulation s when the
@@ -168,7 +165,7 @@ def probe_figure(runs: dict, genome, light: int = 0, *, max_points: int = 3000,
     outputs σ(y + β). Colour is the side (left blue, right red); the line
     style is the condition. Under the sigmoid interference dashed lines mark
     |m| = p on the motors row. Lines are thinned to about ``max_points`` samples.
-    Built as dicts (as :func:`raincloud_figure`, and for the same reason); as_dict: the dict itself.
+    Built as dicts, as :func:`raincloud_figure` is and for the same reason.
     """
     lit = any(run.condition.light_on for run in runs.values())
     titles = (LIT_TITLE, *PROBE_ROWS[1:]) if lit else PROBE_ROWS
@@ -226,11 +223,11 @@ def probe_figure(runs: dict, genome, light: int = 0, *, max_points: int = 3000,
     annotations = [dict(text=title, x=0.5, xref="paper", y=top, yref="paper", xanchor="center",
                         yanchor="bottom", showarrow=False, font={**FONT, "size": 16})
                    for title, top in zip(titles, tops, strict=True)]
-    layout.update(template=NO_TEMPLATE, font=FONT, plot_bgcolor="white", paper_bgcolor="white",
+    layout.update(font=FONT, plot_bgcolor="white", paper_bgcolor="white",
                   margin={"l": 60, "r": 20, "t": 75, "b": 50}, hovermode="closest", annotations=annotations,
                   shapes=shapes, legend={"orientation": "h", "x": 0, "y": 1.04, "yanchor": "bottom",
                                          "font": {"size": 15}})
-    return _figure(traces, layout, as_dict)
+    return _figure(traces, layout)  # (no template: _figure adds none)
 
 
 def fitness_figure(rows: list[dict], generations: int | None = None) -> object:
