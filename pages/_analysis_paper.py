@@ -205,7 +205,8 @@ def build_part(number: int, part: str):
         if part == "arena":
             return figures.arena_figure(run, star_time=view.solution.evolution_duration, t=s.t), note
         label = int(run.labels[view.focus_index])
-        return (figures.timeseries_figure(run, view.focus_index, genome=view.genome, t=s.t),
+        return (figures.timeseries_figure(run, view.focus_index, genome=view.genome, t=s.t,
+                                          narrow=len(fig.parts) > 1),  # beside its arena (Figure 12)
                 f"Light {label}: distance at T = {run.final_distance[view.focus_index]:.2f}.")
     if fig.page == "rainclouds":
         s, problems = rcs.rainclouds_from_query(q)

@@ -198,10 +198,8 @@ SHOWN = outputs(intact=(ID.intact, "figure"), lesioned=(ID.lesioned, "figure"),
 def _series(view) -> dict:
     """The chosen light's time series, intact and lesioned, with their titles."""
     s, genome = view.state, view.genome
-    figs = {name: figures.timeseries_figure(run, 0, genome=genome, t=s.duration)
+    figs = {name: figures.timeseries_figure(run, 0, genome=genome, t=s.duration, narrow=True)  # side by side
             for name, run in view.series.items()}
-    for fig in figs.values():  # legend entries as wide as their text, wrapping in a narrow column
-        fig.update_layout(legend={"entrywidth": 0, "entrywidthmode": "pixels", "font": {"size": 13}})
     return {"series_intact": figs["intact"], "series_lesioned": figs["lesioned"],
             "series_title": f"Time series of clock light {s.light}, 0 ≤ t ≤ {s.duration:g}",
             "series_intact_title": f"Intact: light {s.light}",

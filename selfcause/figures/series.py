@@ -35,7 +35,7 @@ MOTOR_RANGE = (-2.05, 2.05)
 
 
 def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
-                      max_points: int = 300, as_dict: bool = False) -> go.Figure | dict:
+                      max_points: int = 300, as_dict: bool = False, narrow: bool = False) -> go.Figure | dict:
     """One light's sensorimotor time series (the paper's Figures 2, 3, 7, 10, 12).
 
     Rows, top to bottom: the left sensor and the right sensor (environmental
@@ -47,7 +47,8 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
 
     Each line keeps the samples it needs to stay within :data:`SERIES_TOLERANCE` pixels of all of
     them on a plot of :data:`SERIES_PIXELS`; the neuron heatmap has about ``max_points`` columns.
-    as_dict: the figure as the dict plotly.js draws, not a Figure (faster, for a page).
+    as_dict: the figure as the dict plotly.js draws, not a Figure (faster, for a page). narrow: for a
+    half-width column: legend entries as wide as their text, wrapping (fixed widths overlapped there).
     """
     t_end = float(run.t[-1])
     x_pixel = (t_end or 1.0) / SERIES_PIXELS[0]
@@ -120,8 +121,9 @@ def timeseries_figure(run, light: int = 0, *, genome=None, t: float = 0.0,
         "template": NO_TEMPLATE, "font": FONT,
         "margin": {"l": 80, "r": 10, "t": 80, "b": 55},
         "xaxis": _axis("time (model units)", range=[0, t_end], anchor="y4"),
-        "legend": {"orientation": "h", "x": 0, "y": 1.0, "yanchor": "bottom", "font": {"size": 14},
-                   "entrywidth": 0.36, "entrywidthmode": "fraction"},
+        "legend": {"orientation": "h", "x": 0, "y": 1.0, "yanchor": "bottom",
+                   **({"font": {"size": 13}, "entrywidth": 0, "entrywidthmode": "pixels"} if narrow else
+                      {"font": {"size": 14}, "entrywidth": 0.36, "entrywidthmode": "fraction"})},
         "hovermode": "closest",
         "shapes": [{"type": "line", "xref": "x", "yref": "paper", "x0": t, "x1": t, "y0": 0, "y1": 1,
                     "line": {"color": "#000000", "width": 1.5, "dash": "dot"}}],
