@@ -99,6 +99,7 @@ def test_the_five_panel_step_gets_the_room_it_needs_on_the_page_and_in_the_hando
     assert list(tall.values()) == [900]
     number = next(iter(tall))
     assert build_step(number).key == "why"
+    assert build_step(number).figure.layout.height is None  # it fills that box, in the app and the handout
     graph = find_component(lesson.layout(step=str(number)), "ls-graph")
     assert graph.style == {"--figure-height": "900px"}
     assert find_component(lesson.layout(step="1"), "ls-graph").style is None

@@ -275,6 +275,7 @@ def _why() -> Step:
     found = verdicts(design, frame, census)
     fig = study_figure(design, frame, census, width=None)
     fig.update_layout(width=None, autosize=True)
+    fig.layout.height = None  # it fills the step's box (Step.height); update_layout(height=None) keeps it
     lines = tuple(f"{v['key']} {v['verdict']}: {v['claim']}" for v in found)
     return Step(8, "why", "Why not avoid? Five hypotheses, tested",
                 (f"Why does evolution here use its interference instead of avoiding it? The study "
