@@ -21,7 +21,16 @@ from selfcause.core.params import INTERFERENCE_KINDS
 from selfcause.library import default_library
 from selfcause.library.solutions import DEFAULT_EVOLUTION_DURATION
 
-from ._common import first, graph_config, message, problem_text, query_string, safe_layout, store_upload
+from ._common import (
+    first,
+    first_call,
+    graph_config,
+    message,
+    problem_text,
+    query_string,
+    safe_layout,
+    store_upload,
+)
 from ._protocol import Ids, UrlSync, download_callback, number, outputs, upload_note
 
 dash.register_page(__name__, path="/library", name="Library", title="selfcause: Library", order=9)
@@ -202,7 +211,9 @@ def show_genome(solution_id, notice=None):
         return {"figure": figures.genome_figure(genome), "details": solution_details(solution),
                 "explore_href": _explore_href(solution), "message": note,
                 "query": query_string({"solution": solution.id}),
-                "table": solutions_table(library, solution.id), "download_label": _download_label(solution),
+                # the first call's table is the layout's (the same solution marked): not sent and drawn again
+                "table": no_update if first_call() else solutions_table(library, solution.id),
+                "download_label": _download_label(solution),
                 "edit_hidden": solution.source == "shipped", "rename_value": solution.name, "notice": None,
                 "confirm": _delete_question(solution), **_condition_values(solution)}
     except Exception as exc:
