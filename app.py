@@ -99,7 +99,7 @@ def create_app(warm_up: bool = True, hosts=None) -> Dash:
     limit_hosts(app, hosts)
     limit_requests(app)
     serve_plotly_bundle(app)
-    keep_native_builtins(app)
+    drop_dash_polyfill(app)
     if warm_up:
         warm_pages()
     return app
@@ -209,26 +209,31 @@ def first_page_container(app: Dash):
     ])
 
 
-NATIVE_BUILTINS = ("parseFloat", "parseInt", "Number.parseFloat", "Number.parseInt", "String.prototype.trim",
-                   "String.prototype.trimStart", "String.prototype.trimEnd", "String.prototype.trimLeft",
-                   "String.prototype.trimRight")
-"""What Dash's polyfill (core-js 2, in @babel/polyfill 7) replaces on a current browser: it counts U+180E
-as white space, which Unicode stopped doing in 2013, so its feature tests fail and it swaps in its own
-versions, written with regular expressions. plotly.js calls them for every number and label it draws:
-in the page they were 20 to 180 times slower than the browser's own."""
+DASH_POLYFILL = re.compile(r'<script src="[^"]*/polyfill@[^"]*"></script>\s*')
+"""The script tag of Dash's @babel/polyfill 7 (core-js 2 and regenerator-runtime) in a page."""
 
 
-def keep_native_builtins(app: Dash) -> None:
-    """Put back the browser's own :data:`NATIVE_BUILTINS` once Dash's scripts have run: kept by a script
-    just before them, restored by one just after (both inline in the page, as Dash's own config is)."""
-    targets = [name.rpartition(".") for name in NATIVE_BUILTINS]
-    entries = ", ".join(f"[{owner or 'globalThis'}, {key!r}]" for owner, _, key in targets)
-    keep = f"<script>window.__selfcauseNatives = [{entries}].map(([o, k]) => [o, k, o[k]]);</script>"
-    restore = ("<script>for (const [o, k, f] of window.__selfcauseNatives || []) "
-               "{ if (f && o[k] !== f) { o[k] = f; } }</script>")
-    if "{%scripts%}" not in app.index_string:
-        raise ValueError("the page template has no {%scripts%}")
-    app.index_string = app.index_string.replace("{%scripts%}", keep + "{%scripts%}" + restore, 1)
+def drop_dash_polyfill(app: Dash) -> None:
+    """Serve pages without Dash's @babel/polyfill; ``assets/regenerator-runtime-0.14.1.js`` keeps the one
+    part of it Dash's code calls (``regeneratorRuntime``, in the loaders of its lazy components).
+
+    The polyfill fills in what browsers from before 2017 lacked (Internet Explorer's kind, which Dash's
+    React 18 does not run on anyway). On current browsers it was 100 KB run first on every first load
+    (70-110 ms of the main thread here), and it did harm: core-js 2 counts U+180E as white space, which
+    Unicode stopped doing in 2013, so its feature tests fail and it swaps in its own parseFloat, parseInt
+    and trim, written with regular expressions, 20 to 180 times slower than the browser's own in the
+    page; plotly.js calls them for every number and label it draws. Raises at the first page served if
+    Dash's page has no such tag any more (a new Dash: look again at what it loads).
+    """
+    interpolate = app.interpolate_index
+
+    def interpolate_index(**parts):
+        scripts, found = DASH_POLYFILL.subn("", parts["scripts"])
+        if found != 1:
+            raise RuntimeError(f"expected one polyfill <script> in Dash's page, found {found}")
+        return interpolate(**{**parts, "scripts": scripts})
+
+    app.interpolate_index = interpolate_index
 
 
 def limit_hosts(app: Dash, hosts=None) -> None:

@@ -1,18 +1,21 @@
-"""A first page load gets its page with the layout.
+"""A first page load gets its page with the layout, and its page without Dash's polyfill.
 
 Dash would render a page in a second round trip (the router callback, once the layout's dcc.Location has
 learnt the browser's path); the app answers ``_dash-layout`` with the page in it instead (README,
 "Speed"). The browser side, that the router is then not called and the page works, is checked by
-tests/browser/test_plotly_bundle.py.
+tests/browser/test_first_page.py.
 """
 
 from __future__ import annotations
 
+import json
 from urllib.parse import quote
 
 import dash
 import pytest
 from pages_app import _app
+
+from selfcause.core.paths import app_dir
 
 
 def _client():
@@ -87,3 +90,23 @@ def test_the_layout_of_other_requests_is_dashs_empty_container():
     with app.server.test_request_context("/explore"):
         container = shell.first_page_container(app)
     assert container is dash.page_container
+
+
+def test_pages_load_without_dashs_polyfill_and_with_the_runtime_dash_calls():
+    client, shell = _client()
+    page = client.get("/explore").get_data(as_text=True)
+    assert "polyfill@" not in page
+    assert "regenerator-runtime-0.14.1.js" in page
+    assert shell.PAGE_HEADER in page  # the script that names the page to _dash-layout
+    runtime = (app_dir() / "assets" / "regenerator-runtime-0.14.1.js").read_text()
+    assert "regeneratorRuntime = runtime" in runtime
+    assert "MIT license" in runtime
+
+
+def test_a_page_template_without_the_polyfill_tag_is_an_error_not_a_silent_change():
+    import app as shell
+
+    page = type("Page", (), {"interpolate_index": staticmethod(lambda **parts: json.dumps(parts))})()
+    shell.drop_dash_polyfill(page)
+    with pytest.raises(RuntimeError, match="found 0"):
+        page.interpolate_index(scripts='<script src="/x.js"></script>')

@@ -44,6 +44,8 @@ def test_a_first_load_needs_no_router_call_and_the_page_then_works_as_ever(sbr):
         answered = driver.execute_script("return window.__answered")
         assert any("lib-genome" in ids for ids in answered)
         assert not any("lib-table" in ids for ids in answered)  # the first call leaves the table be
+        assert driver.execute_script("return typeof regeneratorRuntime.mark") == "function"
+        assert driver.execute_script("return typeof window._babelPolyfill") == "undefined"
 
         driver.find_element(By.CSS_SELECTOR, ".nav-link[href='/rainclouds']").click()
         wait_for(lambda: driver.find_elements(By.CSS_SELECTOR, "#rc-graph"), what="Rainclouds")

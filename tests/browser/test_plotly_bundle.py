@@ -48,8 +48,8 @@ return {parseFloat: String(parseFloat('\\u180E-0')), parseInt: String(parseInt('
 
 
 def test_plotly_draws_with_the_browsers_own_parse_and_trim_not_the_polyfills(sbr):
-    """Dash's polyfill replaces them (app.NATIVE_BUILTINS says why) and they were 20-180 times slower; the
-    browser's own count U+180E as no white space, which tells them apart."""
+    """Dash's polyfill replaced them and they were 20-180 times slower (app.drop_dash_polyfill says why);
+    the browser's own count U+180E as no white space, which tells them apart."""
     open_with_figures(sbr, "/rainclouds")
     assert sbr.driver.execute_script(BUILTINS_JS) == {"parseFloat": "NaN", "parseInt": "NaN",
                                                       "numberParseFloat": "NaN", "trim": 1, "trimStart": 2,
