@@ -9,7 +9,9 @@ For each page, in the navbar's order:
 * **first load**: the browser's cache cleared, the page's URL opened; from the navigation's start
   to the moment the page is *shown* (its layout rendered: the page's own content in
   ``#_pages_content``), and to the moment it is *complete* (every figure on it drawn, nothing
-  loading, no ``_dash-update-component`` request in flight for 300 ms);
+  loading, no ``_dash-update-component`` request in flight for 300 ms). A figure drawn only as the
+  reader scrolls toward it (Paper figures' beyond the first two screens, Lesions' lesioned time series:
+  assets/paper_lazy.js, assets/lazy_graphs.js) is not counted until it is;
 * **switch**: from another page (Model), a click on the page's navbar link; from the click to shown
   and to complete.
 
@@ -54,7 +56,7 @@ const content = document.querySelector('#_pages_content');
 const shown = !!(content && content.children.length && content.textContent.trim().length > 20
                  && !content.querySelector('._dash-loading'));
 const plots = Array.from(document.querySelectorAll('#_pages_content .js-plotly-plot'))
-  .filter(p => p.getClientRects().length > 0);
+  .filter(p => p.getClientRects().length > 0 && !p.closest('[data-lazy-seen]:not([data-lazy-shown])'));
 const drawn = plots.every(p => p._fullData && p._fullLayout);
 const loading = !!document.querySelector('[data-dash-is-loading="true"], ._dash-loading-callback');
 return {now: performance.now(), shown: shown, complete: shown && drawn && !loading

@@ -12,7 +12,7 @@ from __future__ import annotations
 import contextlib
 import math
 
-from dash import dcc, html
+from dash import Input, Output, clientside_callback, dcc, html
 
 from selfcause import figures
 from selfcause.analysis.paper import ORBIT_LABELS, ORBIT_MEANINGS, orbit_rule
@@ -295,10 +295,41 @@ def empty_figure() -> dict:
 
 
 def graph(graph_id: str, height: int, **config):
-    """A dcc.Graph ``height`` pixels tall under a dcc.Loading spinner, blank until its callback fills it."""
+    """A dcc.Graph ``height`` pixels tall under a dcc.Loading spinner, blank until its callback fills it.
+
+    The spinner's box holds the height from the start: dcc.Graph draws nothing until its code has
+    loaded, and the page below would move up and then down again (a graph drawn as the reader
+    scrolls toward it, :class:`LazyGraph`, would be taken for near and drawn at once)."""
     return dcc.Loading(type="circle", delay_show=300, overlay_style=LOADING_OVERLAY,
+                       parent_style={"minHeight": f"{height}px"},
                        children=dcc.Graph(id=graph_id, style={"height": f"{height}px"}, figure=empty_figure(),
                                           config=graph_config(**config)))
+
+
+class LazyGraph:
+    """A :func:`graph` whose figure waits in a dcc.Store until the reader scrolls near it: for a graph
+    far below the first screen, which a first load then need not draw (assets/lazy_graphs.js marks
+    it half a screen ahead, so it is drawn before it is scrolled to).
+
+    Create it once at import (it registers the clientside callback that hands the figure over); put
+    ``components()`` in the layout and send the figure to ``output()``.
+    """
+
+    def __init__(self, graph_id: str, height: int, **config):
+        self.graph_id, self.height, self.config = graph_id, height, config
+        self.figure_store, self.seen = f"{graph_id}-figure", f"{graph_id}-seen"
+        clientside_callback(
+            "function (figure, seen) { return seen && figure ? figure : window.dash_clientside.no_update; }",
+            Output(graph_id, "figure"), Input(self.figure_store, "data"), Input(self.seen, "data"))
+
+    def components(self) -> html.Div:
+        return html.Div(className="lazy-graph", **{"data-lazy-seen": self.seen}, children=[
+            dcc.Store(id=self.figure_store), dcc.Store(id=self.seen),
+            graph(self.graph_id, self.height, **self.config)])
+
+    def output(self) -> tuple:
+        """The target for :func:`~pages._protocol.outputs`: ``name=lazy.output()``."""
+        return (self.figure_store, "data")
 
 
 def table(header: list, rows: list[list], class_name: str = "table", **kwargs) -> html.Table:

@@ -56,6 +56,9 @@ ID = Ids("le", "solution", "lesions", "duration", "threshold", "interference", "
 URL = UrlSync("le")
 LAM = ui.lam_slider("le")
 """λ of a chosen function: the box ID.lam, its slider LAM.slider."""
+SERIES_LESIONED = ui.LazyGraph(ID.series_lesioned, 600)
+"""The lesioned time series, drawn as the reader scrolls toward it: on a 1280x800 screen it starts 1.8
+screens down, under the arenas and the intact series (a first load draws three figures, not four)."""
 CONTROLS = (ID.solution, ID.lesions, ID.duration, ID.threshold, ID.interference, ID.lam,
             ID.neuron, ID.clamp, ID.clamp_from)
 LIGHT_OPTIONS = [{"label": f"clock light {h}", "value": h} for h in range(1, 13)]
@@ -99,8 +102,10 @@ def layout(**query):
         html.Div(id=ID.key, className="key"),
         html.H3(id=ID.series_title, children="Time series"),
         html.Div(id=ID.shares, className="summary threshold-shares"),
-        _intact_and_lesioned("series-pair", html.H4, (ID.series_intact_title, ID.series_intact),
-                             (ID.series_lesioned_title, ID.series_lesioned), 600),
+        html.Div(className="series-pair", children=[
+            html.Div([html.H4("Intact", id=ID.series_intact_title), ui.graph(ID.series_intact, 600)]),
+            html.Div([html.H4("Lesioned", id=ID.series_lesioned_title), SERIES_LESIONED.components()]),
+        ]),
         html.Div(className="key", children=(
             "Rows: each sensor's light s (solid), interference ψ (dotted) and mixed input s′; the motors "
             "m_L, m_R and their sum; the neurons' outputs σ(y + β). The dotted vertical line is t = T; "
@@ -189,7 +194,7 @@ SHOWN = outputs(intact=(ID.intact, "figure"), lesioned=(ID.lesioned, "figure"),
                 table=(ID.table, "children"), key=(ID.key, "children"),
                 condition=(ID.condition, "children"), message=(ID.message, "children"),
                 query=URL.output(), lam_disabled=(ID.lam, "disabled"),
-                series_intact=(ID.series_intact, "figure"), series_lesioned=(ID.series_lesioned, "figure"),
+                series_intact=(ID.series_intact, "figure"), series_lesioned=SERIES_LESIONED.output(),
                 series_title=(ID.series_title, "children"),
                 series_intact_title=(ID.series_intact_title, "children"),
                 series_lesioned_title=(ID.series_lesioned_title, "children"), shares=(ID.shares, "children"))

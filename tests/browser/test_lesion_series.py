@@ -29,13 +29,18 @@ def figure(br, graph_id):
     return br.driver.execute_script(FIGURE_JS, f"#{graph_id}")
 
 
-def left_psi(br, graph_id):
+def left_psi(br, graph_id, axis="y"):
     """The left sensor's ψ in a Lesions time series (None until drawn)."""
     data = figure(br, graph_id)
     if not data:
         return None
-    psi = (t["y"] for t in data["traces"] if t["name"] == "ψ (interference)" and t["yaxis"] == "y")
+    psi = (t["y"] for t in data["traces"] if t["name"] == "ψ (interference)" and t["yaxis"] == axis)
     return next(psi, None)
+
+
+def right_psi(br, graph_id):
+    """The right sensor's ψ (the second row) in a Lesions time series (None until drawn)."""
+    return left_psi(br, graph_id, axis="y2")
 
 
 def test_lesions_open_at_the_evolution_t_and_show_the_picked_lights_series(sbr):
@@ -50,10 +55,36 @@ def test_lesions_open_at_the_evolution_t_and_show_the_picked_lights_series(sbr):
     wait_for(lambda: text(sbr, "#le-series-title") == "Time series of clock light 5, 0 ≤ t ≤ 20",
              what="the series title of light 5")
     wait_for(lambda: left_psi(sbr, "le-series-intact") not in (None, before), what="light 5's series")
+    scroll_to(sbr, "#le-series-lesioned")  # drawn as the reader comes near it
+    wait_for(lambda: left_psi(sbr, "le-series-lesioned"), what="the lesioned series")
     intact, lesioned = left_psi(sbr, "le-series-intact"), left_psi(sbr, "le-series-lesioned")
     assert max(intact) > 0.1
     assert max(abs(v) for v in lesioned) == 0
     assert text(sbr, "#le-series-lesioned-title") == "No left interference: light 5"
+    assert console_errors(sbr) == []
+
+
+def scroll_to(br, selector):
+    br.driver.execute_script("document.querySelector(arguments[0]).scrollIntoView({block: 'center'});",
+                             selector)
+
+
+def test_the_lesioned_series_is_drawn_as_the_reader_scrolls_toward_it_and_then_follows_the_controls(sbr):
+    """At 1280x800 it starts 1.8 screens down: a first load draws the arenas and the intact series only."""
+    open_page(sbr, "/lesions?solution=squared&lesions=interference-left&light=2")
+    wait_for(lambda: left_psi(sbr, "le-series-intact"), timeout=20, what="the intact series")
+    assert figure(sbr, "le-series-lesioned") is None
+    top = sbr.driver.execute_script("return document.querySelector('#le-series-lesioned')"
+                                    ".getBoundingClientRect().top / window.innerHeight")
+    assert top > 1.5  # more than half a screen below the first one
+    scroll_to(sbr, "#le-series-lesioned")
+    wait_for(lambda: left_psi(sbr, "le-series-lesioned"), what="the lesioned series, once near")
+    assert max(abs(v) for v in left_psi(sbr, "le-series-lesioned")) == 0  # no left interference
+    assert max(abs(v) for v in right_psi(sbr, "le-series-lesioned")) > 0.1
+    click(sbr, "#le-lesions input[value='interference-right']")  # seen once: it follows the controls
+    wait_for(lambda: "interference-right" in query(sbr).get("lesions", ""), what="both lesions in the URL")
+    wait_for(lambda: max(abs(v) for v in right_psi(sbr, "le-series-lesioned") or [1]) == 0,
+             what="the lesioned series without right interference")
     assert console_errors(sbr) == []
 
 
