@@ -35,7 +35,7 @@ from selfcause.model.sim import LESIONS, PROBE_KINDS
 
 from . import _analysis_common as ui
 from . import _probes_state as st
-from ._common import message, problem_text, safe_layout
+from ._common import default_values, message, problem_text, safe_layout
 from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged
 
 dash.register_page(__name__, path="/probes", name="Probes", title="selfcause: Probes", order=4)
@@ -135,6 +135,12 @@ def update(solution, light, side, kind, onset, probe_duration, amplitude, a, b, 
                 "message": None, "query": s.to_query(), "lam_disabled": disabled}
     except Exception as exc:  # refused: the figure stays, and so does the URL that says what it shows
         return unchanged(SHOWN, message=message(problem_text(exc)), lam_disabled=disabled)
+
+
+def warm_up() -> None:
+    """The first visit's runs (the default probe, conditions A and B), simulated before the app serves
+    (app.warm_pages): its first visit took 89 ms on the server, later ones 22-34 ms."""
+    update(*default_values(layout(), CONTROLS))
 
 
 @callback(Output(ID.duration, "value"), Input(ID.solution, "value"), prevent_initial_call=True)

@@ -1,5 +1,6 @@
 """The app computes each page's first view before it serves (app.warm_pages): a first visit to
-Explore, Rainclouds, Lesions or Beyond finds its runs in the run cache instead of simulating them."""
+Explore, Rainclouds, Lesions, Probes or Beyond finds its runs in the run cache instead of simulating
+them."""
 
 from __future__ import annotations
 
@@ -9,15 +10,16 @@ from pages_app import _app
 def test_warm_pages_leaves_every_first_views_runs_in_the_run_cache():
     _app()
     import app as shell
-    from pages import beyond, explore, lesions, rainclouds
+    from pages import beyond, explore, lesions, probes, rainclouds
     from pages._common import default_values
     from selfcause.library import run_cache
 
     run_cache.clear_run_cache()
     shell.warm_pages()  # what create_app(warm_up=True) does before it serves
     warmed = len(run_cache._RUNS)
-    # Explore's run, Rainclouds' five solutions, Lesions' intact and lesioned, Beyond's seven replays
-    assert warmed >= 1 + 5 + 2 + 7
+    # Explore's run, Rainclouds' five solutions, Lesions' intact and lesioned, Beyond's seven replays,
+    # Probes' conditions A and B
+    assert warmed >= 1 + 5 + 2 + 7 + 2
     first_visits = {
         "rainclouds": rainclouds.update(*default_values(rainclouds.layout(), rainclouds.CONTROLS)),
         "lesions": lesions.update(*default_values(lesions.layout(), (*lesions.CONTROLS, lesions.ID.psi,
@@ -26,6 +28,7 @@ def test_warm_pages_leaves_every_first_views_runs_in_the_run_cache():
             *explore.CONTROLS, explore.ID.time, explore.ID.psi, *explore.EXTRA_CONTROLS)), None),
         "beyond": beyond.update(*default_values(beyond.layout(), (*beyond.CONTROLS, beyond.ID.psi,
                                                                   beyond.ID.constant))),
+        "probes": probes.update(*default_values(probes.layout(), probes.CONTROLS)),
     }
     assert len(run_cache._RUNS) == warmed  # nothing simulated anew
     for page, out in first_visits.items():
@@ -68,4 +71,4 @@ def test_no_pages_warm_up_is_decorated():
             if isinstance(node, ast.FunctionDef) and node.name == "warm_up":
                 found += 1
                 assert node.decorator_list == [], path
-    assert found == 5  # Explore, Rainclouds, Lesions, Strategies, Beyond
+    assert found == 6  # Explore, Rainclouds, Lesions, Probes, Strategies, Beyond
