@@ -91,11 +91,10 @@ def create_app(warm_up: bool = True, hosts=None) -> Dash:
         assets_ignore=re.escape(PLOTLY_BUNDLE),  # not a <script> on every page: served lazily, below
         assets_path_ignore=["^plotly-build$"],  # the bundle's recipe (and its node_modules when built)
     )
-    app.layout = lambda: html.Div(className="shell", children=[
+    app.layout = html.Div(className="shell", children=[
         _navbar(),
-        html.Main(first_page_container(app), className="page"),
+        html.Main(dash.page_container, className="page"),
     ])
-    send_page_with_layout_request(app)
     limit_hosts(app, hosts)
     limit_requests(app)
     serve_plotly_bundle(app)
@@ -141,72 +140,6 @@ def serve_plotly_bundle(app: Dash) -> None:
         if flask.request.path != path:
             return None
         return flask.send_file(plotly_bundle(), mimetype="text/javascript", conditional=True, max_age=0)
-
-
-PAGE_HEADER = "X-Selfcause-Page"
-"""The header a page's request for its layout carries: the page's own path and query, as the browser
-has them (``location.pathname + location.search``, URI-encoded), so the server can put that page in the
-layout it answers."""
-
-
-def send_page_with_layout_request(app: Dash) -> None:
-    """Add :data:`PAGE_HEADER` to Dash's request for ``_dash-layout`` (a script just before Dash's own,
-    inline in the page, as Dash's config is): :func:`first_page_container` reads it. Not the Referer,
-    which a browser or an extension may cut to the origin: a page shown for the wrong path would stay."""
-    script = ("<script>(function () { const fetch0 = window.fetch; window.fetch = function (input, init) {"
-              " const url = String(input && input.url || input);"
-              " if (url.split('?')[0].endsWith('/_dash-layout')) {"
-              " init = Object.assign({}, init);"
-              " const headers = new Headers(init.headers || (input instanceof Request ? input.headers : {}));"
-              f" headers.set('{PAGE_HEADER}', encodeURIComponent(location.pathname + location.search));"
-              " init.headers = headers; }"
-              " return fetch0.call(this, input, init); }; })();</script>")
-    if "{%scripts%}" not in app.index_string:
-        raise ValueError("the page template has no {%scripts%}")
-    app.index_string = app.index_string.replace("{%scripts%}", script + "{%scripts%}", 1)
-
-
-def first_page_container(app: Dash):
-    """Dash's page container, with the page the browser asked for already in it.
-
-    Dash renders a page in a second round trip: the layout's ``dcc.Location`` learns the browser's path
-    once it is drawn, and its change calls the router callback for the page. Here the answer to
-    ``_dash-layout`` holds the page (its layout, its title), and the Location is given the path and
-    query it would learn, so it changes nothing and the router is not called: the page's own callbacks
-    start at once (100-250 ms sooner on a first load here). Any other request, one without
-    :data:`PAGE_HEADER`, or a page whose layout fails gets Dash's empty container, and the router
-    renders the page as before (and shows what failed).
-    """
-    from urllib.parse import unquote, urlsplit
-
-    import flask
-    from dash._pages import _parse_query_string, _path_to_page
-    from dash.dash import _ID_CONTENT, _ID_DUMMY, _ID_LOCATION, _ID_STORE
-
-    if not flask.has_request_context() or not flask.request.path.endswith("/_dash-layout"):
-        return dash.page_container
-    wanted = unquote(flask.request.headers.get(PAGE_HEADER, ""))
-    parts = urlsplit(wanted)
-    if not wanted.startswith("/") or parts.netloc or parts.fragment:
-        return dash.page_container
-    search = f"?{parts.query}" if parts.query else ""
-    page, variables = _path_to_page(app.strip_relative_path(unquote(parts.path)))
-    if not page:  # no such page: the router's "404" answer, as ever
-        return dash.page_container
-    arguments = {**(variables or {}), **_parse_query_string(search)}
-    try:
-        layout = page["layout"](**arguments) if callable(page["layout"]) else page["layout"]
-        title = page["title"](**(variables or {})) if callable(page["title"]) else page["title"]
-    except Exception as exc:
-        logging.getLogger("selfcause").warning("%s: its layout failed here (%s); the router renders it",
-                                               parts.path, exc)
-        return dash.page_container
-    return html.Div([
-        dcc.Location(id=_ID_LOCATION, refresh="callback-nav", pathname=parts.path, search=search),
-        html.Div(id=_ID_CONTENT, disable_n_clicks=True, children=layout),
-        dcc.Store(id=_ID_STORE, data={"title": title}),
-        html.Div(id=_ID_DUMMY, disable_n_clicks=True),
-    ])
 
 
 DASH_POLYFILL = re.compile(r'<script src="[^"]*/polyfill@[^"]*"></script>\s*')

@@ -1,6 +1,6 @@
-"""A first load draws its page from the layout's answer, without the router's round trip, and works as
-one the router drew: the page's callbacks, its title, the navbar and the browser's back button.
-(The server's side is tests/test_first_page.py.)"""
+"""Pages work without Dash's polyfill (tests/test_page_scripts.py: it is not loaded): the page's
+callbacks, its title, the navbar and the browser's back button; and Library's first callback leaves
+the table its layout drew."""
 
 from __future__ import annotations
 
@@ -9,34 +9,26 @@ from selenium.webdriver.common.by import By
 from .helpers import click, console_errors, open_with_figures, text, wait_for, wait_for_figures
 
 REQUESTS_JS = """
-window.__outputs = [];
 window.__answered = [];
 const fetch0 = window.fetch;
 window.fetch = function (input, init) {
   const answer = fetch0.apply(this, arguments);
   if (String(input && input.url || input).indexOf('_dash-update-component') >= 0) {
-    try { window.__outputs.push(JSON.parse(init.body).output); } catch (e) { window.__outputs.push('?'); }
     answer.then(r => r.clone().json()).then(j => window.__answered.push(Object.keys(j.response || {})),
                                              () => window.__answered.push('?'));
   }
   return answer;
 };
 """
-"""Recorded from the document's start (before Dash's scripts): every callback request's outputs, and the
-components each answer changes."""
+"""Recorded from the document's start (before Dash's scripts): the components each callback's answer
+changes."""
 
 
-def _router_calls(br) -> int:
-    outputs = br.driver.execute_script("return window.__outputs")
-    return sum("_pages_content.children" in str(o) for o in outputs)
-
-
-def test_a_first_load_needs_no_router_call_and_the_page_then_works_as_ever(sbr):
+def test_a_first_load_works_without_the_polyfill_and_library_draws_its_table_once(sbr):
     driver = sbr.driver
     hook = driver.execute_cdp_cmd("Page.addScriptToEvaluateOnNewDocument", {"source": REQUESTS_JS})
     try:
         open_with_figures(sbr, "/library?solution=squared", at_least=1)
-        assert _router_calls(sbr) == 0
         assert driver.title == "selfcause: Library"
         assert "squared" in text(sbr, "#lib-details")  # the page's own first callback ran
         rows = driver.find_elements(By.CSS_SELECTOR, "#lib-table tr.selected")
@@ -50,7 +42,6 @@ def test_a_first_load_needs_no_router_call_and_the_page_then_works_as_ever(sbr):
         driver.find_element(By.CSS_SELECTOR, ".nav-link[href='/rainclouds']").click()
         wait_for(lambda: driver.find_elements(By.CSS_SELECTOR, "#rc-graph"), what="Rainclouds")
         wait_for_figures(sbr)
-        assert _router_calls(sbr) == 1  # a switch is the router's, as before
         wait_for(lambda: driver.title == "selfcause: Rainclouds", what="the Rainclouds title")
 
         driver.back()
