@@ -1,20 +1,45 @@
-/* A graph far below the first screen gets its figure only as the reader scrolls toward it.
+/* Figures far below the first screen are drawn only as the reader scrolls toward them.
  *
- * pages/_analysis_common.py's lazy_graph puts the graph in a div with data-lazy-seen="STORE" and
- * keeps its figure in a dcc.Store until the div comes within half a screen of the viewport. Here an
- * IntersectionObserver then sets STORE's data to 1 (dash_clientside.set_props) and marks the div
- * data-lazy-shown; a clientside callback gives the graph its figure from then on. Half a screen
- * ahead, the figure is drawn before it is scrolled to; a first load draws only what is near the
- * first screen (Lesions' lesioned time series is 1.8 screens down at 1280x800: 150-250 ms less).
- * Without IntersectionObserver every such graph is marked at once.
+ * window.selfcauseWhenNear(attribute, margin, mark) calls mark(el) once for every element with that
+ * attribute, when it comes within `margin` of the viewport (an IntersectionObserver rootMargin; at once
+ * without IntersectionObserver); Dash renders a page after these scripts run, and again on every page
+ * switch, so new elements are watched as they appear. assets/paper_lazy.js uses it for Paper figures.
+ *
+ * Here: pages/_analysis_common.py's LazyGraph puts its graph in a div with data-lazy-seen="STORE" and
+ * keeps the figure in a dcc.Store. Half a screen ahead, STORE's data is set to 1
+ * (dash_clientside.set_props) and the div marked data-lazy-shown; a clientside callback gives the
+ * graph its figure from then on, so it is drawn before it is scrolled to. Lesions' lesioned time
+ * series is 1.8 screens down at 1280x800 (in turns: a first load 115 ms sooner, a switch 250 ms).
  */
 (function () {
     'use strict';
 
-    const MARGIN = '50% 0px';
-    let observer = null;
+    window.selfcauseWhenNear = function (attribute, margin, mark) {
+        const observer = 'IntersectionObserver' in window ? new IntersectionObserver(function (entries) {
+            entries.forEach(function (entry) {
+                if (entry.isIntersecting) {
+                    mark(entry.target);
+                    observer.unobserve(entry.target);
+                }
+            });
+        }, {rootMargin: margin}) : null;
+        const seen = '__watched_' + attribute;
 
-    function mark(el) {
+        function watch() {
+            const found = document.querySelectorAll('[' + attribute + ']');
+            for (let i = 0; i < found.length; i++) {
+                const el = found[i];
+                if (el[seen]) { continue; }
+                el[seen] = true;
+                if (observer) { observer.observe(el); } else { mark(el); }
+            }
+        }
+
+        new MutationObserver(watch).observe(document.documentElement, {childList: true, subtree: true});
+        watch();
+    };
+
+    window.selfcauseWhenNear('data-lazy-seen', '50% 0px', function (el) {
         const store = el.getAttribute('data-lazy-seen');
         if (!store || el.hasAttribute('data-lazy-shown') || !window.dash_clientside
                 || !window.dash_clientside.set_props) {
@@ -22,29 +47,5 @@
         }
         el.setAttribute('data-lazy-shown', '');
         window.dash_clientside.set_props(store, {data: 1});
-    }
-
-    function watch() {
-        const slots = document.querySelectorAll('[data-lazy-seen]');
-        for (let i = 0; i < slots.length; i++) {
-            const el = slots[i];
-            if (el.__lazyWatched) { continue; }
-            el.__lazyWatched = true;
-            if (observer) { observer.observe(el); } else { mark(el); }
-        }
-    }
-
-    if ('IntersectionObserver' in window) {
-        observer = new IntersectionObserver(function (entries) {
-            entries.forEach(function (entry) {
-                if (entry.isIntersecting) {
-                    mark(entry.target);
-                    observer.unobserve(entry.target);
-                }
-            });
-        }, {rootMargin: MARGIN});
-    }
-    // Dash renders a page after this script runs, and again on every page switch.
-    new MutationObserver(watch).observe(document.documentElement, {childList: true, subtree: true});
-    watch();
+    });
 })();
