@@ -8,8 +8,11 @@ For each page, in the navbar's order:
 
 * **first load**: the browser's cache cleared, the page's URL opened; from the navigation's start
   to the moment the page is *shown* (its layout rendered: the page's own content in
-  ``#_pages_content``), and to the moment it is *complete* (every figure on it drawn, nothing
-  loading, no ``_dash-update-component`` request in flight for 300 ms). A figure drawn only as the
+  ``#_pages_content``), and to the moment it is *complete* (every dcc.Graph that the layout and
+  the callbacks' answers put on the page drawn, nothing loading, no Dash request in flight, for
+  300 ms). The graphs are read from the answers because a graph's element exists only once
+  dcc.Graph's code has loaded: before, a page whose layout brings its figures (Model) was taken for
+  complete the moment its text showed. A figure drawn only as the
   reader scrolls toward it (Paper figures' beyond the first two screens, Lesions' lesioned time series:
   assets/paper_lazy.js, assets/lazy_graphs.js) is not counted until it is;
 * **switch**: from another page (Model), a click on the page's navbar link; from the click to shown
@@ -38,30 +41,70 @@ PAGES = ("/", "/lesson", "/explore", "/rainclouds", "/lesions", "/probes", "/pap
          "/evolve", "/library")
 
 ARM_JS = """
-window.__benchRequests = 0;
 if (!window.__benchFetch) {
+  window.__benchRequests = 0;
+  window.__benchGraphs = {};
   window.__benchFetch = window.fetch;
+  // a dcc.Graph's id as its element's id (Dash's stringifyId for a dict id)
+  const idText = (id) => typeof id !== 'object' ? String(id) : '{' + Object.keys(id).sort()
+    .map((k) => JSON.stringify(k) + ':' + JSON.stringify(id[k])).join(',') + '}';
+  // every dcc.Graph a layout or a callback's answer puts on the page, and whether it is a lazy one
+  const collect = (node, lazy) => {
+    if (Array.isArray(node)) { node.forEach((n) => collect(n, lazy)); return; }
+    if (!node || typeof node !== 'object') { return; }
+    const props = node.props || {};
+    if (node.type === 'Graph' && node.namespace === 'dash_core_components' && props.id !== undefined) {
+      window.__benchGraphs[idText(props.id)] = lazy;
+    }
+    const inLazy = lazy || !!props['data-lazy-seen'];
+    for (const key in node) { if (key !== 'figure') { collect(node[key], inLazy); } }
+  };
   window.fetch = function () {
     const url = String(arguments[0] && arguments[0].url || arguments[0]);
-    const mine = url.indexOf('_dash-update-component') >= 0;
-    if (mine) { window.__benchRequests += 1; }
-    return window.__benchFetch.apply(this, arguments).finally(function () {
-      if (mine) { window.__benchRequests -= 1; }
-    });
+    if (url.indexOf('_dash-update-component') < 0 && url.indexOf('_dash-layout') < 0) {
+      return window.__benchFetch.apply(this, arguments);
+    }
+    window.__benchRequests += 1;  // until its answer is read, and the graphs in it noted
+    return window.__benchFetch.apply(this, arguments).then(function (response) {
+      response.clone().json().then(function (body) {
+        if (body && body.response && body.response._pages_content) { window.__benchGraphs = {}; }
+        collect(body, false);
+      }).catch(function () {}).finally(function () { window.__benchRequests -= 1; });
+      return response;
+    }, function (error) { window.__benchRequests -= 1; throw error; });
   };
 }
 """
+"""Installed before the page's own scripts (:func:`arm`). It counts Dash's requests in flight, and notes
+every dcc.Graph in their answers: a graph's element exists only once dcc.Graph's code has loaded, so
+the page's content can be on screen, with no request out and no figure in the document, before a
+single figure is drawn."""
 STATE_JS = """
 const content = document.querySelector('#_pages_content');
 const shown = !!(content && content.children.length && content.textContent.trim().length > 20
                  && !content.querySelector('._dash-loading'));
-const plots = Array.from(document.querySelectorAll('#_pages_content .js-plotly-plot'))
-  .filter(p => p.getClientRects().length > 0 && !p.closest('[data-lazy-seen]:not([data-lazy-shown])'));
-const drawn = plots.every(p => p._fullData && p._fullLayout);
+const graphs = window.__benchGraphs || {};
+let drawn = true, figures = 0;
+for (const id in graphs) {
+  const element = document.getElementById(id);
+  if (!element) { drawn = drawn && graphs[id]; continue; }  // not yet mounted: its code is loading
+  if (element.closest('[data-lazy-seen]:not([data-lazy-shown])') || !element.getClientRects().length) {
+    continue;  // drawn only when scrolled near, or in a hidden view
+  }
+  const plot = element.querySelector('.js-plotly-plot');
+  if (plot && plot._fullData && plot._fullLayout) { figures += 1; } else { drawn = false; }
+}
 const loading = !!document.querySelector('[data-dash-is-loading="true"], ._dash-loading-callback');
 return {now: performance.now(), shown: shown, complete: shown && drawn && !loading
-        && (window.__benchRequests || 0) === 0, figures: plots.length};
+        && (window.__benchRequests || 0) === 0, figures: figures};
 """
+
+
+def arm(driver) -> None:
+    """ARM_JS in every document this browser opens from now on, before the page's scripts (once)."""
+    if not getattr(driver, "_bench_armed", False):
+        driver.execute_cdp_cmd("Page.addScriptToEvaluateOnNewDocument", {"source": ARM_JS})
+        driver._bench_armed = True
 
 
 def _wait(driver, start_ms: float, timeout: float = 120.0) -> tuple[float, float, int]:
@@ -89,16 +132,16 @@ def first_load(br, base: str, path: str) -> tuple[float, float, int]:
     driver.get("about:blank")
     driver.execute_cdp_cmd("Network.enable", {})
     driver.execute_cdp_cmd("Network.clearBrowserCache", {})
+    arm(driver)
     driver.get(base + path)
-    driver.execute_script(ARM_JS)  # requests still to come are counted (the layout's first ones may be over)
     return _wait(driver, 0.0)  # performance.now() counts from the navigation's start
 
 
 def switch(br, base: str, path: str) -> tuple[float, float, int]:
     driver = br.driver
+    arm(driver)
     driver.get(base + "/")
     _wait(driver, 0.0)
-    driver.execute_script(ARM_JS)
     link = driver.find_element("css selector", f".nav-link[href='{path}']")
     start = driver.execute_script("return performance.now();")
     link.click()
