@@ -144,17 +144,6 @@ def problem_text(exc: BaseException) -> str:
     return f"Internal error ({type(exc).__name__}: {' '.join(str(exc).split())[:200]}); see the server log."
 
 
-def first_call() -> bool:
-    """True in a callback's first call, the one Dash makes as its page is drawn (no input triggered it);
-    False in any later call, and outside a callback (a test calling the function)."""
-    import dash
-
-    try:
-        return dash.ctx.triggered_id is None
-    except dash.exceptions.MissingCallbackContextException:
-        return False
-
-
 def safe_layout(layout):
     """A page's layout function that shows a message instead of raising (a 500 in the browser)."""
 

@@ -240,6 +240,39 @@ def outputs(**targets: tuple) -> dict:
     return {name: Output(t[0], t[1], allow_duplicate=bool(t[2:] and t[2])) for name, t in targets.items()}
 
 
+def prefill(tree, targets: dict, values: dict):
+    """``tree`` (a page's layout) with each output of ``targets`` (Outputs, or (id, prop) pairs) set to
+    its value in ``values``, a callback's answer (no_update leaves the layout's); returns ``tree``."""
+    from ._common import find_component
+
+    for name, target in targets.items():
+        value = values.get(name, no_update)
+        if value is no_update:
+            continue
+        component_id, prop = ((target.component_id, target.component_property) if isinstance(target, Output)
+                              else target[:2])
+        component = find_component(tree, component_id)
+        if component is None:
+            raise LookupError(f"prefill: no component {component_id!r} in the layout")
+        setattr(component, prop, value)
+    return tree
+
+
+def first_view(tree, targets: dict, update: Callable, ids) -> Any:
+    """A page's layout ``tree`` with its first view drawn in: ``update`` (the page's callback, declared
+    with ``prevent_initial_call=True``) called with the values the controls ``ids`` have in the tree,
+    and its answer put where its ``targets`` go.
+
+    The browser then draws the figures as soon as plotly.js is ready, from the answer that brought the
+    page, instead of asking for them once the page is on screen: a first load or a switch to a page
+    makes one request to the server, not two, and the server computes while the browser loads its
+    code. The state the URL asked for is what the controls hold, so the view is the URL's.
+    """
+    from ._common import default_values
+
+    return prefill(tree, targets, update(*default_values(tree, ids)))
+
+
 def unchanged(names, **values) -> dict:
     """``{name: no_update}`` for every name, except those given."""
     return {**dict.fromkeys(names, no_update), **values}

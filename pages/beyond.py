@@ -35,9 +35,9 @@ from selfcause.library import default_library
 
 from . import _analysis_common as ui
 from . import _beyond_state as st
-from ._common import default_values, message, problem_text, safe_layout
+from ._common import message, problem_text, safe_layout
 from ._neurons import NEURON_OPTIONS
-from ._protocol import Ids, UrlSync, outputs, unchanged
+from ._protocol import Ids, UrlSync, first_view, outputs, unchanged
 
 dash.register_page(__name__, path="/beyond", name="Beyond", title="selfcause: beyond the paper", order=7)
 
@@ -60,6 +60,10 @@ YOKED_OPTIONS = ([{"label": "the opposite light (+6)", "value": "+6"},
 
 @safe_layout
 def layout(**query):
+    return first_view(_layout(**query), SHOWN, update, (*CONTROLS, ID.psi, ID.constant))
+
+
+def _layout(**query):
     library = default_library()
     state, problems = st.beyond_from_query(query, library)
     return ui.analysis_layout(URL, ID.url_message, problems, controls=[
@@ -176,7 +180,7 @@ SHOWN = outputs(
 
 
 @callback(output=SHOWN, inputs=[*(Input(c, "value") for c in CONTROLS), Input(ID.psi, "value"),
-                                Input(ID.constant, "value")])
+                                Input(ID.constant, "value")], prevent_initial_call=True)
 def update(view, solution, interference, lam, duration, mode, sides, yoked, delay, clamp, solutions=(),
            psi="", constant=0.5):
     """Controls -> checked state -> runs (cached) -> two arenas and a counts table, or the neuron table."""
@@ -232,4 +236,4 @@ def update(view, solution, interference, lam, duration, mode, sides, yoked, dela
 def warm_up() -> None:
     """The first visit's runs (the default view: the replay and its table of seven replays), simulated
     before the app serves (app.warm_pages)."""
-    update(*default_values(layout(), (*CONTROLS, ID.psi, ID.constant)))
+    layout()

@@ -47,16 +47,21 @@ from . import _explore_state as st
 from . import _explore_texts as texts
 from . import _explore_time  # noqa: F401 (its callbacks move the time in the page)
 from ._analysis_common import LOADING_OVERLAY, empty_figure, orbit_key, orbit_rule_box, solution_options
-from ._common import default_values, graph_config, message, problem_text, safe_layout
+from ._common import graph_config, message, problem_text, safe_layout
 from ._explore_controls import controls, focus_options
 from ._explore_extras import Extras
 from ._explore_ids import CONTROLS, EXTRA_CONTROLS, ID, TIME, URL
-from ._protocol import frame_download, outputs, unchanged, upload_callback
+from ._protocol import first_view, frame_download, outputs, unchanged, upload_callback
 
 dash.register_page(__name__, path="/explore", name="Explore", title="selfcause: Explore", order=1)
 
 @safe_layout
 def layout(**query):
+    return first_view(_layout(**query), {**VIEW, **SHOWN}, view_outputs,
+                      (*CONTROLS, ID.time, ID.psi, *EXTRA_CONTROLS, ID.view))
+
+
+def _layout(**query):
     library = default_library()
     state, problems = st.from_query(query)
     return html.Div(className="explore", children=[
@@ -155,6 +160,7 @@ def _triggered():
     output=VIEW,
     inputs=[*(Input(c, "value") for c in CONTROLS), State(ID.time, "value"), Input(ID.psi, "value"),
             *(Input(c, "value") for c in EXTRA_CONTROLS), State(ID.view, "data")],
+    prevent_initial_call=True,  # the layout has the first view (first_view)
 )
 def update_view(*values):
     """The page's one callback for a change: :func:`view_outputs`, the SHOWN values by set_props."""
@@ -232,8 +238,9 @@ made from the run (everything but the focused light)."""
 
 
 def warm_up() -> None:
-    """The first visit's run (the default view), simulated before the app serves (app.warm_pages)."""
-    view_outputs(*default_values(layout(), (*CONTROLS, ID.time, ID.psi, *EXTRA_CONTROLS)), None)
+    """The first visit's run and figures (the default view), computed before the app serves
+    (app.warm_pages)."""
+    layout()
 
 
 def _shows_the_same(name: str, previous, data: dict) -> bool:

@@ -40,9 +40,9 @@ from selfcause.model.sim import LESIONS
 
 from . import _analysis_common as ui
 from . import _lesions_state as st
-from ._common import default_values, message, problem_text, safe_layout
+from ._common import message, problem_text, safe_layout
 from ._neurons import neuron_words
-from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged
+from ._protocol import Ids, UrlSync, first_view, frame_download, outputs, unchanged
 from ._slider import SliderBox
 
 dash.register_page(__name__, path="/lesions", name="Lesions", title="selfcause: Lesions", order=3)
@@ -76,6 +76,10 @@ def _intact_and_lesioned(class_name, heading, intact, lesioned, height):
 
 @safe_layout
 def layout(**query):
+    return first_view(_layout(**query), SHOWN, update, (*CONTROLS, ID.psi, ID.light))
+
+
+def _layout(**query):
     library = default_library()
     state, problems = st.lesions_from_query(query, library)
     return ui.runs_page(URL, ID, problems, state, controls=[
@@ -213,7 +217,7 @@ def _series(view) -> dict:
 
 
 @callback(output=SHOWN, inputs=[*(Input(c, "value") for c in CONTROLS), Input(ID.psi, "value"),
-                                Input(ID.light, "value")])
+                                Input(ID.light, "value")], prevent_initial_call=True)
 def update(solution, lesions, duration, threshold, interference, lam, neuron="none", clamp="mean",
            clamp_from=0.0, psi="", light=st.DEFAULT_SERIES_LIGHT):
     """Controls -> checked state -> (cached) intact and lesioned runs -> two arenas, a table, one light's
@@ -249,8 +253,9 @@ def own_duration(solution):
 
 
 def warm_up() -> None:
-    """The first visit's runs (the default view), simulated before the app serves (app.warm_pages)."""
-    update(*default_values(layout(), (*CONTROLS, ID.psi, ID.light)))
+    """The first visit's runs and figures (the default view), computed before the app serves
+    (app.warm_pages)."""
+    layout()
 
 
 def _frame(solution, lesions, duration, threshold, interference, lam, neuron="none", clamp="mean",

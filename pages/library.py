@@ -23,7 +23,6 @@ from selfcause.library.solutions import DEFAULT_EVOLUTION_DURATION
 
 from ._common import (
     first,
-    first_call,
     graph_config,
     message,
     problem_text,
@@ -31,7 +30,7 @@ from ._common import (
     safe_layout,
     store_upload,
 )
-from ._protocol import Ids, UrlSync, download_callback, number, outputs, upload_note
+from ._protocol import Ids, UrlSync, download_callback, first_view, number, outputs, upload_note
 
 dash.register_page(__name__, path="/library", name="Library", title="selfcause: Library", order=9)
 
@@ -99,6 +98,12 @@ def _problems(library):
 
 @safe_layout
 def layout(**query):
+    # the table is the layout's own, with the same solution marked: not built a second time
+    return first_view(_layout(**query), {k: v for k, v in SHOWN.items() if k != "table"}, show_genome,
+                      (ID.solution, ID.notice))
+
+
+def _layout(**query):
     library = default_library()
     solutions = library.solutions()
     ids = [s.id for s in solutions]
@@ -198,7 +203,7 @@ SHOWN = outputs(figure=(ID.genome, "figure"), details=(ID.details, "children"),
 
 
 @callback(output=SHOWN, inputs=[Input(ID.solution, "value")], state=[State(ID.notice, "data")],
-          prevent_initial_call="initial_duplicate")
+          prevent_initial_call=True)
 def show_genome(solution_id, notice=None):
     """A solution -> its weights heatmap, τ and β, its details, its row marked, and (for a user
     solution) the rename and delete controls. ``notice`` is what a deletion that picked this
@@ -211,8 +216,7 @@ def show_genome(solution_id, notice=None):
         return {"figure": figures.genome_figure(genome), "details": solution_details(solution),
                 "explore_href": _explore_href(solution), "message": note,
                 "query": query_string({"solution": solution.id}),
-                # the first call's table is the layout's (the same solution marked): not sent and drawn again
-                "table": no_update if first_call() else solutions_table(library, solution.id),
+                "table": solutions_table(library, solution.id),
                 "download_label": _download_label(solution),
                 "edit_hidden": solution.source == "shipped", "rename_value": solution.name, "notice": None,
                 "confirm": _delete_question(solution), **_condition_values(solution)}

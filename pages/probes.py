@@ -35,8 +35,8 @@ from selfcause.model.sim import LESIONS, PROBE_KINDS
 
 from . import _analysis_common as ui
 from . import _probes_state as st
-from ._common import default_values, message, problem_text, safe_layout
-from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged
+from ._common import message, problem_text, safe_layout
+from ._protocol import Ids, UrlSync, first_view, frame_download, outputs, unchanged
 
 dash.register_page(__name__, path="/probes", name="Probes", title="selfcause: Probes", order=4)
 
@@ -58,6 +58,10 @@ LIGHT_OPTIONS = ([{"label": "removed (the probe alone)", "value": "off"}]
 
 @safe_layout
 def layout(**query):
+    return first_view(_layout(**query), SHOWN, update, CONTROLS)
+
+
+def _layout(**query):
     library = default_library()
     state, problems = st.probes_from_query(query, library)
     p = state.probe
@@ -120,7 +124,7 @@ SHOWN = outputs(figure=(ID.graph, "figure"), table=(ID.table, "children"),
                 message=(ID.message, "children"), query=URL.output(), lam_disabled=(ID.lam, "disabled"))
 
 
-@callback(output=SHOWN, inputs=[Input(c, "value") for c in CONTROLS])
+@callback(output=SHOWN, inputs=[Input(c, "value") for c in CONTROLS], prevent_initial_call=True)
 def update(solution, light, side, kind, onset, probe_duration, amplitude, a, b, duration, interference, lam):
     """Controls -> checked state -> (cached) runs of conditions A and B -> overlaid time series."""
     disabled = interference == ui.OWN
@@ -140,7 +144,7 @@ def update(solution, light, side, kind, onset, probe_duration, amplitude, a, b, 
 def warm_up() -> None:
     """The first visit's runs (the default probe, conditions A and B), simulated before the app serves
     (app.warm_pages): its first visit took 89 ms on the server, later ones 22-34 ms."""
-    update(*default_values(layout(), CONTROLS))
+    layout()
 
 
 @callback(Output(ID.duration, "value"), Input(ID.solution, "value"), prevent_initial_call=True)

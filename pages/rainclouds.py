@@ -35,8 +35,8 @@ from selfcause.library import default_library
 
 from . import _analysis_common as ui
 from . import _rainclouds_state as st
-from ._common import default_values, heavy_slot, message, problem_text, safe_layout
-from ._protocol import Ids, UrlSync, frame_download, outputs, unchanged
+from ._common import heavy_slot, message, problem_text, safe_layout
+from ._protocol import Ids, UrlSync, first_view, frame_download, outputs, unchanged
 
 dash.register_page(__name__, path="/rainclouds", name="Rainclouds", title="selfcause: Rainclouds", order=2)
 
@@ -53,6 +53,10 @@ MOTOR_NAMES = {"motor_left": "left m_L", "motor_right": "right m_R"}
 
 @safe_layout
 def layout(**query):
+    return first_view(_layout(**query), SHOWN, update, CONTROLS)
+
+
+def _layout(**query):
     library = default_library()
     state, problems = st.rainclouds_from_query(query, library)
     return ui.runs_page(URL, ID, problems, state, controls=[
@@ -127,7 +131,7 @@ SHOWN = outputs(figure=(ID.graph, "figure"), table=(ID.table, "children"),
                 query=URL.output(), lam_disabled=(ID.lam, "disabled"), shares=(ID.shares, "children"))
 
 
-@callback(output=SHOWN, inputs=[Input(c, "value") for c in CONTROLS])
+@callback(output=SHOWN, inputs=[Input(c, "value") for c in CONTROLS], prevent_initial_call=True)
 def update(solutions, t0, t1, psi, interference, lam):
     """Controls -> checked state -> (cached) runs -> raincloud figure and table."""
     disabled = interference == ui.OWN
@@ -145,7 +149,7 @@ def update(solutions, t0, t1, psi, interference, lam):
 
 def warm_up() -> None:
     """The first visit's runs (the default view), simulated before the app serves (app.warm_pages)."""
-    update(*default_values(layout(), CONTROLS))
+    layout()
 
 
 def _frame(solutions, t0, t1, psi, interference, lam):
