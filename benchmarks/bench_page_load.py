@@ -48,16 +48,27 @@ if (!window.__benchFetch) {
   // a dcc.Graph's id as its element's id (Dash's stringifyId for a dict id)
   const idText = (id) => typeof id !== 'object' ? String(id) : '{' + Object.keys(id).sort()
     .map((k) => JSON.stringify(k) + ':' + JSON.stringify(id[k])).join(',') + '}';
-  // every dcc.Graph a layout or a callback's answer puts on the page, and whether it is a lazy one
+  const traces = (figure) => (figure && Array.isArray(figure.data)) ? figure.data.length : 0;
+  // every dcc.Graph a layout or a callback's answer puts on the page: whether it is a lazy one, and
+  // how many traces its figure has (a graph is drawn when plotly has drawn that many)
   const collect = (node, lazy) => {
     if (Array.isArray(node)) { node.forEach((n) => collect(n, lazy)); return; }
     if (!node || typeof node !== 'object') { return; }
     const props = node.props || {};
     if (node.type === 'Graph' && node.namespace === 'dash_core_components' && props.id !== undefined) {
-      window.__benchGraphs[idText(props.id)] = lazy;
+      window.__benchGraphs[idText(props.id)] = {lazy: lazy, traces: traces(props.figure)};
     }
     const inLazy = lazy || !!props['data-lazy-seen'];
     for (const key in node) { if (key !== 'figure') { collect(node[key], inLazy); } }
+  };
+  const answered = (response) => {  // a callback's new figures: {id: {figure: {...}}}
+    for (const id in response || {}) {
+      const figure = response[id] && response[id].figure;
+      if (figure && Array.isArray(figure.data)) {
+        const graph = window.__benchGraphs[id] || {lazy: false};
+        window.__benchGraphs[id] = {lazy: graph.lazy, traces: traces(figure)};
+      }
+    }
   };
   window.fetch = function () {
     const url = String(arguments[0] && arguments[0].url || arguments[0]);
@@ -69,6 +80,7 @@ if (!window.__benchFetch) {
       response.clone().json().then(function (body) {
         if (body && body.response && body.response._pages_content) { window.__benchGraphs = {}; }
         collect(body, false);
+        answered(body && body.response);
       }).catch(function () {}).finally(function () { window.__benchRequests -= 1; });
       return response;
     }, function (error) { window.__benchRequests -= 1; throw error; });
@@ -76,9 +88,10 @@ if (!window.__benchFetch) {
 }
 """
 """Installed before the page's own scripts (:func:`arm`). It counts Dash's requests in flight, and notes
-every dcc.Graph in their answers: a graph's element exists only once dcc.Graph's code has loaded, so
-the page's content can be on screen, with no request out and no figure in the document, before a
-single figure is drawn."""
+every dcc.Graph in their answers with its figure's number of traces: a graph's element exists only once
+dcc.Graph's code has loaded, so the page's content can be on screen, with no request out and no figure
+in the document, before a single figure is drawn; and a graph first drawn empty is drawn again when
+its figure comes."""
 STATE_JS = """
 const content = document.querySelector('#_pages_content');
 const shown = !!(content && content.children.length && content.textContent.trim().length > 20
@@ -87,12 +100,17 @@ const graphs = window.__benchGraphs || {};
 let drawn = true, figures = 0;
 for (const id in graphs) {
   const element = document.getElementById(id);
-  if (!element) { drawn = drawn && graphs[id]; continue; }  // not yet mounted: its code is loading
+  if (!element) { drawn = drawn && graphs[id].lazy; continue; }  // not yet mounted: its code is loading
   if (element.closest('[data-lazy-seen]:not([data-lazy-shown])') || !element.getClientRects().length) {
     continue;  // drawn only when scrolled near, or in a hidden view
   }
   const plot = element.querySelector('.js-plotly-plot');
-  if (plot && plot._fullData && plot._fullLayout) { figures += 1; } else { drawn = false; }
+  // drawn, and with the figure last sent (an earlier figure has another number of traces)
+  if (plot && plot._fullData && plot._fullLayout && plot._fullData.length === graphs[id].traces) {
+    figures += 1;
+  } else {
+    drawn = false;
+  }
 }
 const loading = !!document.querySelector('[data-dash-is-loading="true"], ._dash-loading-callback');
 return {now: performance.now(), shown: shown, complete: shown && drawn && !loading
