@@ -18,6 +18,7 @@ from selfcause import figures
 from selfcause.core.params import DEFAULT_PARAMS as P
 
 from ._common import graph_config, heavy_slot_if, message, problem_text, safe_layout
+from ._math import with_mathml
 from ._protocol import Field, Ids, PageState, UrlSync, num_text, number, outputs, safe_float
 from ._slider import SliderBox
 
@@ -92,6 +93,11 @@ def _fmt(text: str) -> str:
                        b=P.sine_base, rf=P.sine_rate, wmax=P.weight_max, dt=P.dt)
 
 
+def _markdown(text: str) -> dcc.Markdown:
+    """One of the texts above, its formulas as MathML (pages/_math.py: no MathJax to load and run)."""
+    return dcc.Markdown(with_mathml(_fmt(text)), dangerously_allow_html=True)
+
+
 # --- state: what the controls hold, from and to the URL --------------------------------------------
 
 def _float(value) -> float:
@@ -137,7 +143,7 @@ def layout(**query):
             # three blocks: beside the figures on a wide screen; on a narrow one the figures come
             # after the introduction, before the equations of the sensors and the network
             html.Div(className="model-text model-intro", children=[
-                dcc.Markdown(_fmt(INTRO), mathjax=True),
+                _markdown(INTRO),
                 dcc.Link("Explore the ancestor's 12 trajectories ›", href="/explore", id=ID.explore,
                          className="button cta"),
                 html.P(["What does evolution find, against what the paper claimed? ",
@@ -147,8 +153,8 @@ def layout(**query):
                        className="model-more"),
             ]),
             html.Div(className="model-text model-details", children=[
-                dcc.Markdown(_fmt(SENSORS), mathjax=True),
-                dcc.Markdown(_fmt(CTRNN), mathjax=True),
+                _markdown(SENSORS),
+                _markdown(CTRNN),
             ]),
             html.Div(className="model-figures", children=[
                 dcc.Graph(id=ID.robot, className="robot-graph", config=graph_config(static=True),

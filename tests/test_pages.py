@@ -443,9 +443,13 @@ def test_model_page_has_equations_and_a_live_psi_plot():
     markdown = [c for name in ("model-text model-intro", "model-text model-details")
                 for c in blocks[name].children if type(c).__name__ == "Markdown"]
     assert len(markdown) == 3
-    assert all(m.mathjax for m in markdown)
+    # the formulas come as MathML, made on the server: no MathJax, and no TeX left for it
+    assert not any(getattr(m, "mathjax", False) for m in markdown)
+    assert all(m.dangerously_allow_html for m in markdown)
+    assert not any("$" in m.children for m in markdown)
+    assert sum(m.children.count("<math ") for m in markdown) >= 40
+    assert any("<mi>&#x003C4;</mi>" in m.children for m in markdown)  # τ of τ_i
     assert find(page, "mo-explore").href == "/explore"
-    assert any("\\tau_i" in m.children for m in markdown)
     out = model.update_psi(0.3, 0.1)
     fig, msg, query = out["figure"], out["message"], out["query"]
     assert msg is None

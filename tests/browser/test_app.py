@@ -69,7 +69,12 @@ def drawn_shapes(br):
 
 def test_every_page_loads_without_console_errors(br):
     open_page(br, "/")
-    br.wait_for_element_by_css_selector("mjx-container", timeout=15)  # MathJax typeset the equations
+    br.wait_for_element_by_css_selector("math", timeout=15)
+    # the formulas are drawn as MathML: a fraction stands taller than a line of text
+    assert br.driver.execute_script(
+        "const m = document.querySelector('math'), f = document.querySelector('mfrac');"
+        "return m.namespaceURI === 'http://www.w3.org/1998/Math/MathML' && f.getBoundingClientRect().height"
+        " > 1.4 * parseFloat(getComputedStyle(f).fontSize);")
     wait_for(lambda: plot(br, "mo-psi") and plot(br, "mo-robot"), what="the Model page's plots")
     open_page(br, "/explore")
     wait_for(lambda: len(trajectories(br)) == 12, what="12 trajectories")
