@@ -36,17 +36,27 @@ STATUS_CLASS = {"reproduced": "ok", "partly reproduced": "partly", "not reproduc
 # status colours (.status-ok, ...), the card and its grid of figures (.paper-figures-N).
 
 
+DRAWN_AT_ONCE = 1
+"""The figure whose graph comes in the layout: the first card is on the first screen of every window.
+The page's first answer then brings it, and dcc.Graph's code and plotly.js start loading with it,
+while the lazy parts near the screen are asked for."""
+
+
 def _card(fig: paper.PaperFigure):
     parts = []
     for part in fig.parts:
         key = f"{fig.number}-{part}"
-        parts.append(html.Div(className=f"paper-part paper-{part}", **{"data-paper-part": key}, children=[
+        graph, note = _drawn(key) if fig.number == DRAWN_AT_ONCE else (None, None)
+        # assets/paper_lazy.js marks the others when near (and this one, if it could not be built here)
+        lazy = {} if graph is not None else {"data-paper-part": key}
+        parts.append(html.Div(className=f"paper-part paper-{part}", **lazy, children=[
             dcc.Store(id={"type": ID.seen, "index": key}),  # set by assets/paper_lazy.js when near the screen
             # the figure's place, its height kept, until draw() puts the graph in it: an empty graph
             # in each of the fourteen places cost plotly a draw apiece at load
             dcc.Loading(type="circle", delay_show=200, overlay_style=LOADING_OVERLAY, children=html.Div(
-                id={"type": ID.holder, "index": key}, className=f"paper-graph-{fig.page}-{part}")),
-            html.Div(id={"type": ID.note, "index": key}, className="hint paper-note"),
+                id={"type": ID.holder, "index": key}, className=f"paper-graph-{fig.page}-{part}",
+                children=graph)),
+            html.Div(id={"type": ID.note, "index": key}, className="hint paper-note", children=note),
         ]))
     status = STATUS_CLASS[fig.status]
     return html.Article(id=f"figure-{fig.number}", className="paper-card", children=[
@@ -101,8 +111,13 @@ def layout(**query):
 def draw(_seen, component_id):
     """Build one paper figure (one part of it) once it comes near the screen (assets/paper_lazy.js):
     the first screen's figures first, the others as the reader scrolls. Returns its graph."""
+    graph, note = _drawn(str(component_id["index"]))
+    return no_update if graph is None else graph, note
+
+
+def _drawn(key: str) -> tuple:
+    """(the graph, its live note) of part ``key`` ("N-PART"), or (None, the message saying why not)."""
     try:
-        key = str(component_id["index"])
         number, part = key.split("-", 1)
         fig, note = paper.build_part(int(number), part)
         page = paper.BY_NUMBER[int(number)].page
@@ -110,7 +125,14 @@ def draw(_seen, component_id):
                           className=f"paper-graph paper-graph-{page}-{part}")
         return graph, note
     except Exception as exc:
-        return no_update, message(problem_text(exc))
+        return None, message(problem_text(exc))
+
+
+def warm_up() -> None:
+    """The figure the layout brings (DRAWN_AT_ONCE), its run simulated before the app serves
+    (app.warm_pages)."""
+    for part in paper.BY_NUMBER[DRAWN_AT_ONCE].parts:
+        paper.build_part(DRAWN_AT_ONCE, part)
 
 
 def _figure_data(_clicks, component_id):

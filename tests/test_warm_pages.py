@@ -10,8 +10,8 @@ from pages_app import _app
 def test_warm_pages_leaves_every_first_views_runs_in_the_run_cache():
     _app()
     import app as shell
-    from pages import beyond, explore, lesions, probes, rainclouds
-    from pages._common import default_values
+    from pages import beyond, explore, lesions, paper, probes, rainclouds
+    from pages._common import default_values, find_component
     from selfcause.library import run_cache
 
     run_cache.clear_run_cache()
@@ -30,6 +30,8 @@ def test_warm_pages_leaves_every_first_views_runs_in_the_run_cache():
                                                                   beyond.ID.constant))),
         "probes": probes.update(*default_values(probes.layout(), probes.CONTROLS)),
     }
+    paper_page = paper.layout()  # its first card's graph is in the layout
+    assert find_component(paper_page, {"type": paper.ID.graph, "index": "1-arena"}) is not None
     assert len(run_cache._RUNS) == warmed  # nothing simulated anew
     for page, out in first_visits.items():
         assert out["message"] is None, (page, out["message"])
@@ -71,4 +73,4 @@ def test_no_pages_warm_up_is_decorated():
             if isinstance(node, ast.FunctionDef) and node.name == "warm_up":
                 found += 1
                 assert node.decorator_list == [], path
-    assert found == 6  # Explore, Rainclouds, Lesions, Probes, Strategies, Beyond
+    assert found == 7  # Explore, Rainclouds, Lesions, Probes, Paper figures, Strategies, Beyond

@@ -54,7 +54,10 @@ def test_the_analysis_pages_load_without_console_errors(sbr):
     open_page(sbr, "/probes")
     wait_for(lambda: traces(sbr, "pr-graph"), timeout=15, what="the probe time series")
     open_page(sbr, "/paper")
-    assert len(sbr.driver.find_elements(By.CSS_SELECTOR, "[data-paper-part]")) == 14  # Figure 12: two parts
+    assert len(sbr.driver.find_elements(By.CSS_SELECTOR, ".paper-part")) == 14  # Figure 12: two parts
+    # Figure 1 comes drawn in the layout (pages/paper.py DRAWN_AT_ONCE); the other 13 parts wait
+    assert len(sbr.driver.find_elements(By.CSS_SELECTOR, "[data-paper-part]")) == 13
+    assert sbr.driver.find_elements(By.CSS_SELECTOR, "#figure-1 .paper-graph")
     scroll_through_paper(sbr)
     assert len(sbr.driver.find_elements(By.CSS_SELECTOR, ".paper-graph")) == 14
     assert console_errors(sbr) == []
