@@ -106,8 +106,9 @@ def create_app(warm_up: bool = True, hosts=None) -> Dash:
 
 def warm_pages() -> None:
     """Call each registered page module's ``warm_up()``, if it has one: a page's first view (Explore's,
-    Rainclouds', Lesions', Probes' and Beyond's runs; Strategies' census verdicts) computed before the first
-    visitor comes, not during their page load (0.03-0.5 s each here; about 1.1 s in all at start)."""
+    Rainclouds', Lesions', Probes' and Beyond's runs and figures, Paper's Figure 1; Strategies' census
+    verdicts) computed before the first visitor comes, not during their page load (0.03-0.5 s each here;
+    about 1.1 s in all at start)."""
     for page in dash.page_registry.values():
         warm = getattr(sys.modules.get(page["module"]), "warm_up", None)
         if not callable(warm):
