@@ -11,6 +11,8 @@ A page is four small pieces (pages/model.py is the example to copy):
 * **compute(state) -> view**: the library calls (pure Python).
 * **render(view) -> {output name: value}**: the callback is declared with ``output=outputs(...)``
   (a dict of Outputs by name) so it returns a dict; a test reads ``out["figure"]``, never ``out[3]``.
+  A page with figures draws its first view in its layout (:func:`first_view`, the callback declared
+  with ``prevent_initial_call=True``), so that opening it asks the server once.
 
 The URL sync (:class:`UrlSync`), the data downloads (:func:`download_callback`,
 :func:`frame_download`) and the upload of a genome file (:func:`upload_callback`) are
