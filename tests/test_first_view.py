@@ -11,6 +11,7 @@ from dash import dcc, html, no_update
 from dash._utils import to_json
 from pages_app import _app, find, text_of
 
+from pages._common import default_values
 from pages._protocol import outputs, prefill
 
 pytestmark = pytest.mark.usefixtures("store")
@@ -32,10 +33,6 @@ CASES = [  # a page, its URL, the callback and the controls it reads, a figure a
 ]
 
 
-def _values(tree, ids):
-    return [getattr(find(tree, i), "value", None) for i in ids]
-
-
 @pytest.mark.parametrize(("page", "query", "update", "ids", "graph", "note", "words"), CASES,
                          ids=[c[0].__name__.split(".")[-1] for c in CASES])
 def test_the_layout_has_the_view_the_callback_draws(page, query, update, ids, graph, note, words):
@@ -43,7 +40,7 @@ def test_the_layout_has_the_view_the_callback_draws(page, query, update, ids, gr
     assert words in text_of(find(tree, note))
     shown = json.loads(to_json(find(tree, graph).figure))
     assert shown["data"]  # drawn, not the empty placeholder
-    drawn = json.loads(to_json(update(*_values(tree, ids))[next(
+    drawn = json.loads(to_json(update(*default_values(tree, ids))[next(
         name for name, out in page.SHOWN.items() if out.component_id == graph)]))
     assert shown == drawn
 
